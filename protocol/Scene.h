@@ -1,0 +1,182 @@
+// Plain structs for a Trompe scene (../shared/SCENE-FORMAT.md, version 1), defaults applied.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace trompe {
+
+using Vec2 = std::array<double, 2>;
+using Vec3 = std::array<double, 3>;
+using Vec4 = std::array<double, 4>;
+using Mat4 = std::array<double, 16>; // column-major
+
+enum class ColorSpace { Linear, Srgb };
+enum class PngCompression { Fast, Default, Small };
+
+struct Output {
+    int width = 512;
+    int height = 512;
+    int samples = 1;
+    Vec4 background{0, 0, 0, 1};
+    int channels = 4;
+    ColorSpace colorSpace = ColorSpace::Linear;
+    PngCompression pngCompression = PngCompression::Fast;
+};
+
+enum class CameraType { Perspective, Orthographic };
+
+struct Camera {
+    CameraType type = CameraType::Perspective;
+    Vec3 eye{0, 0, 5};
+    Vec3 target{0, 0, 0};
+    Vec3 up{0, 1, 0};
+    double fovY = 45;   // perspective only, degrees
+    double height = 2;  // orthographic only, world units
+    std::optional<double> near; // nullopt = "auto"
+    std::optional<double> far;  // nullopt = "auto"
+};
+
+enum class ShadingMode { Flat, Gouraud, Phong, Toon, Unlit, Normals };
+enum class SpecularModel { Phong, Blinn };
+enum class LightType { Ambient, Directional, Point, Spot };
+
+struct Light {
+    LightType type = LightType::Point;
+    Vec3 color{1, 1, 1};
+    Vec3 position{0, 0, 0};
+    Vec3 direction{0, 0, -1}; // normalised by the parser
+    Vec3 attenuation{1, 0, 0};
+    double cutoff = 90;   // spot half-angle, degrees
+    double exponent = 0;  // spot exponent
+    Vec3 ambient{0, 0, 0};
+    bool enabled = true;
+    bool viewSpace = false; // position/direction given in view space
+};
+
+enum class Combine { Modulate, Replace, Blend, Decal };
+enum class VertexColors { Multiply, Ignore };
+
+struct Toon {
+    std::optional<Vec3> shadow; // default: diffuse × 0.4
+    double threshold = 0.5;
+    Vec3 highlight{1, 1, 1};
+    double highlightThreshold = 0.9;
+    Vec3 outline{0, 0, 0};
+    int outlineWidth = 2;
+};
+
+struct Material {
+    Vec3 diffuse{0.8, 0.8, 0.8};
+    std::optional<Vec3> ambient; // default: diffuse
+    Vec3 specular{0, 0, 0};
+    double shininess = 32;
+    Vec3 emission{0, 0, 0};
+    std::optional<std::string> texture;
+    Combine combine = Combine::Modulate;
+    Vec3 blendColor{1, 1, 1};
+    VertexColors vertexColors = VertexColors::Multiply;
+    Toon toon;
+
+    Vec3 ambientColor() const { return ambient.value_or(diffuse); }
+};
+
+enum class PrimitiveKind { Sphere, Cylinder, Cone, Cube, Plane, Torus, House };
+
+struct Primitive {
+    PrimitiveKind kind = PrimitiveKind::Sphere;
+    double radius = 1;    // sphere, cylinder, cone, torus (R)
+    double height = 2;    // cylinder, cone
+    double size = 2;      // cube, plane
+    double tube = 0.25;   // torus
+    int slices = 64;      // sphere, cylinder, cone, torus
+    int stacks = 32;      // sphere, torus
+    int subdivisions = 1; // plane
+    bool caps = true;     // cylinder, cone
+};
+
+struct InlineMesh {
+    std::vector<float> positions; // xyz per vertex
+    std::vector<uint32_t> indices; // empty: plain triangle list
+    std::vector<float> normals;   // empty or xyz per vertex, normalised
+    std::vector<float> uvs;       // empty or uv per vertex
+    std::vector<float> colors;    // empty or RGBA per vertex (RGB input gets alpha 1)
+};
+
+enum class MeshFileFormat { Obj, Gltf, Ply, Stl };
+
+struct MeshFile {
+    MeshFileFormat format = MeshFileFormat::Obj;
+    std::string data;
+};
+
+enum class NormalWeighting { Uniform, Area, Angle };
+
+struct Mesh {
+    std::variant<Primitive, InlineMesh, MeshFile> source;
+    std::optional<bool> computeNormals; // nullopt: true exactly when the mesh has no normals
+    NormalWeighting normalWeighting = NormalWeighting::Uniform;
+    double creaseAngle = 180;
+};
+
+enum class UvMappingType { Given, Planar, Cylindrical, Spherical, Box };
+enum class Axis { X, Y, Z };
+enum class MappingCenter { Bbox, Centroid, Point };
+
+struct UvMapping {
+    UvMappingType type = UvMappingType::Given;
+    Axis axis = Axis::Y;
+    MappingCenter center = MappingCenter::Bbox;
+    Vec3 centerPoint{0, 0, 0};
+    bool perVertex = false; // evaluate: "vertex"
+    Vec2 scale{1, 1};
+    Vec2 offset{0, 0};
+};
+
+enum class Cull { None, Back, Front };
+
+struct Object {
+    std::string mesh;
+    std::optional<std::string> material;
+    Mat4 transform{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    std::optional<ShadingMode> shading; // nullopt: the scene's
+    std::optional<UvMapping> uvMapping;
+    Cull cull = Cull::None;
+    bool visible = true;
+};
+
+struct Scene {
+    int version = 1;
+    Output output;
+    Camera camera;
+    ShadingMode shading = ShadingMode::Phong;
+    SpecularModel specularModel = SpecularModel::Phong;
+    bool separateSpecular = true;
+    std::vector<Light> lights;
+    std::map<std::string, Material> materials;
+    std::map<std::string, Mesh> meshes;
+    std::vector<Object> objects;
+
+    const Material& materialOf(const Object& object) const;
+    ShadingMode shadingOf(const Object& object) const { return object.shading.value_or(shading); }
+};
+
+// Limits the parser enforces beyond the format's own ranges; kept here so the
+// renderer, the server and the docs quote one source.
+struct Limits {
+    static constexpr int maxLights = 16;
+    static constexpr size_t maxObjects = 100000;
+    static constexpr int maxSlices = 4096;
+    static constexpr int maxStacks = 4096;
+    static constexpr int maxSubdivisions = 4096;
+    static constexpr size_t maxVertices = 16u << 20;   // per inline mesh
+    static constexpr size_t maxIndices = 48u << 20;    // per inline mesh
+    static constexpr size_t maxSceneTriangles = 32u << 20;
+};
+
+} // namespace trompe

@@ -1,0 +1,964 @@
+#include "SceneParser.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <initializer_list>
+#include <iterator>
+#include <set>
+#include <sstream>
+#include <utility>
+
+namespace trompe {
+
+// ordered_json keeps members in document order, so problems are listed in the order a reader meets them.
+using json = nlohmann::ordered_json;
+
+std::string escapePointerToken(std::string_view token) {
+    std::string out;
+    out.reserve(token.size());
+    for (char c : token) {
+        if (c == '~') out += "~0";
+        else if (c == '/') out += "~1";
+        else out += c;
+    }
+    return out;
+}
+
+const Material& Scene::materialOf(const Object& object) const {
+    static const Material defaults;
+    if (!object.material) return defaults;
+    auto it = materials.find(*object.material);
+    return it == materials.end() ? defaults : it->second;
+}
+
+namespace {
+
+constexpr size_t maxProblems = 100;
+constexpr int maxDepth = 64;
+
+// ---------------------------------------------------------------------------------------------
+// JSON text → DOM, rejecting duplicate keys and excessive nesting with the byte offset.
+
+struct JsonSyntaxError {
+    std::string detail;
+    size_t offset;
+};
+
+// A char iterator that publishes how far the lexer has read, so that errors found by the
+// parser callback (duplicate keys, depth) can name a byte offset too.
+class CountingIterator {
+public:
+    using iterator_category = std::forward_iterator_tag;
+    using value_type = char;
+    using difference_type = std::ptrdiff_t;
+    using pointer = const char*;
+    using reference = const char&;
+
+    CountingIterator(const char* p, const char* base, size_t* position) : p_(p), base_(base), position_(position) {}
+    reference operator*() const { return *p_; }
+    CountingIterator& operator++() {
+        ++p_;
+        *position_ = size_t(p_ - base_);
+        return *this;
+    }
+    CountingIterator operator++(int) {
+        auto copy = *this;
+        ++*this;
+        return copy;
+    }
+    bool operator==(const CountingIterator& other) const { return p_ == other.p_; }
+    bool operator!=(const CountingIterator& other) const { return p_ != other.p_; }
+
+private:
+    const char* p_;
+    const char* base_;
+    size_t* position_;
+};
+
+std::variant<json, JsonSyntaxError> parseJson(std::string_view text) {
+    size_t position = 0;
+    std::vector<std::set<std::string>> keyStack;
+    std::optional<JsonSyntaxError> callbackError;
+    auto callback = [&](int depth, json::parse_event_t event, json& parsed) -> bool {
+        if (callbackError) return false;
+        switch (event) {
+        case json::parse_event_t::object_start:
+        case json::parse_event_t::array_start:
+            if (depth >= maxDepth) {
+                callbackError = JsonSyntaxError{"nesting deeper than " + std::to_string(maxDepth) + " levels", position};
+                throw std::runtime_error("depth");
+            }
+            if (event == json::parse_event_t::object_start) keyStack.emplace_back();
+            break;
+        case json::parse_event_t::object_end:
+            if (!keyStack.empty()) keyStack.pop_back();
+            break;
+        case json::parse_event_t::key:
+            if (!keyStack.empty() && !keyStack.back().insert(parsed.get<std::string>()).second) {
+                callbackError = JsonSyntaxError{"duplicate key \"" + parsed.get<std::string>() + "\"", position};
+                throw std::runtime_error("duplicate");
+            }
+            break;
+        default:
+            break;
+        }
+        return true;
+    };
+    const char* base = text.data();
+    CountingIterator first(base, base, &position), last(base + text.size(), base, &position);
+    try {
+        return json::parse(first, last, callback, /*allow_exceptions=*/true, /*ignore_comments=*/false);
+    } catch (const json::parse_error& e) {
+        std::string what = e.what();
+        // nlohmann prefixes "[json.exception.parse_error.101] parse error at line 1, column 2: "
+        auto colon = what.find(": ");
+        std::string detail = colon == std::string::npos ? what : what.substr(colon + 2);
+        size_t offset = e.byte == 0 ? 0 : e.byte - 1;
+        return JsonSyntaxError{"not valid JSON: " + detail, offset};
+    } catch (const json::out_of_range& e) {
+        return JsonSyntaxError{"not valid JSON: a number is out of the range of a double", position};
+    } catch (const std::runtime_error&) {
+        if (callbackError) return *callbackError;
+        return JsonSyntaxError{"not valid JSON", position};
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Validation: every reader reports into one Problems list and keeps going, so that a client
+// sees everything wrong at once.
+
+class Problems {
+public:
+    void add(std::string pointer, std::string detail, bool unsupported = false) {
+        if (!unsupported) allUnsupported_ = false;
+        if (list_.size() >= maxProblems) return;
+        list_.push_back({std::move(pointer), std::move(detail)});
+    }
+    bool empty() const { return list_.empty(); }
+    std::vector<Problem>& list() { return list_; }
+    bool allUnsupported() const { return allUnsupported_ && !list_.empty(); }
+
+private:
+    std::vector<Problem> list_;
+    bool allUnsupported_ = true;
+};
+
+std::string join(const std::string& pointer, std::string_view key) { return pointer + "/" + escapePointerToken(key); }
+std::string join(const std::string& pointer, size_t index) { return pointer + "/" + std::to_string(index); }
+
+// "/meshes/ball/radius" → "meshes/ball/radius", for messages that name the place.
+std::string place(const std::string& pointer) { return pointer.empty() ? "scene" : pointer.substr(1); }
+
+const char* typeName(const json& v) {
+    switch (v.type()) {
+    case json::value_t::null: return "null";
+    case json::value_t::boolean: return "a boolean";
+    case json::value_t::string: return "a string";
+    case json::value_t::array: return "an array";
+    case json::value_t::object: return "an object";
+    case json::value_t::binary: return "binary";
+    case json::value_t::discarded: return "discarded";
+    default: return "a number";
+    }
+}
+
+std::string formatNumber(double x) {
+    std::ostringstream s;
+    s << x;
+    return s.str();
+}
+
+template <class E>
+using EnumTable = std::initializer_list<std::pair<const char*, E>>;
+
+template <class E>
+std::string enumChoices(EnumTable<E> table) {
+    std::string out;
+    for (auto& [name, value] : table) {
+        if (!out.empty()) out += ", ";
+        out += '"';
+        out += name;
+        out += '"';
+    }
+    return out;
+}
+
+bool isInteger(const json& v) {
+    if (v.is_number_integer()) return true;
+    if (!v.is_number_float()) return false;
+    double d = v.get<double>();
+    return std::isfinite(d) && d == std::floor(d) && std::fabs(d) < 9.0e15;
+}
+
+// Reads the fields of one JSON object; reports unknown keys once at construction.
+class ObjectReader {
+public:
+    ObjectReader(Problems& problems, const json& value, std::string pointer, std::initializer_list<const char*> allowed)
+        : problems_(problems), value_(value), pointer_(std::move(pointer)) {
+        ok_ = value.is_object();
+        if (!ok_) {
+            problems_.add(pointer_, place(pointer_) + " must be an object, not " + typeName(value));
+            return;
+        }
+        for (auto& [key, _] : value.items()) {
+            if (key == "$schema" || key == "extras") continue;
+            bool known = std::any_of(allowed.begin(), allowed.end(), [&](const char* k) { return key == k; });
+            if (!known) {
+                std::string choices;
+                for (const char* k : allowed) choices += std::string(choices.empty() ? "" : ", ") + k;
+                problems_.add(join(pointer_, key), place(pointer_) + ": unknown key \"" + key + "\" (expected one of: " + choices + ")");
+            }
+        }
+    }
+
+    bool ok() const { return ok_; }
+    const std::string& pointer() const { return pointer_; }
+    std::string at(std::string_view key) const { return join(pointer_, key); }
+    bool has(const char* key) const { return ok_ && value_.contains(key); }
+    const json& get(const char* key) const { return value_.at(key); }
+
+    bool require(const char* key) {
+        if (!ok_) return false;
+        if (value_.contains(key)) return true;
+        problems_.add(pointer_, place(pointer_) + ": missing required key \"" + key + "\"");
+        return false;
+    }
+
+    bool number(const char* key, double& out, double lo, double hi, bool loExclusive = false) {
+        if (!has(key)) return false;
+        return readNumber(get(key), at(key), out, lo, hi, loExclusive);
+    }
+
+    bool integer(const char* key, int& out, int lo, int hi) {
+        if (!has(key)) return false;
+        return readInteger(problems_, get(key), at(key), out, lo, hi);
+    }
+
+    bool boolean(const char* key, bool& out) {
+        if (!has(key)) return false;
+        const json& v = get(key);
+        if (!v.is_boolean()) {
+            problems_.add(at(key), place(at(key)) + " must be true or false, not " + typeName(v));
+            return false;
+        }
+        out = v.get<bool>();
+        return true;
+    }
+
+    bool string(const char* key, std::string& out) {
+        if (!has(key)) return false;
+        const json& v = get(key);
+        if (!v.is_string()) {
+            problems_.add(at(key), place(at(key)) + " must be a string, not " + typeName(v));
+            return false;
+        }
+        out = v.get<std::string>();
+        return true;
+    }
+
+    template <class E>
+    bool enumeration(const char* key, E& out, EnumTable<E> table) {
+        if (!has(key)) return false;
+        return readEnum(problems_, get(key), at(key), out, table);
+    }
+
+    template <size_t N>
+    bool vector(const char* key, std::array<double, N>& out, double lo = -HUGE_VAL, double hi = HUGE_VAL) {
+        if (!has(key)) return false;
+        return readVector(get(key), at(key), out, lo, hi);
+    }
+
+    template <size_t N>
+    bool readVector(const json& v, const std::string& ptr, std::array<double, N>& out, double lo, double hi) {
+        if (!v.is_array() || v.size() != N) {
+            problems_.add(ptr, place(ptr) + " must be an array of " + std::to_string(N) + " numbers, not " +
+                                   (v.is_array() ? "one of " + std::to_string(v.size()) : std::string(typeName(v))));
+            return false;
+        }
+        bool good = true;
+        std::array<double, N> tmp{};
+        for (size_t i = 0; i < N; ++i) good &= readNumber(v[i], join(ptr, i), tmp[i], lo, hi, false);
+        if (good) out = tmp;
+        return good;
+    }
+
+    bool readNumber(const json& v, const std::string& ptr, double& out, double lo, double hi, bool loExclusive) {
+        if (!v.is_number()) {
+            problems_.add(ptr, place(ptr) + " must be a number, not " + typeName(v));
+            return false;
+        }
+        double d = v.get<double>();
+        if (!std::isfinite(d)) {
+            problems_.add(ptr, place(ptr) + " must be finite");
+            return false;
+        }
+        if (d < lo || d > hi || (loExclusive && d == lo)) {
+            std::string range = std::isinf(hi) ? (loExclusive ? "> " : "≥ ") + formatNumber(lo)
+                                : std::isinf(lo) ? "≤ " + formatNumber(hi)
+                                                 : std::string(loExclusive ? "in (" : "in [") + formatNumber(lo) + ", " + formatNumber(hi) + "]";
+            problems_.add(ptr, place(ptr) + " is " + formatNumber(d) + ", must be " + range);
+            return false;
+        }
+        out = d;
+        return true;
+    }
+
+    static bool readInteger(Problems& problems, const json& v, const std::string& ptr, int& out, int lo, int hi) {
+        if (!v.is_number()) {
+            problems.add(ptr, place(ptr) + " must be an integer, not " + typeName(v));
+            return false;
+        }
+        if (!isInteger(v)) {
+            problems.add(ptr, place(ptr) + " must be an integer, not " + formatNumber(v.get<double>()));
+            return false;
+        }
+        double d = v.get<double>();
+        if (d < lo || d > hi) {
+            problems.add(ptr, place(ptr) + " is " + formatNumber(d) + ", must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+            return false;
+        }
+        out = int(d);
+        return true;
+    }
+
+    template <class E>
+    static bool readEnum(Problems& problems, const json& v, const std::string& ptr, E& out, EnumTable<E> table) {
+        if (v.is_string()) {
+            for (auto& [name, value] : table) {
+                if (v.get<std::string>() == name) {
+                    out = value;
+                    return true;
+                }
+            }
+            problems.add(ptr, place(ptr) + ": unknown value \"" + v.get<std::string>() + "\" (expected one of: " + enumChoices(table) + ")");
+            return false;
+        }
+        problems.add(ptr, place(ptr) + " must be one of " + enumChoices(table) + ", not " + typeName(v));
+        return false;
+    }
+
+    Problems& problems() { return problems_; }
+
+private:
+    Problems& problems_;
+    const json& value_;
+    std::string pointer_;
+    bool ok_ = false;
+};
+
+constexpr double inf = HUGE_VAL;
+
+const EnumTable<ShadingMode> shadingTable = {{"flat", ShadingMode::Flat},   {"gouraud", ShadingMode::Gouraud},
+                                             {"phong", ShadingMode::Phong}, {"toon", ShadingMode::Toon},
+                                             {"unlit", ShadingMode::Unlit}, {"normals", ShadingMode::Normals}};
+
+// Reads a shading mode; toon is part of the format but not of this build yet.
+void readShading(ObjectReader& r, const char* key, std::optional<ShadingMode>& out) {
+    ShadingMode mode{};
+    if (!r.enumeration(key, mode, shadingTable)) return;
+    if (mode == ShadingMode::Toon) {
+        r.problems().add(r.at(key), place(r.at(key)) + ": shading \"toon\" is not supported yet", true);
+        return;
+    }
+    out = mode;
+}
+
+double length(const Vec3& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+
+Vec3 normalized(const Vec3& v) {
+    double l = length(v);
+    return {v[0] / l, v[1] / l, v[2] / l};
+}
+
+Vec3 cross(const Vec3& a, const Vec3& b) {
+    return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+
+// A direction: finite, non-zero, normalised.
+bool readDirection(ObjectReader& r, const char* key, Vec3& out) {
+    Vec3 v{};
+    if (!r.vector(key, v)) return false;
+    if (!(length(v) > 0) || !std::isfinite(length(v))) {
+        r.problems().add(r.at(key), place(r.at(key)) + " must be a non-zero vector");
+        return false;
+    }
+    out = normalized(v);
+    return true;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+void readOutput(Problems& p, const json& v, Output& out) {
+    ObjectReader r(p, v, "/output", {"width", "height", "samples", "background", "channels", "color_space", "png_compression"});
+    if (!r.ok()) return;
+    bool w = r.integer("width", out.width, 1, 8192);
+    bool h = r.integer("height", out.height, 1, 8192);
+    if ((w || h) && int64_t(out.width) * out.height > 16777216)
+        p.add(r.at(h ? "height" : "width"), "output: width × height is " + std::to_string(int64_t(out.width) * out.height) + " pixels, at most 16777216 allowed");
+    if (r.has("samples")) {
+        int s = 1;
+        if (r.integer("samples", s, 1, 4)) {
+            if (s != 1 && s != 4) p.add(r.at("samples"), "output/samples is " + std::to_string(s) + ", must be 1 or 4 (llvmpipe's MSAA modes)");
+            else out.samples = s;
+        }
+    }
+    r.vector("background", out.background, 0, 1);
+    if (r.has("channels")) {
+        int c = 4;
+        if (r.integer("channels", c, 3, 4)) out.channels = c;
+    }
+    r.enumeration<ColorSpace>("color_space", out.colorSpace, {{"linear", ColorSpace::Linear}, {"srgb", ColorSpace::Srgb}});
+    r.enumeration<PngCompression>("png_compression", out.pngCompression,
+                                  {{"fast", PngCompression::Fast}, {"default", PngCompression::Default}, {"small", PngCompression::Small}});
+}
+
+void readNearFar(ObjectReader& r, const char* key, std::optional<double>& out) {
+    if (!r.has(key)) return;
+    const json& v = r.get(key);
+    if (v.is_string()) {
+        if (v.get<std::string>() == "auto") return;
+        r.problems().add(r.at(key), place(r.at(key)) + " must be a number or \"auto\", not \"" + v.get<std::string>() + "\"");
+        return;
+    }
+    double d = 0;
+    if (r.readNumber(v, r.at(key), d, -inf, inf, false)) out = d;
+}
+
+void readCamera(Problems& p, const json& v, Camera& out) {
+    if (!v.is_object()) {
+        ObjectReader(p, v, "/camera", {});
+        return;
+    }
+    // The type decides which keys are allowed, so read it first.
+    if (v.contains("type"))
+        ObjectReader::readEnum<CameraType>(p, v["type"], "/camera/type", out.type,
+                                           {{"perspective", CameraType::Perspective}, {"orthographic", CameraType::Orthographic}});
+    bool perspective = out.type == CameraType::Perspective;
+    ObjectReader r = perspective ? ObjectReader(p, v, "/camera", {"type", "eye", "target", "up", "fov_y", "near", "far"})
+                                 : ObjectReader(p, v, "/camera", {"type", "eye", "target", "up", "height", "near", "far"});
+    bool eye = r.vector("eye", out.eye);
+    bool target = r.vector("target", out.target);
+    r.vector("up", out.up);
+    if (perspective) r.number("fov_y", out.fovY, 1, 179);
+    else r.number("height", out.height, 0, inf, true);
+    readNearFar(r, "near", out.near);
+    readNearFar(r, "far", out.far);
+
+    Vec3 view{out.target[0] - out.eye[0], out.target[1] - out.eye[1], out.target[2] - out.eye[2]};
+    if (length(view) == 0) {
+        p.add(r.at(target || !eye ? "target" : "eye"), "camera: eye and target are the same point, so there is no view direction");
+    } else if (length(out.up) == 0 || length(cross(normalized(view), normalized(out.up))) < 1e-9) {
+        p.add(r.at("up"), "camera/up is parallel to the view direction (or zero)");
+    }
+    if (out.near && out.far && !(*out.near < *out.far)) p.add(r.at("far"), "camera: far (" + formatNumber(*out.far) + ") must exceed near (" + formatNumber(*out.near) + ")");
+    if (perspective && out.near && !(*out.near > 0)) p.add(r.at("near"), "camera/near is " + formatNumber(*out.near) + ", must be > 0 for a perspective camera");
+    if (perspective && out.far && !(*out.far > 0)) p.add(r.at("far"), "camera/far is " + formatNumber(*out.far) + ", must be > 0 for a perspective camera");
+}
+
+void readLight(Problems& p, const json& v, const std::string& ptr, Light& out) {
+    if (!v.is_object()) {
+        ObjectReader(p, v, ptr, {});
+        return;
+    }
+    if (!v.contains("type")) {
+        p.add(ptr, place(ptr) + ": missing required key \"type\"");
+        return;
+    }
+    if (!ObjectReader::readEnum<LightType>(p, v["type"], join(ptr, "type"), out.type,
+                                           {{"ambient", LightType::Ambient}, {"directional", LightType::Directional},
+                                            {"point", LightType::Point}, {"spot", LightType::Spot}}))
+        return;
+    auto reader = [&]() {
+        switch (out.type) {
+        case LightType::Ambient: return ObjectReader(p, v, ptr, {"type", "color", "ambient", "enabled", "space"});
+        case LightType::Directional: return ObjectReader(p, v, ptr, {"type", "direction", "color", "ambient", "enabled", "space"});
+        case LightType::Point: return ObjectReader(p, v, ptr, {"type", "position", "color", "attenuation", "ambient", "enabled", "space"});
+        case LightType::Spot:
+            return ObjectReader(p, v, ptr, {"type", "position", "direction", "cutoff", "exponent", "color", "attenuation", "ambient", "enabled", "space"});
+        }
+        return ObjectReader(p, v, ptr, {});
+    };
+    ObjectReader r = reader();
+    r.vector("color", out.color, 0, inf);
+    r.vector("ambient", out.ambient, 0, inf);
+    r.boolean("enabled", out.enabled);
+    bool view = false;
+    if (r.enumeration<bool>("space", view, {{"world", false}, {"view", true}})) out.viewSpace = view;
+    if (out.type == LightType::Directional || out.type == LightType::Spot) {
+        if (r.require("direction")) readDirection(r, "direction", out.direction);
+    }
+    if (out.type == LightType::Point || out.type == LightType::Spot) {
+        if (r.require("position")) r.vector("position", out.position);
+        if (r.vector("attenuation", out.attenuation, 0, inf) && out.attenuation[0] + out.attenuation[1] + out.attenuation[2] == 0)
+            p.add(r.at("attenuation"), place(r.at("attenuation")) + ": the terms must not all be zero");
+    }
+    if (out.type == LightType::Spot) {
+        if (r.require("cutoff")) r.number("cutoff", out.cutoff, 0, 90);
+        r.number("exponent", out.exponent, 0, 1000);
+    }
+}
+
+void readToon(Problems& p, const json& v, const std::string& ptr, Toon& out) {
+    ObjectReader r(p, v, ptr, {"shadow", "threshold", "highlight", "highlight_threshold", "outline", "outline_width"});
+    if (!r.ok()) return;
+    Vec3 shadow{};
+    if (r.vector("shadow", shadow, 0, 1)) out.shadow = shadow;
+    r.number("threshold", out.threshold, 0, 1);
+    r.vector("highlight", out.highlight, 0, 1);
+    r.number("highlight_threshold", out.highlightThreshold, 0, 1);
+    r.vector("outline", out.outline, 0, 1);
+    r.integer("outline_width", out.outlineWidth, 0, 16);
+}
+
+void readMaterial(Problems& p, const json& v, const std::string& ptr, const json* textures, Material& out) {
+    ObjectReader r(p, v, ptr, {"diffuse", "ambient", "specular", "shininess", "emission", "texture", "combine", "blend_color", "vertex_colors", "toon"});
+    if (!r.ok()) return;
+    r.vector("diffuse", out.diffuse, 0, 1);
+    Vec3 ambient{};
+    if (r.vector("ambient", ambient, 0, 1)) out.ambient = ambient;
+    r.vector("specular", out.specular, 0, 1);
+    r.number("shininess", out.shininess, 0, 1000);
+    r.vector("emission", out.emission, 0, 1);
+    std::string texture;
+    if (r.string("texture", texture)) {
+        if (!textures || !textures->is_object() || !textures->contains(texture))
+            p.add(r.at("texture"), place(r.at("texture")) + ": no texture named \"" + texture + "\" in textures");
+        else
+            p.add(r.at("texture"), place(r.at("texture")) + ": texture mapping is not supported yet", true);
+        out.texture = texture;
+    }
+    r.enumeration<Combine>("combine", out.combine,
+                           {{"modulate", Combine::Modulate}, {"replace", Combine::Replace}, {"blend", Combine::Blend}, {"decal", Combine::Decal}});
+    r.vector("blend_color", out.blendColor, 0, 1);
+    r.enumeration<VertexColors>("vertex_colors", out.vertexColors, {{"multiply", VertexColors::Multiply}, {"ignore", VertexColors::Ignore}});
+    if (r.has("toon")) readToon(p, r.get("toon"), r.at("toon"), out.toon);
+}
+
+// Reads a flat array of numbers whose length is a multiple of `group`; reports the first bad entries.
+bool readFloats(ObjectReader& r, const char* key, size_t group, size_t maxCount, std::vector<float>& out) {
+    const json& v = r.get(key);
+    std::string ptr = r.at(key);
+    if (!v.is_array()) {
+        r.problems().add(ptr, place(ptr) + " must be an array of numbers, not " + typeName(v));
+        return false;
+    }
+    if (v.size() > maxCount) {
+        r.problems().add(ptr, place(ptr) + " has " + std::to_string(v.size()) + " numbers, at most " + std::to_string(maxCount) + " allowed");
+        return false;
+    }
+    if (v.size() % group != 0) {
+        r.problems().add(ptr, place(ptr) + " has " + std::to_string(v.size()) + " numbers, not a multiple of " + std::to_string(group));
+        return false;
+    }
+    out.resize(v.size());
+    int bad = 0;
+    for (size_t i = 0; i < v.size() && bad < 10; ++i) {
+        const json& x = v[i];
+        if (!x.is_number()) {
+            r.problems().add(join(ptr, i), place(join(ptr, i)) + " must be a number, not " + typeName(x));
+            ++bad;
+            continue;
+        }
+        double d = x.get<double>();
+        if (!std::isfinite(d) || std::fabs(d) > 3.0e38) {
+            r.problems().add(join(ptr, i), place(join(ptr, i)) + " is " + formatNumber(d) + ", outside the range of a float");
+            ++bad;
+            continue;
+        }
+        out[i] = float(d);
+    }
+    return bad == 0;
+}
+
+void readInlineMesh(ObjectReader& r, InlineMesh& out) {
+    Problems& p = r.problems();
+    if (!r.require("positions")) return;
+    if (!readFloats(r, "positions", 3, Limits::maxVertices * 3, out.positions)) return;
+    size_t count = out.positions.size() / 3;
+    if (count == 0) {
+        p.add(r.at("positions"), place(r.at("positions")) + " is empty: a mesh needs at least one triangle");
+        return;
+    }
+    if (r.has("indices")) {
+        const json& v = r.get("indices");
+        std::string ptr = r.at("indices");
+        if (!v.is_array()) {
+            p.add(ptr, place(ptr) + " must be an array of integers, not " + typeName(v));
+        } else if (v.size() > Limits::maxIndices) {
+            p.add(ptr, place(ptr) + " has " + std::to_string(v.size()) + " entries, at most " + std::to_string(Limits::maxIndices) + " allowed");
+        } else if (v.size() % 3 != 0 || v.empty()) {
+            p.add(ptr, place(ptr) + " has " + std::to_string(v.size()) + " entries, must be a non-zero multiple of 3 (triangles)");
+        } else {
+            out.indices.resize(v.size());
+            int bad = 0;
+            for (size_t i = 0; i < v.size() && bad < 10; ++i) {
+                const json& x = v[i];
+                std::string at = join(ptr, i);
+                if (!x.is_number() || !isInteger(x) || x.get<double>() < 0) {
+                    p.add(at, place(at) + " must be a non-negative integer");
+                    ++bad;
+                } else if (x.get<double>() >= double(count)) {
+                    p.add(at, place(ptr) + ": index " + formatNumber(x.get<double>()) + " out of range (vertex count " + std::to_string(count) + ")");
+                    ++bad;
+                } else {
+                    out.indices[i] = uint32_t(x.get<double>());
+                }
+            }
+        }
+    } else if (count % 3 != 0) {
+        p.add(r.at("positions"), place(r.at("positions")) + ": without indices the vertex count must be a multiple of 3 (a triangle list), not " + std::to_string(count));
+    }
+    if (r.has("normals") && readFloats(r, "normals", 3, Limits::maxVertices * 3, out.normals)) {
+        if (out.normals.size() != out.positions.size()) {
+            p.add(r.at("normals"), place(r.at("normals")) + " has " + std::to_string(out.normals.size() / 3) + " normals for " + std::to_string(count) + " vertices");
+        } else {
+            int bad = 0;
+            for (size_t i = 0; i < count && bad < 10; ++i) {
+                Vec3 n{out.normals[3 * i], out.normals[3 * i + 1], out.normals[3 * i + 2]};
+                double l = length(n);
+                if (!(l > 1e-30) || !std::isfinite(l)) {
+                    p.add(join(r.at("normals"), 3 * i), place(r.at("normals")) + ": normal " + std::to_string(i) + " is zero");
+                    ++bad;
+                    continue;
+                }
+                for (int k = 0; k < 3; ++k) out.normals[3 * i + k] = float(n[k] / l);
+            }
+        }
+    }
+    if (r.has("uvs") && readFloats(r, "uvs", 2, Limits::maxVertices * 2, out.uvs) && out.uvs.size() / 2 != count)
+        p.add(r.at("uvs"), place(r.at("uvs")) + " has " + std::to_string(out.uvs.size() / 2) + " uv pairs for " + std::to_string(count) + " vertices");
+    if (r.has("colors")) {
+        std::vector<float> colors;
+        if (readFloats(r, "colors", 1, Limits::maxVertices * 4, colors)) {
+            size_t components = colors.size() == 3 * count ? 3 : colors.size() == 4 * count ? 4 : 0;
+            if (components == 0) {
+                p.add(r.at("colors"), place(r.at("colors")) + " has " + std::to_string(colors.size()) + " numbers; RGB or RGBA for " + std::to_string(count) + " vertices needs " +
+                                          std::to_string(3 * count) + " or " + std::to_string(4 * count));
+            } else {
+                auto bad = std::find_if(colors.begin(), colors.end(), [](float c) { return c < 0 || c > 1; });
+                if (bad != colors.end()) {
+                    size_t i = size_t(bad - colors.begin());
+                    p.add(join(r.at("colors"), i), place(join(r.at("colors"), i)) + " is " + formatNumber(*bad) + ", must be in [0, 1]");
+                } else {
+                    out.colors.resize(4 * count);
+                    for (size_t i = 0; i < count; ++i)
+                        for (size_t k = 0; k < 4; ++k) out.colors[4 * i + k] = k < components ? colors[components * i + k] : 1.0f;
+                }
+            }
+        }
+    }
+}
+
+void readPrimitive(Problems& p, const json& v, const std::string& ptr, Primitive& out) {
+    if (!ObjectReader::readEnum<PrimitiveKind>(p, v["primitive"], join(ptr, "primitive"), out.kind,
+                                               {{"sphere", PrimitiveKind::Sphere}, {"cylinder", PrimitiveKind::Cylinder},
+                                                {"cone", PrimitiveKind::Cone}, {"cube", PrimitiveKind::Cube},
+                                                {"plane", PrimitiveKind::Plane}, {"torus", PrimitiveKind::Torus},
+                                                {"house", PrimitiveKind::House}}))
+        return;
+    auto reader = [&]() {
+        switch (out.kind) {
+        case PrimitiveKind::Sphere:
+            return ObjectReader(p, v, ptr, {"primitive", "radius", "slices", "stacks", "compute_normals", "normal_weighting", "crease_angle"});
+        case PrimitiveKind::Cylinder:
+        case PrimitiveKind::Cone:
+            return ObjectReader(p, v, ptr, {"primitive", "radius", "height", "slices", "caps", "compute_normals", "normal_weighting", "crease_angle"});
+        case PrimitiveKind::Cube: return ObjectReader(p, v, ptr, {"primitive", "size", "compute_normals", "normal_weighting", "crease_angle"});
+        case PrimitiveKind::Plane:
+            return ObjectReader(p, v, ptr, {"primitive", "size", "subdivisions", "compute_normals", "normal_weighting", "crease_angle"});
+        case PrimitiveKind::Torus:
+            return ObjectReader(p, v, ptr, {"primitive", "radius", "tube", "slices", "stacks", "compute_normals", "normal_weighting", "crease_angle"});
+        case PrimitiveKind::House: return ObjectReader(p, v, ptr, {"primitive", "compute_normals", "normal_weighting", "crease_angle"});
+        }
+        return ObjectReader(p, v, ptr, {});
+    };
+    ObjectReader r = reader();
+    r.number("radius", out.radius, 0, inf, true);
+    r.number("height", out.height, 0, inf, true);
+    r.number("size", out.size, 0, inf, true);
+    r.number("tube", out.tube, 0, inf, true);
+    r.integer("slices", out.slices, 3, Limits::maxSlices);
+    r.integer("stacks", out.stacks, out.kind == PrimitiveKind::Torus ? 3 : 2, Limits::maxStacks);
+    r.integer("subdivisions", out.subdivisions, 1, Limits::maxSubdivisions);
+    r.boolean("caps", out.caps);
+    if (out.kind == PrimitiveKind::House) p.add(join(ptr, "primitive"), place(join(ptr, "primitive")) + ": the \"house\" primitive is not supported yet", true);
+}
+
+void readMesh(Problems& p, const json& v, const std::string& ptr, Mesh& out) {
+    if (!v.is_object()) {
+        ObjectReader(p, v, ptr, {});
+        return;
+    }
+    if (v.contains("primitive")) {
+        Primitive prim;
+        readPrimitive(p, v, ptr, prim);
+        out.source = prim;
+    } else if (v.contains("format") || v.contains("data")) {
+        ObjectReader r(p, v, ptr, {"format", "data", "compute_normals", "normal_weighting", "crease_angle"});
+        MeshFile file;
+        if (r.require("format") &&
+            r.enumeration<MeshFileFormat>("format", file.format,
+                                          {{"obj", MeshFileFormat::Obj}, {"gltf", MeshFileFormat::Gltf}, {"ply", MeshFileFormat::Ply}, {"stl", MeshFileFormat::Stl}}))
+            p.add(r.at("format"), place(r.at("format")) + ": mesh files are not supported yet", true);
+        if (r.require("data")) r.string("data", file.data);
+        out.source = std::move(file);
+    } else {
+        ObjectReader r(p, v, ptr, {"positions", "indices", "normals", "uvs", "colors", "compute_normals", "normal_weighting", "crease_angle"});
+        InlineMesh mesh;
+        readInlineMesh(r, mesh);
+        out.source = std::move(mesh);
+    }
+    // The keys every kind of mesh shares; unknown keys were reported above.
+    ObjectReader shared(p, json::object(), ptr, {});
+    if (v.contains("compute_normals")) {
+        const json& c = v["compute_normals"];
+        if (!c.is_boolean()) p.add(join(ptr, "compute_normals"), place(join(ptr, "compute_normals")) + " must be true or false, not " + typeName(c));
+        else out.computeNormals = c.get<bool>();
+    }
+    if (v.contains("normal_weighting"))
+        ObjectReader::readEnum<NormalWeighting>(p, v["normal_weighting"], join(ptr, "normal_weighting"), out.normalWeighting,
+                                                {{"uniform", NormalWeighting::Uniform}, {"area", NormalWeighting::Area}, {"angle", NormalWeighting::Angle}});
+    if (v.contains("crease_angle") && shared.readNumber(v["crease_angle"], join(ptr, "crease_angle"), out.creaseAngle, 0, 180, false) &&
+        out.creaseAngle != 180)
+        p.add(join(ptr, "crease_angle"), place(join(ptr, "crease_angle")) + ": crease angles other than 180 are not supported yet", true);
+}
+
+Mat4 multiply(const Mat4& a, const Mat4& b) {
+    Mat4 c{};
+    for (int col = 0; col < 4; ++col)
+        for (int row = 0; row < 4; ++row) {
+            double s = 0;
+            for (int k = 0; k < 4; ++k) s += a[k * 4 + row] * b[col * 4 + k];
+            c[col * 4 + row] = s;
+        }
+    return c;
+}
+
+double determinant3(const Mat4& m) {
+    return m[0] * (m[5] * m[10] - m[9] * m[6]) - m[4] * (m[1] * m[10] - m[9] * m[2]) + m[8] * (m[1] * m[6] - m[5] * m[2]);
+}
+
+Mat4 rotation(const Vec3& axis, double degrees) {
+    double a = degrees * M_PI / 180.0, c = std::cos(a), s = std::sin(a), t = 1 - c;
+    double x = axis[0], y = axis[1], z = axis[2];
+    // glRotate, column-major
+    return {t * x * x + c,     t * x * y + s * z, t * x * z - s * y, 0,
+            t * x * y - s * z, t * y * y + c,     t * y * z + s * x, 0,
+            t * x * z + s * y, t * y * z - s * x, t * z * z + c,     0,
+            0,                 0,                 0,                 1};
+}
+
+Mat4 rotationFromQuaternion(const Vec4& q) {
+    double x = q[0], y = q[1], z = q[2], w = q[3];
+    return {1 - 2 * (y * y + z * z), 2 * (x * y + z * w),     2 * (x * z - y * w),     0,
+            2 * (x * y - z * w),     1 - 2 * (x * x + z * z), 2 * (y * z + x * w),     0,
+            2 * (x * z + y * w),     2 * (y * z - x * w),     1 - 2 * (x * x + y * y), 0,
+            0,                       0,                       0,                       1};
+}
+
+void readTransform(Problems& p, const json& v, const std::string& ptr, Mat4& out) {
+    ObjectReader r(p, v, ptr, {"matrix", "translate", "rotate", "scale"});
+    if (!r.ok()) return;
+    if (r.has("matrix")) {
+        for (const char* other : {"translate", "rotate", "scale"})
+            if (r.has(other)) p.add(r.at(other), place(ptr) + ": \"matrix\" cannot be combined with \"" + other + "\"");
+        Mat4 m{};
+        if (!r.vector("matrix", m)) return;
+        if (m[3] != 0 || m[7] != 0 || m[11] != 0 || m[15] != 1) {
+            p.add(r.at("matrix"), place(r.at("matrix")) + ": the last row (entries 3, 7, 11, 15) must be 0, 0, 0, 1");
+            return;
+        }
+        double det = determinant3(m);
+        if (!(std::fabs(det) > 0) || !std::isfinite(det)) {
+            p.add(r.at("matrix"), place(r.at("matrix")) + ": the matrix is singular (determinant " + formatNumber(det) + ")");
+            return;
+        }
+        out = m;
+        return;
+    }
+    Mat4 t{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    Mat4 rot = t, s = t;
+    Vec3 translate{};
+    if (r.vector("translate", translate)) t[12] = translate[0], t[13] = translate[1], t[14] = translate[2];
+    if (r.has("rotate")) {
+        const json& rv = r.get("rotate");
+        std::string rp = r.at("rotate");
+        if (rv.is_object() && rv.contains("quaternion")) {
+            ObjectReader rr(p, rv, rp, {"quaternion"});
+            Vec4 q{};
+            if (rr.vector("quaternion", q)) {
+                double l = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+                if (!(l > 0)) p.add(rr.at("quaternion"), place(rr.at("quaternion")) + " must be non-zero");
+                else rot = rotationFromQuaternion({q[0] / l, q[1] / l, q[2] / l, q[3] / l});
+            }
+        } else {
+            ObjectReader rr(p, rv, rp, {"axis", "angle"});
+            Vec3 axis{0, 1, 0};
+            double angle = 0;
+            bool a = rr.require("axis") && readDirection(rr, "axis", axis);
+            bool g = rr.require("angle") && rr.number("angle", angle, -inf, inf);
+            if (a && g) rot = rotation(axis, angle);
+        }
+    }
+    if (r.has("scale")) {
+        const json& sv = r.get("scale");
+        Vec3 scale{1, 1, 1};
+        bool good = false;
+        if (sv.is_number()) {
+            double k = 1;
+            good = r.number("scale", k, -inf, inf);
+            scale = {k, k, k};
+        } else {
+            good = r.vector("scale", scale);
+        }
+        if (good && (scale[0] == 0 || scale[1] == 0 || scale[2] == 0)) p.add(r.at("scale"), place(r.at("scale")) + " must be non-zero on every axis");
+        else if (good) s[0] = scale[0], s[5] = scale[1], s[10] = scale[2];
+    }
+    out = multiply(t, multiply(rot, s));
+}
+
+void readUvMapping(Problems& p, const json& v, const std::string& ptr, UvMapping& out) {
+    ObjectReader r(p, v, ptr, {"type", "axis", "center", "evaluate", "scale", "offset"});
+    if (!r.ok()) return;
+    r.enumeration<UvMappingType>("type", out.type,
+                                 {{"given", UvMappingType::Given}, {"planar", UvMappingType::Planar}, {"cylindrical", UvMappingType::Cylindrical},
+                                  {"spherical", UvMappingType::Spherical}, {"box", UvMappingType::Box}});
+    r.enumeration<Axis>("axis", out.axis, {{"x", Axis::X}, {"y", Axis::Y}, {"z", Axis::Z}});
+    if (r.has("center")) {
+        if (r.get("center").is_array()) {
+            if (r.vector("center", out.centerPoint)) out.center = MappingCenter::Point;
+        } else {
+            r.enumeration<MappingCenter>("center", out.center, {{"bbox", MappingCenter::Bbox}, {"centroid", MappingCenter::Centroid}});
+        }
+    }
+    r.enumeration<bool>("evaluate", out.perVertex, {{"fragment", false}, {"vertex", true}});
+    r.vector("scale", out.scale);
+    r.vector("offset", out.offset);
+}
+
+void readObject(Problems& p, const json& v, const std::string& ptr, const Scene& scene, Object& out) {
+    ObjectReader r(p, v, ptr, {"mesh", "material", "transform", "shading", "uv_mapping", "cull", "visible"});
+    if (!r.ok()) return;
+    if (r.require("mesh") && r.string("mesh", out.mesh) && !scene.meshes.count(out.mesh))
+        p.add(r.at("mesh"), place(r.at("mesh")) + ": no mesh named \"" + out.mesh + "\" in meshes");
+    std::string material;
+    if (r.string("material", material)) {
+        if (!scene.materials.count(material)) p.add(r.at("material"), place(r.at("material")) + ": no material named \"" + material + "\" in materials");
+        out.material = material;
+    }
+    if (r.has("transform")) readTransform(p, r.get("transform"), r.at("transform"), out.transform);
+    readShading(r, "shading", out.shading);
+    if (r.has("uv_mapping")) {
+        UvMapping mapping;
+        readUvMapping(p, r.get("uv_mapping"), r.at("uv_mapping"), mapping);
+        out.uvMapping = mapping;
+    }
+    r.enumeration<Cull>("cull", out.cull, {{"none", Cull::None}, {"back", Cull::Back}, {"front", Cull::Front}});
+    r.boolean("visible", out.visible);
+}
+
+std::vector<Light> defaultLights() {
+    Light ambient;
+    ambient.type = LightType::Ambient;
+    ambient.color = {0.1, 0.1, 0.1};
+    Light point;
+    point.type = LightType::Point;
+    point.position = {3, 3, 5};
+    return {ambient, point};
+}
+
+} // namespace
+
+ParseResult parseScene(std::string_view body) {
+    ParseResult result;
+    auto parsed = parseJson(body);
+    if (auto* syntax = std::get_if<JsonSyntaxError>(&parsed)) {
+        result.status = 400;
+        result.problems.push_back({"", syntax->detail + " (at byte " + std::to_string(syntax->offset) + ")"});
+        result.byteOffset = syntax->offset;
+        return result;
+    }
+    const json& doc = std::get<json>(parsed);
+    Problems p;
+    Scene scene;
+    ObjectReader top(p, doc, "", {"version", "output", "camera", "shading", "specular_model", "separate_specular", "lights", "materials", "textures", "meshes", "objects"});
+    if (top.ok()) {
+        if (top.require("version")) {
+            int version = 0;
+            if (top.integer("version", version, 1, 1)) scene.version = version;
+        }
+        if (top.has("output")) readOutput(p, top.get("output"), scene.output);
+        if (top.has("camera")) readCamera(p, top.get("camera"), scene.camera);
+        std::optional<ShadingMode> shading;
+        readShading(top, "shading", shading);
+        if (shading) scene.shading = *shading;
+        top.enumeration<SpecularModel>("specular_model", scene.specularModel, {{"phong", SpecularModel::Phong}, {"blinn", SpecularModel::Blinn}});
+        top.boolean("separate_specular", scene.separateSpecular);
+
+        if (!top.has("lights")) {
+            scene.lights = defaultLights();
+        } else if (!top.get("lights").is_array()) {
+            p.add("/lights", "lights must be an array, not " + std::string(typeName(top.get("lights"))));
+        } else {
+            const json& lights = top.get("lights");
+            if (lights.size() > size_t(Limits::maxLights)) p.add(join("/lights", size_t(Limits::maxLights)), "lights: " + std::to_string(lights.size()) + " lights, at most 16 allowed");
+            for (size_t i = 0; i < lights.size() && i < size_t(Limits::maxLights); ++i) {
+                Light light;
+                readLight(p, lights[i], join("/lights", i), light);
+                scene.lights.push_back(light);
+            }
+        }
+
+        const json* textures = top.has("textures") ? &top.get("textures") : nullptr;
+        if (textures) {
+            if (!textures->is_object()) p.add("/textures", "textures must be an object, not " + std::string(typeName(*textures)));
+            else
+                for (auto& [name, _] : textures->items())
+                    p.add(join("/textures", name), "textures/" + name + ": texture mapping is not supported yet", true);
+        }
+
+        if (top.has("materials")) {
+            const json& materials = top.get("materials");
+            if (!materials.is_object()) p.add("/materials", "materials must be an object, not " + std::string(typeName(materials)));
+            else
+                for (auto& [name, value] : materials.items()) readMaterial(p, value, join("/materials", name), textures, scene.materials[name]);
+        }
+
+        if (top.require("meshes")) {
+            const json& meshes = top.get("meshes");
+            if (!meshes.is_object()) p.add("/meshes", "meshes must be an object, not " + std::string(typeName(meshes)));
+            else
+                for (auto& [name, value] : meshes.items()) readMesh(p, value, join("/meshes", name), scene.meshes[name]);
+        }
+
+        if (top.require("objects")) {
+            const json& objects = top.get("objects");
+            if (!objects.is_array()) {
+                p.add("/objects", "objects must be an array, not " + std::string(typeName(objects)));
+            } else if (objects.size() > Limits::maxObjects) {
+                p.add(join("/objects", Limits::maxObjects), "objects: " + std::to_string(objects.size()) + " objects, at most 100000 allowed");
+            } else {
+                scene.objects.resize(objects.size());
+                for (size_t i = 0; i < objects.size(); ++i) readObject(p, objects[i], join("/objects", i), scene, scene.objects[i]);
+            }
+        }
+    }
+    if (!p.empty()) {
+        result.status = 422;
+        result.unsupported = p.allUnsupported();
+        result.problems = std::move(p.list());
+        return result;
+    }
+    result.scene = std::move(scene);
+    return result;
+}
+
+std::string canonicalSceneJson(std::string_view body) {
+    auto parsed = parseJson(body);
+    if (auto* doc = std::get_if<json>(&parsed)) return doc->dump();
+    return std::string(body);
+}
+
+} // namespace trompe

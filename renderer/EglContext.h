@@ -1,0 +1,33 @@
+// One EGL display and desktop GL 4.5 core context, current on the thread that created it, for its life.
+#pragma once
+
+#include <EGL/egl.h>
+
+#include <string>
+#include <thread>
+
+namespace trompe {
+
+class EglContext {
+public:
+    // Prefers EGL_EXT_platform_device with Mesa's software device, falls back to
+    // EGL_MESA_platform_surfaceless. Throws std::runtime_error when neither gives a context.
+    EglContext();
+    ~EglContext();
+    EglContext(const EglContext&) = delete;
+    EglContext& operator=(const EglContext&) = delete;
+
+    const std::string& renderer() const { return renderer_; }
+    const std::string& platform() const { return platform_; }
+    // GL is only ever called on the thread that owns the context.
+    bool onOwningThread() const { return std::this_thread::get_id() == owner_; }
+
+private:
+    EGLDisplay display_ = EGL_NO_DISPLAY;
+    EGLContext context_ = EGL_NO_CONTEXT;
+    std::string renderer_;
+    std::string platform_;
+    std::thread::id owner_;
+};
+
+} // namespace trompe

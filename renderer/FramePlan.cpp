@@ -1,0 +1,126 @@
+#include "FramePlan.h"
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace trompe {
+
+glm::dmat4 toGlm(const Mat4& m) {
+    glm::dmat4 out;
+    for (int c = 0; c < 4; ++c)
+        for (int r = 0; r < 4; ++r) out[c][r] = m[c * 4 + r];
+    return out;
+}
+
+MeshCache buildMeshes(const Scene& scene) {
+    MeshCache cache;
+    for (const Object& object : scene.objects) {
+        if (!object.visible || cache.count(object.mesh)) continue;
+        cache.emplace(object.mesh, buildMesh(scene.meshes.at(object.mesh)));
+    }
+    return cache;
+}
+
+namespace {
+
+glm::dvec3 vec(const Vec3& v) { return {v[0], v[1], v[2]}; }
+
+// near/far "auto" (SCENE-FORMAT.md, camera): over the 8 transformed bounding-box corners.
+bool autoDepthRange(const Camera& camera, const FramePlan& plan, double& near, double& far) {
+    double zMin = HUGE_VAL, zMax = -HUGE_VAL;
+    for (const PlannedObject& o : plan.objects) {
+        for (int corner = 0; corner < 8; ++corner) {
+            glm::dvec4 p{corner & 1 ? o.mesh->boundsMax[0] : o.mesh->boundsMin[0], corner & 2 ? o.mesh->boundsMax[1] : o.mesh->boundsMin[1],
+                         corner & 4 ? o.mesh->boundsMax[2] : o.mesh->boundsMin[2], 1.0};
+            double z = -(plan.viewRotation * (o.modelFromEye * p)).z;
+            zMin = std::min(zMin, z);
+            zMax = std::max(zMax, z);
+        }
+    }
+    if (plan.objects.empty()) return false;
+    far = zMax + 0.01 * std::fabs(zMax);
+    near = zMin - 0.01 * std::fabs(zMin);
+    if (camera.type == CameraType::Perspective) {
+        if (far <= 0) return false;
+        near = std::max(near, far / 1e4);
+    }
+    if (near >= far) {
+        double widen = 0.01 * std::max(1.0, std::fabs(near));
+        near -= widen;
+        far += widen;
+        if (camera.type == CameraType::Perspective) near = std::max(near, far / 1e4);
+    }
+    return true;
+}
+
+} // namespace
+
+FramePlan planFrame(const Scene& scene, const MeshCache& meshes) {
+    FramePlan plan;
+    const Camera& camera = scene.camera;
+    plan.eye = vec(camera.eye);
+    plan.viewDirection = glm::normalize(vec(camera.target) - plan.eye);
+    plan.viewRotation = glm::lookAt(glm::dvec3(0.0), plan.viewDirection, vec(camera.up));
+    glm::dmat4 viewToWorld = glm::inverse(plan.viewRotation); // view → eye-relative world
+
+    for (size_t i = 0; i < scene.objects.size(); ++i) {
+        const Object& object = scene.objects[i];
+        if (!object.visible) continue;
+        PlannedObject o;
+        o.index = i;
+        o.mesh = &meshes.at(object.mesh);
+        o.model = toGlm(object.transform);
+        // T(−eye)·model, with the translation subtracted directly so large offsets cancel in double.
+        o.modelFromEye = o.model;
+        o.modelFromEye[3] = glm::dvec4(glm::dvec3(o.model[3]) - plan.eye, 1.0);
+        o.normalMatrix = glm::transpose(glm::inverse(glm::dmat3(o.model)));
+        o.mirrored = glm::determinant(glm::dmat3(o.model)) < 0;
+        plan.objects.push_back(o);
+    }
+
+    for (const Light& light : scene.lights) {
+        if (!light.enabled) continue;
+        if (light.type == LightType::Ambient) {
+            plan.ambientLight += vec(light.color);
+            continue;
+        }
+        PlannedLight l{};
+        l.type = light.type;
+        l.color = vec(light.color);
+        l.ambient = vec(light.ambient);
+        l.attenuation = vec(light.attenuation);
+        l.cosCutoff = light.type == LightType::Spot ? std::cos(light.cutoff * M_PI / 180.0) : -2.0;
+        l.exponent = light.type == LightType::Spot ? light.exponent : 0.0;
+        glm::dvec3 position = vec(light.position), direction = vec(light.direction);
+        if (light.viewSpace) {
+            l.position = glm::dvec3(viewToWorld * glm::dvec4(position, 1.0));
+            l.direction = glm::normalize(glm::dvec3(viewToWorld * glm::dvec4(direction, 0.0)));
+        } else {
+            l.position = position - plan.eye;
+            l.direction = direction;
+        }
+        plan.lights.push_back(l);
+    }
+
+    double aspect = double(scene.output.width) / scene.output.height;
+    double near = 0, far = 0;
+    bool haveAuto = autoDepthRange(camera, plan, near, far);
+    if (camera.near) near = *camera.near;
+    if (camera.far) far = *camera.far;
+    if ((!camera.near || !camera.far) && !haveAuto) plan.drawNothing = true;
+    if (!(near < far) || (camera.type == CameraType::Perspective && !(near > 0))) plan.drawNothing = true;
+    if (plan.objects.empty()) plan.drawNothing = true;
+    plan.near = near;
+    plan.far = far;
+    if (camera.type == CameraType::Perspective) {
+        plan.projection = glm::perspective(glm::radians(camera.fovY), aspect, near, far);
+    } else {
+        double h = camera.height / 2, w = h * aspect;
+        plan.projection = glm::ortho(-w, w, -h, h, near, far);
+    }
+    return plan;
+}
+
+} // namespace trompe

@@ -1,0 +1,58 @@
+// What a frame needs before any GL call: meshes built once, camera matrices and near/far, lights in
+// the eye-relative world space the shaders use. Computed in double on the CPU.
+#pragma once
+
+#include "Geometry.h"
+#include "protocol/Scene.h"
+
+#include <glm/glm.hpp>
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace trompe {
+
+// A light as the shaders see it; positions relative to the eye (world orientation), so that
+// scenes far from the origin lose no precision in float.
+struct PlannedLight {
+    LightType type;
+    glm::dvec3 position;  // point, spot (eye-relative)
+    glm::dvec3 direction; // directional, spot: the way the light travels (unit)
+    glm::dvec3 color;
+    glm::dvec3 ambient;
+    glm::dvec3 attenuation;
+    double cosCutoff;
+    double exponent;
+};
+
+struct PlannedObject {
+    size_t index;            // into scene.objects
+    const MeshData* mesh;
+    glm::dmat4 model;        // object → world
+    glm::dmat4 modelFromEye; // object → eye-relative world (T(−eye)·model)
+    glm::dmat3 normalMatrix; // inverse transpose of model's 3×3
+    bool mirrored;           // det < 0: front faces are clockwise
+};
+
+struct FramePlan {
+    bool drawNothing = false;     // nothing visible, or the view volume is empty
+    glm::dmat4 viewRotation{1.0}; // eye-relative world → view (rotation only)
+    glm::dmat4 projection{1.0};
+    glm::dvec3 eye{0.0};
+    glm::dvec3 viewDirection{0, 0, -1}; // world, unit
+    double near = 0.1, far = 100;
+    glm::dvec3 ambientLight{0.0};       // Σ colours of enabled ambient lights
+    std::vector<PlannedLight> lights;   // enabled lights other than ambient ones
+    std::vector<PlannedObject> objects; // visible objects, in array order
+};
+
+// Meshes built from the scene, keyed by name; built once per render.
+using MeshCache = std::map<std::string, MeshData>;
+
+MeshCache buildMeshes(const Scene& scene);
+FramePlan planFrame(const Scene& scene, const MeshCache& meshes);
+
+glm::dmat4 toGlm(const Mat4& m);
+
+} // namespace trompe

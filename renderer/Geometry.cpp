@@ -1,0 +1,257 @@
+#include "Geometry.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <map>
+#include <tuple>
+
+namespace trompe {
+
+namespace {
+
+using D3 = std::array<double, 3>;
+
+D3 sub(const D3& a, const D3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+D3 cross(const D3& a, const D3& b) { return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}; }
+double dot(const D3& a, const D3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+double norm(const D3& a) { return std::sqrt(dot(a, a)); }
+
+class Builder {
+public:
+    explicit Builder(MeshData& mesh) : mesh_(mesh) {}
+
+    uint32_t vertex(const D3& p, const D3& n, double u, double v) {
+        for (int k = 0; k < 3; ++k) mesh_.positions.push_back(float(p[k]));
+        double l = norm(n);
+        for (int k = 0; k < 3; ++k) mesh_.normals.push_back(float(n[k] / l));
+        mesh_.uvs.push_back(float(u));
+        mesh_.uvs.push_back(float(v));
+        return uint32_t(mesh_.positions.size() / 3 - 1);
+    }
+
+    // Emits the triangle {a, b, c}, wound counter-clockwise seen from outside, "outside" being
+    // the side the vertex normals point to.
+    void triangle(uint32_t a, uint32_t b, uint32_t c) {
+        D3 pa = position(a), pb = position(b), pc = position(c);
+        D3 n = cross(sub(pb, pa), sub(pc, pa));
+        D3 outward{};
+        for (uint32_t i : {a, b, c})
+            for (int k = 0; k < 3; ++k) outward[k] += mesh_.normals[3 * i + k];
+        if (dot(n, outward) < 0) std::swap(b, c);
+        mesh_.indices.insert(mesh_.indices.end(), {a, b, c});
+    }
+
+    // A grid quad a = (i, j), b = (i, j+1), c = (i+1, j+1), d = (i+1, j), split along a–c.
+    void quad(uint32_t a, uint32_t b, uint32_t c, uint32_t d, bool dropAbc = false, bool dropAcd = false) {
+        if (!dropAbc) triangle(a, b, c);
+        if (!dropAcd) triangle(a, c, d);
+    }
+
+private:
+    D3 position(uint32_t i) const { return {mesh_.positions[3 * i], mesh_.positions[3 * i + 1], mesh_.positions[3 * i + 2]}; }
+    MeshData& mesh_;
+};
+
+double phiOf(double i, int slices) { return -M_PI + 2 * M_PI * i / slices; }
+
+void sphere(Builder& b, double r, int slices, int stacks) {
+    auto index = [&](int i, int j) { return uint32_t(j * (slices + 1) + i); };
+    for (int j = 0; j <= stacks; ++j) {
+        double theta = M_PI * j / stacks;
+        for (int i = 0; i <= slices; ++i) {
+            double phi = phiOf(i, slices), u = double(i) / slices;
+            // Pole vertices serve one slice each: (i, 0) slice i, (i, stacks) slice i − 1.
+            if (j == 0) phi = phiOf(i + 0.5, slices), u = (i + 0.5) / slices;
+            if (j == stacks) phi = phiOf(i - 0.5, slices), u = (i - 0.5) / slices;
+            D3 n{std::sin(theta) * std::sin(phi), std::cos(theta), std::sin(theta) * std::cos(phi)};
+            if (j == 0) n = {0, 1, 0};
+            if (j == stacks) n = {0, -1, 0};
+            b.vertex({r * n[0], r * n[1], r * n[2]}, n, u, 1.0 - double(j) / stacks);
+        }
+    }
+    for (int j = 0; j < stacks; ++j)
+        for (int i = 0; i < slices; ++i)
+            b.quad(index(i, j), index(i, j + 1), index(i + 1, j + 1), index(i + 1, j), j == stacks - 1, j == 0);
+}
+
+void cylinderOrCone(Builder& b, const Primitive& p, bool cone) {
+    double r = p.radius, h = p.height;
+    int slices = p.slices;
+    uint32_t first = 0;
+    for (int j = 0; j <= 1; ++j) {
+        double y = j == 0 ? h / 2 : -h / 2;
+        for (int i = 0; i <= slices; ++i) {
+            double phi = phiOf(i, slices), u = double(i) / slices;
+            bool apex = cone && j == 0;
+            if (apex) phi = phiOf(i + 0.5, slices), u = (i + 0.5) / slices;
+            D3 n = cone ? D3{h * std::sin(phi), r, h * std::cos(phi)} : D3{std::sin(phi), 0, std::cos(phi)};
+            D3 pos = apex ? D3{0, y, 0} : D3{r * std::sin(phi), y, r * std::cos(phi)};
+            uint32_t v = b.vertex(pos, n, u, (y + h / 2) / h);
+            if (j == 0 && i == 0) first = v;
+        }
+    }
+    auto index = [&](int i, int j) { return first + uint32_t(j * (slices + 1) + i); };
+    for (int i = 0; i < slices; ++i) b.quad(index(i, 0), index(i, 1), index(i + 1, 1), index(i + 1, 0), false, cone);
+    if (!p.caps) return;
+    for (int top = 1; top >= 0; --top) {
+        if (cone && top) continue; // a cone has only its base cap
+        double y = top ? h / 2 : -h / 2;
+        D3 n{0, top ? 1.0 : -1.0, 0};
+        double vs = top ? -1.0 : 1.0; // v = ½ − z/2r on top, ½ + z/2r on the bottom
+        uint32_t centre = b.vertex({0, y, 0}, n, 0.5, 0.5);
+        std::vector<uint32_t> ring;
+        for (int i = 0; i <= slices; ++i) {
+            double phi = phiOf(i, slices), x = r * std::sin(phi), z = r * std::cos(phi);
+            ring.push_back(b.vertex({x, y, z}, n, 0.5 + x / (2 * r), 0.5 + vs * z / (2 * r)));
+        }
+        for (int i = 0; i < slices; ++i) b.triangle(centre, ring[i], ring[i + 1]);
+    }
+}
+
+void cube(Builder& b, double size) {
+    struct Face {
+        D3 n, uDir, vDir;
+    };
+    // Each face reads unmirrored from outside, with uDir × vDir = n: the box mapping of that face.
+    const Face faces[] = {{{1, 0, 0}, {0, 0, -1}, {0, 1, 0}},  {{-1, 0, 0}, {0, 0, 1}, {0, 1, 0}},
+                          {{0, 1, 0}, {1, 0, 0}, {0, 0, -1}},  {{0, -1, 0}, {1, 0, 0}, {0, 0, 1}},
+                          {{0, 0, 1}, {1, 0, 0}, {0, 1, 0}},   {{0, 0, -1}, {-1, 0, 0}, {0, 1, 0}}};
+    double h = size / 2;
+    for (const Face& f : faces) {
+        uint32_t v[2][2];
+        for (int i = 0; i <= 1; ++i)
+            for (int j = 0; j <= 1; ++j) {
+                D3 p{};
+                for (int k = 0; k < 3; ++k) p[k] = f.n[k] * h + f.uDir[k] * size * (i - 0.5) + f.vDir[k] * size * (j - 0.5);
+                v[i][j] = b.vertex(p, f.n, i, j);
+            }
+        b.quad(v[0][0], v[0][1], v[1][1], v[1][0]);
+    }
+}
+
+void plane(Builder& b, double size, int n) {
+    auto index = [&](int i, int j) { return uint32_t(j * (n + 1) + i); };
+    for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) {
+            double u = double(i) / n, v = double(j) / n;
+            b.vertex({size * (u - 0.5), 0, -size * (v - 0.5)}, {0, 1, 0}, u, v);
+        }
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) b.quad(index(i, j), index(i, j + 1), index(i + 1, j + 1), index(i + 1, j));
+}
+
+void torus(Builder& b, double R, double t, int slices, int stacks) {
+    auto index = [&](int i, int j) { return uint32_t(j * (slices + 1) + i); };
+    for (int j = 0; j <= stacks; ++j) {
+        double psi = 2 * M_PI * j / stacks;
+        for (int i = 0; i <= slices; ++i) {
+            double phi = phiOf(i, slices);
+            D3 n{std::cos(psi) * std::sin(phi), std::sin(psi), std::cos(psi) * std::cos(phi)};
+            D3 p{(R + t * std::cos(psi)) * std::sin(phi), t * std::sin(psi), (R + t * std::cos(psi)) * std::cos(phi)};
+            b.vertex(p, n, double(i) / slices, double(j) / stacks);
+        }
+    }
+    for (int j = 0; j < stacks; ++j)
+        for (int i = 0; i < slices; ++i) b.quad(index(i, j), index(i, j + 1), index(i + 1, j + 1), index(i + 1, j));
+}
+
+D3 positionOf(const MeshData& m, uint32_t i) { return {m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]}; }
+
+} // namespace
+
+void MeshData::computeBounds() {
+    boundsMin = {HUGE_VAL, HUGE_VAL, HUGE_VAL};
+    boundsMax = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    for (size_t i = 0; i < positions.size(); i += 3)
+        for (int k = 0; k < 3; ++k) {
+            boundsMin[k] = std::min(boundsMin[k], double(positions[i + k]));
+            boundsMax[k] = std::max(boundsMax[k], double(positions[i + k]));
+        }
+    if (positions.empty()) boundsMin = boundsMax = {0, 0, 0};
+}
+
+MeshData tessellate(const Primitive& p) {
+    MeshData mesh;
+    Builder b(mesh);
+    switch (p.kind) {
+    case PrimitiveKind::Sphere: sphere(b, p.radius, p.slices, p.stacks); break;
+    case PrimitiveKind::Cylinder: cylinderOrCone(b, p, false); break;
+    case PrimitiveKind::Cone: cylinderOrCone(b, p, true); break;
+    case PrimitiveKind::Cube: cube(b, p.size); break;
+    case PrimitiveKind::Plane: plane(b, p.size, p.subdivisions); break;
+    case PrimitiveKind::Torus: torus(b, p.radius, p.tube, p.slices, p.stacks); break;
+    case PrimitiveKind::House: assert(!"house is refused by the parser"); break;
+    }
+    mesh.computeBounds();
+    return mesh;
+}
+
+void computeNormals(MeshData& mesh, NormalWeighting weighting) {
+    size_t count = mesh.vertexCount();
+    // Weld equal positions: each vertex maps to the first vertex with its position.
+    std::map<std::tuple<float, float, float>, uint32_t> firstAt;
+    std::vector<uint32_t> weld(count);
+    for (uint32_t i = 0; i < count; ++i) {
+        auto key = std::make_tuple(mesh.positions[3 * i] + 0.0f, mesh.positions[3 * i + 1] + 0.0f, mesh.positions[3 * i + 2] + 0.0f);
+        weld[i] = firstAt.emplace(key, i).first->second;
+    }
+    std::vector<D3> sum(count, D3{0, 0, 0});
+    std::vector<D3> fallback(count, D3{0, 0, 0});
+    for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+        uint32_t idx[3] = {mesh.indices[t], mesh.indices[t + 1], mesh.indices[t + 2]};
+        D3 p[3] = {positionOf(mesh, idx[0]), positionOf(mesh, idx[1]), positionOf(mesh, idx[2])};
+        D3 n = cross(sub(p[1], p[0]), sub(p[2], p[0]));
+        double area2 = norm(n);
+        if (!(area2 > 0) || !std::isfinite(area2)) continue; // zero-area: no direction to give
+        D3 unit{n[0] / area2, n[1] / area2, n[2] / area2};
+        for (int c = 0; c < 3; ++c) {
+            double w = 1;
+            if (weighting == NormalWeighting::Area) w = area2 / 2;
+            if (weighting == NormalWeighting::Angle) {
+                D3 e1 = sub(p[(c + 1) % 3], p[c]), e2 = sub(p[(c + 2) % 3], p[c]);
+                double l1 = norm(e1), l2 = norm(e2);
+                w = (l1 > 0 && l2 > 0) ? std::acos(std::clamp(dot(e1, e2) / (l1 * l2), -1.0, 1.0)) : 0;
+            }
+            uint32_t v = weld[idx[c]];
+            for (int k = 0; k < 3; ++k) sum[v][k] += w * unit[k];
+            if (norm(fallback[v]) == 0) fallback[v] = unit;
+        }
+    }
+    mesh.normals.assign(3 * count, 0.0f);
+    for (size_t i = 0; i < count; ++i) {
+        uint32_t v = weld[i];
+        D3 n = sum[v];
+        double l = norm(n);
+        // A sum that (nearly) cancels, e.g. two opposite faces, has no reliable direction.
+        if (!(l > 1e-12) || !std::isfinite(l)) n = fallback[v], l = norm(n);
+        if (!(l > 0)) n = {0, 0, 1}, l = 1;
+        for (int k = 0; k < 3; ++k) mesh.normals[3 * i + k] = float(n[k] / l);
+    }
+}
+
+MeshData buildMesh(const Mesh& mesh) {
+    MeshData data;
+    bool hasNormals = true;
+    if (auto* prim = std::get_if<Primitive>(&mesh.source)) {
+        data = tessellate(*prim);
+    } else if (auto* in = std::get_if<InlineMesh>(&mesh.source)) {
+        data.positions = in->positions;
+        data.normals = in->normals;
+        data.uvs = in->uvs;
+        data.colors = in->colors;
+        data.indices = in->indices;
+        if (data.indices.empty()) {
+            data.indices.resize(data.vertexCount());
+            for (size_t i = 0; i < data.indices.size(); ++i) data.indices[i] = uint32_t(i);
+        }
+        hasNormals = !in->normals.empty();
+        data.computeBounds();
+    } else {
+        assert(!"mesh files are refused by the parser");
+    }
+    if (mesh.computeNormals.value_or(!hasNormals)) computeNormals(data, mesh.normalWeighting);
+    return data;
+}
+
+} // namespace trompe

@@ -1,0 +1,371 @@
+#include "GlRenderer.h"
+
+#include "FramePlan.h"
+#include "ShaderSources.h"
+
+#include <glm/gtc/type_ptr.hpp>
+
+#include <algorithm>
+#include <cassert>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+namespace trompe {
+
+struct GlRenderer::Program {
+    gl::Program program;
+    GLint modelFromEye, normalMatrix, viewProjection, viewRotation, viewDirection;
+    GLint ambientLight, shininess, kd, ka, ks, emission;
+    GLint lightPosition, lightDirection, lightColor, lightAmbient, lightAttenuation, lightSpot;
+};
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point start) { return std::chrono::duration<double, std::milli>(Clock::now() - start).count(); }
+
+gl::Shader compile(GLenum stage, const std::string& source) {
+    gl::Shader shader(glCreateShader(stage));
+    const char* text = source.c_str();
+    glShaderSource(shader.get(), 1, &text, nullptr);
+    glCompileShader(shader.get());
+    GLint ok = 0;
+    glGetShaderiv(shader.get(), GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+        char log[4096];
+        glGetShaderInfoLog(shader.get(), sizeof log, nullptr, log);
+        throw std::logic_error(std::string("shader compile failed: ") + log);
+    }
+    return shader;
+}
+
+// Geometry on the GPU for one mesh in one layout (indexed, or de-indexed with face attributes for flat).
+struct GpuMesh {
+    gl::VertexArray vao;
+    gl::Buffer vertices;
+    gl::Buffer indices;
+    GLsizei count = 0;
+    bool indexed = false;
+    bool hasColors = false;
+};
+
+// Interleaved: position, normal, colour; flat adds face normal and centroid.
+GpuMesh upload(const MeshData& mesh, bool flat) {
+    GpuMesh gpu;
+    gpu.vao = gl::createVertexArray();
+    gpu.vertices = gl::createBuffer();
+    gpu.hasColors = !mesh.colors.empty();
+    const int stride = flat ? 16 : 10;
+    std::vector<float> data;
+    auto put = [&](uint32_t v) {
+        data.insert(data.end(), mesh.positions.begin() + 3 * v, mesh.positions.begin() + 3 * v + 3);
+        data.insert(data.end(), mesh.normals.begin() + 3 * v, mesh.normals.begin() + 3 * v + 3);
+        if (gpu.hasColors) data.insert(data.end(), mesh.colors.begin() + 4 * v, mesh.colors.begin() + 4 * v + 4);
+        else data.insert(data.end(), {1.0f, 1.0f, 1.0f, 1.0f});
+    };
+    if (flat) {
+        data.reserve(mesh.indices.size() * stride);
+        for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+            glm::dvec3 p[3];
+            for (int c = 0; c < 3; ++c) {
+                uint32_t v = mesh.indices[t + c];
+                p[c] = {mesh.positions[3 * v], mesh.positions[3 * v + 1], mesh.positions[3 * v + 2]};
+            }
+            glm::dvec3 n = glm::cross(p[1] - p[0], p[2] - p[0]);
+            double l = glm::length(n);
+            n = l > 0 ? n / l : glm::dvec3(0, 0, 1); // zero-area triangles cover no pixel
+            glm::dvec3 centroid = (p[0] + p[1] + p[2]) / 3.0;
+            for (int c = 0; c < 3; ++c) {
+                put(mesh.indices[t + c]);
+                data.insert(data.end(), {float(n.x), float(n.y), float(n.z), float(centroid.x), float(centroid.y), float(centroid.z)});
+            }
+        }
+        gpu.count = GLsizei(mesh.indices.size());
+    } else {
+        data.reserve(mesh.vertexCount() * stride);
+        for (uint32_t v = 0; v < mesh.vertexCount(); ++v) put(v);
+        gpu.indices = gl::createBuffer();
+        glNamedBufferStorage(gpu.indices.get(), GLsizeiptr(mesh.indices.size() * sizeof(uint32_t)), mesh.indices.data(), 0);
+        glVertexArrayElementBuffer(gpu.vao.get(), gpu.indices.get());
+        gpu.count = GLsizei(mesh.indices.size());
+        gpu.indexed = true;
+    }
+    glNamedBufferStorage(gpu.vertices.get(), GLsizeiptr(data.size() * sizeof(float)), data.data(), 0);
+    GLuint vao = gpu.vao.get();
+    glVertexArrayVertexBuffer(vao, 0, gpu.vertices.get(), 0, stride * sizeof(float));
+    const GLint sizes[] = {3, 3, 4, 3, 3};
+    GLuint offset = 0;
+    for (GLuint attribute = 0; attribute < (flat ? 5u : 3u); ++attribute) {
+        glEnableVertexArrayAttrib(vao, attribute);
+        glVertexArrayAttribFormat(vao, attribute, sizes[attribute], GL_FLOAT, GL_FALSE, offset * sizeof(float));
+        glVertexArrayAttribBinding(vao, attribute, 0);
+        offset += GLuint(sizes[attribute]);
+    }
+    return gpu;
+}
+
+bool isZero(const Vec3& v) { return v[0] == 0 && v[1] == 0 && v[2] == 0; }
+
+const char* shadingDefine(ShadingMode mode) {
+    switch (mode) {
+    case ShadingMode::Flat: return "SHADING_FLAT";
+    case ShadingMode::Gouraud: return "SHADING_GOURAUD";
+    case ShadingMode::Phong: return "SHADING_PHONG";
+    case ShadingMode::Unlit: return "SHADING_UNLIT";
+    case ShadingMode::Normals: return "SHADING_NORMALS";
+    case ShadingMode::Toon: break;
+    }
+    assert(!"toon is refused by the parser");
+    return "SHADING_UNLIT";
+}
+
+// The defines that specialise the shaders for one object: code runs only for what it uses.
+std::string definesFor(const Scene& scene, const FramePlan& plan, const Object& object) {
+    ShadingMode mode = scene.shadingOf(object);
+    const Material& material = scene.materialOf(object);
+    bool lit = mode == ShadingMode::Flat || mode == ShadingMode::Gouraud || mode == ShadingMode::Phong;
+    std::string d = std::string("#define ") + shadingDefine(mode) + "\n";
+    size_t lights = lit ? plan.lights.size() : 0;
+    d += "#define NUM_LIGHTS " + std::to_string(lights) + "\n";
+    if (lights > 0 && !isZero(material.specular)) d += "#define HAS_SPECULAR\n";
+    if (scene.specularModel == SpecularModel::Blinn) d += "#define SPECULAR_BLINN\n";
+    if (scene.camera.type == CameraType::Orthographic) d += "#define ORTHOGRAPHIC\n";
+    if (std::any_of(plan.lights.begin(), plan.lights.end(), [](const PlannedLight& l) { return l.ambient != glm::dvec3(0.0); }))
+        d += "#define HAS_LIGHT_AMBIENT\n";
+    if (scene.output.colorSpace == ColorSpace::Srgb) d += "#define SRGB_OUTPUT\n";
+    return d;
+}
+
+void setVec3(GLuint program, GLint location, const glm::dvec3& v) {
+    if (location >= 0) glProgramUniform3f(program, location, float(v.x), float(v.y), float(v.z));
+}
+
+void setVec3(GLuint program, GLint location, const Vec3& v) { setVec3(program, location, glm::dvec3(v[0], v[1], v[2])); }
+
+// IEC 61966-2-1 encode of a linear value in [0, 1].
+double srgbEncode(double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055; }
+
+uint8_t quantize(double c) { return uint8_t(std::floor(255.0 * std::clamp(c, 0.0, 1.0) + 0.5)); }
+
+} // namespace
+
+GlRenderer::GlRenderer() = default;
+GlRenderer::~GlRenderer() = default;
+
+std::string GlRenderer::description() const { return context_.renderer() + " via EGL " + context_.platform(); }
+
+const GlRenderer::Program& GlRenderer::program(const std::string& defines) {
+    assert(context_.onOwningThread() && "GL called off the thread that owns the context");
+    auto it = programs_.find(defines);
+    if (it != programs_.end()) return *it->second;
+    std::string header = "#version 450 core\n" + defines + "#line 1\n";
+    gl::Shader vs = compile(GL_VERTEX_SHADER, header + shaders::lighting + shaders::sceneVert);
+    gl::Shader fs = compile(GL_FRAGMENT_SHADER, header + shaders::lighting + shaders::sceneFrag);
+    auto p = std::make_unique<Program>();
+    p->program = gl::Program(glCreateProgram());
+    GLuint id = p->program.get();
+    glAttachShader(id, vs.get());
+    glAttachShader(id, fs.get());
+    glLinkProgram(id);
+    GLint ok = 0;
+    glGetProgramiv(id, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        char log[4096];
+        glGetProgramInfoLog(id, sizeof log, nullptr, log);
+        throw std::logic_error(std::string("program link failed: ") + log);
+    }
+    auto loc = [&](const char* name) { return glGetUniformLocation(id, name); };
+    p->modelFromEye = loc("uModelFromEye");
+    p->normalMatrix = loc("uNormalMatrix");
+    p->viewProjection = loc("uViewProjection");
+    p->viewRotation = loc("uViewRotation");
+    p->viewDirection = loc("uViewDirection");
+    p->ambientLight = loc("uAmbientLight");
+    p->shininess = loc("uShininess");
+    p->kd = loc("uKd");
+    p->ka = loc("uKa");
+    p->ks = loc("uKs");
+    p->emission = loc("uEmission");
+    p->lightPosition = loc("uLightPosition");
+    p->lightDirection = loc("uLightDirection");
+    p->lightColor = loc("uLightColor");
+    p->lightAmbient = loc("uLightAmbient");
+    p->lightAttenuation = loc("uLightAttenuation");
+    p->lightSpot = loc("uLightSpot");
+    return *programs_.emplace(defines, std::move(p)).first->second;
+}
+
+RenderResult GlRenderer::render(const Scene& scene) {
+    assert(context_.onOwningThread() && "GL called off the thread that owns the context");
+    RenderResult result;
+    const Output& output = scene.output;
+    const int width = output.width, height = output.height;
+    GLint maxSize = 0;
+    glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &maxSize);
+    if (width > maxSize || height > maxSize) {
+        result.error = "output is " + std::to_string(width) + "×" + std::to_string(height) + ", this GL allows at most " + std::to_string(maxSize) + " per side";
+        return result;
+    }
+
+    auto start = Clock::now();
+    MeshCache meshes = buildMeshes(scene);
+    FramePlan plan = planFrame(scene, meshes);
+
+    // 8-bit colour is exact where no unpremultiply or colour-space encode follows the resolve;
+    // otherwise half floats keep the precision for them (SCENE-FORMAT.md, Output).
+    const Vec4& bg = output.background;
+    const bool eightBit = output.colorSpace == ColorSpace::Linear && bg[3] == 1.0;
+    const GLenum colorFormat = eightBit ? GL_RGBA8 : GL_RGBA16F;
+    const bool msaa = output.samples > 1;
+
+    gl::Framebuffer fbo = gl::createFramebuffer();
+    gl::Renderbuffer color = gl::createRenderbuffer(), depth = gl::createRenderbuffer();
+    glNamedRenderbufferStorageMultisample(color.get(), msaa ? output.samples : 0, colorFormat, width, height);
+    glNamedRenderbufferStorageMultisample(depth.get(), msaa ? output.samples : 0, GL_DEPTH_COMPONENT32F, width, height);
+    glNamedFramebufferRenderbuffer(fbo.get(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color.get());
+    glNamedFramebufferRenderbuffer(fbo.get(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth.get());
+    if (glGetError() == GL_OUT_OF_MEMORY || glCheckNamedFramebufferStatus(fbo.get(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+        result.error = "could not allocate a " + std::to_string(width) + "×" + std::to_string(height) + " framebuffer";
+        return result;
+    }
+
+    // One GPU mesh per (mesh, layout) the visible objects use.
+    std::map<std::pair<const MeshData*, bool>, GpuMesh> gpuMeshes;
+    if (!plan.drawNothing)
+        for (const PlannedObject& o : plan.objects) {
+            bool flat = scene.shadingOf(scene.objects[o.index]) == ShadingMode::Flat;
+            auto key = std::make_pair(o.mesh, flat);
+            if (!gpuMeshes.count(key)) gpuMeshes.emplace(key, upload(*o.mesh, flat));
+        }
+    glFinish();
+    result.timings.uploadMs = msSince(start);
+
+    start = Clock::now();
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo.get());
+    glViewport(0, 0, width, height);
+    // Premultiplied, so that the MSAA resolve averages coverage as the format says.
+    glClearColor(float(bg[0] * bg[3]), float(bg[1] * bg[3]), float(bg[2] * bg[3]), float(bg[3]));
+    glClearDepth(1.0);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    if (msaa) glEnable(GL_MULTISAMPLE);
+
+    if (!plan.drawNothing) {
+        glm::dmat4 viewProjection = plan.projection * plan.viewRotation;
+        glm::mat4 viewProjectionF(viewProjection);
+        glm::mat3 viewRotationF(glm::dmat3(plan.viewRotation));
+        for (const PlannedObject& o : plan.objects) {
+            const Object& object = scene.objects[o.index];
+            const Material& material = scene.materialOf(object);
+            ShadingMode mode = scene.shadingOf(object);
+            const Program& p = program(definesFor(scene, plan, object));
+            GLuint id = p.program.get();
+            glUseProgram(id);
+            glm::mat4 modelFromEye(o.modelFromEye);
+            glm::mat3 normalMatrix(o.normalMatrix);
+            glProgramUniformMatrix4fv(id, p.modelFromEye, 1, GL_FALSE, glm::value_ptr(modelFromEye));
+            glProgramUniformMatrix3fv(id, p.normalMatrix, 1, GL_FALSE, glm::value_ptr(normalMatrix));
+            glProgramUniformMatrix4fv(id, p.viewProjection, 1, GL_FALSE, glm::value_ptr(viewProjectionF));
+            if (p.viewRotation >= 0) glProgramUniformMatrix3fv(id, p.viewRotation, 1, GL_FALSE, glm::value_ptr(viewRotationF));
+            setVec3(id, p.viewDirection, plan.viewDirection);
+            setVec3(id, p.ambientLight, plan.ambientLight);
+            if (p.shininess >= 0) glProgramUniform1f(id, p.shininess, float(material.shininess));
+            setVec3(id, p.kd, material.diffuse);
+            setVec3(id, p.ka, material.ambientColor());
+            setVec3(id, p.ks, material.specular);
+            setVec3(id, p.emission, material.emission);
+            for (size_t i = 0; i < plan.lights.size() && p.lightColor >= 0; ++i) {
+                const PlannedLight& l = plan.lights[i];
+                GLint k = GLint(i);
+                bool directional = l.type == LightType::Directional;
+                glProgramUniform4f(id, p.lightPosition + k, float(l.position.x), float(l.position.y), float(l.position.z), directional ? 0.0f : 1.0f);
+                setVec3(id, p.lightDirection + k, l.direction);
+                setVec3(id, p.lightColor + k, l.color);
+                setVec3(id, p.lightAmbient >= 0 ? p.lightAmbient + k : -1, l.ambient);
+                setVec3(id, p.lightAttenuation + k, l.attenuation);
+                glProgramUniform2f(id, p.lightSpot + k, float(l.cosCutoff), float(l.exponent));
+            }
+            const GpuMesh& gpu = gpuMeshes.at({o.mesh, mode == ShadingMode::Flat});
+            if (!gpu.hasColors || material.vertexColors == VertexColors::Ignore) {
+                glDisableVertexArrayAttrib(gpu.vao.get(), 2);
+                glVertexAttrib4f(2, 1, 1, 1, 1);
+            } else {
+                glEnableVertexArrayAttrib(gpu.vao.get(), 2);
+            }
+            // A mirroring transform turns the outside's counter-clockwise into clockwise.
+            glFrontFace(o.mirrored ? GL_CW : GL_CCW);
+            if (object.cull == Cull::None) {
+                glDisable(GL_CULL_FACE);
+            } else {
+                glEnable(GL_CULL_FACE);
+                glCullFace(object.cull == Cull::Back ? GL_BACK : GL_FRONT);
+            }
+            glBindVertexArray(gpu.vao.get());
+            if (gpu.indexed) glDrawElements(GL_TRIANGLES, gpu.count, GL_UNSIGNED_INT, nullptr);
+            else glDrawArrays(GL_TRIANGLES, 0, gpu.count);
+        }
+        glBindVertexArray(0);
+    }
+    glFinish();
+    result.timings.drawMs = msSince(start);
+
+    start = Clock::now();
+    gl::Framebuffer resolved;
+    gl::Renderbuffer resolvedColor;
+    GLuint readFrom = fbo.get();
+    if (msaa) {
+        resolved = gl::createFramebuffer();
+        resolvedColor = gl::createRenderbuffer();
+        glNamedRenderbufferStorage(resolvedColor.get(), colorFormat, width, height);
+        glNamedFramebufferRenderbuffer(resolved.get(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, resolvedColor.get());
+        glBlitNamedFramebuffer(fbo.get(), resolved.get(), 0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+        readFrom = resolved.get();
+    }
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, readFrom);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    Image& image = result.image;
+    image.width = width;
+    image.height = height;
+    image.channels = output.channels;
+    image.pixels.resize(size_t(width) * height * output.channels);
+    const size_t rowPixels = size_t(width);
+    // glReadPixels gives the bottom row first; PNG row 0 is the top.
+    if (eightBit) {
+        std::vector<uint8_t> rgba(rowPixels * height * 4);
+        glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+        for (int y = 0; y < height; ++y) {
+            const uint8_t* src = rgba.data() + size_t(height - 1 - y) * rowPixels * 4;
+            uint8_t* dst = image.pixels.data() + size_t(y) * rowPixels * output.channels;
+            if (output.channels == 4) std::copy(src, src + rowPixels * 4, dst);
+            else
+                for (size_t x = 0; x < rowPixels; ++x) dst[3 * x] = src[4 * x], dst[3 * x + 1] = src[4 * x + 1], dst[3 * x + 2] = src[4 * x + 2];
+        }
+    } else {
+        std::vector<float> rgba(rowPixels * height * 4);
+        glReadPixels(0, 0, width, height, GL_RGBA, GL_FLOAT, rgba.data());
+        const bool srgb = output.colorSpace == ColorSpace::Srgb;
+        for (int y = 0; y < height; ++y) {
+            const float* src = rgba.data() + size_t(height - 1 - y) * rowPixels * 4;
+            uint8_t* dst = image.pixels.data() + size_t(y) * rowPixels * output.channels;
+            for (size_t x = 0; x < rowPixels; ++x, src += 4, dst += output.channels) {
+                double a = std::clamp(double(src[3]), 0.0, 1.0);
+                for (int c = 0; c < 3; ++c) {
+                    double v = a > 0 ? src[c] / a : bg[c]; // stored unpremultiplied; no coverage: background RGB
+                    v = std::clamp(v, 0.0, 1.0);
+                    dst[c] = quantize(srgb ? srgbEncode(v) : v);
+                }
+                if (output.channels == 4) dst[3] = quantize(a);
+            }
+        }
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    result.timings.readbackMs = msSince(start);
+    if (glGetError() == GL_OUT_OF_MEMORY) result.error = "the GL ran out of memory during the render";
+    return result;
+}
+
+} // namespace trompe

@@ -1,0 +1,32 @@
+// The seam between the service and a rendering backend: a scene in, pixels and stage timings out.
+#pragma once
+
+#include "Image.h"
+#include "protocol/Scene.h"
+
+#include <optional>
+#include <string>
+
+namespace trompe {
+
+struct StageTimings {
+    double uploadMs = 0;   // meshes built and sent to the GPU
+    double drawMs = 0;     // draw calls until the frame is finished
+    double readbackMs = 0; // resolve, read back, convert to 8 bits
+};
+
+struct RenderResult {
+    std::optional<std::string> error; // an expected failure (out of memory, size limits), for a 422/500
+    Image image;
+    StageTimings timings;
+};
+
+class Renderer {
+public:
+    virtual ~Renderer() = default;
+    // Precondition: `scene` passed parseScene (no unsupported features).
+    [[nodiscard]] virtual RenderResult render(const Scene& scene) = 0;
+    virtual std::string description() const = 0;
+};
+
+} // namespace trompe

@@ -1,0 +1,8 @@
+// The GLSL sources under renderer/shaders, embedded at build time (cmake/EmbedText.cmake).
+#pragma once
+
+namespace trompe::shaders {
+extern const char* const lighting;
+extern const char* const sceneVert;
+extern const char* const sceneFrag;
+} // namespace trompe::shaders

@@ -1,0 +1,101 @@
+// The format's lighting (SCENE-FORMAT.md, "Shading, normative"), shared by both stages.
+// Positions are eye-relative world coordinates; N is unit and already two-sided.
+
+struct LightSums {
+    vec3 ambient;  // Σ ambient-light colours + Σ att·spot·light.ambient
+    vec3 diffuse;  // Σ att·spot·C·max(N·L, 0)
+    vec3 specular; // Σ att·spot·C·max(R·V, 0)^shininess, only where N·L > 0
+};
+
+uniform vec3 uAmbientLight;
+uniform float uShininess;
+uniform vec3 uViewDirection; // orthographic: V = −uViewDirection
+
+#if NUM_LIGHTS > 0
+uniform vec4 uLightPosition[NUM_LIGHTS];    // xyz; w = 0: directional
+uniform vec3 uLightDirection[NUM_LIGHTS];   // the way the light travels
+uniform vec3 uLightColor[NUM_LIGHTS];
+uniform vec3 uLightAmbient[NUM_LIGHTS];
+uniform vec3 uLightAttenuation[NUM_LIGHTS]; // constant, linear, quadratic
+uniform vec2 uLightSpot[NUM_LIGHTS];        // cos(cutoff) (−2: not a spot), exponent
+#endif
+
+// x^e with 0⁰ = 1, as the format says.
+float powZero(float x, float e) {
+    return e == 0.0 ? 1.0 : pow(max(x, 0.0), e);
+}
+
+vec3 viewVector(vec3 P) {
+#ifdef ORTHOGRAPHIC
+    return -uViewDirection;
+#else
+    float d = length(P);
+    return d > 0.0 ? -P / d : vec3(0.0, 0.0, 1.0);
+#endif
+}
+
+LightSums lightAt(vec3 P, vec3 N) {
+    LightSums s;
+    s.ambient = uAmbientLight;
+    s.diffuse = vec3(0.0);
+    s.specular = vec3(0.0);
+#if NUM_LIGHTS > 0
+#ifdef HAS_SPECULAR
+    vec3 V = viewVector(P);
+#endif
+    for (int i = 0; i < NUM_LIGHTS; ++i) {
+        vec3 L;
+        float weight = 1.0;
+        if (uLightPosition[i].w == 0.0) {
+            L = -uLightDirection[i];
+        } else {
+            vec3 toLight = uLightPosition[i].xyz - P;
+            float d = length(toLight);
+            // A light exactly on the surface has no direction: treat it as straight above.
+            L = d > 0.0 ? toLight / d : N;
+            vec3 k = uLightAttenuation[i];
+            weight = 1.0 / (k.x + k.y * d + k.z * d * d);
+            if (uLightSpot[i].x > -1.5) {
+                float c = dot(-L, uLightDirection[i]);
+                weight *= c >= uLightSpot[i].x ? powZero(c, uLightSpot[i].y) : 0.0;
+            }
+        }
+#ifdef HAS_LIGHT_AMBIENT
+        s.ambient += weight * uLightAmbient[i];
+#endif
+        float nDotL = dot(N, L);
+        if (nDotL > 0.0) {
+            s.diffuse += weight * uLightColor[i] * nDotL;
+#ifdef HAS_SPECULAR
+#ifdef SPECULAR_BLINN
+            vec3 H = L + V;
+            float hl = length(H);
+            float r = hl > 0.0 ? max(dot(N, H / hl), 0.0) : 0.0;
+#else
+            vec3 R = 2.0 * nDotL * N - L;
+            float r = max(dot(R, V), 0.0);
+#endif
+            s.specular += weight * uLightColor[i] * powZero(r, uShininess);
+#endif
+        }
+    }
+#endif
+    return s;
+}
+
+uniform vec3 uKd;
+uniform vec3 uKa;
+uniform vec3 uKs;
+uniform vec3 uEmission;
+
+vec3 baseColor(LightSums s, vec3 vertexColor) {
+    return uEmission + uKa * vertexColor * s.ambient + uKd * vertexColor * s.diffuse;
+}
+
+vec3 specularColor(LightSums s) {
+#ifdef HAS_SPECULAR
+    return uKs * s.specular;
+#else
+    return vec3(0.0);
+#endif
+}

@@ -1,0 +1,57 @@
+// One fragment of an object: picks the side it faces, finishes the shading mode, clamps.
+
+in vec3 vPosition;
+in vec3 vNormal;
+in vec3 vColor;
+#ifdef SHADING_GOURAUD
+in vec3 vBaseFront;
+in vec3 vSpecularFront;
+in vec3 vBaseBack;
+in vec3 vSpecularBack;
+#endif
+#ifdef SHADING_FLAT
+flat in vec3 vFlatAmbient;
+flat in vec3 vFlatDiffuse;
+flat in vec3 vFlatSpecular;
+flat in vec3 vFlatAmbientBack;
+flat in vec3 vFlatDiffuseBack;
+flat in vec3 vFlatSpecularBack;
+#endif
+
+uniform mat3 uViewRotation; // world → view, for the normals mode
+
+layout(location = 0) out vec4 fragColor;
+
+#ifdef SRGB_OUTPUT
+// The normals mode shows 0.5 + 0.5·N whatever the colour space: undo the encode applied later.
+vec3 srgbDecode(vec3 c) {
+    return mix(c / 12.92, pow((c + 0.055) / 1.055, vec3(2.4)), step(vec3(0.04045), c));
+}
+#endif
+
+void main() {
+    vec3 color;
+#if defined(SHADING_PHONG) || defined(SHADING_NORMALS)
+    vec3 N = normalize(vNormal);
+    if (!gl_FrontFacing) N = -N;
+#endif
+#if defined(SHADING_PHONG)
+    LightSums s = lightAt(vPosition, N);
+    color = baseColor(s, vColor) + specularColor(s);
+#elif defined(SHADING_GOURAUD)
+    color = gl_FrontFacing ? vBaseFront + vSpecularFront : vBaseBack + vSpecularBack;
+#elif defined(SHADING_FLAT)
+    LightSums s;
+    s.ambient = gl_FrontFacing ? vFlatAmbient : vFlatAmbientBack;
+    s.diffuse = gl_FrontFacing ? vFlatDiffuse : vFlatDiffuseBack;
+    color = baseColor(s, vColor) + (gl_FrontFacing ? vFlatSpecular : vFlatSpecularBack);
+#elif defined(SHADING_NORMALS)
+    color = 0.5 + 0.5 * normalize(uViewRotation * N);
+#ifdef SRGB_OUTPUT
+    color = srgbDecode(color);
+#endif
+#else // SHADING_UNLIT
+    color = uKd * vColor;
+#endif
+    fragColor = vec4(clamp(color, 0.0, 1.0), 1.0);
+}

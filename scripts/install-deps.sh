@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Installs what Trompe needs on Debian 12, as root; installs nothing that is already there.
+set -euo pipefail
+packages=(
+  build-essential cmake ninja-build ccache pkg-config git
+  libboost-dev libboost-system-dev nlohmann-json3-dev libglm-dev libopenimageio-dev
+  libegl-dev libegl-mesa0 libgl1-mesa-dri libopengl-dev libgl-dev
+  libgtest-dev googletest
+  python3 python3-jsonschema curl
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "installing: ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi

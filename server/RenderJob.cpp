@@ -1,0 +1,57 @@
+#include "RenderJob.h"
+
+#include "renderer/PngCodec.h"
+
+#include <chrono>
+
+namespace trompe {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point start) { return std::chrono::duration<double, std::milli>(Clock::now() - start).count(); }
+} // namespace
+
+JobResult failureOf(const ParseResult& parsed) {
+    JobResult job;
+    job.status = parsed.status;
+    job.problems = parsed.problems;
+    job.byteOffset = parsed.byteOffset;
+    if (parsed.status == 400) job.title = "The body is not valid JSON";
+    else if (parsed.unsupported) job.title = "The scene uses a feature this build does not support yet";
+    else job.title = "The scene is not valid";
+    return job;
+}
+
+JobResult runJob(Renderer& renderer, std::string_view sceneJson) {
+    auto start = Clock::now();
+    ParseResult parsed = parseScene(sceneJson);
+    double parseMs = msSince(start);
+    if (!parsed.ok()) {
+        JobResult job = failureOf(parsed);
+        job.parseMs = parseMs;
+        return job;
+    }
+    JobResult job;
+    job.parseMs = parseMs;
+    RenderResult rendered = renderer.render(*parsed.scene);
+    job.stages = rendered.timings;
+    if (rendered.error) {
+        job.status = 422;
+        job.title = "The scene cannot be rendered";
+        job.problems.push_back({"/output", *rendered.error});
+        return job;
+    }
+    start = Clock::now();
+    job.png = encodePng(rendered.image, parsed.scene->output.pngCompression);
+    job.encodeMs = msSince(start);
+    job.width = rendered.image.width;
+    job.height = rendered.image.height;
+    if (job.png.empty()) {
+        job.status = 500;
+        job.title = "PNG encoding failed";
+        job.problems.push_back({"", "OpenImageIO could not encode the image"});
+    }
+    return job;
+}
+
+} // namespace trompe

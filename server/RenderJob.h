@@ -1,0 +1,30 @@
+// One render from request body to PNG bytes: what a worker process runs and `trompe render` runs in-process.
+#pragma once
+
+#include "protocol/SceneParser.h"
+#include "renderer/Renderer.h"
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace trompe {
+
+struct JobResult {
+    int status = 200;              // 200, or the HTTP status of the failure (400, 422, 500)
+    std::string title;             // failures: a short summary
+    std::vector<Problem> problems; // failures: every problem, with pointers
+    std::optional<size_t> byteOffset;
+    std::string png;
+    int width = 0, height = 0;
+    double parseMs = 0, encodeMs = 0;
+    StageTimings stages;
+};
+
+[[nodiscard]] JobResult runJob(Renderer& renderer, std::string_view sceneJson);
+
+// The failure of a parse as a JobResult (status, title, problems), so that the server can answer
+// without a worker when validation already fails.
+JobResult failureOf(const ParseResult& parsed);
+
+} // namespace trompe
