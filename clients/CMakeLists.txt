@@ -1,4 +1,4 @@
 # The `trompe` executable: serve, worker, render, validate. Left at build/trompe.
-add_executable(trompe main.cpp stub_tmp.cpp)
-target_link_libraries(trompe PRIVATE trompe_server)
+add_executable(trompe main.cpp)
+target_link_libraries(trompe PRIVATE trompe_commands)
 set_target_properties(trompe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,4 +1,26 @@
 # The service: HTTP (Boost.Beast), routing, problem+json, the worker processes and the render job.
-add_library(trompe_server STATIC RenderJob.cpp)
+set(EXAMPLES_CPP ${CMAKE_CURRENT_BINARY_DIR}/ExamplesData.cpp)
+file(GLOB EXAMPLE_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/*.json)
+add_custom_command(
+  OUTPUT ${EXAMPLES_CPP}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${EXAMPLES_CPP} -DDIR=${PROJECT_SOURCE_DIR}/examples -P ${PROJECT_SOURCE_DIR}/cmake/EmbedExamples.cmake
+  DEPENDS ${EXAMPLE_FILES} ${PROJECT_SOURCE_DIR}/cmake/EmbedExamples.cmake)
+
+find_package(Git QUIET)
+set(TROMPE_BUILD_ID "${PROJECT_VERSION}")
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short=12 HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                  OUTPUT_VARIABLE GIT_HEAD OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(GIT_HEAD)
+    set(TROMPE_BUILD_ID "${PROJECT_VERSION}+${GIT_HEAD}")
+  endif()
+endif()
+
+add_library(trompe_server STATIC RenderJob.cpp WorkerProtocol.cpp WorkerPool.cpp Router.cpp HttpServer.cpp ${EXAMPLES_CPP})
 target_include_directories(trompe_server PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(trompe_server PRIVATE TROMPE_BUILD_ID="${TROMPE_BUILD_ID}")
 target_link_libraries(trompe_server PUBLIC trompe_protocol trompe_renderer Boost::headers Threads::Threads)
+
+# The command implementations linked into build/trompe.
+add_library(trompe_commands STATIC ServeMain.cpp WorkerMain.cpp)
+target_link_libraries(trompe_commands PUBLIC trompe_server)

@@ -1,0 +1,246 @@
+#include "Router.h"
+
+#include "Examples.h"
+#include "Hash.h"
+#include "protocol/Schema.h"
+
+#include <boost/beast/core/detail/base64.hpp>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <random>
+#include <sstream>
+
+namespace trompe {
+
+using nlohmann::json;
+
+namespace {
+
+Response makeResponse(http::status status, std::string contentType, std::string body) {
+    Response res{status, 11};
+    res.set(http::field::content_type, contentType);
+    res.body() = std::move(body);
+    return res;
+}
+
+Response jsonResponse(http::status status, const json& body) { return makeResponse(status, "application/json", body.dump(2) + "\n"); }
+
+std::string trim(std::string_view s) {
+    size_t b = 0, e = s.size();
+    while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
+    while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
+    return std::string(s.substr(b, e - b));
+}
+
+std::string lower(std::string s) {
+    for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return s;
+}
+
+// The media type of a Content-Type, without parameters, lower-cased.
+std::string mediaType(std::string_view contentType) { return lower(trim(contentType.substr(0, contentType.find(';')))); }
+
+struct RouteInfo {
+    const char* path;
+    const char* allow;
+};
+
+// Known paths and their methods, for 405 answers.
+const RouteInfo knownRoutes[] = {{"/v1/render", "POST"},      {"/v1/compare", "POST"}, {"/v1/schema", "GET, HEAD"}, {"/v1/openapi.json", "GET, HEAD"},
+                                 {"/v1/examples", "GET, HEAD"}, {"/healthz", "GET, HEAD"}, {"/readyz", "GET, HEAD"}, {"/metrics", "GET, HEAD"},
+                                 {"/", "GET, HEAD"}};
+
+Response metricsResponse(const Services& s) {
+    std::ostringstream out;
+    out << "# HELP trompe_responses_total HTTP responses by status.\n# TYPE trompe_responses_total counter\n";
+    for (auto& [status, count] : s.metrics.responsesByStatus) out << "trompe_responses_total{status=\"" << status << "\"} " << count << "\n";
+    out << "# HELP trompe_renders_total Renders completed by a worker.\n# TYPE trompe_renders_total counter\n";
+    out << "trompe_renders_total " << s.metrics.renders << "\n";
+    out << "# HELP trompe_render_seconds_total Time workers spent on completed renders.\n# TYPE trompe_render_seconds_total counter\n";
+    out << "trompe_render_seconds_total " << s.metrics.renderSecondsTotal << "\n";
+    if (s.pool) {
+        const auto& c = s.pool->counters();
+        out << "# HELP trompe_workers_started_total Worker processes started.\n# TYPE trompe_workers_started_total counter\n";
+        out << "trompe_workers_started_total " << c.started << "\n";
+        out << "# HELP trompe_worker_crashes_total Workers that died during a job.\n# TYPE trompe_worker_crashes_total counter\n";
+        out << "trompe_worker_crashes_total " << c.crashed << "\n";
+        out << "# HELP trompe_worker_timeouts_total Workers stopped at a render deadline.\n# TYPE trompe_worker_timeouts_total counter\n";
+        out << "trompe_worker_timeouts_total " << c.timedOut << "\n";
+        out << "# HELP trompe_jobs_in_flight Jobs queued or running.\n# TYPE trompe_jobs_in_flight gauge\n";
+        out << "trompe_jobs_in_flight " << s.pool->inFlight() << "\n";
+    }
+    return makeResponse(http::status::ok, "text/plain; version=0.0.4", out.str());
+}
+
+} // namespace
+
+std::string base64Encode(std::string_view data) {
+    namespace b64 = boost::beast::detail::base64;
+    std::string out(b64::encoded_size(data.size()), '\0');
+    out.resize(b64::encode(out.data(), data.data(), data.size()));
+    return out;
+}
+
+Response problemResponse(int status, const std::string& slug, const std::string& title, const std::vector<Problem>& problems, std::optional<size_t> byteOffset) {
+    json body;
+    body["type"] = "urn:trompe:problem:" + slug;
+    body["title"] = title;
+    body["status"] = status;
+    body["detail"] = problems.empty() ? title : problems.front().detail;
+    body["pointer"] = problems.empty() ? "" : problems.front().pointer;
+    if (byteOffset) body["offset"] = *byteOffset;
+    body["errors"] = json::array();
+    for (const Problem& p : problems) body["errors"].push_back({{"pointer", p.pointer}, {"detail", p.detail}});
+    return makeResponse(http::status(status), "application/problem+json", body.dump(2) + "\n");
+}
+
+std::optional<Representation> negotiate(std::string_view accept) {
+    if (trim(accept).empty()) return Representation::Png;
+    // The q of the most specific range matching each candidate (RFC 9110 §12.5.1).
+    auto qualityOf = [&](std::string_view type, std::string_view subtype) {
+        double q = 0;
+        int specificity = -1;
+        std::string_view rest = accept;
+        while (!rest.empty()) {
+            size_t comma = rest.find(',');
+            std::string item(rest.substr(0, comma));
+            rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
+            std::string range = mediaType(item);
+            double itemQ = 1;
+            size_t qPos = lower(item).find(";q=");
+            if (qPos == std::string::npos) qPos = lower(item).find("; q=");
+            if (qPos != std::string::npos) {
+                std::string value = item.substr(item.find('=', qPos) + 1);
+                try {
+                    itemQ = std::clamp(std::stod(value), 0.0, 1.0);
+                } catch (...) {
+                    itemQ = 0;
+                }
+            }
+            size_t slash = range.find('/');
+            if (slash == std::string::npos) continue;
+            std::string t = range.substr(0, slash), st = range.substr(slash + 1);
+            int spec = -1;
+            if (t == type && st == subtype) spec = 2;
+            else if (t == type && st == "*") spec = 1;
+            else if (t == "*" && st == "*") spec = 0;
+            if (spec > specificity) specificity = spec, q = itemQ;
+        }
+        return q;
+    };
+    double png = qualityOf("image", "png"), js = qualityOf("application", "json");
+    if (png <= 0 && js <= 0) return std::nullopt;
+    return js > png ? Representation::Json : Representation::Png;
+}
+
+std::string requestIdFor(const Request& request) {
+    auto it = request.find("X-Request-Id");
+    if (it != request.end()) {
+        std::string_view id(it->value().data(), it->value().size());
+        bool wellFormed = !id.empty() && id.size() <= 128 && std::all_of(id.begin(), id.end(), [](char c) {
+            return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == ':' || c == '-';
+        });
+        if (wellFormed) return std::string(id);
+    }
+    static std::mt19937_64 random{std::random_device{}()};
+    char buffer[17];
+    std::snprintf(buffer, sizeof buffer, "%016llx", static_cast<unsigned long long>(random()));
+    return buffer;
+}
+
+std::variant<Response, RenderRequest> route(Request& request, Services& services) {
+    std::string target(request.target());
+    std::string path = target.substr(0, target.find('?'));
+    http::verb method = request.method();
+    bool get = method == http::verb::get || method == http::verb::head;
+
+    if (path == "/v1/render" && method == http::verb::post) {
+        if (services.draining)
+            return problemResponse(503, "draining", "The service is shutting down", {{"", "the service is draining and takes no new renders; retry on another instance"}});
+        auto type = request.find(http::field::content_type);
+        std::string media = type == request.end() ? "" : mediaType(std::string_view(type->value().data(), type->value().size()));
+        if (media != "application/json")
+            return problemResponse(415, "unsupported-media-type", "The body must be application/json",
+                                   {{"", "Content-Type is \"" + (type == request.end() ? std::string() : std::string(type->value())) + "\", expected application/json"}});
+        auto accept = request.find(http::field::accept);
+        auto representation = negotiate(accept == request.end() ? "" : std::string_view(accept->value().data(), accept->value().size()));
+        if (!representation)
+            return problemResponse(406, "not-acceptable", "No acceptable representation", {{"", "Accept allows neither image/png nor application/json"}});
+        RenderRequest render{std::move(request.body()), *representation};
+        if (services.config.testHooks) {
+            auto hook = request.find("X-Trompe-Test");
+            if (hook != request.end() && hook->value() == "crash") render.kind = JobKind::TestCrash;
+            if (hook != request.end() && hook->value() == "hang") render.kind = JobKind::TestHang;
+        }
+        return render;
+    }
+    if (get && path == "/healthz") return jsonResponse(http::status::ok, {{"status", "ok"}});
+    if (get && path == "/readyz") {
+        bool ready = services.pool && services.pool->ready() && !services.draining;
+        Response res = jsonResponse(ready ? http::status::ok : http::status::service_unavailable,
+                                    {{"status", ready ? "ready" : services.draining ? "draining" : "starting"}});
+        if (!ready) res.set(http::field::retry_after, "1");
+        return res;
+    }
+    if (get && path == "/metrics") return metricsResponse(services);
+    if (get && path == "/v1/schema") return makeResponse(http::status::ok, "application/schema+json", schemaText);
+    if (get && path == "/v1/examples") {
+        json list = json::array();
+        for (const Example& e : examples()) list.push_back({{"name", e.name}, {"href", "/v1/examples/" + e.name}});
+        return jsonResponse(http::status::ok, list);
+    }
+    const std::string examplesPrefix = "/v1/examples/";
+    if (get && path.rfind(examplesPrefix, 0) == 0) {
+        std::string name = path.substr(examplesPrefix.size());
+        for (const Example& e : examples())
+            if (e.name == name) return makeResponse(http::status::ok, "application/json", e.json);
+        return problemResponse(404, "not-found", "No such example", {{"", "there is no example named \"" + name + "\"; GET /v1/examples lists them"}});
+    }
+    for (const RouteInfo& r : knownRoutes) {
+        bool allowed = std::string_view(r.allow).find(std::string(http::to_string(method))) != std::string_view::npos;
+        if (path == r.path && allowed)
+            return problemResponse(501, "not-implemented", "Not implemented yet", {{"", std::string(r.path) + " is part of the API but not implemented in this build yet"}});
+        if (path == r.path || (std::string_view(r.path) == "/v1/examples" && path.rfind(examplesPrefix, 0) == 0)) {
+            Response res = problemResponse(405, "method-not-allowed", "Method not allowed",
+                                           {{"", std::string(http::to_string(method)) + " is not allowed on " + path + " (allowed: " + r.allow + ")"}});
+            res.set(http::field::allow, r.allow);
+            return res;
+        }
+    }
+    return problemResponse(404, "not-found", "Not found", {{"", "no resource at " + path}});
+}
+
+Response renderResponse(const RenderRequest& request, const JobOutcome& outcome, const Services& services) {
+    const JobResult& job = outcome.result;
+    if (job.status != 200) {
+        std::string slug = job.status == 400 ? "invalid-json"
+                           : job.status == 422 ? "invalid-scene"
+                           : job.status == 504 ? "deadline-exceeded"
+                           : job.status == 503 ? "unavailable"
+                                               : "render-failed";
+        Response res = problemResponse(job.status, slug, job.title, job.problems, job.byteOffset);
+        if (job.status == 503) res.set(http::field::retry_after, "1");
+        return res;
+    }
+    char timing[256];
+    std::snprintf(timing, sizeof timing, "parse;dur=%.3f, upload;dur=%.3f, draw;dur=%.3f, readback;dur=%.3f, encode;dur=%.3f", job.parseMs,
+                  job.stages.uploadMs, job.stages.drawMs, job.stages.readbackMs, job.encodeMs);
+    Response res;
+    const char* representation = request.representation == Representation::Png ? "png" : "json";
+    if (request.representation == Representation::Png) {
+        res = makeResponse(http::status::ok, "image/png", job.png);
+    } else {
+        // No timings here: they vary, and the same scene on the same build must give the same bytes.
+        json stats = {{"width", job.width}, {"height", job.height}, {"renderer", outcome.renderer}};
+        res = jsonResponse(http::status::ok, {{"png", "data:image/png;base64," + base64Encode(job.png)}, {"stats", stats}});
+    }
+    res.set(http::field::etag, "\"" + hashHex(services.buildId + "\n" + outcome.sceneHash + "\n" + representation) + "\"");
+    res.set(http::field::vary, "Accept");
+    res.set("Server-Timing", timing);
+    return res;
+}
+
+} // namespace trompe

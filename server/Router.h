@@ -1,0 +1,77 @@
+// Routing as pure functions of a request, testable without sockets or GL.
+#pragma once
+
+#include "RenderJob.h"
+#include "WorkerPool.h"
+
+#include <boost/beast/http.hpp>
+
+#include <atomic>
+#include <map>
+#include <optional>
+#include <string>
+#include <variant>
+
+namespace trompe {
+
+namespace http = boost::beast::http;
+using Request = http::request<http::string_body>;
+using Response = http::response<http::string_body>;
+
+struct ServerConfig {
+    std::string host = "127.0.0.1";
+    unsigned short port = 8080;
+    int workers = 0;          // 0: fit the machine (see defaultWorkers)
+    int lpNumThreads = 0;     // 0: fit the machine
+    size_t maxBodyBytes = 64u << 20;
+    size_t queueLimit = 64;
+    int deadlineMs = 30000;
+    int readTimeoutMs = 30000;
+    bool testHooks = false;   // X-Trompe-Test: crash|hang, for the integration tests only
+};
+
+// Counters for /metrics; the loop thread owns them.
+struct Metrics {
+    std::map<int, uint64_t> responsesByStatus;
+    uint64_t renders = 0;
+    double renderSecondsTotal = 0;
+};
+
+struct Services {
+    const ServerConfig& config;
+    const WorkerPool* pool = nullptr; // null in tests without workers
+    Metrics& metrics;
+    std::string buildId;
+    bool draining = false;
+};
+
+// Every problem+json answer goes through here (RFC 9457, with a JSON Pointer per problem).
+Response problemResponse(int status, const std::string& slug, const std::string& title, const std::vector<Problem>& problems,
+                         std::optional<size_t> byteOffset = std::nullopt);
+
+enum class Representation { Png, Json };
+
+// Content negotiation by q-values between image/png and application/json; ties go to PNG;
+// nullopt when neither is acceptable (406).
+std::optional<Representation> negotiate(std::string_view accept);
+
+// A render the session must hand to the pool.
+struct RenderRequest {
+    std::string body;
+    Representation representation;
+    JobKind kind = JobKind::Render;
+};
+
+// Every endpoint but the render itself; for POST /v1/render, the checks before it (content type,
+// Accept, draining), giving either a RenderRequest or the error response.
+std::variant<Response, RenderRequest> route(Request& request, Services& services);
+
+// The answer to a finished render.
+Response renderResponse(const RenderRequest& request, const JobOutcome& outcome, const Services& services);
+
+// A client's X-Request-Id if it is well-formed (1..128 of [A-Za-z0-9._:-]), else a fresh one.
+std::string requestIdFor(const Request& request);
+
+std::string base64Encode(std::string_view data);
+
+} // namespace trompe

@@ -1,0 +1,88 @@
+// `trompe serve`: configuration from flags and environment, validated once, then the server.
+#include "HttpServer.h"
+
+#include <boost/asio/io_context.hpp>
+
+#include <climits>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <thread>
+#include <unistd.h>
+
+using namespace trompe;
+
+namespace {
+
+const char* serveUsage =
+    "usage: trompe serve [--host H] [--port N] [--workers N] [--lp-threads N] [--deadline-ms N]\n"
+    "                    [--queue N] [--max-body BYTES]\n"
+    "\n"
+    "  --host H          address to listen on (default 127.0.0.1)\n"
+    "  --port N          port (default 8080)\n"
+    "  --workers N       render worker processes (default: fit the cores, at least 2)\n"
+    "  --lp-threads N    LP_NUM_THREADS per worker (default: cores / workers, at least 1)\n"
+    "  --deadline-ms N   a render past this is stopped with 504 (default 30000)\n"
+    "  --queue N         renders that may wait for a worker; beyond, 503 (default 64)\n"
+    "  --max-body BYTES  request body limit; beyond, 413 (default 67108864)\n"
+    "\n"
+    "Environment: TROMPE_TEST_HOOKS=1 enables X-Trompe-Test: crash|hang (tests only).\n";
+
+bool parseInt(const char* text, long lo, long hi, long& out) {
+    char* end = nullptr;
+    long v = std::strtol(text, &end, 10);
+    if (!text[0] || *end || v < lo || v > hi) return false;
+    out = v;
+    return true;
+}
+
+std::string selfExecutable() {
+    char path[PATH_MAX];
+    ssize_t n = readlink("/proc/self/exe", path, sizeof path - 1);
+    if (n <= 0) return "trompe";
+    path[n] = '\0';
+    return path;
+}
+
+} // namespace
+
+int serveCommand(int argc, char** argv) {
+    ServerConfig config;
+    for (int i = 2; i < argc; ++i) {
+        std::string flag = argv[i];
+        if (flag == "--help" || flag == "-h") return std::fputs(serveUsage, stdout), 0;
+        if (i + 1 >= argc) return std::fprintf(stderr, "serve: %s needs a value\n\n%s", flag.c_str(), serveUsage), 2;
+        const char* value = argv[++i];
+        long v = 0;
+        bool ok = true;
+        if (flag == "--host") config.host = value;
+        else if (flag == "--port") ok = parseInt(value, 0, 65535, v), config.port = (unsigned short)v;
+        else if (flag == "--workers") ok = parseInt(value, 1, 256, v), config.workers = int(v);
+        else if (flag == "--lp-threads") ok = parseInt(value, 0, 256, v), config.lpNumThreads = int(v);
+        else if (flag == "--deadline-ms") ok = parseInt(value, 1, 3600000, v), config.deadlineMs = int(v);
+        else if (flag == "--queue") ok = parseInt(value, 0, 100000, v), config.queueLimit = size_t(v);
+        else if (flag == "--max-body") ok = parseInt(value, 1, LONG_MAX, v), config.maxBodyBytes = size_t(v);
+        else return std::fprintf(stderr, "serve: unknown option %s\n\n%s", flag.c_str(), serveUsage), 2;
+        if (!ok) return std::fprintf(stderr, "serve: bad value \"%s\" for %s\n", value, flag.c_str()), 2;
+    }
+    const char* hooks = std::getenv("TROMPE_TEST_HOOKS");
+    config.testHooks = hooks && std::string(hooks) == "1";
+
+    // llvmpipe renders one job per process at a time; processes in parallel use the cores, and
+    // LP_NUM_THREADS splits each render over what is left.
+    int cores = int(std::max(1u, std::thread::hardware_concurrency()));
+    WorkerPoolConfig pool;
+    pool.workers = config.workers > 0 ? config.workers : std::max(2, cores / 2);
+    pool.lpNumThreads = config.lpNumThreads > 0 ? config.lpNumThreads : std::max(1, cores / pool.workers);
+    pool.queueLimit = config.queueLimit;
+    pool.deadline = std::chrono::milliseconds(config.deadlineMs);
+    pool.executable = selfExecutable();
+
+    std::signal(SIGPIPE, SIG_IGN);
+    boost::asio::io_context io(1);
+    HttpServer server(io, config, pool);
+    server.run();
+    return 0;
+}

@@ -1,0 +1,242 @@
+#include "WorkerPool.h"
+
+#include "WorkerProtocol.h"
+
+#include <boost/asio/read.hpp>
+#include <boost/asio/write.hpp>
+
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+extern char** environ;
+
+namespace trompe {
+
+namespace asio = boost::asio;
+using Socket = asio::local::stream_protocol::socket;
+
+struct WorkerPool::Worker {
+    explicit Worker(asio::io_context& io) : socket(io), timer(io), restartTimer(io) {}
+    size_t slot = 0;
+    pid_t pid = -1;
+    Socket socket;
+    asio::steady_timer timer;        // the running job's deadline
+    asio::steady_timer restartTimer; // back-off before respawning a worker that failed to start
+    bool ready = false;
+    bool retired = false;
+    std::string renderer;
+    std::optional<Job> job;
+    uint8_t header[worker::headerSize];
+    std::string payload;
+    std::string outgoing;
+};
+
+WorkerPool::WorkerPool(asio::io_context& io, WorkerPoolConfig config) : io_(io), config_(std::move(config)) {
+    workers_.resize(size_t(std::max(1, config_.workers)));
+    for (size_t i = 0; i < workers_.size(); ++i) spawn(i);
+}
+
+WorkerPool::~WorkerPool() { shutdown(); }
+
+void WorkerPool::spawn(size_t slot) {
+    auto w = std::make_shared<Worker>(io_);
+    w->slot = slot;
+    workers_[slot] = w;
+    int fds[2];
+    if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, fds) != 0) {
+        std::fprintf(stderr, "trompe: socketpair failed: %s\n", std::strerror(errno));
+        return;
+    }
+    // The child's end goes to fd 3 by dup2, which clears close-on-exec there; keep the source
+    // above 3 so that dup2 is never a no-op that would leave the flag set.
+    int childFd = fcntl(fds[1], F_DUPFD_CLOEXEC, 10);
+    ::close(fds[1]);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_adddup2(&actions, childFd, 3);
+    std::vector<std::string> env;
+    for (char** e = environ; *e; ++e)
+        if (std::strncmp(*e, "LP_NUM_THREADS=", 15) != 0) env.emplace_back(*e);
+    env.push_back("LP_NUM_THREADS=" + std::to_string(config_.lpNumThreads));
+    std::vector<char*> envp;
+    for (auto& e : env) envp.push_back(e.data());
+    envp.push_back(nullptr);
+    std::string exe = config_.executable, cmd = "worker", fdFlag = "--fd", fdValue = "3";
+    char* argv[] = {exe.data(), cmd.data(), fdFlag.data(), fdValue.data(), nullptr};
+    // A fresh exec, never a bare fork: the worker initialises EGL in a clean process.
+    int rc = posix_spawn(&w->pid, exe.c_str(), &actions, nullptr, argv, envp.data());
+    posix_spawn_file_actions_destroy(&actions);
+    ::close(childFd);
+    if (rc != 0) {
+        std::fprintf(stderr, "trompe: cannot start worker %s: %s\n", exe.c_str(), std::strerror(rc));
+        ::close(fds[0]);
+        w->pid = -1;
+        return;
+    }
+    ++counters_.started;
+    w->socket.assign(asio::local::stream_protocol(), fds[0]);
+    readHeader(w);
+}
+
+void WorkerPool::readHeader(const std::shared_ptr<Worker>& w) {
+    asio::async_read(w->socket, asio::buffer(w->header), [this, w](boost::system::error_code ec, size_t) {
+        if (w->retired) return;
+        if (ec) return fail(w, 500, "The render worker crashed", "the worker process ended during the render; it has been replaced");
+        auto h = worker::decodeHeader(w->header);
+        if (!h || h->length > (uint64_t(1) << 32)) return fail(w, 500, "The render worker misbehaved", "the worker sent a malformed frame");
+        w->payload.resize(h->length);
+        asio::async_read(w->socket, asio::buffer(w->payload), [this, w, kind = uint32_t(h->kind)](boost::system::error_code ec, size_t) {
+            if (w->retired) return;
+            if (ec) return fail(w, 500, "The render worker crashed", "the worker process ended during the render; it has been replaced");
+            onFrame(w, kind, std::move(w->payload));
+        });
+    });
+}
+
+void WorkerPool::onFrame(const std::shared_ptr<Worker>& w, uint32_t kind, std::string payload) {
+    if (worker::Kind(kind) == worker::Kind::Ready) {
+        w->ready = true;
+        w->renderer = payload;
+        readHeader(w);
+        dispatch();
+        return;
+    }
+    if (worker::Kind(kind) != worker::Kind::Result || !w->job)
+        return fail(w, 500, "The render worker misbehaved", "the worker sent an unexpected frame");
+    w->timer.cancel();
+    JobOutcome outcome;
+    outcome.renderer = w->renderer;
+    if (!worker::decodeResult(payload, outcome.result, outcome.sceneHash))
+        return fail(w, 500, "The render worker misbehaved", "the worker sent a malformed result");
+    ++counters_.completed;
+    Job job = std::move(*w->job);
+    w->job.reset();
+    readHeader(w);
+    job.done(std::move(outcome));
+    dispatch();
+}
+
+void WorkerPool::fail(const std::shared_ptr<Worker>& w, int status, const std::string& title, const std::string& detail) {
+    if (status == 504) ++counters_.timedOut;
+    else ++counters_.crashed;
+    std::optional<Job> job = std::move(w->job);
+    w->job.reset();
+    bool wasReady = w->ready;
+    retire(w);
+    if (!stopping_) {
+        if (wasReady) {
+            spawn(w->slot);
+        } else {
+            // It died before its context was up (no EGL?): retry after a pause, not in a tight loop.
+            auto next = std::make_shared<Worker>(io_);
+            next->slot = w->slot;
+            next->retired = true;
+            workers_[w->slot] = next;
+            next->restartTimer.expires_after(std::chrono::seconds(1));
+            next->restartTimer.async_wait([this, slot = w->slot](boost::system::error_code ec) {
+                if (!ec && !stopping_) spawn(slot);
+            });
+        }
+    }
+    if (job) {
+        JobOutcome outcome;
+        outcome.result.status = status;
+        outcome.result.title = title;
+        outcome.result.problems.push_back({"", detail});
+        job->done(std::move(outcome));
+    }
+    dispatch();
+}
+
+void WorkerPool::retire(const std::shared_ptr<Worker>& w) {
+    w->retired = true;
+    w->ready = false;
+    w->timer.cancel();
+    boost::system::error_code ignored;
+    w->socket.close(ignored);
+    if (w->pid > 0) {
+        ::kill(w->pid, SIGKILL);
+        int status = 0;
+        while (::waitpid(w->pid, &status, 0) < 0 && errno == EINTR) {
+        }
+        w->pid = -1;
+    }
+}
+
+void WorkerPool::dispatch() {
+    for (auto& w : workers_) {
+        if (queue_.empty()) return;
+        if (!w || w->retired || !w->ready || w->job) continue;
+        w->job = std::move(queue_.front());
+        queue_.pop_front();
+        worker::Kind kind = w->job->kind == JobKind::TestCrash ? worker::Kind::Crash
+                            : w->job->kind == JobKind::TestHang ? worker::Kind::Hang
+                                                                : worker::Kind::Render;
+        w->outgoing = worker::encodeHeader(kind, w->job->scene.size()) + w->job->scene;
+        w->job->scene.clear();
+        w->job->scene.shrink_to_fit();
+        asio::async_write(w->socket, asio::buffer(w->outgoing), [this, w](boost::system::error_code ec, size_t) {
+            w->outgoing.clear();
+            if (ec && !w->retired) fail(w, 500, "The render worker crashed", "the worker process ended before taking the job; it has been replaced");
+        });
+        w->timer.expires_after(config_.deadline);
+        w->timer.async_wait([this, w](boost::system::error_code ec) {
+            if (ec || w->retired || !w->job) return;
+            // llvmpipe cannot be interrupted mid-draw: the only way to keep the deadline is to kill the process.
+            fail(w, 504, "The render exceeded its deadline",
+                 "the render took longer than " + std::to_string(config_.deadline.count()) + " ms; its worker was stopped and replaced");
+        });
+    }
+}
+
+bool WorkerPool::submit(std::string scene, JobKind kind, Callback done) {
+    if (stopping_) return false;
+    if (queue_.size() >= config_.queueLimit) return false;
+    queue_.push_back({std::move(scene), kind, std::move(done)});
+    dispatch();
+    return true;
+}
+
+bool WorkerPool::ready() const {
+    for (auto& w : workers_)
+        if (w && w->ready && !w->retired) return true;
+    return false;
+}
+
+size_t WorkerPool::inFlight() const {
+    size_t n = queue_.size();
+    for (auto& w : workers_)
+        if (w && w->job) ++n;
+    return n;
+}
+
+void WorkerPool::shutdown() {
+    if (stopping_) return;
+    stopping_ = true;
+    std::deque<Job> pending;
+    for (auto& w : workers_) {
+        if (!w) continue;
+        w->restartTimer.cancel();
+        if (w->job) pending.push_back(std::move(*w->job));
+        w->job.reset();
+        if (!w->retired) retire(w);
+    }
+    for (Job& job : queue_) pending.push_back(std::move(job));
+    queue_.clear();
+    for (Job& job : pending) {
+        JobOutcome outcome;
+        outcome.result.status = 503;
+        outcome.result.title = "The service is shutting down";
+        outcome.result.problems.push_back({"", "the service stopped before the render could start"});
+        job.done(std::move(outcome));
+    }
+}
+
+} // namespace trompe

@@ -1,0 +1,118 @@
+#include "WorkerProtocol.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cerrno>
+#include <cstring>
+#include <unistd.h>
+
+namespace trompe::worker {
+
+namespace {
+
+void put32(std::string& s, uint32_t v) {
+    for (int i = 0; i < 4; ++i) s += char((v >> (8 * i)) & 0xff);
+}
+void put64(std::string& s, uint64_t v) {
+    for (int i = 0; i < 8; ++i) s += char((v >> (8 * i)) & 0xff);
+}
+uint64_t get(const uint8_t* p, int n) {
+    uint64_t v = 0;
+    for (int i = n - 1; i >= 0; --i) v = (v << 8) | p[i];
+    return v;
+}
+
+bool writeAll(int fd, const char* data, size_t size) {
+    while (size > 0) {
+        ssize_t n = ::write(fd, data, size);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) return false;
+        data += n;
+        size -= size_t(n);
+    }
+    return true;
+}
+
+bool readAll(int fd, char* data, size_t size) {
+    while (size > 0) {
+        ssize_t n = ::read(fd, data, size);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) return false;
+        data += n;
+        size -= size_t(n);
+    }
+    return true;
+}
+
+} // namespace
+
+std::string encodeHeader(Kind kind, uint64_t length) {
+    std::string s;
+    put32(s, magic);
+    put32(s, uint32_t(kind));
+    put64(s, length);
+    return s;
+}
+
+std::optional<Header> decodeHeader(const uint8_t* bytes) {
+    if (get(bytes, 4) != magic) return std::nullopt;
+    return Header{Kind(uint32_t(get(bytes + 4, 4))), get(bytes + 8, 8)};
+}
+
+std::string encodeResult(const JobResult& job, const std::string& sceneHash) {
+    nlohmann::json j;
+    j["status"] = job.status;
+    j["title"] = job.title;
+    j["problems"] = nlohmann::json::array();
+    for (const Problem& p : job.problems) j["problems"].push_back({{"pointer", p.pointer}, {"detail", p.detail}});
+    if (job.byteOffset) j["offset"] = *job.byteOffset;
+    j["width"] = job.width;
+    j["height"] = job.height;
+    j["timings"] = {{"parse", job.parseMs}, {"upload", job.stages.uploadMs}, {"draw", job.stages.drawMs},
+                    {"readback", job.stages.readbackMs}, {"encode", job.encodeMs}};
+    j["scene_hash"] = sceneHash;
+    return j.dump() + "\n" + job.png;
+}
+
+bool decodeResult(const std::string& payload, JobResult& job, std::string& sceneHash) {
+    size_t newline = payload.find('\n');
+    if (newline == std::string::npos) return false;
+    auto j = nlohmann::json::parse(payload.begin(), payload.begin() + std::ptrdiff_t(newline), nullptr, false);
+    if (j.is_discarded() || !j.is_object()) return false;
+    try {
+        job.status = j.at("status").get<int>();
+        job.title = j.at("title").get<std::string>();
+        for (auto& p : j.at("problems")) job.problems.push_back({p.at("pointer").get<std::string>(), p.at("detail").get<std::string>()});
+        if (j.contains("offset")) job.byteOffset = j["offset"].get<size_t>();
+        job.width = j.at("width").get<int>();
+        job.height = j.at("height").get<int>();
+        auto& t = j.at("timings");
+        job.parseMs = t.at("parse").get<double>();
+        job.stages.uploadMs = t.at("upload").get<double>();
+        job.stages.drawMs = t.at("draw").get<double>();
+        job.stages.readbackMs = t.at("readback").get<double>();
+        job.encodeMs = t.at("encode").get<double>();
+        sceneHash = j.at("scene_hash").get<std::string>();
+    } catch (const nlohmann::json::exception&) {
+        return false;
+    }
+    job.png = payload.substr(newline + 1);
+    return true;
+}
+
+bool writeFrame(int fd, Kind kind, const std::string& payload) {
+    std::string header = encodeHeader(kind, payload.size());
+    return writeAll(fd, header.data(), header.size()) && writeAll(fd, payload.data(), payload.size());
+}
+
+bool readFrame(int fd, Kind& kind, std::string& payload, uint64_t maxLength) {
+    uint8_t header[headerSize];
+    if (!readAll(fd, reinterpret_cast<char*>(header), headerSize)) return false;
+    auto h = decodeHeader(header);
+    if (!h || h->length > maxLength) return false;
+    kind = h->kind;
+    payload.resize(h->length);
+    return readAll(fd, payload.data(), payload.size());
+}
+
+} // namespace trompe::worker
