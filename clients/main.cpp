@@ -87,18 +87,28 @@ int renderCommand(int argc, char** argv) {
 
 int validateCommand(int argc, char** argv) {
     if (wantsHelp(argc, argv) || argc < 3) {
-        std::puts("usage: trompe validate SCENE.json\nExits 0 for a valid scene; otherwise prints every problem with its JSON Pointer and exits 1.");
+        std::puts("usage: trompe validate SCENE.json [SCENE.json ...]\n"
+                  "Checks each scene. Exits 0 when all are valid; otherwise prints every problem with its JSON Pointer\n"
+                  "(with several files, each line starts with the file name) and exits 1.");
         return argc < 3 ? 2 : 0;
     }
-    std::string body;
-    if (!readInput(argv[2], body)) return std::fprintf(stderr, "validate: cannot read %s\n", argv[2]), 2;
-    ParseResult parsed = parseScene(body);
-    if (parsed.ok()) {
-        std::puts("valid");
-        return 0;
+    bool allValid = true, many = argc > 3;
+    for (int i = 2; i < argc; ++i) {
+        std::string body;
+        if (!readInput(argv[i], body)) return std::fprintf(stderr, "validate: cannot read %s\n", argv[i]), 2;
+        ParseResult parsed = parseScene(body);
+        std::string prefix = many ? std::string(argv[i]) + ": " : "";
+        if (parsed.ok()) {
+            std::printf("%svalid\n", prefix.c_str());
+            continue;
+        }
+        allValid = false;
+        JobResult failure = failureOf(parsed);
+        std::printf("%s%d %s\n", prefix.c_str(), failure.status, failure.title.c_str());
+        for (const Problem& p : failure.problems)
+            std::fprintf(stderr, "%s  %s: %s\n", prefix.c_str(), p.pointer.empty() ? "(document)" : p.pointer.c_str(), p.detail.c_str());
     }
-    printProblems(failureOf(parsed));
-    return 1;
+    return allValid ? 0 : 1;
 }
 
 } // namespace

@@ -57,7 +57,7 @@ GpuMesh upload(const MeshData& mesh, bool flat) {
     GpuMesh gpu;
     gpu.vao = gl::createVertexArray();
     gpu.vertices = gl::createBuffer();
-    gpu.hasColors = !mesh.colors.empty();
+    gpu.hasColors = !mesh.colors.empty(); // read by the shaders only under HAS_VERTEX_COLORS
     const int stride = flat ? 16 : 10;
     std::vector<float> data;
     auto put = [&](uint32_t v) {
@@ -123,7 +123,8 @@ const char* shadingDefine(ShadingMode mode) {
 }
 
 // The defines that specialise the shaders for one object: code runs only for what it uses.
-std::string definesFor(const Scene& scene, const FramePlan& plan, const Object& object) {
+std::string definesFor(const Scene& scene, const FramePlan& plan, const PlannedObject& planned) {
+    const Object& object = scene.objects[planned.index];
     ShadingMode mode = scene.shadingOf(object);
     const Material& material = scene.materialOf(object);
     bool lit = mode == ShadingMode::Flat || mode == ShadingMode::Gouraud || mode == ShadingMode::Phong;
@@ -136,6 +137,7 @@ std::string definesFor(const Scene& scene, const FramePlan& plan, const Object& 
     if (std::any_of(plan.lights.begin(), plan.lights.end(), [](const PlannedLight& l) { return l.ambient != glm::dvec3(0.0); }))
         d += "#define HAS_LIGHT_AMBIENT\n";
     if (scene.output.colorSpace == ColorSpace::Srgb) d += "#define SRGB_OUTPUT\n";
+    if (!planned.mesh->colors.empty() && material.vertexColors == VertexColors::Multiply) d += "#define HAS_VERTEX_COLORS\n";
     return d;
 }
 
@@ -262,7 +264,7 @@ RenderResult GlRenderer::render(const Scene& scene) {
             const Object& object = scene.objects[o.index];
             const Material& material = scene.materialOf(object);
             ShadingMode mode = scene.shadingOf(object);
-            const Program& p = program(definesFor(scene, plan, object));
+            const Program& p = program(definesFor(scene, plan, o));
             GLuint id = p.program.get();
             glUseProgram(id);
             glm::mat4 modelFromEye(o.modelFromEye);
@@ -290,12 +292,6 @@ RenderResult GlRenderer::render(const Scene& scene) {
                 glProgramUniform2f(id, p.lightSpot + k, float(l.cosCutoff), float(l.exponent));
             }
             const GpuMesh& gpu = gpuMeshes.at({o.mesh, mode == ShadingMode::Flat});
-            if (!gpu.hasColors || material.vertexColors == VertexColors::Ignore) {
-                glDisableVertexArrayAttrib(gpu.vao.get(), 2);
-                glVertexAttrib4f(2, 1, 1, 1, 1);
-            } else {
-                glEnableVertexArrayAttrib(gpu.vao.get(), 2);
-            }
             // A mirroring transform turns the outside's counter-clockwise into clockwise.
             glFrontFace(o.mirrored ? GL_CW : GL_CCW);
             if (object.cull == Cull::None) {

@@ -49,6 +49,10 @@ private:
             return close();
         started_ = Clock::now();
         requestId_ = "-";
+        // Beast compares Content-Length with body_limit while parsing the header, before any body.
+        if (ec == http::error::body_limit)
+            return sendProblemAndClose(413, "payload-too-large", "The body is too large",
+                                       "Content-Length exceeds the limit of " + std::to_string(server_.config().maxBodyBytes) + " bytes");
         if (ec) return sendProblemAndClose(400, "bad-request", "Malformed HTTP request", "the request could not be parsed: " + ec.message());
         const auto& header = parser_->get();
         requestId_ = requestIdFor(header);

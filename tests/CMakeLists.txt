@@ -1,1 +1,27 @@
+# Tiers, as Magnum names them: *Test needs nothing, *GLTest needs a GL context (llvmpipe),
+# *IntegrationTest starts the real build/trompe. `ctest -R GLTest` selects a tier.
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+add_library(trompe_test_support STATIC support/ImageCompare.cpp)
+target_include_directories(trompe_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(trompe_test_support PUBLIC trompe_renderer)
+
+function(trompe_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE trompe_test_support trompe_reference trompe_server GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE TROMPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" TROMPE_BINARY="${PROJECT_BINARY_DIR}/trompe")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+trompe_test(protocol_tests protocol/SceneParserTest.cpp)
+trompe_test(renderer_tests renderer/GeometryTest.cpp renderer/ReferenceTest.cpp)
+trompe_test(renderer_gl_tests renderer/RendererGLTest.cpp)
+trompe_test(server_tests server/RouterTest.cpp server/WorkerProtocolTest.cpp)
+trompe_test(integration_tests integration/ServerIntegrationTest.cpp)
+add_dependencies(integration_tests trompe)
+
+# The JSON Schema and the parser must agree (python3-jsonschema, Draft 2020-12).
+add_test(NAME SchemaAgreementTest
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/protocol/schema_agreement.py
+                 ${PROJECT_BINARY_DIR}/trompe ${PROJECT_SOURCE_DIR}/protocol/scene.schema.json ${PROJECT_SOURCE_DIR}/examples)

@@ -2,7 +2,11 @@
 
 in vec3 vPosition;
 in vec3 vNormal;
+#ifdef HAS_VERTEX_COLORS
 in vec3 vColor;
+#else
+const vec3 vColor = vec3(1.0);
+#endif
 #ifdef SHADING_GOURAUD
 in vec3 vBaseFront;
 in vec3 vSpecularFront;

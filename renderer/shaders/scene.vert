@@ -5,7 +5,7 @@ layout(location = 1) in vec3 aNormal;
 layout(location = 2) in vec4 aColor;      // vertex colour, (1,1,1,1) when the mesh has none
 #ifdef SHADING_FLAT
 layout(location = 3) in vec3 aFaceNormal; // object space, the same on the triangle's three vertices
-layout(location = 4) in vec3 aCentroid;   // object space
+layout(location = 4) in vec3 aCentroid;   // object space (not "centroid": a GLSL keyword)
 #endif
 
 uniform mat4 uModelFromEye; // object → eye-relative world
@@ -14,7 +14,9 @@ uniform mat4 uViewProjection; // eye-relative world → clip
 
 out vec3 vPosition;
 out vec3 vNormal;
+#ifdef HAS_VERTEX_COLORS
 out vec3 vColor;
+#endif
 #ifdef SHADING_GOURAUD
 out vec3 vBaseFront;
 out vec3 vSpecularFront;
@@ -36,21 +38,27 @@ void main() {
     vec4 world = uModelFromEye * vec4(aPosition, 1.0);
     vPosition = world.xyz;
     vNormal = normalize(uNormalMatrix * aNormal);
-    vColor = aColor.rgb;
+#ifdef HAS_VERTEX_COLORS
+    vec3 vertexColor = aColor.rgb;
+    vColor = vertexColor;
+#else
+    // A constant, not an interpolated 1.0 that perspective division could leave at 0.99999994.
+    const vec3 vertexColor = vec3(1.0);
+#endif
     gl_Position = uViewProjection * world;
 #ifdef SHADING_GOURAUD
     LightSums front = lightAt(vPosition, vNormal);
     LightSums back = lightAt(vPosition, -vNormal);
-    vBaseFront = baseColor(front, vColor);
+    vBaseFront = baseColor(front, vertexColor);
     vSpecularFront = specularColor(front);
-    vBaseBack = baseColor(back, vColor);
+    vBaseBack = baseColor(back, vertexColor);
     vSpecularBack = specularColor(back);
 #endif
 #ifdef SHADING_FLAT
-    vec3 centroid = (uModelFromEye * vec4(aCentroid, 1.0)).xyz;
+    vec3 faceCentre = (uModelFromEye * vec4(aCentroid, 1.0)).xyz;
     vec3 faceNormal = normalize(uNormalMatrix * aFaceNormal);
-    LightSums front = lightAt(centroid, faceNormal);
-    LightSums back = lightAt(centroid, -faceNormal);
+    LightSums front = lightAt(faceCentre, faceNormal);
+    LightSums back = lightAt(faceCentre, -faceNormal);
     vFlatAmbient = front.ambient;
     vFlatDiffuse = front.diffuse;
     vFlatSpecular = specularColor(front);

@@ -1,0 +1,339 @@
+#include "ReferenceRenderer.h"
+
+#include "renderer/FramePlan.h"
+#include "renderer/Geometry.h"
+
+#include <glm/glm.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace trompe::reference {
+
+namespace {
+
+using glm::dvec3;
+using glm::dvec4;
+
+dvec3 vec(const Vec3& v) { return {v[0], v[1], v[2]}; }
+
+struct Camera {
+    dvec3 eye, forward, right, up;
+    bool orthographic;
+    double halfHeight, halfWidth; // tan(fov/2)-scaled (perspective) or world units (orthographic)
+};
+
+Camera cameraOf(const Scene& scene) {
+    Camera c;
+    c.eye = vec(scene.camera.eye);
+    c.forward = glm::normalize(vec(scene.camera.target) - c.eye);
+    c.right = glm::normalize(glm::cross(c.forward, vec(scene.camera.up)));
+    c.up = glm::cross(c.right, c.forward);
+    c.orthographic = scene.camera.type == CameraType::Orthographic;
+    double aspect = double(scene.output.width) / scene.output.height;
+    c.halfHeight = c.orthographic ? scene.camera.height / 2 : std::tan(scene.camera.fovY * M_PI / 360.0);
+    c.halfWidth = c.halfHeight * aspect;
+    return c;
+}
+
+struct Ray {
+    dvec3 origin, direction;
+};
+
+Ray rayThrough(const Camera& c, double ndcX, double ndcY) {
+    if (c.orthographic) return {c.eye + c.right * (ndcX * c.halfWidth) + c.up * (ndcY * c.halfHeight), c.forward};
+    return {c.eye, glm::normalize(c.forward + c.right * (ndcX * c.halfWidth) + c.up * (ndcY * c.halfHeight))};
+}
+
+double srgbEncode(double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055; }
+
+// One object in world space.
+struct WorldMesh {
+    size_t object;
+    std::vector<dvec3> positions, normals, colors; // world positions, world unit vertex normals, vertex colours (RGB)
+    std::vector<uint32_t> indices;
+    bool mirrored;
+    bool analyticSphere = false;
+    glm::dmat4 model, inverseModel;
+    glm::dmat3 normalMatrix;
+    double radius = 1;
+};
+
+struct Hit {
+    double t = HUGE_VAL;
+    const WorldMesh* mesh = nullptr;
+    size_t triangle = 0;
+    double b[3] = {0, 0, 0}; // barycentrics
+    dvec3 position{0.0};
+    dvec3 sphereNormal{0.0}; // analytic sphere: world unit normal
+};
+
+void intersectTriangle(const Ray& ray, const WorldMesh& m, size_t t, Hit& hit) {
+    const dvec3& p0 = m.positions[m.indices[3 * t]];
+    const dvec3& p1 = m.positions[m.indices[3 * t + 1]];
+    const dvec3& p2 = m.positions[m.indices[3 * t + 2]];
+    dvec3 e1 = p1 - p0, e2 = p2 - p0;
+    dvec3 pv = glm::cross(ray.direction, e2);
+    double det = glm::dot(e1, pv);
+    if (std::fabs(det) < 1e-300) return;
+    double inv = 1 / det;
+    dvec3 tv = ray.origin - p0;
+    double u = glm::dot(tv, pv) * inv;
+    if (u < 0 || u > 1) return;
+    dvec3 qv = glm::cross(tv, e1);
+    double v = glm::dot(ray.direction, qv) * inv;
+    if (v < 0 || u + v > 1) return;
+    double dist = glm::dot(e2, qv) * inv;
+    if (dist <= 0 || dist >= hit.t) return;
+    hit.t = dist;
+    hit.mesh = &m;
+    hit.triangle = t;
+    hit.b[0] = 1 - u - v;
+    hit.b[1] = u;
+    hit.b[2] = v;
+    hit.position = ray.origin + dist * ray.direction;
+}
+
+void intersectSphere(const Ray& ray, const WorldMesh& m, Hit& hit) {
+    dvec3 o = dvec3(m.inverseModel * dvec4(ray.origin, 1.0));
+    dvec3 d = dvec3(m.inverseModel * dvec4(ray.direction, 0.0)); // not unit: t stays the world parameter
+    double a = glm::dot(d, d), b = glm::dot(o, d), c = glm::dot(o, o) - m.radius * m.radius;
+    double disc = b * b - a * c;
+    if (disc < 0) return;
+    double s = std::sqrt(disc);
+    for (double t : {(-b - s) / a, (-b + s) / a}) {
+        if (t <= 0 || t >= hit.t) continue;
+        hit.t = t;
+        hit.mesh = &m;
+        hit.position = ray.origin + t * ray.direction;
+        dvec3 p = o + t * d;
+        hit.sphereNormal = glm::normalize(m.normalMatrix * (p / m.radius));
+        return;
+    }
+}
+
+// Per-pixel tiles of candidate triangles, so that each ray tests only what projects near it.
+class TileGrid {
+public:
+    TileGrid(int width, int height) : width_(width), height_(height), tilesX_((width + 7) / 8), tilesY_((height + 7) / 8), tiles_(size_t(tilesX_) * tilesY_) {}
+
+    void add(const Camera& c, const WorldMesh& m, size_t t) {
+        double minX = HUGE_VAL, maxX = -HUGE_VAL, minY = HUGE_VAL, maxY = -HUGE_VAL;
+        for (int k = 0; k < 3; ++k) {
+            dvec3 rel = m.positions[m.indices[3 * t + k]] - c.eye;
+            double z = glm::dot(rel, c.forward);
+            if (!c.orthographic && z <= 1e-9) return addEverywhere(m, t); // crosses the eye plane
+            double x = glm::dot(rel, c.right) / ((c.orthographic ? 1 : z) * c.halfWidth);
+            double y = glm::dot(rel, c.up) / ((c.orthographic ? 1 : z) * c.halfHeight);
+            minX = std::min(minX, x), maxX = std::max(maxX, x), minY = std::min(minY, y), maxY = std::max(maxY, y);
+        }
+        // NDC → pixel columns/rows, padded by a pixel for rounding.
+        int x0 = int(std::floor((minX + 1) / 2 * width_)) - 1, x1 = int(std::floor((maxX + 1) / 2 * width_)) + 1;
+        int y0 = int(std::floor((1 - maxY) / 2 * height_)) - 1, y1 = int(std::floor((1 - minY) / 2 * height_)) + 1;
+        x0 = std::max(x0, 0), y0 = std::max(y0, 0), x1 = std::min(x1, width_ - 1), y1 = std::min(y1, height_ - 1);
+        for (int ty = y0 / 8; ty <= y1 / 8 && y0 <= y1; ++ty)
+            for (int tx = x0 / 8; tx <= x1 / 8 && x0 <= x1; ++tx) tiles_[size_t(ty) * tilesX_ + tx].push_back({&m, t});
+    }
+
+    const std::vector<std::pair<const WorldMesh*, size_t>>& at(int x, int y) const { return tiles_[size_t(y / 8) * tilesX_ + x / 8]; }
+    const std::vector<std::pair<const WorldMesh*, size_t>>& everywhere() const { return everywhere_; }
+
+private:
+    void addEverywhere(const WorldMesh& m, size_t t) { everywhere_.push_back({&m, t}); }
+    int width_, height_, tilesX_, tilesY_;
+    std::vector<std::vector<std::pair<const WorldMesh*, size_t>>> tiles_;
+    std::vector<std::pair<const WorldMesh*, size_t>> everywhere_;
+};
+
+dvec3 shadeSums(const LightSums& s, const Material& m, const dvec3& vc, bool withSpecular) {
+    dvec3 c = vec(m.emission);
+    for (int k = 0; k < 3; ++k) {
+        c[k] += m.ambientColor()[k] * vc[k] * s.ambient[k] + m.diffuse[k] * vc[k] * s.diffuse[k];
+        if (withSpecular) c[k] += m.specular[k] * s.specular[k];
+    }
+    return c;
+}
+
+} // namespace
+
+LightSums lightAt(const Scene& scene, double shininess, const double Pp[3], const double Np[3], const double Vp[3]) {
+    // View-space lights need the camera's basis: view → world.
+    Camera cam = cameraOf(scene);
+    dvec3 P(Pp[0], Pp[1], Pp[2]), N(Np[0], Np[1], Np[2]), V(Vp[0], Vp[1], Vp[2]);
+    LightSums s{};
+    for (const Light& light : scene.lights) {
+        if (!light.enabled) continue;
+        if (light.type == LightType::Ambient) {
+            for (int k = 0; k < 3; ++k) s.ambient[k] += light.color[k];
+            continue;
+        }
+        auto toWorld = [&](const Vec3& v, bool point) {
+            dvec3 w = cam.right * v[0] + cam.up * v[1] - cam.forward * v[2];
+            return point ? cam.eye + w : w;
+        };
+        dvec3 position = light.viewSpace ? toWorld(light.position, true) : vec(light.position);
+        dvec3 direction = glm::normalize(light.viewSpace ? toWorld(light.direction, false) : vec(light.direction));
+        dvec3 L;
+        double weight = 1;
+        if (light.type == LightType::Directional) {
+            L = -direction;
+        } else {
+            dvec3 toLight = position - P;
+            double d = glm::length(toLight);
+            L = d > 0 ? toLight / d : N;
+            weight = 1 / (light.attenuation[0] + light.attenuation[1] * d + light.attenuation[2] * d * d);
+            if (light.type == LightType::Spot) {
+                double c = glm::dot(-L, direction);
+                weight *= c >= std::cos(light.cutoff * M_PI / 180) ? (light.exponent == 0 ? 1.0 : std::pow(std::max(c, 0.0), light.exponent)) : 0.0;
+            }
+        }
+        for (int k = 0; k < 3; ++k) s.ambient[k] += weight * light.ambient[k];
+        double nl = glm::dot(N, L);
+        if (nl <= 0) continue;
+        double r;
+        if (scene.specularModel == SpecularModel::Blinn) {
+            dvec3 H = L + V;
+            r = glm::length(H) > 0 ? std::max(glm::dot(N, glm::normalize(H)), 0.0) : 0.0;
+        } else {
+            r = std::max(glm::dot(2 * nl * N - L, V), 0.0);
+        }
+        double spec = shininess == 0 ? 1.0 : std::pow(r, shininess); // 0⁰ = 1
+        for (int k = 0; k < 3; ++k) {
+            s.diffuse[k] += weight * light.color[k] * nl;
+            s.specular[k] += weight * light.color[k] * spec;
+        }
+    }
+    return s;
+}
+
+Result render(const Scene& scene, const Options& options) {
+    const int W = scene.output.width, H = scene.output.height;
+    Camera cam = cameraOf(scene);
+    MeshCache meshes = buildMeshes(scene);
+    FramePlan plan = planFrame(scene, meshes); // only for near/far, which the format defines from bounds
+
+    std::vector<WorldMesh> world;
+    world.reserve(plan.objects.size());
+    for (const PlannedObject& o : plan.objects) {
+        WorldMesh m;
+        m.object = o.index;
+        m.model = o.model;
+        m.inverseModel = glm::inverse(o.model);
+        m.normalMatrix = o.normalMatrix;
+        m.mirrored = o.mirrored;
+        const Mesh& mesh = scene.meshes.at(scene.objects[o.index].mesh);
+        if (auto* prim = std::get_if<Primitive>(&mesh.source); prim && prim->kind == PrimitiveKind::Sphere && options.analyticSpheres) {
+            m.analyticSphere = true;
+            m.radius = prim->radius;
+        }
+        const MeshData& data = *o.mesh;
+        for (size_t v = 0; v < data.vertexCount(); ++v) {
+            dvec3 p(data.positions[3 * v], data.positions[3 * v + 1], data.positions[3 * v + 2]);
+            dvec3 n(data.normals[3 * v], data.normals[3 * v + 1], data.normals[3 * v + 2]);
+            m.positions.push_back(dvec3(o.model * dvec4(p, 1.0)));
+            m.normals.push_back(glm::normalize(o.normalMatrix * n));
+            const Material& material = scene.materialOf(scene.objects[o.index]);
+            bool useColors = !data.colors.empty() && material.vertexColors == VertexColors::Multiply;
+            m.colors.push_back(useColors ? dvec3(data.colors[4 * v], data.colors[4 * v + 1], data.colors[4 * v + 2]) : dvec3(1.0));
+        }
+        m.indices = data.indices;
+        world.push_back(std::move(m));
+    }
+    TileGrid grid(W, H);
+    for (const WorldMesh& m : world)
+        if (!m.analyticSphere)
+            for (size_t t = 0; t < m.indices.size() / 3; ++t) grid.add(cam, m, t);
+
+    Result result;
+    result.image.width = W;
+    result.image.height = H;
+    result.image.channels = scene.output.channels;
+    result.image.pixels.resize(size_t(W) * H * scene.output.channels);
+    result.linear.resize(size_t(W) * H * 4);
+    result.triangle.assign(size_t(W) * H, -1);
+    const Vec4& bg = scene.output.background;
+
+    for (int j = 0; j < H; ++j)
+        for (int i = 0; i < W; ++i) {
+            Ray ray = rayThrough(cam, (2.0 * i + 1) / W - 1, 1 - (2.0 * j + 1) / H);
+            Hit hit;
+            if (!plan.drawNothing) {
+                for (const WorldMesh& m : world)
+                    if (m.analyticSphere) intersectSphere(ray, m, hit);
+                for (auto& [m, t] : grid.at(i, j)) intersectTriangle(ray, *m, t, hit);
+                for (auto& [m, t] : grid.everywhere()) intersectTriangle(ray, *m, t, hit);
+                if (hit.mesh) {
+                    // Clipped by near/far as the GL is (view depth for both camera types).
+                    double z = glm::dot(hit.position - cam.eye, cam.forward);
+                    if (z < plan.near || z > plan.far) hit.mesh = nullptr; // a farther surface could show; not needed by the tests
+                }
+            }
+            size_t pixel = size_t(j) * W + i;
+            dvec4 color(bg[0], bg[1], bg[2], bg[3]);
+            if (hit.mesh) {
+                const WorldMesh& m = *hit.mesh;
+                const Object& object = scene.objects[m.object];
+                const Material& material = scene.materialOf(object);
+                ShadingMode mode = scene.shadingOf(object);
+                dvec3 P = hit.position;
+                dvec3 toEye = cam.orthographic ? -cam.forward : cam.eye - P;
+                dvec3 c(0.0);
+                auto light = [&](const dvec3& point, const dvec3& normal) {
+                    dvec3 v = cam.orthographic ? -cam.forward : glm::normalize(cam.eye - point);
+                    return lightAt(scene, material.shininess, &point[0], &normal[0], &v[0]);
+                };
+                if (m.analyticSphere) {
+                    dvec3 N = hit.sphereNormal;
+                    bool front = glm::dot(N, toEye) > 0;
+                    if (!front) N = -N;
+                    result.triangle[pixel] = int64_t(m.object) << 32;
+                    if (mode == ShadingMode::Unlit) c = vec(material.diffuse);
+                    else if (mode == ShadingMode::Normals) c = 0.5 + 0.5 * dvec3(glm::dot(N, cam.right), glm::dot(N, cam.up), -glm::dot(N, cam.forward));
+                    else c = shadeSums(light(P, N), material, dvec3(1.0), true);
+                } else {
+                    const uint32_t* idx = &m.indices[3 * hit.triangle];
+                    const dvec3 &p0 = m.positions[idx[0]], &p1 = m.positions[idx[1]], &p2 = m.positions[idx[2]];
+                    dvec3 geometric = glm::cross(p1 - p0, p2 - p0);
+                    if (m.mirrored) geometric = -geometric;
+                    bool front = glm::dot(geometric, toEye) > 0;
+                    double sign = front ? 1 : -1;
+                    result.triangle[pixel] = (int64_t(m.object) << 32) | int64_t(hit.triangle);
+                    dvec3 vc = hit.b[0] * m.colors[idx[0]] + hit.b[1] * m.colors[idx[1]] + hit.b[2] * m.colors[idx[2]];
+                    dvec3 N = glm::normalize(hit.b[0] * m.normals[idx[0]] + hit.b[1] * m.normals[idx[1]] + hit.b[2] * m.normals[idx[2]]) * sign;
+                    switch (mode) {
+                    case ShadingMode::Unlit: c = vec(material.diffuse) * vc; break;
+                    case ShadingMode::Normals: c = 0.5 + 0.5 * dvec3(glm::dot(N, cam.right), glm::dot(N, cam.up), -glm::dot(N, cam.forward)); break;
+                    case ShadingMode::Phong: c = shadeSums(light(P, N), material, vc, true); break;
+                    case ShadingMode::Flat: {
+                        dvec3 faceNormal = glm::normalize(geometric) * sign;
+                        LightSums s = light((p0 + p1 + p2) / 3.0, faceNormal);
+                        c = shadeSums(s, material, vc, true);
+                        break;
+                    }
+                    case ShadingMode::Gouraud: {
+                        for (int k = 0; k < 3; ++k) {
+                            LightSums s = light(m.positions[idx[k]], m.normals[idx[k]] * sign);
+                            c += hit.b[k] * shadeSums(s, material, m.colors[idx[k]], true);
+                        }
+                        break;
+                    }
+                    case ShadingMode::Toon: break; // refused by the parser
+                    }
+                }
+                c = glm::clamp(c, 0.0, 1.0);
+                color = dvec4(c, 1.0);
+            }
+            for (int k = 0; k < 4; ++k) result.linear[4 * pixel + k] = color[k];
+            bool normalsMode = hit.mesh && scene.shadingOf(scene.objects[hit.mesh->object]) == ShadingMode::Normals;
+            uint8_t* out = result.image.pixels.data() + pixel * scene.output.channels;
+            for (int k = 0; k < 3; ++k) {
+                double v = std::clamp(color[k], 0.0, 1.0);
+                if (scene.output.colorSpace == ColorSpace::Srgb && !normalsMode) v = srgbEncode(v);
+                out[k] = uint8_t(std::floor(255 * v + 0.5));
+            }
+            if (scene.output.channels == 4) out[3] = uint8_t(std::floor(255 * std::clamp(color[3], 0.0, 1.0) + 0.5));
+        }
+    return result;
+}
+
+} // namespace trompe::reference

@@ -1,0 +1,36 @@
+// The CPU reference: an exact, double-precision evaluation of SCENE-FORMAT.md per pixel centre,
+// by ray casting — analytic spheres where asked, otherwise the primitives' exact tessellation.
+// It exists to measure the GL renderer's error; it is slow and has no MSAA.
+#pragma once
+
+#include "protocol/Scene.h"
+#include "renderer/Image.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace trompe::reference {
+
+struct Options {
+    // Sphere primitives are traced as exact spheres (normal = p/r), not as their triangles.
+    bool analyticSpheres = false;
+};
+
+struct Result {
+    Image image;                   // 8-bit, as the format's output rule quantises
+    std::vector<double> linear;    // RGBA per pixel before quantisation, unpremultiplied
+    std::vector<int64_t> triangle; // per pixel: object·2³² + triangle index (analytic: object·2³²), −1 = background
+};
+
+// Precondition: the scene passed parseScene; samples are ignored (one ray per pixel centre).
+Result render(const Scene& scene, const Options& options = {});
+
+// The normative lighting at one point, in world space; exposed for the reference's own tests.
+struct LightSums {
+    double ambient[3];
+    double diffuse[3];
+    double specular[3];
+};
+LightSums lightAt(const Scene& scene, double shininess, const double P[3], const double N[3], const double V[3]);
+
+} // namespace trompe::reference

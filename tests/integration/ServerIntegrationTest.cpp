@@ -1,0 +1,311 @@
+// The real build/trompe serve on a free loopback port: renders, keep-alive, error statuses,
+// crashing and overrunning workers, a full queue, concurrent clients, and the drain on SIGTERM.
+#include "protocol/SceneParser.h"
+#include "renderer/GlRenderer.h"
+#include "renderer/PngCodec.h"
+#include "server/Router.h"
+
+#include <boost/asio/connect.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <csignal>
+#include <fstream>
+#include <future>
+#include <sstream>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+extern char** environ;
+
+using namespace trompe;
+namespace asio = boost::asio;
+namespace beast = boost::beast;
+using tcp = asio::ip::tcp;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+std::string readFile(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+unsigned short freePort() {
+    asio::io_context io;
+    tcp::acceptor a(io, tcp::endpoint(asio::ip::make_address("127.0.0.1"), 0));
+    return a.local_endpoint().port();
+}
+
+std::string smallScene(int size, const std::string& extra = "") {
+    return R"({"version": 1, "output": {"width": )" + std::to_string(size) + R"(, "height": )" + std::to_string(size) +
+           R"(}, "materials": {"m": {"diffuse": [0.2, 0.5, 0.8], "specular": [1, 1, 1]}},
+           "meshes": {"b": {"primitive": "sphere", "slices": 24, "stacks": 12}}, "objects": [{"mesh": "b", "material": "m"}])" + extra + "}";
+}
+
+// A keep-alive HTTP client on one connection.
+class Client {
+public:
+    explicit Client(unsigned short port) : stream_(io_) { stream_.connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), port)); }
+
+    Response request(http::verb verb, const std::string& target, const std::string& body = "", std::map<std::string, std::string> headers = {}) {
+        Request req{verb, target, 11};
+        req.set(http::field::host, "127.0.0.1");
+        req.keep_alive(true);
+        if (verb == http::verb::post && !headers.count("Content-Type")) req.set(http::field::content_type, "application/json");
+        for (auto& [k, v] : headers) req.set(k, v);
+        req.body() = body;
+        req.prepare_payload();
+        http::write(stream_, req);
+        return read();
+    }
+
+    Response read() {
+        Response res;
+        http::response_parser<http::string_body> parser;
+        parser.body_limit(256u << 20);
+        http::read(stream_, buffer_, parser);
+        return parser.release();
+    }
+
+    beast::tcp_stream& stream() { return stream_; }
+
+private:
+    asio::io_context io_;
+    beast::tcp_stream stream_;
+    beast::flat_buffer buffer_;
+};
+
+Response post(unsigned short port, const std::string& body, std::map<std::string, std::string> headers = {}) {
+    Client c(port);
+    return c.request(http::verb::post, "/v1/render", body, std::move(headers));
+}
+
+nlohmann::json problemOf(const Response& r) {
+    EXPECT_EQ(r[http::field::content_type], "application/problem+json");
+    return nlohmann::json::parse(r.body());
+}
+
+// build/trompe serve as a child process, stopped (SIGTERM) when it goes out of scope.
+class Server {
+public:
+    explicit Server(std::vector<std::string> flags) : port_(freePort()) {
+        std::vector<std::string> args = {TROMPE_BINARY, "serve", "--port", std::to_string(port_)};
+        args.insert(args.end(), flags.begin(), flags.end());
+        std::vector<char*> argv;
+        for (auto& a : args) argv.push_back(a.data());
+        argv.push_back(nullptr);
+        std::vector<std::string> env = {"TROMPE_TEST_HOOKS=1"};
+        for (char** e = environ; *e; ++e) env.emplace_back(*e);
+        std::vector<char*> envp;
+        for (auto& e : env) envp.push_back(e.data());
+        envp.push_back(nullptr);
+        if (posix_spawn(&pid_, TROMPE_BINARY, nullptr, nullptr, argv.data(), envp.data()) != 0) throw std::runtime_error("cannot start trompe serve");
+        // Ready when /readyz says so: EGL initialisation takes a moment per worker.
+        auto deadline = Clock::now() + std::chrono::seconds(30);
+        while (Clock::now() < deadline) {
+            try {
+                Client c(port_);
+                if (c.request(http::verb::get, "/readyz").result_int() == 200) return;
+            } catch (const std::exception&) {
+            }
+            std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        }
+        throw std::runtime_error("trompe serve did not become ready");
+    }
+    ~Server() {
+        if (pid_ > 0) {
+            ::kill(pid_, SIGTERM);
+            int status = 0;
+            waitpid(pid_, &status, 0);
+        }
+    }
+    unsigned short port() const { return port_; }
+    pid_t pid() const { return pid_; }
+    int stopAndWait() {
+        ::kill(pid_, SIGTERM);
+        int status = 0;
+        waitpid(pid_, &status, 0);
+        pid_ = -1;
+        return status;
+    }
+
+    // Waits until /metrics shows `n` jobs queued or running.
+    void waitForInFlight(int n) {
+        auto deadline = Clock::now() + std::chrono::seconds(10);
+        while (Clock::now() < deadline) {
+            Client c(port_);
+            std::string body = c.request(http::verb::get, "/metrics").body();
+            if (body.find("trompe_jobs_in_flight " + std::to_string(n) + "\n") != std::string::npos) return;
+            std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        }
+        FAIL() << "never saw " << n << " jobs in flight";
+    }
+
+private:
+    unsigned short port_;
+    pid_t pid_ = -1;
+};
+
+} // namespace
+
+class ServerIntegrationTest : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() { server = std::make_unique<Server>(std::vector<std::string>{"--workers", "2", "--deadline-ms", "2000", "--max-body", "1000000"}); }
+    static void TearDownTestSuite() { server.reset(); }
+    static std::unique_ptr<Server> server;
+};
+std::unique_ptr<Server> ServerIntegrationTest::server;
+
+TEST_F(ServerIntegrationTest, RendersTheSameImageAsTheInProcessRenderer) {
+    std::string scene = readFile(std::string(TROMPE_SOURCE_DIR) + "/examples/phong-sphere.json");
+    Response r = post(server->port(), scene);
+    ASSERT_EQ(r.result_int(), 200) << r.body();
+    EXPECT_EQ(r[http::field::content_type], "image/png");
+    EXPECT_FALSE(r[http::field::etag].empty());
+    EXPECT_EQ(r[http::field::vary], "Accept");
+    EXPECT_NE(std::string(r["Server-Timing"]).find("encode;dur="), std::string::npos);
+    EXPECT_FALSE(r["X-Request-Id"].empty());
+    auto served = decodePng(r.body());
+    ASSERT_TRUE(served);
+    GlRenderer local;
+    RenderResult direct = local.render(*parseScene(scene).scene);
+    EXPECT_EQ(served->pixels, direct.image.pixels) << "workers render what `trompe render` renders";
+}
+
+TEST_F(ServerIntegrationTest, JsonRepresentationAndStableEtags) {
+    std::string scene = smallScene(64);
+    Response png = post(server->port(), scene);
+    Response png2 = post(server->port(), scene);
+    Response json = post(server->port(), scene, {{"Accept", "application/json"}});
+    ASSERT_EQ(json.result_int(), 200);
+    EXPECT_EQ(png.body(), png2.body()) << "the same scene gives the same bytes";
+    EXPECT_EQ(png[http::field::etag], png2[http::field::etag]);
+    EXPECT_NE(png[http::field::etag], json[http::field::etag]);
+    auto j = nlohmann::json::parse(json.body());
+    EXPECT_EQ(j["png"], "data:image/png;base64," + base64Encode(png.body()));
+    EXPECT_EQ(j["stats"]["width"], 64);
+    EXPECT_NE(post(server->port(), smallScene(65))[http::field::etag], png[http::field::etag]);
+}
+
+TEST_F(ServerIntegrationTest, KeepAliveServesManyRequestsOnOneConnection) {
+    Client c(server->port());
+    for (int i = 0; i < 5; ++i) {
+        Response r = c.request(http::verb::post, "/v1/render", smallScene(32 + i));
+        ASSERT_EQ(r.result_int(), 200);
+        EXPECT_TRUE(r.keep_alive());
+        EXPECT_EQ(decodePng(r.body())->width, 32 + i);
+        EXPECT_EQ(c.request(http::verb::get, "/healthz").result_int(), 200);
+    }
+}
+
+TEST_F(ServerIntegrationTest, ErrorStatusesAreProblemJsonWithPointers) {
+    unsigned short port = server->port();
+    Response bad = post(port, R"({"version": 1, "meshes": )");
+    EXPECT_EQ(bad.result_int(), 400);
+    EXPECT_TRUE(problemOf(bad).contains("offset"));
+    Response invalid = post(port, R"({"version": 1, "meshes": {"b": {"primitive": "cube", "size": -1}}, "objects": [{"mesh": "b"}]})");
+    EXPECT_EQ(invalid.result_int(), 422);
+    EXPECT_EQ(problemOf(invalid)["pointer"], "/meshes/b/size");
+    Response unsupported = post(port, R"({"version": 1, "shading": "toon", "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b"}]})");
+    EXPECT_EQ(unsupported.result_int(), 422);
+    EXPECT_NE(problemOf(unsupported)["detail"].get<std::string>().find("not supported yet"), std::string::npos);
+    EXPECT_EQ(post(port, "{}", {{"Content-Type", "text/plain"}}).result_int(), 415);
+    EXPECT_EQ(post(port, smallScene(8), {{"Accept", "text/html"}}).result_int(), 406);
+    Client c(port);
+    EXPECT_EQ(c.request(http::verb::get, "/nope").result_int(), 404);
+    EXPECT_EQ(c.request(http::verb::get, "/v1/render").result_int(), 405);
+    EXPECT_EQ(c.request(http::verb::get, "/v1/examples/phong-sphere").result_int(), 200);
+    Response id = c.request(http::verb::get, "/healthz", "", {{"X-Request-Id", "grader-42"}});
+    EXPECT_EQ(id["X-Request-Id"], "grader-42");
+}
+
+TEST_F(ServerIntegrationTest, OversizedBodiesAre413FromContentLengthAlone) {
+    Client c(server->port());
+    // Declare 2 MB against a 1 MB limit and send none of it: the answer must not wait for the body.
+    std::string head = "POST /v1/render HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: 2000000\r\n\r\n";
+    asio::write(c.stream().socket(), asio::buffer(head));
+    Response r = c.read();
+    EXPECT_EQ(r.result_int(), 413);
+    EXPECT_EQ(problemOf(r)["status"], 413);
+    // And a chunked body that grows past the limit is cut off the same way.
+    Client d(server->port());
+    std::string chunked = "POST /v1/render HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nTransfer-Encoding: chunked\r\n\r\n";
+    asio::write(d.stream().socket(), asio::buffer(chunked));
+    std::string chunk(600000, ' ');
+    for (int i = 0; i < 2; ++i) {
+        std::ostringstream size;
+        size << std::hex << chunk.size() << "\r\n";
+        boost::system::error_code ec;
+        asio::write(d.stream().socket(), asio::buffer(size.str() + chunk + "\r\n"), ec);
+    }
+    EXPECT_EQ(d.read().result_int(), 413);
+}
+
+TEST_F(ServerIntegrationTest, ACrashingWorkerCostsOnlyItsRequest) {
+    Response crashed = post(server->port(), smallScene(16), {{"X-Trompe-Test", "crash"}});
+    EXPECT_EQ(crashed.result_int(), 500);
+    EXPECT_EQ(problemOf(crashed)["status"], 500);
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(post(server->port(), smallScene(24)).result_int(), 200) << "after the crash, request " << i;
+}
+
+TEST_F(ServerIntegrationTest, AnOverrunningRenderGets504AndTheServiceGoesOn) {
+    auto start = Clock::now();
+    Response late = post(server->port(), smallScene(16), {{"X-Trompe-Test", "hang"}});
+    double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    EXPECT_EQ(late.result_int(), 504);
+    EXPECT_GE(seconds, 1.9);
+    EXPECT_LT(seconds, 10);
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(post(server->port(), smallScene(24)).result_int(), 200);
+}
+
+TEST_F(ServerIntegrationTest, ConcurrentClientsAllGetTheirOwnImages) {
+    std::vector<std::future<bool>> results;
+    for (int t = 0; t < 6; ++t)
+        results.push_back(std::async(std::launch::async, [t] {
+            Client c(server->port());
+            for (int i = 0; i < 3; ++i) {
+                int size = 40 + 7 * t + i;
+                Response r = c.request(http::verb::post, "/v1/render", smallScene(size));
+                if (r.result_int() != 200) return false;
+                auto image = decodePng(r.body());
+                if (!image || image->width != size || image->height != size) return false;
+                if (image->at(size / 2, size / 2)[2] < 100) return false; // the blue sphere is there
+            }
+            return true;
+        }));
+    for (auto& r : results) EXPECT_TRUE(r.get());
+}
+
+TEST(ServerQueueIntegrationTest, AFullQueueGets503WithRetryAfter) {
+    Server s({"--workers", "1", "--queue", "1", "--deadline-ms", "1500"});
+    auto hung = std::async(std::launch::async, [&] { return post(s.port(), smallScene(16), {{"X-Trompe-Test", "hang"}}).result_int(); });
+    s.waitForInFlight(1);
+    auto queued = std::async(std::launch::async, [&] { return post(s.port(), smallScene(16)).result_int(); });
+    s.waitForInFlight(2);
+    Response full = post(s.port(), smallScene(16));
+    EXPECT_EQ(full.result_int(), 503);
+    EXPECT_EQ(full[http::field::retry_after], "1");
+    EXPECT_EQ(hung.get(), 504);
+    EXPECT_EQ(queued.get(), 200) << "the queued job runs on the replacement worker";
+}
+
+TEST(ServerDrainIntegrationTest, SigtermFinishesInFlightRendersThenExits) {
+    Server s({"--workers", "1"});
+    // Big enough (2048², 4× MSAA) to still be running when the signal arrives.
+    std::string big = R"({"version": 1, "output": {"width": 2048, "height": 2048, "samples": 4}, "meshes": {"b": {"primitive": "sphere", "slices": 256, "stacks": 128}}, "objects": [{"mesh": "b"}]})";
+    auto inFlight = std::async(std::launch::async, [&] { return post(s.port(), big).result_int(); });
+    s.waitForInFlight(1);
+    int status = s.stopAndWait();
+    EXPECT_EQ(inFlight.get(), 200);
+    EXPECT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 0);
+}

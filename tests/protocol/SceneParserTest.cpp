@@ -1,0 +1,297 @@
+// The parser: every default, and every kind of invalid value with its status and JSON Pointer.
+#include "protocol/SceneParser.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+using namespace trompe;
+
+namespace {
+
+const std::string minimal = R"({"version": 1, "meshes": {"ball": {"primitive": "sphere"}}, "objects": [{"mesh": "ball"}]})";
+
+// A minimal scene with `patch` merged in at the top level (a JSON member list, no braces).
+std::string with(const std::string& members) {
+    return R"({"version": 1, "meshes": {"ball": {"primitive": "sphere"}}, "objects": [{"mesh": "ball"}], )" + members + "}";
+}
+
+ParseResult parse(const std::string& text) { return parseScene(text); }
+
+// Expects a failure whose first problem (in document order) is at `pointer`.
+void expectProblem(const std::string& text, int status, const std::string& pointer) {
+    ParseResult r = parse(text);
+    ASSERT_EQ(r.status, status) << text;
+    ASSERT_FALSE(r.problems.empty());
+    EXPECT_EQ(r.problems.front().pointer, pointer) << r.problems.front().detail;
+}
+
+} // namespace
+
+TEST(SceneParserTest, MinimalSceneTakesEveryDefault) {
+    ParseResult r = parse(minimal);
+    ASSERT_TRUE(r.ok()) << (r.problems.empty() ? "" : r.problems[0].detail);
+    const Scene& s = *r.scene;
+    EXPECT_EQ(s.output.width, 512);
+    EXPECT_EQ(s.output.height, 512);
+    EXPECT_EQ(s.output.samples, 1);
+    EXPECT_EQ(s.output.background, (Vec4{0, 0, 0, 1}));
+    EXPECT_EQ(s.output.channels, 4);
+    EXPECT_EQ(s.output.colorSpace, ColorSpace::Linear);
+    EXPECT_EQ(s.output.pngCompression, PngCompression::Fast);
+    EXPECT_EQ(s.camera.type, CameraType::Perspective);
+    EXPECT_EQ(s.camera.eye, (Vec3{0, 0, 5}));
+    EXPECT_EQ(s.camera.target, (Vec3{0, 0, 0}));
+    EXPECT_EQ(s.camera.up, (Vec3{0, 1, 0}));
+    EXPECT_EQ(s.camera.fovY, 45);
+    EXPECT_FALSE(s.camera.near.has_value());
+    EXPECT_FALSE(s.camera.far.has_value());
+    EXPECT_EQ(s.shading, ShadingMode::Phong);
+    EXPECT_EQ(s.specularModel, SpecularModel::Phong);
+    EXPECT_TRUE(s.separateSpecular);
+    ASSERT_EQ(s.lights.size(), 2u);
+    EXPECT_EQ(s.lights[0].type, LightType::Ambient);
+    EXPECT_EQ(s.lights[0].color, (Vec3{0.1, 0.1, 0.1}));
+    EXPECT_EQ(s.lights[1].type, LightType::Point);
+    EXPECT_EQ(s.lights[1].position, (Vec3{3, 3, 5}));
+    EXPECT_EQ(s.lights[1].color, (Vec3{1, 1, 1}));
+    EXPECT_EQ(s.lights[1].attenuation, (Vec3{1, 0, 0}));
+    const Primitive& p = std::get<Primitive>(s.meshes.at("ball").source);
+    EXPECT_EQ(p.radius, 1);
+    EXPECT_EQ(p.slices, 64);
+    EXPECT_EQ(p.stacks, 32);
+    const Object& o = s.objects[0];
+    EXPECT_EQ(o.cull, Cull::None);
+    EXPECT_TRUE(o.visible);
+    EXPECT_FALSE(o.shading.has_value());
+    EXPECT_EQ(o.transform, (Mat4{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}));
+    const Material& m = s.materialOf(o);
+    EXPECT_EQ(m.diffuse, (Vec3{0.8, 0.8, 0.8}));
+    EXPECT_EQ(m.ambientColor(), m.diffuse);
+    EXPECT_EQ(m.specular, (Vec3{0, 0, 0}));
+    EXPECT_EQ(m.shininess, 32);
+    EXPECT_EQ(m.emission, (Vec3{0, 0, 0}));
+    EXPECT_EQ(m.combine, Combine::Modulate);
+    EXPECT_EQ(m.vertexColors, VertexColors::Multiply);
+    EXPECT_EQ(m.toon.threshold, 0.5);
+    EXPECT_EQ(m.toon.outlineWidth, 2);
+}
+
+TEST(SceneParserTest, PrimitiveDefaults) {
+    ParseResult r = parse(R"({"version": 1, "meshes": {"c": {"primitive": "cylinder"}, "k": {"primitive": "cone"}, "b": {"primitive": "cube"},
+        "p": {"primitive": "plane"}, "t": {"primitive": "torus"}}, "objects": [{"mesh": "c"}]})");
+    ASSERT_TRUE(r.ok());
+    auto prim = [&](const char* name) { return std::get<Primitive>(r.scene->meshes.at(name).source); };
+    EXPECT_EQ(prim("c").radius, 1);
+    EXPECT_EQ(prim("c").height, 2);
+    EXPECT_EQ(prim("c").slices, 64);
+    EXPECT_TRUE(prim("c").caps);
+    EXPECT_EQ(prim("k").height, 2);
+    EXPECT_EQ(prim("b").size, 2);
+    EXPECT_EQ(prim("p").size, 2);
+    EXPECT_EQ(prim("p").subdivisions, 1);
+    EXPECT_EQ(prim("t").radius, 1);
+    EXPECT_EQ(prim("t").tube, 0.25);
+    EXPECT_EQ(prim("t").slices, 64);
+    EXPECT_EQ(prim("t").stacks, 32);
+}
+
+TEST(SceneParserTest, EmptyLightsMeansNoLight) {
+    ParseResult r = parse(with(R"("lights": [])"));
+    ASSERT_TRUE(r.ok());
+    EXPECT_TRUE(r.scene->lights.empty());
+}
+
+TEST(SceneParserTest, IntegersMayBeWrittenWithAZeroFraction) {
+    ParseResult r = parse(with(R"("output": {"width": 512.0, "height": 64})"));
+    ASSERT_TRUE(r.ok());
+    EXPECT_EQ(r.scene->output.width, 512);
+    expectProblem(with(R"("output": {"width": 512.5})"), 422, "/output/width");
+}
+
+TEST(SceneParserTest, NotJsonIs400WithOffset) {
+    ParseResult r = parse(R"({"version": 1, "meshes": )");
+    EXPECT_EQ(r.status, 400);
+    ASSERT_TRUE(r.byteOffset.has_value());
+    EXPECT_GE(*r.byteOffset, 20u);
+    EXPECT_EQ(parse(R"({"version": NaN})").status, 400);
+    EXPECT_EQ(parse(R"({"version": Infinity})").status, 400);
+    EXPECT_EQ(parse(R"({"version": 1e999})").status, 400);
+    EXPECT_EQ(parse("{\"version\": \"\xff\xfe\"}").status, 400) << "bad UTF-8";
+    EXPECT_EQ(parse("").status, 400);
+}
+
+TEST(SceneParserTest, DuplicateKeysAre400AtTheDuplicate) {
+    std::string text = R"({"version": 1, "version": 1, "meshes": {}, "objects": []})";
+    ParseResult r = parse(text);
+    EXPECT_EQ(r.status, 400);
+    ASSERT_TRUE(r.byteOffset.has_value());
+    EXPECT_GE(*r.byteOffset, text.find("\"version\": 1,", 5));
+    EXPECT_NE(r.problems[0].detail.find("duplicate key"), std::string::npos);
+    EXPECT_EQ(parse(R"({"version": 1, "meshes": {"a": {"primitive": "sphere", "radius": 1, "radius": 2}}, "objects": []})").status, 400);
+}
+
+TEST(SceneParserTest, DeepNestingIs400NotACrash) {
+    std::string text(100000, '[');
+    EXPECT_EQ(parse(text).status, 400);
+}
+
+TEST(SceneParserTest, UnknownKeysPointAtTheKey) {
+    expectProblem(with(R"("colour": 1)"), 422, "/colour");
+    expectProblem(with(R"("output": {"widht": 5})"), 422, "/output/widht");
+    expectProblem(R"({"version": 1, "meshes": {"ball": {"primitive": "sphere", "slices": 8, "height": 3}}, "objects": [{"mesh": "ball"}]})", 422,
+                  "/meshes/ball/height");
+    expectProblem(with(R"("views": [])"), 422, "/views");
+    // $schema and extras are allowed at any level.
+    EXPECT_TRUE(parse(with(R"("$schema": "x", "extras": {"any": [1]}, "output": {"extras": 5})")).ok());
+}
+
+TEST(SceneParserTest, WrongTypes) {
+    expectProblem(with(R"("output": {"width": "512"})"), 422, "/output/width");
+    expectProblem(with(R"("output": [])"), 422, "/output");
+    expectProblem(with(R"("separate_specular": 1)"), 422, "/separate_specular");
+    expectProblem(with(R"("materials": {"m": {"diffuse": [1, 0]}})"), 422, "/materials/m/diffuse");
+    expectProblem(with(R"("materials": {"m": {"diffuse": [1, 0, "x"]}})"), 422, "/materials/m/diffuse/2");
+    expectProblem(R"({"version": 1, "meshes": [], "objects": []})", 422, "/meshes");
+    expectProblem(R"([])", 422, "");
+}
+
+TEST(SceneParserTest, MissingRequiredKeysPointAtTheParent) {
+    expectProblem(R"({"meshes": {}, "objects": []})", 422, "");
+    expectProblem(R"({"version": 1, "objects": []})", 422, "");
+    expectProblem(with(R"("lights": [{"type": "point"}])"), 422, "/lights/0");
+    expectProblem(with(R"("lights": [{"type": "spot", "position": [0,0,0], "direction": [0,0,-1]}])"), 422, "/lights/0");
+    expectProblem(R"({"version": 1, "meshes": {"m": {"indices": [0,1,2]}}, "objects": []})", 422, "/meshes/m");
+}
+
+TEST(SceneParserTest, OutOfRangeNumbers) {
+    expectProblem(R"({"version": 2, "meshes": {}, "objects": []})", 422, "/version");
+    expectProblem(with(R"("output": {"width": 0})"), 422, "/output/width");
+    expectProblem(with(R"("output": {"width": 8193})"), 422, "/output/width");
+    expectProblem(with(R"("output": {"width": 8192, "height": 8192})"), 422, "/output/height");
+    expectProblem(with(R"("output": {"samples": 2})"), 422, "/output/samples");
+    expectProblem(with(R"("output": {"background": [0, 0, 0, 1.5]})"), 422, "/output/background/3");
+    expectProblem(with(R"("camera": {"fov_y": 180})"), 422, "/camera/fov_y");
+    expectProblem(with(R"("materials": {"m": {"shininess": 1001}})"), 422, "/materials/m/shininess");
+    expectProblem(with(R"("materials": {"m": {"diffuse": [0, 0, -0.1]}})"), 422, "/materials/m/diffuse/2");
+    expectProblem(with(R"("lights": [{"type": "spot", "position": [0,0,0], "direction": [0,0,-1], "cutoff": 91}])"), 422, "/lights/0/cutoff");
+    expectProblem(with(R"("lights": [{"type": "point", "position": [0,0,0], "attenuation": [0, 0, 0]}])"), 422, "/lights/0/attenuation");
+    expectProblem(R"({"version": 1, "meshes": {"ball": {"primitive": "sphere", "slices": 2}}, "objects": []})", 422, "/meshes/ball/slices");
+    expectProblem(R"({"version": 1, "meshes": {"ball": {"primitive": "sphere", "radius": 0}}, "objects": []})", 422, "/meshes/ball/radius");
+}
+
+TEST(SceneParserTest, BadEnums) {
+    expectProblem(with(R"("shading": "smooth")"), 422, "/shading");
+    expectProblem(with(R"("output": {"color_space": "rgb"})"), 422, "/output/color_space");
+    expectProblem(with(R"("camera": {"type": "fisheye"})"), 422, "/camera/type");
+    expectProblem(with(R"("lights": [{"type": "area"}])"), 422, "/lights/0/type");
+    expectProblem(R"({"version": 1, "meshes": {"b": {"primitive": "teapot"}}, "objects": []})", 422, "/meshes/b/primitive");
+}
+
+TEST(SceneParserTest, CameraConsistency) {
+    expectProblem(with(R"("camera": {"type": "orthographic", "fov_y": 30})"), 422, "/camera/fov_y");
+    expectProblem(with(R"("camera": {"height": 3})"), 422, "/camera/height");
+    expectProblem(with(R"("camera": {"eye": [1, 2, 3], "target": [1, 2, 3]})"), 422, "/camera/target");
+    expectProblem(with(R"("camera": {"eye": [0, 5, 0], "up": [0, 1, 0]})"), 422, "/camera/up");
+    expectProblem(with(R"("camera": {"near": 0})"), 422, "/camera/near");
+    expectProblem(with(R"("camera": {"near": 5, "far": 2})"), 422, "/camera/far");
+    expectProblem(with(R"("camera": {"near": "far"})"), 422, "/camera/near");
+    ParseResult r = parse(with(R"("camera": {"type": "orthographic", "height": 4, "near": -1, "far": 10})"));
+    ASSERT_TRUE(r.ok());
+    EXPECT_EQ(r.scene->camera.height, 4);
+    EXPECT_EQ(*r.scene->camera.near, -1);
+}
+
+TEST(SceneParserTest, LightsAreNormalisedAndCounted) {
+    ParseResult r = parse(with(R"("lights": [{"type": "directional", "direction": [0, 0, -2]}])"));
+    ASSERT_TRUE(r.ok());
+    EXPECT_EQ(r.scene->lights[0].direction, (Vec3{0, 0, -1}));
+    expectProblem(with(R"("lights": [{"type": "directional", "direction": [0, 0, 0]}])"), 422, "/lights/0/direction");
+    std::string many = "[";
+    for (int i = 0; i < 17; ++i) many += std::string(i ? "," : "") + R"({"type": "ambient"})";
+    expectProblem(with(R"("lights": )" + many + "]"), 422, "/lights/16");
+    expectProblem(with(R"("lights": [{"type": "ambient", "position": [0, 0, 0]}])"), 422, "/lights/0/position");
+}
+
+TEST(SceneParserTest, InlineMeshes) {
+    std::string tri = R"({"version": 1, "meshes": {"t": {"positions": [0,0,0, 1,0,0, 0,1,0]}}, "objects": [{"mesh": "t"}]})";
+    ASSERT_TRUE(parse(tri).ok());
+    expectProblem(R"({"version": 1, "meshes": {"t": {"positions": [0,0,0, 1,0,0, 0,1]}}, "objects": []})", 422, "/meshes/t/positions");
+    expectProblem(R"({"version": 1, "meshes": {"t": {"positions": [0,0,0, 1,0,0, 0,1,0], "indices": [0, 1, 3]}}, "objects": []})", 422, "/meshes/t/indices/2");
+    expectProblem(R"({"version": 1, "meshes": {"t": {"positions": [0,0,0, 1,0,0, 0,1,0], "indices": [0, 1, 1.5]}}, "objects": []})", 422, "/meshes/t/indices/2");
+    expectProblem(R"({"version": 1, "meshes": {"t": {"positions": [0,0,0, 1,0,0, 0,1,0], "normals": [0,0,1, 0,0,0, 0,0,1]}}, "objects": []})", 422,
+                  "/meshes/t/normals/3");
+    expectProblem(R"({"version": 1, "meshes": {"t": {"positions": [0,0,0, 1,0,0, 0,1,0], "uvs": [0,0, 1,0]}}, "objects": []})", 422, "/meshes/t/uvs");
+    expectProblem(R"({"version": 1, "meshes": {"t": {"positions": [0,0,0, 1,0,0, 0,1,0, 1,1,0]}}, "objects": []})", 422, "/meshes/t/positions");
+    expectProblem(R"({"version": 1, "meshes": {"t": {"positions": [0,0,0, 1,0,0, 0,1,1e39]}}, "objects": []})", 422, "/meshes/t/positions/8");
+    ParseResult r = parse(R"({"version": 1, "meshes": {"t": {"positions": [0,0,0, 1,0,0, 0,1,0], "normals": [0,0,2, 0,0,1, 0,0,1],
+        "colors": [1,0,0, 0,1,0, 0,0,1]}}, "objects": [{"mesh": "t"}]})");
+    ASSERT_TRUE(r.ok());
+    const InlineMesh& m = std::get<InlineMesh>(r.scene->meshes.at("t").source);
+    EXPECT_EQ(m.normals[2], 1.0f) << "normals are normalised";
+    ASSERT_EQ(m.colors.size(), 12u) << "RGB colours get alpha 1";
+    EXPECT_EQ(m.colors[3], 1.0f);
+}
+
+TEST(SceneParserTest, CrossReferences) {
+    expectProblem(R"({"version": 1, "meshes": {}, "objects": [{"mesh": "nope"}]})", 422, "/objects/0/mesh");
+    expectProblem(with(R"("materials": {}, "x": 1)"), 422, "/x");
+    expectProblem(R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", "material": "gold"}]})", 422, "/objects/0/material");
+}
+
+TEST(SceneParserTest, Transforms) {
+    ParseResult r = parse(R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [
+        {"mesh": "b", "transform": {"translate": [1, 2, 3], "rotate": {"axis": [0, 0, 1], "angle": 90}, "scale": 2}}]})");
+    ASSERT_TRUE(r.ok());
+    const Mat4& m = r.scene->objects[0].transform;
+    // T·R·S applied to x̂: scale 2, rotate +90° about z (to +y), translate.
+    EXPECT_NEAR(m[0] * 1 + m[12], 1, 1e-12);
+    EXPECT_NEAR(m[1] * 1 + m[13], 4, 1e-12);
+    EXPECT_NEAR(m[2] * 1 + m[14], 3, 1e-12);
+    auto object = [](const std::string& transform) {
+        return R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", "transform": )" + transform + "}]}";
+    };
+    ParseResult q = parse(object(R"({"rotate": {"quaternion": [0, 0, 0.7071067811865476, 0.7071067811865476]}})"));
+    ASSERT_TRUE(q.ok());
+    EXPECT_NEAR(q.scene->objects[0].transform[1], 1, 1e-12) << "quaternion: x̂ → ŷ";
+    expectProblem(object(R"({"matrix": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1], "scale": 2})"), 422, "/objects/0/transform/scale");
+    expectProblem(object(R"({"matrix": [1,0,0,1, 0,1,0,0, 0,0,1,0, 0,0,0,1]})"), 422, "/objects/0/transform/matrix");
+    expectProblem(object(R"({"matrix": [1,0,0,0, 0,0,0,0, 0,0,1,0, 0,0,0,1]})"), 422, "/objects/0/transform/matrix");
+    expectProblem(object(R"({"scale": [1, 0, 1]})"), 422, "/objects/0/transform/scale");
+    expectProblem(object(R"({"rotate": {"axis": [0, 0, 0], "angle": 10}})"), 422, "/objects/0/transform/rotate/axis");
+    expectProblem(object(R"({"rotate": {"quaternion": [0, 0, 0, 0]}})"), 422, "/objects/0/transform/rotate/quaternion");
+}
+
+TEST(SceneParserTest, UnsupportedFeaturesAre422WithTheirPointer) {
+    ParseResult r = parse(with(R"("shading": "toon")"));
+    EXPECT_EQ(r.status, 422);
+    EXPECT_TRUE(r.unsupported);
+    EXPECT_EQ(r.problems[0].pointer, "/shading");
+    expectProblem(R"({"version": 1, "meshes": {"h": {"primitive": "house"}}, "objects": [{"mesh": "h"}]})", 422, "/meshes/h/primitive");
+    expectProblem(R"({"version": 1, "meshes": {"f": {"format": "obj", "data": "v 0 0 0"}}, "objects": [{"mesh": "f"}]})", 422, "/meshes/f/format");
+    expectProblem(with(R"("textures": {"c": {"source": {"uv_grid": {"size": [64, 64]}}}})"), 422, "/textures/c");
+    expectProblem(R"({"version": 1, "meshes": {"b": {"primitive": "sphere", "crease_angle": 30}}, "objects": [{"mesh": "b"}]})", 422, "/meshes/b/crease_angle");
+    expectProblem(R"({"version": 1, "meshes": {"b": {"primitive": "sphere"}}, "objects": [{"mesh": "b", "shading": "toon"}]})", 422, "/objects/0/shading");
+}
+
+TEST(SceneParserTest, ProblemsAreListedInDocumentOrder) {
+    ParseResult r = parse(R"({"version": 1, "output": {"width": -1}, "meshes": {"a": {"primitive": "sphere", "radius": -1}},
+        "objects": [{"mesh": "zz"}], "bogus": 1})");
+    ASSERT_EQ(r.status, 422);
+    ASSERT_EQ(r.problems.size(), 4u);
+    EXPECT_EQ(r.problems[0].pointer, "/output/width");
+    EXPECT_EQ(r.problems[1].pointer, "/meshes/a/radius");
+    EXPECT_EQ(r.problems[2].pointer, "/objects/0/mesh");
+    EXPECT_EQ(r.problems[3].pointer, "/bogus");
+}
+
+TEST(SceneParserTest, PointerTokensAreEscaped) {
+    expectProblem(R"({"version": 1, "meshes": {"a/b~c": {"primitive": "sphere", "radius": -1}}, "objects": []})", 422, "/meshes/a~1b~0c/radius");
+    EXPECT_EQ(escapePointerToken("a/b~"), "a~1b~0");
+}
+
+TEST(SceneParserTest, MessagesNameThePlaceAndTheValues) {
+    ParseResult r = parse(R"({"version": 1, "meshes": {"ball": {"positions": [0,0,0, 1,0,0, 0,1,0], "indices": [0, 1, 812]}}, "objects": []})");
+    ASSERT_EQ(r.status, 422);
+    EXPECT_EQ(r.problems[0].detail, "meshes/ball/indices: index 812 out of range (vertex count 3)");
+}

@@ -1,0 +1,151 @@
+// Tessellations exactly as SCENE-FORMAT.md says, and computed normals that are never NaN.
+#include "renderer/Geometry.h"
+
+#include <glm/glm.hpp>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace trompe;
+
+namespace {
+
+glm::dvec3 position(const MeshData& m, uint32_t i) { return {m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]}; }
+glm::dvec3 normal(const MeshData& m, uint32_t i) { return {m.normals[3 * i], m.normals[3 * i + 1], m.normals[3 * i + 2]}; }
+
+// Every triangle wound counter-clockwise seen from outside: its geometric normal agrees with its
+// vertex normals (closed convex primitives), and no triangle is degenerate.
+void expectOutwardWinding(const MeshData& m) {
+    for (size_t t = 0; t < m.triangleCount(); ++t) {
+        uint32_t a = m.indices[3 * t], b = m.indices[3 * t + 1], c = m.indices[3 * t + 2];
+        glm::dvec3 n = glm::cross(position(m, b) - position(m, a), position(m, c) - position(m, a));
+        ASSERT_GT(glm::length(n), 0) << "triangle " << t << " is degenerate";
+        glm::dvec3 avg = normal(m, a) + normal(m, b) + normal(m, c);
+        EXPECT_GT(glm::dot(n, avg), 0) << "triangle " << t << " is wound inward";
+    }
+}
+
+void expectUnitNormals(const MeshData& m) {
+    for (size_t v = 0; v < m.vertexCount(); ++v) {
+        double l = glm::length(normal(m, uint32_t(v)));
+        ASSERT_TRUE(std::isfinite(l)) << "vertex " << v;
+        EXPECT_NEAR(l, 1, 1e-6) << "vertex " << v;
+    }
+}
+
+Primitive primitive(PrimitiveKind kind) {
+    Primitive p;
+    p.kind = kind;
+    return p;
+}
+
+} // namespace
+
+TEST(GeometryTest, SphereCountsAndPoleRule) {
+    Primitive p = primitive(PrimitiveKind::Sphere);
+    p.slices = 16;
+    p.stacks = 8;
+    MeshData m = tessellate(p);
+    EXPECT_EQ(m.vertexCount(), size_t(17 * 9));
+    // Two triangles per quad, less one per pole quad.
+    EXPECT_EQ(m.triangleCount(), size_t(2 * 16 * 8 - 2 * 16));
+    expectOutwardWinding(m);
+    expectUnitNormals(m);
+    // Vertex (i, j) = j·(slices+1) + i; pole vertex (i, 0) serves slice i with u = (i+½)/slices.
+    EXPECT_FLOAT_EQ(m.uvs[2 * 3], 3.5f / 16);
+    EXPECT_FLOAT_EQ(m.uvs[2 * 3 + 1], 1.0f);
+    // Pole vertex (i, stacks) serves slice i − 1.
+    uint32_t bottom = 8 * 17 + 3;
+    EXPECT_FLOAT_EQ(m.uvs[2 * bottom], 2.5f / 16);
+    // Vertex (0, 4): θ = π/2, φ = −π → (0, 0, −1) (the seam at −z), uv (0, ½).
+    uint32_t seam = 4 * 17;
+    EXPECT_NEAR(position(m, seam).z, -1, 1e-6);
+    EXPECT_NEAR(position(m, seam).x, 0, 1e-6);
+    EXPECT_FLOAT_EQ(m.uvs[2 * seam + 1], 0.5f);
+    // Quads split along a–c: the first triangle of quad (i, j=1) is {a, b, c}.
+    bool found = false;
+    uint32_t a = 1 * 17 + 2, b = 2 * 17 + 2, c = 2 * 17 + 3;
+    for (size_t t = 0; t < m.triangleCount(); ++t) {
+        std::array<uint32_t, 3> tri{m.indices[3 * t], m.indices[3 * t + 1], m.indices[3 * t + 2]};
+        std::sort(tri.begin(), tri.end());
+        if (tri == std::array<uint32_t, 3>{a, b, c}) found = true;
+    }
+    EXPECT_TRUE(found) << "the a–c diagonal split";
+}
+
+TEST(GeometryTest, CylinderConeAndCaps) {
+    Primitive p = primitive(PrimitiveKind::Cylinder);
+    p.slices = 12;
+    MeshData cyl = tessellate(p);
+    EXPECT_EQ(cyl.triangleCount(), size_t(2 * 12 + 2 * 12));
+    expectOutwardWinding(cyl);
+    // Top cap uv = (½ + x/2r, ½ − z/2r).
+    bool checkedCap = false;
+    for (size_t v = 0; v < cyl.vertexCount(); ++v) {
+        if (cyl.normals[3 * v + 1] != 1.0f) continue;
+        glm::dvec3 q = position(cyl, uint32_t(v));
+        EXPECT_NEAR(cyl.uvs[2 * v], 0.5 + q.x / 2, 1e-6);
+        EXPECT_NEAR(cyl.uvs[2 * v + 1], 0.5 - q.z / 2, 1e-6);
+        checkedCap = true;
+    }
+    EXPECT_TRUE(checkedCap);
+    Primitive k = primitive(PrimitiveKind::Cone);
+    k.slices = 12;
+    MeshData cone = tessellate(k);
+    EXPECT_EQ(cone.triangleCount(), size_t(12 + 12)); // side (one per slice) + base cap
+    expectOutwardWinding(cone);
+    expectUnitNormals(cone);
+    // The apex row: one vertex per slice at the middle φ, normal (h sinφ, r, h cosφ)/√(h²+r²).
+    double phi = -M_PI + 2 * M_PI * 0.5 / 12;
+    glm::dvec3 expected = glm::normalize(glm::dvec3(2 * std::sin(phi), 1, 2 * std::cos(phi)));
+    EXPECT_NEAR(glm::length(normal(cone, 0) - expected), 0, 1e-6);
+    EXPECT_NEAR(position(cone, 0).y, 1, 1e-9);
+}
+
+TEST(GeometryTest, CubePlaneTorus) {
+    MeshData cube = tessellate(primitive(PrimitiveKind::Cube));
+    EXPECT_EQ(cube.vertexCount(), 24u);
+    EXPECT_EQ(cube.triangleCount(), 12u);
+    expectOutwardWinding(cube);
+    // +z face: u = x/2 + ½, v = y/2 + ½ (the box mapping of that face).
+    for (size_t v = 0; v < 24; ++v)
+        if (cube.normals[3 * v + 2] == 1.0f) {
+            EXPECT_NEAR(cube.uvs[2 * v], cube.positions[3 * v] / 2 + 0.5, 1e-6);
+            EXPECT_NEAR(cube.uvs[2 * v + 1], cube.positions[3 * v + 1] / 2 + 0.5, 1e-6);
+        }
+    Primitive pl = primitive(PrimitiveKind::Plane);
+    pl.subdivisions = 3;
+    MeshData plane = tessellate(pl);
+    EXPECT_EQ(plane.vertexCount(), 16u);
+    EXPECT_EQ(plane.triangleCount(), 18u);
+    expectOutwardWinding(plane);
+    // Vertex (i, j) at p = (size(u − ½), 0, −size(v − ½)).
+    EXPECT_NEAR(position(plane, 4 * 1 + 2).x, 2 * (2.0 / 3 - 0.5), 1e-6);
+    EXPECT_NEAR(position(plane, 4 * 1 + 2).z, -2 * (1.0 / 3 - 0.5), 1e-6);
+    MeshData torus = tessellate(primitive(PrimitiveKind::Torus));
+    EXPECT_EQ(torus.triangleCount(), size_t(2 * 64 * 32));
+    expectOutwardWinding(torus);
+    expectUnitNormals(torus);
+}
+
+TEST(GeometryTest, ComputedUniformNormalsAverageFaceNormals) {
+    // Two triangles folded along the x axis at 90°: the shared vertices get the normalised mean.
+    MeshData m;
+    m.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    m.indices = {0, 1, 2, 4, 3, 5};
+    computeNormals(m, NormalWeighting::Uniform);
+    glm::dvec3 shared = normal(m, 0);
+    EXPECT_NEAR(glm::length(shared - glm::normalize(glm::dvec3(0, 1, 1))), 0, 1e-6) << "welded equal positions";
+    EXPECT_NEAR(glm::length(normal(m, 2) - glm::dvec3(0, 0, 1)), 0, 1e-6);
+}
+
+TEST(GeometryTest, DegenerateInputNeverGivesNaN) {
+    MeshData m;
+    // A zero-area triangle, two opposite faces summing to zero, and an unreferenced vertex.
+    m.positions = {0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 0, 5, 5, 5};
+    m.indices = {0, 1, 2, 5, 3, 4, 5, 4, 3};
+    for (auto w : {NormalWeighting::Uniform, NormalWeighting::Area, NormalWeighting::Angle}) {
+        computeNormals(m, w);
+        expectUnitNormals(m);
+    }
+}

@@ -1,0 +1,288 @@
+// The GL renderer on llvmpipe: against the CPU reference (is it right?) and against goldens (did it change?).
+#include "protocol/SceneParser.h"
+#include "renderer/GlRenderer.h"
+#include "renderer/PngCodec.h"
+#include "renderer/reference/ReferenceRenderer.h"
+#include "support/ImageCompare.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <set>
+#include <sstream>
+
+using namespace trompe;
+using trompe::testing::compareRgb;
+using trompe::testing::ImageError;
+
+namespace {
+
+std::string readFile(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+Scene sceneFrom(const std::string& json) {
+    ParseResult r = parseScene(json);
+    if (!r.ok()) ADD_FAILURE() << json << "\n" << r.problems[0].pointer << ": " << r.problems[0].detail;
+    return r.ok() ? *r.scene : Scene{};
+}
+
+// A lit sphere filling most of a W×H view; `extra` is merged into the top level.
+std::string sphereScene(int width, int height, int slices, int stacks, const std::string& shading, const std::string& extra = "") {
+    return R"({"version": 1, "output": {"width": )" + std::to_string(width) + R"(, "height": )" + std::to_string(height) +
+           R"(}, "camera": {"eye": [0, 0, 3.2], "fov_y": 45}, "shading": ")" + shading +
+           R"(", "materials": {"red": {"diffuse": [0.8, 0.3, 0.3], "specular": [0.6, 0.6, 0.6], "shininess": 16}},
+           "meshes": {"ball": {"primitive": "sphere", "slices": )" +
+           std::to_string(slices) + R"(, "stacks": )" + std::to_string(stacks) + R"(}}, "objects": [{"mesh": "ball", "material": "red"}])" + extra + "}";
+}
+
+// Pixels whose 3×3 neighbourhood is covered by one triangle (or, analytic, one object): where the
+// format's Conformance paragraph applies.
+std::function<bool(int, int)> interiorOf(const reference::Result& ref, bool sameTriangle) {
+    return [&ref, sameTriangle](int x, int y) {
+        int W = ref.image.width, H = ref.image.height;
+        int64_t id = ref.triangle[size_t(y) * W + x];
+        if (id < 0) return false;
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+                int qx = x + dx, qy = y + dy;
+                if (qx < 0 || qy < 0 || qx >= W || qy >= H) return false;
+                int64_t q = ref.triangle[size_t(qy) * W + qx];
+                if (q < 0 || (sameTriangle ? q != id : (q >> 32) != (id >> 32))) return false;
+            }
+        return true;
+    };
+}
+
+} // namespace
+
+class RendererGLTest : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() { renderer = std::make_unique<GlRenderer>(); }
+    static void TearDownTestSuite() { renderer.reset(); }
+
+    static Image render(const Scene& scene) {
+        RenderResult r = renderer->render(scene);
+        EXPECT_FALSE(r.error.has_value()) << r.error.value_or("");
+        return r.image;
+    }
+
+    static std::unique_ptr<GlRenderer> renderer;
+};
+
+std::unique_ptr<GlRenderer> RendererGLTest::renderer;
+
+TEST_F(RendererGLTest, PhongSphereMatchesTheAnalyticReference) {
+    // The issue's bar: a Phong-shaded 128×64 sphere at ≥ 40 dB PSNR on interior pixels against an
+    // exact sphere (the tessellation's own error included).
+    Scene scene = sceneFrom(sphereScene(128, 64, 64, 32, "phong"));
+    Image gl = render(scene);
+    reference::Result ref = reference::render(scene, {.analyticSpheres = true});
+    ImageError e = compareRgb(gl, ref.image, interiorOf(ref, false));
+    ASSERT_GT(e.pixels, 1500u);
+    std::printf("phong 64x32 vs analytic sphere: PSNR %.2f dB, max %d, mean %.3f levels over %zu pixels\n", e.psnr(), e.maxAbs, e.meanAbs, e.pixels);
+    EXPECT_GE(e.psnr(), 40.0);
+}
+
+TEST_F(RendererGLTest, GouraudErrsMoreThanPhongOnACoarseSphere) {
+    // The lecture's point: on a 16×8 sphere Gouraud loses the highlight where Phong keeps it.
+    Scene phong = sceneFrom(sphereScene(128, 64, 16, 8, "phong"));
+    Scene gouraud = sceneFrom(sphereScene(128, 64, 16, 8, "gouraud"));
+    reference::Result ref = reference::render(phong, {.analyticSpheres = true});
+    ImageError ep = compareRgb(render(phong), ref.image, interiorOf(ref, false));
+    ImageError eg = compareRgb(render(gouraud), ref.image, interiorOf(ref, false));
+    std::printf("16x8 sphere vs analytic: phong %.2f dB (max %d), gouraud %.2f dB (max %d)\n", ep.psnr(), ep.maxAbs, eg.psnr(), eg.maxAbs);
+    EXPECT_GT(eg.rmse, 1.5 * ep.rmse);
+    EXPECT_GT(eg.maxAbs, ep.maxAbs);
+}
+
+TEST_F(RendererGLTest, FlatGivesOneLitColourPerTriangle) {
+    Scene scene = sceneFrom(sphereScene(256, 128, 16, 8, "flat"));
+    Image gl = render(scene);
+    reference::Result ref = reference::render(scene);
+    auto interior = interiorOf(ref, true);
+    std::map<int64_t, std::array<uint8_t, 3>> colourOf;
+    size_t checked = 0;
+    for (int y = 0; y < gl.height; ++y)
+        for (int x = 0; x < gl.width; ++x) {
+            if (!interior(x, y)) continue;
+            int64_t id = ref.triangle[size_t(y) * gl.width + x];
+            std::array<uint8_t, 3> c{gl.at(x, y)[0], gl.at(x, y)[1], gl.at(x, y)[2]};
+            auto [it, fresh] = colourOf.emplace(id, c);
+            ASSERT_EQ(it->second, c) << "triangle " << id << " has two colours, at (" << x << ", " << y << ")";
+            for (int k = 0; k < 3; ++k) ASSERT_LE(std::abs(int(c[k]) - int(ref.image.at(x, y)[k])), 1) << "vs the reference at (" << x << ", " << y << ")";
+            ++checked;
+        }
+    EXPECT_GT(colourOf.size(), 40u) << "enough triangles seen";
+    EXPECT_GT(checked, 4000u);
+}
+
+TEST_F(RendererGLTest, EveryModeConformsToTheReferenceWithinOneLevel) {
+    // SCENE-FORMAT.md, Conformance: ±1 level at pixels whose 3×3 neighbourhood is one triangle.
+    const std::string extra = R"(, "lights": [{"type": "ambient", "color": [0.15, 0.15, 0.15]},
+        {"type": "point", "position": [2, 3, 4], "color": [1, 1, 1], "attenuation": [1, 0.05, 0.01], "ambient": [0.05, 0.05, 0.05]},
+        {"type": "spot", "position": [-3, 1, 4], "direction": [0.6, -0.2, -0.8], "cutoff": 25, "exponent": 4, "color": [0.4, 0.5, 1]},
+        {"type": "directional", "direction": [1, -1, 0], "color": [0.3, 0.3, 0.2]}])";
+    for (std::string mode : {"phong", "gouraud", "flat", "unlit", "normals"}) {
+        for (std::string model : {"phong", "blinn"}) {
+            Scene scene = sceneFrom(sphereScene(160, 120, 24, 12, mode, extra + R"(, "specular_model": ")" + model + "\""));
+            Image gl = render(scene);
+            reference::Result ref = reference::render(scene);
+            ImageError e = compareRgb(gl, ref.image, interiorOf(ref, true));
+            std::printf("%-8s %-6s vs tessellated reference: max %d, mean %.3f, PSNR %.1f dB, %zu px > 1 level of %zu\n", mode.c_str(), model.c_str(), e.maxAbs,
+                        e.meanAbs, e.psnr(), e.over1, e.pixels);
+            EXPECT_GT(e.pixels, 2000u) << mode;
+            EXPECT_LE(e.maxAbs, 1) << mode << " " << model;
+        }
+    }
+}
+
+TEST_F(RendererGLTest, OrthographicTorusAndTransformsConform) {
+    // An orthographic camera, a mirrored (negative determinant) transform and two-sided lighting
+    // on a torus seen obliquely, all against the reference.
+    Scene scene = sceneFrom(R"({"version": 1, "output": {"width": 400, "height": 300},
+        "camera": {"type": "orthographic", "eye": [0, 3, 4], "height": 3},
+        "materials": {"m": {"diffuse": [0.3, 0.7, 0.4], "specular": [0.5, 0.5, 0.5], "shininess": 24}},
+        "meshes": {"t": {"primitive": "torus", "slices": 32, "stacks": 16}},
+        "objects": [{"mesh": "t", "material": "m", "transform": {"rotate": {"axis": [1, 0, 0], "angle": 20}, "scale": [-1, 1, 1]}}]})");
+    Image gl = render(scene);
+    reference::Result ref = reference::render(scene);
+    ImageError e = compareRgb(gl, ref.image, interiorOf(ref, true));
+    EXPECT_GT(e.pixels, 5000u);
+    EXPECT_LE(e.maxAbs, 1);
+}
+
+TEST_F(RendererGLTest, InsideOfAnOpenCylinderIsLitTwoSided) {
+    // Looking into an open cylinder: the inner wall is back-facing and must be lit with −N.
+    Scene scene = sceneFrom(R"({"version": 1, "output": {"width": 120, "height": 120}, "camera": {"eye": [0, 3, 0.01], "up": [0, 0, -1]},
+        "lights": [{"type": "point", "position": [0, 0.5, 0]}],
+        "meshes": {"c": {"primitive": "cylinder", "slices": 24, "caps": false}}, "objects": [{"mesh": "c"}]})");
+    Image gl = render(scene);
+    reference::Result ref = reference::render(scene);
+    ImageError e = compareRgb(gl, ref.image, interiorOf(ref, true));
+    EXPECT_GT(e.pixels, 1000u);
+    EXPECT_LE(e.maxAbs, 1);
+    // The lit inner wall is not black.
+    int bright = 0;
+    for (int x = 0; x < 120; ++x) bright += gl.at(x, 60)[0] > 40;
+    EXPECT_GT(bright, 20);
+}
+
+TEST_F(RendererGLTest, RowZeroIsTheTopAndBackgroundIsExact) {
+    // A small unlit white cube high in the view: it must appear in the top rows of the PNG.
+    Scene scene = sceneFrom(R"({"version": 1, "output": {"width": 64, "height": 64, "background": [0.2, 0.4, 0.6, 1]}, "shading": "unlit",
+        "materials": {"w": {"diffuse": [1, 1, 1]}}, "meshes": {"b": {"primitive": "cube", "size": 0.5}},
+        "objects": [{"mesh": "b", "material": "w", "transform": {"translate": [0, 1.2, 0]}}]})");
+    Image gl = render(scene);
+    int topWhite = 0, bottomWhite = 0;
+    for (int y = 0; y < 64; ++y)
+        for (int x = 0; x < 64; ++x) (y < 32 ? topWhite : bottomWhite) += gl.at(x, y)[0] == 255;
+    EXPECT_GT(topWhite, 20);
+    EXPECT_EQ(bottomWhite, 0);
+    const uint8_t* bg = gl.at(0, 63);
+    EXPECT_EQ(bg[0], 51);
+    EXPECT_EQ(bg[1], 102);
+    EXPECT_EQ(bg[2], 153);
+    EXPECT_EQ(bg[3], 255);
+}
+
+TEST_F(RendererGLTest, SrgbOutputEncodesWithTheIecCurve) {
+    Scene scene = sceneFrom(R"({"version": 1, "output": {"width": 32, "height": 32, "background": [0.5, 0.002, 0.2, 1], "color_space": "srgb", "channels": 3},
+        "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", "visible": false}]})");
+    Image gl = render(scene);
+    ASSERT_EQ(gl.channels, 3);
+    auto encode = [](double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055; };
+    for (int k = 0; k < 3; ++k)
+        EXPECT_EQ(gl.at(5, 5)[k], uint8_t(std::floor(255 * encode(scene.output.background[k]) + 0.5))) << "channel " << k;
+}
+
+TEST_F(RendererGLTest, TransparentBackgroundWithMsaaIsUnpremultiplied) {
+    Scene scene = sceneFrom(R"({"version": 1, "output": {"width": 64, "height": 64, "samples": 4, "background": [0.1, 0.9, 0.3, 0]}, "shading": "unlit",
+        "materials": {"w": {"diffuse": [1, 0.5, 0]}}, "meshes": {"b": {"primitive": "sphere", "slices": 16, "stacks": 8}},
+        "objects": [{"mesh": "b", "material": "w"}]})");
+    Image gl = render(scene);
+    // Uncovered: the background's RGB with alpha 0; covered: the colour with alpha 1.
+    EXPECT_EQ(gl.at(0, 0)[0], 26);
+    EXPECT_EQ(gl.at(0, 0)[1], 230);
+    EXPECT_EQ(gl.at(0, 0)[3], 0);
+    EXPECT_EQ(gl.at(32, 32)[0], 255);
+    EXPECT_EQ(gl.at(32, 32)[1], 128);
+    EXPECT_EQ(gl.at(32, 32)[3], 255);
+    // Edge pixels are partially covered, and their colour is still the sphere's (unpremultiplied).
+    int partial = 0;
+    for (int y = 0; y < 64; ++y)
+        for (int x = 0; x < 64; ++x) {
+            const uint8_t* p = gl.at(x, y);
+            if (p[3] > 0 && p[3] < 255) {
+                ++partial;
+                EXPECT_NEAR(p[0], 255, 1);
+                EXPECT_NEAR(p[1], 128, 2);
+            }
+        }
+    EXPECT_GT(partial, 20);
+}
+
+TEST_F(RendererGLTest, AutoNearFarWithNothingVisibleDrawsOnlyTheBackground) {
+    Scene scene = sceneFrom(R"({"version": 1, "output": {"width": 16, "height": 16, "background": [1, 0, 0, 1]},
+        "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", "transform": {"translate": [0, 0, 10]}}]})");
+    Image gl = render(scene);
+    for (int y = 0; y < 16; ++y)
+        for (int x = 0; x < 16; ++x) ASSERT_EQ(gl.at(x, y)[0], 255);
+}
+
+TEST_F(RendererGLTest, IdenticalScenesGiveIdenticalBytes) {
+    Scene scene = sceneFrom(sphereScene(96, 96, 32, 16, "phong"));
+    EXPECT_EQ(encodePng(render(scene), PngCompression::Fast), encodePng(render(scene), PngCompression::Fast));
+}
+
+TEST_F(RendererGLTest, PngCompressionChangesSizeNotPixels) {
+    Scene scene = sceneFrom(sphereScene(96, 96, 32, 16, "phong"));
+    Image image = render(scene);
+    std::string fast = encodePng(image, PngCompression::Fast), small = encodePng(image, PngCompression::Small);
+    EXPECT_LE(small.size(), fast.size());
+    EXPECT_EQ(decodePng(fast)->pixels, decodePng(small)->pixels);
+}
+
+// Goldens: every example scene against tests/goldens/<name>.png. A golden says "unchanged",
+// not "right"; the reference tests above say "right".
+class ExampleGoldenGLTest : public RendererGLTest, public ::testing::WithParamInterface<std::string> {};
+
+TEST_P(ExampleGoldenGLTest, MatchesGolden) {
+    std::string name = GetParam();
+    Scene scene = sceneFrom(readFile(std::string(TROMPE_SOURCE_DIR) + "/examples/" + name + ".json"));
+    Image actual = render(scene);
+    std::string goldenPath = std::string(TROMPE_SOURCE_DIR) + "/tests/goldens/" + name + ".png";
+    Image golden = trompe::testing::readPng(goldenPath);
+    if (golden.width == 0) {
+        trompe::testing::writeFailureImages(goldenPath, actual, golden);
+        FAIL() << "no golden " << goldenPath << "; review " << name << ".actual.png and run tests/promote-goldens.sh";
+    }
+    ASSERT_EQ(golden.width, actual.width);
+    ASSERT_EQ(golden.height, actual.height);
+    ASSERT_EQ(golden.channels, actual.channels);
+    ImageError e = compareRgb(actual, golden, [](int, int) { return true; });
+    // llvmpipe is deterministic for one build; the thresholds allow another LLVM's rounding
+    // (a level here and there, more along anti-aliased edges) but not a changed image.
+    bool ok = e.maxAbs <= 8 && e.meanAbs <= 0.05;
+    if (!ok) trompe::testing::writeFailureImages(goldenPath, actual, golden);
+    EXPECT_TRUE(ok) << name << ": max " << e.maxAbs << ", mean " << e.meanAbs << "; see " << name << ".actual.png / .diff.png";
+}
+
+INSTANTIATE_TEST_SUITE_P(Examples, ExampleGoldenGLTest, ::testing::ValuesIn([] {
+                             std::vector<std::string> names;
+                             for (auto& entry : std::filesystem::directory_iterator(std::string(TROMPE_SOURCE_DIR) + "/examples"))
+                                 if (entry.path().extension() == ".json") names.push_back(entry.path().stem().string());
+                             std::sort(names.begin(), names.end());
+                             return names;
+                         }()),
+                         [](const auto& info) {
+                             std::string n = info.param;
+                             for (char& c : n)
+                                 if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                             return n;
+                         });

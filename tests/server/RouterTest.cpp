@@ -1,0 +1,134 @@
+// Routing without sockets or workers: statuses, problem+json shape, negotiation, request ids.
+#include "server/Router.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+using namespace trompe;
+
+namespace {
+
+struct Fixture {
+    ServerConfig config;
+    Metrics metrics;
+    Services services{config, nullptr, metrics, "test-build", false};
+
+    std::variant<Response, RenderRequest> call(http::verb verb, const std::string& target, const std::string& body = "",
+                                               const std::string& contentType = "application/json", const std::string& accept = "") {
+        Request req{verb, target, 11};
+        if (!contentType.empty()) req.set(http::field::content_type, contentType);
+        if (!accept.empty()) req.set(http::field::accept, accept);
+        req.body() = body;
+        return route(req, services);
+    }
+    Response response(http::verb verb, const std::string& target, const std::string& contentType = "application/json", const std::string& accept = "") {
+        auto r = call(verb, target, "{}", contentType, accept);
+        EXPECT_TRUE(std::holds_alternative<Response>(r)) << target;
+        return std::holds_alternative<Response>(r) ? std::get<Response>(r) : Response{};
+    }
+};
+
+} // namespace
+
+TEST(RouterTest, NegotiationByQValuesTiesGoToPng) {
+    EXPECT_EQ(negotiate(""), Representation::Png);
+    EXPECT_EQ(negotiate("*/*"), Representation::Png);
+    EXPECT_EQ(negotiate("application/json"), Representation::Json);
+    EXPECT_EQ(negotiate("image/png, application/json"), Representation::Png);
+    EXPECT_EQ(negotiate("image/png;q=0.5, application/json;q=0.9"), Representation::Json);
+    EXPECT_EQ(negotiate("application/*"), Representation::Json);
+    EXPECT_EQ(negotiate("image/*;q=0.1, */*;q=0.2"), Representation::Json) << "the most specific range decides png's q";
+    EXPECT_EQ(negotiate("text/html"), std::nullopt);
+    EXPECT_EQ(negotiate("image/png;q=0, application/json;q=0"), std::nullopt);
+}
+
+TEST(RouterTest, RenderChecksContentTypeAndAccept) {
+    Fixture f;
+    auto ok = f.call(http::verb::post, "/v1/render", "{}", "application/json; charset=utf-8", "application/json");
+    ASSERT_TRUE(std::holds_alternative<RenderRequest>(ok));
+    EXPECT_EQ(std::get<RenderRequest>(ok).representation, Representation::Json);
+    EXPECT_EQ(f.response(http::verb::post, "/v1/render", "text/plain").result_int(), 415);
+    EXPECT_EQ(f.response(http::verb::post, "/v1/render", "").result_int(), 415);
+    EXPECT_EQ(f.response(http::verb::post, "/v1/render", "application/json", "text/html").result_int(), 406);
+    f.services.draining = true;
+    EXPECT_EQ(f.response(http::verb::post, "/v1/render").result_int(), 503);
+}
+
+TEST(RouterTest, TestHooksOnlyWhenEnabled) {
+    Fixture f;
+    Request req{http::verb::post, "/v1/render", 11};
+    req.set(http::field::content_type, "application/json");
+    req.set("X-Trompe-Test", "crash");
+    EXPECT_EQ(std::get<RenderRequest>(route(req, f.services)).kind, JobKind::Render);
+    f.config.testHooks = true;
+    EXPECT_EQ(std::get<RenderRequest>(route(req, f.services)).kind, JobKind::TestCrash);
+}
+
+TEST(RouterTest, StatusesForOtherEndpoints) {
+    Fixture f;
+    EXPECT_EQ(f.response(http::verb::get, "/healthz").result_int(), 200);
+    EXPECT_EQ(f.response(http::verb::get, "/readyz").result_int(), 503) << "no workers";
+    EXPECT_EQ(f.response(http::verb::get, "/v1/schema").result_int(), 200);
+    EXPECT_EQ(f.response(http::verb::get, "/v1/examples").result_int(), 200);
+    EXPECT_EQ(f.response(http::verb::get, "/v1/examples/phong-sphere").result_int(), 200);
+    EXPECT_EQ(f.response(http::verb::get, "/v1/examples/nope").result_int(), 404);
+    EXPECT_EQ(f.response(http::verb::get, "/nope").result_int(), 404);
+    Response r = f.response(http::verb::get, "/v1/render");
+    EXPECT_EQ(r.result_int(), 405);
+    EXPECT_EQ(r[http::field::allow], "POST");
+    EXPECT_EQ(f.response(http::verb::delete_, "/healthz").result_int(), 405);
+    EXPECT_EQ(f.response(http::verb::get, "/metrics").result_int(), 200);
+    EXPECT_EQ(f.response(http::verb::post, "/v1/compare").result_int(), 501);
+}
+
+TEST(RouterTest, SchemaIsServedAsValidJson) {
+    Fixture f;
+    Response r = f.response(http::verb::get, "/v1/schema");
+    auto schema = nlohmann::json::parse(r.body());
+    EXPECT_EQ(schema["$schema"], "https://json-schema.org/draft/2020-12/schema");
+    EXPECT_EQ(r[http::field::content_type], "application/schema+json");
+}
+
+TEST(RouterTest, ProblemJsonShape) {
+    Response r = problemResponse(422, "invalid-scene", "The scene is not valid", {{"/a/b", "first"}, {"/c", "second"}});
+    EXPECT_EQ(r[http::field::content_type], "application/problem+json");
+    auto j = nlohmann::json::parse(r.body());
+    EXPECT_EQ(j["status"], 422);
+    EXPECT_EQ(j["title"], "The scene is not valid");
+    EXPECT_EQ(j["pointer"], "/a/b");
+    EXPECT_EQ(j["detail"], "first");
+    ASSERT_EQ(j["errors"].size(), 2u);
+    EXPECT_EQ(j["errors"][1]["pointer"], "/c");
+    EXPECT_TRUE(j["type"].get<std::string>().find("invalid-scene") != std::string::npos);
+}
+
+TEST(RouterTest, RequestIdsAreEchoedOnlyWhenWellFormed) {
+    Request req{http::verb::get, "/healthz", 11};
+    req.set("X-Request-Id", "abc-123.x");
+    EXPECT_EQ(requestIdFor(req), "abc-123.x");
+    req.set("X-Request-Id", "bad id\x01");
+    std::string fresh = requestIdFor(req);
+    EXPECT_EQ(fresh.size(), 16u);
+    EXPECT_NE(fresh, requestIdFor(req)) << "fresh ids differ";
+}
+
+TEST(RouterTest, RenderResponsesCarryEtagTimingAndVary) {
+    Fixture f;
+    RenderRequest request{"", Representation::Png};
+    JobOutcome outcome;
+    outcome.result.png = "PNGBYTES";
+    outcome.sceneHash = "abc";
+    Response png = renderResponse(request, outcome, f.services);
+    EXPECT_EQ(png[http::field::content_type], "image/png");
+    EXPECT_EQ(png[http::field::vary], "Accept");
+    EXPECT_NE(std::string(png["Server-Timing"]).find("draw;dur="), std::string::npos);
+    request.representation = Representation::Json;
+    Response json = renderResponse(request, outcome, f.services);
+    EXPECT_NE(png[http::field::etag], json[http::field::etag]) << "the representation is part of the ETag";
+    EXPECT_EQ(nlohmann::json::parse(json.body())["png"], "data:image/png;base64," + base64Encode("PNGBYTES"));
+    outcome.sceneHash = "abd";
+    EXPECT_NE(renderResponse(request, outcome, f.services)[http::field::etag], json[http::field::etag]);
+    outcome.result.status = 504;
+    outcome.result.title = "late";
+    EXPECT_EQ(renderResponse(request, outcome, f.services).result_int(), 504);
+}
