@@ -1,3 +1,13 @@
 # Benchmarks and measuring tools; figures in notes and docs come from these.
 add_executable(reference-render ReferenceRender.cpp)
 target_link_libraries(reference-render PRIVATE trompe_reference trompe_renderer)
+
+set(MINIMAL_CPP ${CMAKE_CURRENT_BINARY_DIR}/MinimalShaders.cpp)
+add_custom_command(
+  OUTPUT ${MINIMAL_CPP}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${MINIMAL_CPP} -DNAMESPACE=trompe::bench
+          "-DINPUTS=minimalVert=${CMAKE_CURRENT_SOURCE_DIR}/minimal/minimal.vert\;minimalFrag=${CMAKE_CURRENT_SOURCE_DIR}/minimal/minimal.frag"
+          -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
+  DEPENDS minimal/minimal.vert minimal/minimal.frag ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake)
+add_executable(stage-timings StageTimings.cpp ${MINIMAL_CPP})
+target_link_libraries(stage-timings PRIVATE trompe_renderer)

@@ -134,8 +134,17 @@ std::string definesFor(const Scene& scene, const FramePlan& plan, const PlannedO
     if (lights > 0 && !isZero(material.specular)) d += "#define HAS_SPECULAR\n";
     if (scene.specularModel == SpecularModel::Blinn) d += "#define SPECULAR_BLINN\n";
     if (scene.camera.type == CameraType::Orthographic) d += "#define ORTHOGRAPHIC\n";
-    if (std::any_of(plan.lights.begin(), plan.lights.end(), [](const PlannedLight& l) { return l.ambient != glm::dvec3(0.0); }))
-        d += "#define HAS_LIGHT_AMBIENT\n";
+    auto any = [&](auto predicate) { return std::any_of(plan.lights.begin(), plan.lights.end(), predicate); };
+    auto all = [&](auto predicate) { return std::all_of(plan.lights.begin(), plan.lights.end(), predicate); };
+    auto directional = [](const PlannedLight& l) { return l.type == LightType::Directional; };
+    // Light code only for what the scene's lights use: one unattenuated point light runs no
+    // attenuation, spot or directional code.
+    if (any([](const PlannedLight& l) { return l.ambient != glm::dvec3(0.0); })) d += "#define HAS_LIGHT_AMBIENT\n";
+    if (any([](const PlannedLight& l) { return l.type == LightType::Spot; })) d += "#define HAS_SPOT_LIGHTS\n";
+    if (any([](const PlannedLight& l) { return l.type != LightType::Directional && l.attenuation != glm::dvec3(1, 0, 0); }))
+        d += "#define HAS_ATTENUATION\n";
+    if (all(directional)) d += "#define ALL_DIRECTIONAL\n";
+    if (all([&](const PlannedLight& l) { return !directional(l); })) d += "#define ALL_POSITIONAL\n";
     if (scene.output.colorSpace == ColorSpace::Srgb) d += "#define SRGB_OUTPUT\n";
     if (!planned.mesh->colors.empty() && material.vertexColors == VertexColors::Multiply) d += "#define HAS_VERTEX_COLORS\n";
     return d;

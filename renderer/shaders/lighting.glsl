@@ -46,20 +46,29 @@ LightSums lightAt(vec3 P, vec3 N) {
     for (int i = 0; i < NUM_LIGHTS; ++i) {
         vec3 L;
         float weight = 1.0;
+#if !defined(ALL_POSITIONAL)
         if (uLightPosition[i].w == 0.0) {
             L = -uLightDirection[i];
-        } else {
+        } else
+#endif
+#if !defined(ALL_DIRECTIONAL)
+        {
             vec3 toLight = uLightPosition[i].xyz - P;
             float d = length(toLight);
             // A light exactly on the surface has no direction: treat it as straight above.
             L = d > 0.0 ? toLight / d : N;
+#ifdef HAS_ATTENUATION
             vec3 k = uLightAttenuation[i];
             weight = 1.0 / (k.x + k.y * d + k.z * d * d);
+#endif
+#ifdef HAS_SPOT_LIGHTS
             if (uLightSpot[i].x > -1.5) {
                 float c = dot(-L, uLightDirection[i]);
                 weight *= c >= uLightSpot[i].x ? powZero(c, uLightSpot[i].y) : 0.0;
             }
+#endif
         }
+#endif
 #ifdef HAS_LIGHT_AMBIENT
         s.ambient += weight * uLightAmbient[i];
 #endif

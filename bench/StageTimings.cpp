@@ -1,0 +1,232 @@
+// stage-timings [--runs N] [--size S]: per-stage timings of a Phong sphere (64×32) through Trompe's
+// renderer, beside a minimal direct EGL/GL render of the same scene in the same process, and the
+// PNG encode under each setting. Medians and 90th percentiles over N warm runs.
+#include "protocol/SceneParser.h"
+#include "renderer/EglContext.h"
+#include "renderer/Geometry.h"
+#include "renderer/Gl.h"
+#include "renderer/GlRenderer.h"
+#include "renderer/PngCodec.h"
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
+#include <glm/glm.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <functional>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace trompe::bench {
+extern const char* const minimalVert;
+extern const char* const minimalFrag;
+}
+
+using namespace trompe;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+struct Stats {
+    double median, p90;
+};
+
+Stats stats(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return {v[v.size() / 2], v[std::min(v.size() - 1, v.size() * 9 / 10)]};
+}
+
+std::string sceneJson(int size) {
+    return R"({"version": 1, "output": {"width": )" + std::to_string(size) + R"(, "height": )" + std::to_string(size) +
+           R"(}, "materials": {"red": {"diffuse": [0.8, 0.3, 0.3], "specular": [1, 1, 1], "shininess": 32}},
+           "meshes": {"ball": {"primitive": "sphere", "radius": 1, "slices": 64, "stacks": 32}}, "objects": [{"mesh": "ball", "material": "red"}]})";
+}
+
+gl::Shader compile(GLenum stage, const char* source) {
+    gl::Shader s(glCreateShader(stage));
+    glShaderSource(s.get(), 1, &source, nullptr);
+    glCompileShader(s.get());
+    return s;
+}
+
+// The least a direct GL program does for this scene: one program, one mesh, one FBO, one draw.
+struct MinimalTimes {
+    double upload, draw, readback;
+};
+
+MinimalTimes minimalRender(int size, std::vector<uint8_t>& pixels) {
+    MinimalTimes t{};
+    auto start = Clock::now();
+    Primitive sphere;
+    MeshData mesh = tessellate(sphere);
+    gl::VertexArray vao = gl::createVertexArray();
+    gl::Buffer vbo = gl::createBuffer(), ibo = gl::createBuffer();
+    std::vector<float> data;
+    for (size_t v = 0; v < mesh.vertexCount(); ++v) {
+        data.insert(data.end(), mesh.positions.begin() + 3 * v, mesh.positions.begin() + 3 * v + 3);
+        data.insert(data.end(), mesh.normals.begin() + 3 * v, mesh.normals.begin() + 3 * v + 3);
+    }
+    glNamedBufferStorage(vbo.get(), GLsizeiptr(data.size() * 4), data.data(), 0);
+    glNamedBufferStorage(ibo.get(), GLsizeiptr(mesh.indices.size() * 4), mesh.indices.data(), 0);
+    glVertexArrayVertexBuffer(vao.get(), 0, vbo.get(), 0, 24);
+    glVertexArrayElementBuffer(vao.get(), ibo.get());
+    for (GLuint a = 0; a < 2; ++a) {
+        glEnableVertexArrayAttrib(vao.get(), a);
+        glVertexArrayAttribFormat(vao.get(), a, 3, GL_FLOAT, GL_FALSE, a * 12);
+        glVertexArrayAttribBinding(vao.get(), a, 0);
+    }
+    gl::Framebuffer fbo = gl::createFramebuffer();
+    gl::Renderbuffer color = gl::createRenderbuffer(), depth = gl::createRenderbuffer();
+    glNamedRenderbufferStorage(color.get(), GL_RGBA8, size, size);
+    glNamedRenderbufferStorage(depth.get(), GL_DEPTH_COMPONENT32F, size, size);
+    glNamedFramebufferRenderbuffer(fbo.get(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color.get());
+    glNamedFramebufferRenderbuffer(fbo.get(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth.get());
+    glFinish();
+    t.upload = msSince(start);
+
+    static gl::Program program;
+    if (!program) {
+        gl::Shader vs = compile(GL_VERTEX_SHADER, bench::minimalVert), fs = compile(GL_FRAGMENT_SHADER, bench::minimalFrag);
+        program = gl::Program(glCreateProgram());
+        glAttachShader(program.get(), vs.get());
+        glAttachShader(program.get(), fs.get());
+        glLinkProgram(program.get());
+    }
+    start = Clock::now();
+    GLuint p = program.get();
+    glm::mat4 vp = glm::perspective(glm::radians(45.0f), 1.0f, 3.96f, 6.06f) * glm::lookAt(glm::vec3(0, 0, 5), glm::vec3(0), glm::vec3(0, 1, 0));
+    glProgramUniformMatrix4fv(p, glGetUniformLocation(p, "uViewProjection"), 1, GL_FALSE, glm::value_ptr(vp));
+    glProgramUniform3f(p, glGetUniformLocation(p, "uEye"), 0, 0, 5);
+    glProgramUniform3f(p, glGetUniformLocation(p, "uLight"), 3, 3, 5);
+    glProgramUniform3f(p, glGetUniformLocation(p, "uKd"), 0.8f, 0.3f, 0.3f);
+    glProgramUniform3f(p, glGetUniformLocation(p, "uKs"), 1, 1, 1);
+    glProgramUniform1f(p, glGetUniformLocation(p, "uShininess"), 32);
+    glProgramUniform3f(p, glGetUniformLocation(p, "uAmbient"), 0.1f, 0.1f, 0.1f);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo.get());
+    glViewport(0, 0, size, size);
+    glClearColor(0, 0, 0, 1);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glEnable(GL_DEPTH_TEST);
+    glUseProgram(p);
+    glBindVertexArray(vao.get());
+    glDrawElements(GL_TRIANGLES, GLsizei(mesh.indices.size()), GL_UNSIGNED_INT, nullptr);
+    glFinish();
+    t.draw = msSince(start);
+    start = Clock::now();
+    pixels.resize(size_t(size) * size * 4);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, size, size, GL_RGBA, GL_UNSIGNED_BYTE, pixels.data());
+    t.readback = msSince(start);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    return t;
+}
+
+// OpenImageIO's PNG writer with its own defaults, for comparison with our settings.
+double encodeWithOiioDefaults(const Image& image) {
+    auto start = Clock::now();
+    std::vector<unsigned char> bytes;
+    OIIO::Filesystem::IOVecOutput proxy(bytes);
+    auto out = OIIO::ImageOutput::create("x.png", &proxy);
+    OIIO::ImageSpec spec(image.width, image.height, image.channels, OIIO::TypeDesc::UINT8);
+    spec.attribute("oiio:UnassociatedAlpha", 1);
+    out->open("x.png", spec);
+    out->write_image(OIIO::TypeDesc::UINT8, image.pixels.data());
+    out->close();
+    return msSince(start);
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    int runs = 30, size = 512;
+    for (int i = 1; i + 1 < argc; ++i) {
+        if (!std::strcmp(argv[i], "--runs")) runs = std::max(3, std::atoi(argv[i + 1]));
+        if (!std::strcmp(argv[i], "--size")) size = std::max(16, std::atoi(argv[i + 1]));
+    }
+    const char* lp = std::getenv("LP_NUM_THREADS");
+    GlRenderer renderer;
+    std::printf("renderer: %s; LP_NUM_THREADS=%s; %u hardware threads; %d×%d Phong sphere 64×32, %d warm runs\n", renderer.description().c_str(),
+                lp ? lp : "(unset)", std::thread::hardware_concurrency(), size, size, runs);
+    std::string json = sceneJson(size);
+    std::vector<double> parse, upload, draw, readback, encode, total;
+    std::vector<double> mUpload, mDraw, mReadback, mTotal;
+    std::vector<uint8_t> minimalPixels;
+    Image image;
+    for (int i = 0; i < runs + 2; ++i) {
+        auto start = Clock::now();
+        auto t0 = Clock::now();
+        ParseResult parsed = parseScene(json);
+        double p = msSince(t0);
+        RenderResult r = renderer.render(*parsed.scene);
+        t0 = Clock::now();
+        std::string png = encodePng(r.image, PngCompression::Fast);
+        double e = msSince(t0);
+        double ourTotal = msSince(start);
+        // Interleaved with Trompe's runs, so that both see the same machine.
+        auto minimalStart = Clock::now();
+        MinimalTimes t = minimalRender(size, minimalPixels);
+        double minimalTotal = msSince(minimalStart);
+        if (i < 2) continue; // the first runs compile the programs
+        parse.push_back(p);
+        upload.push_back(r.timings.uploadMs);
+        draw.push_back(r.timings.drawMs);
+        readback.push_back(r.timings.readbackMs);
+        encode.push_back(e);
+        total.push_back(ourTotal);
+        image = r.image;
+        mUpload.push_back(t.upload);
+        mDraw.push_back(t.draw);
+        mReadback.push_back(t.readback);
+        mTotal.push_back(minimalTotal);
+    }
+    auto row = [](const char* name, const std::vector<double>& ours, const std::vector<double>* minimal) {
+        Stats a = stats(ours);
+        if (minimal) {
+            Stats b = stats(*minimal);
+            std::printf("  %-10s %8.2f %8.2f   %8.2f %8.2f\n", name, a.median, a.p90, b.median, b.p90);
+        } else {
+            std::printf("  %-10s %8.2f %8.2f   %8s %8s\n", name, a.median, a.p90, "-", "-");
+        }
+    };
+    std::printf("\nstage (ms)     trompe median/p90   minimal EGL median/p90\n");
+    row("parse", parse, nullptr);
+    row("upload", upload, &mUpload);
+    row("draw", draw, &mDraw);
+    row("readback", readback, &mReadback);
+    row("encode", encode, nullptr);
+    row("total", total, &mTotal);
+
+    // The same pixels? (The minimal render is bottom row first.)
+    int maxDiff = 0;
+    for (int y = 0; y < size; ++y)
+        for (int x = 0; x < size; ++x)
+            for (int c = 0; c < 3; ++c)
+                maxDiff = std::max(maxDiff, std::abs(int(image.at(x, y)[c]) - int(minimalPixels[(size_t(size - 1 - y) * size + x) * 4 + c])));
+    std::printf("\nlargest difference between the two images: %d levels\n", maxDiff);
+
+    std::printf("\nPNG encode of the %d² image (ms, median of %d):\n", size, runs);
+    std::vector<double> oiio;
+    for (int i = 0; i < runs; ++i) oiio.push_back(encodeWithOiioDefaults(image));
+    std::printf("  %-28s %7.2f ms\n", "OpenImageIO defaults", stats(oiio).median);
+    for (auto [name, setting] : {std::pair{"fast (filter none, zlib 1)", PngCompression::Fast}, std::pair{"default (filter none, zlib 6)", PngCompression::Default},
+                                 std::pair{"small (adaptive, zlib 9)", PngCompression::Small}}) {
+        std::vector<double> t;
+        size_t bytes = 0;
+        for (int i = 0; i < runs; ++i) {
+            auto start = Clock::now();
+            bytes = encodePng(image, setting).size();
+            t.push_back(msSince(start));
+        }
+        std::printf("  %-28s %7.2f ms  %8zu bytes\n", name, stats(t).median, bytes);
+    }
+    return 0;
+}
