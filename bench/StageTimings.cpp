@@ -27,14 +27,16 @@
 namespace trompe::bench {
 extern const char* const minimalVert;
 extern const char* const minimalFrag;
-}
+} // namespace trompe::bench
 
 using namespace trompe;
 using Clock = std::chrono::steady_clock;
 
 namespace {
 
-double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+double msSince(Clock::time_point t) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
 
 struct Stats {
     double median, p90;
@@ -217,8 +219,9 @@ int main(int argc, char** argv) {
     std::vector<double> oiio;
     for (int i = 0; i < runs; ++i) oiio.push_back(encodeWithOiioDefaults(image));
     std::printf("  %-28s %7.2f ms\n", "OpenImageIO defaults", stats(oiio).median);
-    for (auto [name, setting] : {std::pair{"fast (filter none, zlib 1)", PngCompression::Fast}, std::pair{"default (filter none, zlib 6)", PngCompression::Default},
-                                 std::pair{"small (adaptive, zlib 9)", PngCompression::Small}}) {
+    for (auto [name, setting] :
+         {std::pair{"fast (filter none, zlib 1)", PngCompression::Fast}, std::pair{"default (filter none, zlib 6)", PngCompression::Default},
+          std::pair{"small (adaptive, zlib 9)", PngCompression::Small}}) {
         std::vector<double> t;
         size_t bytes = 0;
         for (int i = 0; i < runs; ++i) {

@@ -15,16 +15,15 @@ using namespace trompe;
 
 namespace {
 
-const char* usage =
-    "usage: trompe <command> [options]\n"
-    "\n"
-    "commands:\n"
-    "  serve [--host H] [--port N] [--workers N]   run the HTTP service (default 127.0.0.1:8080)\n"
-    "  render SCENE.json -o OUT.png                 render in-process, no server\n"
-    "  validate SCENE.json                          check a scene; problems as problem+json\n"
-    "  worker --fd N                                a render worker (started by serve)\n"
-    "\n"
-    "`trompe <command> --help` shows each command's options. SCENE.json may be - for standard input.\n";
+const char* usage = "usage: trompe <command> [options]\n"
+                    "\n"
+                    "commands:\n"
+                    "  serve [--host H] [--port N] [--workers N]   run the HTTP service (default 127.0.0.1:8080)\n"
+                    "  render SCENE.json -o OUT.png                 render in-process, no server\n"
+                    "  validate SCENE.json                          check a scene; problems as problem+json\n"
+                    "  worker --fd N                                a render worker (started by serve)\n"
+                    "\n"
+                    "`trompe <command> --help` shows each command's options. SCENE.json may be - for standard input.\n";
 
 bool readInput(const std::string& path, std::string& out) {
     if (path == "-") {
@@ -62,10 +61,14 @@ int renderCommand(int argc, char** argv) {
     std::string scenePath, outPath;
     bool timings = false;
     for (int i = 2; i < argc; ++i) {
-        if (!std::strcmp(argv[i], "-o") && i + 1 < argc) outPath = argv[++i];
-        else if (!std::strcmp(argv[i], "--timings")) timings = true;
-        else if (scenePath.empty()) scenePath = argv[i];
-        else return std::fprintf(stderr, "render: unexpected argument %s\n", argv[i]), 2;
+        if (!std::strcmp(argv[i], "-o") && i + 1 < argc)
+            outPath = argv[++i];
+        else if (!std::strcmp(argv[i], "--timings"))
+            timings = true;
+        else if (scenePath.empty())
+            scenePath = argv[i];
+        else
+            return std::fprintf(stderr, "render: unexpected argument %s\n", argv[i]), 2;
     }
     if (scenePath.empty() || outPath.empty()) return std::fprintf(stderr, "usage: trompe render SCENE.json -o OUT.png\n"), 2;
     std::string body;

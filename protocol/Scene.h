@@ -36,8 +36,8 @@ struct Camera {
     Vec3 eye{0, 0, 5};
     Vec3 target{0, 0, 0};
     Vec3 up{0, 1, 0};
-    double fovY = 45;   // perspective only, degrees
-    double height = 2;  // orthographic only, world units
+    double fovY = 45;           // perspective only, degrees
+    double height = 2;          // orthographic only, world units
     std::optional<double> near; // nullopt = "auto"
     std::optional<double> far;  // nullopt = "auto"
 };
@@ -52,8 +52,8 @@ struct Light {
     Vec3 position{0, 0, 0};
     Vec3 direction{0, 0, -1}; // normalised by the parser
     Vec3 attenuation{1, 0, 0};
-    double cutoff = 90;   // spot half-angle, degrees
-    double exponent = 0;  // spot exponent
+    double cutoff = 90;  // spot half-angle, degrees
+    double exponent = 0; // spot exponent
     Vec3 ambient{0, 0, 0};
     bool enabled = true;
     bool viewSpace = false; // position/direction given in view space
@@ -101,11 +101,11 @@ struct Primitive {
 };
 
 struct InlineMesh {
-    std::vector<float> positions; // xyz per vertex
+    std::vector<float> positions;  // xyz per vertex
     std::vector<uint32_t> indices; // empty: plain triangle list
-    std::vector<float> normals;   // empty or xyz per vertex, normalised
-    std::vector<float> uvs;       // empty or uv per vertex
-    std::vector<float> colors;    // empty or RGBA per vertex (RGB input gets alpha 1)
+    std::vector<float> normals;    // empty or xyz per vertex, normalised
+    std::vector<float> uvs;        // empty or uv per vertex
+    std::vector<float> colors;     // empty or RGBA per vertex (RGB input gets alpha 1)
 };
 
 enum class MeshFileFormat { Obj, Gltf, Ply, Stl };
@@ -174,8 +174,8 @@ struct Limits {
     static constexpr int maxSlices = 4096;
     static constexpr int maxStacks = 4096;
     static constexpr int maxSubdivisions = 4096;
-    static constexpr size_t maxVertices = 16u << 20;   // per inline mesh
-    static constexpr size_t maxIndices = 48u << 20;    // per inline mesh
+    static constexpr size_t maxVertices = 16u << 20; // per inline mesh
+    static constexpr size_t maxIndices = 48u << 20;  // per inline mesh
     static constexpr size_t maxSceneTriangles = 32u << 20;
 };
 

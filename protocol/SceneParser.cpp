@@ -4,9 +4,9 @@
 
 #include <algorithm>
 #include <climits>
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
-#include <cmath>
 #include <initializer_list>
 #include <iterator>
 #include <set>
@@ -22,9 +22,12 @@ std::string escapePointerToken(std::string_view token) {
     std::string out;
     out.reserve(token.size());
     for (char c : token) {
-        if (c == '~') out += "~0";
-        else if (c == '/') out += "~1";
-        else out += c;
+        if (c == '~')
+            out += "~0";
+        else if (c == '/')
+            out += "~1";
+        else
+            out += c;
     }
     return out;
 }
@@ -148,22 +151,36 @@ private:
     bool allUnsupported_ = true;
 };
 
-std::string join(const std::string& pointer, std::string_view key) { return pointer + "/" + escapePointerToken(key); }
-std::string join(const std::string& pointer, size_t index) { return pointer + "/" + std::to_string(index); }
+std::string join(const std::string& pointer, std::string_view key) {
+    return pointer + "/" + escapePointerToken(key);
+}
+std::string join(const std::string& pointer, size_t index) {
+    return pointer + "/" + std::to_string(index);
+}
 
 // "/meshes/ball/radius" → "meshes/ball/radius", for messages that name the place.
-std::string place(const std::string& pointer) { return pointer.empty() ? "scene" : pointer.substr(1); }
+std::string place(const std::string& pointer) {
+    return pointer.empty() ? "scene" : pointer.substr(1);
+}
 
 const char* typeName(const json& v) {
     switch (v.type()) {
-    case json::value_t::null: return "null";
-    case json::value_t::boolean: return "a boolean";
-    case json::value_t::string: return "a string";
-    case json::value_t::array: return "an array";
-    case json::value_t::object: return "an object";
-    case json::value_t::binary: return "binary";
-    case json::value_t::discarded: return "discarded";
-    default: return "a number";
+    case json::value_t::null:
+        return "null";
+    case json::value_t::boolean:
+        return "a boolean";
+    case json::value_t::string:
+        return "a string";
+    case json::value_t::array:
+        return "an array";
+    case json::value_t::object:
+        return "an object";
+    case json::value_t::binary:
+        return "binary";
+    case json::value_t::discarded:
+        return "discarded";
+    default:
+        return "a number";
     }
 }
 
@@ -173,11 +190,9 @@ std::string formatNumber(double x) {
     return s.str();
 }
 
-template <class E>
-using EnumTable = std::initializer_list<std::pair<const char*, E>>;
+template <class E> using EnumTable = std::initializer_list<std::pair<const char*, E>>;
 
-template <class E>
-std::string enumChoices(EnumTable<E> table) {
+template <class E> std::string enumChoices(EnumTable<E> table) {
     std::string out;
     for (auto& [name, value] : table) {
         if (!out.empty()) out += ", ";
@@ -261,20 +276,17 @@ public:
         return true;
     }
 
-    template <class E>
-    bool enumeration(const char* key, E& out, EnumTable<E> table) {
+    template <class E> bool enumeration(const char* key, E& out, EnumTable<E> table) {
         if (!has(key)) return false;
         return readEnum(problems_, get(key), at(key), out, table);
     }
 
-    template <size_t N>
-    bool vector(const char* key, std::array<double, N>& out, double lo = -HUGE_VAL, double hi = HUGE_VAL) {
+    template <size_t N> bool vector(const char* key, std::array<double, N>& out, double lo = -HUGE_VAL, double hi = HUGE_VAL) {
         if (!has(key)) return false;
         return readVector(get(key), at(key), out, lo, hi);
     }
 
-    template <size_t N>
-    bool readVector(const json& v, const std::string& ptr, std::array<double, N>& out, double lo, double hi) {
+    template <size_t N> bool readVector(const json& v, const std::string& ptr, std::array<double, N>& out, double lo, double hi) {
         if (!v.is_array() || v.size() != N) {
             problems_.add(ptr, place(ptr) + " must be an array of " + std::to_string(N) + " numbers, not " +
                                    (v.is_array() ? "one of " + std::to_string(v.size()) : std::string(typeName(v))));
@@ -298,7 +310,7 @@ public:
             return false;
         }
         if (d < lo || d > hi || (loExclusive && d == lo)) {
-            std::string range = std::isinf(hi) ? (loExclusive ? "> " : "≥ ") + formatNumber(lo)
+            std::string range = std::isinf(hi)   ? (loExclusive ? "> " : "≥ ") + formatNumber(lo)
                                 : std::isinf(lo) ? "≤ " + formatNumber(hi)
                                                  : std::string(loExclusive ? "in (" : "in [") + formatNumber(lo) + ", " + formatNumber(hi) + "]";
             problems_.add(ptr, place(ptr) + " is " + formatNumber(d) + ", must be " + range);
@@ -326,8 +338,7 @@ public:
         return true;
     }
 
-    template <class E>
-    static bool readEnum(Problems& problems, const json& v, const std::string& ptr, E& out, EnumTable<E> table) {
+    template <class E> static bool readEnum(Problems& problems, const json& v, const std::string& ptr, E& out, EnumTable<E> table) {
         if (v.is_string()) {
             for (auto& [name, value] : table) {
                 if (v.get<std::string>() == name) {
@@ -353,9 +364,8 @@ private:
 
 constexpr double inf = HUGE_VAL;
 
-const EnumTable<ShadingMode> shadingTable = {{"flat", ShadingMode::Flat},   {"gouraud", ShadingMode::Gouraud},
-                                             {"phong", ShadingMode::Phong}, {"toon", ShadingMode::Toon},
-                                             {"unlit", ShadingMode::Unlit}, {"normals", ShadingMode::Normals}};
+const EnumTable<ShadingMode> shadingTable = {{"flat", ShadingMode::Flat}, {"gouraud", ShadingMode::Gouraud}, {"phong", ShadingMode::Phong},
+                                             {"toon", ShadingMode::Toon}, {"unlit", ShadingMode::Unlit},     {"normals", ShadingMode::Normals}};
 
 // Reads a shading mode; toon is part of the format but not of this build yet.
 void readShading(ObjectReader& r, const char* key, std::optional<ShadingMode>& out) {
@@ -368,7 +378,9 @@ void readShading(ObjectReader& r, const char* key, std::optional<ShadingMode>& o
     out = mode;
 }
 
-double length(const Vec3& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+double length(const Vec3& v) {
+    return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
 
 Vec3 normalized(const Vec3& v) {
     double l = length(v);
@@ -399,12 +411,15 @@ void readOutput(Problems& p, const json& v, Output& out) {
     bool w = r.integer("width", out.width, 1, 8192);
     bool h = r.integer("height", out.height, 1, 8192);
     if ((w || h) && int64_t(out.width) * out.height > 16777216)
-        p.add(r.at(h ? "height" : "width"), "output: width × height is " + std::to_string(int64_t(out.width) * out.height) + " pixels, at most 16777216 allowed");
+        p.add(r.at(h ? "height" : "width"),
+              "output: width × height is " + std::to_string(int64_t(out.width) * out.height) + " pixels, at most 16777216 allowed");
     if (r.has("samples")) {
         int s = 1;
         if (r.integer("samples", s, 1, 4)) {
-            if (s != 1 && s != 4) p.add(r.at("samples"), "output/samples is " + std::to_string(s) + ", must be 1 or 4 (llvmpipe's MSAA modes)");
-            else out.samples = s;
+            if (s != 1 && s != 4)
+                p.add(r.at("samples"), "output/samples is " + std::to_string(s) + ", must be 1 or 4 (llvmpipe's MSAA modes)");
+            else
+                out.samples = s;
         }
     }
     r.vector("background", out.background, 0, 1);
@@ -444,8 +459,10 @@ void readCamera(Problems& p, const json& v, Camera& out) {
     bool eye = r.vector("eye", out.eye);
     bool target = r.vector("target", out.target);
     r.vector("up", out.up);
-    if (perspective) r.number("fov_y", out.fovY, 1, 179);
-    else r.number("height", out.height, 0, inf, true);
+    if (perspective)
+        r.number("fov_y", out.fovY, 1, 179);
+    else
+        r.number("height", out.height, 0, inf, true);
     readNearFar(r, "near", out.near);
     readNearFar(r, "far", out.far);
 
@@ -455,8 +472,10 @@ void readCamera(Problems& p, const json& v, Camera& out) {
     } else if (length(out.up) == 0 || length(cross(normalized(view), normalized(out.up))) < 1e-9) {
         p.add(r.at("up"), "camera/up is parallel to the view direction (or zero)");
     }
-    if (out.near && out.far && !(*out.near < *out.far)) p.add(r.at("far"), "camera: far (" + formatNumber(*out.far) + ") must exceed near (" + formatNumber(*out.near) + ")");
-    if (perspective && out.near && !(*out.near > 0)) p.add(r.at("near"), "camera/near is " + formatNumber(*out.near) + ", must be > 0 for a perspective camera");
+    if (out.near && out.far && !(*out.near < *out.far))
+        p.add(r.at("far"), "camera: far (" + formatNumber(*out.far) + ") must exceed near (" + formatNumber(*out.near) + ")");
+    if (perspective && out.near && !(*out.near > 0))
+        p.add(r.at("near"), "camera/near is " + formatNumber(*out.near) + ", must be > 0 for a perspective camera");
     if (perspective && out.far && !(*out.far > 0)) p.add(r.at("far"), "camera/far is " + formatNumber(*out.far) + ", must be > 0 for a perspective camera");
 }
 
@@ -469,15 +488,18 @@ void readLight(Problems& p, const json& v, const std::string& ptr, Light& out) {
         p.add(ptr, place(ptr) + ": missing required key \"type\"");
         return;
     }
-    if (!ObjectReader::readEnum<LightType>(p, v["type"], join(ptr, "type"), out.type,
-                                           {{"ambient", LightType::Ambient}, {"directional", LightType::Directional},
-                                            {"point", LightType::Point}, {"spot", LightType::Spot}}))
+    if (!ObjectReader::readEnum<LightType>(
+            p, v["type"], join(ptr, "type"), out.type,
+            {{"ambient", LightType::Ambient}, {"directional", LightType::Directional}, {"point", LightType::Point}, {"spot", LightType::Spot}}))
         return;
     auto reader = [&]() {
         switch (out.type) {
-        case LightType::Ambient: return ObjectReader(p, v, ptr, {"type", "color", "ambient", "enabled", "space"});
-        case LightType::Directional: return ObjectReader(p, v, ptr, {"type", "direction", "color", "ambient", "enabled", "space"});
-        case LightType::Point: return ObjectReader(p, v, ptr, {"type", "position", "color", "attenuation", "ambient", "enabled", "space"});
+        case LightType::Ambient:
+            return ObjectReader(p, v, ptr, {"type", "color", "ambient", "enabled", "space"});
+        case LightType::Directional:
+            return ObjectReader(p, v, ptr, {"type", "direction", "color", "ambient", "enabled", "space"});
+        case LightType::Point:
+            return ObjectReader(p, v, ptr, {"type", "position", "color", "attenuation", "ambient", "enabled", "space"});
         case LightType::Spot:
             return ObjectReader(p, v, ptr, {"type", "position", "direction", "cutoff", "exponent", "color", "attenuation", "ambient", "enabled", "space"});
         }
@@ -611,11 +633,13 @@ void readInlineMesh(ObjectReader& r, InlineMesh& out) {
             }
         }
     } else if (count % 3 != 0) {
-        p.add(r.at("positions"), place(r.at("positions")) + ": without indices the vertex count must be a multiple of 3 (a triangle list), not " + std::to_string(count));
+        p.add(r.at("positions"),
+              place(r.at("positions")) + ": without indices the vertex count must be a multiple of 3 (a triangle list), not " + std::to_string(count));
     }
     if (r.has("normals") && readFloats(r, "normals", 3, Limits::maxVertices * 3, out.normals)) {
         if (out.normals.size() != out.positions.size()) {
-            p.add(r.at("normals"), place(r.at("normals")) + " has " + std::to_string(out.normals.size() / 3) + " normals for " + std::to_string(count) + " vertices");
+            p.add(r.at("normals"),
+                  place(r.at("normals")) + " has " + std::to_string(out.normals.size() / 3) + " normals for " + std::to_string(count) + " vertices");
         } else {
             int bad = 0;
             for (size_t i = 0; i < count && bad < 10; ++i) {
@@ -637,8 +661,8 @@ void readInlineMesh(ObjectReader& r, InlineMesh& out) {
         if (readFloats(r, "colors", 1, Limits::maxVertices * 4, colors)) {
             size_t components = colors.size() == 3 * count ? 3 : colors.size() == 4 * count ? 4 : 0;
             if (components == 0) {
-                p.add(r.at("colors"), place(r.at("colors")) + " has " + std::to_string(colors.size()) + " numbers; RGB or RGBA for " + std::to_string(count) + " vertices needs " +
-                                          std::to_string(3 * count) + " or " + std::to_string(4 * count));
+                p.add(r.at("colors"), place(r.at("colors")) + " has " + std::to_string(colors.size()) + " numbers; RGB or RGBA for " + std::to_string(count) +
+                                          " vertices needs " + std::to_string(3 * count) + " or " + std::to_string(4 * count));
             } else {
                 auto bad = std::find_if(colors.begin(), colors.end(), [](float c) { return c < 0 || c > 1; });
                 if (bad != colors.end()) {
@@ -656,9 +680,12 @@ void readInlineMesh(ObjectReader& r, InlineMesh& out) {
 
 void readPrimitive(Problems& p, const json& v, const std::string& ptr, Primitive& out) {
     if (!ObjectReader::readEnum<PrimitiveKind>(p, v["primitive"], join(ptr, "primitive"), out.kind,
-                                               {{"sphere", PrimitiveKind::Sphere}, {"cylinder", PrimitiveKind::Cylinder},
-                                                {"cone", PrimitiveKind::Cone}, {"cube", PrimitiveKind::Cube},
-                                                {"plane", PrimitiveKind::Plane}, {"torus", PrimitiveKind::Torus},
+                                               {{"sphere", PrimitiveKind::Sphere},
+                                                {"cylinder", PrimitiveKind::Cylinder},
+                                                {"cone", PrimitiveKind::Cone},
+                                                {"cube", PrimitiveKind::Cube},
+                                                {"plane", PrimitiveKind::Plane},
+                                                {"torus", PrimitiveKind::Torus},
                                                 {"house", PrimitiveKind::House}}))
         return;
     auto reader = [&]() {
@@ -668,12 +695,14 @@ void readPrimitive(Problems& p, const json& v, const std::string& ptr, Primitive
         case PrimitiveKind::Cylinder:
         case PrimitiveKind::Cone:
             return ObjectReader(p, v, ptr, {"primitive", "radius", "height", "slices", "caps", "compute_normals", "normal_weighting", "crease_angle"});
-        case PrimitiveKind::Cube: return ObjectReader(p, v, ptr, {"primitive", "size", "compute_normals", "normal_weighting", "crease_angle"});
+        case PrimitiveKind::Cube:
+            return ObjectReader(p, v, ptr, {"primitive", "size", "compute_normals", "normal_weighting", "crease_angle"});
         case PrimitiveKind::Plane:
             return ObjectReader(p, v, ptr, {"primitive", "size", "subdivisions", "compute_normals", "normal_weighting", "crease_angle"});
         case PrimitiveKind::Torus:
             return ObjectReader(p, v, ptr, {"primitive", "radius", "tube", "slices", "stacks", "compute_normals", "normal_weighting", "crease_angle"});
-        case PrimitiveKind::House: return ObjectReader(p, v, ptr, {"primitive", "compute_normals", "normal_weighting", "crease_angle"});
+        case PrimitiveKind::House:
+            return ObjectReader(p, v, ptr, {"primitive", "compute_normals", "normal_weighting", "crease_angle"});
         }
         return ObjectReader(p, v, ptr, {});
     };
@@ -702,8 +731,9 @@ void readMesh(Problems& p, const json& v, const std::string& ptr, Mesh& out) {
         ObjectReader r(p, v, ptr, {"format", "data", "compute_normals", "normal_weighting", "crease_angle"});
         MeshFile file;
         if (r.require("format") &&
-            r.enumeration<MeshFileFormat>("format", file.format,
-                                          {{"obj", MeshFileFormat::Obj}, {"gltf", MeshFileFormat::Gltf}, {"ply", MeshFileFormat::Ply}, {"stl", MeshFileFormat::Stl}}))
+            r.enumeration<MeshFileFormat>(
+                "format", file.format,
+                {{"obj", MeshFileFormat::Obj}, {"gltf", MeshFileFormat::Gltf}, {"ply", MeshFileFormat::Ply}, {"stl", MeshFileFormat::Stl}}))
             p.add(r.at("format"), place(r.at("format")) + ": mesh files are not supported yet", true);
         if (r.require("data")) r.string("data", file.data);
         out.source = std::move(file);
@@ -717,14 +747,15 @@ void readMesh(Problems& p, const json& v, const std::string& ptr, Mesh& out) {
     ObjectReader shared(p, json::object(), ptr, {});
     if (v.contains("compute_normals")) {
         const json& c = v["compute_normals"];
-        if (!c.is_boolean()) p.add(join(ptr, "compute_normals"), place(join(ptr, "compute_normals")) + " must be true or false, not " + typeName(c));
-        else out.computeNormals = c.get<bool>();
+        if (!c.is_boolean())
+            p.add(join(ptr, "compute_normals"), place(join(ptr, "compute_normals")) + " must be true or false, not " + typeName(c));
+        else
+            out.computeNormals = c.get<bool>();
     }
     if (v.contains("normal_weighting"))
         ObjectReader::readEnum<NormalWeighting>(p, v["normal_weighting"], join(ptr, "normal_weighting"), out.normalWeighting,
                                                 {{"uniform", NormalWeighting::Uniform}, {"area", NormalWeighting::Area}, {"angle", NormalWeighting::Angle}});
-    if (v.contains("crease_angle") && shared.readNumber(v["crease_angle"], join(ptr, "crease_angle"), out.creaseAngle, 0, 180, false) &&
-        out.creaseAngle != 180)
+    if (v.contains("crease_angle") && shared.readNumber(v["crease_angle"], join(ptr, "crease_angle"), out.creaseAngle, 0, 180, false) && out.creaseAngle != 180)
         p.add(join(ptr, "crease_angle"), place(join(ptr, "crease_angle")) + ": crease angles other than 180 are not supported yet", true);
 }
 
@@ -747,18 +778,42 @@ Mat4 rotation(const Vec3& axis, double degrees) {
     double a = degrees * M_PI / 180.0, c = std::cos(a), s = std::sin(a), t = 1 - c;
     double x = axis[0], y = axis[1], z = axis[2];
     // glRotate, column-major
-    return {t * x * x + c,     t * x * y + s * z, t * x * z - s * y, 0,
-            t * x * y - s * z, t * y * y + c,     t * y * z + s * x, 0,
-            t * x * z + s * y, t * y * z - s * x, t * z * z + c,     0,
-            0,                 0,                 0,                 1};
+    return {t * x * x + c,
+            t * x * y + s * z,
+            t * x * z - s * y,
+            0,
+            t * x * y - s * z,
+            t * y * y + c,
+            t * y * z + s * x,
+            0,
+            t * x * z + s * y,
+            t * y * z - s * x,
+            t * z * z + c,
+            0,
+            0,
+            0,
+            0,
+            1};
 }
 
 Mat4 rotationFromQuaternion(const Vec4& q) {
     double x = q[0], y = q[1], z = q[2], w = q[3];
-    return {1 - 2 * (y * y + z * z), 2 * (x * y + z * w),     2 * (x * z - y * w),     0,
-            2 * (x * y - z * w),     1 - 2 * (x * x + z * z), 2 * (y * z + x * w),     0,
-            2 * (x * z + y * w),     2 * (y * z - x * w),     1 - 2 * (x * x + y * y), 0,
-            0,                       0,                       0,                       1};
+    return {1 - 2 * (y * y + z * z),
+            2 * (x * y + z * w),
+            2 * (x * z - y * w),
+            0,
+            2 * (x * y - z * w),
+            1 - 2 * (x * x + z * z),
+            2 * (y * z + x * w),
+            0,
+            2 * (x * z + y * w),
+            2 * (y * z - x * w),
+            1 - 2 * (x * x + y * y),
+            0,
+            0,
+            0,
+            0,
+            1};
 }
 
 void readTransform(Problems& p, const json& v, const std::string& ptr, Mat4& out) {
@@ -793,8 +848,10 @@ void readTransform(Problems& p, const json& v, const std::string& ptr, Mat4& out
             Vec4 q{};
             if (rr.vector("quaternion", q)) {
                 double l = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-                if (!(l > 0)) p.add(rr.at("quaternion"), place(rr.at("quaternion")) + " must be non-zero");
-                else rot = rotationFromQuaternion({q[0] / l, q[1] / l, q[2] / l, q[3] / l});
+                if (!(l > 0))
+                    p.add(rr.at("quaternion"), place(rr.at("quaternion")) + " must be non-zero");
+                else
+                    rot = rotationFromQuaternion({q[0] / l, q[1] / l, q[2] / l, q[3] / l});
             }
         } else {
             ObjectReader rr(p, rv, rp, {"axis", "angle"});
@@ -816,8 +873,10 @@ void readTransform(Problems& p, const json& v, const std::string& ptr, Mat4& out
         } else {
             good = r.vector("scale", scale);
         }
-        if (good && (scale[0] == 0 || scale[1] == 0 || scale[2] == 0)) p.add(r.at("scale"), place(r.at("scale")) + " must be non-zero on every axis");
-        else if (good) s[0] = scale[0], s[5] = scale[1], s[10] = scale[2];
+        if (good && (scale[0] == 0 || scale[1] == 0 || scale[2] == 0))
+            p.add(r.at("scale"), place(r.at("scale")) + " must be non-zero on every axis");
+        else if (good)
+            s[0] = scale[0], s[5] = scale[1], s[10] = scale[2];
     }
     out = multiply(t, multiply(rot, s));
 }
@@ -826,8 +885,11 @@ void readUvMapping(Problems& p, const json& v, const std::string& ptr, UvMapping
     ObjectReader r(p, v, ptr, {"type", "axis", "center", "evaluate", "scale", "offset"});
     if (!r.ok()) return;
     r.enumeration<UvMappingType>("type", out.type,
-                                 {{"given", UvMappingType::Given}, {"planar", UvMappingType::Planar}, {"cylindrical", UvMappingType::Cylindrical},
-                                  {"spherical", UvMappingType::Spherical}, {"box", UvMappingType::Box}});
+                                 {{"given", UvMappingType::Given},
+                                  {"planar", UvMappingType::Planar},
+                                  {"cylindrical", UvMappingType::Cylindrical},
+                                  {"spherical", UvMappingType::Spherical},
+                                  {"box", UvMappingType::Box}});
     r.enumeration<Axis>("axis", out.axis, {{"x", Axis::X}, {"y", Axis::Y}, {"z", Axis::Z}});
     if (r.has("center")) {
         if (r.get("center").is_array()) {
@@ -883,8 +945,10 @@ std::vector<size_t> documentPosition(const json& doc, const std::string& pointer
         std::string token = pointer.substr(start, end == std::string::npos ? std::string::npos : end - start);
         std::string key;
         for (size_t i = 0; i < token.size(); ++i) {
-            if (token[i] == '~' && i + 1 < token.size()) key += token[++i] == '0' ? '~' : '/';
-            else key += token[i];
+            if (token[i] == '~' && i + 1 < token.size())
+                key += token[++i] == '0' ? '~' : '/';
+            else
+                key += token[i];
         }
         size_t index = SIZE_MAX;
         const json* next = nullptr;
@@ -924,7 +988,8 @@ ParseResult parseScene(std::string_view body) {
     const json& doc = std::get<json>(parsed);
     Problems p;
     Scene scene;
-    ObjectReader top(p, doc, "", {"version", "output", "camera", "shading", "specular_model", "separate_specular", "lights", "materials", "textures", "meshes", "objects"});
+    ObjectReader top(p, doc, "",
+                     {"version", "output", "camera", "shading", "specular_model", "separate_specular", "lights", "materials", "textures", "meshes", "objects"});
     if (top.ok()) {
         if (top.require("version")) {
             int version = 0;
@@ -944,7 +1009,8 @@ ParseResult parseScene(std::string_view body) {
             p.add("/lights", "lights must be an array, not " + std::string(typeName(top.get("lights"))));
         } else {
             const json& lights = top.get("lights");
-            if (lights.size() > size_t(Limits::maxLights)) p.add(join("/lights", size_t(Limits::maxLights)), "lights: " + std::to_string(lights.size()) + " lights, at most 16 allowed");
+            if (lights.size() > size_t(Limits::maxLights))
+                p.add(join("/lights", size_t(Limits::maxLights)), "lights: " + std::to_string(lights.size()) + " lights, at most 16 allowed");
             for (size_t i = 0; i < lights.size() && i < size_t(Limits::maxLights); ++i) {
                 Light light;
                 readLight(p, lights[i], join("/lights", i), light);
@@ -954,22 +1020,24 @@ ParseResult parseScene(std::string_view body) {
 
         const json* textures = top.has("textures") ? &top.get("textures") : nullptr;
         if (textures) {
-            if (!textures->is_object()) p.add("/textures", "textures must be an object, not " + std::string(typeName(*textures)));
+            if (!textures->is_object())
+                p.add("/textures", "textures must be an object, not " + std::string(typeName(*textures)));
             else
-                for (auto& [name, _] : textures->items())
-                    p.add(join("/textures", name), "textures/" + name + ": texture mapping is not supported yet", true);
+                for (auto& [name, _] : textures->items()) p.add(join("/textures", name), "textures/" + name + ": texture mapping is not supported yet", true);
         }
 
         if (top.has("materials")) {
             const json& materials = top.get("materials");
-            if (!materials.is_object()) p.add("/materials", "materials must be an object, not " + std::string(typeName(materials)));
+            if (!materials.is_object())
+                p.add("/materials", "materials must be an object, not " + std::string(typeName(materials)));
             else
                 for (auto& [name, value] : materials.items()) readMaterial(p, value, join("/materials", name), textures, scene.materials[name]);
         }
 
         if (top.require("meshes")) {
             const json& meshes = top.get("meshes");
-            if (!meshes.is_object()) p.add("/meshes", "meshes must be an object, not " + std::string(typeName(meshes)));
+            if (!meshes.is_object())
+                p.add("/meshes", "meshes must be an object, not " + std::string(typeName(meshes)));
             else
                 for (auto& [name, value] : meshes.items()) readMesh(p, value, join("/meshes", name), scene.meshes[name]);
         }

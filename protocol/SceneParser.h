@@ -19,9 +19,9 @@ struct ParseResult {
     // 0 when `scene` is set; 400 (not JSON) or 422 (JSON, but not a valid scene) otherwise.
     int status = 0;
     std::optional<Scene> scene;
-    std::vector<Problem> problems;      // in document order
-    std::optional<size_t> byteOffset;   // 400 only: where the JSON went wrong
-    bool unsupported = false;           // every problem is a "not supported yet"
+    std::vector<Problem> problems;    // in document order
+    std::optional<size_t> byteOffset; // 400 only: where the JSON went wrong
+    bool unsupported = false;         // every problem is a "not supported yet"
 
     bool ok() const { return status == 0; }
 };

@@ -20,8 +20,7 @@ bool hasExtension(const char* list, const char* name) {
     return false;
 }
 
-template <class F>
-F proc(const char* name) {
+template <class F> F proc(const char* name) {
     return reinterpret_cast<F>(eglGetProcAddress(name));
 }
 
@@ -72,7 +71,7 @@ EglContext::EglContext() : owner_(std::this_thread::get_id()) {
     EGLConfig config = nullptr;
     EGLint configs = 0;
     if (!eglChooseConfig(display_, configAttributes, &config, 1, &configs) || configs < 1) config = nullptr; // EGL_KHR_no_config_context
-    const EGLint contextAttributes[] = {EGL_CONTEXT_MAJOR_VERSION, 4, EGL_CONTEXT_MINOR_VERSION, 5, EGL_CONTEXT_OPENGL_PROFILE_MASK,
+    const EGLint contextAttributes[] = {EGL_CONTEXT_MAJOR_VERSION,           4,       EGL_CONTEXT_MINOR_VERSION, 5, EGL_CONTEXT_OPENGL_PROFILE_MASK,
                                         EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
     context_ = eglCreateContext(display_, config, EGL_NO_CONTEXT, contextAttributes);
     if (context_ == EGL_NO_CONTEXT) {

@@ -25,7 +25,9 @@ MeshCache buildMeshes(const Scene& scene) {
 
 namespace {
 
-glm::dvec3 vec(const Vec3& v) { return {v[0], v[1], v[2]}; }
+glm::dvec3 vec(const Vec3& v) {
+    return {v[0], v[1], v[2]};
+}
 
 // near/far "auto" (SCENE-FORMAT.md, camera): over the 8 transformed bounding-box corners.
 bool autoDepthRange(const Camera& camera, const FramePlan& plan, double& near, double& far) {

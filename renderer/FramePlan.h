@@ -27,7 +27,7 @@ struct PlannedLight {
 };
 
 struct PlannedObject {
-    size_t index;            // into scene.objects
+    size_t index; // into scene.objects
     const MeshData* mesh;
     glm::dmat4 model;        // object → world
     glm::dmat4 modelFromEye; // object → eye-relative world (T(−eye)·model)

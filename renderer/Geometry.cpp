@@ -12,10 +12,18 @@ namespace {
 
 using D3 = std::array<double, 3>;
 
-D3 sub(const D3& a, const D3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-D3 cross(const D3& a, const D3& b) { return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}; }
-double dot(const D3& a, const D3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-double norm(const D3& a) { return std::sqrt(dot(a, a)); }
+D3 sub(const D3& a, const D3& b) {
+    return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
+D3 cross(const D3& a, const D3& b) {
+    return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+double dot(const D3& a, const D3& b) {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+double norm(const D3& a) {
+    return std::sqrt(dot(a, a));
+}
 
 class Builder {
 public:
@@ -53,7 +61,9 @@ private:
     MeshData& mesh_;
 };
 
-double phiOf(double i, int slices) { return -M_PI + 2 * M_PI * i / slices; }
+double phiOf(double i, int slices) {
+    return -M_PI + 2 * M_PI * i / slices;
+}
 
 void sphere(Builder& b, double r, int slices, int stacks) {
     auto index = [&](int i, int j) { return uint32_t(j * (slices + 1) + i); };
@@ -71,8 +81,7 @@ void sphere(Builder& b, double r, int slices, int stacks) {
         }
     }
     for (int j = 0; j < stacks; ++j)
-        for (int i = 0; i < slices; ++i)
-            b.quad(index(i, j), index(i, j + 1), index(i + 1, j + 1), index(i + 1, j), j == stacks - 1, j == 0);
+        for (int i = 0; i < slices; ++i) b.quad(index(i, j), index(i, j + 1), index(i + 1, j + 1), index(i + 1, j), j == stacks - 1, j == 0);
 }
 
 void cylinderOrCone(Builder& b, const Primitive& p, bool cone) {
@@ -114,9 +123,8 @@ void cube(Builder& b, double size) {
         D3 n, uDir, vDir;
     };
     // Each face reads unmirrored from outside, with uDir × vDir = n: the box mapping of that face.
-    const Face faces[] = {{{1, 0, 0}, {0, 0, -1}, {0, 1, 0}},  {{-1, 0, 0}, {0, 0, 1}, {0, 1, 0}},
-                          {{0, 1, 0}, {1, 0, 0}, {0, 0, -1}},  {{0, -1, 0}, {1, 0, 0}, {0, 0, 1}},
-                          {{0, 0, 1}, {1, 0, 0}, {0, 1, 0}},   {{0, 0, -1}, {-1, 0, 0}, {0, 1, 0}}};
+    const Face faces[] = {{{1, 0, 0}, {0, 0, -1}, {0, 1, 0}}, {{-1, 0, 0}, {0, 0, 1}, {0, 1, 0}}, {{0, 1, 0}, {1, 0, 0}, {0, 0, -1}},
+                          {{0, -1, 0}, {1, 0, 0}, {0, 0, 1}}, {{0, 0, 1}, {1, 0, 0}, {0, 1, 0}},  {{0, 0, -1}, {-1, 0, 0}, {0, 1, 0}}};
     double h = size / 2;
     for (const Face& f : faces) {
         uint32_t v[2][2];
@@ -156,7 +164,9 @@ void torus(Builder& b, double R, double t, int slices, int stacks) {
         for (int i = 0; i < slices; ++i) b.quad(index(i, j), index(i, j + 1), index(i + 1, j + 1), index(i + 1, j));
 }
 
-D3 positionOf(const MeshData& m, uint32_t i) { return {m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]}; }
+D3 positionOf(const MeshData& m, uint32_t i) {
+    return {m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]};
+}
 
 } // namespace
 
@@ -175,13 +185,27 @@ MeshData tessellate(const Primitive& p) {
     MeshData mesh;
     Builder b(mesh);
     switch (p.kind) {
-    case PrimitiveKind::Sphere: sphere(b, p.radius, p.slices, p.stacks); break;
-    case PrimitiveKind::Cylinder: cylinderOrCone(b, p, false); break;
-    case PrimitiveKind::Cone: cylinderOrCone(b, p, true); break;
-    case PrimitiveKind::Cube: cube(b, p.size); break;
-    case PrimitiveKind::Plane: plane(b, p.size, p.subdivisions); break;
-    case PrimitiveKind::Torus: torus(b, p.radius, p.tube, p.slices, p.stacks); break;
-    case PrimitiveKind::House: assert(!"house is refused by the parser"); break;
+    case PrimitiveKind::Sphere:
+        sphere(b, p.radius, p.slices, p.stacks);
+        break;
+    case PrimitiveKind::Cylinder:
+        cylinderOrCone(b, p, false);
+        break;
+    case PrimitiveKind::Cone:
+        cylinderOrCone(b, p, true);
+        break;
+    case PrimitiveKind::Cube:
+        cube(b, p.size);
+        break;
+    case PrimitiveKind::Plane:
+        plane(b, p.size, p.subdivisions);
+        break;
+    case PrimitiveKind::Torus:
+        torus(b, p.radius, p.tube, p.slices, p.stacks);
+        break;
+    case PrimitiveKind::House:
+        assert(!"house is refused by the parser");
+        break;
     }
     mesh.computeBounds();
     return mesh;

@@ -10,10 +10,10 @@
 namespace trompe {
 
 struct MeshData {
-    std::vector<float> positions; // xyz per vertex
-    std::vector<float> normals;   // xyz per vertex, unit length
-    std::vector<float> uvs;       // uv per vertex, or empty
-    std::vector<float> colors;    // RGBA per vertex, or empty
+    std::vector<float> positions;  // xyz per vertex
+    std::vector<float> normals;    // xyz per vertex, unit length
+    std::vector<float> uvs;        // uv per vertex, or empty
+    std::vector<float> colors;     // RGBA per vertex, or empty
     std::vector<uint32_t> indices; // three per triangle, counter-clockwise seen from outside
     std::array<double, 3> boundsMin{0, 0, 0};
     std::array<double, 3> boundsMax{0, 0, 0};

@@ -9,8 +9,7 @@
 namespace trompe::gl {
 
 // A GL name with its deleter: copy deleted, move empties the source, destroyed in the destructor.
-template <void (*Delete)(GLuint)>
-class Handle {
+template <void (*Delete)(GLuint)> class Handle {
 public:
     Handle() = default;
     explicit Handle(GLuint name) : name_(name) {}
@@ -38,13 +37,27 @@ private:
 };
 
 namespace detail {
-inline void deleteBuffer(GLuint n) { glDeleteBuffers(1, &n); }
-inline void deleteVertexArray(GLuint n) { glDeleteVertexArrays(1, &n); }
-inline void deleteFramebuffer(GLuint n) { glDeleteFramebuffers(1, &n); }
-inline void deleteRenderbuffer(GLuint n) { glDeleteRenderbuffers(1, &n); }
-inline void deleteTexture(GLuint n) { glDeleteTextures(1, &n); }
-inline void deleteShader(GLuint n) { glDeleteShader(n); }
-inline void deleteProgram(GLuint n) { glDeleteProgram(n); }
+inline void deleteBuffer(GLuint n) {
+    glDeleteBuffers(1, &n);
+}
+inline void deleteVertexArray(GLuint n) {
+    glDeleteVertexArrays(1, &n);
+}
+inline void deleteFramebuffer(GLuint n) {
+    glDeleteFramebuffers(1, &n);
+}
+inline void deleteRenderbuffer(GLuint n) {
+    glDeleteRenderbuffers(1, &n);
+}
+inline void deleteTexture(GLuint n) {
+    glDeleteTextures(1, &n);
+}
+inline void deleteShader(GLuint n) {
+    glDeleteShader(n);
+}
+inline void deleteProgram(GLuint n) {
+    glDeleteProgram(n);
+}
 } // namespace detail
 
 using Buffer = Handle<detail::deleteBuffer>;

@@ -25,7 +25,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double msSince(Clock::time_point start) { return std::chrono::duration<double, std::milli>(Clock::now() - start).count(); }
+double msSince(Clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
 
 gl::Shader compile(GLenum stage, const std::string& source) {
     gl::Shader shader(glCreateShader(stage));
@@ -63,8 +65,10 @@ GpuMesh upload(const MeshData& mesh, bool flat) {
     auto put = [&](uint32_t v) {
         data.insert(data.end(), mesh.positions.begin() + 3 * v, mesh.positions.begin() + 3 * v + 3);
         data.insert(data.end(), mesh.normals.begin() + 3 * v, mesh.normals.begin() + 3 * v + 3);
-        if (gpu.hasColors) data.insert(data.end(), mesh.colors.begin() + 4 * v, mesh.colors.begin() + 4 * v + 4);
-        else data.insert(data.end(), {1.0f, 1.0f, 1.0f, 1.0f});
+        if (gpu.hasColors)
+            data.insert(data.end(), mesh.colors.begin() + 4 * v, mesh.colors.begin() + 4 * v + 4);
+        else
+            data.insert(data.end(), {1.0f, 1.0f, 1.0f, 1.0f});
     };
     if (flat) {
         data.reserve(mesh.indices.size() * stride);
@@ -107,16 +111,24 @@ GpuMesh upload(const MeshData& mesh, bool flat) {
     return gpu;
 }
 
-bool isZero(const Vec3& v) { return v[0] == 0 && v[1] == 0 && v[2] == 0; }
+bool isZero(const Vec3& v) {
+    return v[0] == 0 && v[1] == 0 && v[2] == 0;
+}
 
 const char* shadingDefine(ShadingMode mode) {
     switch (mode) {
-    case ShadingMode::Flat: return "SHADING_FLAT";
-    case ShadingMode::Gouraud: return "SHADING_GOURAUD";
-    case ShadingMode::Phong: return "SHADING_PHONG";
-    case ShadingMode::Unlit: return "SHADING_UNLIT";
-    case ShadingMode::Normals: return "SHADING_NORMALS";
-    case ShadingMode::Toon: break;
+    case ShadingMode::Flat:
+        return "SHADING_FLAT";
+    case ShadingMode::Gouraud:
+        return "SHADING_GOURAUD";
+    case ShadingMode::Phong:
+        return "SHADING_PHONG";
+    case ShadingMode::Unlit:
+        return "SHADING_UNLIT";
+    case ShadingMode::Normals:
+        return "SHADING_NORMALS";
+    case ShadingMode::Toon:
+        break;
     }
     assert(!"toon is refused by the parser");
     return "SHADING_UNLIT";
@@ -141,8 +153,7 @@ std::string definesFor(const Scene& scene, const FramePlan& plan, const PlannedO
     // attenuation, spot or directional code.
     if (any([](const PlannedLight& l) { return l.ambient != glm::dvec3(0.0); })) d += "#define HAS_LIGHT_AMBIENT\n";
     if (any([](const PlannedLight& l) { return l.type == LightType::Spot; })) d += "#define HAS_SPOT_LIGHTS\n";
-    if (any([](const PlannedLight& l) { return l.type != LightType::Directional && l.attenuation != glm::dvec3(1, 0, 0); }))
-        d += "#define HAS_ATTENUATION\n";
+    if (any([](const PlannedLight& l) { return l.type != LightType::Directional && l.attenuation != glm::dvec3(1, 0, 0); })) d += "#define HAS_ATTENUATION\n";
     if (all(directional)) d += "#define ALL_DIRECTIONAL\n";
     if (all([&](const PlannedLight& l) { return !directional(l); })) d += "#define ALL_POSITIONAL\n";
     if (scene.output.colorSpace == ColorSpace::Srgb) d += "#define SRGB_OUTPUT\n";
@@ -154,19 +165,27 @@ void setVec3(GLuint program, GLint location, const glm::dvec3& v) {
     if (location >= 0) glProgramUniform3f(program, location, float(v.x), float(v.y), float(v.z));
 }
 
-void setVec3(GLuint program, GLint location, const Vec3& v) { setVec3(program, location, glm::dvec3(v[0], v[1], v[2])); }
+void setVec3(GLuint program, GLint location, const Vec3& v) {
+    setVec3(program, location, glm::dvec3(v[0], v[1], v[2]));
+}
 
 // IEC 61966-2-1 encode of a linear value in [0, 1].
-double srgbEncode(double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055; }
+double srgbEncode(double c) {
+    return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055;
+}
 
-uint8_t quantize(double c) { return uint8_t(std::floor(255.0 * std::clamp(c, 0.0, 1.0) + 0.5)); }
+uint8_t quantize(double c) {
+    return uint8_t(std::floor(255.0 * std::clamp(c, 0.0, 1.0) + 0.5));
+}
 
 } // namespace
 
 GlRenderer::GlRenderer() = default;
 GlRenderer::~GlRenderer() = default;
 
-std::string GlRenderer::description() const { return context_.renderer() + " via EGL " + context_.platform(); }
+std::string GlRenderer::description() const {
+    return context_.renderer() + " via EGL " + context_.platform();
+}
 
 const GlRenderer::Program& GlRenderer::program(const std::string& defines) {
     assert(context_.onOwningThread() && "GL called off the thread that owns the context");
@@ -217,7 +236,8 @@ RenderResult GlRenderer::render(const Scene& scene) {
     GLint maxSize = 0;
     glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &maxSize);
     if (width > maxSize || height > maxSize) {
-        result.error = "output is " + std::to_string(width) + "×" + std::to_string(height) + ", this GL allows at most " + std::to_string(maxSize) + " per side";
+        result.error =
+            "output is " + std::to_string(width) + "×" + std::to_string(height) + ", this GL allows at most " + std::to_string(maxSize) + " per side";
         return result;
     }
 
@@ -310,8 +330,10 @@ RenderResult GlRenderer::render(const Scene& scene) {
                 glCullFace(object.cull == Cull::Back ? GL_BACK : GL_FRONT);
             }
             glBindVertexArray(gpu.vao.get());
-            if (gpu.indexed) glDrawElements(GL_TRIANGLES, gpu.count, GL_UNSIGNED_INT, nullptr);
-            else glDrawArrays(GL_TRIANGLES, 0, gpu.count);
+            if (gpu.indexed)
+                glDrawElements(GL_TRIANGLES, gpu.count, GL_UNSIGNED_INT, nullptr);
+            else
+                glDrawArrays(GL_TRIANGLES, 0, gpu.count);
         }
         glBindVertexArray(0);
     }
@@ -345,7 +367,8 @@ RenderResult GlRenderer::render(const Scene& scene) {
         for (int y = 0; y < height; ++y) {
             const uint8_t* src = rgba.data() + size_t(height - 1 - y) * rowPixels * 4;
             uint8_t* dst = image.pixels.data() + size_t(y) * rowPixels * output.channels;
-            if (output.channels == 4) std::copy(src, src + rowPixels * 4, dst);
+            if (output.channels == 4)
+                std::copy(src, src + rowPixels * 4, dst);
             else
                 for (size_t x = 0; x < rowPixels; ++x) dst[3 * x] = src[4 * x], dst[3 * x + 1] = src[4 * x + 1], dst[3 * x + 2] = src[4 * x + 2];
         }

@@ -10,7 +10,7 @@ namespace trompe {
 struct Image {
     int width = 0;
     int height = 0;
-    int channels = 4; // 3 (RGB) or 4 (RGBA)
+    int channels = 4;            // 3 (RGB) or 4 (RGBA)
     std::vector<uint8_t> pixels; // row-major, row 0 = top
 
     const uint8_t* at(int x, int y) const { return pixels.data() + (size_t(y) * width + x) * channels; }

@@ -62,7 +62,8 @@ private:
         auto length = parser_->content_length();
         if (length && *length > server_.config().maxBodyBytes)
             return sendProblemAndClose(413, "payload-too-large", "The body is too large",
-                                       "Content-Length is " + std::to_string(*length) + " bytes, the limit is " + std::to_string(server_.config().maxBodyBytes));
+                                       "Content-Length is " + std::to_string(*length) + " bytes, the limit is " +
+                                           std::to_string(server_.config().maxBodyBytes));
         auto expect = header.find(http::field::expect);
         if (expect != header.end() && beast::iequals(expect->value(), "100-continue")) {
             auto cont = std::make_shared<http::response<http::empty_body>>(http::status::continue_, 11);
@@ -111,8 +112,9 @@ private:
             self->send(renderResponse(*render, outcome, server.services()), false);
         });
         if (!queued) {
-            Response res = problemResponse(503, "queue-full", "The render queue is full",
-                                           {{"", "all workers are busy and " + std::to_string(server_.config().queueLimit) + " renders are waiting; retry shortly"}});
+            Response res =
+                problemResponse(503, "queue-full", "The render queue is full",
+                                {{"", "all workers are busy and " + std::to_string(server_.config().queueLimit) + " renders are waiting; retry shortly"}});
             res.set(http::field::retry_after, "1");
             send(std::move(res), false);
         }
@@ -209,8 +211,8 @@ void HttpServer::run() {
         drain();
     });
     accept();
-    std::fprintf(stderr, "trompe: listening on http://%s:%u (%d workers, LP_NUM_THREADS=%d)\n", config_.host.c_str(), unsigned(acceptor_.local_endpoint().port()),
-                 pool_.config().workers, pool_.config().lpNumThreads);
+    std::fprintf(stderr, "trompe: listening on http://%s:%u (%d workers, LP_NUM_THREADS=%d)\n", config_.host.c_str(),
+                 unsigned(acceptor_.local_endpoint().port()), pool_.config().workers, pool_.config().lpNumThreads);
     io_.run();
 }
 

@@ -8,7 +8,9 @@ namespace trompe {
 
 namespace {
 using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point start) { return std::chrono::duration<double, std::milli>(Clock::now() - start).count(); }
+double msSince(Clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
 } // namespace
 
 JobResult failureOf(const ParseResult& parsed) {
@@ -16,9 +18,12 @@ JobResult failureOf(const ParseResult& parsed) {
     job.status = parsed.status;
     job.problems = parsed.problems;
     job.byteOffset = parsed.byteOffset;
-    if (parsed.status == 400) job.title = "The body is not valid JSON";
-    else if (parsed.unsupported) job.title = "The scene uses a feature this build does not support yet";
-    else job.title = "The scene is not valid";
+    if (parsed.status == 400)
+        job.title = "The body is not valid JSON";
+    else if (parsed.unsupported)
+        job.title = "The scene uses a feature this build does not support yet";
+    else
+        job.title = "The scene is not valid";
     return job;
 }
 

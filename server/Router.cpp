@@ -26,7 +26,9 @@ Response makeResponse(http::status status, std::string contentType, std::string 
     return res;
 }
 
-Response jsonResponse(http::status status, const json& body) { return makeResponse(status, "application/json", body.dump(2) + "\n"); }
+Response jsonResponse(http::status status, const json& body) {
+    return makeResponse(status, "application/json", body.dump(2) + "\n");
+}
 
 std::string trim(std::string_view s) {
     size_t b = 0, e = s.size();
@@ -41,7 +43,9 @@ std::string lower(std::string s) {
 }
 
 // The media type of a Content-Type, without parameters, lower-cased.
-std::string mediaType(std::string_view contentType) { return lower(trim(contentType.substr(0, contentType.find(';')))); }
+std::string mediaType(std::string_view contentType) {
+    return lower(trim(contentType.substr(0, contentType.find(';'))));
+}
 
 struct RouteInfo {
     const char* path;
@@ -49,8 +53,14 @@ struct RouteInfo {
 };
 
 // Known paths and their methods, for 405 answers.
-const RouteInfo knownRoutes[] = {{"/v1/render", "POST"},      {"/v1/compare", "POST"}, {"/v1/schema", "GET, HEAD"}, {"/v1/openapi.json", "GET, HEAD"},
-                                 {"/v1/examples", "GET, HEAD"}, {"/healthz", "GET, HEAD"}, {"/readyz", "GET, HEAD"}, {"/metrics", "GET, HEAD"},
+const RouteInfo knownRoutes[] = {{"/v1/render", "POST"},
+                                 {"/v1/compare", "POST"},
+                                 {"/v1/schema", "GET, HEAD"},
+                                 {"/v1/openapi.json", "GET, HEAD"},
+                                 {"/v1/examples", "GET, HEAD"},
+                                 {"/healthz", "GET, HEAD"},
+                                 {"/readyz", "GET, HEAD"},
+                                 {"/metrics", "GET, HEAD"},
                                  {"/", "GET, HEAD"}};
 
 Response metricsResponse(const Services& s) {
@@ -84,7 +94,8 @@ std::string base64Encode(std::string_view data) {
     return out;
 }
 
-Response problemResponse(int status, const std::string& slug, const std::string& title, const std::vector<Problem>& problems, std::optional<size_t> byteOffset) {
+Response problemResponse(int status, const std::string& slug, const std::string& title, const std::vector<Problem>& problems,
+                         std::optional<size_t> byteOffset) {
     json body;
     body["type"] = "urn:trompe:problem:" + slug;
     body["title"] = title;
@@ -124,9 +135,12 @@ std::optional<Representation> negotiate(std::string_view accept) {
             if (slash == std::string::npos) continue;
             std::string t = range.substr(0, slash), st = range.substr(slash + 1);
             int spec = -1;
-            if (t == type && st == subtype) spec = 2;
-            else if (t == type && st == "*") spec = 1;
-            else if (t == "*" && st == "*") spec = 0;
+            if (t == type && st == subtype)
+                spec = 2;
+            else if (t == type && st == "*")
+                spec = 1;
+            else if (t == "*" && st == "*")
+                spec = 0;
             if (spec > specificity) specificity = spec, q = itemQ;
         }
         return q;
@@ -159,12 +173,14 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
 
     if (path == "/v1/render" && method == http::verb::post) {
         if (services.draining)
-            return problemResponse(503, "draining", "The service is shutting down", {{"", "the service is draining and takes no new renders; retry on another instance"}});
+            return problemResponse(503, "draining", "The service is shutting down",
+                                   {{"", "the service is draining and takes no new renders; retry on another instance"}});
         auto type = request.find(http::field::content_type);
         std::string media = type == request.end() ? "" : mediaType(std::string_view(type->value().data(), type->value().size()));
         if (media != "application/json")
-            return problemResponse(415, "unsupported-media-type", "The body must be application/json",
-                                   {{"", "Content-Type is \"" + (type == request.end() ? std::string() : std::string(type->value())) + "\", expected application/json"}});
+            return problemResponse(
+                415, "unsupported-media-type", "The body must be application/json",
+                {{"", "Content-Type is \"" + (type == request.end() ? std::string() : std::string(type->value())) + "\", expected application/json"}});
         auto accept = request.find(http::field::accept);
         auto representation = negotiate(accept == request.end() ? "" : std::string_view(accept->value().data(), accept->value().size()));
         if (!representation)
@@ -180,8 +196,9 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
     if (get && path == "/healthz") return jsonResponse(http::status::ok, {{"status", "ok"}});
     if (get && path == "/readyz") {
         bool ready = services.pool && services.pool->ready() && !services.draining;
-        Response res = jsonResponse(ready ? http::status::ok : http::status::service_unavailable,
-                                    {{"status", ready ? "ready" : services.draining ? "draining" : "starting"}});
+        Response res = jsonResponse(ready ? http::status::ok : http::status::service_unavailable, {{"status", ready               ? "ready"
+                                                                                                              : services.draining ? "draining"
+                                                                                                                                  : "starting"}});
         if (!ready) res.set(http::field::retry_after, "1");
         return res;
     }
@@ -202,7 +219,8 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
     for (const RouteInfo& r : knownRoutes) {
         bool allowed = std::string_view(r.allow).find(std::string(http::to_string(method))) != std::string_view::npos;
         if (path == r.path && allowed)
-            return problemResponse(501, "not-implemented", "Not implemented yet", {{"", std::string(r.path) + " is part of the API but not implemented in this build yet"}});
+            return problemResponse(501, "not-implemented", "Not implemented yet",
+                                   {{"", std::string(r.path) + " is part of the API but not implemented in this build yet"}});
         if (path == r.path || (std::string_view(r.path) == "/v1/examples" && path.rfind(examplesPrefix, 0) == 0)) {
             Response res = problemResponse(405, "method-not-allowed", "Method not allowed",
                                            {{"", std::string(http::to_string(method)) + " is not allowed on " + path + " (allowed: " + r.allow + ")"}});
@@ -216,7 +234,7 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
 Response renderResponse(const RenderRequest& request, const JobOutcome& outcome, const Services& services) {
     const JobResult& job = outcome.result;
     if (job.status != 200) {
-        std::string slug = job.status == 400 ? "invalid-json"
+        std::string slug = job.status == 400   ? "invalid-json"
                            : job.status == 422 ? "invalid-scene"
                            : job.status == 504 ? "deadline-exceeded"
                            : job.status == 503 ? "unavailable"
@@ -226,8 +244,8 @@ Response renderResponse(const RenderRequest& request, const JobOutcome& outcome,
         return res;
     }
     char timing[256];
-    std::snprintf(timing, sizeof timing, "parse;dur=%.3f, upload;dur=%.3f, draw;dur=%.3f, readback;dur=%.3f, encode;dur=%.3f", job.parseMs,
-                  job.stages.uploadMs, job.stages.drawMs, job.stages.readbackMs, job.encodeMs);
+    std::snprintf(timing, sizeof timing, "parse;dur=%.3f, upload;dur=%.3f, draw;dur=%.3f, readback;dur=%.3f, encode;dur=%.3f", job.parseMs, job.stages.uploadMs,
+                  job.stages.drawMs, job.stages.readbackMs, job.encodeMs);
     Response res;
     const char* representation = request.representation == Representation::Png ? "png" : "json";
     if (request.representation == Representation::Png) {

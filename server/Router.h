@@ -21,13 +21,13 @@ using Response = http::response<http::string_body>;
 struct ServerConfig {
     std::string host = "127.0.0.1";
     unsigned short port = 8080;
-    int workers = 0;          // 0: fit the machine (see defaultWorkers)
-    int lpNumThreads = 0;     // 0: fit the machine
+    int workers = 0;      // 0: fit the machine (see defaultWorkers)
+    int lpNumThreads = 0; // 0: fit the machine
     size_t maxBodyBytes = 64u << 20;
     size_t queueLimit = 64;
     int deadlineMs = 30000;
     int readTimeoutMs = 30000;
-    bool testHooks = false;   // X-Trompe-Test: crash|hang, for the integration tests only
+    bool testHooks = false; // X-Trompe-Test: crash|hang, for the integration tests only
 };
 
 // Counters for /metrics; the loop thread owns them.

@@ -16,19 +16,18 @@ using namespace trompe;
 
 namespace {
 
-const char* serveUsage =
-    "usage: trompe serve [--host H] [--port N] [--workers N] [--lp-threads N] [--deadline-ms N]\n"
-    "                    [--queue N] [--max-body BYTES]\n"
-    "\n"
-    "  --host H          address to listen on (default 127.0.0.1)\n"
-    "  --port N          port (default 8080)\n"
-    "  --workers N       render worker processes (default: fit the cores, at least 2)\n"
-    "  --lp-threads N    LP_NUM_THREADS per worker (default: cores / workers, at least 1)\n"
-    "  --deadline-ms N   a render past this is stopped with 504 (default 30000)\n"
-    "  --queue N         renders that may wait for a worker; beyond, 503 (default 64)\n"
-    "  --max-body BYTES  request body limit; beyond, 413 (default 67108864)\n"
-    "\n"
-    "Environment: TROMPE_TEST_HOOKS=1 enables X-Trompe-Test: crash|hang (tests only).\n";
+const char* serveUsage = "usage: trompe serve [--host H] [--port N] [--workers N] [--lp-threads N] [--deadline-ms N]\n"
+                         "                    [--queue N] [--max-body BYTES]\n"
+                         "\n"
+                         "  --host H          address to listen on (default 127.0.0.1)\n"
+                         "  --port N          port (default 8080)\n"
+                         "  --workers N       render worker processes (default: fit the cores, at least 2)\n"
+                         "  --lp-threads N    LP_NUM_THREADS per worker (default: cores / workers, at least 1)\n"
+                         "  --deadline-ms N   a render past this is stopped with 504 (default 30000)\n"
+                         "  --queue N         renders that may wait for a worker; beyond, 503 (default 64)\n"
+                         "  --max-body BYTES  request body limit; beyond, 413 (default 67108864)\n"
+                         "\n"
+                         "Environment: TROMPE_TEST_HOOKS=1 enables X-Trompe-Test: crash|hang (tests only).\n";
 
 bool parseInt(const char* text, long lo, long hi, long& out) {
     char* end = nullptr;
@@ -57,14 +56,22 @@ int serveCommand(int argc, char** argv) {
         const char* value = argv[++i];
         long v = 0;
         bool ok = true;
-        if (flag == "--host") config.host = value;
-        else if (flag == "--port") ok = parseInt(value, 0, 65535, v), config.port = (unsigned short)v;
-        else if (flag == "--workers") ok = parseInt(value, 1, 256, v), config.workers = int(v);
-        else if (flag == "--lp-threads") ok = parseInt(value, 0, 256, v), config.lpNumThreads = int(v);
-        else if (flag == "--deadline-ms") ok = parseInt(value, 1, 3600000, v), config.deadlineMs = int(v);
-        else if (flag == "--queue") ok = parseInt(value, 0, 100000, v), config.queueLimit = size_t(v);
-        else if (flag == "--max-body") ok = parseInt(value, 1, LONG_MAX, v), config.maxBodyBytes = size_t(v);
-        else return std::fprintf(stderr, "serve: unknown option %s\n\n%s", flag.c_str(), serveUsage), 2;
+        if (flag == "--host")
+            config.host = value;
+        else if (flag == "--port")
+            ok = parseInt(value, 0, 65535, v), config.port = (unsigned short)v;
+        else if (flag == "--workers")
+            ok = parseInt(value, 1, 256, v), config.workers = int(v);
+        else if (flag == "--lp-threads")
+            ok = parseInt(value, 0, 256, v), config.lpNumThreads = int(v);
+        else if (flag == "--deadline-ms")
+            ok = parseInt(value, 1, 3600000, v), config.deadlineMs = int(v);
+        else if (flag == "--queue")
+            ok = parseInt(value, 0, 100000, v), config.queueLimit = size_t(v);
+        else if (flag == "--max-body")
+            ok = parseInt(value, 1, LONG_MAX, v), config.maxBodyBytes = size_t(v);
+        else
+            return std::fprintf(stderr, "serve: unknown option %s\n\n%s", flag.c_str(), serveUsage), 2;
         if (!ok) return std::fprintf(stderr, "serve: bad value \"%s\" for %s\n", value, flag.c_str()), 2;
     }
     const char* hooks = std::getenv("TROMPE_TEST_HOOKS");

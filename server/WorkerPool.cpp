@@ -43,7 +43,9 @@ WorkerPool::WorkerPool(asio::io_context& io, WorkerPoolConfig config) : io_(io),
     for (size_t i = 0; i < workers_.size(); ++i) spawn(i);
 }
 
-WorkerPool::~WorkerPool() { shutdown(); }
+WorkerPool::~WorkerPool() {
+    shutdown();
+}
 
 void WorkerPool::spawn(size_t slot) {
     auto w = std::make_shared<Worker>(io_);
@@ -108,8 +110,7 @@ void WorkerPool::onFrame(const std::shared_ptr<Worker>& w, uint32_t kind, std::s
         dispatch();
         return;
     }
-    if (worker::Kind(kind) != worker::Kind::Result || !w->job)
-        return fail(w, 500, "The render worker misbehaved", "the worker sent an unexpected frame");
+    if (worker::Kind(kind) != worker::Kind::Result || !w->job) return fail(w, 500, "The render worker misbehaved", "the worker sent an unexpected frame");
     w->timer.cancel();
     JobOutcome outcome;
     outcome.renderer = w->renderer;
@@ -124,8 +125,10 @@ void WorkerPool::onFrame(const std::shared_ptr<Worker>& w, uint32_t kind, std::s
 }
 
 void WorkerPool::fail(const std::shared_ptr<Worker>& w, int status, const std::string& title, const std::string& detail) {
-    if (status == 504) ++counters_.timedOut;
-    else ++counters_.crashed;
+    if (status == 504)
+        ++counters_.timedOut;
+    else
+        ++counters_.crashed;
     std::optional<Job> job = std::move(w->job);
     w->job.reset();
     bool wasReady = w->ready;
@@ -176,7 +179,7 @@ void WorkerPool::dispatch() {
         if (!w || w->retired || !w->ready || w->job) continue;
         w->job = std::move(queue_.front());
         queue_.pop_front();
-        worker::Kind kind = w->job->kind == JobKind::TestCrash ? worker::Kind::Crash
+        worker::Kind kind = w->job->kind == JobKind::TestCrash  ? worker::Kind::Crash
                             : w->job->kind == JobKind::TestHang ? worker::Kind::Hang
                                                                 : worker::Kind::Render;
         w->outgoing = worker::encodeHeader(kind, w->job->scene.size()) + w->job->scene;

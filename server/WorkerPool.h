@@ -19,17 +19,17 @@ namespace trompe {
 
 struct WorkerPoolConfig {
     int workers = 2;
-    int lpNumThreads = 1;           // LP_NUM_THREADS of each worker
-    size_t queueLimit = 64;         // jobs waiting beyond those in flight
+    int lpNumThreads = 1;   // LP_NUM_THREADS of each worker
+    size_t queueLimit = 64; // jobs waiting beyond those in flight
     std::chrono::milliseconds deadline{30000};
-    std::string executable;         // the trompe binary, exec'd as `trompe worker --fd 3`
+    std::string executable; // the trompe binary, exec'd as `trompe worker --fd 3`
 };
 
 // What a job came to, as the HTTP layer needs it.
 struct JobOutcome {
-    JobResult result;       // status 200..599
-    std::string sceneHash;  // 200 only
-    std::string renderer;   // the worker's GL_RENDERER
+    JobResult result;      // status 200..599
+    std::string sceneHash; // 200 only
+    std::string renderer;  // the worker's GL_RENDERER
 };
 
 enum class JobKind { Render, TestCrash, TestHang };
@@ -45,9 +45,9 @@ public:
 
     // Queues a job; false when the queue is full (the caller answers 503). The callback runs on the loop.
     [[nodiscard]] bool submit(std::string scene, JobKind kind, Callback done);
-    bool ready() const;       // some worker has its GL context up
-    size_t inFlight() const;  // jobs queued or running
-    void shutdown();          // stop all workers; pending jobs get 503
+    bool ready() const;      // some worker has its GL context up
+    size_t inFlight() const; // jobs queued or running
+    void shutdown();         // stop all workers; pending jobs get 503
 
     struct Counters {
         uint64_t started = 0, crashed = 0, timedOut = 0, completed = 0;

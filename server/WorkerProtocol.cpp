@@ -68,8 +68,8 @@ std::string encodeResult(const JobResult& job, const std::string& sceneHash) {
     if (job.byteOffset) j["offset"] = *job.byteOffset;
     j["width"] = job.width;
     j["height"] = job.height;
-    j["timings"] = {{"parse", job.parseMs}, {"upload", job.stages.uploadMs}, {"draw", job.stages.drawMs},
-                    {"readback", job.stages.readbackMs}, {"encode", job.encodeMs}};
+    j["timings"] = {
+        {"parse", job.parseMs}, {"upload", job.stages.uploadMs}, {"draw", job.stages.drawMs}, {"readback", job.stages.readbackMs}, {"encode", job.encodeMs}};
     j["scene_hash"] = sceneHash;
     return j.dump() + "\n" + job.png;
 }

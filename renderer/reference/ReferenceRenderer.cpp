@@ -15,7 +15,9 @@ namespace {
 using glm::dvec3;
 using glm::dvec4;
 
-dvec3 vec(const Vec3& v) { return {v[0], v[1], v[2]}; }
+dvec3 vec(const Vec3& v) {
+    return {v[0], v[1], v[2]};
+}
 
 struct Camera {
     dvec3 eye, forward, right, up;
@@ -45,7 +47,9 @@ Ray rayThrough(const Camera& c, double ndcX, double ndcY) {
     return {c.eye, glm::normalize(c.forward + c.right * (ndcX * c.halfWidth) + c.up * (ndcY * c.halfHeight))};
 }
 
-double srgbEncode(double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055; }
+double srgbEncode(double c) {
+    return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055;
+}
 
 // One object in world space.
 struct WorldMesh {
@@ -287,9 +291,12 @@ Result render(const Scene& scene, const Options& options) {
                     bool front = glm::dot(N, toEye) > 0;
                     if (!front) N = -N;
                     result.triangle[pixel] = int64_t(m.object) << 32;
-                    if (mode == ShadingMode::Unlit) c = vec(material.diffuse);
-                    else if (mode == ShadingMode::Normals) c = 0.5 + 0.5 * dvec3(glm::dot(N, cam.right), glm::dot(N, cam.up), -glm::dot(N, cam.forward));
-                    else c = shadeSums(light(P, N), material, dvec3(1.0), true);
+                    if (mode == ShadingMode::Unlit)
+                        c = vec(material.diffuse);
+                    else if (mode == ShadingMode::Normals)
+                        c = 0.5 + 0.5 * dvec3(glm::dot(N, cam.right), glm::dot(N, cam.up), -glm::dot(N, cam.forward));
+                    else
+                        c = shadeSums(light(P, N), material, dvec3(1.0), true);
                 } else {
                     const uint32_t* idx = &m.indices[3 * hit.triangle];
                     const dvec3 &p0 = m.positions[idx[0]], &p1 = m.positions[idx[1]], &p2 = m.positions[idx[2]];
@@ -301,9 +308,15 @@ Result render(const Scene& scene, const Options& options) {
                     dvec3 vc = hit.b[0] * m.colors[idx[0]] + hit.b[1] * m.colors[idx[1]] + hit.b[2] * m.colors[idx[2]];
                     dvec3 N = glm::normalize(hit.b[0] * m.normals[idx[0]] + hit.b[1] * m.normals[idx[1]] + hit.b[2] * m.normals[idx[2]]) * sign;
                     switch (mode) {
-                    case ShadingMode::Unlit: c = vec(material.diffuse) * vc; break;
-                    case ShadingMode::Normals: c = 0.5 + 0.5 * dvec3(glm::dot(N, cam.right), glm::dot(N, cam.up), -glm::dot(N, cam.forward)); break;
-                    case ShadingMode::Phong: c = shadeSums(light(P, N), material, vc, true); break;
+                    case ShadingMode::Unlit:
+                        c = vec(material.diffuse) * vc;
+                        break;
+                    case ShadingMode::Normals:
+                        c = 0.5 + 0.5 * dvec3(glm::dot(N, cam.right), glm::dot(N, cam.up), -glm::dot(N, cam.forward));
+                        break;
+                    case ShadingMode::Phong:
+                        c = shadeSums(light(P, N), material, vc, true);
+                        break;
                     case ShadingMode::Flat: {
                         dvec3 faceNormal = glm::normalize(geometric) * sign;
                         LightSums s = light((p0 + p1 + p2) / 3.0, faceNormal);
@@ -317,7 +330,8 @@ Result render(const Scene& scene, const Options& options) {
                         }
                         break;
                     }
-                    case ShadingMode::Toon: break; // refused by the parser
+                    case ShadingMode::Toon:
+                        break; // refused by the parser
                     }
                 }
                 c = glm::clamp(c, 0.0, 1.0);

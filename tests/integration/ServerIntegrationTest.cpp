@@ -16,8 +16,8 @@
 #include <csignal>
 #include <fstream>
 #include <future>
-#include <sstream>
 #include <spawn.h>
+#include <sstream>
 #include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
@@ -48,7 +48,8 @@ unsigned short freePort() {
 std::string smallScene(int size, const std::string& extra = "") {
     return R"({"version": 1, "output": {"width": )" + std::to_string(size) + R"(, "height": )" + std::to_string(size) +
            R"(}, "materials": {"m": {"diffuse": [0.2, 0.5, 0.8], "specular": [1, 1, 1]}},
-           "meshes": {"b": {"primitive": "sphere", "slices": 24, "stacks": 12}}, "objects": [{"mesh": "b", "material": "m"}])" + extra + "}";
+           "meshes": {"b": {"primitive": "sphere", "slices": 24, "stacks": 12}}, "objects": [{"mesh": "b", "material": "m"}])" +
+           extra + "}";
 }
 
 // A keep-alive HTTP client on one connection.
@@ -159,7 +160,9 @@ private:
 
 class ServerIntegrationTest : public ::testing::Test {
 protected:
-    static void SetUpTestSuite() { server = std::make_unique<Server>(std::vector<std::string>{"--workers", "2", "--deadline-ms", "2000", "--max-body", "1000000"}); }
+    static void SetUpTestSuite() {
+        server = std::make_unique<Server>(std::vector<std::string>{"--workers", "2", "--deadline-ms", "2000", "--max-body", "1000000"});
+    }
     static void TearDownTestSuite() { server.reset(); }
     static std::unique_ptr<Server> server;
 };
@@ -301,7 +304,8 @@ TEST(ServerQueueIntegrationTest, AFullQueueGets503WithRetryAfter) {
 TEST(ServerDrainIntegrationTest, SigtermFinishesInFlightRendersThenExits) {
     Server s({"--workers", "1"});
     // Big enough (2048², 4× MSAA) to still be running when the signal arrives.
-    std::string big = R"({"version": 1, "output": {"width": 2048, "height": 2048, "samples": 4}, "meshes": {"b": {"primitive": "sphere", "slices": 256, "stacks": 128}}, "objects": [{"mesh": "b"}]})";
+    std::string big =
+        R"({"version": 1, "output": {"width": 2048, "height": 2048, "samples": 4}, "meshes": {"b": {"primitive": "sphere", "slices": 256, "stacks": 128}}, "objects": [{"mesh": "b"}]})";
     auto inFlight = std::async(std::launch::async, [&] { return post(s.port(), big).result_int(); });
     s.waitForInFlight(1);
     int status = s.stopAndWait();

@@ -16,7 +16,9 @@ std::string with(const std::string& members) {
     return R"({"version": 1, "meshes": {"ball": {"primitive": "sphere"}}, "objects": [{"mesh": "ball"}], )" + members + "}";
 }
 
-ParseResult parse(const std::string& text) { return parseScene(text); }
+ParseResult parse(const std::string& text) {
+    return parseScene(text);
+}
 
 // Expects a failure whose first problem (in document order) is at `pointer`.
 void expectProblem(const std::string& text, int status, const std::string& pointer) {
@@ -218,7 +220,8 @@ TEST(SceneParserTest, InlineMeshes) {
     ASSERT_TRUE(parse(tri).ok());
     expectProblem(R"({"version": 1, "meshes": {"t": {"positions": [0,0,0, 1,0,0, 0,1]}}, "objects": []})", 422, "/meshes/t/positions");
     expectProblem(R"({"version": 1, "meshes": {"t": {"positions": [0,0,0, 1,0,0, 0,1,0], "indices": [0, 1, 3]}}, "objects": []})", 422, "/meshes/t/indices/2");
-    expectProblem(R"({"version": 1, "meshes": {"t": {"positions": [0,0,0, 1,0,0, 0,1,0], "indices": [0, 1, 1.5]}}, "objects": []})", 422, "/meshes/t/indices/2");
+    expectProblem(R"({"version": 1, "meshes": {"t": {"positions": [0,0,0, 1,0,0, 0,1,0], "indices": [0, 1, 1.5]}}, "objects": []})", 422,
+                  "/meshes/t/indices/2");
     expectProblem(R"({"version": 1, "meshes": {"t": {"positions": [0,0,0, 1,0,0, 0,1,0], "normals": [0,0,1, 0,0,0, 0,0,1]}}, "objects": []})", 422,
                   "/meshes/t/normals/3");
     expectProblem(R"({"version": 1, "meshes": {"t": {"positions": [0,0,0, 1,0,0, 0,1,0], "uvs": [0,0, 1,0]}}, "objects": []})", 422, "/meshes/t/uvs");

@@ -10,8 +10,12 @@ using namespace trompe;
 
 namespace {
 
-glm::dvec3 position(const MeshData& m, uint32_t i) { return {m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]}; }
-glm::dvec3 normal(const MeshData& m, uint32_t i) { return {m.normals[3 * i], m.normals[3 * i + 1], m.normals[3 * i + 2]}; }
+glm::dvec3 position(const MeshData& m, uint32_t i) {
+    return {m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]};
+}
+glm::dvec3 normal(const MeshData& m, uint32_t i) {
+    return {m.normals[3 * i], m.normals[3 * i + 1], m.normals[3 * i + 2]};
+}
 
 // Every triangle wound counter-clockwise seen from outside: its geometric normal agrees with its
 // vertex normals (closed convex primitives), and no triangle is degenerate.

@@ -197,8 +197,7 @@ TEST_F(RendererGLTest, SrgbOutputEncodesWithTheIecCurve) {
     Image gl = render(scene);
     ASSERT_EQ(gl.channels, 3);
     auto encode = [](double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055; };
-    for (int k = 0; k < 3; ++k)
-        EXPECT_EQ(gl.at(5, 5)[k], uint8_t(std::floor(255 * encode(scene.output.background[k]) + 0.5))) << "channel " << k;
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(gl.at(5, 5)[k], uint8_t(std::floor(255 * encode(scene.output.background[k]) + 0.5))) << "channel " << k;
 }
 
 TEST_F(RendererGLTest, TransparentBackgroundWithMsaaIsUnpremultiplied) {

@@ -12,11 +12,11 @@
 namespace trompe::testing {
 
 struct ImageError {
-    size_t pixels = 0;       // compared pixels
-    int maxAbs = 0;          // 0..255 over RGB
-    double meanAbs = 0;      // 0..255
-    double rmse = 0;         // 0..1
-    size_t over1 = 0;        // pixels with a channel off by more than 1 level
+    size_t pixels = 0;  // compared pixels
+    int maxAbs = 0;     // 0..255 over RGB
+    double meanAbs = 0; // 0..255
+    double rmse = 0;    // 0..1
+    size_t over1 = 0;   // pixels with a channel off by more than 1 level
     double psnr() const { return rmse > 0 ? 20 * std::log10(1 / rmse) : INFINITY; }
 };
 
