@@ -974,6 +974,24 @@ std::vector<size_t> documentPosition(const json& doc, const std::string& pointer
     return position;
 }
 
+// Triangles a mesh will have once built (SCENE-FORMAT.md's tessellations), without building it.
+size_t triangleCountOf(const Mesh& mesh) {
+    if (auto* in = std::get_if<InlineMesh>(&mesh.source)) return (in->indices.empty() ? in->positions.size() / 3 : in->indices.size()) / 3;
+    auto* prim = std::get_if<Primitive>(&mesh.source);
+    if (!prim) return 0;
+    size_t slices = size_t(prim->slices), stacks = size_t(prim->stacks), n = size_t(prim->subdivisions);
+    switch (prim->kind) {
+    case PrimitiveKind::Sphere: return 2 * slices * stacks - 2 * slices;
+    case PrimitiveKind::Cylinder: return 2 * slices + (prim->caps ? 2 * slices : 0);
+    case PrimitiveKind::Cone: return slices + (prim->caps ? slices : 0);
+    case PrimitiveKind::Cube: return 12;
+    case PrimitiveKind::Plane: return 2 * n * n;
+    case PrimitiveKind::Torus: return 2 * slices * stacks;
+    case PrimitiveKind::House: return 0;
+    }
+    return 0;
+}
+
 } // namespace
 
 ParseResult parseScene(std::string_view body) {
@@ -1053,6 +1071,19 @@ ParseResult parseScene(std::string_view body) {
                 for (size_t i = 0; i < objects.size(); ++i) readObject(p, objects[i], join("/objects", i), scene, scene.objects[i]);
             }
         }
+    }
+    // The meshes the objects use must fit in memory: a budget on their triangles, summed once
+    // per mesh (objects share a mesh's buffers).
+    if (p.empty()) {
+        size_t triangles = 0;
+        std::set<std::string> counted;
+        for (const Object& object : scene.objects) {
+            if (!object.visible || !counted.insert(object.mesh).second) continue;
+            triangles += triangleCountOf(scene.meshes.at(object.mesh));
+        }
+        if (triangles > Limits::maxSceneTriangles)
+            p.add("/meshes", "meshes: the visible objects use " + std::to_string(triangles) + " triangles, at most " +
+                                 std::to_string(Limits::maxSceneTriangles) + " allowed");
     }
     if (!p.empty()) {
         result.status = 422;

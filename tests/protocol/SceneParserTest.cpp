@@ -298,3 +298,14 @@ TEST(SceneParserTest, MessagesNameThePlaceAndTheValues) {
     ASSERT_EQ(r.status, 422);
     EXPECT_EQ(r.problems[0].detail, "meshes/ball/indices: index 812 out of range (vertex count 3)");
 }
+
+TEST(SceneParserTest, TriangleBudgetCountsEachVisibleMeshOnce) {
+    // 4096 × 4096 sphere: 33,546,240 triangles, over the 16 Mi budget.
+    expectProblem(R"({"version": 1, "meshes": {"b": {"primitive": "sphere", "slices": 4096, "stacks": 4096}}, "objects": [{"mesh": "b"}]})", 422, "/meshes");
+    // 2048 × 2048 (8 M triangles) used by many objects is fine: they share one mesh.
+    EXPECT_TRUE(parseScene(R"({"version": 1, "meshes": {"b": {"primitive": "sphere", "slices": 2048, "stacks": 2048}},
+        "objects": [{"mesh": "b"}, {"mesh": "b"}, {"mesh": "b"}, {"mesh": "b"}, {"mesh": "b"}]})")
+                    .ok());
+    // An invisible object's mesh is not built.
+    EXPECT_TRUE(parseScene(R"({"version": 1, "meshes": {"b": {"primitive": "sphere", "slices": 4096, "stacks": 4096}}, "objects": [{"mesh": "b", "visible": false}]})").ok());
+}
