@@ -367,15 +367,9 @@ constexpr double inf = HUGE_VAL;
 const EnumTable<ShadingMode> shadingTable = {{"flat", ShadingMode::Flat}, {"gouraud", ShadingMode::Gouraud}, {"phong", ShadingMode::Phong},
                                              {"toon", ShadingMode::Toon}, {"unlit", ShadingMode::Unlit},     {"normals", ShadingMode::Normals}};
 
-// Reads a shading mode; toon is part of the format but not of this build yet.
 void readShading(ObjectReader& r, const char* key, std::optional<ShadingMode>& out) {
     ShadingMode mode{};
-    if (!r.enumeration(key, mode, shadingTable)) return;
-    if (mode == ShadingMode::Toon) {
-        r.problems().add(r.at(key), place(r.at(key)) + ": shading \"toon\" is not supported yet", true);
-        return;
-    }
-    out = mode;
+    if (r.enumeration(key, mode, shadingTable)) out = mode;
 }
 
 double length(const Vec3& v) {

@@ -1,6 +1,7 @@
 #include "GlRenderer.h"
 
 #include "FramePlan.h"
+#include "Outline.h"
 #include "ShaderSources.h"
 
 #include <glm/gtc/type_ptr.hpp>
@@ -19,6 +20,7 @@ struct GlRenderer::Program {
     GLint modelFromEye, normalMatrix, viewProjection, viewRotation, viewDirection;
     GLint ambientLight, shininess, kd, ka, ks, emission;
     GLint lightPosition, lightDirection, lightColor, lightAmbient, lightAttenuation, lightSpot;
+    GLint toonThreshold, toonHighlightThreshold, toonHighlight, toonShadow, object;
 };
 
 namespace {
@@ -128,9 +130,8 @@ const char* shadingDefine(ShadingMode mode) {
     case ShadingMode::Normals:
         return "SHADING_NORMALS";
     case ShadingMode::Toon:
-        break;
+        return "SHADING_TOON";
     }
-    assert(!"toon is refused by the parser");
     return "SHADING_UNLIT";
 }
 
@@ -139,11 +140,11 @@ std::string definesFor(const Scene& scene, const FramePlan& plan, const PlannedO
     const Object& object = scene.objects[planned.index];
     ShadingMode mode = scene.shadingOf(object);
     const Material& material = scene.materialOf(object);
-    bool lit = mode == ShadingMode::Flat || mode == ShadingMode::Gouraud || mode == ShadingMode::Phong;
+    bool lit = mode == ShadingMode::Flat || mode == ShadingMode::Gouraud || mode == ShadingMode::Phong || mode == ShadingMode::Toon;
     std::string d = std::string("#define ") + shadingDefine(mode) + "\n";
     size_t lights = lit ? plan.lights.size() : 0;
     d += "#define NUM_LIGHTS " + std::to_string(lights) + "\n";
-    if (lights > 0 && !isZero(material.specular)) d += "#define HAS_SPECULAR\n";
+    if (lights > 0 && !isZero(material.specular) && mode != ShadingMode::Toon) d += "#define HAS_SPECULAR\n";
     if (scene.specularModel == SpecularModel::Blinn) d += "#define SPECULAR_BLINN\n";
     if (scene.camera.type == CameraType::Orthographic) d += "#define ORTHOGRAPHIC\n";
     auto any = [&](auto predicate) { return std::any_of(plan.lights.begin(), plan.lights.end(), predicate); };
@@ -187,13 +188,14 @@ std::string GlRenderer::description() const {
     return context_.renderer() + " via EGL " + context_.platform();
 }
 
-const GlRenderer::Program& GlRenderer::program(const std::string& defines) {
+const GlRenderer::Program& GlRenderer::program(const std::string& defines, bool objectDepth) {
     assert(context_.onOwningThread() && "GL called off the thread that owns the context");
-    auto it = programs_.find(defines);
+    std::string key = (objectDepth ? "// object depth\n" : "") + defines;
+    auto it = programs_.find(key);
     if (it != programs_.end()) return *it->second;
     std::string header = "#version 450 core\n" + defines + "#line 1\n";
-    gl::Shader vs = compile(GL_VERTEX_SHADER, header + shaders::lighting + shaders::sceneVert);
-    gl::Shader fs = compile(GL_FRAGMENT_SHADER, header + shaders::lighting + shaders::sceneFrag);
+    gl::Shader vs = compile(GL_VERTEX_SHADER, objectDepth ? header + shaders::objectDepthVert : header + shaders::lighting + shaders::sceneVert);
+    gl::Shader fs = compile(GL_FRAGMENT_SHADER, objectDepth ? header + shaders::objectDepthFrag : header + shaders::lighting + shaders::sceneFrag);
     auto p = std::make_unique<Program>();
     p->program = gl::Program(glCreateProgram());
     GLuint id = p->program.get();
@@ -225,7 +227,12 @@ const GlRenderer::Program& GlRenderer::program(const std::string& defines) {
     p->lightAmbient = loc("uLightAmbient");
     p->lightAttenuation = loc("uLightAttenuation");
     p->lightSpot = loc("uLightSpot");
-    return *programs_.emplace(defines, std::move(p)).first->second;
+    p->toonThreshold = loc("uToonThreshold");
+    p->toonHighlightThreshold = loc("uToonHighlightThreshold");
+    p->toonHighlight = loc("uToonHighlight");
+    p->toonShadow = loc("uToonShadow");
+    p->object = loc("uObject");
+    return *programs_.emplace(key, std::move(p)).first->second;
 }
 
 RenderResult GlRenderer::render(const Scene& scene) {
@@ -309,16 +316,25 @@ RenderResult GlRenderer::render(const Scene& scene) {
             setVec3(id, p.ka, material.ambientColor());
             setVec3(id, p.ks, material.specular);
             setVec3(id, p.emission, material.emission);
-            for (size_t i = 0; i < plan.lights.size() && p.lightColor >= 0; ++i) {
+            if (mode == ShadingMode::Toon) {
+                const Toon& toon = material.toon;
+                Vec3 shadow = toon.shadow.value_or(Vec3{material.diffuse[0] * 0.4, material.diffuse[1] * 0.4, material.diffuse[2] * 0.4});
+                glProgramUniform1f(id, p.toonThreshold, float(toon.threshold));
+                glProgramUniform1f(id, p.toonHighlightThreshold, float(toon.highlightThreshold));
+                setVec3(id, p.toonHighlight, toon.highlight);
+                setVec3(id, p.toonShadow, shadow);
+            }
+            for (size_t i = 0; i < plan.lights.size(); ++i) {
                 const PlannedLight& l = plan.lights[i];
-                GLint k = GLint(i);
+                // Element i of a uniform array; an array the shader does not use stays at −1.
+                auto element = [i](GLint location) { return location < 0 ? -1 : location + GLint(i); };
                 bool directional = l.type == LightType::Directional;
-                glProgramUniform4f(id, p.lightPosition + k, float(l.position.x), float(l.position.y), float(l.position.z), directional ? 0.0f : 1.0f);
-                setVec3(id, p.lightDirection + k, l.direction);
-                setVec3(id, p.lightColor + k, l.color);
-                setVec3(id, p.lightAmbient >= 0 ? p.lightAmbient + k : -1, l.ambient);
-                setVec3(id, p.lightAttenuation + k, l.attenuation);
-                glProgramUniform2f(id, p.lightSpot + k, float(l.cosCutoff), float(l.exponent));
+                glProgramUniform4f(id, element(p.lightPosition), float(l.position.x), float(l.position.y), float(l.position.z), directional ? 0.0f : 1.0f);
+                setVec3(id, element(p.lightDirection), l.direction);
+                setVec3(id, element(p.lightColor), l.color);
+                setVec3(id, element(p.lightAmbient), l.ambient);
+                setVec3(id, element(p.lightAttenuation), l.attenuation);
+                glProgramUniform2f(id, element(p.lightSpot), float(l.cosCutoff), float(l.exponent));
             }
             const GpuMesh& gpu = gpuMeshes.at({o.mesh, mode == ShadingMode::Flat});
             // A mirroring transform turns the outside's counter-clockwise into clockwise.
@@ -336,6 +352,75 @@ RenderResult GlRenderer::render(const Scene& scene) {
                 glDrawArrays(GL_TRIANGLES, 0, gpu.count);
         }
         glBindVertexArray(0);
+    }
+
+    // Toon outlines need the single-sample view depth and object of every pixel: one more pass,
+    // only when a toon object with an outline is drawn.
+    std::vector<int> outlineWidthOf(plan.objects.size() + 1, 0);
+    bool outlines = false;
+    for (size_t k = 0; k < plan.objects.size() && !plan.drawNothing; ++k) {
+        const Object& object = scene.objects[plan.objects[k].index];
+        if (scene.shadingOf(object) != ShadingMode::Toon) continue;
+        outlineWidthOf[k + 1] = scene.materialOf(object).toon.outlineWidth;
+        outlines |= outlineWidthOf[k + 1] > 0;
+    }
+    std::vector<float> viewDepth;
+    std::vector<int32_t> objectAt;
+    if (outlines) {
+        gl::Framebuffer idFbo = gl::createFramebuffer();
+        gl::Renderbuffer depthColor = gl::createRenderbuffer(), idColor = gl::createRenderbuffer(), idDepth = gl::createRenderbuffer();
+        glNamedRenderbufferStorage(depthColor.get(), GL_R32F, width, height);
+        glNamedRenderbufferStorage(idColor.get(), GL_R32I, width, height);
+        glNamedRenderbufferStorage(idDepth.get(), GL_DEPTH_COMPONENT32F, width, height);
+        glNamedFramebufferRenderbuffer(idFbo.get(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, depthColor.get());
+        glNamedFramebufferRenderbuffer(idFbo.get(), GL_COLOR_ATTACHMENT1, GL_RENDERBUFFER, idColor.get());
+        glNamedFramebufferRenderbuffer(idFbo.get(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, idDepth.get());
+        const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+        glNamedFramebufferDrawBuffers(idFbo.get(), 2, buffers);
+        glBindFramebuffer(GL_FRAMEBUFFER, idFbo.get());
+        const GLfloat farDepth[] = {0, 0, 0, 0};
+        const GLint background[] = {0, 0, 0, 0};
+        glClearBufferfv(GL_COLOR, 0, farDepth);
+        glClearBufferiv(GL_COLOR, 1, background);
+        glClearBufferfi(GL_DEPTH_STENCIL, 0, 1.0f, 0);
+        glDisable(GL_MULTISAMPLE);
+        const Program& p = program("", true);
+        GLuint id = p.program.get();
+        glUseProgram(id);
+        glm::mat4 viewProjectionF(plan.projection * plan.viewRotation);
+        glProgramUniformMatrix4fv(id, p.viewProjection, 1, GL_FALSE, glm::value_ptr(viewProjectionF));
+        setVec3(id, p.viewDirection, plan.viewDirection);
+        for (size_t k = 0; k < plan.objects.size(); ++k) {
+            const PlannedObject& o = plan.objects[k];
+            const Object& object = scene.objects[o.index];
+            glm::mat4 modelFromEye(o.modelFromEye);
+            glProgramUniformMatrix4fv(id, p.modelFromEye, 1, GL_FALSE, glm::value_ptr(modelFromEye));
+            glProgramUniform1i(id, p.object, GLint(k + 1));
+            glFrontFace(o.mirrored ? GL_CW : GL_CCW);
+            if (object.cull == Cull::None) glDisable(GL_CULL_FACE);
+            else glEnable(GL_CULL_FACE), glCullFace(object.cull == Cull::Back ? GL_BACK : GL_FRONT);
+            const GpuMesh& gpu = gpuMeshes.at({o.mesh, scene.shadingOf(object) == ShadingMode::Flat});
+            glBindVertexArray(gpu.vao.get());
+            if (gpu.indexed) glDrawElements(GL_TRIANGLES, gpu.count, GL_UNSIGNED_INT, nullptr);
+            else glDrawArrays(GL_TRIANGLES, 0, gpu.count);
+        }
+        glBindVertexArray(0);
+        std::vector<float> depthRows(size_t(width) * height);
+        std::vector<int32_t> idRows(size_t(width) * height);
+        glPixelStorei(GL_PACK_ALIGNMENT, 1);
+        glNamedFramebufferReadBuffer(idFbo.get(), GL_COLOR_ATTACHMENT0);
+        glBindFramebuffer(GL_READ_FRAMEBUFFER, idFbo.get());
+        glReadPixels(0, 0, width, height, GL_RED, GL_FLOAT, depthRows.data());
+        glNamedFramebufferReadBuffer(idFbo.get(), GL_COLOR_ATTACHMENT1);
+        glReadPixels(0, 0, width, height, GL_RED_INTEGER, GL_INT, idRows.data());
+        viewDepth.resize(depthRows.size());
+        objectAt.resize(idRows.size());
+        for (int y = 0; y < height; ++y) {
+            size_t from = size_t(height - 1 - y) * width, to = size_t(y) * width;
+            std::copy_n(depthRows.begin() + std::ptrdiff_t(from), width, viewDepth.begin() + std::ptrdiff_t(to));
+            std::copy_n(idRows.begin() + std::ptrdiff_t(from), width, objectAt.begin() + std::ptrdiff_t(to));
+        }
+        glBindFramebuffer(GL_FRAMEBUFFER, fbo.get());
     }
     glFinish();
     result.timings.drawMs = msSince(start);
@@ -388,6 +473,17 @@ RenderResult GlRenderer::render(const Scene& scene) {
                 }
                 if (output.channels == 4) dst[3] = quantize(a);
             }
+        }
+    }
+    if (outlines) {
+        // The outline replaces the resolved colour, covered (alpha 1), in the output colour space.
+        std::vector<int32_t> painted = toonOutline(width, height, viewDepth, objectAt, outlineWidthOf);
+        for (size_t i = 0; i < painted.size(); ++i) {
+            if (!painted[i]) continue;
+            const Vec3& c = scene.materialOf(scene.objects[plan.objects[size_t(painted[i] - 1)].index]).toon.outline;
+            uint8_t* dst = image.pixels.data() + i * output.channels;
+            for (int k = 0; k < 3; ++k) dst[k] = quantize(output.colorSpace == ColorSpace::Srgb ? srgbEncode(c[k]) : c[k]);
+            if (output.channels == 4) dst[3] = 255;
         }
     }
     glBindFramebuffer(GL_FRAMEBUFFER, 0);

@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace trompe {
 
@@ -22,7 +23,7 @@ public:
     struct Program; // a linked program with its uniform locations
 
 private:
-    const Program& program(const std::string& defines);
+    const Program& program(const std::string& defines, bool objectDepth = false);
 
     EglContext context_;
     std::map<std::string, std::unique_ptr<Program>> programs_; // per-context program cache

@@ -5,4 +5,6 @@ namespace trompe::shaders {
 extern const char* const lighting;
 extern const char* const sceneVert;
 extern const char* const sceneFrag;
+extern const char* const objectDepthVert;
+extern const char* const objectDepthFrag;
 } // namespace trompe::shaders

@@ -160,17 +160,16 @@ dvec3 shadeSums(const LightSums& s, const Material& m, const dvec3& vc, bool wit
 
 } // namespace
 
-LightSums lightAt(const Scene& scene, double shininess, const double Pp[3], const double Np[3], const double Vp[3]) {
+namespace {
+
+// Calls visit(light, weight, N·L, specular base) for every enabled non-ambient light at P, where
+// weight = att·spot and the specular base is max(R·V, 0) (or max(N·H, 0) for Blinn).
+template <class Visit>
+void forEachLight(const Scene& scene, const dvec3& P, const dvec3& N, const dvec3& V, Visit visit) {
     // View-space lights need the camera's basis: view → world.
     Camera cam = cameraOf(scene);
-    dvec3 P(Pp[0], Pp[1], Pp[2]), N(Np[0], Np[1], Np[2]), V(Vp[0], Vp[1], Vp[2]);
-    LightSums s{};
     for (const Light& light : scene.lights) {
-        if (!light.enabled) continue;
-        if (light.type == LightType::Ambient) {
-            for (int k = 0; k < 3; ++k) s.ambient[k] += light.color[k];
-            continue;
-        }
+        if (!light.enabled || light.type == LightType::Ambient) continue;
         auto toWorld = [&](const Vec3& v, bool point) {
             dvec3 w = cam.right * v[0] + cam.up * v[1] - cam.forward * v[2];
             return point ? cam.eye + w : w;
@@ -191,24 +190,103 @@ LightSums lightAt(const Scene& scene, double shininess, const double Pp[3], cons
                 weight *= c >= std::cos(light.cutoff * M_PI / 180) ? (light.exponent == 0 ? 1.0 : std::pow(std::max(c, 0.0), light.exponent)) : 0.0;
             }
         }
-        for (int k = 0; k < 3; ++k) s.ambient[k] += weight * light.ambient[k];
         double nl = glm::dot(N, L);
-        if (nl <= 0) continue;
-        double r;
-        if (scene.specularModel == SpecularModel::Blinn) {
-            dvec3 H = L + V;
-            r = glm::length(H) > 0 ? std::max(glm::dot(N, glm::normalize(H)), 0.0) : 0.0;
-        } else {
-            r = std::max(glm::dot(2 * nl * N - L, V), 0.0);
+        double r = 0;
+        if (nl > 0) {
+            if (scene.specularModel == SpecularModel::Blinn) {
+                dvec3 H = L + V;
+                r = glm::length(H) > 0 ? std::max(glm::dot(N, glm::normalize(H)), 0.0) : 0.0;
+            } else {
+                r = std::max(glm::dot(2 * nl * N - L, V), 0.0);
+            }
         }
-        double spec = shininess == 0 ? 1.0 : std::pow(r, shininess); // 0⁰ = 1
+        visit(light, weight, nl, r);
+    }
+}
+
+double powZero(double x, double e) { return e == 0 ? 1.0 : std::pow(x, e); } // 0⁰ = 1
+
+// Toon: dt = max att·spot·max(N·L, 0); st = max att·spot·r^shininess where N·L > 0.
+std::pair<double, double> toonTerms(const Scene& scene, double shininess, const dvec3& P, const dvec3& N, const dvec3& V) {
+    double dt = 0, st = 0;
+    forEachLight(scene, P, N, V, [&](const Light&, double weight, double nl, double r) {
+        if (nl <= 0) return;
+        dt = std::max(dt, weight * nl);
+        st = std::max(st, weight * powZero(r, shininess));
+    });
+    return {dt, st};
+}
+
+} // namespace
+
+LightSums lightAt(const Scene& scene, double shininess, const double Pp[3], const double Np[3], const double Vp[3]) {
+    dvec3 P(Pp[0], Pp[1], Pp[2]), N(Np[0], Np[1], Np[2]), V(Vp[0], Vp[1], Vp[2]);
+    LightSums s{};
+    for (const Light& light : scene.lights)
+        if (light.enabled && light.type == LightType::Ambient)
+            for (int k = 0; k < 3; ++k) s.ambient[k] += light.color[k];
+    forEachLight(scene, P, N, V, [&](const Light& light, double weight, double nl, double r) {
+        for (int k = 0; k < 3; ++k) s.ambient[k] += weight * light.ambient[k];
+        if (nl <= 0) return;
+        double spec = powZero(r, shininess);
         for (int k = 0; k < 3; ++k) {
             s.diffuse[k] += weight * light.color[k] * nl;
             s.specular[k] += weight * light.color[k] * spec;
         }
-    }
+    });
     return s;
 }
+
+namespace {
+
+// The toon outline by the letter of SCENE-FORMAT.md, on the per-pixel object and view depth:
+// for each toon pixel p, look for an edge pixel e of its object with Chebyshev distance < width.
+void paintOutlines(const Scene& scene, Result& r) {
+    const int W = r.image.width, H = r.image.height;
+    auto widthOf = [&](int object) {
+        if (object < 0) return 0;
+        const Object& o = scene.objects[size_t(object)];
+        return scene.shadingOf(o) == ShadingMode::Toon ? scene.materialOf(o).toon.outlineWidth : 0;
+    };
+    auto isEdge = [&](int x, int y) {
+        size_t p = size_t(y) * W + x;
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+                int qx = x + dx, qy = y + dy;
+                if ((dx || dy) && qx >= 0 && qy >= 0 && qx < W && qy < H) {
+                    size_t q = size_t(qy) * W + qx;
+                    if (r.object[q] < 0 || r.viewDepth[q] > 1.1 * r.viewDepth[p]) return true;
+                }
+            }
+        return false;
+    };
+    std::vector<char> edge(size_t(W) * H, 0);
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) edge[size_t(y) * W + x] = widthOf(r.object[size_t(y) * W + x]) > 0 && isEdge(x, y);
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            size_t p = size_t(y) * W + x;
+            int object = r.object[p], w = widthOf(object);
+            bool painted = false;
+            for (int ey = std::max(0, y - w + 1); ey <= std::min(H - 1, y + w - 1) && !painted && w > 0; ++ey)
+                for (int ex = std::max(0, x - w + 1); ex <= std::min(W - 1, x + w - 1) && !painted; ++ex) {
+                    size_t e = size_t(ey) * W + ex;
+                    painted = edge[e] && r.object[e] == object;
+                }
+            if (!painted) continue;
+            r.outline[p] = true;
+            const Vec3& c = scene.materialOf(scene.objects[size_t(object)]).toon.outline;
+            uint8_t* out = r.image.pixels.data() + p * r.image.channels;
+            for (int k = 0; k < 3; ++k) {
+                double v = scene.output.colorSpace == ColorSpace::Srgb ? srgbEncode(c[k]) : c[k];
+                out[k] = uint8_t(std::floor(255 * v + 0.5));
+                r.linear[4 * p + k] = c[k];
+            }
+            if (r.image.channels == 4) out[3] = 255;
+        }
+}
+
+} // namespace
 
 Result render(const Scene& scene, const Options& options) {
     const int W = scene.output.width, H = scene.output.height;
@@ -255,6 +333,9 @@ Result render(const Scene& scene, const Options& options) {
     result.image.pixels.resize(size_t(W) * H * scene.output.channels);
     result.linear.resize(size_t(W) * H * 4);
     result.triangle.assign(size_t(W) * H, -1);
+    result.viewDepth.assign(size_t(W) * H, 0.0);
+    result.object.assign(size_t(W) * H, -1);
+    result.outline.assign(size_t(W) * H, false);
     const Vec4& bg = scene.output.background;
 
     for (int j = 0; j < H; ++j)
@@ -275,6 +356,10 @@ Result render(const Scene& scene, const Options& options) {
             size_t pixel = size_t(j) * W + i;
             dvec4 color(bg[0], bg[1], bg[2], bg[3]);
             if (hit.mesh) {
+                result.viewDepth[pixel] = glm::dot(hit.position - cam.eye, cam.forward);
+                result.object[pixel] = int(hit.mesh->object);
+            }
+            if (hit.mesh) {
                 const WorldMesh& m = *hit.mesh;
                 const Object& object = scene.objects[m.object];
                 const Material& material = scene.materialOf(object);
@@ -282,6 +367,15 @@ Result render(const Scene& scene, const Options& options) {
                 dvec3 P = hit.position;
                 dvec3 toEye = cam.orthographic ? -cam.forward : cam.eye - P;
                 dvec3 c(0.0);
+                auto toon = [&](const dvec3& point, const dvec3& normal, const dvec3& vc) {
+                    dvec3 v = cam.orthographic ? -cam.forward : glm::normalize(cam.eye - point);
+                    auto [dt, st] = toonTerms(scene, material.shininess, point, normal, v);
+                    const Toon& t = material.toon;
+                    if (st > t.highlightThreshold) return vec(t.highlight);
+                    if (dt > t.threshold) return vec(material.diffuse) * vc;
+                    dvec3 shadow = t.shadow ? vec(*t.shadow) : vec(material.diffuse) * 0.4;
+                    return shadow * vc;
+                };
                 auto light = [&](const dvec3& point, const dvec3& normal) {
                     dvec3 v = cam.orthographic ? -cam.forward : glm::normalize(cam.eye - point);
                     return lightAt(scene, material.shininess, &point[0], &normal[0], &v[0]);
@@ -291,7 +385,9 @@ Result render(const Scene& scene, const Options& options) {
                     bool front = glm::dot(N, toEye) > 0;
                     if (!front) N = -N;
                     result.triangle[pixel] = int64_t(m.object) << 32;
-                    if (mode == ShadingMode::Unlit)
+                    if (mode == ShadingMode::Toon)
+                        c = toon(P, N, dvec3(1.0));
+                    else if (mode == ShadingMode::Unlit)
                         c = vec(material.diffuse);
                     else if (mode == ShadingMode::Normals)
                         c = 0.5 + 0.5 * dvec3(glm::dot(N, cam.right), glm::dot(N, cam.up), -glm::dot(N, cam.forward));
@@ -331,7 +427,8 @@ Result render(const Scene& scene, const Options& options) {
                         break;
                     }
                     case ShadingMode::Toon:
-                        break; // refused by the parser
+                        c = toon(P, N, vc);
+                        break;
                     }
                 }
                 c = glm::clamp(c, 0.0, 1.0);
@@ -347,6 +444,7 @@ Result render(const Scene& scene, const Options& options) {
             }
             if (scene.output.channels == 4) out[3] = uint8_t(std::floor(255 * std::clamp(color[3], 0.0, 1.0) + 0.5));
         }
+    paintOutlines(scene, result);
     return result;
 }
 

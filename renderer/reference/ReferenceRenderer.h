@@ -20,6 +20,9 @@ struct Result {
     Image image;                   // 8-bit, as the format's output rule quantises
     std::vector<double> linear;    // RGBA per pixel before quantisation, unpremultiplied
     std::vector<int64_t> triangle; // per pixel: object·2³² + triangle index (analytic: object·2³²), −1 = background
+    std::vector<double> viewDepth; // per pixel: (P − eye)·forward of the visible surface
+    std::vector<int> object;       // per pixel: the visible object's index, −1 = background
+    std::vector<bool> outline;     // per pixel: painted by a toon outline
 };
 
 // Precondition: the scene passed parseScene; samples are ignored (one ray per pixel centre).

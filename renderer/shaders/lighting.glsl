@@ -34,6 +34,48 @@ vec3 viewVector(vec3 P) {
 #endif
 }
 
+#if NUM_LIGHTS > 0
+// Light i at P: the unit vector L toward it, and att·spot.
+float lightTerm(int i, vec3 P, vec3 N, out vec3 L) {
+    float weight = 1.0;
+#if !defined(ALL_POSITIONAL)
+    if (uLightPosition[i].w == 0.0) {
+        L = -uLightDirection[i];
+        return 1.0;
+    }
+#endif
+#if !defined(ALL_DIRECTIONAL)
+    vec3 toLight = uLightPosition[i].xyz - P;
+    float d = length(toLight);
+    // A light exactly on the surface has no direction: treat it as straight above.
+    L = d > 0.0 ? toLight / d : N;
+#ifdef HAS_ATTENUATION
+    vec3 k = uLightAttenuation[i];
+    weight = 1.0 / (k.x + k.y * d + k.z * d * d);
+#endif
+#ifdef HAS_SPOT_LIGHTS
+    if (uLightSpot[i].x > -1.5) {
+        float c = dot(-L, uLightDirection[i]);
+        weight *= c >= uLightSpot[i].x ? powZero(c, uLightSpot[i].y) : 0.0;
+    }
+#endif
+#endif
+    return weight;
+}
+
+// max(R·V, 0) (or N·H for Blinn), given N·L > 0.
+float specularBase(vec3 N, vec3 L, vec3 V, float nDotL) {
+#ifdef SPECULAR_BLINN
+    vec3 H = L + V;
+    float hl = length(H);
+    return hl > 0.0 ? max(dot(N, H / hl), 0.0) : 0.0;
+#else
+    vec3 R = 2.0 * nDotL * N - L;
+    return max(dot(R, V), 0.0);
+#endif
+}
+#endif
+
 LightSums lightAt(vec3 P, vec3 N) {
     LightSums s;
     s.ambient = uAmbientLight;
@@ -45,30 +87,7 @@ LightSums lightAt(vec3 P, vec3 N) {
 #endif
     for (int i = 0; i < NUM_LIGHTS; ++i) {
         vec3 L;
-        float weight = 1.0;
-#if !defined(ALL_POSITIONAL)
-        if (uLightPosition[i].w == 0.0) {
-            L = -uLightDirection[i];
-        } else
-#endif
-#if !defined(ALL_DIRECTIONAL)
-        {
-            vec3 toLight = uLightPosition[i].xyz - P;
-            float d = length(toLight);
-            // A light exactly on the surface has no direction: treat it as straight above.
-            L = d > 0.0 ? toLight / d : N;
-#ifdef HAS_ATTENUATION
-            vec3 k = uLightAttenuation[i];
-            weight = 1.0 / (k.x + k.y * d + k.z * d * d);
-#endif
-#ifdef HAS_SPOT_LIGHTS
-            if (uLightSpot[i].x > -1.5) {
-                float c = dot(-L, uLightDirection[i]);
-                weight *= c >= uLightSpot[i].x ? powZero(c, uLightSpot[i].y) : 0.0;
-            }
-#endif
-        }
-#endif
+        float weight = lightTerm(i, P, N, L);
 #ifdef HAS_LIGHT_AMBIENT
         s.ambient += weight * uLightAmbient[i];
 #endif
@@ -76,20 +95,30 @@ LightSums lightAt(vec3 P, vec3 N) {
         if (nDotL > 0.0) {
             s.diffuse += weight * uLightColor[i] * nDotL;
 #ifdef HAS_SPECULAR
-#ifdef SPECULAR_BLINN
-            vec3 H = L + V;
-            float hl = length(H);
-            float r = hl > 0.0 ? max(dot(N, H / hl), 0.0) : 0.0;
-#else
-            vec3 R = 2.0 * nDotL * N - L;
-            float r = max(dot(R, V), 0.0);
-#endif
-            s.specular += weight * uLightColor[i] * powZero(r, uShininess);
+            s.specular += weight * uLightColor[i] * powZero(specularBase(N, L, V, nDotL), uShininess);
 #endif
         }
     }
 #endif
     return s;
+}
+
+// Toon: dt = max att·spot·max(N·L, 0), st = max att·spot·(R·V)^shininess where N·L > 0.
+vec2 toonTerms(vec3 P, vec3 N) {
+    vec2 t = vec2(0.0);
+#if NUM_LIGHTS > 0
+    vec3 V = viewVector(P);
+    for (int i = 0; i < NUM_LIGHTS; ++i) {
+        vec3 L;
+        float weight = lightTerm(i, P, N, L);
+        float nDotL = dot(N, L);
+        if (nDotL > 0.0) {
+            t.x = max(t.x, weight * nDotL);
+            t.y = max(t.y, weight * powZero(specularBase(N, L, V, nDotL), uShininess));
+        }
+    }
+#endif
+    return t;
 }
 
 uniform vec3 uKd;

@@ -23,6 +23,12 @@ flat in vec3 vFlatSpecularBack;
 #endif
 
 uniform mat3 uViewRotation; // world → view, for the normals mode
+#ifdef SHADING_TOON
+uniform float uToonThreshold;
+uniform float uToonHighlightThreshold;
+uniform vec3 uToonHighlight;
+uniform vec3 uToonShadow;
+#endif
 
 layout(location = 0) out vec4 fragColor;
 
@@ -35,7 +41,7 @@ vec3 srgbDecode(vec3 c) {
 
 void main() {
     vec3 color;
-#if defined(SHADING_PHONG) || defined(SHADING_NORMALS)
+#if defined(SHADING_PHONG) || defined(SHADING_NORMALS) || defined(SHADING_TOON)
     vec3 N = normalize(vNormal);
     if (!gl_FrontFacing) N = -N;
 #endif
@@ -49,6 +55,10 @@ void main() {
     s.ambient = gl_FrontFacing ? vFlatAmbient : vFlatAmbientBack;
     s.diffuse = gl_FrontFacing ? vFlatDiffuse : vFlatDiffuseBack;
     color = baseColor(s, vColor) + (gl_FrontFacing ? vFlatSpecular : vFlatSpecularBack);
+#elif defined(SHADING_TOON)
+    // Three colours, no ambient, emission or specular; the outline is painted after the resolve.
+    vec2 t = toonTerms(vPosition, N);
+    color = t.y > uToonHighlightThreshold ? uToonHighlight : t.x > uToonThreshold ? uKd * vColor : uToonShadow * vColor;
 #elif defined(SHADING_NORMALS)
     color = 0.5 + 0.5 * normalize(uViewRotation * N);
 #ifdef SRGB_OUTPUT

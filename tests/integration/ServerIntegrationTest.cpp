@@ -218,7 +218,7 @@ TEST_F(ServerIntegrationTest, ErrorStatusesAreProblemJsonWithPointers) {
     Response invalid = post(port, R"({"version": 1, "meshes": {"b": {"primitive": "cube", "size": -1}}, "objects": [{"mesh": "b"}]})");
     EXPECT_EQ(invalid.result_int(), 422);
     EXPECT_EQ(problemOf(invalid)["pointer"], "/meshes/b/size");
-    Response unsupported = post(port, R"({"version": 1, "shading": "toon", "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b"}]})");
+    Response unsupported = post(port, R"({"version": 1, "meshes": {"b": {"format": "stl", "data": "solid x"}}, "objects": [{"mesh": "b"}]})");
     EXPECT_EQ(unsupported.result_int(), 422);
     EXPECT_NE(problemOf(unsupported)["detail"].get<std::string>().find("not supported yet"), std::string::npos);
     EXPECT_EQ(post(port, "{}", {{"Content-Type", "text/plain"}}).result_int(), 415);

@@ -266,15 +266,15 @@ TEST(SceneParserTest, Transforms) {
 }
 
 TEST(SceneParserTest, UnsupportedFeaturesAre422WithTheirPointer) {
-    ParseResult r = parse(with(R"("shading": "toon")"));
+    ParseResult r = parse(with(R"("textures": {"c": {"source": {"uv_grid": {"size": [64, 64]}}}})"));
     EXPECT_EQ(r.status, 422);
     EXPECT_TRUE(r.unsupported);
-    EXPECT_EQ(r.problems[0].pointer, "/shading");
+    EXPECT_EQ(r.problems[0].pointer, "/textures/c");
+    EXPECT_TRUE(parse(with(R"("shading": "toon")")).ok()) << "toon is supported";
     expectProblem(R"({"version": 1, "meshes": {"h": {"primitive": "house"}}, "objects": [{"mesh": "h"}]})", 422, "/meshes/h/primitive");
     expectProblem(R"({"version": 1, "meshes": {"f": {"format": "obj", "data": "v 0 0 0"}}, "objects": [{"mesh": "f"}]})", 422, "/meshes/f/format");
     expectProblem(with(R"("textures": {"c": {"source": {"uv_grid": {"size": [64, 64]}}}})"), 422, "/textures/c");
     expectProblem(R"({"version": 1, "meshes": {"b": {"primitive": "sphere", "crease_angle": 30}}, "objects": [{"mesh": "b"}]})", 422, "/meshes/b/crease_angle");
-    expectProblem(R"({"version": 1, "meshes": {"b": {"primitive": "sphere"}}, "objects": [{"mesh": "b", "shading": "toon"}]})", 422, "/objects/0/shading");
 }
 
 TEST(SceneParserTest, ProblemsAreListedInDocumentOrder) {

@@ -285,3 +285,124 @@ INSTANTIATE_TEST_SUITE_P(Examples, ExampleGoldenGLTest, ::testing::ValuesIn([] {
                                  if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
                              return n;
                          });
+
+namespace {
+
+const std::string toonScene(int width, int height, int outline, int samples = 1) {
+    return R"({"version": 1, "output": {"width": )" + std::to_string(width) + R"(, "height": )" + std::to_string(height) + R"(, "samples": )" +
+           std::to_string(samples) + R"(, "background": [1, 1, 1, 1]}, "shading": "toon", "camera": {"eye": [0, 2, 4]},
+        "lights": [{"type": "directional", "direction": [-1, -0.5, -0.6]}],
+        "materials": {"t": {"diffuse": [0.9, 0.5, 0.2], "shininess": 30, "toon": {"outline_width": )" +
+           std::to_string(outline) + R"(, "outline": [0, 0, 0.5]}}},
+        "meshes": {"b": {"primitive": "sphere"}, "r": {"primitive": "torus", "radius": 1.2, "tube": 0.3}},
+        "objects": [{"mesh": "b", "material": "t", "transform": {"translate": [-1.3, 0, 0], "scale": 0.8}},
+                    {"mesh": "r", "material": "t", "transform": {"translate": [1.2, 0, 0], "rotate": {"axis": [1, 0, 0], "angle": 30}, "scale": 0.8}}]})";
+}
+
+bool isOutline(const Image& image, int x, int y) {
+    const uint8_t* p = image.at(x, y);
+    return p[0] == 0 && p[1] == 0 && p[2] == 128;
+}
+
+} // namespace
+
+TEST_F(RendererGLTest, ToonMatchesTheReferenceBandsAndOutlines) {
+    Scene scene = sceneFrom(toonScene(320, 240, 3));
+    Image gl = render(scene);
+    reference::Result ref = reference::render(scene);
+    size_t covered = 0, differing = 0, outlineMismatch = 0, outlinePixels = 0;
+    std::set<std::array<uint8_t, 3>> colours;
+    for (int y = 0; y < gl.height; ++y)
+        for (int x = 0; x < gl.width; ++x) {
+            if (ref.object[size_t(y) * gl.width + x] < 0) continue;
+            ++covered;
+            const uint8_t *a = gl.at(x, y), *b = ref.image.at(x, y);
+            colours.insert({a[0], a[1], a[2]});
+            int d = std::max({std::abs(a[0] - b[0]), std::abs(a[1] - b[1]), std::abs(a[2] - b[2])});
+            differing += d > 1;
+            bool refOutline = ref.outline[size_t(y) * gl.width + x];
+            outlinePixels += refOutline;
+            outlineMismatch += refOutline != isOutline(gl, x, y);
+        }
+    std::printf("toon vs reference: %zu of %zu covered pixels differ by > 1 level; outline masks differ at %zu of %zu; %zu colours\n", differing, covered,
+                outlineMismatch, outlinePixels, colours.size());
+    // Rasterisation and ray casting may disagree on a pixel whose centre lies on an edge or a band
+    // boundary; those are few.
+    EXPECT_LT(double(differing), 0.01 * covered);
+    EXPECT_LT(double(outlineMismatch), 0.02 * outlinePixels);
+    EXPECT_GT(outlinePixels, 1000u);
+    EXPECT_EQ(colours.size(), 4u) << "shadow, diffuse, highlight and outline, nothing else at 1 sample";
+}
+
+TEST_F(RendererGLTest, ObliqueTorusShowsItsInnerSilhouette) {
+    Scene scene = sceneFrom(toonScene(320, 240, 2));
+    Image gl = render(scene);
+    // The hole: background not connected to the image border (flood fill from the border).
+    const int W = gl.width, H = gl.height;
+    auto background = [&](int x, int y) { return gl.at(x, y)[0] == 255 && gl.at(x, y)[1] == 255 && gl.at(x, y)[2] == 255; };
+    std::vector<char> outside(size_t(W) * H, 0);
+    std::vector<std::pair<int, int>> stack;
+    for (int x = 0; x < W; ++x) stack.push_back({x, 0}), stack.push_back({x, H - 1});
+    for (int y = 0; y < H; ++y) stack.push_back({0, y}), stack.push_back({W - 1, y});
+    while (!stack.empty()) {
+        auto [x, y] = stack.back();
+        stack.pop_back();
+        if (x < 0 || y < 0 || x >= W || y >= H || outside[size_t(y) * W + x] || !background(x, y)) continue;
+        outside[size_t(y) * W + x] = 1;
+        stack.insert(stack.end(), {{x + 1, y}, {x - 1, y}, {x, y + 1}, {x, y - 1}});
+    }
+    int hole = 0, ringAroundHole = 0;
+    for (int y = 1; y < H - 1; ++y)
+        for (int x = 1; x < W - 1; ++x) {
+            if (background(x, y) && !outside[size_t(y) * W + x]) ++hole;
+            if (!isOutline(gl, x, y)) continue;
+            bool touchesHole = false;
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) touchesHole |= background(x + dx, y + dy) && !outside[size_t(y + dy) * W + x + dx];
+            ringAroundHole += touchesHole;
+        }
+    EXPECT_GT(hole, 1000) << "the hole shows the background";
+    EXPECT_GT(ringAroundHole, 150) << "the inner silhouette is outlined all around the hole";
+}
+
+TEST_F(RendererGLTest, ToonSphereRingWidthHoldsAtAnyResolution) {
+    for (int size : {128, 512}) {
+        for (int width : {1, 3, 6}) {
+            Scene scene = sceneFrom(R"({"version": 1, "output": {"width": )" + std::to_string(size) + R"(, "height": )" + std::to_string(size) +
+                                    R"(, "background": [1, 1, 1, 1]}, "shading": "toon", "lights": [{"type": "directional", "direction": [0, 0, -1]}],
+                "materials": {"t": {"diffuse": [0.9, 0.5, 0.2], "toon": {"outline_width": )" +
+                                    std::to_string(width) + R"(, "outline": [0, 0, 0.5], "highlight_threshold": 1}}},
+                "meshes": {"b": {"primitive": "sphere"}}, "objects": [{"mesh": "b", "material": "t"}]})");
+            Image gl = render(scene);
+            // Every row through the sphere: from the background, exactly `width` outline pixels on
+            // each side, then none (one ring, no gaps, no line across the interior).
+            int rows = 0;
+            for (int y = size / 2 - size / 6; y < size / 2 + size / 6; ++y) {
+                std::vector<int> runs;
+                int x = 0;
+                while (x < size) {
+                    if (!isOutline(gl, x, y)) {
+                        ++x;
+                        continue;
+                    }
+                    int run = 0;
+                    while (x < size && isOutline(gl, x, y)) ++run, ++x;
+                    runs.push_back(run);
+                }
+                ASSERT_EQ(runs.size(), 2u) << size << "² width " << width << " row " << y;
+                EXPECT_GE(runs[0], width) << size << "² width " << width << " row " << y;
+                EXPECT_LE(runs[0], 3 * width) << "steep parts of the contour run longer on a row";
+                ++rows;
+            }
+            // On the centre row the contour is nearly vertical: the run is the width, or one more
+            // where a diagonal neighbour of the second pixel is already background (8-neighbours).
+            int y = size / 2, x0 = 0;
+            while (!isOutline(gl, x0, y)) ++x0;
+            int run = 0;
+            while (isOutline(gl, x0 + run, y)) ++run;
+            EXPECT_GE(run, width) << size << "² width " << width;
+            EXPECT_LE(run, width + 1) << size << "² width " << width;
+            EXPECT_EQ(rows, 2 * (size / 6));
+        }
+    }
+}
