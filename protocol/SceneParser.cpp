@@ -709,7 +709,6 @@ void readPrimitive(Problems& p, const json& v, const std::string& ptr, Primitive
     r.integer("stacks", out.stacks, out.kind == PrimitiveKind::Torus ? 3 : 2, Limits::maxStacks);
     r.integer("subdivisions", out.subdivisions, 1, Limits::maxSubdivisions);
     r.boolean("caps", out.caps);
-    if (out.kind == PrimitiveKind::House) p.add(join(ptr, "primitive"), place(join(ptr, "primitive")) + ": the \"house\" primitive is not supported yet", true);
 }
 
 void readMesh(Problems& p, const json& v, const std::string& ptr, Mesh& out) {
@@ -749,8 +748,7 @@ void readMesh(Problems& p, const json& v, const std::string& ptr, Mesh& out) {
     if (v.contains("normal_weighting"))
         ObjectReader::readEnum<NormalWeighting>(p, v["normal_weighting"], join(ptr, "normal_weighting"), out.normalWeighting,
                                                 {{"uniform", NormalWeighting::Uniform}, {"area", NormalWeighting::Area}, {"angle", NormalWeighting::Angle}});
-    if (v.contains("crease_angle") && shared.readNumber(v["crease_angle"], join(ptr, "crease_angle"), out.creaseAngle, 0, 180, false) && out.creaseAngle != 180)
-        p.add(join(ptr, "crease_angle"), place(join(ptr, "crease_angle")) + ": crease angles other than 180 are not supported yet", true);
+    if (v.contains("crease_angle")) shared.readNumber(v["crease_angle"], join(ptr, "crease_angle"), out.creaseAngle, 0, 180, false);
 }
 
 Mat4 multiply(const Mat4& a, const Mat4& b) {

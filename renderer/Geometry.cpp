@@ -164,6 +164,25 @@ void torus(Builder& b, double R, double t, int slices, int stacks) {
         for (int i = 0; i < slices; ++i) b.quad(index(i, j), index(i, j + 1), index(i + 1, j + 1), index(i + 1, j));
 }
 
+// The lecture's house: a unit-cube body, x, y, z ∈ [−1, 1], under a gable roof whose ridge runs
+// from (0, 2, −1) to (0, 2, 1); every face has its own vertices and its flat normal.
+void house(Builder& b) {
+    auto face = [&](std::vector<D3> corners, D3 n) {
+        std::vector<uint32_t> v;
+        for (const D3& p : corners) v.push_back(b.vertex(p, n, 0, 0));
+        for (size_t i = 1; i + 1 < v.size(); ++i) b.triangle(v[0], v[i], v[i + 1]); // convex: a fan
+    };
+    for (double z : {1.0, -1.0}) {
+        face({{-1, -1, z}, {1, -1, z}, {1, 1, z}, {-1, 1, z}}, {0, 0, z}); // wall
+        face({{-1, 1, z}, {1, 1, z}, {0, 2, z}}, {0, 0, z});               // gable
+    }
+    for (double x : {1.0, -1.0}) {
+        face({{x, -1, 1}, {x, -1, -1}, {x, 1, -1}, {x, 1, 1}}, {x, 0, 0});          // side wall
+        face({{x, 1, 1}, {x, 1, -1}, {0, 2, -1}, {0, 2, 1}}, {x / std::sqrt(2.0), 1 / std::sqrt(2.0), 0}); // roof
+    }
+    face({{-1, -1, -1}, {1, -1, -1}, {1, -1, 1}, {-1, -1, 1}}, {0, -1, 0}); // floor
+}
+
 D3 positionOf(const MeshData& m, uint32_t i) {
     return {m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]};
 }
@@ -204,14 +223,78 @@ MeshData tessellate(const Primitive& p) {
         torus(b, p.radius, p.tube, p.slices, p.stacks);
         break;
     case PrimitiveKind::House:
-        assert(!"house is refused by the parser");
+        house(b);
+        mesh.uvs.clear(); // no natural uvs
         break;
     }
     mesh.computeBounds();
     return mesh;
 }
 
-void computeNormals(MeshData& mesh, NormalWeighting weighting) {
+namespace {
+
+// Normals split at creases: each triangle corner averages (with the weighting) the faces around
+// its welded vertex whose normals are within `creaseDegrees` of its own face's; corners of one
+// vertex with different results become separate vertices.
+void computeCreasedNormals(MeshData& mesh, NormalWeighting weighting, double creaseDegrees, const std::vector<uint32_t>& weld) {
+    size_t triangles = mesh.triangleCount();
+    std::vector<D3> faceNormal(triangles, D3{0, 0, 0});
+    std::vector<std::array<double, 3>> cornerWeight(triangles, {0, 0, 0});
+    std::vector<std::vector<size_t>> cornersAt(mesh.vertexCount());
+    for (size_t t = 0; t < triangles; ++t) {
+        const uint32_t* idx = &mesh.indices[3 * t];
+        D3 p[3] = {positionOf(mesh, idx[0]), positionOf(mesh, idx[1]), positionOf(mesh, idx[2])};
+        D3 n = cross(sub(p[1], p[0]), sub(p[2], p[0]));
+        double area2 = norm(n);
+        if (!(area2 > 0) || !std::isfinite(area2)) continue;
+        faceNormal[t] = {n[0] / area2, n[1] / area2, n[2] / area2};
+        for (int c = 0; c < 3; ++c) {
+            double w = 1;
+            if (weighting == NormalWeighting::Area) w = area2 / 2;
+            if (weighting == NormalWeighting::Angle) {
+                D3 e1 = sub(p[(c + 1) % 3], p[c]), e2 = sub(p[(c + 2) % 3], p[c]);
+                double l1 = norm(e1), l2 = norm(e2);
+                w = (l1 > 0 && l2 > 0) ? std::acos(std::clamp(dot(e1, e2) / (l1 * l2), -1.0, 1.0)) : 0;
+            }
+            cornerWeight[t][c] = w;
+            cornersAt[weld[idx[c]]].push_back(3 * t + size_t(c));
+        }
+    }
+    const double cosCrease = std::cos(creaseDegrees * M_PI / 180.0);
+    MeshData out;
+    out.indices.resize(mesh.indices.size());
+    std::map<std::tuple<uint32_t, float, float, float>, uint32_t> split; // (vertex, normal) → new vertex
+    for (size_t corner = 0; corner < mesh.indices.size(); ++corner) {
+        size_t t = corner / 3;
+        uint32_t v = mesh.indices[corner];
+        D3 sum{0, 0, 0};
+        const D3& own = faceNormal[t];
+        bool degenerate = norm(own) == 0;
+        for (size_t other : cornersAt[weld[v]]) {
+            const D3& n = faceNormal[other / 3];
+            if (!degenerate && dot(own, n) < cosCrease - 1e-12) continue;
+            for (int k = 0; k < 3; ++k) sum[k] += cornerWeight[other / 3][other % 3] * n[k];
+        }
+        double l = norm(sum);
+        if (!(l > 1e-12) || !std::isfinite(l)) sum = degenerate ? D3{0, 0, 1} : own, l = norm(sum);
+        float n[3] = {float(sum[0] / l), float(sum[1] / l), float(sum[2] / l)};
+        auto [it, fresh] = split.emplace(std::make_tuple(v, n[0], n[1], n[2]), uint32_t(out.positions.size() / 3));
+        if (fresh) {
+            out.positions.insert(out.positions.end(), mesh.positions.begin() + 3 * v, mesh.positions.begin() + 3 * v + 3);
+            out.normals.insert(out.normals.end(), n, n + 3);
+            if (!mesh.uvs.empty()) out.uvs.insert(out.uvs.end(), mesh.uvs.begin() + 2 * v, mesh.uvs.begin() + 2 * v + 2);
+            if (!mesh.colors.empty()) out.colors.insert(out.colors.end(), mesh.colors.begin() + 4 * v, mesh.colors.begin() + 4 * v + 4);
+        }
+        out.indices[corner] = it->second;
+    }
+    out.boundsMin = mesh.boundsMin;
+    out.boundsMax = mesh.boundsMax;
+    mesh = std::move(out);
+}
+
+} // namespace
+
+void computeNormals(MeshData& mesh, NormalWeighting weighting, double creaseDegrees) {
     size_t count = mesh.vertexCount();
     // Weld equal positions: each vertex maps to the first vertex with its position.
     std::map<std::tuple<float, float, float>, uint32_t> firstAt;
@@ -220,6 +303,7 @@ void computeNormals(MeshData& mesh, NormalWeighting weighting) {
         auto key = std::make_tuple(mesh.positions[3 * i] + 0.0f, mesh.positions[3 * i + 1] + 0.0f, mesh.positions[3 * i + 2] + 0.0f);
         weld[i] = firstAt.emplace(key, i).first->second;
     }
+    if (creaseDegrees < 180) return computeCreasedNormals(mesh, weighting, creaseDegrees, weld);
     std::vector<D3> sum(count, D3{0, 0, 0});
     std::vector<D3> fallback(count, D3{0, 0, 0});
     for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
@@ -274,7 +358,7 @@ MeshData buildMesh(const Mesh& mesh) {
     } else {
         assert(!"mesh files are refused by the parser");
     }
-    if (mesh.computeNormals.value_or(!hasNormals)) computeNormals(data, mesh.normalWeighting);
+    if (mesh.computeNormals.value_or(!hasNormals)) computeNormals(data, mesh.normalWeighting, mesh.creaseAngle);
     return data;
 }
 

@@ -31,7 +31,8 @@ MeshData tessellate(const Primitive& primitive);
 
 // Replaces `mesh.normals` by averaged face normals over welded positions (see SCENE-FORMAT.md,
 // compute_normals). Zero-area triangles are skipped; a vanishing sum falls back to an adjacent
-// face normal, and a vertex with no usable face gets +z. Never NaN.
-void computeNormals(MeshData& mesh, NormalWeighting weighting);
+// face normal, and a vertex with no usable face gets +z. Never NaN. Below 180 degrees, faces
+// meeting more sharply than `creaseDegrees` do not share normals: their vertices are split.
+void computeNormals(MeshData& mesh, NormalWeighting weighting, double creaseDegrees = 180);
 
 } // namespace trompe

@@ -153,3 +153,51 @@ TEST(GeometryTest, DegenerateInputNeverGivesNaN) {
         expectUnitNormals(m);
     }
 }
+
+TEST(GeometryTest, HouseIsTheLecturesHouse) {
+    MeshData h = tessellate(primitive(PrimitiveKind::House));
+    EXPECT_TRUE(h.uvs.empty()) << "no natural uvs";
+    EXPECT_EQ(h.triangleCount(), 16u); // 2 walls × (2 + 1 gable) + 2 sides × 2 + 2 roofs × 2 + floor 2
+    expectOutwardWinding(h);
+    EXPECT_EQ(h.boundsMin, (std::array<double, 3>{-1, -1, -1}));
+    EXPECT_EQ(h.boundsMax, (std::array<double, 3>{1, 2, 1}));
+    // The ridge: vertices at y = 2 have x = 0, and the roof normals are (±1, 1, 0)/√2.
+    for (size_t v = 0; v < h.vertexCount(); ++v) {
+        if (h.positions[3 * v + 1] == 2.0f) {
+            EXPECT_EQ(h.positions[3 * v], 0.0f);
+        }
+        glm::dvec3 n = normal(h, uint32_t(v));
+        if (n.y > 0.1 && n.y < 0.9) {
+            EXPECT_NEAR(std::fabs(n.x), std::sqrt(0.5), 1e-6);
+        }
+    }
+}
+
+TEST(GeometryTest, CreaseAngleSplitsSharpEdgesOnly) {
+    // An 8-vertex cube (shared corners): smooth at 180°, split into face normals below 90°.
+    MeshData cube;
+    for (int i = 0; i < 8; ++i) cube.positions.insert(cube.positions.end(), {float(i & 1 ? 1 : -1), float(i & 2 ? 1 : -1), float(i & 4 ? 1 : -1)});
+    cube.indices = {0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5};
+    MeshData smooth = cube;
+    computeNormals(smooth, NormalWeighting::Angle, 180);
+    EXPECT_EQ(smooth.vertexCount(), 8u);
+    EXPECT_NEAR(glm::length(normal(smooth, 7) - glm::normalize(glm::dvec3(1, 1, 1))), 0, 1e-6);
+    MeshData creased = cube;
+    computeNormals(creased, NormalWeighting::Uniform, 60);
+    EXPECT_EQ(creased.vertexCount(), 24u) << "each corner splits into its three faces";
+    expectOutwardWinding(creased);
+    for (size_t t = 0; t < creased.triangleCount(); ++t) {
+        uint32_t a = creased.indices[3 * t], b = creased.indices[3 * t + 1], c = creased.indices[3 * t + 2];
+        glm::dvec3 n = glm::normalize(glm::cross(position(creased, b) - position(creased, a), position(creased, c) - position(creased, a)));
+        for (uint32_t v : {a, b, c}) EXPECT_NEAR(glm::length(normal(creased, v) - n), 0, 1e-6) << "flat faces";
+    }
+    // A gently curved surface keeps shared normals under the same crease angle: the sphere.
+    Primitive p = primitive(PrimitiveKind::Sphere);
+    p.slices = 32;
+    p.stacks = 16;
+    MeshData sphere = tessellate(p);
+    size_t before = sphere.vertexCount();
+    computeNormals(sphere, NormalWeighting::Uniform, 60);
+    EXPECT_LE(sphere.vertexCount(), before) << "no splits, and the seam's duplicates are welded";
+    expectUnitNormals(sphere);
+}

@@ -157,6 +157,26 @@ TEST_F(RendererGLTest, OrthographicTorusAndTransformsConform) {
     EXPECT_LE(e.maxAbs, 1);
 }
 
+TEST_F(RendererGLTest, HouseAndCreasedMeshesConform) {
+    // The lecture's house, and a shared-corner cube whose normals are split at a 60° crease
+    // (flat-looking) beside the same cube smoothed at 180°, under phong, against the reference.
+    Scene scene = sceneFrom(R"({"version": 1, "output": {"width": 360, "height": 200}, "camera": {"eye": [2, 3, 7], "target": [0, 0.3, 0]},
+        "materials": {"m": {"diffuse": [0.7, 0.6, 0.5], "specular": [0.4, 0.4, 0.4], "shininess": 20}},
+        "meshes": {"house": {"primitive": "house"},
+                   "box": {"positions": [-1,-1,-1, 1,-1,-1, -1,1,-1, 1,1,-1, -1,-1,1, 1,-1,1, -1,1,1, 1,1,1],
+                           "indices": [0,2,1, 1,2,3, 4,5,6, 5,7,6, 0,1,4, 1,5,4, 2,6,3, 3,6,7, 0,4,2, 2,4,6, 1,3,5, 3,7,5], "crease_angle": 60},
+                   "smooth": {"positions": [-1,-1,-1, 1,-1,-1, -1,1,-1, 1,1,-1, -1,-1,1, 1,-1,1, -1,1,1, 1,1,1],
+                           "indices": [0,2,1, 1,2,3, 4,5,6, 5,7,6, 0,1,4, 1,5,4, 2,6,3, 3,6,7, 0,4,2, 2,4,6, 1,3,5, 3,7,5]}},
+        "objects": [{"mesh": "house", "material": "m"},
+                    {"mesh": "box", "material": "m", "transform": {"translate": [-3, 0, 0], "scale": 0.7}},
+                    {"mesh": "smooth", "material": "m", "transform": {"translate": [3, 0, 0], "scale": 0.7}}]})");
+    Image gl = render(scene);
+    reference::Result ref = reference::render(scene);
+    ImageError e = compareRgb(gl, ref.image, interiorOf(ref, true));
+    EXPECT_GT(e.pixels, 8000u);
+    EXPECT_LE(e.maxAbs, 1);
+}
+
 TEST_F(RendererGLTest, InsideOfAnOpenCylinderIsLitTwoSided) {
     // Looking into an open cylinder: the inner wall is back-facing and must be lit with −N.
     Scene scene = sceneFrom(R"({"version": 1, "output": {"width": 120, "height": 120}, "camera": {"eye": [0, 3, 0.01], "up": [0, 0, -1]},
