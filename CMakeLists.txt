@@ -21,6 +21,7 @@ find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 find_package(Boost 1.74 REQUIRED)
+find_package(assimp 5.2 REQUIRED)
 find_package(Threads REQUIRED)
 
 enable_testing()

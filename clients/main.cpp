@@ -1,6 +1,7 @@
 // The trompe command: serve, worker, render and validate.
 #include "protocol/SceneParser.h"
 #include "renderer/GlRenderer.h"
+#include "renderer/MeshImport.h"
 #include "server/RenderJob.h"
 
 #include <cstdio>
@@ -100,6 +101,11 @@ int validateCommand(int argc, char** argv) {
         std::string body;
         if (!readInput(argv[i], body)) return std::fprintf(stderr, "validate: cannot read %s\n", argv[i]), 2;
         ParseResult parsed = parseScene(body);
+        if (parsed.ok()) {
+            // Mesh files too: their content is part of the scene's validity.
+            std::vector<Problem> problems = importMeshFiles(*parsed.scene);
+            if (!problems.empty()) parsed.status = 422, parsed.problems = std::move(problems);
+        }
         std::string prefix = many ? std::string(argv[i]) + ": " : "";
         if (parsed.ok()) {
             std::printf("%svalid\n", prefix.c_str());

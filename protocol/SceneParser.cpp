@@ -723,11 +723,10 @@ void readMesh(Problems& p, const json& v, const std::string& ptr, Mesh& out) {
     } else if (v.contains("format") || v.contains("data")) {
         ObjectReader r(p, v, ptr, {"format", "data", "compute_normals", "normal_weighting", "crease_angle"});
         MeshFile file;
-        if (r.require("format") &&
-            r.enumeration<MeshFileFormat>(
-                "format", file.format,
-                {{"obj", MeshFileFormat::Obj}, {"gltf", MeshFileFormat::Gltf}, {"ply", MeshFileFormat::Ply}, {"stl", MeshFileFormat::Stl}}))
-            p.add(r.at("format"), place(r.at("format")) + ": mesh files are not supported yet", true);
+        // The file's content is read and checked when the scene is rendered (renderer/MeshImport).
+        if (r.require("format"))
+            r.enumeration<MeshFileFormat>("format", file.format,
+                                          {{"obj", MeshFileFormat::Obj}, {"gltf", MeshFileFormat::Gltf}, {"ply", MeshFileFormat::Ply}, {"stl", MeshFileFormat::Stl}});
         if (r.require("data")) r.string("data", file.data);
         out.source = std::move(file);
     } else {

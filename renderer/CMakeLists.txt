@@ -10,9 +10,9 @@ add_custom_command(
   DEPENDS ${SHADERS} ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake)
 
 # GL-free: used by the reference renderer and tests without a context.
-add_library(trompe_geometry STATIC Geometry.cpp FramePlan.cpp Outline.cpp)
+add_library(trompe_geometry STATIC Geometry.cpp FramePlan.cpp Outline.cpp MeshImport.cpp)
 target_include_directories(trompe_geometry PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(trompe_geometry PUBLIC trompe_protocol glm::glm)
+target_link_libraries(trompe_geometry PUBLIC trompe_protocol glm::glm PRIVATE assimp::assimp)
 
 add_library(trompe_renderer STATIC GlRenderer.cpp EglContext.cpp PngCodec.cpp ${SHADER_CPP})
 target_include_directories(trompe_renderer PUBLIC ${PROJECT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

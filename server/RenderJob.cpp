@@ -1,5 +1,6 @@
 #include "RenderJob.h"
 
+#include "renderer/MeshImport.h"
 #include "renderer/PngCodec.h"
 
 #include <chrono>
@@ -37,7 +38,15 @@ JobResult runJob(Renderer& renderer, std::string_view sceneJson) {
         return job;
     }
     JobResult job;
-    job.parseMs = parseMs;
+    // Mesh files are read here, in the worker: a file that crashes a library costs only this job.
+    std::vector<Problem> importProblems = importMeshFiles(*parsed.scene);
+    job.parseMs = msSince(start);
+    if (!importProblems.empty()) {
+        job.status = 422;
+        job.title = "The scene is not valid";
+        job.problems = std::move(importProblems);
+        return job;
+    }
     RenderResult rendered = renderer.render(*parsed.scene);
     job.stages = rendered.timings;
     if (rendered.error) {

@@ -218,9 +218,14 @@ TEST_F(ServerIntegrationTest, ErrorStatusesAreProblemJsonWithPointers) {
     Response invalid = post(port, R"({"version": 1, "meshes": {"b": {"primitive": "cube", "size": -1}}, "objects": [{"mesh": "b"}]})");
     EXPECT_EQ(invalid.result_int(), 422);
     EXPECT_EQ(problemOf(invalid)["pointer"], "/meshes/b/size");
-    Response unsupported = post(port, R"({"version": 1, "meshes": {"b": {"format": "stl", "data": "solid x"}}, "objects": [{"mesh": "b"}]})");
+    Response unsupported = post(port, R"({"version": 1, "textures": {"c": {"source": {"uv_grid": {"size": [8, 8]}}}}, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b"}]})");
     EXPECT_EQ(unsupported.result_int(), 422);
     EXPECT_NE(problemOf(unsupported)["detail"].get<std::string>().find("not supported yet"), std::string::npos);
+    // A mesh file the library rejects: 422 at its data, and the worker goes on.
+    Response badFile = post(port, R"({"version": 1, "meshes": {"b": {"format": "obj", "data": "v 0 0 0\n"}}, "objects": [{"mesh": "b"}]})");
+    EXPECT_EQ(badFile.result_int(), 422);
+    EXPECT_EQ(problemOf(badFile)["pointer"], "/meshes/b/data");
+    EXPECT_EQ(post(port, smallScene(8)).result_int(), 200);
     EXPECT_EQ(post(port, "{}", {{"Content-Type", "text/plain"}}).result_int(), 415);
     EXPECT_EQ(post(port, smallScene(8), {{"Accept", "text/html"}}).result_int(), 406);
     Client c(port);

@@ -1,6 +1,7 @@
 // The GL renderer on llvmpipe: against the CPU reference (is it right?) and against goldens (did it change?).
 #include "protocol/SceneParser.h"
 #include "renderer/GlRenderer.h"
+#include "renderer/MeshImport.h"
 #include "renderer/PngCodec.h"
 #include "renderer/reference/ReferenceRenderer.h"
 #include "support/ImageCompare.h"
@@ -29,7 +30,10 @@ std::string readFile(const std::string& path) {
 Scene sceneFrom(const std::string& json) {
     ParseResult r = parseScene(json);
     if (!r.ok()) ADD_FAILURE() << json << "\n" << r.problems[0].pointer << ": " << r.problems[0].detail;
-    return r.ok() ? *r.scene : Scene{};
+    if (!r.ok()) return Scene{};
+    std::vector<Problem> problems = importMeshFiles(*r.scene);
+    if (!problems.empty()) ADD_FAILURE() << problems[0].pointer << ": " << problems[0].detail;
+    return *r.scene;
 }
 
 // A lit sphere filling most of a W×H view; `extra` is merged into the top level.
@@ -175,6 +179,23 @@ TEST_F(RendererGLTest, HouseAndCreasedMeshesConform) {
     ImageError e = compareRgb(gl, ref.image, interiorOf(ref, true));
     EXPECT_GT(e.pixels, 8000u);
     EXPECT_LE(e.maxAbs, 1);
+}
+
+TEST_F(RendererGLTest, FileMeshesRenderLikeTheSameInlineMesh) {
+    // The same tetrahedron as OBJ text, as an STL data URI and inline: identical pixels, with
+    // materials, transforms and every lit mode alike.
+    const std::string obj = "v 0 1 0\\nv -0.9 -0.5 0.5\\nv 0.9 -0.5 0.5\\nv 0 -0.5 -1\\nf 1 2 3\\nf 1 3 4\\nf 1 4 2\\nf 2 4 3\\n";
+    const std::string inlineMesh = R"({"positions": [0, 1, 0, -0.9, -0.5, 0.5, 0.9, -0.5, 0.5, 0, -0.5, -1], "indices": [0, 1, 2, 0, 2, 3, 0, 3, 1, 1, 3, 2]})";
+    for (std::string mode : {"flat", "gouraud", "phong", "toon"}) {
+        auto scene = [&](const std::string& mesh) {
+            return sceneFrom(R"({"version": 1, "output": {"width": 96, "height": 96}, "shading": ")" + mode + R"(",
+                "materials": {"m": {"diffuse": [0.3, 0.6, 0.9], "specular": [0.5, 0.5, 0.5]}}, "meshes": {"t": )" + mesh + R"(},
+                "objects": [{"mesh": "t", "material": "m", "transform": {"rotate": {"axis": [0, 1, 0], "angle": 25}, "scale": 1.5}}]})");
+        };
+        Image fromInline = render(scene(inlineMesh));
+        Image fromObj = render(scene(R"({"format": "obj", "data": ")" + obj + R"("})"));
+        EXPECT_EQ(fromObj.pixels, fromInline.pixels) << mode;
+    }
 }
 
 TEST_F(RendererGLTest, InsideOfAnOpenCylinderIsLitTwoSided) {

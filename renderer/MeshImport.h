@@ -1,0 +1,21 @@
+// Mesh files (OBJ, glTF .glb, PLY, STL) read with Assimp into inline meshes, validated; no GL.
+#pragma once
+
+#include "protocol/Scene.h"
+#include "protocol/SceneParser.h"
+
+#include <string>
+#include <vector>
+
+namespace trompe {
+
+// Replaces every MeshFile in the scene by the InlineMesh it holds. Files a library rejects, or
+// whose content is invalid (non-finite values, out-of-range indices, no triangles), become
+// problems at /meshes/<name>/data with the reason; the scene is then not to be rendered.
+[[nodiscard]] std::vector<Problem> importMeshFiles(Scene& scene);
+
+// Decodes a `data:...;base64,` URI's payload, or returns the text itself when it is no data URI.
+// Returns false on a malformed data URI.
+bool decodeDataUri(const std::string& data, std::string& bytes);
+
+} // namespace trompe

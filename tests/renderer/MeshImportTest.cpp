@@ -1,0 +1,134 @@
+// Mesh files through Assimp: each format, node transforms, fan triangulation, and refusals.
+#include "protocol/SceneParser.h"
+#include "renderer/MeshImport.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+using namespace trompe;
+
+namespace {
+
+// One triangle (0,0,0) (1,0,0) (0,1,0) with uvs (0,¼) (1,¼) (0,1), under a node translated by
+// (0, 0, 1): a .glb built by hand (JSON chunk + BIN chunk), base64.
+const char* triangleGlb = "data:model/gltf-binary;base64,Z2xURgIAAAAIAwAAqAIAAEpTT057ImFzc2V0IjogeyJ2ZXJzaW9uIjogIjIuMCJ9LCAic2NlbmUiOiAwLCAic2NlbmVzIjogW3sibm9kZXMiOiBbMF19XSwgIm5vZGVzIjogW3sibWVzaCI6IDAsICJ0cmFuc2xhdGlvbiI6IFswLCAwLCAxXX1dLCAibWVzaGVzIjogW3sicHJpbWl0aXZlcyI6IFt7ImF0dHJpYnV0ZXMiOiB7IlBPU0lUSU9OIjogMCwgIlRFWENPT1JEXzAiOiAxfSwgImluZGljZXMiOiAyfV19XSwgImJ1ZmZlcnMiOiBbeyJieXRlTGVuZ3RoIjogNjh9XSwgImJ1ZmZlclZpZXdzIjogW3siYnVmZmVyIjogMCwgImJ5dGVPZmZzZXQiOiAwLCAiYnl0ZUxlbmd0aCI6IDM2fSwgeyJidWZmZXIiOiAwLCAiYnl0ZU9mZnNldCI6IDM2LCAiYnl0ZUxlbmd0aCI6IDI0fSwgeyJidWZmZXIiOiAwLCAiYnl0ZU9mZnNldCI6IDYwLCAiYnl0ZUxlbmd0aCI6IDZ9XSwgImFjY2Vzc29ycyI6IFt7ImJ1ZmZlclZpZXciOiAwLCAiY29tcG9uZW50VHlwZSI6IDUxMjYsICJjb3VudCI6IDMsICJ0eXBlIjogIlZFQzMiLCAibWluIjogWzAsIDAsIDBdLCAibWF4IjogWzEsIDEsIDBdfSwgeyJidWZmZXJWaWV3IjogMSwgImNvbXBvbmVudFR5cGUiOiA1MTI2LCAiY291bnQiOiAzLCAidHlwZSI6ICJWRUMyIn0sIHsiYnVmZmVyVmlldyI6IDIsICJjb21wb25lbnRUeXBlIjogNTEyMywgImNvdW50IjogMywgInR5cGUiOiAiU0NBTEFSIn1dfSAgIEQAAABCSU4AAAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAAAAAAAgD4AAIA/AACAPgAAAAAAAIA/AAABAAIAAAA=";
+
+struct Imported {
+    std::vector<Problem> problems;
+    InlineMesh mesh;
+};
+
+Imported importOne(MeshFileFormat format, const std::string& data) {
+    Scene scene;
+    Mesh mesh;
+    mesh.source = MeshFile{format, data};
+    scene.meshes["m"] = mesh;
+    Imported out;
+    out.problems = importMeshFiles(scene);
+    if (auto* in = std::get_if<InlineMesh>(&scene.meshes["m"].source)) out.mesh = *in;
+    return out;
+}
+
+std::string binaryStl(int triangles) {
+    std::string s(80, ' ');
+    uint32_t n = uint32_t(triangles);
+    s.append(reinterpret_cast<const char*>(&n), 4);
+    for (int t = 0; t < triangles; ++t) {
+        float v[12] = {0, 0, 1, float(t), 0, 0, float(t) + 1, 0, 0, float(t), 1, 0};
+        s.append(reinterpret_cast<const char*>(v), sizeof v);
+        s.append(2, '\0');
+    }
+    return s;
+}
+
+std::string base64(const std::string& bytes) {
+    static const char* a = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string out;
+    for (size_t i = 0; i < bytes.size(); i += 3) {
+        uint32_t v = uint32_t(uint8_t(bytes[i])) << 16 | (i + 1 < bytes.size() ? uint32_t(uint8_t(bytes[i + 1])) << 8 : 0) |
+                     (i + 2 < bytes.size() ? uint32_t(uint8_t(bytes[i + 2])) : 0);
+        out += a[v >> 18 & 63];
+        out += a[v >> 12 & 63];
+        out += i + 1 < bytes.size() ? a[v >> 6 & 63] : '=';
+        out += i + 2 < bytes.size() ? a[v & 63] : '=';
+    }
+    return out;
+}
+
+} // namespace
+
+TEST(MeshImportTest, ObjPolygonsAreFanTriangulatedWithTheirNormalsAndUvs) {
+    Imported r = importOne(MeshFileFormat::Obj, "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0.5 1.5 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0.5 1\nvt 0 1\n"
+                                                "vn 0 0 1\nf 1/1/1 2/2/1 3/3/1 4/4/1 5/5/1\n");
+    ASSERT_TRUE(r.problems.empty()) << r.problems[0].detail;
+    ASSERT_EQ(r.mesh.indices.size(), 9u) << "a pentagon: three triangles";
+    // A fan from the first corner: (0, k, k+1).
+    const auto& p = r.mesh.positions;
+    for (int t = 0; t < 3; ++t) {
+        uint32_t a = r.mesh.indices[3 * t];
+        EXPECT_EQ(p[3 * a], 0.0f);
+        EXPECT_EQ(p[3 * a + 1], 0.0f);
+    }
+    ASSERT_EQ(r.mesh.normals.size(), r.mesh.positions.size());
+    EXPECT_EQ(r.mesh.normals[2], 1.0f);
+    ASSERT_EQ(r.mesh.uvs.size() / 2, r.mesh.positions.size() / 3);
+}
+
+TEST(MeshImportTest, GlbNodesAreFlattenedAndVIsFlipped) {
+    Imported r = importOne(MeshFileFormat::Gltf, triangleGlb);
+    ASSERT_TRUE(r.problems.empty()) << r.problems[0].detail;
+    ASSERT_EQ(r.mesh.positions.size(), 9u);
+    for (int v = 0; v < 3; ++v) EXPECT_EQ(r.mesh.positions[3 * v + 2], 1.0f) << "the node's translation";
+    ASSERT_EQ(r.mesh.uvs.size(), 6u);
+    EXPECT_FLOAT_EQ(r.mesh.uvs[1], 0.75f) << "glTF's v = ¼ is 1 − ¼ here (origin bottom-left)";
+    EXPECT_FLOAT_EQ(r.mesh.uvs[5], 0.0f);
+    EXPECT_TRUE(r.mesh.normals.empty()) << "no normals in the file: computed later";
+}
+
+TEST(MeshImportTest, PlyWithColoursAndStlBothWays) {
+    Imported ply = importOne(MeshFileFormat::Ply, "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                                                  "property uchar red\nproperty uchar green\nproperty uchar blue\nelement face 1\n"
+                                                  "property list uchar int vertex_indices\nend_header\n0 0 0 255 0 0\n1 0 0 0 255 0\n0 1 0 0 0 255\n3 0 1 2\n");
+    ASSERT_TRUE(ply.problems.empty()) << ply.problems[0].detail;
+    ASSERT_EQ(ply.mesh.colors.size(), 12u);
+    EXPECT_FLOAT_EQ(ply.mesh.colors[0], 1.0f);
+    EXPECT_FLOAT_EQ(ply.mesh.colors[5], 1.0f);
+    Imported ascii = importOne(MeshFileFormat::Stl, "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n");
+    ASSERT_TRUE(ascii.problems.empty()) << ascii.problems[0].detail;
+    EXPECT_EQ(ascii.mesh.indices.size(), 3u);
+    Imported binary = importOne(MeshFileFormat::Stl, "data:model/stl;base64," + base64(binaryStl(4)));
+    ASSERT_TRUE(binary.problems.empty()) << binary.problems[0].detail;
+    EXPECT_EQ(binary.mesh.indices.size(), 12u);
+}
+
+TEST(MeshImportTest, BadFilesAre422WithTheReasonAtTheData) {
+    for (auto [format, data] : {std::pair{MeshFileFormat::Obj, std::string("this is not an obj file\n")},
+                                std::pair{MeshFileFormat::Obj, std::string("v 0 0 0\nv 1 0 0\n")},
+                                std::pair{MeshFileFormat::Ply, std::string("ply\nformat ascii 1.0\nelement vertex 1\nend_header\n")},
+                                std::pair{MeshFileFormat::Stl, std::string("data:model/stl;base64," + base64(binaryStl(3)).substr(0, 40))},
+                                std::pair{MeshFileFormat::Gltf, std::string("data:model/gltf-binary;base64,!!!")},
+                                std::pair{MeshFileFormat::Gltf, std::string("")}}) {
+        Imported r = importOne(format, data);
+        ASSERT_EQ(r.problems.size(), 1u) << data;
+        EXPECT_EQ(r.problems[0].pointer, "/meshes/m/data");
+        EXPECT_NE(r.problems[0].detail.find("meshes/m: "), std::string::npos) << r.problems[0].detail;
+    }
+}
+
+TEST(MeshImportTest, DataUris) {
+    std::string bytes;
+    ASSERT_TRUE(decodeDataUri("data:text/plain;base64,aGVsbG8=", bytes));
+    EXPECT_EQ(bytes, "hello");
+    ASSERT_TRUE(decodeDataUri("v 0 0 0", bytes));
+    EXPECT_EQ(bytes, "v 0 0 0") << "not a data URI: the file's text";
+    EXPECT_FALSE(decodeDataUri("data:text/plain,hello", bytes)) << "only base64 data URIs";
+    EXPECT_FALSE(decodeDataUri("data:text/plain;base64,a$b", bytes));
+}
+
+TEST(MeshImportTest, PlyHeaderWithoutEndIsRefused) {
+    // Assimp 5.2.5 loops forever on this input; the importer must answer instead.
+    Imported r = importOne(MeshFileFormat::Ply, "ply\nformat ascii 1.0\nelement vertex 1\n");
+    ASSERT_EQ(r.problems.size(), 1u);
+    EXPECT_NE(r.problems[0].detail.find("end_header"), std::string::npos);
+}
