@@ -272,7 +272,9 @@ TEST(SceneParserTest, UnsupportedFeaturesAre422WithTheirPointer) {
     EXPECT_EQ(r.problems[0].pointer, "/textures/c");
     EXPECT_TRUE(parse(with(R"("shading": "toon")")).ok()) << "toon is supported";
     EXPECT_TRUE(parse(R"({"version": 1, "meshes": {"h": {"primitive": "house", "crease_angle": 30}}, "objects": [{"mesh": "h"}]})").ok());
-    expectProblem(R"({"version": 1, "meshes": {"f": {"format": "obj", "data": "v 0 0 0"}}, "objects": [{"mesh": "f"}]})", 422, "/meshes/f/format");
+    EXPECT_TRUE(parse(R"({"version": 1, "meshes": {"f": {"format": "obj", "data": "v 0 0 0"}}, "objects": [{"mesh": "f"}]})").ok())
+        << "a file's content is checked when it is imported";
+    expectProblem(R"({"version": 1, "meshes": {"f": {"format": "fbx", "data": ""}}, "objects": [{"mesh": "f"}]})", 422, "/meshes/f/format");
     expectProblem(with(R"("textures": {"c": {"source": {"uv_grid": {"size": [64, 64]}}}})"), 422, "/textures/c");
     expectProblem(R"({"version": 1, "meshes": {"b": {"primitive": "sphere", "crease_angle": 190}}, "objects": [{"mesh": "b"}]})", 422, "/meshes/b/crease_angle");
 }
