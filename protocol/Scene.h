@@ -101,7 +101,7 @@ struct Primitive {
 };
 
 struct InlineMesh {
-    std::vector<float> positions;  // xyz per vertex
+    std::vector<double> positions; // xyz per vertex; double, so that meshes far from the origin keep their shape
     std::vector<uint32_t> indices; // empty: plain triangle list
     std::vector<float> normals;    // empty or xyz per vertex, normalised
     std::vector<float> uvs;        // empty or uv per vertex

@@ -556,7 +556,8 @@ void readMaterial(Problems& p, const json& v, const std::string& ptr, const json
 }
 
 // Reads a flat array of numbers whose length is a multiple of `group`; reports the first bad entries.
-bool readFloats(ObjectReader& r, const char* key, size_t group, size_t maxCount, std::vector<float>& out) {
+template <class T>
+bool readFloats(ObjectReader& r, const char* key, size_t group, size_t maxCount, std::vector<T>& out) {
     const json& v = r.get(key);
     std::string ptr = r.at(key);
     if (!v.is_array()) {
@@ -586,7 +587,7 @@ bool readFloats(ObjectReader& r, const char* key, size_t group, size_t maxCount,
             ++bad;
             continue;
         }
-        out[i] = float(d);
+        out[i] = T(d);
     }
     return bad == 0;
 }

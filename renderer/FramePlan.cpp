@@ -73,7 +73,8 @@ FramePlan planFrame(const Scene& scene, const MeshCache& meshes) {
         PlannedObject o;
         o.index = i;
         o.mesh = &meshes.at(object.mesh);
-        o.model = toGlm(object.transform);
+        // The mesh's positions are relative to its origin: fold that offset in here, in double.
+        o.model = toGlm(object.transform) * glm::translate(glm::dmat4(1.0), glm::dvec3(o.mesh->origin[0], o.mesh->origin[1], o.mesh->origin[2]));
         // T(−eye)·model, with the translation subtracted directly so large offsets cancel in double.
         o.modelFromEye = o.model;
         o.modelFromEye[3] = glm::dvec4(glm::dvec3(o.model[3]) - plan.eye, 1.0);
@@ -118,9 +119,15 @@ FramePlan planFrame(const Scene& scene, const MeshCache& meshes) {
     plan.far = far;
     if (camera.type == CameraType::Perspective) {
         plan.projection = glm::perspective(glm::radians(camera.fovY), aspect, near, far);
+        // Reversed depth, [0, 1] from far to near: with a float depth buffer the precision is then
+        // nearly uniform in view depth, so near/far ratios of 10¹⁰ still resolve (GL 4.5 §13.6, glClipControl).
+        plan.projection[2][2] = near / (far - near);
+        plan.projection[3][2] = near * far / (far - near);
     } else {
         double h = camera.height / 2, w = h * aspect;
         plan.projection = glm::ortho(-w, w, -h, h, near, far);
+        plan.projection[2][2] = 1 / (far - near); // reversed [0, 1] depth, as above
+        plan.projection[3][2] = far / (far - near);
     }
     return plan;
 }

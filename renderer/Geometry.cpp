@@ -287,6 +287,7 @@ void computeCreasedNormals(MeshData& mesh, NormalWeighting weighting, double cre
         }
         out.indices[corner] = it->second;
     }
+    out.origin = mesh.origin;
     out.boundsMin = mesh.boundsMin;
     out.boundsMax = mesh.boundsMax;
     mesh = std::move(out);
@@ -344,7 +345,13 @@ MeshData buildMesh(const Mesh& mesh) {
     if (auto* prim = std::get_if<Primitive>(&mesh.source)) {
         data = tessellate(*prim);
     } else if (auto* in = std::get_if<InlineMesh>(&mesh.source)) {
-        data.positions = in->positions;
+        // Recentre in double: positions far from the origin (1e6) keep their float precision
+        // relative to the mesh, and the offset goes into the model matrix (FramePlan).
+        std::array<double, 3> lo{HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+        for (size_t i = 0; i < in->positions.size(); ++i) lo[i % 3] = std::min(lo[i % 3], in->positions[i]), hi[i % 3] = std::max(hi[i % 3], in->positions[i]);
+        for (int k = 0; k < 3; ++k) data.origin[k] = (lo[k] + hi[k]) / 2;
+        data.positions.resize(in->positions.size());
+        for (size_t i = 0; i < in->positions.size(); ++i) data.positions[i] = float(in->positions[i] - data.origin[i % 3]);
         data.normals = in->normals;
         data.uvs = in->uvs;
         data.colors = in->colors;

@@ -286,10 +286,13 @@ RenderResult GlRenderer::render(const Scene& scene) {
     glViewport(0, 0, width, height);
     // Premultiplied, so that the MSAA resolve averages coverage as the format says.
     glClearColor(float(bg[0] * bg[3]), float(bg[1] * bg[3]), float(bg[2] * bg[3]), float(bg[3]));
-    glClearDepth(1.0);
+    // Reversed depth (see FramePlan): clear to 0, nearer is greater. GREATER rejects ties as LESS
+    // does, so the format's "depth test LESS, objects in array order" holds.
+    glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
+    glClearDepth(0.0);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     glEnable(GL_DEPTH_TEST);
-    glDepthFunc(GL_LESS);
+    glDepthFunc(GL_GREATER);
     if (msaa) glEnable(GL_MULTISAMPLE);
 
     if (!plan.drawNothing) {
@@ -382,7 +385,7 @@ RenderResult GlRenderer::render(const Scene& scene) {
         const GLint background[] = {0, 0, 0, 0};
         glClearBufferfv(GL_COLOR, 0, farDepth);
         glClearBufferiv(GL_COLOR, 1, background);
-        glClearBufferfi(GL_DEPTH_STENCIL, 0, 1.0f, 0);
+        glClearBufferfi(GL_DEPTH_STENCIL, 0, 0.0f, 0);
         glDisable(GL_MULTISAMPLE);
         const Program& p = program("", true);
         GLuint id = p.program.get();
@@ -465,6 +468,7 @@ RenderResult GlRenderer::render(const Scene& scene) {
             const float* src = rgba.data() + size_t(height - 1 - y) * rowPixels * 4;
             uint8_t* dst = image.pixels.data() + size_t(y) * rowPixels * output.channels;
             for (size_t x = 0; x < rowPixels; ++x, src += 4, dst += output.channels) {
+                if (!std::isfinite(src[0]) || !std::isfinite(src[1]) || !std::isfinite(src[2]) || !std::isfinite(src[3])) ++result.nonFinitePixels;
                 double a = std::clamp(double(src[3]), 0.0, 1.0);
                 for (int c = 0; c < 3; ++c) {
                     double v = a > 0 ? src[c] / a : bg[c]; // stored unpremultiplied; no coverage: background RGB

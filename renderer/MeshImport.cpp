@@ -86,7 +86,7 @@ std::variant<InlineMesh, ImportError> import(const MeshFile& file) {
             uint32_t base = uint32_t(out.positions.size() / 3);
             for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
                 aiVector3D p = transform * mesh->mVertices[v];
-                out.positions.insert(out.positions.end(), {p.x, p.y, p.z});
+                out.positions.insert(out.positions.end(), {double(p.x), double(p.y), double(p.z)});
                 if (allNormals) {
                     aiVector3D n = normalMatrix * mesh->mNormals[v];
                     out.normals.insert(out.normals.end(), {n.x, n.y, n.z});

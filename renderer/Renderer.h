@@ -19,6 +19,9 @@ struct RenderResult {
     std::optional<std::string> error; // an expected failure (out of memory, size limits), for a 422/500
     Image image;
     StageTimings timings;
+    // Pixels whose resolved value was NaN or infinite (counted where colours are read back as
+    // floats: sRGB output or a background alpha below 1). Tests assert it is 0.
+    size_t nonFinitePixels = 0;
 };
 
 class Renderer {
