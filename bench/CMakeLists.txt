@@ -11,3 +11,6 @@ add_custom_command(
   DEPENDS minimal/minimal.vert minimal/minimal.frag ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake)
 add_executable(stage-timings StageTimings.cpp ${MINIMAL_CPP})
 target_link_libraries(stage-timings PRIVATE trompe_renderer)
+
+add_executable(accuracy Accuracy.cpp)
+target_link_libraries(accuracy PRIVATE trompe_reference trompe_renderer)

@@ -174,8 +174,8 @@ struct Limits {
     static constexpr int maxSlices = 4096;
     static constexpr int maxStacks = 4096;
     static constexpr int maxSubdivisions = 4096;
-    static constexpr size_t maxVertices = 16u << 20; // per inline mesh
-    static constexpr size_t maxIndices = 48u << 20;  // per inline mesh
+    static constexpr size_t maxVertices = 16u << 20;       // per inline mesh
+    static constexpr size_t maxIndices = 48u << 20;        // per inline mesh
     static constexpr size_t maxSceneTriangles = 16u << 20; // distinct visible meshes, ~1.5 GB peak per worker
 };
 

@@ -556,8 +556,7 @@ void readMaterial(Problems& p, const json& v, const std::string& ptr, const json
 }
 
 // Reads a flat array of numbers whose length is a multiple of `group`; reports the first bad entries.
-template <class T>
-bool readFloats(ObjectReader& r, const char* key, size_t group, size_t maxCount, std::vector<T>& out) {
+template <class T> bool readFloats(ObjectReader& r, const char* key, size_t group, size_t maxCount, std::vector<T>& out) {
     const json& v = r.get(key);
     std::string ptr = r.at(key);
     if (!v.is_array()) {
@@ -726,8 +725,9 @@ void readMesh(Problems& p, const json& v, const std::string& ptr, Mesh& out) {
         MeshFile file;
         // The file's content is read and checked when the scene is rendered (renderer/MeshImport).
         if (r.require("format"))
-            r.enumeration<MeshFileFormat>("format", file.format,
-                                          {{"obj", MeshFileFormat::Obj}, {"gltf", MeshFileFormat::Gltf}, {"ply", MeshFileFormat::Ply}, {"stl", MeshFileFormat::Stl}});
+            r.enumeration<MeshFileFormat>(
+                "format", file.format,
+                {{"obj", MeshFileFormat::Obj}, {"gltf", MeshFileFormat::Gltf}, {"ply", MeshFileFormat::Ply}, {"stl", MeshFileFormat::Stl}});
         if (r.require("data")) r.string("data", file.data);
         out.source = std::move(file);
     } else {
@@ -973,13 +973,20 @@ size_t triangleCountOf(const Mesh& mesh) {
     if (!prim) return 0;
     size_t slices = size_t(prim->slices), stacks = size_t(prim->stacks), n = size_t(prim->subdivisions);
     switch (prim->kind) {
-    case PrimitiveKind::Sphere: return 2 * slices * stacks - 2 * slices;
-    case PrimitiveKind::Cylinder: return 2 * slices + (prim->caps ? 2 * slices : 0);
-    case PrimitiveKind::Cone: return slices + (prim->caps ? slices : 0);
-    case PrimitiveKind::Cube: return 12;
-    case PrimitiveKind::Plane: return 2 * n * n;
-    case PrimitiveKind::Torus: return 2 * slices * stacks;
-    case PrimitiveKind::House: return 0;
+    case PrimitiveKind::Sphere:
+        return 2 * slices * stacks - 2 * slices;
+    case PrimitiveKind::Cylinder:
+        return 2 * slices + (prim->caps ? 2 * slices : 0);
+    case PrimitiveKind::Cone:
+        return slices + (prim->caps ? slices : 0);
+    case PrimitiveKind::Cube:
+        return 12;
+    case PrimitiveKind::Plane:
+        return 2 * n * n;
+    case PrimitiveKind::Torus:
+        return 2 * slices * stacks;
+    case PrimitiveKind::House:
+        return 0;
     }
     return 0;
 }

@@ -38,7 +38,7 @@ struct PlannedObject {
 struct FramePlan {
     bool drawNothing = false;     // nothing visible, or the view volume is empty
     glm::dmat4 viewRotation{1.0}; // eye-relative world → view (rotation only)
-    glm::dmat4 projection{1.0}; // reversed depth: near → 1, far → 0 (glClipControl ZERO_TO_ONE, depth test GREATER)
+    glm::dmat4 projection{1.0};   // reversed depth: near → 1, far → 0 (glClipControl ZERO_TO_ONE, depth test GREATER)
     glm::dvec3 eye{0.0};
     glm::dvec3 viewDirection{0, 0, -1}; // world, unit
     double near = 0.1, far = 100;

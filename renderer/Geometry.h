@@ -10,12 +10,12 @@
 namespace trompe {
 
 struct MeshData {
-    std::vector<float> positions; // xyz per vertex, relative to `origin`
-    std::array<double, 3> origin{0, 0, 0}; // object-space position of the local origin (inline meshes: the bounding-box centre)
-    std::vector<float> normals;    // xyz per vertex, unit length
-    std::vector<float> uvs;        // uv per vertex, or empty
-    std::vector<float> colors;     // RGBA per vertex, or empty
-    std::vector<uint32_t> indices; // three per triangle, counter-clockwise seen from outside
+    std::vector<float> positions;             // xyz per vertex, relative to `origin`
+    std::array<double, 3> origin{0, 0, 0};    // object-space position of the local origin (inline meshes: the bounding-box centre)
+    std::vector<float> normals;               // xyz per vertex, unit length
+    std::vector<float> uvs;                   // uv per vertex, or empty
+    std::vector<float> colors;                // RGBA per vertex, or empty
+    std::vector<uint32_t> indices;            // three per triangle, counter-clockwise seen from outside
     std::array<double, 3> boundsMin{0, 0, 0}; // of `positions`, i.e. relative to `origin`
     std::array<double, 3> boundsMax{0, 0, 0};
 

@@ -400,12 +400,16 @@ RenderResult GlRenderer::render(const Scene& scene) {
             glProgramUniformMatrix4fv(id, p.modelFromEye, 1, GL_FALSE, glm::value_ptr(modelFromEye));
             glProgramUniform1i(id, p.object, GLint(k + 1));
             glFrontFace(o.mirrored ? GL_CW : GL_CCW);
-            if (object.cull == Cull::None) glDisable(GL_CULL_FACE);
-            else glEnable(GL_CULL_FACE), glCullFace(object.cull == Cull::Back ? GL_BACK : GL_FRONT);
+            if (object.cull == Cull::None)
+                glDisable(GL_CULL_FACE);
+            else
+                glEnable(GL_CULL_FACE), glCullFace(object.cull == Cull::Back ? GL_BACK : GL_FRONT);
             const GpuMesh& gpu = gpuMeshes.at({o.mesh, scene.shadingOf(object) == ShadingMode::Flat});
             glBindVertexArray(gpu.vao.get());
-            if (gpu.indexed) glDrawElements(GL_TRIANGLES, gpu.count, GL_UNSIGNED_INT, nullptr);
-            else glDrawArrays(GL_TRIANGLES, 0, gpu.count);
+            if (gpu.indexed)
+                glDrawElements(GL_TRIANGLES, gpu.count, GL_UNSIGNED_INT, nullptr);
+            else
+                glDrawArrays(GL_TRIANGLES, 0, gpu.count);
         }
         glBindVertexArray(0);
         std::vector<float> depthRows(size_t(width) * height);

@@ -118,7 +118,8 @@ std::variant<InlineMesh, ImportError> import(const MeshFile& file) {
     for (size_t i = 0; i < out.positions.size(); ++i)
         if (!std::isfinite(out.positions[i])) return ImportError{"vertex " + std::to_string(i / 3) + " has a non-finite position"};
     for (size_t i = 0; i < out.indices.size(); ++i)
-        if (out.indices[i] >= count) return ImportError{"index " + std::to_string(out.indices[i]) + " out of range (vertex count " + std::to_string(count) + ")"};
+        if (out.indices[i] >= count)
+            return ImportError{"index " + std::to_string(out.indices[i]) + " out of range (vertex count " + std::to_string(count) + ")"};
     // Normals the file gives must be usable; if any is not, compute all (compute_normals' default).
     for (size_t i = 0; i < out.normals.size(); i += 3) {
         float l = std::sqrt(out.normals[i] * out.normals[i] + out.normals[i + 1] * out.normals[i + 1] + out.normals[i + 2] * out.normals[i + 2]);

@@ -164,8 +164,7 @@ namespace {
 
 // Calls visit(light, weight, N·L, specular base) for every enabled non-ambient light at P, where
 // weight = att·spot and the specular base is max(R·V, 0) (or max(N·H, 0) for Blinn).
-template <class Visit>
-void forEachLight(const Scene& scene, const dvec3& P, const dvec3& N, const dvec3& V, Visit visit) {
+template <class Visit> void forEachLight(const Scene& scene, const dvec3& P, const dvec3& N, const dvec3& V, Visit visit) {
     // View-space lights need the camera's basis: view → world.
     Camera cam = cameraOf(scene);
     for (const Light& light : scene.lights) {
@@ -204,7 +203,9 @@ void forEachLight(const Scene& scene, const dvec3& P, const dvec3& N, const dvec
     }
 }
 
-double powZero(double x, double e) { return e == 0 ? 1.0 : std::pow(x, e); } // 0⁰ = 1
+double powZero(double x, double e) {
+    return e == 0 ? 1.0 : std::pow(x, e);
+} // 0⁰ = 1
 
 // Toon: dt = max att·spot·max(N·L, 0); st = max att·spot·r^shininess where N·L > 0.
 std::pair<double, double> toonTerms(const Scene& scene, double shininess, const dvec3& P, const dvec3& N, const dvec3& V) {

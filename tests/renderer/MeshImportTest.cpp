@@ -1,6 +1,6 @@
 // Mesh files through Assimp: each format, node transforms, fan triangulation, and refusals.
-#include "protocol/SceneParser.h"
 #include "renderer/MeshImport.h"
+#include "protocol/SceneParser.h"
 
 #include <gtest/gtest.h>
 
@@ -12,7 +12,16 @@ namespace {
 
 // One triangle (0,0,0) (1,0,0) (0,1,0) with uvs (0,¼) (1,¼) (0,1), under a node translated by
 // (0, 0, 1): a .glb built by hand (JSON chunk + BIN chunk), base64.
-const char* triangleGlb = "data:model/gltf-binary;base64,Z2xURgIAAAAIAwAAqAIAAEpTT057ImFzc2V0IjogeyJ2ZXJzaW9uIjogIjIuMCJ9LCAic2NlbmUiOiAwLCAic2NlbmVzIjogW3sibm9kZXMiOiBbMF19XSwgIm5vZGVzIjogW3sibWVzaCI6IDAsICJ0cmFuc2xhdGlvbiI6IFswLCAwLCAxXX1dLCAibWVzaGVzIjogW3sicHJpbWl0aXZlcyI6IFt7ImF0dHJpYnV0ZXMiOiB7IlBPU0lUSU9OIjogMCwgIlRFWENPT1JEXzAiOiAxfSwgImluZGljZXMiOiAyfV19XSwgImJ1ZmZlcnMiOiBbeyJieXRlTGVuZ3RoIjogNjh9XSwgImJ1ZmZlclZpZXdzIjogW3siYnVmZmVyIjogMCwgImJ5dGVPZmZzZXQiOiAwLCAiYnl0ZUxlbmd0aCI6IDM2fSwgeyJidWZmZXIiOiAwLCAiYnl0ZU9mZnNldCI6IDM2LCAiYnl0ZUxlbmd0aCI6IDI0fSwgeyJidWZmZXIiOiAwLCAiYnl0ZU9mZnNldCI6IDYwLCAiYnl0ZUxlbmd0aCI6IDZ9XSwgImFjY2Vzc29ycyI6IFt7ImJ1ZmZlclZpZXciOiAwLCAiY29tcG9uZW50VHlwZSI6IDUxMjYsICJjb3VudCI6IDMsICJ0eXBlIjogIlZFQzMiLCAibWluIjogWzAsIDAsIDBdLCAibWF4IjogWzEsIDEsIDBdfSwgeyJidWZmZXJWaWV3IjogMSwgImNvbXBvbmVudFR5cGUiOiA1MTI2LCAiY291bnQiOiAzLCAidHlwZSI6ICJWRUMyIn0sIHsiYnVmZmVyVmlldyI6IDIsICJjb21wb25lbnRUeXBlIjogNTEyMywgImNvdW50IjogMywgInR5cGUiOiAiU0NBTEFSIn1dfSAgIEQAAABCSU4AAAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAAAAAAAgD4AAIA/AACAPgAAAAAAAIA/AAABAAIAAAA=";
+const char* triangleGlb =
+    "data:model/"
+    "gltf-binary;base64,"
+    "Z2xURgIAAAAIAwAAqAIAAEpTT057ImFzc2V0IjogeyJ2ZXJzaW9uIjogIjIuMCJ9LCAic2NlbmUiOiAwLCAic2NlbmVzIjogW3sibm9kZXMiOiBbMF19XSwgIm5vZGVzIjogW3sibWVzaCI6IDAsICJ0cm"
+    "Fuc2xhdGlvbiI6IFswLCAwLCAxXX1dLCAibWVzaGVzIjogW3sicHJpbWl0aXZlcyI6IFt7ImF0dHJpYnV0ZXMiOiB7IlBPU0lUSU9OIjogMCwgIlRFWENPT1JEXzAiOiAxfSwgImluZGljZXMiOiAyfV19"
+    "XSwgImJ1ZmZlcnMiOiBbeyJieXRlTGVuZ3RoIjogNjh9XSwgImJ1ZmZlclZpZXdzIjogW3siYnVmZmVyIjogMCwgImJ5dGVPZmZzZXQiOiAwLCAiYnl0ZUxlbmd0aCI6IDM2fSwgeyJidWZmZXIiOiAwLC"
+    "AiYnl0ZU9mZnNldCI6IDM2LCAiYnl0ZUxlbmd0aCI6IDI0fSwgeyJidWZmZXIiOiAwLCAiYnl0ZU9mZnNldCI6IDYwLCAiYnl0ZUxlbmd0aCI6IDZ9XSwgImFjY2Vzc29ycyI6IFt7ImJ1ZmZlclZpZXci"
+    "OiAwLCAiY29tcG9uZW50VHlwZSI6IDUxMjYsICJjb3VudCI6IDMsICJ0eXBlIjogIlZFQzMiLCAibWluIjogWzAsIDAsIDBdLCAibWF4IjogWzEsIDEsIDBdfSwgeyJidWZmZXJWaWV3IjogMSwgImNvbX"
+    "BvbmVudFR5cGUiOiA1MTI2LCAiY291bnQiOiAzLCAidHlwZSI6ICJWRUMyIn0sIHsiYnVmZmVyVmlldyI6IDIsICJjb21wb25lbnRUeXBlIjogNTEyMywgImNvdW50IjogMywgInR5cGUiOiAiU0NBTEFS"
+    "In1dfSAgIEQAAABCSU4AAAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAAAAAAAgD4AAIA/AACAPgAAAAAAAIA/AAABAAIAAAA=";
 
 struct Imported {
     std::vector<Problem> problems;
@@ -94,7 +103,8 @@ TEST(MeshImportTest, PlyWithColoursAndStlBothWays) {
     ASSERT_EQ(ply.mesh.colors.size(), 12u);
     EXPECT_FLOAT_EQ(ply.mesh.colors[0], 1.0f);
     EXPECT_FLOAT_EQ(ply.mesh.colors[5], 1.0f);
-    Imported ascii = importOne(MeshFileFormat::Stl, "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n");
+    Imported ascii =
+        importOne(MeshFileFormat::Stl, "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n");
     ASSERT_TRUE(ascii.problems.empty()) << ascii.problems[0].detail;
     EXPECT_EQ(ascii.mesh.indices.size(), 3u);
     Imported binary = importOne(MeshFileFormat::Stl, "data:model/stl;base64," + base64(binaryStl(4)));
@@ -103,12 +113,11 @@ TEST(MeshImportTest, PlyWithColoursAndStlBothWays) {
 }
 
 TEST(MeshImportTest, BadFilesAre422WithTheReasonAtTheData) {
-    for (auto [format, data] : {std::pair{MeshFileFormat::Obj, std::string("this is not an obj file\n")},
-                                std::pair{MeshFileFormat::Obj, std::string("v 0 0 0\nv 1 0 0\n")},
-                                std::pair{MeshFileFormat::Ply, std::string("ply\nformat ascii 1.0\nelement vertex 1\nend_header\n")},
-                                std::pair{MeshFileFormat::Stl, std::string("data:model/stl;base64," + base64(binaryStl(3)).substr(0, 40))},
-                                std::pair{MeshFileFormat::Gltf, std::string("data:model/gltf-binary;base64,!!!")},
-                                std::pair{MeshFileFormat::Gltf, std::string("")}}) {
+    for (auto [format, data] :
+         {std::pair{MeshFileFormat::Obj, std::string("this is not an obj file\n")}, std::pair{MeshFileFormat::Obj, std::string("v 0 0 0\nv 1 0 0\n")},
+          std::pair{MeshFileFormat::Ply, std::string("ply\nformat ascii 1.0\nelement vertex 1\nend_header\n")},
+          std::pair{MeshFileFormat::Stl, std::string("data:model/stl;base64," + base64(binaryStl(3)).substr(0, 40))},
+          std::pair{MeshFileFormat::Gltf, std::string("data:model/gltf-binary;base64,!!!")}, std::pair{MeshFileFormat::Gltf, std::string("")}}) {
         Imported r = importOne(format, data);
         ASSERT_EQ(r.problems.size(), 1u) << data;
         EXPECT_EQ(r.problems[0].pointer, "/meshes/m/data");

@@ -1,11 +1,13 @@
 // The GL renderer on llvmpipe: against the CPU reference (is it right?) and against goldens (did it change?).
 #include "protocol/SceneParser.h"
+#include "renderer/Geometry.h"
 #include "renderer/GlRenderer.h"
 #include "renderer/MeshImport.h"
 #include "renderer/PngCodec.h"
 #include "renderer/reference/ReferenceRenderer.h"
 #include "support/ImageCompare.h"
 
+#include <glm/glm.hpp>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -189,7 +191,8 @@ TEST_F(RendererGLTest, FileMeshesRenderLikeTheSameInlineMesh) {
     for (std::string mode : {"flat", "gouraud", "phong", "toon"}) {
         auto scene = [&](const std::string& mesh) {
             return sceneFrom(R"({"version": 1, "output": {"width": 96, "height": 96}, "shading": ")" + mode + R"(",
-                "materials": {"m": {"diffuse": [0.3, 0.6, 0.9], "specular": [0.5, 0.5, 0.5]}}, "meshes": {"t": )" + mesh + R"(},
+                "materials": {"m": {"diffuse": [0.3, 0.6, 0.9], "specular": [0.5, 0.5, 0.5]}}, "meshes": {"t": )" +
+                             mesh + R"(},
                 "objects": [{"mesh": "t", "material": "m", "transform": {"rotate": {"axis": [0, 1, 0], "angle": 25}, "scale": 1.5}}]})");
         };
         Image fromInline = render(scene(inlineMesh));
@@ -446,4 +449,77 @@ TEST_F(RendererGLTest, ToonSphereRingWidthHoldsAtAnyResolution) {
             EXPECT_EQ(rows, 2 * (size / 6));
         }
     }
+}
+
+TEST_F(RendererGLTest, GouraudIsExactAtVerticesAndWrongInside) {
+    // The lecture: Gouraud evaluates the model at the vertices and interpolates, so it is right
+    // there and wrong inside the triangles (the lost highlight). Measured against the exact sphere.
+    const int W = 256, H = 192;
+    Scene scene = sceneFrom(sphereScene(W, H, 16, 8, "gouraud"));
+    Image gl = render(scene);
+    reference::Result exact = reference::render(scene, {.analyticSpheres = true});
+    reference::Result tessellated = reference::render(scene);
+    MeshData mesh = tessellate(std::get<Primitive>(scene.meshes.at("ball").source));
+    auto errorAt = [&](int x, int y) {
+        int worst = 0;
+        for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(int(gl.at(x, y)[c]) - int(exact.image.at(x, y)[c])));
+        return worst;
+    };
+    const double t = std::tan(22.5 * M_PI / 180), aspect = double(W) / H, eyeZ = 3.2;
+    double atVertices = 0, atCentroids = 0;
+    int vertices = 0, centroids = 0;
+    auto project = [&](glm::dvec3 p, int& x, int& y) {
+        double d = eyeZ - p.z;
+        x = int(std::floor((p.x / (d * t * aspect) + 1) / 2 * W));
+        y = int(std::floor((1 - p.y / (d * t)) / 2 * H));
+    };
+    for (size_t tri = 0; tri < mesh.triangleCount(); ++tri) {
+        glm::dvec3 c(0.0);
+        for (int k = 0; k < 3; ++k) {
+            uint32_t v = mesh.indices[3 * tri + k];
+            glm::dvec3 p(mesh.positions[3 * v], mesh.positions[3 * v + 1], mesh.positions[3 * v + 2]);
+            c += p / 3.0;
+            if (p.z < 0.5) continue; // facing the eye, away from the silhouette
+            int x, y;
+            project(p, x, y);
+            atVertices += errorAt(x, y), ++vertices;
+        }
+        if (c.z < 0.5) continue;
+        int x, y;
+        project(c, x, y);
+        if (tessellated.triangle[size_t(y) * W + x] != int64_t(tri)) continue;
+        atCentroids += errorAt(x, y), ++centroids;
+    }
+    atVertices /= vertices;
+    atCentroids /= centroids;
+    std::printf("gouraud 16x8 vs exact sphere: mean error %.2f levels at vertices, %.2f at triangle centres\n", atVertices, atCentroids);
+    EXPECT_GT(vertices, 30);
+    EXPECT_GT(centroids, 20);
+    EXPECT_LT(atVertices, 6.0) << "right at the vertices (up to the pixel's offset from the vertex)";
+    EXPECT_GT(atCentroids, 2 * atVertices) << "wrong inside";
+}
+
+TEST_F(RendererGLTest, CullVisibleAndDisabledLights) {
+    auto scene = [&](const std::string& object, const std::string& lights) {
+        return sceneFrom(R"({"version": 1, "output": {"width": 64, "height": 64}, "lights": )" + lights + R"(,
+            "materials": {"m": {"diffuse": [1, 1, 1]}}, "meshes": {"b": {"primitive": "sphere", "slices": 16, "stacks": 8}},
+            "objects": [)" +
+                         object + "]}");
+    };
+    const std::string light = R"([{"type": "directional", "direction": [0, 0, -1]}])";
+    auto centre = [](const Image& i) { return int(i.at(32, 32)[0]); };
+    EXPECT_EQ(centre(render(scene(R"({"mesh": "b", "material": "m"})", light))), 255);
+    EXPECT_EQ(centre(render(scene(R"({"mesh": "b", "material": "m", "visible": false})", light))), 0);
+    // A light at the centre: the outside is dark, the inside lit (two-sided). Culling back faces
+    // keeps the dark outside; culling front faces shows the lit inside of the far wall.
+    const std::string inner = R"([{"type": "point", "position": [0, 0, 0]}])";
+    EXPECT_EQ(centre(render(scene(R"({"mesh": "b", "material": "m"})", inner))), 0);
+    EXPECT_EQ(centre(render(scene(R"({"mesh": "b", "material": "m", "cull": "back"})", inner))), 0);
+    EXPECT_EQ(centre(render(scene(R"({"mesh": "b", "material": "m", "cull": "front"})", inner))), 255);
+    EXPECT_EQ(centre(render(scene(R"({"mesh": "b", "material": "m"})", R"([{"type": "directional", "direction": [0, 0, -1], "enabled": false}])"))), 0);
+    // A view-space headlight follows the camera: from the side, the lit spot is still at the centre.
+    Scene side = sceneFrom(R"({"version": 1, "output": {"width": 64, "height": 64}, "camera": {"eye": [5, 0, 0]},
+        "lights": [{"type": "directional", "direction": [0, 0, -1], "space": "view"}], "materials": {"m": {"diffuse": [1, 1, 1]}},
+        "meshes": {"b": {"primitive": "sphere", "slices": 16, "stacks": 8}}, "objects": [{"mesh": "b", "material": "m"}]})");
+    EXPECT_EQ(centre(render(side)), 255);
 }

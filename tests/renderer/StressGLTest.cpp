@@ -34,7 +34,9 @@ std::string num(double v) {
     return s.str();
 }
 
-std::string vec(double x, double y, double z) { return "[" + num(x) + ", " + num(y) + ", " + num(z) + "]"; }
+std::string vec(double x, double y, double z) {
+    return "[" + num(x) + ", " + num(y) + ", " + num(z) + "]";
+}
 
 // Interior pixels by the reference: 3×3 neighbourhood on one triangle (or one analytic object).
 std::function<bool(int, int)> interiorOf(const reference::Result& ref, bool sameTriangle) {
@@ -86,15 +88,23 @@ std::string offsetScene(double cx, double cy, double cz, double scale) {
     }
     tetra += "]";
     return R"({"version": 1, "output": {"width": 200, "height": 120, "background": [0, 0, 0, 0.5]},
-        "camera": {"eye": )" + p(0, 1, 5) + R"(, "target": )" + p(0, 0, 0) + R"(},
-        "lights": [{"type": "ambient", "color": [0.1, 0.1, 0.1]}, {"type": "point", "position": )" + p(3, 3, 5) + R"(},
-                   {"type": "spot", "position": )" + p(-2, 2, 3) + R"(, "direction": [0.5, -0.5, -0.6], "cutoff": 40, "color": [0.3, 0.3, 0.6]}],
+        "camera": {"eye": )" +
+           p(0, 1, 5) + R"(, "target": )" + p(0, 0, 0) + R"(},
+        "lights": [{"type": "ambient", "color": [0.1, 0.1, 0.1]}, {"type": "point", "position": )" +
+           p(3, 3, 5) + R"(},
+                   {"type": "spot", "position": )" +
+           p(-2, 2, 3) + R"(, "direction": [0.5, -0.5, -0.6], "cutoff": 40, "color": [0.3, 0.3, 0.6]}],
         "materials": {"m": {"diffuse": [0.8, 0.4, 0.3], "specular": [0.8, 0.8, 0.8], "shininess": 40}},
-        "meshes": {"ball": {"primitive": "sphere", "radius": )" + num(scale) + R"(},
-                   "ring": {"primitive": "torus", "radius": )" + num(0.8 * scale) + R"(, "tube": )" + num(0.2 * scale) + R"(},
-                   "tetra": {"positions": )" + tetra + R"(, "indices": [0, 1, 2, 0, 2, 3, 0, 3, 1, 1, 3, 2], "crease_angle": 30}},
-        "objects": [{"mesh": "ball", "material": "m", "transform": {"translate": )" + p(-1.6, 0, 0) + R"(}},
-                    {"mesh": "ring", "material": "m", "transform": {"translate": )" + p(0, 0, 0) + R"(, "rotate": {"axis": [1, 0, 0], "angle": 60}}},
+        "meshes": {"ball": {"primitive": "sphere", "radius": )" +
+           num(scale) + R"(},
+                   "ring": {"primitive": "torus", "radius": )" +
+           num(0.8 * scale) + R"(, "tube": )" + num(0.2 * scale) + R"(},
+                   "tetra": {"positions": )" +
+           tetra + R"(, "indices": [0, 1, 2, 0, 2, 3, 0, 3, 1, 1, 3, 2], "crease_angle": 30}},
+        "objects": [{"mesh": "ball", "material": "m", "transform": {"translate": )" +
+           p(-1.6, 0, 0) + R"(}},
+                    {"mesh": "ring", "material": "m", "transform": {"translate": )" +
+           p(0, 0, 0) + R"(, "rotate": {"axis": [1, 0, 0], "angle": 60}}},
                     {"mesh": "tetra", "material": "m", "shading": "flat"}]})";
 }
 
@@ -119,7 +129,8 @@ TEST_F(StressGLTest, ExtremeNearFarRatiosStillResolveDepth) {
     // with near/far ratios of 10¹⁰ (reversed float depth keeps ~24 bits over the whole range).
     for (auto [near, far] : {std::pair{1e-5, 1e5}, std::pair{1e-3, 1e7}}) {
         Scene scene = sceneFrom(R"({"version": 1, "output": {"width": 160, "height": 120, "background": [0, 0, 0, 0.5]}, "shading": "unlit",
-            "camera": {"eye": [0, 0, 5], "near": )" + num(near) + R"(, "far": )" + num(far) + R"(},
+            "camera": {"eye": [0, 0, 5], "near": )" +
+                                num(near) + R"(, "far": )" + num(far) + R"(},
             "materials": {"red": {"diffuse": [1, 0, 0]}, "blue": {"diffuse": [0, 0, 1]}},
             "meshes": {"ball": {"primitive": "sphere", "radius": 0.5}, "wall": {"primitive": "plane", "size": 4}},
             "objects": [{"mesh": "wall", "material": "blue", "transform": {"rotate": {"axis": [1, 0, 0], "angle": 90}, "translate": [0, 0, -0.51]}},
@@ -201,7 +212,8 @@ TEST_F(StressGLTest, SliversAndZeroAreaTrianglesShadeWithoutNaN) {
     for (std::string weighting : {"uniform", "area", "angle"}) {
         Scene scene = sceneFrom(R"({"version": 1, "output": {"width": 320, "height": 200, "background": [0, 0, 0, 0.5]}, "camera": {"eye": [0, 0.5, 3]},
             "materials": {"m": {"diffuse": [0.6, 0.6, 0.3], "specular": [0.5, 0.5, 0.5]}},
-            "meshes": {"fan": {"positions": [)" + positions + R"(], "indices": [)" + indices + R"(], "normal_weighting": ")" + weighting + R"("}},
+            "meshes": {"fan": {"positions": [)" +
+                                positions + R"(], "indices": [)" + indices + R"(], "normal_weighting": ")" + weighting + R"("}},
             "objects": [{"mesh": "fan", "material": "m", "transform": {"translate": [0, -0.5, 0]}}]})");
         Image gl = render(scene);
         reference::Result ref = reference::render(scene);
