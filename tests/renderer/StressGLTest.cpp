@@ -125,21 +125,23 @@ TEST_F(StressGLTest, FarFromTheOriginAndTinyScalesMatchTheSceneAtTheOrigin) {
 }
 
 TEST_F(StressGLTest, ExtremeNearFarRatiosStillResolveDepth) {
-    // Right: a sphere 0.01 in front of a wall shows in front of it, and matches the reference,
-    // with near/far ratios of 10¹⁰ (reversed float depth keeps ~24 bits over the whole range).
+    // Right: a red card 0.001 in front of a blue wall, 5.5 from the eye, shows red, with near/far
+    // ratios of 10¹⁰. With a conventional [−1, 1] float depth the two are ~7·10⁻¹⁰ apart near 1,
+    // where floats are 6·10⁻⁸ apart: the wall would win or z-fight. Reversed depth keeps them apart.
     for (auto [near, far] : {std::pair{1e-5, 1e5}, std::pair{1e-3, 1e7}}) {
         Scene scene = sceneFrom(R"({"version": 1, "output": {"width": 160, "height": 120, "background": [0, 0, 0, 0.5]}, "shading": "unlit",
-            "camera": {"eye": [0, 0, 5], "near": )" +
-                                num(near) + R"(, "far": )" + num(far) + R"(},
+            "camera": {"eye": [0, 0, 5], "near": )" + num(near) + R"(, "far": )" + num(far) + R"(},
             "materials": {"red": {"diffuse": [1, 0, 0]}, "blue": {"diffuse": [0, 0, 1]}},
-            "meshes": {"ball": {"primitive": "sphere", "radius": 0.5}, "wall": {"primitive": "plane", "size": 4}},
-            "objects": [{"mesh": "wall", "material": "blue", "transform": {"rotate": {"axis": [1, 0, 0], "angle": 90}, "translate": [0, 0, -0.51]}},
-                        {"mesh": "ball", "material": "red"}]})");
+            "meshes": {"card": {"primitive": "plane", "size": 1}, "wall": {"primitive": "plane", "size": 4}},
+            "objects": [{"mesh": "wall", "material": "blue", "transform": {"translate": [0, 0, -0.5], "rotate": {"axis": [1, 0, 0], "angle": 90}}},
+                        {"mesh": "card", "material": "red", "transform": {"translate": [0, 0, -0.499], "rotate": {"axis": [1, 0, 0], "angle": 90}}}]})");
         Image gl = render(scene);
         reference::Result ref = reference::render(scene);
         ImageError e = compareRgb(gl, ref.image, interiorOf(ref, true));
+        EXPECT_GT(e.pixels, 1000u);
         EXPECT_LE(e.maxAbs, 1) << "near " << near << " far " << far;
-        EXPECT_EQ(gl.at(80, 60)[0], 255) << "the sphere is in front";
+        EXPECT_EQ(gl.at(80, 60)[0], 255) << "the card is in front";
+        EXPECT_EQ(gl.at(80, 60)[2], 0) << "the card is in front";
     }
 }
 
