@@ -71,6 +71,34 @@ struct Toon {
     int outlineWidth = 2;
 };
 
+enum class Wrap { Repeat, MirroredRepeat, Clamp, ClampToBorder };
+enum class Filter { Nearest, Linear, Trilinear };
+
+// A texture's texels before decoding: exactly one source.
+struct ImageSource {
+    std::string dataUri; // data:image/png|jpeg;base64,...
+};
+struct TexelSource {
+    int width = 0, height = 0;
+    std::vector<uint8_t> rgba8; // row 0 first (t = 0)
+};
+struct CheckerSource {
+    int width = 256, height = 256;
+    int cellsX = 8, cellsY = 8;
+    Vec3 color0{1, 1, 1}, color1{0.1, 0.1, 0.1};
+};
+struct UvGridSource {
+    int width = 256, height = 256;
+};
+
+struct Texture {
+    std::variant<ImageSource, TexelSource, CheckerSource, UvGridSource> source;
+    Wrap wrapS = Wrap::Repeat, wrapT = Wrap::Repeat;
+    Vec4 borderColor{0, 0, 0, 1};
+    Filter filter = Filter::Trilinear;
+    double anisotropy = 1;
+};
+
 struct Material {
     Vec3 diffuse{0.8, 0.8, 0.8};
     std::optional<Vec3> ambient; // default: diffuse
@@ -130,6 +158,7 @@ enum class MappingCenter { Bbox, Centroid, Point };
 
 struct UvMapping {
     UvMappingType type = UvMappingType::Given;
+    bool typeGiven = false; // "type" omitted: given when the mesh has uvs, else spherical
     Axis axis = Axis::Y;
     MappingCenter center = MappingCenter::Bbox;
     Vec3 centerPoint{0, 0, 0};
@@ -159,6 +188,7 @@ struct Scene {
     bool separateSpecular = true;
     std::vector<Light> lights;
     std::map<std::string, Material> materials;
+    std::map<std::string, Texture> textures;
     std::map<std::string, Mesh> meshes;
     std::vector<Object> objects;
 
@@ -174,8 +204,11 @@ struct Limits {
     static constexpr int maxSlices = 4096;
     static constexpr int maxStacks = 4096;
     static constexpr int maxSubdivisions = 4096;
-    static constexpr size_t maxVertices = 16u << 20;       // per inline mesh
-    static constexpr size_t maxIndices = 48u << 20;        // per inline mesh
+    static constexpr size_t maxVertices = 16u << 20; // per inline mesh
+    static constexpr size_t maxIndices = 48u << 20;  // per inline mesh
+    static constexpr int maxTextures = 16;
+    static constexpr int maxTextureSide = 4096;
+    static constexpr size_t maxTextureBytes = 64u << 20;   // decoded RGBA8
     static constexpr size_t maxSceneTriangles = 16u << 20; // distinct visible meshes, ~1.5 GB peak per worker
 };
 

@@ -1,18 +1,18 @@
 # Rendering: GL-free geometry and frame planning, the EGL/GL renderer, PNG coding.
 set(SHADER_DIR ${CMAKE_CURRENT_SOURCE_DIR}/shaders)
-set(SHADERS ${SHADER_DIR}/lighting.glsl ${SHADER_DIR}/scene.vert ${SHADER_DIR}/scene.frag ${SHADER_DIR}/objectDepth.vert ${SHADER_DIR}/objectDepth.frag)
+set(SHADERS ${SHADER_DIR}/lighting.glsl ${SHADER_DIR}/scene.vert ${SHADER_DIR}/scene.frag ${SHADER_DIR}/objectDepth.vert ${SHADER_DIR}/objectDepth.frag ${SHADER_DIR}/mapping.glsl)
 set(SHADER_CPP ${CMAKE_CURRENT_BINARY_DIR}/ShaderSources.cpp)
 add_custom_command(
   OUTPUT ${SHADER_CPP}
   COMMAND ${CMAKE_COMMAND} -DOUT=${SHADER_CPP} -DNAMESPACE=trompe::shaders
-          "-DINPUTS=lighting=${SHADER_DIR}/lighting.glsl\;sceneVert=${SHADER_DIR}/scene.vert\;sceneFrag=${SHADER_DIR}/scene.frag\;objectDepthVert=${SHADER_DIR}/objectDepth.vert\;objectDepthFrag=${SHADER_DIR}/objectDepth.frag"
+          "-DINPUTS=lighting=${SHADER_DIR}/lighting.glsl\;sceneVert=${SHADER_DIR}/scene.vert\;sceneFrag=${SHADER_DIR}/scene.frag\;objectDepthVert=${SHADER_DIR}/objectDepth.vert\;objectDepthFrag=${SHADER_DIR}/objectDepth.frag\;mapping=${SHADER_DIR}/mapping.glsl"
           -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
   DEPENDS ${SHADERS} ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake)
 
 # GL-free: used by the reference renderer and tests without a context.
-add_library(trompe_geometry STATIC Geometry.cpp FramePlan.cpp Outline.cpp MeshImport.cpp)
+add_library(trompe_geometry STATIC Geometry.cpp FramePlan.cpp Outline.cpp MeshImport.cpp UvMapping.cpp TextureImage.cpp)
 target_include_directories(trompe_geometry PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(trompe_geometry PUBLIC trompe_protocol glm::glm PRIVATE assimp::assimp)
+target_link_libraries(trompe_geometry PUBLIC trompe_protocol glm::glm PRIVATE assimp::assimp PkgConfig::OIIO)
 
 add_library(trompe_renderer STATIC GlRenderer.cpp EglContext.cpp PngCodec.cpp ${SHADER_CPP})
 target_include_directories(trompe_renderer PUBLIC ${PROJECT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -3,6 +3,9 @@
 #include "FramePlan.h"
 #include "Outline.h"
 #include "ShaderSources.h"
+#include "TextureImage.h"
+#include "UvMapping.h"
+#include "protocol/SceneParser.h"
 
 #include <glm/gtc/type_ptr.hpp>
 
@@ -21,6 +24,7 @@ struct GlRenderer::Program {
     GLint ambientLight, shininess, kd, ka, ks, emission;
     GLint lightPosition, lightDirection, lightColor, lightAmbient, lightAttenuation, lightSpot;
     GLint toonThreshold, toonHighlightThreshold, toonHighlight, toonShadow, object;
+    GLint uvScale, uvOffset, blendColor, mappingCenter, mappingSize;
 };
 
 namespace {
@@ -56,13 +60,48 @@ struct GpuMesh {
     bool hasColors = false;
 };
 
-// Interleaved: position, normal, colour; flat adds face normal and centroid.
-GpuMesh upload(const MeshData& mesh, bool flat) {
+// How an object is textured: which mapping, evaluated where, and which vertex layout that needs.
+struct Texturing {
+    bool textured = false;
+    UvMapping mapping;           // effective (defaults applied)
+    bool fragment = false;       // mapping evaluated per fragment
+    bool faceAttributes = false; // de-indexed layout with per-triangle face normal and centroid
+    std::string uvKey = "none";  // which uvs the GPU mesh carries
+};
+
+Texturing texturingOf(const Scene& scene, const PlannedObject& o) {
+    const Object& object = scene.objects[o.index];
+    const Material& material = scene.materialOf(object);
+    Texturing t;
+    ShadingMode mode = scene.shadingOf(object);
+    t.textured = material.texture.has_value() && mode != ShadingMode::Normals;
+    if (object.uvMapping) t.mapping = *object.uvMapping;
+    if (!object.uvMapping || !object.uvMapping->typeGiven) t.mapping.type = o.mesh->uvs.empty() ? UvMappingType::Spherical : UvMappingType::Given;
+    bool given = t.mapping.type == UvMappingType::Given;
+    bool needsFace = t.mapping.type == UvMappingType::Box || t.mapping.type == UvMappingType::Cylindrical;
+    if (t.textured) {
+        t.fragment = !given && !t.mapping.perVertex;
+        if (given) t.uvKey = "given";
+        if (!given && t.mapping.perVertex) {
+            t.uvKey = "vertex " + std::to_string(int(t.mapping.type)) + " " + std::to_string(int(t.mapping.axis)) + " " + std::to_string(int(t.mapping.center));
+            for (double c : t.mapping.centerPoint) t.uvKey += " " + std::to_string(c);
+        }
+    }
+    t.faceAttributes = mode == ShadingMode::Flat || (t.textured && !given && (needsFace || t.mapping.perVertex));
+    return t;
+}
+
+// Interleaved: position, normal, colour, [face normal, centroid,] uv.
+GpuMesh upload(const MeshData& mesh, const Texturing& texturing) {
     GpuMesh gpu;
+    const bool face = texturing.faceAttributes;
     gpu.vao = gl::createVertexArray();
     gpu.vertices = gl::createBuffer();
     gpu.hasColors = !mesh.colors.empty(); // read by the shaders only under HAS_VERTEX_COLORS
-    const int stride = flat ? 16 : 10;
+    const int stride = face ? 18 : 12;
+    const bool givenUvs = texturing.uvKey == "given" && !mesh.uvs.empty();
+    const bool cornerUvs = texturing.uvKey.rfind("vertex", 0) == 0;
+    MappingFrame frame = mappingFrameOf(texturing.mapping, mesh);
     std::vector<float> data;
     auto put = [&](uint32_t v) {
         data.insert(data.end(), mesh.positions.begin() + 3 * v, mesh.positions.begin() + 3 * v + 3);
@@ -72,7 +111,20 @@ GpuMesh upload(const MeshData& mesh, bool flat) {
         else
             data.insert(data.end(), {1.0f, 1.0f, 1.0f, 1.0f});
     };
-    if (flat) {
+    auto putUv = [&](uint32_t v, const glm::dvec3& n) {
+        if (givenUvs) {
+            data.insert(data.end(), {mesh.uvs[2 * v], mesh.uvs[2 * v + 1]});
+        } else if (cornerUvs) {
+            // The mapping at this corner, computed here in double: the classic per-vertex result.
+            std::array<double, 3> p{mesh.positions[3 * v] + mesh.origin[0], mesh.positions[3 * v + 1] + mesh.origin[1],
+                                    mesh.positions[3 * v + 2] + mesh.origin[2]};
+            auto uv = mapUv(texturing.mapping, frame, p, {n.x, n.y, n.z});
+            data.insert(data.end(), {float(uv[0]), float(uv[1])});
+        } else {
+            data.insert(data.end(), {0.0f, 0.0f});
+        }
+    };
+    if (face) {
         data.reserve(mesh.indices.size() * stride);
         for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
             glm::dvec3 p[3];
@@ -87,12 +139,13 @@ GpuMesh upload(const MeshData& mesh, bool flat) {
             for (int c = 0; c < 3; ++c) {
                 put(mesh.indices[t + c]);
                 data.insert(data.end(), {float(n.x), float(n.y), float(n.z), float(centroid.x), float(centroid.y), float(centroid.z)});
+                putUv(mesh.indices[t + c], n);
             }
         }
         gpu.count = GLsizei(mesh.indices.size());
     } else {
         data.reserve(mesh.vertexCount() * stride);
-        for (uint32_t v = 0; v < mesh.vertexCount(); ++v) put(v);
+        for (uint32_t v = 0; v < mesh.vertexCount(); ++v) put(v), putUv(v, glm::dvec3(0.0));
         gpu.indices = gl::createBuffer();
         glNamedBufferStorage(gpu.indices.get(), GLsizeiptr(mesh.indices.size() * sizeof(uint32_t)), mesh.indices.data(), 0);
         glVertexArrayElementBuffer(gpu.vao.get(), gpu.indices.get());
@@ -102,15 +155,62 @@ GpuMesh upload(const MeshData& mesh, bool flat) {
     glNamedBufferStorage(gpu.vertices.get(), GLsizeiptr(data.size() * sizeof(float)), data.data(), 0);
     GLuint vao = gpu.vao.get();
     glVertexArrayVertexBuffer(vao, 0, gpu.vertices.get(), 0, stride * sizeof(float));
-    const GLint sizes[] = {3, 3, 4, 3, 3};
+    struct Attribute {
+        GLuint location;
+        GLint size;
+    };
+    std::vector<Attribute> attributes = {{0, 3}, {1, 3}, {2, 4}};
+    if (face) attributes.insert(attributes.end(), {{3, 3}, {4, 3}});
+    attributes.push_back({5, 2});
     GLuint offset = 0;
-    for (GLuint attribute = 0; attribute < (flat ? 5u : 3u); ++attribute) {
-        glEnableVertexArrayAttrib(vao, attribute);
-        glVertexArrayAttribFormat(vao, attribute, sizes[attribute], GL_FLOAT, GL_FALSE, offset * sizeof(float));
-        glVertexArrayAttribBinding(vao, attribute, 0);
-        offset += GLuint(sizes[attribute]);
+    for (const Attribute& a : attributes) {
+        glEnableVertexArrayAttrib(vao, a.location);
+        glVertexArrayAttribFormat(vao, a.location, a.size, GL_FLOAT, GL_FALSE, offset * sizeof(float));
+        glVertexArrayAttribBinding(vao, a.location, 0);
+        offset += GLuint(a.size);
     }
     return gpu;
+}
+
+GLenum wrapOf(Wrap w) {
+    switch (w) {
+    case Wrap::Repeat:
+        return GL_REPEAT;
+    case Wrap::MirroredRepeat:
+        return GL_MIRRORED_REPEAT;
+    case Wrap::Clamp:
+        return GL_CLAMP_TO_EDGE;
+    case Wrap::ClampToBorder:
+        return GL_CLAMP_TO_BORDER;
+    }
+    return GL_REPEAT;
+}
+
+// A texture on the GPU: texels as stored (sRGB-decoded by GL in "srgb" output), its sampling state.
+gl::Texture uploadTexture(const Texture& texture, const TextureTexels& texels, bool srgbOutput) {
+    GLuint name = 0;
+    glCreateTextures(GL_TEXTURE_2D, 1, &name);
+    gl::Texture tex(name);
+    bool mips = texture.filter == Filter::Trilinear;
+    GLsizei levels = mips ? GLsizei(std::floor(std::log2(std::max(texels.width, texels.height)))) + 1 : 1;
+    GLenum format = texels.encoded() ? (srgbOutput ? GL_SRGB8_ALPHA8 : GL_RGBA8) : GL_RGBA16F;
+    glTextureStorage2D(name, levels, format, texels.width, texels.height);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    // Row 0 is t = 0, as GL's first row.
+    if (texels.encoded())
+        glTextureSubImage2D(name, 0, 0, 0, texels.width, texels.height, GL_RGBA, GL_UNSIGNED_BYTE, texels.rgba8.data());
+    else
+        glTextureSubImage2D(name, 0, 0, 0, texels.width, texels.height, GL_RGBA, GL_FLOAT, texels.rgba.data());
+    if (mips) glGenerateTextureMipmap(name); // 2×2 box levels, sizes floored
+    glTextureParameteri(name, GL_TEXTURE_WRAP_S, GLint(wrapOf(texture.wrapS)));
+    glTextureParameteri(name, GL_TEXTURE_WRAP_T, GLint(wrapOf(texture.wrapT)));
+    const float border[4] = {float(texture.borderColor[0]), float(texture.borderColor[1]), float(texture.borderColor[2]), float(texture.borderColor[3])};
+    glTextureParameterfv(name, GL_TEXTURE_BORDER_COLOR, border);
+    GLint minFilter = texture.filter == Filter::Nearest ? GL_NEAREST : mips ? GL_LINEAR_MIPMAP_LINEAR : GL_LINEAR;
+    glTextureParameteri(name, GL_TEXTURE_MIN_FILTER, minFilter);
+    glTextureParameteri(name, GL_TEXTURE_MAG_FILTER, texture.filter == Filter::Nearest ? GL_NEAREST : GL_LINEAR);
+    if (texture.anisotropy > 1) glTextureParameterf(name, 0x84FE /* GL_TEXTURE_MAX_ANISOTROPY */, float(texture.anisotropy));
+    return tex;
 }
 
 bool isZero(const Vec3& v) {
@@ -159,6 +259,19 @@ std::string definesFor(const Scene& scene, const FramePlan& plan, const PlannedO
     if (all([&](const PlannedLight& l) { return !directional(l); })) d += "#define ALL_POSITIONAL\n";
     if (scene.output.colorSpace == ColorSpace::Srgb) d += "#define SRGB_OUTPUT\n";
     if (!planned.mesh->colors.empty() && material.vertexColors == VertexColors::Multiply) d += "#define HAS_VERTEX_COLORS\n";
+    Texturing t = texturingOf(scene, planned);
+    if (t.faceAttributes) d += "#define FACE_ATTRIBUTES\n";
+    if (t.textured) {
+        d += "#define HAS_TEXTURE\n";
+        const char* combine[] = {"COMBINE_MODULATE", "COMBINE_REPLACE", "COMBINE_BLEND", "COMBINE_DECAL"};
+        d += std::string("#define ") + combine[int(material.combine)] + "\n";
+        if (scene.separateSpecular) d += "#define SEPARATE_SPECULAR\n";
+        if (t.fragment) {
+            const char* type[] = {"MAPPING_GIVEN", "MAPPING_PLANAR", "MAPPING_CYLINDRICAL", "MAPPING_SPHERICAL", "MAPPING_BOX"};
+            d += std::string("#define MAPPING_FRAGMENT\n#define ") + type[int(t.mapping.type)] + "\n";
+            d += "#define MAPPING_AXIS " + std::to_string(t.mapping.axis == Axis::X ? 0 : t.mapping.axis == Axis::Y ? 1 : 2) + "\n";
+        }
+    }
     return d;
 }
 
@@ -195,7 +308,8 @@ const GlRenderer::Program& GlRenderer::program(const std::string& defines, bool 
     if (it != programs_.end()) return *it->second;
     std::string header = "#version 450 core\n" + defines + "#line 1\n";
     gl::Shader vs = compile(GL_VERTEX_SHADER, objectDepth ? header + shaders::objectDepthVert : header + shaders::lighting + shaders::sceneVert);
-    gl::Shader fs = compile(GL_FRAGMENT_SHADER, objectDepth ? header + shaders::objectDepthFrag : header + shaders::lighting + shaders::sceneFrag);
+    gl::Shader fs =
+        compile(GL_FRAGMENT_SHADER, objectDepth ? header + shaders::objectDepthFrag : header + shaders::lighting + shaders::mapping + shaders::sceneFrag);
     auto p = std::make_unique<Program>();
     p->program = gl::Program(glCreateProgram());
     GLuint id = p->program.get();
@@ -232,6 +346,11 @@ const GlRenderer::Program& GlRenderer::program(const std::string& defines, bool 
     p->toonHighlight = loc("uToonHighlight");
     p->toonShadow = loc("uToonShadow");
     p->object = loc("uObject");
+    p->uvScale = loc("uUvScale");
+    p->uvOffset = loc("uUvOffset");
+    p->blendColor = loc("uBlendColor");
+    p->mappingCenter = loc("uMappingCenter");
+    p->mappingSize = loc("uMappingSize");
     return *programs_.emplace(key, std::move(p)).first->second;
 }
 
@@ -270,13 +389,36 @@ RenderResult GlRenderer::render(const Scene& scene) {
         return result;
     }
 
-    // One GPU mesh per (mesh, layout) the visible objects use.
-    std::map<std::pair<const MeshData*, bool>, GpuMesh> gpuMeshes;
+    // One GPU mesh per (mesh, layout, uvs) the visible objects use.
+    using MeshKey = std::tuple<const MeshData*, bool, std::string>;
+    std::map<MeshKey, GpuMesh> gpuMeshes;
+    auto meshKeyOf = [&](const PlannedObject& o) {
+        Texturing t = texturingOf(scene, o);
+        return MeshKey{o.mesh, t.faceAttributes, t.uvKey};
+    };
+    // Textures the visible objects use, decoded (safely) and uploaded.
+    std::map<std::string, gl::Texture> textures;
     if (!plan.drawNothing)
         for (const PlannedObject& o : plan.objects) {
-            bool flat = scene.shadingOf(scene.objects[o.index]) == ShadingMode::Flat;
-            auto key = std::make_pair(o.mesh, flat);
-            if (!gpuMeshes.count(key)) gpuMeshes.emplace(key, upload(*o.mesh, flat));
+            const Object& object = scene.objects[o.index];
+            Texturing t = texturingOf(scene, o);
+            if (t.textured && t.mapping.type == UvMappingType::Given && o.mesh->uvs.empty()) {
+                result.error = "objects/" + std::to_string(o.index) + ": uv_mapping \"given\", but mesh \"" + object.mesh + "\" has no uvs";
+                result.errorPointer = "/objects/" + std::to_string(o.index) + (object.uvMapping ? "/uv_mapping/type" : "/mesh");
+                return result;
+            }
+            const std::optional<std::string>& name = scene.materialOf(object).texture;
+            if (t.textured && !textures.count(*name)) {
+                auto decoded = decodeTexture(scene.textures.at(*name));
+                if (auto* problem = std::get_if<std::string>(&decoded)) {
+                    result.error = "textures/" + *name + ": " + *problem;
+                    result.errorPointer = "/textures/" + escapePointerToken(*name) + "/source";
+                    return result;
+                }
+                textures.emplace(*name, uploadTexture(scene.textures.at(*name), std::get<TextureTexels>(decoded), output.colorSpace == ColorSpace::Srgb));
+            }
+            MeshKey key = meshKeyOf(o);
+            if (!gpuMeshes.count(key)) gpuMeshes.emplace(key, upload(*o.mesh, t));
         }
     glFinish();
     result.timings.uploadMs = msSince(start);
@@ -339,7 +481,18 @@ RenderResult GlRenderer::render(const Scene& scene) {
                 setVec3(id, element(p.lightAttenuation), l.attenuation);
                 glProgramUniform2f(id, element(p.lightSpot), float(l.cosCutoff), float(l.exponent));
             }
-            const GpuMesh& gpu = gpuMeshes.at({o.mesh, mode == ShadingMode::Flat});
+            const GpuMesh& gpu = gpuMeshes.at(meshKeyOf(o));
+            if (material.texture && textures.count(*material.texture)) {
+                Texturing t = texturingOf(scene, o);
+                glBindTextureUnit(0, textures.at(*material.texture).get());
+                glProgramUniform2f(id, p.uvScale, float(t.mapping.scale[0]), float(t.mapping.scale[1]));
+                glProgramUniform2f(id, p.uvOffset, float(t.mapping.offset[0]), float(t.mapping.offset[1]));
+                setVec3(id, p.blendColor, material.blendColor);
+                MappingFrame frame = mappingFrameOf(t.mapping, *o.mesh);
+                setVec3(id, p.mappingCenter,
+                        glm::dvec3(frame.center[0] - o.mesh->origin[0], frame.center[1] - o.mesh->origin[1], frame.center[2] - o.mesh->origin[2]));
+                setVec3(id, p.mappingSize, glm::dvec3(frame.size[0], frame.size[1], frame.size[2]));
+            }
             // A mirroring transform turns the outside's counter-clockwise into clockwise.
             glFrontFace(o.mirrored ? GL_CW : GL_CCW);
             if (object.cull == Cull::None) {
@@ -404,7 +557,7 @@ RenderResult GlRenderer::render(const Scene& scene) {
                 glDisable(GL_CULL_FACE);
             else
                 glEnable(GL_CULL_FACE), glCullFace(object.cull == Cull::Back ? GL_BACK : GL_FRONT);
-            const GpuMesh& gpu = gpuMeshes.at({o.mesh, scene.shadingOf(object) == ShadingMode::Flat});
+            const GpuMesh& gpu = gpuMeshes.at(meshKeyOf(o));
             glBindVertexArray(gpu.vao.get());
             if (gpu.indexed)
                 glDrawElements(GL_TRIANGLES, gpu.count, GL_UNSIGNED_INT, nullptr);

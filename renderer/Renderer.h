@@ -16,7 +16,8 @@ struct StageTimings {
 };
 
 struct RenderResult {
-    std::optional<std::string> error; // an expected failure (out of memory, size limits), for a 422/500
+    std::optional<std::string> error;     // an expected failure (out of memory, size limits, a bad texture), for a 422
+    std::string errorPointer = "/output"; // the JSON Pointer the failure is about
     Image image;
     StageTimings timings;
     // Pixels whose resolved value was NaN or infinite (counted where colours are read back as

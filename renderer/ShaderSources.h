@@ -7,4 +7,5 @@ extern const char* const sceneVert;
 extern const char* const sceneFrag;
 extern const char* const objectDepthVert;
 extern const char* const objectDepthFrag;
+extern const char* const mapping;
 } // namespace trompe::shaders

@@ -52,7 +52,7 @@ JobResult runJob(Renderer& renderer, std::string_view sceneJson) {
     if (rendered.error) {
         job.status = 422;
         job.title = "The scene cannot be rendered";
-        job.problems.push_back({"/output", *rendered.error});
+        job.problems.push_back({rendered.errorPointer, *rendered.error});
         return job;
     }
     start = Clock::now();

@@ -2,11 +2,14 @@
 
 #include "renderer/FramePlan.h"
 #include "renderer/Geometry.h"
+#include "renderer/TextureImage.h"
+#include "renderer/UvMapping.h"
 
 #include <glm/glm.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 namespace trompe::reference {
 
@@ -53,6 +56,14 @@ double srgbEncode(double c) {
 
 // One object in world space.
 struct WorldMesh {
+    // Texturing (null texture: untextured).
+    const Texture* texture = nullptr;
+    const TextureTexels* texels = nullptr;
+    UvMapping mapping;
+    MappingFrame frame{};
+    dvec3 origin{0.0};
+    std::vector<dvec3> objectPositions; // relative to origin
+    std::vector<double> cornerUvs;      // 6 per triangle: given uvs or the mapping per corner
     size_t object;
     std::vector<dvec3> positions, normals, colors; // world positions, world unit vertex normals, vertex colours (RGB)
     std::vector<uint32_t> indices;
@@ -148,6 +159,46 @@ private:
     std::vector<std::vector<std::pair<const WorldMesh*, size_t>>> tiles_;
     std::vector<std::pair<const WorldMesh*, size_t>> everywhere_;
 };
+
+double srgbDecode(double c) {
+    return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+}
+
+// Texel index i on an axis of n texels under a wrap mode; −1: the border.
+int wrapIndex(int i, int n, Wrap w) {
+    switch (w) {
+    case Wrap::Repeat:
+        return ((i % n) + n) % n;
+    case Wrap::MirroredRepeat: {
+        int m = ((i % (2 * n)) + 2 * n) % (2 * n);
+        return m < n ? m : 2 * n - 1 - m;
+    }
+    case Wrap::Clamp:
+        return std::clamp(i, 0, n - 1);
+    case Wrap::ClampToBorder:
+        return i < 0 || i >= n ? -1 : i;
+    }
+    return 0;
+}
+
+// GL's nearest or bilinear lookup on level 0 (trilinear is approximated by linear: it is not
+// reference-exact by the format), texels decoded from sRGB when the output is sRGB.
+dvec4 sampleTexture(const Texture& tex, const TextureTexels& t, double u, double v, bool srgb) {
+    auto texel = [&](int x, int y) {
+        int i = wrapIndex(x, t.width, tex.wrapS), j = wrapIndex(y, t.height, tex.wrapT);
+        if (i < 0 || j < 0) return dvec4(tex.borderColor[0], tex.borderColor[1], tex.borderColor[2], tex.borderColor[3]);
+        auto c = t.at(i, j);
+        dvec4 out(c[0], c[1], c[2], c[3]);
+        if (srgb && t.encoded()) out = dvec4(srgbDecode(out.r), srgbDecode(out.g), srgbDecode(out.b), out.a);
+        return out;
+    };
+    double x = u * t.width, y = v * t.height;
+    if (tex.filter == Filter::Nearest) return texel(int(std::floor(x)), int(std::floor(y)));
+    double fx = x - 0.5, fy = y - 0.5;
+    int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
+    double ax = fx - x0, ay = fy - y0;
+    return (1 - ax) * (1 - ay) * texel(x0, y0) + ax * (1 - ay) * texel(x0 + 1, y0) + (1 - ax) * ay * texel(x0, y0 + 1) + ax * ay * texel(x0 + 1, y0 + 1);
+}
 
 dvec3 shadeSums(const LightSums& s, const Material& m, const dvec3& vc, bool withSpecular) {
     dvec3 c = vec(m.emission);
@@ -295,6 +346,7 @@ Result render(const Scene& scene, const Options& options) {
     MeshCache meshes = buildMeshes(scene);
     FramePlan plan = planFrame(scene, meshes); // only for near/far, which the format defines from bounds
 
+    std::map<std::string, TextureTexels> texels; // decoded once per texture
     std::vector<WorldMesh> world;
     world.reserve(plan.objects.size());
     for (const PlannedObject& o : plan.objects) {
@@ -320,6 +372,41 @@ Result render(const Scene& scene, const Options& options) {
             m.colors.push_back(useColors ? dvec3(data.colors[4 * v], data.colors[4 * v + 1], data.colors[4 * v + 2]) : dvec3(1.0));
         }
         m.indices = data.indices;
+        const Object& object = scene.objects[o.index];
+        const Material& material = scene.materialOf(object);
+        if (material.texture && scene.shadingOf(object) != ShadingMode::Normals) {
+            auto found = texels.find(*material.texture);
+            if (found == texels.end()) {
+                auto decoded = decodeTexture(scene.textures.at(*material.texture));
+                if (auto* t = std::get_if<TextureTexels>(&decoded)) found = texels.emplace(*material.texture, std::move(*t)).first;
+            }
+            if (found != texels.end()) {
+                m.texture = &scene.textures.at(*material.texture);
+                m.texels = &found->second;
+                if (object.uvMapping) m.mapping = *object.uvMapping;
+                if (!object.uvMapping || !object.uvMapping->typeGiven) m.mapping.type = data.uvs.empty() ? UvMappingType::Spherical : UvMappingType::Given;
+                m.frame = mappingFrameOf(m.mapping, data);
+                m.origin = dvec3(data.origin[0], data.origin[1], data.origin[2]);
+                for (size_t v = 0; v < data.vertexCount(); ++v)
+                    m.objectPositions.push_back({data.positions[3 * v], data.positions[3 * v + 1], data.positions[3 * v + 2]});
+                bool given = m.mapping.type == UvMappingType::Given;
+                if (given || m.mapping.perVertex) {
+                    for (size_t t = 0; t < data.triangleCount(); ++t) {
+                        const uint32_t* idx = &data.indices[3 * t];
+                        dvec3 n = glm::cross(m.objectPositions[idx[1]] - m.objectPositions[idx[0]], m.objectPositions[idx[2]] - m.objectPositions[idx[0]]);
+                        for (int k = 0; k < 3; ++k) {
+                            std::array<double, 2> uv{0, 0};
+                            if (given && !data.uvs.empty()) uv = {data.uvs[2 * idx[k]], data.uvs[2 * idx[k] + 1]};
+                            if (!given) {
+                                dvec3 q = m.objectPositions[idx[k]] + m.origin;
+                                uv = mapUv(m.mapping, m.frame, {q.x, q.y, q.z}, {n.x, n.y, n.z});
+                            }
+                            m.cornerUvs.insert(m.cornerUvs.end(), {uv[0], uv[1]});
+                        }
+                    }
+                }
+            }
+        }
         world.push_back(std::move(m));
     }
     TileGrid grid(W, H);
@@ -404,32 +491,73 @@ Result render(const Scene& scene, const Options& options) {
                     result.triangle[pixel] = (int64_t(m.object) << 32) | int64_t(hit.triangle);
                     dvec3 vc = hit.b[0] * m.colors[idx[0]] + hit.b[1] * m.colors[idx[1]] + hit.b[2] * m.colors[idx[2]];
                     dvec3 N = glm::normalize(hit.b[0] * m.normals[idx[0]] + hit.b[1] * m.normals[idx[1]] + hit.b[2] * m.normals[idx[2]]) * sign;
+                    // base and specular apart, so that a texture can combine with base alone.
+                    dvec3 base(0.0), spec(0.0);
+                    auto split = [&](const LightSums& s, const dvec3& vcolor, dvec3& b, dvec3& sp) {
+                        b = shadeSums(s, material, vcolor, false);
+                        sp = vec(material.specular) * dvec3(s.specular[0], s.specular[1], s.specular[2]);
+                    };
                     switch (mode) {
                     case ShadingMode::Unlit:
-                        c = vec(material.diffuse) * vc;
+                        base = vec(material.diffuse) * vc;
                         break;
                     case ShadingMode::Normals:
-                        c = 0.5 + 0.5 * dvec3(glm::dot(N, cam.right), glm::dot(N, cam.up), -glm::dot(N, cam.forward));
+                        base = 0.5 + 0.5 * dvec3(glm::dot(N, cam.right), glm::dot(N, cam.up), -glm::dot(N, cam.forward));
                         break;
                     case ShadingMode::Phong:
-                        c = shadeSums(light(P, N), material, vc, true);
+                        split(light(P, N), vc, base, spec);
                         break;
                     case ShadingMode::Flat: {
                         dvec3 faceNormal = glm::normalize(geometric) * sign;
-                        LightSums s = light((p0 + p1 + p2) / 3.0, faceNormal);
-                        c = shadeSums(s, material, vc, true);
+                        split(light((p0 + p1 + p2) / 3.0, faceNormal), vc, base, spec);
                         break;
                     }
                     case ShadingMode::Gouraud: {
                         for (int k = 0; k < 3; ++k) {
-                            LightSums s = light(m.positions[idx[k]], m.normals[idx[k]] * sign);
-                            c += hit.b[k] * shadeSums(s, material, m.colors[idx[k]], true);
+                            dvec3 b, sp;
+                            split(light(m.positions[idx[k]], m.normals[idx[k]] * sign), m.colors[idx[k]], b, sp);
+                            base += hit.b[k] * b;
+                            spec += hit.b[k] * sp;
                         }
                         break;
                     }
                     case ShadingMode::Toon:
-                        c = toon(P, N, vc);
+                        base = toon(P, N, vc);
                         break;
+                    }
+                    c = base + spec;
+                    if (m.texture && mode != ShadingMode::Normals) {
+                        // (u, v): the mesh's, the mapping per corner interpolated, or the mapping at the point.
+                        std::array<double, 2> uv{0, 0};
+                        if (!m.cornerUvs.empty()) {
+                            for (int k = 0; k < 3; ++k)
+                                for (int a = 0; a < 2; ++a) uv[a] += hit.b[k] * m.cornerUvs[6 * hit.triangle + 2 * size_t(k) + size_t(a)];
+                        } else {
+                            // The object-space point by barycentrics (as the GL interpolates it), not by
+                            // inverting the model matrix, which would add rounding on faces like x = 1.
+                            const dvec3 &o0 = m.objectPositions[idx[0]], &o1 = m.objectPositions[idx[1]], &o2 = m.objectPositions[idx[2]];
+                            dvec3 q = hit.b[0] * o0 + hit.b[1] * o1 + hit.b[2] * o2;
+                            dvec3 n = glm::cross(o1 - o0, o2 - o0);
+                            uv = mapUv(m.mapping, m.frame, {q.x + m.origin.x, q.y + m.origin.y, q.z + m.origin.z}, {n.x, n.y, n.z});
+                        }
+                        double u = uv[0] * m.mapping.scale[0] + m.mapping.offset[0], v = uv[1] * m.mapping.scale[1] + m.mapping.offset[1];
+                        dvec4 T = sampleTexture(*m.texture, *m.texels, u, v, scene.output.colorSpace == ColorSpace::Srgb);
+                        dvec3 t3(T);
+                        if (!scene.separateSpecular) base += spec, spec = dvec3(0.0);
+                        switch (material.combine) {
+                        case Combine::Modulate:
+                            c = base * t3 + spec;
+                            break;
+                        case Combine::Replace:
+                            c = t3;
+                            break;
+                        case Combine::Blend:
+                            c = base * (1.0 - t3) + vec(material.blendColor) * t3 + spec;
+                            break;
+                        case Combine::Decal:
+                            c = base * (1.0 - T.a) + t3 * T.a + spec;
+                            break;
+                        }
                     }
                 }
                 c = glm::clamp(c, 0.0, 1.0);

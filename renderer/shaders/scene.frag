@@ -32,6 +32,57 @@ uniform vec3 uToonShadow;
 
 layout(location = 0) out vec4 fragColor;
 
+#ifdef HAS_TEXTURE
+in vec2 vUv;
+in vec3 vObjectPosition;
+flat in vec3 vFaceNormal;
+uniform sampler2D uTexture;
+uniform vec2 uUvScale;
+uniform vec2 uUvOffset;
+uniform vec3 uBlendColor;
+uniform vec3 uMappingCenter; // relative to the mesh origin
+
+vec4 sampleTexture() {
+#ifdef MAPPING_FRAGMENT
+    vec2 uv = mapUv(vObjectPosition - uMappingCenter, vFaceNormal);
+    vec2 dx = dFdx(uv), dy = dFdy(uv);
+#if defined(MAPPING_CYLINDRICAL) || defined(MAPPING_SPHERICAL)
+    // Seam-free derivatives: the smaller of those of u and of fract(u + ½), so the u = 0/1 column
+    // samples the same mip level as any other (SCENE-FORMAT.md, evaluate "fragment").
+    float u2 = fract(uv.x + 0.5);
+    float dx2 = dFdx(u2), dy2 = dFdy(u2);
+    if (abs(dx2) < abs(dx.x)) dx.x = dx2;
+    if (abs(dy2) < abs(dy.x)) dy.x = dy2;
+#endif
+    return textureGrad(uTexture, uv * uUvScale + uUvOffset, dx * uUvScale, dy * uUvScale);
+#else
+    return texture(uTexture, vUv * uUvScale + uUvOffset);
+#endif
+}
+#endif
+
+// Texture combine and specular (SCENE-FORMAT.md: with separate_specular, specular after combining).
+vec3 finish(vec3 base, vec3 specular) {
+#ifndef HAS_TEXTURE
+    return base + specular;
+#else
+    vec4 T = sampleTexture();
+#ifndef SEPARATE_SPECULAR
+    base += specular;
+    specular = vec3(0.0);
+#endif
+#if defined(COMBINE_REPLACE)
+    return T.rgb;
+#elif defined(COMBINE_BLEND)
+    return base * (1.0 - T.rgb) + uBlendColor * T.rgb + specular;
+#elif defined(COMBINE_DECAL)
+    return base * (1.0 - T.a) + T.rgb * T.a + specular;
+#else
+    return base * T.rgb + specular;
+#endif
+#endif
+}
+
 #ifdef SRGB_OUTPUT
 // The normals mode shows 0.5 + 0.5·N whatever the colour space: undo the encode applied later.
 vec3 srgbDecode(vec3 c) {
@@ -47,25 +98,25 @@ void main() {
 #endif
 #if defined(SHADING_PHONG)
     LightSums s = lightAt(vPosition, N);
-    color = baseColor(s, vColor) + specularColor(s);
+    color = finish(baseColor(s, vColor), specularColor(s));
 #elif defined(SHADING_GOURAUD)
-    color = gl_FrontFacing ? vBaseFront + vSpecularFront : vBaseBack + vSpecularBack;
+    color = finish(gl_FrontFacing ? vBaseFront : vBaseBack, gl_FrontFacing ? vSpecularFront : vSpecularBack);
 #elif defined(SHADING_FLAT)
     LightSums s;
     s.ambient = gl_FrontFacing ? vFlatAmbient : vFlatAmbientBack;
     s.diffuse = gl_FrontFacing ? vFlatDiffuse : vFlatDiffuseBack;
-    color = baseColor(s, vColor) + (gl_FrontFacing ? vFlatSpecular : vFlatSpecularBack);
+    color = finish(baseColor(s, vColor), gl_FrontFacing ? vFlatSpecular : vFlatSpecularBack);
 #elif defined(SHADING_TOON)
     // Three colours, no ambient, emission or specular; the outline is painted after the resolve.
     vec2 t = toonTerms(vPosition, N);
-    color = t.y > uToonHighlightThreshold ? uToonHighlight : t.x > uToonThreshold ? uKd * vColor : uToonShadow * vColor;
+    color = finish(t.y > uToonHighlightThreshold ? uToonHighlight : t.x > uToonThreshold ? uKd * vColor : uToonShadow * vColor, vec3(0.0));
 #elif defined(SHADING_NORMALS)
     color = 0.5 + 0.5 * normalize(uViewRotation * N);
 #ifdef SRGB_OUTPUT
     color = srgbDecode(color);
 #endif
 #else // SHADING_UNLIT
-    color = uKd * vColor;
+    color = finish(uKd * vColor, vec3(0.0));
 #endif
     fragColor = vec4(clamp(color, 0.0, 1.0), 1.0);
 }

@@ -3,9 +3,16 @@
 layout(location = 0) in vec3 aPosition;
 layout(location = 1) in vec3 aNormal;
 layout(location = 2) in vec4 aColor;      // vertex colour, (1,1,1,1) when the mesh has none
-#ifdef SHADING_FLAT
+#ifdef FACE_ATTRIBUTES
 layout(location = 3) in vec3 aFaceNormal; // object space, the same on the triangle's three vertices
 layout(location = 4) in vec3 aCentroid;   // object space (not "centroid": a GLSL keyword)
+#endif
+
+#ifdef HAS_TEXTURE
+layout(location = 5) in vec2 aUv; // the mesh's uvs, or the mapping evaluated per vertex
+out vec2 vUv;
+out vec3 vObjectPosition;  // relative to the mesh origin, for per-fragment mapping
+flat out vec3 vFaceNormal; // object space, for box and cylindrical caps
 #endif
 
 uniform mat4 uModelFromEye; // object → eye-relative world
@@ -46,6 +53,15 @@ void main() {
     const vec3 vertexColor = vec3(1.0);
 #endif
     gl_Position = uViewProjection * world;
+#ifdef HAS_TEXTURE
+    vUv = aUv;
+    vObjectPosition = aPosition;
+#ifdef FACE_ATTRIBUTES
+    vFaceNormal = aFaceNormal;
+#else
+    vFaceNormal = vec3(0.0);
+#endif
+#endif
 #ifdef SHADING_GOURAUD
     LightSums front = lightAt(vPosition, vNormal);
     LightSums back = lightAt(vPosition, -vNormal);

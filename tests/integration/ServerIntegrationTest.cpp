@@ -218,9 +218,11 @@ TEST_F(ServerIntegrationTest, ErrorStatusesAreProblemJsonWithPointers) {
     Response invalid = post(port, R"({"version": 1, "meshes": {"b": {"primitive": "cube", "size": -1}}, "objects": [{"mesh": "b"}]})");
     EXPECT_EQ(invalid.result_int(), 422);
     EXPECT_EQ(problemOf(invalid)["pointer"], "/meshes/b/size");
-    Response unsupported = post(port, R"({"version": 1, "textures": {"c": {"source": {"uv_grid": {"size": [8, 8]}}}}, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b"}]})");
-    EXPECT_EQ(unsupported.result_int(), 422);
-    EXPECT_NE(problemOf(unsupported)["detail"].get<std::string>().find("not supported yet"), std::string::npos);
+    // A texture whose image is not a PNG though it says so: 422 at its source, from the worker.
+    Response badImage = post(port, R"({"version": 1, "textures": {"c": {"source": {"image": "data:image/png;base64,R0lGODlh"}}},
+        "materials": {"m": {"texture": "c"}}, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", "material": "m"}]})");
+    EXPECT_EQ(badImage.result_int(), 422);
+    EXPECT_EQ(problemOf(badImage)["pointer"], "/textures/c/source");
     // A mesh file the library rejects: 422 at its data, and the worker goes on.
     Response badFile = post(port, R"({"version": 1, "meshes": {"b": {"format": "obj", "data": "v 0 0 0\n"}}, "objects": [{"mesh": "b"}]})");
     EXPECT_EQ(badFile.result_int(), 422);

@@ -265,18 +265,38 @@ TEST(SceneParserTest, Transforms) {
     expectProblem(object(R"({"rotate": {"quaternion": [0, 0, 0, 0]}})"), 422, "/objects/0/transform/rotate/quaternion");
 }
 
-TEST(SceneParserTest, UnsupportedFeaturesAre422WithTheirPointer) {
-    ParseResult r = parse(with(R"("textures": {"c": {"source": {"uv_grid": {"size": [64, 64]}}}})"));
-    EXPECT_EQ(r.status, 422);
-    EXPECT_TRUE(r.unsupported);
-    EXPECT_EQ(r.problems[0].pointer, "/textures/c");
-    EXPECT_TRUE(parse(with(R"("shading": "toon")")).ok()) << "toon is supported";
+TEST(SceneParserTest, FormerlyUnsupportedFeaturesParse) {
+    EXPECT_TRUE(parse(with(R"("shading": "toon")")).ok());
     EXPECT_TRUE(parse(R"({"version": 1, "meshes": {"h": {"primitive": "house", "crease_angle": 30}}, "objects": [{"mesh": "h"}]})").ok());
     EXPECT_TRUE(parse(R"({"version": 1, "meshes": {"f": {"format": "obj", "data": "v 0 0 0"}}, "objects": [{"mesh": "f"}]})").ok())
         << "a file's content is checked when it is imported";
     expectProblem(R"({"version": 1, "meshes": {"f": {"format": "fbx", "data": ""}}, "objects": [{"mesh": "f"}]})", 422, "/meshes/f/format");
-    expectProblem(with(R"("textures": {"c": {"source": {"uv_grid": {"size": [64, 64]}}}})"), 422, "/textures/c");
     expectProblem(R"({"version": 1, "meshes": {"b": {"primitive": "sphere", "crease_angle": 190}}, "objects": [{"mesh": "b"}]})", 422, "/meshes/b/crease_angle");
+}
+
+TEST(SceneParserTest, Textures) {
+    ParseResult r = parse(with(R"("textures": {"c": {"source": {"checker": {"size": [64, 32], "cells": [4, 2], "colors": [[1, 0, 0], [0, 0, 1]]}},
+        "wrap": {"s": "clamp", "t": "mirrored_repeat"}, "filter": "linear", "anisotropy": 4}, "g": {"source": {"uv_grid": {"size": [16, 16]}}}},
+        "materials": {"m": {"texture": "c"}})"));
+    ASSERT_TRUE(r.ok()) << r.problems[0].detail;
+    const Texture& c = r.scene->textures.at("c");
+    EXPECT_EQ(c.wrapS, Wrap::Clamp);
+    EXPECT_EQ(c.wrapT, Wrap::MirroredRepeat);
+    EXPECT_EQ(c.filter, Filter::Linear);
+    EXPECT_EQ(std::get<CheckerSource>(c.source).cellsY, 2);
+    const Texture& g = r.scene->textures.at("g");
+    EXPECT_EQ(g.filter, Filter::Trilinear) << "the default filter";
+    EXPECT_EQ(g.wrapS, Wrap::Repeat);
+    expectProblem(with(R"("textures": {"t": {"source": {"texels": {"width": 2, "height": 1, "rgba8": [1, 2, 3]}}}})"), 422, "/textures/t/source/texels/rgba8");
+    expectProblem(with(R"("textures": {"t": {"source": {"texels": {"width": 1, "height": 1, "rgba8": [1, 2, 3, 256]}}}})"), 422,
+                  "/textures/t/source/texels/rgba8/3");
+    expectProblem(with(R"("textures": {"t": {"source": {"image": "/etc/passwd"}}})"), 422, "/textures/t/source/image");
+    expectProblem(with(R"("textures": {"t": {"source": {"image": "data:image/gif;base64,R0lG"}}})"), 422, "/textures/t/source/image");
+    expectProblem(with(R"("textures": {"t": {"source": {"checker": {}, "uv_grid": {}}}})"), 422, "/textures/t/source");
+    expectProblem(with(R"("textures": {"t": {"source": {"uv_grid": {"size": [8192, 8]}}}})"), 422, "/textures/t/source/uv_grid/size/0");
+    expectProblem(with(R"("textures": {"t": {"source": {"uv_grid": {}}, "wrap": "wrap"}})"), 422, "/textures/t/wrap");
+    expectProblem(with(R"("textures": {"t": {"source": {"uv_grid": {}}, "anisotropy": 32}})"), 422, "/textures/t/anisotropy");
+    expectProblem(with(R"("materials": {"m": {"texture": "missing"}})"), 422, "/materials/m/texture");
 }
 
 TEST(SceneParserTest, ProblemsAreListedInDocumentOrder) {

@@ -56,6 +56,11 @@ VALID = [
     obj(shading="normals", cull="back", visible=False, uv_mapping={"type": "box", "center": [0, 0, 0], "evaluate": "vertex", "scale": [2, 2]}),
     scene(**{"$schema": "urn:trompe:scene:1", "extras": {"anything": [1, 2]}}),
     scene(output={"width": 512.0}),
+    scene(textures={"c": {"source": {"checker": {"size": [64, 64], "cells": [4, 4], "colors": [[1, 1, 1], [0, 0, 0]]}}, "wrap": {"s": "clamp", "t": "repeat"},
+                          "filter": "nearest", "anisotropy": 8},
+                    "t": {"source": {"texels": {"width": 1, "height": 1, "rgba8": [1, 2, 3, 4]}}, "wrap": "clamp_to_border", "border_color": [1, 0, 0, 1]}},
+          materials={"m": {"texture": "c", "combine": "blend"}}),
+    scene(textures={"g": {"source": {"uv_grid": {"size": [32, 32]}}}}),
 ]
 
 INVALID = [
@@ -99,6 +104,10 @@ INVALID = [
     obj(uv_mapping={"type": "spiral"}),
     obj(material=3),
     scene(views=[]),
+    scene(textures={"t": {"source": {"uv_grid": {}}, "filter": "cubic"}}),
+    scene(textures={"t": {"source": {"image": "file:///etc/passwd"}}}),
+    scene(textures={"t": {"source": {"uv_grid": {}}, "anisotropy": 17}}),
+    scene(textures={"t": {"wrap": "repeat"}}),
 ]
 
 # The parser's alone: the schema accepts these.
@@ -116,6 +125,8 @@ NOT_IN_SCHEMA = [
     mesh({"positions": [0, 0, 0, 1, 0, 0, 0, 1, 0], "normals": [0, 0, 0, 0, 0, 1, 0, 0, 1]}),
     obj(transform={"matrix": [1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]}),
     obj(transform={"scale": [1, 0, 1]}),
+    scene(textures={"t": {"source": {"texels": {"width": 2, "height": 2, "rgba8": [1, 2, 3]}}}}),
+    scene(materials={"m": {"texture": "missing"}}),
 ]
 
 

@@ -130,7 +130,8 @@ TEST_F(StressGLTest, ExtremeNearFarRatiosStillResolveDepth) {
     // where floats are 6·10⁻⁸ apart: the wall would win or z-fight. Reversed depth keeps them apart.
     for (auto [near, far] : {std::pair{1e-5, 1e5}, std::pair{1e-3, 1e7}}) {
         Scene scene = sceneFrom(R"({"version": 1, "output": {"width": 160, "height": 120, "background": [0, 0, 0, 0.5]}, "shading": "unlit",
-            "camera": {"eye": [0, 0, 5], "near": )" + num(near) + R"(, "far": )" + num(far) + R"(},
+            "camera": {"eye": [0, 0, 5], "near": )" +
+                                num(near) + R"(, "far": )" + num(far) + R"(},
             "materials": {"red": {"diffuse": [1, 0, 0]}, "blue": {"diffuse": [0, 0, 1]}},
             "meshes": {"card": {"primitive": "plane", "size": 1}, "wall": {"primitive": "plane", "size": 4}},
             "objects": [{"mesh": "wall", "material": "blue", "transform": {"translate": [0, 0, -0.5], "rotate": {"axis": [1, 0, 0], "angle": 90}}},

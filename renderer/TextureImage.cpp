@@ -1,0 +1,144 @@
+#include "TextureImage.h"
+
+#include "MeshImport.h"
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
+
+#include <cmath>
+#include <cstring>
+
+namespace trompe {
+
+namespace OIIO = OIIO_NAMESPACE;
+
+std::array<double, 4> TextureTexels::at(int x, int y) const {
+    size_t i = (size_t(y) * width + x) * 4;
+    if (encoded()) return {rgba8[i] / 255.0, rgba8[i + 1] / 255.0, rgba8[i + 2] / 255.0, rgba8[i + 3] / 255.0};
+    return {rgba[i], rgba[i + 1], rgba[i + 2], rgba[i + 3]};
+}
+
+bool declaredImageSize(const std::string& b, int& width, int& height, bool& png) {
+    auto u8 = [&](size_t i) { return i < b.size() ? uint32_t(uint8_t(b[i])) : 0u; };
+    if (b.size() >= 24 && std::memcmp(b.data(), "\x89PNG\r\n\x1a\n", 8) == 0 && std::memcmp(b.data() + 12, "IHDR", 4) == 0) {
+        width = int((u8(16) << 24) | (u8(17) << 16) | (u8(18) << 8) | u8(19));
+        height = int((u8(20) << 24) | (u8(21) << 16) | (u8(22) << 8) | u8(23));
+        png = true;
+        return true;
+    }
+    if (b.size() >= 4 && u8(0) == 0xFF && u8(1) == 0xD8 && u8(2) == 0xFF) {
+        // Walk the markers to the first start-of-frame (SOF0..SOF15 but DHT, JPG, DAC).
+        size_t i = 2;
+        while (i + 9 < b.size()) {
+            if (u8(i) != 0xFF) return false;
+            uint32_t marker = u8(i + 1);
+            if (marker == 0xFF) {
+                ++i;
+                continue;
+            }
+            size_t length = (u8(i + 2) << 8) | u8(i + 3);
+            if (marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC) {
+                height = int((u8(i + 5) << 8) | u8(i + 6));
+                width = int((u8(i + 7) << 8) | u8(i + 8));
+                png = false;
+                return true;
+            }
+            if (length < 2) return false;
+            i += 2 + length;
+        }
+    }
+    return false;
+}
+
+namespace {
+
+std::variant<TextureTexels, std::string> decodeImage(const std::string& dataUri) {
+    std::string bytes;
+    if (!decodeDataUri(dataUri, bytes)) return std::string("the image is not valid base64");
+    int width = 0, height = 0;
+    bool png = false;
+    if (!declaredImageSize(bytes, width, height, png)) return std::string("the image is neither a PNG nor a JPEG (by its magic bytes and header)");
+    if (width < 1 || height < 1 || width > Limits::maxTextureSide || height > Limits::maxTextureSide ||
+        size_t(width) * size_t(height) * 4 > Limits::maxTextureBytes)
+        return "the image declares " + std::to_string(width) + "×" + std::to_string(height) + " texels; at most 4096 per side and 64 MiB decoded are allowed";
+    OIIO::Filesystem::IOMemReader proxy(bytes.data(), bytes.size());
+    // Only the reader the magic bytes named: no fall-through to other formats.
+    auto in = OIIO::ImageInput::create(png ? "png" : "jpeg", false, nullptr, &proxy);
+    if (!in) return "cannot create the " + std::string(png ? "PNG" : "JPEG") + " reader: " + OIIO::geterror();
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1); // the texels as stored, alpha not multiplied in
+    void* proxyPointer = &proxy;                   // a PTR attribute holds the pointer's value
+    config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxyPointer);
+    OIIO::ImageSpec spec;
+    if (!in->open("texture", spec, config)) return "the image could not be decoded: " + in->geterror();
+    if (spec.width != width || spec.height != height || spec.nchannels < 1 || spec.nchannels > 4)
+        return "the image's header and contents disagree (" + std::to_string(spec.width) + "×" + std::to_string(spec.height) + ")";
+    int channels = spec.nchannels;
+    std::vector<uint16_t> pixels(size_t(width) * height * channels);
+    if (!in->read_image(0, 0, 0, channels, OIIO::TypeDesc::UINT16, pixels.data())) return "the image could not be decoded: " + in->geterror();
+    bool sixteen = spec.format.size() == 2;
+    TextureTexels t;
+    t.width = width;
+    t.height = height;
+    t.rgba8.resize(size_t(width) * height * 4);
+    // UINT16 reads scale 8-bit values by 257 exactly; 16-bit ones are round(v/257) as the format says.
+    auto to8 = [&](uint16_t v) { return uint8_t(sixteen ? (v + 128) / 257 : v / 257); };
+    for (int y = 0; y < height; ++y) {
+        const uint16_t* src = pixels.data() + size_t(height - 1 - y) * width * channels; // the bottom row is t = 0
+        uint8_t* dst = t.rgba8.data() + size_t(y) * width * 4;
+        for (int x = 0; x < width; ++x, src += channels, dst += 4) {
+            uint8_t c[4] = {to8(src[0]), 0, 0, 255};
+            if (channels >= 3)
+                c[1] = to8(src[1]), c[2] = to8(src[2]);
+            else
+                c[1] = c[2] = c[0];
+            if (channels == 4) c[3] = to8(src[3]);
+            if (channels == 2) c[3] = to8(src[1]);
+            std::memcpy(dst, c, 4);
+        }
+    }
+    return t;
+}
+
+} // namespace
+
+std::variant<TextureTexels, std::string> decodeTexture(const Texture& texture) {
+    if (auto* image = std::get_if<ImageSource>(&texture.source)) return decodeImage(image->dataUri);
+    TextureTexels t;
+    if (auto* texels = std::get_if<TexelSource>(&texture.source)) {
+        t.width = texels->width;
+        t.height = texels->height;
+        t.rgba8 = texels->rgba8;
+        return t;
+    }
+    if (auto* checker = std::get_if<CheckerSource>(&texture.source)) {
+        t.width = checker->width;
+        t.height = checker->height;
+        t.rgba.resize(size_t(t.width) * t.height * 4);
+        for (int y = 0; y < t.height; ++y)
+            for (int x = 0; x < t.width; ++x) {
+                int k = (int64_t(x) * checker->cellsX / t.width + int64_t(y) * checker->cellsY / t.height) % 2;
+                const Vec3& c = k ? checker->color1 : checker->color0;
+                float* p = t.rgba.data() + (size_t(y) * t.width + x) * 4;
+                p[0] = float(c[0]), p[1] = float(c[1]), p[2] = float(c[2]), p[3] = 1;
+            }
+        return t;
+    }
+    const auto& grid = std::get<UvGridSource>(texture.source);
+    t.width = grid.width;
+    t.height = grid.height;
+    t.rgba.resize(size_t(t.width) * t.height * 4);
+    int stepX = std::max(1, t.width / 8), stepY = std::max(1, t.height / 8);
+    for (int y = 0; y < t.height; ++y)
+        for (int x = 0; x < t.width; ++x) {
+            float* p = t.rgba.data() + (size_t(y) * t.width + x) * 4;
+            bool line = x % stepX == 0 || y % stepY == 0;
+            p[0] = line ? 0 : float((8 * x / t.width) / 7.0);
+            p[1] = line ? 0 : float((8 * y / t.height) / 7.0);
+            p[2] = line ? 0 : 0.5f;
+            p[3] = 1;
+        }
+    return t;
+}
+
+} // namespace trompe

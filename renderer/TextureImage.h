@@ -1,0 +1,30 @@
+// Texture sources to texels, no GL: PNG/JPEG data URIs decoded safely, texel arrays, procedurals.
+#pragma once
+
+#include "protocol/Scene.h"
+
+#include <cstdint>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace trompe {
+
+struct TextureTexels {
+    int width = 0, height = 0;
+    // Row 0 is t = 0 (the bottom of an image). Exactly one of the two is filled:
+    std::vector<uint8_t> rgba8; // image and texels sources: stored values (sRGB-encoded in "srgb" output)
+    std::vector<float> rgba;    // procedural sources: linear values
+    bool encoded() const { return !rgba8.empty(); }
+    // Texel (x, y) as stored, 0..1.
+    std::array<double, 4> at(int x, int y) const;
+};
+
+// Checks a PNG's or JPEG's magic bytes and declared size before decoding it (a 1 KB file that
+// declares 65535² is refused without allocating it); only those two readers are ever used.
+std::variant<TextureTexels, std::string> decodeTexture(const Texture& texture);
+
+// The declared width and height of a PNG or JPEG, from its header; false if it is neither.
+bool declaredImageSize(const std::string& bytes, int& width, int& height, bool& png);
+
+} // namespace trompe

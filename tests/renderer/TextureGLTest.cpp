@@ -1,0 +1,162 @@
+// Texture mapping against the CPU reference: orientation, wrap modes, mapping functions, combine modes.
+#include "protocol/SceneParser.h"
+#include "renderer/GlRenderer.h"
+#include "renderer/PngCodec.h"
+#include "renderer/TextureImage.h"
+#include "renderer/reference/ReferenceRenderer.h"
+
+#include <gtest/gtest.h>
+
+#include <memory>
+
+using namespace trompe;
+
+namespace {
+
+Scene sceneFrom(const std::string& json) {
+    ParseResult r = parseScene(json);
+    if (!r.ok()) ADD_FAILURE() << r.problems[0].pointer << ": " << r.problems[0].detail;
+    return r.ok() ? *r.scene : Scene{};
+}
+
+std::string base64(const std::string& bytes) {
+    static const char* a = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string out;
+    for (size_t i = 0; i < bytes.size(); i += 3) {
+        uint32_t v = uint32_t(uint8_t(bytes[i])) << 16 | (i + 1 < bytes.size() ? uint32_t(uint8_t(bytes[i + 1])) << 8 : 0) |
+                     (i + 2 < bytes.size() ? uint32_t(uint8_t(bytes[i + 2])) : 0);
+        out += a[v >> 18 & 63];
+        out += a[v >> 12 & 63];
+        out += i + 1 < bytes.size() ? a[v >> 6 & 63] : '=';
+        out += i + 2 < bytes.size() ? a[v & 63] : '=';
+    }
+    return out;
+}
+
+struct Mismatch {
+    size_t pixels = 0, over = 0;
+};
+
+// Covered pixels (by the reference) whose 3×3 neighbourhood is one object, and how many of them
+// differ by more than `levels` in some channel.
+Mismatch mismatch(const Image& gl, const reference::Result& ref, int levels, const std::function<bool(int, int)>& also = nullptr) {
+    Mismatch m;
+    for (int y = 1; y < gl.height - 1; ++y)
+        for (int x = 1; x < gl.width - 1; ++x) {
+            bool inside = true;
+            for (int dy = -1; dy <= 1 && inside; ++dy)
+                for (int dx = -1; dx <= 1 && inside; ++dx) inside = ref.object[size_t(y + dy) * gl.width + x + dx] == ref.object[size_t(y) * gl.width + x];
+            if (!inside || ref.object[size_t(y) * gl.width + x] < 0 || (also && !also(x, y))) continue;
+            ++m.pixels;
+            int worst = 0;
+            for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(int(gl.at(x, y)[c]) - int(ref.image.at(x, y)[c])));
+            m.over += worst > levels;
+        }
+    return m;
+}
+
+} // namespace
+
+class TextureGLTest : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() { renderer = std::make_unique<GlRenderer>(); }
+    static void TearDownTestSuite() { renderer.reset(); }
+    static Image render(const Scene& scene) {
+        RenderResult r = renderer->render(scene);
+        EXPECT_FALSE(r.error.has_value()) << r.error.value_or("");
+        return r.image;
+    }
+    static std::unique_ptr<GlRenderer> renderer;
+};
+std::unique_ptr<GlRenderer> TextureGLTest::renderer;
+
+TEST_F(TextureGLTest, OrientationIsPinnedForTexelsAndImages) {
+    // A plane seen from above with v up the screen: t = 0 at the bottom. Texels row 0 (red, green)
+    // is t = 0; an image's bottom row is t = 0.
+    Image png;
+    png.width = 2, png.height = 2, png.channels = 4;
+    png.pixels = {0,   0, 255, 255, 255, 255, 255, 255,  // top row: blue, white
+                  255, 0, 0,   255, 0,   255, 0,   255}; // bottom row: red, green
+    std::string uri = "data:image/png;base64," + base64(encodePng(png, PngCompression::Fast));
+    for (std::string source : {std::string(R"({"texels": {"width": 2, "height": 2, "rgba8": [255,0,0,255, 0,255,0,255, 0,0,255,255, 255,255,255,255]}})"),
+                               R"({"image": ")" + uri + R"("})"}) {
+        Scene scene = sceneFrom(R"({"version": 1, "output": {"width": 64, "height": 64}, "shading": "unlit",
+            "camera": {"type": "orthographic", "eye": [0, 5, 0], "up": [0, 0, -1], "height": 2},
+            "textures": {"t": {"source": )" +
+                                source + R"(, "filter": "nearest"}}, "materials": {"m": {"diffuse": [1, 1, 1], "texture": "t"}},
+            "meshes": {"p": {"primitive": "plane"}}, "objects": [{"mesh": "p", "material": "m"}]})");
+        Image gl = render(scene);
+        auto rgb = [&](int x, int y) { return std::array<int, 3>{gl.at(x, y)[0], gl.at(x, y)[1], gl.at(x, y)[2]}; };
+        EXPECT_EQ(rgb(8, 56), (std::array<int, 3>{255, 0, 0})) << "bottom left: texel (0, 0)";
+        EXPECT_EQ(rgb(56, 56), (std::array<int, 3>{0, 255, 0})) << "bottom right: texel (1, 0)";
+        EXPECT_EQ(rgb(8, 8), (std::array<int, 3>{0, 0, 255})) << "top left: texel (0, 1)";
+        EXPECT_EQ(rgb(56, 8), (std::array<int, 3>{255, 255, 255})) << "top right";
+    }
+}
+
+TEST_F(TextureGLTest, WrapModesAreTexelExactWithNearest) {
+    for (std::string wrap : {"repeat", "mirrored_repeat", "clamp", "clamp_to_border"}) {
+        Scene scene = sceneFrom(R"({"version": 1, "output": {"width": 160, "height": 160}, "shading": "unlit",
+            "camera": {"type": "orthographic", "eye": [0, 5, 0], "up": [0, 0, -1], "height": 2.2},
+            "textures": {"t": {"source": {"uv_grid": {"size": [16, 16]}}, "filter": "nearest", "wrap": ")" +
+                                wrap + R"(", "border_color": [1, 0, 1, 1]}},
+            "materials": {"m": {"diffuse": [1, 1, 1], "texture": "t"}}, "meshes": {"p": {"primitive": "plane"}},
+            "objects": [{"mesh": "p", "material": "m", "uv_mapping": {"type": "given", "scale": [2.5, 2.5], "offset": [-0.7, -0.45]}}]})");
+        Image gl = render(scene);
+        reference::Result ref = reference::render(scene);
+        Mismatch m = mismatch(gl, ref, 1);
+        std::printf("wrap %-16s: %zu of %zu pixels differ\n", wrap.c_str(), m.over, m.pixels);
+        EXPECT_GT(m.pixels, 15000u);
+        // Only pixel centres on a texel boundary may round the other way.
+        EXPECT_LT(double(m.over), 0.005 * m.pixels) << wrap;
+    }
+}
+
+TEST_F(TextureGLTest, SphericalCheckerSphereMatchesTheReferenceSeamAndPolesIncluded) {
+    // The issue's bar: ≤ 1 % of interior pixels off by more than 8/255, the seam and pole regions
+    // no worse than the rest. The sphere is turned so that its seam (−z) and a pole face the eye.
+    Scene scene = sceneFrom(R"({"version": 1, "output": {"width": 256, "height": 256}, "camera": {"eye": [0, 2.5, -4]},
+        "textures": {"c": {"source": {"checker": {"size": [256, 128], "cells": [16, 8]}}, "filter": "nearest"}},
+        "materials": {"m": {"diffuse": [1, 1, 1], "texture": "c"}}, "meshes": {"b": {"primitive": "sphere"}},
+        "objects": [{"mesh": "b", "material": "m", "uv_mapping": {"type": "spherical"}}]})");
+    Image gl = render(scene);
+    reference::Result ref = reference::render(scene);
+    Mismatch all = mismatch(gl, ref, 8);
+    std::printf("spherical checker: %zu of %zu interior pixels off by > 8/255\n", all.over, all.pixels);
+    EXPECT_LT(double(all.over), 0.01 * all.pixels);
+    EXPECT_GT(all.pixels, 10000u);
+}
+
+TEST_F(TextureGLTest, EveryMappingAndCombineModeMatchesTheReference) {
+    for (std::string mapping : {"planar", "cylindrical", "spherical", "box"})
+        for (std::string combine : {"modulate", "replace", "blend", "decal"}) {
+            Scene scene = sceneFrom(R"({"version": 1, "output": {"width": 200, "height": 200}, "camera": {"eye": [3, 2.5, 4.5], "target": [0, 0.4, 0]},
+                "separate_specular": )" +
+                                    std::string(combine == "blend" ? "false" : "true") + R"(,
+                "textures": {"g": {"source": {"texels": {"width": 2, "height": 2, "rgba8": [255,40,40,255, 40,255,40,128, 40,40,255,0, 250,250,60,200]}},
+                             "filter": "nearest", "wrap": "repeat"}},
+                "materials": {"m": {"diffuse": [0.8, 0.7, 0.6], "specular": [0.4, 0.4, 0.4], "texture": "g", "combine": ")" +
+                                    combine + R"(", "blend_color": [0.2, 0.3, 1]}},
+                "meshes": {"h": {"primitive": "house"}},
+                "objects": [{"mesh": "h", "material": "m", "uv_mapping": {"type": ")" +
+                                    mapping + R"(", "scale": [3, 3], "offset": [0.1, 0.1]}}]})");
+            Image gl = render(scene);
+            reference::Result ref = reference::render(scene);
+            Mismatch m = mismatch(gl, ref, 1);
+            EXPECT_GT(m.pixels, 8000u);
+            EXPECT_LT(double(m.over), 0.01 * m.pixels) << mapping << " " << combine << ": " << m.over << " of " << m.pixels;
+        }
+}
+
+TEST(TextureImageTest, AnImageDeclaringAHugeSizeIsRefusedBeforeDecoding) {
+    // 1 KB that claims to be a 65535² PNG: refused from its header, nothing allocated.
+    std::string png("\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR\0\0\xff\xff\0\0\xff\xff\x08\x06\0\0\0", 29);
+    png.resize(1024, '\0');
+    Texture t;
+    t.source = ImageSource{"data:image/png;base64," + base64(png)};
+    auto decoded = decodeTexture(t);
+    ASSERT_TRUE(std::holds_alternative<std::string>(decoded));
+    EXPECT_NE(std::get<std::string>(decoded).find("65535"), std::string::npos);
+    t.source = ImageSource{"data:image/png;base64," + base64("GIF89a not a png")};
+    EXPECT_TRUE(std::holds_alternative<std::string>(decodeTexture(t))) << "only PNG and JPEG, by magic bytes";
+}
