@@ -5,6 +5,7 @@
 #include "renderer/TextureImage.h"
 #include "renderer/reference/ReferenceRenderer.h"
 
+#include <glm/glm.hpp>
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -122,9 +123,25 @@ TEST_F(TextureGLTest, SphericalCheckerSphereMatchesTheReferenceSeamAndPolesInclu
     Image gl = render(scene);
     reference::Result ref = reference::render(scene);
     Mismatch all = mismatch(gl, ref, 8);
-    std::printf("spherical checker: %zu of %zu interior pixels off by > 8/255\n", all.over, all.pixels);
+    // Where each pixel's ray meets the unit sphere (camera: eye (0, 2.5, −4) looking at the origin,
+    // fov 45°): the seam is the −z meridian (|x| small, z < 0), the pole the cap around +y.
+    glm::dvec3 eye(0, 2.5, -4), forward = glm::normalize(-eye), right = glm::normalize(glm::cross(forward, glm::dvec3(0, 1, 0))), up = glm::cross(right, forward);
+    double t = std::tan(22.5 * M_PI / 180);
+    auto hitAt = [&](int x, int y) {
+        glm::dvec3 d = glm::normalize(forward + right * (((2.0 * x + 1) / 256 - 1) * t) + up * ((1 - (2.0 * y + 1) / 256) * t));
+        double b = glm::dot(eye, d), c = glm::dot(eye, eye) - 1, disc = b * b - c;
+        return disc < 0 ? glm::dvec3(9) : eye + (-b - std::sqrt(disc)) * d;
+    };
+    Mismatch seam = mismatch(gl, ref, 8, [&](int x, int y) { glm::dvec3 p = hitAt(x, y); return std::fabs(p.x) < 0.15 && p.z < 0; });
+    Mismatch pole = mismatch(gl, ref, 8, [&](int x, int y) { return hitAt(x, y).y > 0.85 && hitAt(x, y).y < 2; });
+    std::printf("spherical checker: %zu of %zu interior pixels off by > 8/255; seam %zu of %zu; pole %zu of %zu\n", all.over, all.pixels, seam.over,
+                seam.pixels, pole.over, pole.pixels);
     EXPECT_LT(double(all.over), 0.01 * all.pixels);
     EXPECT_GT(all.pixels, 10000u);
+    EXPECT_GT(seam.pixels, 500u);
+    EXPECT_GT(pole.pixels, 500u);
+    EXPECT_LE(double(seam.over) / seam.pixels, std::max(0.01, 2.0 * all.over / all.pixels)) << "the seam is no worse than the rest";
+    EXPECT_LE(double(pole.over) / pole.pixels, std::max(0.01, 2.0 * all.over / all.pixels)) << "the poles are no worse than the rest";
 }
 
 TEST_F(TextureGLTest, EveryMappingAndCombineModeMatchesTheReference) {
@@ -159,4 +176,28 @@ TEST(TextureImageTest, AnImageDeclaringAHugeSizeIsRefusedBeforeDecoding) {
     EXPECT_NE(std::get<std::string>(decoded).find("65535"), std::string::npos);
     t.source = ImageSource{"data:image/png;base64," + base64("GIF89a not a png")};
     EXPECT_TRUE(std::holds_alternative<std::string>(decodeTexture(t))) << "only PNG and JPEG, by magic bytes";
+}
+
+TEST_F(TextureGLTest, TheSeamColumnLooksLikeAnyOtherWithMipmaps) {
+    // Trilinear filtering chooses its mip level from derivatives; u jumps from 1 to 0 at the seam,
+    // so naive derivatives pick the smallest mip there (a blurred strip). Turning the sphere by 45°
+    // (8 of 64 slices, 2 of 16 checker cells) leaves the image the same except where the seam is:
+    // seam-free derivatives must make the two renders agree everywhere.
+    auto scene = [&](double angle) {
+        return sceneFrom(R"({"version": 1, "output": {"width": 200, "height": 200}, "camera": {"eye": [0, 0.8, -4]},
+            "textures": {"c": {"source": {"checker": {"size": [512, 256], "cells": [16, 8]}}, "filter": "trilinear", "anisotropy": 1}},
+            "materials": {"m": {"diffuse": [1, 1, 1], "texture": "c"}}, "meshes": {"b": {"primitive": "sphere"}},
+            "objects": [{"mesh": "b", "material": "m", "uv_mapping": {"type": "spherical"}, "transform": {"rotate": {"axis": [0, 1, 0], "angle": )" +
+                         std::to_string(angle) + R"(}}}]})");
+    };
+    Image seamInView = render(scene(0)), seamAway = render(scene(45));
+    int worst = 0;
+    size_t over = 0;
+    for (size_t i = 0; i < seamInView.pixels.size(); ++i) {
+        int d = std::abs(int(seamInView.pixels[i]) - int(seamAway.pixels[i]));
+        worst = std::max(worst, d);
+        over += d > 2;
+    }
+    std::printf("seam in view vs turned away: max %d levels, %zu channel values differ by > 2\n", worst, over);
+    EXPECT_LT(over, 30u);
 }
