@@ -233,6 +233,16 @@ MeshData tessellate(const Primitive& p) {
 
 namespace {
 
+// A triangle corner's share of its vertex normal: 1 (uniform), the triangle's area, or the
+// corner's angle. `area2` is twice the area.
+double cornerWeightOf(NormalWeighting weighting, const D3 p[3], int c, double area2) {
+    if (weighting == NormalWeighting::Area) return area2 / 2;
+    if (weighting != NormalWeighting::Angle) return 1;
+    D3 e1 = sub(p[(c + 1) % 3], p[c]), e2 = sub(p[(c + 2) % 3], p[c]);
+    double l1 = norm(e1), l2 = norm(e2);
+    return (l1 > 0 && l2 > 0) ? std::acos(std::clamp(dot(e1, e2) / (l1 * l2), -1.0, 1.0)) : 0;
+}
+
 // Normals split at creases: each triangle corner averages (with the weighting) the faces around
 // its welded vertex whose normals are within `creaseDegrees` of its own face's; corners of one
 // vertex with different results become separate vertices.
@@ -249,13 +259,7 @@ void computeCreasedNormals(MeshData& mesh, NormalWeighting weighting, double cre
         if (!(area2 > 0) || !std::isfinite(area2)) continue;
         faceNormal[t] = {n[0] / area2, n[1] / area2, n[2] / area2};
         for (int c = 0; c < 3; ++c) {
-            double w = 1;
-            if (weighting == NormalWeighting::Area) w = area2 / 2;
-            if (weighting == NormalWeighting::Angle) {
-                D3 e1 = sub(p[(c + 1) % 3], p[c]), e2 = sub(p[(c + 2) % 3], p[c]);
-                double l1 = norm(e1), l2 = norm(e2);
-                w = (l1 > 0 && l2 > 0) ? std::acos(std::clamp(dot(e1, e2) / (l1 * l2), -1.0, 1.0)) : 0;
-            }
+            double w = cornerWeightOf(weighting, p, c, area2);
             cornerWeight[t][c] = w;
             cornersAt[weld[idx[c]]].push_back(3 * t + size_t(c));
         }
@@ -315,13 +319,7 @@ void computeNormals(MeshData& mesh, NormalWeighting weighting, double creaseDegr
         if (!(area2 > 0) || !std::isfinite(area2)) continue; // zero-area: no direction to give
         D3 unit{n[0] / area2, n[1] / area2, n[2] / area2};
         for (int c = 0; c < 3; ++c) {
-            double w = 1;
-            if (weighting == NormalWeighting::Area) w = area2 / 2;
-            if (weighting == NormalWeighting::Angle) {
-                D3 e1 = sub(p[(c + 1) % 3], p[c]), e2 = sub(p[(c + 2) % 3], p[c]);
-                double l1 = norm(e1), l2 = norm(e2);
-                w = (l1 > 0 && l2 > 0) ? std::acos(std::clamp(dot(e1, e2) / (l1 * l2), -1.0, 1.0)) : 0;
-            }
+            double w = cornerWeightOf(weighting, p, c, area2);
             uint32_t v = weld[idx[c]];
             for (int k = 0; k < 3; ++k) sum[v][k] += w * unit[k];
             if (norm(fallback[v]) == 0) fallback[v] = unit;

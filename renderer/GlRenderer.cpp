@@ -213,6 +213,23 @@ gl::Texture uploadTexture(const Texture& texture, const TextureTexels& texels, b
     return tex;
 }
 
+// One object's draw call, with its winding and culling.
+void draw(const GpuMesh& gpu, const Object& object, bool mirrored) {
+    // A mirroring transform turns the outside's counter-clockwise into clockwise.
+    glFrontFace(mirrored ? GL_CW : GL_CCW);
+    if (object.cull == Cull::None) {
+        glDisable(GL_CULL_FACE);
+    } else {
+        glEnable(GL_CULL_FACE);
+        glCullFace(object.cull == Cull::Back ? GL_BACK : GL_FRONT);
+    }
+    glBindVertexArray(gpu.vao.get());
+    if (gpu.indexed)
+        glDrawElements(GL_TRIANGLES, gpu.count, GL_UNSIGNED_INT, nullptr);
+    else
+        glDrawArrays(GL_TRIANGLES, 0, gpu.count);
+}
+
 bool isZero(const Vec3& v) {
     return v[0] == 0 && v[1] == 0 && v[2] == 0;
 }
@@ -493,19 +510,7 @@ RenderResult GlRenderer::render(const Scene& scene) {
                         glm::dvec3(frame.center[0] - o.mesh->origin[0], frame.center[1] - o.mesh->origin[1], frame.center[2] - o.mesh->origin[2]));
                 setVec3(id, p.mappingSize, glm::dvec3(frame.size[0], frame.size[1], frame.size[2]));
             }
-            // A mirroring transform turns the outside's counter-clockwise into clockwise.
-            glFrontFace(o.mirrored ? GL_CW : GL_CCW);
-            if (object.cull == Cull::None) {
-                glDisable(GL_CULL_FACE);
-            } else {
-                glEnable(GL_CULL_FACE);
-                glCullFace(object.cull == Cull::Back ? GL_BACK : GL_FRONT);
-            }
-            glBindVertexArray(gpu.vao.get());
-            if (gpu.indexed)
-                glDrawElements(GL_TRIANGLES, gpu.count, GL_UNSIGNED_INT, nullptr);
-            else
-                glDrawArrays(GL_TRIANGLES, 0, gpu.count);
+            draw(gpu, object, o.mirrored);
         }
         glBindVertexArray(0);
     }
@@ -552,17 +557,7 @@ RenderResult GlRenderer::render(const Scene& scene) {
             glm::mat4 modelFromEye(o.modelFromEye);
             glProgramUniformMatrix4fv(id, p.modelFromEye, 1, GL_FALSE, glm::value_ptr(modelFromEye));
             glProgramUniform1i(id, p.object, GLint(k + 1));
-            glFrontFace(o.mirrored ? GL_CW : GL_CCW);
-            if (object.cull == Cull::None)
-                glDisable(GL_CULL_FACE);
-            else
-                glEnable(GL_CULL_FACE), glCullFace(object.cull == Cull::Back ? GL_BACK : GL_FRONT);
-            const GpuMesh& gpu = gpuMeshes.at(meshKeyOf(o));
-            glBindVertexArray(gpu.vao.get());
-            if (gpu.indexed)
-                glDrawElements(GL_TRIANGLES, gpu.count, GL_UNSIGNED_INT, nullptr);
-            else
-                glDrawArrays(GL_TRIANGLES, 0, gpu.count);
+            draw(gpuMeshes.at(meshKeyOf(o)), object, o.mirrored);
         }
         glBindVertexArray(0);
         std::vector<float> depthRows(size_t(width) * height);

@@ -271,7 +271,8 @@ TEST(SceneParserTest, FormerlyUnsupportedFeaturesParse) {
     EXPECT_TRUE(parse(R"({"version": 1, "meshes": {"f": {"format": "obj", "data": "v 0 0 0"}}, "objects": [{"mesh": "f"}]})").ok())
         << "a file's content is checked when it is imported";
     expectProblem(R"({"version": 1, "meshes": {"f": {"format": "fbx", "data": ""}}, "objects": [{"mesh": "f"}]})", 422, "/meshes/f/format");
-    expectProblem(R"({"version": 1, "meshes": {"b": {"primitive": "sphere", "crease_angle": 190}}, "objects": [{"mesh": "b"}]})", 422, "/meshes/b/crease_angle");
+    expectProblem(R"({"version": 1, "meshes": {"b": {"primitive": "sphere", "crease_angle": 190}}, "objects": [{"mesh": "b"}]})", 422,
+                  "/meshes/b/crease_angle");
 }
 
 TEST(SceneParserTest, Textures) {
@@ -329,5 +330,7 @@ TEST(SceneParserTest, TriangleBudgetCountsEachVisibleMeshOnce) {
         "objects": [{"mesh": "b"}, {"mesh": "b"}, {"mesh": "b"}, {"mesh": "b"}, {"mesh": "b"}]})")
                     .ok());
     // An invisible object's mesh is not built.
-    EXPECT_TRUE(parseScene(R"({"version": 1, "meshes": {"b": {"primitive": "sphere", "slices": 4096, "stacks": 4096}}, "objects": [{"mesh": "b", "visible": false}]})").ok());
+    EXPECT_TRUE(
+        parseScene(R"({"version": 1, "meshes": {"b": {"primitive": "sphere", "slices": 4096, "stacks": 4096}}, "objects": [{"mesh": "b", "visible": false}]})")
+            .ok());
 }

@@ -1,12 +1,14 @@
 // Mesh files through Assimp: each format, node transforms, fan triangulation, and refusals.
 #include "renderer/MeshImport.h"
 #include "protocol/SceneParser.h"
+#include "support/SceneSupport.h"
 
 #include <gtest/gtest.h>
 
 #include <cstring>
 
 using namespace trompe;
+using trompe::testing::base64;
 
 namespace {
 
@@ -49,20 +51,6 @@ std::string binaryStl(int triangles) {
         s.append(2, '\0');
     }
     return s;
-}
-
-std::string base64(const std::string& bytes) {
-    static const char* a = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    std::string out;
-    for (size_t i = 0; i < bytes.size(); i += 3) {
-        uint32_t v = uint32_t(uint8_t(bytes[i])) << 16 | (i + 1 < bytes.size() ? uint32_t(uint8_t(bytes[i + 1])) << 8 : 0) |
-                     (i + 2 < bytes.size() ? uint32_t(uint8_t(bytes[i + 2])) : 0);
-        out += a[v >> 18 & 63];
-        out += a[v >> 12 & 63];
-        out += i + 1 < bytes.size() ? a[v >> 6 & 63] : '=';
-        out += i + 2 < bytes.size() ? a[v & 63] : '=';
-    }
-    return out;
 }
 
 } // namespace

@@ -6,6 +6,7 @@
 #include "renderer/PngCodec.h"
 #include "renderer/reference/ReferenceRenderer.h"
 #include "support/ImageCompare.h"
+#include "support/SceneSupport.h"
 
 #include <glm/glm.hpp>
 #include <gtest/gtest.h>
@@ -19,6 +20,8 @@
 using namespace trompe;
 using trompe::testing::compareRgb;
 using trompe::testing::ImageError;
+using trompe::testing::interiorOf;
+using trompe::testing::sceneFrom;
 
 namespace {
 
@@ -29,15 +32,6 @@ std::string readFile(const std::string& path) {
     return s.str();
 }
 
-Scene sceneFrom(const std::string& json) {
-    ParseResult r = parseScene(json);
-    if (!r.ok()) ADD_FAILURE() << json << "\n" << r.problems[0].pointer << ": " << r.problems[0].detail;
-    if (!r.ok()) return Scene{};
-    std::vector<Problem> problems = importMeshFiles(*r.scene);
-    if (!problems.empty()) ADD_FAILURE() << problems[0].pointer << ": " << problems[0].detail;
-    return *r.scene;
-}
-
 // A lit sphere filling most of a W×H view; `extra` is merged into the top level.
 std::string sphereScene(int width, int height, int slices, int stacks, const std::string& shading, const std::string& extra = "") {
     return R"({"version": 1, "output": {"width": )" + std::to_string(width) + R"(, "height": )" + std::to_string(height) +
@@ -45,24 +39,6 @@ std::string sphereScene(int width, int height, int slices, int stacks, const std
            R"(", "materials": {"red": {"diffuse": [0.8, 0.3, 0.3], "specular": [0.6, 0.6, 0.6], "shininess": 16}},
            "meshes": {"ball": {"primitive": "sphere", "slices": )" +
            std::to_string(slices) + R"(, "stacks": )" + std::to_string(stacks) + R"(}}, "objects": [{"mesh": "ball", "material": "red"}])" + extra + "}";
-}
-
-// Pixels whose 3×3 neighbourhood is covered by one triangle (or, analytic, one object): where the
-// format's Conformance paragraph applies.
-std::function<bool(int, int)> interiorOf(const reference::Result& ref, bool sameTriangle) {
-    return [&ref, sameTriangle](int x, int y) {
-        int W = ref.image.width, H = ref.image.height;
-        int64_t id = ref.triangle[size_t(y) * W + x];
-        if (id < 0) return false;
-        for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-                int qx = x + dx, qy = y + dy;
-                if (qx < 0 || qy < 0 || qx >= W || qy >= H) return false;
-                int64_t q = ref.triangle[size_t(qy) * W + qx];
-                if (q < 0 || (sameTriangle ? q != id : (q >> 32) != (id >> 32))) return false;
-            }
-        return true;
-    };
 }
 
 } // namespace

@@ -5,6 +5,7 @@
 #include "renderer/MeshImport.h"
 #include "renderer/reference/ReferenceRenderer.h"
 #include "support/ImageCompare.h"
+#include "support/SceneSupport.h"
 
 #include <gtest/gtest.h>
 
@@ -15,17 +16,10 @@
 using namespace trompe;
 using trompe::testing::compareRgb;
 using trompe::testing::ImageError;
+using trompe::testing::interiorOf;
+using trompe::testing::sceneFrom;
 
 namespace {
-
-Scene sceneFrom(const std::string& json) {
-    ParseResult r = parseScene(json);
-    if (!r.ok()) ADD_FAILURE() << json.substr(0, 300) << "\n" << r.problems[0].pointer << ": " << r.problems[0].detail;
-    if (!r.ok()) return Scene{};
-    std::vector<Problem> problems = importMeshFiles(*r.scene);
-    if (!problems.empty()) ADD_FAILURE() << problems[0].detail;
-    return *r.scene;
-}
 
 std::string num(double v) {
     std::ostringstream s;
@@ -36,23 +30,6 @@ std::string num(double v) {
 
 std::string vec(double x, double y, double z) {
     return "[" + num(x) + ", " + num(y) + ", " + num(z) + "]";
-}
-
-// Interior pixels by the reference: 3×3 neighbourhood on one triangle (or one analytic object).
-std::function<bool(int, int)> interiorOf(const reference::Result& ref, bool sameTriangle) {
-    return [&ref, sameTriangle](int x, int y) {
-        int W = ref.image.width, H = ref.image.height;
-        int64_t id = ref.triangle[size_t(y) * W + x];
-        if (id < 0) return false;
-        for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-                int qx = x + dx, qy = y + dy;
-                if (qx < 0 || qy < 0 || qx >= W || qy >= H) return false;
-                int64_t q = ref.triangle[size_t(qy) * W + qx];
-                if (q < 0 || (sameTriangle ? q != id : (q >> 32) != (id >> 32))) return false;
-            }
-        return true;
-    };
 }
 
 } // namespace

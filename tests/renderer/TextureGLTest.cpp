@@ -4,6 +4,7 @@
 #include "renderer/PngCodec.h"
 #include "renderer/TextureImage.h"
 #include "renderer/reference/ReferenceRenderer.h"
+#include "support/SceneSupport.h"
 
 #include <glm/glm.hpp>
 #include <gtest/gtest.h>
@@ -11,28 +12,10 @@
 #include <memory>
 
 using namespace trompe;
+using trompe::testing::base64;
+using trompe::testing::sceneFrom;
 
 namespace {
-
-Scene sceneFrom(const std::string& json) {
-    ParseResult r = parseScene(json);
-    if (!r.ok()) ADD_FAILURE() << r.problems[0].pointer << ": " << r.problems[0].detail;
-    return r.ok() ? *r.scene : Scene{};
-}
-
-std::string base64(const std::string& bytes) {
-    static const char* a = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    std::string out;
-    for (size_t i = 0; i < bytes.size(); i += 3) {
-        uint32_t v = uint32_t(uint8_t(bytes[i])) << 16 | (i + 1 < bytes.size() ? uint32_t(uint8_t(bytes[i + 1])) << 8 : 0) |
-                     (i + 2 < bytes.size() ? uint32_t(uint8_t(bytes[i + 2])) : 0);
-        out += a[v >> 18 & 63];
-        out += a[v >> 12 & 63];
-        out += i + 1 < bytes.size() ? a[v >> 6 & 63] : '=';
-        out += i + 2 < bytes.size() ? a[v & 63] : '=';
-    }
-    return out;
-}
 
 struct Mismatch {
     size_t pixels = 0, over = 0;
@@ -125,14 +108,18 @@ TEST_F(TextureGLTest, SphericalCheckerSphereMatchesTheReferenceSeamAndPolesInclu
     Mismatch all = mismatch(gl, ref, 8);
     // Where each pixel's ray meets the unit sphere (camera: eye (0, 2.5, −4) looking at the origin,
     // fov 45°): the seam is the −z meridian (|x| small, z < 0), the pole the cap around +y.
-    glm::dvec3 eye(0, 2.5, -4), forward = glm::normalize(-eye), right = glm::normalize(glm::cross(forward, glm::dvec3(0, 1, 0))), up = glm::cross(right, forward);
+    glm::dvec3 eye(0, 2.5, -4), forward = glm::normalize(-eye), right = glm::normalize(glm::cross(forward, glm::dvec3(0, 1, 0))),
+                                up = glm::cross(right, forward);
     double t = std::tan(22.5 * M_PI / 180);
     auto hitAt = [&](int x, int y) {
         glm::dvec3 d = glm::normalize(forward + right * (((2.0 * x + 1) / 256 - 1) * t) + up * ((1 - (2.0 * y + 1) / 256) * t));
         double b = glm::dot(eye, d), c = glm::dot(eye, eye) - 1, disc = b * b - c;
         return disc < 0 ? glm::dvec3(9) : eye + (-b - std::sqrt(disc)) * d;
     };
-    Mismatch seam = mismatch(gl, ref, 8, [&](int x, int y) { glm::dvec3 p = hitAt(x, y); return std::fabs(p.x) < 0.15 && p.z < 0; });
+    Mismatch seam = mismatch(gl, ref, 8, [&](int x, int y) {
+        glm::dvec3 p = hitAt(x, y);
+        return std::fabs(p.x) < 0.15 && p.z < 0;
+    });
     Mismatch pole = mismatch(gl, ref, 8, [&](int x, int y) { return hitAt(x, y).y > 0.85 && hitAt(x, y).y < 2; });
     std::printf("spherical checker: %zu of %zu interior pixels off by > 8/255; seam %zu of %zu; pole %zu of %zu\n", all.over, all.pixels, seam.over,
                 seam.pixels, pole.over, pole.pixels);
