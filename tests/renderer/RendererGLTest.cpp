@@ -5,6 +5,7 @@
 #include "renderer/MeshImport.h"
 #include "renderer/PngCodec.h"
 #include "renderer/reference/ReferenceRenderer.h"
+#include "support/GLFixture.h"
 #include "support/ImageCompare.h"
 #include "support/SceneSupport.h"
 
@@ -43,21 +44,7 @@ std::string sphereScene(int width, int height, int slices, int stacks, const std
 
 } // namespace
 
-class RendererGLTest : public ::testing::Test {
-protected:
-    static void SetUpTestSuite() { renderer = std::make_unique<GlRenderer>(); }
-    static void TearDownTestSuite() { renderer.reset(); }
-
-    static Image render(const Scene& scene) {
-        RenderResult r = renderer->render(scene);
-        EXPECT_FALSE(r.error.has_value()) << r.error.value_or("");
-        return r.image;
-    }
-
-    static std::unique_ptr<GlRenderer> renderer;
-};
-
-std::unique_ptr<GlRenderer> RendererGLTest::renderer;
+class RendererGLTest : public trompe::testing::GLFixture {};
 
 TEST_F(RendererGLTest, PhongSphereMatchesTheAnalyticReference) {
     // The bar: a Phong-shaded 128×64 sphere at ≥ 40 dB PSNR on interior pixels against an

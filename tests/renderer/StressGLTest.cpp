@@ -4,6 +4,7 @@
 #include "renderer/GlRenderer.h"
 #include "renderer/MeshImport.h"
 #include "renderer/reference/ReferenceRenderer.h"
+#include "support/GLFixture.h"
 #include "support/ImageCompare.h"
 #include "support/SceneSupport.h"
 
@@ -34,23 +35,7 @@ std::string vec(double x, double y, double z) {
 
 } // namespace
 
-class StressGLTest : public ::testing::Test {
-protected:
-    static void SetUpTestSuite() { renderer = std::make_unique<GlRenderer>(); }
-    static void TearDownTestSuite() { renderer.reset(); }
-
-    // Renders and asserts that no resolved value was NaN or infinite.
-    static Image render(const Scene& scene) {
-        RenderResult r = renderer->render(scene);
-        EXPECT_FALSE(r.error.has_value()) << r.error.value_or("");
-        EXPECT_EQ(r.nonFinitePixels, 0u) << "a pixel came from a NaN";
-        return r.image;
-    }
-
-    static std::unique_ptr<GlRenderer> renderer;
-};
-
-std::unique_ptr<GlRenderer> StressGLTest::renderer;
+class StressGLTest : public trompe::testing::GLFixture {};
 
 namespace {
 

@@ -4,6 +4,7 @@
 #include "renderer/PngCodec.h"
 #include "renderer/TextureImage.h"
 #include "renderer/reference/ReferenceRenderer.h"
+#include "support/GLFixture.h"
 #include "support/SceneSupport.h"
 
 #include <glm/glm.hpp>
@@ -41,18 +42,7 @@ Mismatch mismatch(const Image& gl, const reference::Result& ref, int levels, con
 
 } // namespace
 
-class TextureGLTest : public ::testing::Test {
-protected:
-    static void SetUpTestSuite() { renderer = std::make_unique<GlRenderer>(); }
-    static void TearDownTestSuite() { renderer.reset(); }
-    static Image render(const Scene& scene) {
-        RenderResult r = renderer->render(scene);
-        EXPECT_FALSE(r.error.has_value()) << r.error.value_or("");
-        return r.image;
-    }
-    static std::unique_ptr<GlRenderer> renderer;
-};
-std::unique_ptr<GlRenderer> TextureGLTest::renderer;
+class TextureGLTest : public trompe::testing::GLFixture {};
 
 TEST_F(TextureGLTest, OrientationIsPinnedForTexelsAndImages) {
     // A plane seen from above with v up the screen: t = 0 at the bottom. Texels row 0 (red, green)
