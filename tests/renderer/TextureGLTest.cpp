@@ -3,9 +3,12 @@
 #include "renderer/GlRenderer.h"
 #include "renderer/PngCodec.h"
 #include "renderer/TextureImage.h"
+
 #include "renderer/reference/ReferenceRenderer.h"
 #include "support/GLFixture.h"
 #include "support/SceneSupport.h"
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
 
 #include <glm/glm.hpp>
 #include <gtest/gtest.h>
@@ -177,4 +180,57 @@ TEST_F(TextureGLTest, TheSeamColumnLooksLikeAnyOtherWithMipmaps) {
     }
     std::printf("seam in view vs turned away: max %d levels, %zu channel values differ by > 2\n", worst, over);
     EXPECT_LT(over, 30u);
+}
+
+TEST(TextureImageTest, JpegAnd16BitPngDecodeToTheStoredValues) {
+    namespace OIIO = OIIO_NAMESPACE;
+    auto encode = [](const char* name, OIIO::TypeDesc type, const void* pixels, int channels, int w) {
+        std::vector<unsigned char> bytes;
+        OIIO::Filesystem::IOVecOutput proxy(bytes);
+        auto out = OIIO::ImageOutput::create(name, &proxy);
+        OIIO::ImageSpec spec(w, 1, channels, type);
+        spec.attribute("oiio:UnassociatedAlpha", 1);
+        if (std::string(name).find("jpg") != std::string::npos) spec.attribute("Compression", "jpeg:100");
+        out->open(name, spec);
+        out->write_image(type, pixels);
+        out->close();
+        return std::string(bytes.begin(), bytes.end());
+    };
+    const uint16_t sixteen[8] = {65535, 0, 32896, 65535, 257, 514, 771, 32767}; // 2×1 RGBA16
+    Texture t;
+    t.source = ImageSource{"data:image/png;base64," + base64(encode("x.png", OIIO::TypeDesc::UINT16, sixteen, 4, 2))};
+    auto png = decodeTexture(t);
+    ASSERT_TRUE(std::holds_alternative<TextureTexels>(png)) << std::get<std::string>(png);
+    const auto& p = std::get<TextureTexels>(png);
+    EXPECT_EQ(p.rgba8[0], 255);
+    EXPECT_EQ(p.rgba8[2], 128) << "round(32896/257)";
+    EXPECT_EQ(p.rgba8[4], 1);
+    EXPECT_EQ(p.rgba8[7], 127) << "round(32767/257)";
+    uint8_t rgb[48];
+    for (int i = 0; i < 16; ++i) rgb[3 * i] = 200, rgb[3 * i + 1] = 30, rgb[3 * i + 2] = 30;
+    t.source = ImageSource{"data:image/jpeg;base64," + base64(encode("x.jpg", OIIO::TypeDesc::UINT8, rgb, 3, 16))};
+    auto jpg = decodeTexture(t);
+    ASSERT_TRUE(std::holds_alternative<TextureTexels>(jpg)) << std::get<std::string>(jpg);
+    const auto& j = std::get<TextureTexels>(jpg);
+    EXPECT_EQ(j.width, 16);
+    EXPECT_EQ(j.rgba8[3], 255) << "opaque";
+    EXPECT_GT(j.rgba8[0], j.rgba8[2]) << "lossy, but red stays red";
+}
+
+TEST_F(TextureGLTest, TexturedGouraudFlatAndToonAndEveryCentreMatchTheReference) {
+    for (std::string mode : {"gouraud", "flat", "toon"})
+        for (std::string centre : {R"("bbox")", R"("centroid")", R"([0.2, 0.3, 0])"}) {
+            Scene scene = sceneFrom(R"({"version": 1, "output": {"width": 200, "height": 200}, "shading": ")" + mode + R"(",
+                "camera": {"eye": [3, 2.5, 4.5], "target": [0, 0.4, 0]},
+                "textures": {"g": {"source": {"checker": {"size": [64, 64], "cells": [4, 4], "colors": [[1, 1, 1], [0.2, 0.4, 0.9]]}}, "filter": "nearest"}},
+                "materials": {"m": {"diffuse": [0.8, 0.7, 0.6], "specular": [0.4, 0.4, 0.4], "texture": "g", "toon": {"outline_width": 0}}},
+                "meshes": {"h": {"primitive": "house"}},
+                "objects": [{"mesh": "h", "material": "m", "uv_mapping": {"type": "spherical", "center": )" +
+                                    centre + R"(, "offset": [0.01, 0.01]}}]})");
+            Image gl = render(scene);
+            reference::Result ref = reference::render(scene);
+            Mismatch m = mismatch(gl, ref, 1);
+            EXPECT_GT(m.pixels, 8000u);
+            EXPECT_LT(double(m.over), 0.01 * m.pixels) << mode << " centre " << centre << ": " << m.over << " of " << m.pixels;
+        }
 }
