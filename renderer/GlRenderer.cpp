@@ -172,6 +172,46 @@ GpuMesh upload(const MeshData& mesh, const Texturing& texturing) {
     return gpu;
 }
 
+// Whether any triangle of an object textured with `name` covers more texels than pixels, i.e. the
+// texture is minified there (conservative: triangles crossing the eye plane count as minified).
+bool isMinified(const Scene& scene, const FramePlan& plan, const std::string& name, const TextureTexels& texels, int width, int height) {
+    glm::dmat4 viewProjection = plan.projection * plan.viewRotation;
+    for (const PlannedObject& o : plan.objects) {
+        const Object& object = scene.objects[o.index];
+        if (scene.materialOf(object).texture != name) continue;
+        Texturing t = texturingOf(scene, o);
+        if (!t.textured) continue;
+        const MeshData& mesh = *o.mesh;
+        MappingFrame frame = mappingFrameOf(t.mapping, mesh);
+        glm::dmat4 toClip = viewProjection * o.modelFromEye;
+        double texelScale = texels.width * std::fabs(t.mapping.scale[0]) * texels.height * std::fabs(t.mapping.scale[1]);
+        for (size_t tri = 0; tri < mesh.triangleCount(); ++tri) {
+            glm::dvec2 screen[3], uv[3];
+            glm::dvec3 p[3];
+            for (int c = 0; c < 3; ++c) {
+                uint32_t v = mesh.indices[3 * tri + c];
+                p[c] = {mesh.positions[3 * v], mesh.positions[3 * v + 1], mesh.positions[3 * v + 2]};
+            }
+            glm::dvec3 n = glm::cross(p[1] - p[0], p[2] - p[0]);
+            for (int c = 0; c < 3; ++c) {
+                glm::dvec4 clip = toClip * glm::dvec4(p[c], 1.0);
+                if (clip.w <= 1e-12) return true;
+                screen[c] = {(clip.x / clip.w + 1) * width / 2, (clip.y / clip.w + 1) * height / 2};
+                uint32_t v = mesh.indices[3 * tri + c];
+                if (t.mapping.type == UvMappingType::Given) {
+                    uv[c] = {mesh.uvs[2 * v], mesh.uvs[2 * v + 1]};
+                } else {
+                    auto m = mapUv(t.mapping, frame, {p[c].x + mesh.origin[0], p[c].y + mesh.origin[1], p[c].z + mesh.origin[2]}, {n.x, n.y, n.z});
+                    uv[c] = {m[0], m[1]};
+                }
+            }
+            auto area = [](const glm::dvec2* q) { return std::fabs((q[1].x - q[0].x) * (q[2].y - q[0].y) - (q[2].x - q[0].x) * (q[1].y - q[0].y)) / 2; };
+            if (area(uv) * texelScale > area(screen)) return true;
+        }
+    }
+    return false;
+}
+
 GLenum wrapOf(Wrap w) {
     switch (w) {
     case Wrap::Repeat:
@@ -187,11 +227,13 @@ GLenum wrapOf(Wrap w) {
 }
 
 // A texture on the GPU: texels as stored (sRGB-decoded by GL in "srgb" output), its sampling state.
-gl::Texture uploadTexture(const Texture& texture, const TextureTexels& texels, bool srgbOutput) {
+gl::Texture uploadTexture(const Texture& texture, const TextureTexels& texels, bool srgbOutput, bool minified) {
     GLuint name = 0;
     glCreateTextures(GL_TEXTURE_2D, 1, &name);
     gl::Texture tex(name);
-    bool mips = texture.filter == Filter::Trilinear;
+    // Mipmaps only where the texture is minified somewhere; otherwise every lookup is a
+    // magnification (λ ≤ 0), for which trilinear is the linear filter on level 0 anyway.
+    bool mips = texture.filter == Filter::Trilinear && minified;
     GLsizei levels = mips ? GLsizei(std::floor(std::log2(std::max(texels.width, texels.height)))) + 1 : 1;
     GLenum format = texels.encoded() ? (srgbOutput ? GL_SRGB8_ALPHA8 : GL_RGBA8) : GL_RGBA16F;
     glTextureStorage2D(name, levels, format, texels.width, texels.height);
@@ -432,7 +474,10 @@ RenderResult GlRenderer::render(const Scene& scene) {
                     result.errorPointer = "/textures/" + escapePointerToken(*name) + "/source";
                     return result;
                 }
-                textures.emplace(*name, uploadTexture(scene.textures.at(*name), std::get<TextureTexels>(decoded), output.colorSpace == ColorSpace::Srgb));
+                const TextureTexels& texels = std::get<TextureTexels>(decoded);
+                bool minified = scene.textures.at(*name).filter == Filter::Trilinear && isMinified(scene, plan, *name, texels, width, height);
+                result.mipmappedTextures += minified;
+                textures.emplace(*name, uploadTexture(scene.textures.at(*name), texels, output.colorSpace == ColorSpace::Srgb, minified));
             }
             MeshKey key = meshKeyOf(o);
             if (!gpuMeshes.count(key)) gpuMeshes.emplace(key, upload(*o.mesh, t));

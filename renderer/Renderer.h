@@ -23,6 +23,7 @@ struct RenderResult {
     // Pixels whose resolved value was NaN or infinite (counted where colours are read back as
     // floats: sRGB output or a background alpha below 1). Tests assert it is 0.
     size_t nonFinitePixels = 0;
+    size_t mipmappedTextures = 0; // trilinear textures minified somewhere, which got mipmaps
 };
 
 class Renderer {

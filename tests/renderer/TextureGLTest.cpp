@@ -234,3 +234,26 @@ TEST_F(TextureGLTest, TexturedGouraudFlatAndToonAndEveryCentreMatchTheReference)
             EXPECT_LT(double(m.over), 0.01 * m.pixels) << mode << " centre " << centre << ": " << m.over << " of " << m.pixels;
         }
 }
+
+TEST_F(TextureGLTest, MipmapsAreBuiltOnlyForMinifiedTextures) {
+    auto scene = [&](double size, int texels) {
+        return sceneFrom(R"({"version": 1, "output": {"width": 128, "height": 128}, "shading": "unlit",
+            "camera": {"type": "orthographic", "eye": [0, 5, 0], "up": [0, 0, -1], "height": 2.2},
+            "textures": {"t": {"source": {"uv_grid": {"size": [)" +
+                         std::to_string(texels) + ", " + std::to_string(texels) + R"(]}}}},
+            "materials": {"m": {"diffuse": [1, 1, 1], "texture": "t"}}, "meshes": {"p": {"primitive": "plane", "size": )" +
+                         std::to_string(size) + R"(}},
+            "objects": [{"mesh": "p", "material": "m"}]})");
+    };
+    // 64 texels over ~116 pixels: magnified, no mipmaps; 1024 texels over ~116 or 12 pixels: minified.
+    RenderResult magnified = renderer->render(scene(2, 64));
+    RenderResult minified = renderer->render(scene(2, 1024));
+    RenderResult tiny = renderer->render(scene(0.2, 64));
+    EXPECT_EQ(magnified.mipmappedTextures, 0u);
+    EXPECT_EQ(minified.mipmappedTextures, 1u);
+    EXPECT_EQ(tiny.mipmappedTextures, 1u);
+    // Without mipmaps trilinear is the linear filter: the same bytes.
+    Scene linear = scene(2, 64);
+    linear.textures.at("t").filter = Filter::Linear;
+    EXPECT_EQ(render(linear).pixels, magnified.image.pixels);
+}
