@@ -137,18 +137,15 @@ std::variant<json, JsonSyntaxError> parseJson(std::string_view text) {
 
 class Problems {
 public:
-    void add(std::string pointer, std::string detail, bool unsupported = false) {
-        if (!unsupported) allUnsupported_ = false;
+    void add(std::string pointer, std::string detail) {
         if (list_.size() >= maxProblems) return;
         list_.push_back({std::move(pointer), std::move(detail)});
     }
     bool empty() const { return list_.empty(); }
     std::vector<Problem>& list() { return list_; }
-    bool allUnsupported() const { return allUnsupported_ && !list_.empty(); }
 
 private:
     std::vector<Problem> list_;
-    bool allUnsupported_ = true;
 };
 
 std::string join(const std::string& pointer, std::string_view key) {
@@ -1189,7 +1186,6 @@ ParseResult parseScene(std::string_view body) {
     }
     if (!p.empty()) {
         result.status = 422;
-        result.unsupported = p.allUnsupported();
         result.problems = std::move(p.list());
         std::vector<std::pair<std::vector<size_t>, Problem>> ordered;
         for (Problem& problem : result.problems) ordered.emplace_back(documentPosition(doc, problem.pointer), std::move(problem));

@@ -21,7 +21,6 @@ struct ParseResult {
     std::optional<Scene> scene;
     std::vector<Problem> problems;    // in document order
     std::optional<size_t> byteOffset; // 400 only: where the JSON went wrong
-    bool unsupported = false;         // every problem is a "not supported yet"
 
     bool ok() const { return status == 0; }
 };

@@ -21,8 +21,6 @@ JobResult failureOf(const ParseResult& parsed) {
     job.byteOffset = parsed.byteOffset;
     if (parsed.status == 400)
         job.title = "The body is not valid JSON";
-    else if (parsed.unsupported)
-        job.title = "The scene uses a feature this build does not support yet";
     else
         job.title = "The scene is not valid";
     return job;

@@ -22,16 +22,10 @@ using namespace trompe;
 using trompe::testing::compareRgb;
 using trompe::testing::ImageError;
 using trompe::testing::interiorOf;
+using trompe::testing::readFile;
 using trompe::testing::sceneFrom;
 
 namespace {
-
-std::string readFile(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
 
 // A lit sphere filling most of a W×H view; `extra` is merged into the top level.
 std::string sphereScene(int width, int height, int slices, int stacks, const std::string& shading, const std::string& extra = "") {

@@ -8,7 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <functional>
+#include <sstream>
 #include <string>
 
 namespace trompe::testing {
@@ -39,6 +41,13 @@ inline std::function<bool(int, int)> interiorOf(const reference::Result& ref, bo
             }
         return true;
     };
+}
+
+inline std::string readFile(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
 }
 
 inline std::string base64(const std::string& bytes) {
