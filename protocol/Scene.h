@@ -77,6 +77,13 @@ enum class Filter { Nearest, Linear, Trilinear };
 // A texture's texels before decoding: exactly one source.
 struct ImageSource {
     std::string dataUri; // data:image/png|jpeg;base64,...
+    std::string bytes;   // or the file's bytes, when an embedded source was resolved (renderer/MeshImport)
+};
+// The base-colour texture a mesh file carries (glTF baseColorTexture, OBJ/MTL map_Kd). Resolved
+// into an ImageSource when the mesh file is read; decoded by the same path as any image.
+struct EmbeddedSource {
+    std::string mesh;                    // a key of meshes, a gltf or obj file
+    std::optional<std::string> material; // the file's material; omitted: its only textured one
 };
 struct TexelSource {
     int width = 0, height = 0;
@@ -92,7 +99,7 @@ struct UvGridSource {
 };
 
 struct Texture {
-    std::variant<ImageSource, TexelSource, CheckerSource, UvGridSource> source;
+    std::variant<ImageSource, TexelSource, CheckerSource, UvGridSource, EmbeddedSource> source;
     Wrap wrapS = Wrap::Repeat, wrapT = Wrap::Repeat;
     Vec4 borderColor{0, 0, 0, 1};
     Filter filter = Filter::Trilinear;
@@ -141,6 +148,9 @@ enum class MeshFileFormat { Obj, Gltf, Ply, Stl };
 struct MeshFile {
     MeshFileFormat format = MeshFileFormat::Obj;
     std::string data;
+    // The files an OBJ names (mtllib, map_Kd), by the names it uses, each as data is: nothing
+    // else is ever opened.
+    std::map<std::string, std::string> files;
 };
 
 enum class NormalWeighting { Uniform, Area, Angle };
@@ -207,6 +217,7 @@ struct Limits {
     static constexpr size_t maxVertices = 16u << 20; // per inline mesh
     static constexpr size_t maxIndices = 48u << 20;  // per inline mesh
     static constexpr int maxTextures = 16;
+    static constexpr int maxMeshFiles = 64; // files beside one OBJ
     static constexpr int maxTextureSide = 4096;
     static constexpr size_t maxTextureBytes = 64u << 20;   // decoded RGBA8
     static constexpr size_t maxSceneTriangles = 16u << 20; // distinct visible meshes, ~1.5 GB peak per worker

@@ -546,15 +546,34 @@ bool readSize(ObjectReader& r, const char* key, int& width, int& height) {
     return ok;
 }
 
-void readTexture(Problems& p, const json& v, const std::string& ptr, Texture& out) {
+void readTexture(Problems& p, const json& v, const std::string& ptr, const json* meshes, Texture& out) {
     ObjectReader r(p, v, ptr, {"source", "wrap", "border_color", "filter", "anisotropy"});
     if (!r.ok()) return;
     if (r.require("source")) {
         const json& s = r.get("source");
         std::string sp = r.at("source");
-        if (!s.is_object() || s.size() != 1 || !(s.contains("image") || s.contains("texels") || s.contains("checker") || s.contains("uv_grid"))) {
-            ObjectReader check(p, s, sp, {"image", "texels", "checker", "uv_grid"});
-            if (check.ok()) p.add(sp, place(sp) + " must have exactly one of \"image\", \"texels\", \"checker\", \"uv_grid\"");
+        if (!s.is_object() || s.size() != 1 ||
+            !(s.contains("image") || s.contains("texels") || s.contains("checker") || s.contains("uv_grid") || s.contains("embedded"))) {
+            ObjectReader check(p, s, sp, {"image", "texels", "checker", "uv_grid", "embedded"});
+            if (check.ok()) p.add(sp, place(sp) + " must have exactly one of \"image\", \"texels\", \"checker\", \"uv_grid\", \"embedded\"");
+        } else if (s.contains("embedded")) {
+            ObjectReader sr(p, s, sp, {"embedded"});
+            ObjectReader er(p, sr.get("embedded"), sr.at("embedded"), {"mesh", "material"});
+            EmbeddedSource embedded;
+            if (er.ok()) {
+                if (er.require("mesh") && er.string("mesh", embedded.mesh)) {
+                    const json* mesh = meshes && meshes->is_object() && meshes->contains(embedded.mesh) ? &(*meshes)[embedded.mesh] : nullptr;
+                    const json* format = mesh && mesh->is_object() && mesh->contains("format") ? &(*mesh)["format"] : nullptr;
+                    if (!mesh)
+                        p.add(er.at("mesh"), place(er.at("mesh")) + ": no mesh named \"" + embedded.mesh + "\" in meshes");
+                    else if (!format || !(*format == "gltf" || *format == "obj"))
+                        p.add(er.at("mesh"), place(er.at("mesh")) + ": meshes/" + embedded.mesh +
+                                                 " must be a gltf or obj file (only those carry textures)");
+                }
+                std::string material;
+                if (er.string("material", material)) embedded.material = material;
+            }
+            out.source = std::move(embedded);
         } else if (s.contains("image")) {
             ObjectReader sr(p, s, sp, {"image"});
             ImageSource image;
@@ -818,7 +837,7 @@ void readMesh(Problems& p, const json& v, const std::string& ptr, Mesh& out) {
         readPrimitive(p, v, ptr, prim);
         out.source = prim;
     } else if (v.contains("format") || v.contains("data")) {
-        ObjectReader r(p, v, ptr, {"format", "data", "compute_normals", "normal_weighting", "crease_angle"});
+        ObjectReader r(p, v, ptr, {"format", "data", "files", "compute_normals", "normal_weighting", "crease_angle"});
         MeshFile file;
         // The file's content is read and checked when the scene is rendered (renderer/MeshImport).
         if (r.require("format"))
@@ -826,6 +845,27 @@ void readMesh(Problems& p, const json& v, const std::string& ptr, Mesh& out) {
                 "format", file.format,
                 {{"obj", MeshFileFormat::Obj}, {"gltf", MeshFileFormat::Gltf}, {"ply", MeshFileFormat::Ply}, {"stl", MeshFileFormat::Stl}});
         if (r.require("data")) r.string("data", file.data);
+        if (r.has("files")) {
+            const json& files = r.get("files");
+            if (file.format != MeshFileFormat::Obj) {
+                p.add(r.at("files"), place(r.at("files")) + " is for obj files only (a .glb embeds its buffers and images)");
+            } else if (!files.is_object()) {
+                p.add(r.at("files"), place(r.at("files")) + " must be an object of file names to contents, not " + std::string(typeName(files)));
+            } else if (files.size() > size_t(Limits::maxMeshFiles)) {
+                p.add(r.at("files"), place(r.at("files")) + ": " + std::to_string(files.size()) + " files, at most " +
+                                         std::to_string(Limits::maxMeshFiles) + " allowed");
+            } else {
+                for (auto& [name, content] : files.items()) {
+                    std::string at = join(r.at("files"), name);
+                    if (name.empty())
+                        p.add(at, place(at) + ": a file name must not be empty");
+                    else if (!content.is_string())
+                        p.add(at, place(at) + " must be a string (a data URI or the file's text), not " + std::string(typeName(content)));
+                    else
+                        file.files[name] = content.get<std::string>();
+                }
+            }
+        }
         out.source = std::move(file);
     } else {
         ObjectReader r(p, v, ptr, {"positions", "indices", "normals", "uvs", "colors", "compute_normals", "normal_weighting", "crease_angle"});
@@ -1139,7 +1179,8 @@ ParseResult parseScene(std::string_view body) {
             } else {
                 if (textures->size() > size_t(Limits::maxTextures))
                     p.add("/textures", "textures: " + std::to_string(textures->size()) + " textures, at most 16 allowed");
-                for (auto& [name, value] : textures->items()) readTexture(p, value, join("/textures", name), scene.textures[name]);
+                const json* meshes = top.has("meshes") ? &top.get("meshes") : nullptr;
+                for (auto& [name, value] : textures->items()) readTexture(p, value, join("/textures", name), meshes, scene.textures[name]);
             }
         }
 

@@ -1,7 +1,10 @@
 #include "MeshImport.h"
 
 #include <assimp/DefaultLogger.hpp>
+#include <assimp/IOSystem.hpp>
 #include <assimp/Importer.hpp>
+#include <assimp/MemoryIOWrapper.h>
+#include <assimp/material.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
@@ -9,6 +12,8 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <map>
+#include <set>
 #include <string_view>
 
 namespace trompe {
@@ -24,7 +29,7 @@ int base64Value(unsigned char c) {
     return -1;
 }
 
-const char* hintOf(MeshFileFormat format) {
+const char* extensionOf(MeshFileFormat format) {
     switch (format) {
     case MeshFileFormat::Obj:
         return "obj";
@@ -42,10 +47,89 @@ struct ImportError {
     std::string reason;
 };
 
+// Serves Assimp the mesh file itself and the files the scene gives beside it, nothing else: no
+// path on this machine is ever opened (Assimp's own memory reader falls back to the file system,
+// so an OBJ's `mtllib /etc/passwd` would be read). Names are matched as the file writes them,
+// less a leading "./".
+class EmbeddedFiles final : public Assimp::IOSystem {
+public:
+    explicit EmbeddedFiles(const std::map<std::string, std::string>& files) : files_(files) {}
+
+    const std::string* find(std::string_view name) const {
+        while (name.rfind("./", 0) == 0) name.remove_prefix(2);
+        auto it = files_.find(std::string(name));
+        return it == files_.end() ? nullptr : &it->second;
+    }
+    bool Exists(const char* name) const override { return find(name) != nullptr; }
+    char getOsSeparator() const override { return '/'; }
+    Assimp::IOStream* Open(const char* name, const char* mode) override {
+        const std::string* bytes = find(name);
+        if (!bytes || std::strpbrk(mode, "wa+")) return nullptr;
+        return new Assimp::MemoryIOStream(reinterpret_cast<const uint8_t*>(bytes->data()), bytes->size());
+    }
+    void Close(Assimp::IOStream* stream) override { delete stream; }
+
+private:
+    const std::map<std::string, std::string>& files_;
+};
+
+// A material of the file and its base-colour texture's bytes, or why there are none.
+struct FileMaterial {
+    std::string name;
+    bool textured = false;
+    std::string image;   // the image file's bytes
+    std::string problem; // textured but unusable: why
+};
+
+struct ImportedFile {
+    InlineMesh mesh;
+    std::vector<FileMaterial> materials; // only when asked for
+};
+
+std::vector<FileMaterial> materialsOf(const aiScene& s, MeshFileFormat format, const EmbeddedFiles& files) {
+    std::vector<FileMaterial> out;
+    for (unsigned m = 0; m < s.mNumMaterials; ++m) {
+        const aiMaterial& material = *s.mMaterials[m];
+        FileMaterial fm;
+        fm.name = material.GetName().C_Str();
+        aiTextureType type = material.GetTextureCount(aiTextureType_DIFFUSE) > 0 ? aiTextureType_DIFFUSE : aiTextureType_BASE_COLOR;
+        aiString path;
+        unsigned uvIndex = 0;
+        if (material.GetTextureCount(type) == 0 || material.GetTexture(type, 0, &path, nullptr, &uvIndex) != aiReturn_SUCCESS) {
+            out.push_back(fm);
+            continue;
+        }
+        fm.textured = true;
+        std::string name = path.C_Str();
+        if (uvIndex != 0) {
+            fm.problem = "its texture uses texture coordinate set " + std::to_string(uvIndex) + "; only the first set is imported";
+        } else if (format == MeshFileFormat::Gltf) {
+            const aiTexture* embedded = name.rfind('*', 0) == 0 ? s.GetEmbeddedTexture(name.c_str()) : nullptr;
+            if (!embedded)
+                fm.problem = "its texture image \"" + name + "\" is not embedded in the .glb (no file or URL is fetched)";
+            else if (embedded->mHeight != 0)
+                fm.problem = "its embedded texture is not a PNG or JPEG file";
+            else
+                fm.image.assign(reinterpret_cast<const char*>(embedded->pcData), embedded->mWidth);
+        } else if (const std::string* bytes = files.find(name)) {
+            fm.image = *bytes;
+        } else {
+            fm.problem = "its map_Kd image \"" + name + "\" is not among the mesh's files (no file or URL is fetched)";
+        }
+        out.push_back(fm);
+    }
+    return out;
+}
+
 // Flattens the file's node hierarchy into one triangle list (polygons fan-triangulated), in the
 // file's object space with node transforms applied.
-std::variant<InlineMesh, ImportError> import(const MeshFile& file) {
-    std::string bytes;
+std::variant<ImportedFile, ImportError> import(const MeshFile& file, bool wantMaterials) {
+    // The file itself and the files beside it, decoded, under the names the file uses.
+    std::map<std::string, std::string> files;
+    for (const auto& [name, data] : file.files)
+        if (!decodeDataUri(data, files[name])) return ImportError{"files/" + name + " is not a valid base64 data URI"};
+    const std::string mainName = std::string("<trompe mesh>.") + extensionOf(file.format);
+    std::string& bytes = files[mainName];
     if (!decodeDataUri(file.data, bytes)) return ImportError{"data is not a valid base64 data URI"};
     if (bytes.empty()) return ImportError{"the file is empty"};
     // Assimp 5.2.5's PLY reader never returns on a header without end_header (it spins at 100%
@@ -56,13 +140,17 @@ std::variant<InlineMesh, ImportError> import(const MeshFile& file) {
         if (head.find("end_header") == std::string_view::npos) return ImportError{"the PLY header has no end_header (in its first 64 KiB)"};
     }
     Assimp::Importer importer;
+    auto* io = new EmbeddedFiles(files); // the importer owns it
+    importer.SetIOHandler(io);
     // Only what the format page asks for; no triangulation (we fan ourselves, as the page says),
     // no vertex joining (indices stay the file's), no normal generation (ours never gives NaN).
-    const aiScene* s = importer.ReadFileFromMemory(bytes.data(), bytes.size(), aiProcess_ValidateDataStructure, hintOf(file.format));
+    const aiScene* s = importer.ReadFile(mainName, aiProcess_ValidateDataStructure);
     if (!s || !s->mRootNode) return ImportError{std::string("the file could not be read: ") + importer.GetErrorString()};
     if (s->mFlags & AI_SCENE_FLAGS_INCOMPLETE) return ImportError{std::string("the file is incomplete: ") + importer.GetErrorString()};
 
-    InlineMesh out;
+    ImportedFile imported;
+    if (wantMaterials) imported.materials = materialsOf(*s, file.format, *io);
+    InlineMesh& out = imported.mesh;
     bool allNormals = true, allUvs = true, anyColors = false;
     std::function<void(const aiNode*)> countAttributes = [&](const aiNode* node) {
         for (unsigned m = 0; m < node->mNumMeshes; ++m) {
@@ -132,7 +220,39 @@ std::variant<InlineMesh, ImportError> import(const MeshFile& file) {
     for (float& u : out.uvs)
         if (!std::isfinite(u)) return ImportError{"the file has a non-finite texture coordinate"};
     for (float& c : out.colors) c = std::isfinite(c) ? std::clamp(c, 0.0f, 1.0f) : 1.0f;
-    return out;
+    return imported;
+}
+
+// The embedded source's image, chosen among the file's materials, or a problem.
+std::optional<Problem> resolve(const std::string& textureName, const EmbeddedSource& source, const std::vector<FileMaterial>& materials,
+                               ImageSource& image) {
+    std::string at = "/textures/" + escapePointerToken(textureName) + "/source/embedded";
+    std::string where = "textures/" + textureName + ": meshes/" + source.mesh;
+    std::vector<const FileMaterial*> textured;
+    std::string names;
+    for (const FileMaterial& m : materials) {
+        if (m.textured) textured.push_back(&m);
+        names += (names.empty() ? "\"" : ", \"") + m.name + "\"";
+    }
+    const FileMaterial* chosen = nullptr;
+    if (source.material) {
+        for (const FileMaterial& m : materials)
+            if (m.name == *source.material) chosen = &m;
+        if (!chosen) return Problem{at + "/material", where + " has no material named \"" + *source.material + "\" (it has " + names + ")"};
+        if (!chosen->textured)
+            return Problem{at + "/material", where + ": material \"" + chosen->name + "\" has no base-colour texture (glTF baseColorTexture, MTL map_Kd)"};
+    } else if (textured.empty()) {
+        return Problem{at + "/mesh", where + " has no material with a base-colour texture (glTF baseColorTexture, MTL map_Kd)"};
+    } else if (textured.size() > 1) {
+        std::string list;
+        for (const FileMaterial* m : textured) list += (list.empty() ? "\"" : ", \"") + m->name + "\"";
+        return Problem{at, where + " has " + std::to_string(textured.size()) + " textured materials (" + list + "): name one in \"material\""};
+    } else {
+        chosen = textured.front();
+    }
+    if (!chosen->problem.empty()) return Problem{at, where + ": material \"" + chosen->name + "\": " + chosen->problem};
+    image = ImageSource{"", chosen->image};
+    return std::nullopt;
 }
 
 } // namespace
@@ -166,15 +286,28 @@ bool decodeDataUri(const std::string& data, std::string& bytes) {
 
 std::vector<Problem> importMeshFiles(Scene& scene) {
     std::vector<Problem> problems;
+    std::set<std::string> texturing; // meshes whose materials a texture asks for
+    for (const auto& [_, texture] : scene.textures)
+        if (auto* embedded = std::get_if<EmbeddedSource>(&texture.source)) texturing.insert(embedded->mesh);
     for (auto& [name, mesh] : scene.meshes) {
         auto* file = std::get_if<MeshFile>(&mesh.source);
         if (!file) continue;
-        auto result = import(*file);
+        auto result = import(*file, texturing.count(name) > 0);
         if (auto* error = std::get_if<ImportError>(&result)) {
             problems.push_back({"/meshes/" + escapePointerToken(name) + "/data", "meshes/" + name + ": " + error->reason});
             continue;
         }
-        mesh.source = std::move(std::get<InlineMesh>(result));
+        auto& imported = std::get<ImportedFile>(result);
+        for (auto& [textureName, texture] : scene.textures) {
+            auto* embedded = std::get_if<EmbeddedSource>(&texture.source);
+            if (!embedded || embedded->mesh != name) continue;
+            ImageSource image;
+            if (auto problem = resolve(textureName, *embedded, imported.materials, image))
+                problems.push_back(std::move(*problem));
+            else
+                texture.source = std::move(image);
+        }
+        mesh.source = std::move(imported.mesh);
     }
     return problems;
 }

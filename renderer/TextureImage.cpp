@@ -52,9 +52,10 @@ bool declaredImageSize(const std::string& b, int& width, int& height, bool& png)
 
 namespace {
 
-std::variant<TextureTexels, std::string> decodeImage(const std::string& dataUri) {
-    std::string bytes;
-    if (!decodeDataUri(dataUri, bytes)) return std::string("the image is not valid base64");
+std::variant<TextureTexels, std::string> decodeImage(const ImageSource& source) {
+    std::string decoded;
+    if (source.bytes.empty() && !decodeDataUri(source.dataUri, decoded)) return std::string("the image is not valid base64");
+    const std::string& bytes = source.bytes.empty() ? decoded : source.bytes;
     int width = 0, height = 0;
     bool png = false;
     if (!declaredImageSize(bytes, width, height, png)) return std::string("the image is neither a PNG nor a JPEG (by its magic bytes and header)");
@@ -103,7 +104,9 @@ std::variant<TextureTexels, std::string> decodeImage(const std::string& dataUri)
 } // namespace
 
 std::variant<TextureTexels, std::string> decodeTexture(const Texture& texture) {
-    if (auto* image = std::get_if<ImageSource>(&texture.source)) return decodeImage(image->dataUri);
+    if (auto* image = std::get_if<ImageSource>(&texture.source)) return decodeImage(*image);
+    if (std::holds_alternative<EmbeddedSource>(texture.source))
+        return std::string("the mesh file's texture was not read (importMeshFiles resolves embedded sources)");
     TextureTexels t;
     if (auto* texels = std::get_if<TexelSource>(&texture.source)) {
         t.width = texels->width;

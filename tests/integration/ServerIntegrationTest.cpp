@@ -227,6 +227,13 @@ TEST_F(ServerIntegrationTest, ErrorStatusesAreProblemJsonWithPointers) {
     Response badFile = post(port, R"({"version": 1, "meshes": {"b": {"format": "obj", "data": "v 0 0 0\n"}}, "objects": [{"mesh": "b"}]})");
     EXPECT_EQ(badFile.result_int(), 422);
     EXPECT_EQ(problemOf(badFile)["pointer"], "/meshes/b/data");
+    // A texture embedded in an OBJ whose MTL names an image the mesh's files lack: 422 at the source.
+    Response missingImage = post(port, R"({"version": 1, "textures": {"c": {"source": {"embedded": {"mesh": "b"}}}},
+        "materials": {"m": {"texture": "c"}}, "objects": [{"mesh": "b", "material": "m"}],
+        "meshes": {"b": {"format": "obj", "data": "mtllib b.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nusemtl w\nf 1/1 2/2 3/3\n",
+                         "files": {"b.mtl": "newmtl w\nmap_Kd w.png\n"}}}})");
+    EXPECT_EQ(missingImage.result_int(), 422);
+    EXPECT_EQ(problemOf(missingImage)["pointer"], "/textures/c/source/embedded");
     EXPECT_EQ(post(port, smallScene(8)).result_int(), 200);
     EXPECT_EQ(post(port, "{}", {{"Content-Type", "text/plain"}}).result_int(), 415);
     EXPECT_EQ(post(port, smallScene(8), {{"Accept", "text/html"}}).result_int(), 406);

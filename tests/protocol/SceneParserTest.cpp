@@ -334,3 +334,27 @@ TEST(SceneParserTest, TriangleBudgetCountsEachVisibleMeshOnce) {
         parseScene(R"({"version": 1, "meshes": {"b": {"primitive": "sphere", "slices": 4096, "stacks": 4096}}, "objects": [{"mesh": "b", "visible": false}]})")
             .ok());
 }
+
+TEST(SceneParserTest, EmbeddedTextureSourcesAndMeshFilesAreChecked) {
+    auto scene = [](const std::string& mesh, const std::string& source) {
+        return R"({"version": 1, "meshes": {"m": )" + mesh + R"(, "ball": {"primitive": "sphere"}}, "textures": {"t": {"source": {"embedded": )" + source +
+               R"(}}}, "objects": [{"mesh": "ball"}]})";
+    };
+    const std::string obj = R"({"format": "obj", "data": "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "files": {"a.mtl": "newmtl x\n"}})";
+    ParseResult ok = parse(scene(obj, R"({"mesh": "m", "material": "x"})"));
+    ASSERT_TRUE(ok.ok()) << ok.problems[0].pointer << ": " << ok.problems[0].detail;
+    const auto& source = std::get<EmbeddedSource>(ok.scene->textures.at("t").source);
+    EXPECT_EQ(source.mesh, "m");
+    EXPECT_EQ(source.material, "x");
+    EXPECT_EQ(std::get<MeshFile>(ok.scene->meshes.at("m").source).files.at("a.mtl"), "newmtl x\n");
+
+    expectProblem(scene(obj, R"({"mesh": "nowhere"})"), 422, "/textures/t/source/embedded/mesh");
+    expectProblem(scene(obj, R"({"mesh": "ball"})"), 422, "/textures/t/source/embedded/mesh"); // a primitive carries no texture
+    expectProblem(scene(obj, R"({"material": "x"})"), 422, "/textures/t/source/embedded");
+    expectProblem(scene(obj, R"({"mesh": "m", "uv": 1})"), 422, "/textures/t/source/embedded/uv");
+    expectProblem(scene(obj, R"({"mesh": "m", "material": 2})"), 422, "/textures/t/source/embedded/material");
+    expectProblem(scene(R"({"format": "gltf", "data": "x", "files": {}})", R"({"mesh": "m"})"), 422, "/meshes/m/files");
+    expectProblem(scene(R"({"format": "obj", "data": "x", "files": {"a.mtl": 5}})", R"({"mesh": "m"})"), 422, "/meshes/m/files/a.mtl");
+    expectProblem(scene(R"({"format": "obj", "data": "x", "files": {"": "x"}})", R"({"mesh": "m"})"), 422, "/meshes/m/files/");
+    expectProblem(scene(R"({"format": "obj", "data": "x", "files": []})", R"({"mesh": "m"})"), 422, "/meshes/m/files");
+}

@@ -27,6 +27,19 @@ def mesh(m):
     return {"version": 1, "meshes": {"b": m}, "objects": [{"mesh": "b"}]}
 
 
+QUAD_OBJ = "mtllib q.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nusemtl paint\nf 1/1 2/2 3/3\n"
+# A 1×1 PNG (the import copies its bytes; decoding is the renderer's).
+ONE_PIXEL_PNG = "data:image/png;base64,iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAIAAACQd1PeAAAADElEQVR4nGP4z8AAAAMBAQDJ/pLvAAAAAElFTkSuQmCC"
+
+
+def textured(files, source=None, fmt="obj"):
+    m = {"format": fmt, "data": QUAD_OBJ}
+    if files is not None:
+        m["files"] = files
+    return {"version": 1, "meshes": {"b": m}, "objects": [{"mesh": "b", "material": "m"}], "materials": {"m": {"texture": "t"}},
+            "textures": {"t": {"source": {"embedded": source or {"mesh": "b"}}}}}
+
+
 def obj(**o):
     return {"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [dict(mesh="b", **o)]}
 
@@ -61,6 +74,8 @@ VALID = [
                     "t": {"source": {"texels": {"width": 1, "height": 1, "rgba8": [1, 2, 3, 4]}}, "wrap": "clamp_to_border", "border_color": [1, 0, 0, 1]}},
           materials={"m": {"texture": "c", "combine": "blend"}}),
     scene(textures={"g": {"source": {"uv_grid": {"size": [32, 32]}}}}),
+    textured({"q.mtl": "newmtl paint\nmap_Kd p.png\n", "p.png": ONE_PIXEL_PNG}),
+    textured({"q.mtl": "newmtl paint\nmap_Kd p.png\n", "p.png": ONE_PIXEL_PNG}, {"mesh": "b", "material": "paint"}),
 ]
 
 INVALID = [
@@ -108,6 +123,11 @@ INVALID = [
     scene(textures={"t": {"source": {"image": "file:///etc/passwd"}}}),
     scene(textures={"t": {"source": {"uv_grid": {}}, "anisotropy": 17}}),
     scene(textures={"t": {"wrap": "repeat"}}),
+    textured({"q.mtl": 5}),
+    textured({"": "x"}),
+    textured({"q.mtl": "newmtl paint\nmap_Kd p.png\n", "p.png": ONE_PIXEL_PNG}, {"mesh": "b", "uv": 1}),
+    textured({"q.mtl": "newmtl paint\nmap_Kd p.png\n", "p.png": ONE_PIXEL_PNG}, {"material": "paint"}),
+    textured([]),
 ]
 
 # The parser's alone: the schema accepts these.
@@ -127,6 +147,11 @@ NOT_IN_SCHEMA = [
     obj(transform={"scale": [1, 0, 1]}),
     scene(textures={"t": {"source": {"texels": {"width": 2, "height": 2, "rgba8": [1, 2, 3]}}}}),
     scene(materials={"m": {"texture": "missing"}}),
+    textured(None, {"mesh": "missing"}),
+    textured({"p.png": ONE_PIXEL_PNG}, fmt="ply"),
+    dict(mesh({"primitive": "cube"}), textures={"t": {"source": {"embedded": {"mesh": "b"}}}}),
+    textured({"q.mtl": "newmtl paint\nmap_Kd p.png\n"}),  # the image is not among the files
+    textured({"q.mtl": "newmtl paint\nmap_Kd p.png\n", "p.png": ONE_PIXEL_PNG}, {"mesh": "b", "material": "wood"}),
 ]
 
 

@@ -1,11 +1,14 @@
 // Mesh files through Assimp: each format, node transforms, fan triangulation, and refusals.
 #include "renderer/MeshImport.h"
 #include "protocol/SceneParser.h"
+#include "support/Glb.h"
 #include "support/SceneSupport.h"
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstring>
+#include <fstream>
 
 using namespace trompe;
 using trompe::testing::base64;
@@ -128,4 +131,104 @@ TEST(MeshImportTest, PlyHeaderWithoutEndIsRefused) {
     Imported r = importOne(MeshFileFormat::Ply, "ply\nformat ascii 1.0\nelement vertex 1\n");
     ASSERT_EQ(r.problems.size(), 1u);
     EXPECT_NE(r.problems[0].detail.find("end_header"), std::string::npos);
+}
+
+// Embedded textures: the base-colour image an OBJ's MTL or a .glb names, resolved into the
+// texture's source by the import; nothing outside the scene is ever opened.
+namespace {
+
+struct Resolved {
+    std::vector<Problem> problems;
+    Scene scene;
+    const ImageSource* image(const std::string& texture) const { return std::get_if<ImageSource>(&scene.textures.at(texture).source); }
+};
+
+Resolved resolveScene(const nlohmann::json& meshes, const nlohmann::json& textures) {
+    nlohmann::json doc = {{"version", 1}, {"meshes", meshes}, {"textures", textures}, {"objects", {{{"mesh", "m"}}}}};
+    ParseResult parsed = parseScene(doc.dump());
+    Resolved out;
+    if (!parsed.ok()) {
+        ADD_FAILURE() << parsed.problems[0].pointer << ": " << parsed.problems[0].detail;
+        return out;
+    }
+    out.scene = *parsed.scene;
+    out.problems = importMeshFiles(out.scene);
+    return out;
+}
+
+const char* quadObj = "mtllib crate.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl wood\nf 1/1 2/2 3/3 4/4\n";
+const std::string fakePng = "\x89PNG\r\n\x1a\n pretend";
+
+nlohmann::json embedded(const char* mesh = "m") { return {{"t", {{"source", {{"embedded", {{"mesh", mesh}}}}}}}}; }
+
+} // namespace
+
+TEST(MeshImportTest, ObjMapKdResolvesFromTheMeshsFiles) {
+    nlohmann::json files = {{"crate.mtl", "newmtl wood\nKd 1 1 1\nmap_Kd ./textures/wood.png\n"},
+                            {"textures/wood.png", "data:image/png;base64," + base64(fakePng)}};
+    Resolved r = resolveScene({{"m", {{"format", "obj"}, {"data", quadObj}, {"files", files}}}}, embedded());
+    ASSERT_TRUE(r.problems.empty()) << r.problems[0].pointer << ": " << r.problems[0].detail;
+    ASSERT_NE(r.image("t"), nullptr) << "the source became an image";
+    EXPECT_EQ(r.image("t")->bytes, fakePng) << "the bytes of the file map_Kd names";
+    EXPECT_TRUE(std::holds_alternative<InlineMesh>(r.scene.meshes.at("m").source));
+}
+
+TEST(MeshImportTest, NoFileOnThisMachineIsEverOpened) {
+    // An MTL on disk, named by an absolute path: Assimp's own memory reader would open it.
+    std::string path = ::testing::TempDir() + "trompe-import-test.mtl";
+    {
+        std::ofstream mtl(path);
+        mtl << "newmtl wood\nmap_Kd wood.png\n";
+    }
+    std::string obj = "mtllib " + path + "\n" + std::string(quadObj).substr(std::strlen("mtllib crate.mtl\n"));
+    Resolved r = resolveScene({{"m", {{"format", "obj"}, {"data", obj}, {"files", {{"wood.png", "data:image/png;base64," + base64(fakePng)}}}}}}, embedded());
+    ASSERT_EQ(r.problems.size(), 1u) << "the MTL on disk must not have been read";
+    EXPECT_EQ(r.problems[0].pointer, "/textures/t/source/embedded/mesh");
+    EXPECT_NE(r.problems[0].detail.find("no material with a base-colour texture"), std::string::npos) << r.problems[0].detail;
+    std::remove(path.c_str());
+}
+
+TEST(MeshImportTest, GlbImagesResolveFromTheBinChunk) {
+    trompe::testing::GlbTexture texture;
+    texture.image = fakePng;
+    std::string file = "data:model/gltf-binary;base64," + base64(trompe::testing::glb({0, 0, 0, 1, 0, 0, 0, 1, 0}, {0, 0, 1, 0, 0, 1}, {0, 1, 2}, &texture));
+    Resolved r = resolveScene({{"m", {{"format", "gltf"}, {"data", file}}}}, {{"t", {{"source", {{"embedded", {{"mesh", "m"}, {"material", "skin"}}}}}}}});
+    ASSERT_TRUE(r.problems.empty()) << r.problems[0].pointer << ": " << r.problems[0].detail;
+    ASSERT_NE(r.image("t"), nullptr);
+    EXPECT_EQ(r.image("t")->bytes, fakePng);
+}
+
+TEST(MeshImportTest, EmbeddedSourcesThatCannotResolveSayWhy) {
+    std::string png = "data:image/png;base64," + base64(fakePng);
+    std::string twoMaterials = "newmtl wood\nmap_Kd a.png\nnewmtl iron\nmap_Kd b.png\nnewmtl paint\nKd 1 0 0\n";
+    struct Case {
+        nlohmann::json mesh, source;
+        const char* pointer;
+        const char* says;
+    };
+    trompe::testing::GlbTexture external, secondSet;
+    external.uri = "skin.png";
+    secondSet.image = fakePng, secondSet.texCoord = 1;
+    auto glbUri = [](const trompe::testing::GlbTexture& t) {
+        return "data:model/gltf-binary;base64," + base64(trompe::testing::glb({0, 0, 0, 1, 0, 0, 0, 1, 0}, {0, 0, 1, 0, 0, 1}, {0, 1, 2}, &t));
+    };
+    std::vector<Case> cases = {
+        {{{"format", "obj"}, {"data", quadObj}, {"files", {{"crate.mtl", twoMaterials}, {"a.png", png}, {"b.png", png}}}}, {{"mesh", "m"}},
+         "/textures/t/source/embedded", "2 textured materials (\"wood\", \"iron\"): name one"},
+        {{{"format", "obj"}, {"data", quadObj}, {"files", {{"crate.mtl", twoMaterials}}}}, {{"mesh", "m"}, {"material", "steel"}},
+         "/textures/t/source/embedded/material", "no material named \"steel\""},
+        {{{"format", "obj"}, {"data", quadObj}, {"files", {{"crate.mtl", twoMaterials}}}}, {{"mesh", "m"}, {"material", "paint"}},
+         "/textures/t/source/embedded/material", "\"paint\" has no base-colour texture"},
+        {{{"format", "obj"}, {"data", quadObj}, {"files", {{"crate.mtl", twoMaterials}}}}, {{"mesh", "m"}, {"material", "iron"}},
+         "/textures/t/source/embedded", "\"b.png\" is not among the mesh's files"},
+        {{{"format", "gltf"}, {"data", glbUri(external)}}, {{"mesh", "m"}}, "/textures/t/source/embedded", "\"skin.png\" is not embedded in the .glb"},
+        {{{"format", "gltf"}, {"data", glbUri(secondSet)}}, {{"mesh", "m"}}, "/textures/t/source/embedded", "texture coordinate set 1"},
+    };
+    for (const Case& c : cases) {
+        Resolved r = resolveScene({{"m", c.mesh}}, {{"t", {{"source", {{"embedded", c.source}}}}}});
+        ASSERT_EQ(r.problems.size(), 1u) << c.says;
+        EXPECT_EQ(r.problems[0].pointer, c.pointer) << c.says;
+        EXPECT_NE(r.problems[0].detail.find(c.says), std::string::npos) << r.problems[0].detail;
+        EXPECT_NE(r.problems[0].detail.find("textures/t: meshes/m"), std::string::npos) << r.problems[0].detail;
+    }
 }

@@ -6,6 +6,7 @@
 
 #include "renderer/reference/ReferenceRenderer.h"
 #include "support/GLFixture.h"
+#include "support/Glb.h"
 #include "support/SceneSupport.h"
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
@@ -256,4 +257,44 @@ TEST_F(TextureGLTest, MipmapsAreBuiltOnlyForMinifiedTextures) {
     Scene linear = scene(2, 64);
     linear.textures.at("t").filter = Filter::Linear;
     EXPECT_EQ(render(linear).pixels, magnified.image.pixels);
+}
+
+TEST_F(TextureGLTest, TexturesEmbeddedInObjAndGlbFilesMapThroughTheSamePath) {
+    // One 8×8 image, three ways: as the texture's own image on an inline quad, as the map_Kd of an
+    // OBJ's MTL (both given in the mesh's files), and as the baseColorTexture in a .glb's BIN chunk
+    // (glTF's v runs down the image: its uvs are (u, 1 − v)). All three must be the same image.
+    Image png;
+    png.width = 8, png.height = 8, png.channels = 4;
+    for (int i = 0; i < 64; ++i)
+        png.pixels.insert(png.pixels.end(), {uint8_t(i * 4), uint8_t(255 - i * 3), uint8_t((i * 37) % 256), 255});
+    std::string pngBytes = encodePng(png, PngCompression::Fast);
+    std::string uri = "data:image/png;base64," + base64(pngBytes);
+    std::vector<float> positions = {-1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0};
+    trompe::testing::GlbTexture embedded;
+    embedded.image = pngBytes;
+    std::string glbUri = "data:model/gltf-binary;base64," +
+                         base64(trompe::testing::glb(positions, {0, 1, 1, 1, 1, 0, 0, 0}, {0, 1, 2, 0, 2, 3}, &embedded));
+    std::string head = R"({"version": 1, "output": {"width": 96, "height": 96}, "camera": {"type": "orthographic", "eye": [0, 0, 5], "height": 2.2},
+        "materials": {"m": {"diffuse": [1, 1, 1], "specular": [0.5, 0.5, 0.5], "texture": "t"}}, "objects": [{"mesh": "q", "material": "m"}],)";
+    Scene inlineScene = sceneFrom(head + R"("textures": {"t": {"source": {"image": ")" + uri + R"("}, "filter": "nearest"}},
+        "meshes": {"q": {"positions": [-1,-1,0, 1,-1,0, 1,1,0, -1,1,0], "indices": [0,1,2, 0,2,3], "uvs": [0,0, 1,0, 1,1, 0,1]}}})");
+    Scene objScene = sceneFrom(head + R"("textures": {"t": {"source": {"embedded": {"mesh": "q"}}, "filter": "nearest"}},
+        "meshes": {"q": {"format": "obj", "data": "mtllib q.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl paint\nf 1/1 2/2 3/3 4/4\n",
+                         "files": {"q.mtl": "newmtl paint\nmap_Kd paint.png\n", "paint.png": ")" +
+                             uri + R"("}}}})");
+    Scene glbScene = sceneFrom(head + R"("textures": {"t": {"source": {"embedded": {"mesh": "q", "material": "skin"}}, "filter": "nearest"}},
+        "meshes": {"q": {"format": "gltf", "data": ")" + glbUri + R"("}}})");
+    Image expected = render(inlineScene);
+    reference::Result ref = reference::render(inlineScene);
+    Mismatch m = mismatch(expected, ref, 1);
+    EXPECT_GT(m.pixels, 6000u);
+    EXPECT_LT(double(m.over), 0.005 * m.pixels) << "the inline quad against the reference";
+    for (const Scene* scene : {&objScene, &glbScene}) {
+        Image gl = render(*scene);
+        size_t differ = 0;
+        for (size_t i = 0; i < gl.pixels.size(); ++i) differ += gl.pixels[i] != expected.pixels[i];
+        EXPECT_EQ(differ, 0u) << (scene == &objScene ? "OBJ/MTL" : "glb") << ": values differing from the inline quad";
+        Mismatch own = mismatch(gl, reference::render(*scene), 1);
+        EXPECT_LT(double(own.over), 0.005 * own.pixels) << "against the reference";
+    }
 }
