@@ -128,10 +128,13 @@ std::variant<ImportedFile, ImportError> import(const MeshFile& file, bool wantMa
     std::map<std::string, std::string> files;
     for (const auto& [name, data] : file.files)
         if (!decodeDataUri(data, files[name])) return ImportError{"files/" + name + " is not a valid base64 data URI"};
-    const std::string mainName = std::string("<trompe mesh>.") + extensionOf(file.format);
-    std::string& bytes = files[mainName];
+    std::string bytes;
     if (!decodeDataUri(file.data, bytes)) return ImportError{"data is not a valid base64 data URI"};
     if (bytes.empty()) return ImportError{"the file is empty"};
+    // A glTF given as its JSON text (buffers as data URIs) is read as .gltf, a binary one as .glb.
+    size_t first = bytes.find_first_not_of(" \t\r\n");
+    bool gltfText = file.format == MeshFileFormat::Gltf && first != std::string::npos && bytes[first] == '{';
+    const std::string mainName = std::string("<trompe mesh>.") + (gltfText ? "gltf" : extensionOf(file.format));
     // Assimp 5.2.5's PLY reader never returns on a header without end_header (it spins at 100%
     // CPU): refuse those before it sees them. MeshImportTest.PlyHeaderWithoutEndIsRefused pins it.
     if (file.format == MeshFileFormat::Ply) {
@@ -139,14 +142,20 @@ std::variant<ImportedFile, ImportError> import(const MeshFile& file, bool wantMa
         if (head.rfind("ply", 0) != 0) return ImportError{"not a PLY file: it does not start with \"ply\""};
         if (head.find("end_header") == std::string_view::npos) return ImportError{"the PLY header has no end_header (in its first 64 KiB)"};
     }
+    files[mainName] = std::move(bytes);
+    // Assimp's messages name the file by our name for it: say "the file".
+    auto reason = [&](const char* what, std::string message) {
+        for (size_t at; (at = message.find(mainName)) != std::string::npos;) message.replace(at, mainName.size(), "the file");
+        return ImportError{what + message};
+    };
     Assimp::Importer importer;
     auto* io = new EmbeddedFiles(files); // the importer owns it
     importer.SetIOHandler(io);
     // Only what the format page asks for; no triangulation (we fan ourselves, as the page says),
     // no vertex joining (indices stay the file's), no normal generation (ours never gives NaN).
     const aiScene* s = importer.ReadFile(mainName, aiProcess_ValidateDataStructure);
-    if (!s || !s->mRootNode) return ImportError{std::string("the file could not be read: ") + importer.GetErrorString()};
-    if (s->mFlags & AI_SCENE_FLAGS_INCOMPLETE) return ImportError{std::string("the file is incomplete: ") + importer.GetErrorString()};
+    if (!s || !s->mRootNode) return reason("the file could not be read: ", importer.GetErrorString());
+    if (s->mFlags & AI_SCENE_FLAGS_INCOMPLETE) return reason("the file is incomplete: ", importer.GetErrorString());
 
     ImportedFile imported;
     if (wantMaterials) imported.materials = materialsOf(*s, file.format, *io);

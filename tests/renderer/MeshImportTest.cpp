@@ -12,6 +12,7 @@
 
 using namespace trompe;
 using trompe::testing::base64;
+using trompe::testing::readFile;
 
 namespace {
 
@@ -186,6 +187,38 @@ TEST(MeshImportTest, NoFileOnThisMachineIsEverOpened) {
     EXPECT_EQ(r.problems[0].pointer, "/textures/t/source/embedded/mesh");
     EXPECT_NE(r.problems[0].detail.find("no material with a base-colour texture"), std::string::npos) << r.problems[0].detail;
     std::remove(path.c_str());
+
+    // A glTF (JSON text) whose buffer is a file on disk: its bytes would become the positions.
+    std::string bin = ::testing::TempDir() + "trompe-import-test.bin";
+    {
+        std::ofstream out(bin, std::ios::binary);
+        float positions[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+        out.write(reinterpret_cast<const char*>(positions), sizeof positions);
+    }
+    nlohmann::json gltf = {{"asset", {{"version", "2.0"}}}, {"scene", 0}, {"scenes", {{{"nodes", {0}}}}}, {"nodes", {{{"mesh", 0}}}},
+                           {"meshes", {{{"primitives", {{{"attributes", {{"POSITION", 0}}}}}}}}},
+                           {"accessors", {{{"bufferView", 0}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}, {"min", {0, 0, 0}}, {"max", {1, 1, 0}}}}},
+                           {"bufferViews", {{{"buffer", 0}, {"byteLength", 36}}}},
+                           {"buffers", {{{"byteLength", 36}, {"uri", bin}}}}};
+    Imported disk = importOne(MeshFileFormat::Gltf, gltf.dump());
+    ASSERT_EQ(disk.problems.size(), 1u) << "the buffer on disk must not have been read";
+    EXPECT_NE(disk.problems[0].detail.find("could not open referenced file"), std::string::npos) << disk.problems[0].detail;
+    EXPECT_EQ(disk.problems[0].detail.find("<trompe mesh>"), std::string::npos) << "our name for the file stays ours";
+    // The same in a .glb: buffer 0 is its BIN chunk, buffer 1 the file on disk (Assimp's own
+    // memory reader opens it: the hole this importer closes).
+    nlohmann::json twoBuffers = gltf;
+    twoBuffers["bufferViews"][0]["buffer"] = 1;
+    twoBuffers["buffers"] = {{{"byteLength", 4}}, {{"byteLength", 36}, {"uri", bin}}};
+    Imported diskGlb = importOne(MeshFileFormat::Gltf, "data:model/gltf-binary;base64," + base64(trompe::testing::glbOf(twoBuffers, std::string(4, '\0'))));
+    ASSERT_EQ(diskGlb.problems.size(), 1u) << "the buffer on disk must not have been read";
+    EXPECT_NE(diskGlb.problems[0].detail.find("could not open referenced file"), std::string::npos) << diskGlb.problems[0].detail;
+    // The same file with its buffer as a data URI is read (as .gltf text).
+    std::string bytes = readFile(bin);
+    gltf["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64(bytes);
+    Imported embeddedBuffer = importOne(MeshFileFormat::Gltf, gltf.dump());
+    ASSERT_TRUE(embeddedBuffer.problems.empty()) << embeddedBuffer.problems[0].detail;
+    EXPECT_EQ(embeddedBuffer.mesh.positions.size(), 9u);
+    std::remove(bin.c_str());
 }
 
 TEST(MeshImportTest, GlbImagesResolveFromTheBinChunk) {

@@ -19,6 +19,24 @@ struct GlbTexture {
     int texCoord = 0;     // the texture's coordinate set (1 adds a TEXCOORD_1 equal to the first)
 };
 
+// A .glb of a glTF document and its BIN chunk.
+inline std::string glbOf(const nlohmann::json& doc, std::string bin) {
+    std::string text = doc.dump();
+    while (text.size() % 4) text += ' ';
+    while (bin.size() % 4) bin += '\0';
+    auto u32 = [](std::string& s, uint32_t v) { s.append(reinterpret_cast<const char*>(&v), 4); };
+    std::string out = "glTF";
+    u32(out, 2);
+    u32(out, uint32_t(12 + 8 + text.size() + 8 + bin.size()));
+    u32(out, uint32_t(text.size()));
+    u32(out, 0x4E4F534A); // JSON
+    out += text;
+    u32(out, uint32_t(bin.size()));
+    u32(out, 0x004E4942); // BIN
+    out += bin;
+    return out;
+}
+
 inline std::string glb(const std::vector<float>& positions, const std::vector<float>& uvs, const std::vector<uint16_t>& indices,
                        const GlbTexture* texture = nullptr) {
     using nlohmann::json;
@@ -54,19 +72,7 @@ inline std::string glb(const std::vector<float>& positions, const std::vector<fl
     doc["accessors"] = accessors;
     doc["bufferViews"] = views;
     doc["buffers"] = {{{"byteLength", bin.size()}}};
-    std::string text = doc.dump();
-    while (text.size() % 4) text += ' ';
-    auto u32 = [](std::string& s, uint32_t v) { s.append(reinterpret_cast<const char*>(&v), 4); };
-    std::string out = "glTF";
-    u32(out, 2);
-    u32(out, uint32_t(12 + 8 + text.size() + 8 + bin.size()));
-    u32(out, uint32_t(text.size()));
-    u32(out, 0x4E4F534A); // JSON
-    out += text;
-    u32(out, uint32_t(bin.size()));
-    u32(out, 0x004E4942); // BIN
-    out += bin;
-    return out;
+    return glbOf(doc, bin);
 }
 
 } // namespace trompe::testing
