@@ -9,11 +9,13 @@
 #include <assimp/scene.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <functional>
 #include <map>
 #include <set>
+#include <sstream>
 #include <string_view>
 
 namespace trompe {
@@ -65,13 +67,40 @@ public:
     Assimp::IOStream* Open(const char* name, const char* mode) override {
         const std::string* bytes = find(name);
         if (!bytes || std::strpbrk(mode, "wa+")) return nullptr;
+        opened.push_back(bytes);
         return new Assimp::MemoryIOStream(reinterpret_cast<const uint8_t*>(bytes->data()), bytes->size());
     }
     void Close(Assimp::IOStream* stream) override { delete stream; }
 
+    std::vector<const std::string*> opened; // the files the importer read
+
 private:
     const std::map<std::string, std::string>& files_;
 };
+
+// The materials of MTL text whose map_Kd has options (-s, -o, -clamp, ...): Assimp drops most of
+// them, so an image drawn without them would be silently wrong.
+std::set<std::string> materialsWithMapKdOptions(const std::vector<const std::string*>& files) {
+    std::set<std::string> out;
+    for (const std::string* text : files) {
+        std::istringstream in(*text);
+        std::string line, material;
+        while (std::getline(in, line)) {
+            std::istringstream words(line);
+            std::string key, word;
+            words >> key;
+            std::transform(key.begin(), key.end(), key.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+            if (key == "newmtl") {
+                std::getline(words >> std::ws, material);
+                while (!material.empty() && std::isspace(static_cast<unsigned char>(material.back()))) material.pop_back();
+            } else if (key == "map_kd") {
+                while (words >> word)
+                    if (word.size() > 1 && word[0] == '-' && !std::isdigit(static_cast<unsigned char>(word[1]))) out.insert(material);
+            }
+        }
+    }
+    return out;
+}
 
 // A material of the file and its base-colour texture's bytes, or why there are none.
 struct FileMaterial {
@@ -88,6 +117,7 @@ struct ImportedFile {
 
 std::vector<FileMaterial> materialsOf(const aiScene& s, MeshFileFormat format, const EmbeddedFiles& files) {
     std::vector<FileMaterial> out;
+    std::set<std::string> withOptions = format == MeshFileFormat::Obj ? materialsWithMapKdOptions(files.opened) : std::set<std::string>{};
     for (unsigned m = 0; m < s.mNumMaterials; ++m) {
         const aiMaterial& material = *s.mMaterials[m];
         FileMaterial fm;
@@ -101,8 +131,14 @@ std::vector<FileMaterial> materialsOf(const aiScene& s, MeshFileFormat format, c
         }
         fm.textured = true;
         std::string name = path.C_Str();
+        aiUVTransform transform;
+        bool transformed = material.Get(AI_MATKEY_UVTRANSFORM(type, 0), transform) == aiReturn_SUCCESS &&
+                           (transform.mTranslation != aiVector2D(0, 0) || transform.mScaling != aiVector2D(1, 1) || transform.mRotation != 0);
         if (uvIndex != 0) {
             fm.problem = "its texture uses texture coordinate set " + std::to_string(uvIndex) + "; only the first set is imported";
+        } else if (transformed || withOptions.count(fm.name)) {
+            fm.problem = std::string(transformed ? "its texture has a uv transform" : "its map_Kd has options (-s, -o, -clamp, ...)") +
+                         ", which are not applied: give scale and offset in the object's uv_mapping, wrap on the texture";
         } else if (format == MeshFileFormat::Gltf) {
             const aiTexture* embedded = name.rfind('*', 0) == 0 ? s.GetEmbeddedTexture(name.c_str()) : nullptr;
             if (!embedded)

@@ -239,9 +239,10 @@ TEST(MeshImportTest, EmbeddedSourcesThatCannotResolveSayWhy) {
         const char* pointer;
         const char* says;
     };
-    trompe::testing::GlbTexture external, secondSet;
+    trompe::testing::GlbTexture external, secondSet, transformed;
     external.uri = "skin.png";
     secondSet.image = fakePng, secondSet.texCoord = 1;
+    transformed.image = fakePng, transformed.textureTransform = {{"scale", {2, 2}}};
     auto glbUri = [](const trompe::testing::GlbTexture& t) {
         return "data:model/gltf-binary;base64," + base64(trompe::testing::glb({0, 0, 0, 1, 0, 0, 0, 1, 0}, {0, 0, 1, 0, 0, 1}, {0, 1, 2}, &t));
     };
@@ -256,6 +257,9 @@ TEST(MeshImportTest, EmbeddedSourcesThatCannotResolveSayWhy) {
          "/textures/t/source/embedded", "\"b.png\" is not among the mesh's files"},
         {{{"format", "gltf"}, {"data", glbUri(external)}}, {{"mesh", "m"}}, "/textures/t/source/embedded", "\"skin.png\" is not embedded in the .glb"},
         {{{"format", "gltf"}, {"data", glbUri(secondSet)}}, {{"mesh", "m"}}, "/textures/t/source/embedded", "texture coordinate set 1"},
+        {{{"format", "gltf"}, {"data", glbUri(transformed)}}, {{"mesh", "m"}}, "/textures/t/source/embedded", "has a uv transform, which are not applied"},
+        {{{"format", "obj"}, {"data", quadObj}, {"files", {{"crate.mtl", "newmtl wood\nmap_Kd -s 2 2 1 a.png\n"}, {"a.png", png}}}}, {{"mesh", "m"}},
+         "/textures/t/source/embedded", "its map_Kd has options"},
     };
     for (const Case& c : cases) {
         Resolved r = resolveScene({{"m", c.mesh}}, {{"t", {{"source", {{"embedded", c.source}}}}}});

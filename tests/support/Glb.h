@@ -17,6 +17,7 @@ struct GlbTexture {
     std::string mimeType = "image/png";
     std::string uri;      // instead of image: an external image by name
     int texCoord = 0;     // the texture's coordinate set (1 adds a TEXCOORD_1 equal to the first)
+    nlohmann::json textureTransform; // a KHR_texture_transform on the texture, when not null
 };
 
 // A .glb of a glTF document and its BIN chunk.
@@ -62,6 +63,10 @@ inline std::string glb(const std::vector<float>& positions, const std::vector<fl
         if (texture->texCoord == 1) primitive["attributes"]["TEXCOORD_1"] = 1;
         primitive["material"] = 0;
         doc["materials"] = {{{"name", texture->material}, {"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}, {"texCoord", texture->texCoord}}}}}}};
+        if (!texture->textureTransform.is_null()) {
+            doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]["extensions"] = {{"KHR_texture_transform", texture->textureTransform}};
+            doc["extensionsUsed"] = {"KHR_texture_transform"};
+        }
         doc["textures"] = {{{"source", 0}}};
         if (texture->uri.empty())
             doc["images"] = {{{"bufferView", append(texture->image.data(), texture->image.size())}, {"mimeType", texture->mimeType}}};
