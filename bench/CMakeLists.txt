@@ -14,3 +14,6 @@ target_link_libraries(stage-timings PRIVATE trompe_renderer)
 
 add_executable(accuracy Accuracy.cpp)
 target_link_libraries(accuracy PRIVATE trompe_reference trompe_renderer)
+
+add_executable(mesh-fuzz MeshFuzz.cpp)
+target_link_libraries(mesh-fuzz PRIVATE trompe_geometry)

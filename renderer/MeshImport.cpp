@@ -1,5 +1,7 @@
 #include "MeshImport.h"
 
+#include "PlyReader.h"
+
 #include <assimp/DefaultLogger.hpp>
 #include <assimp/IOSystem.hpp>
 #include <assimp/Importer.hpp>
@@ -43,6 +45,27 @@ const char* extensionOf(MeshFileFormat format) {
         return "stl";
     }
     return "";
+}
+
+// A .glb's header and chunk lengths must fit in the file: Assimp 5.2.5 allocates what a chunk
+// header declares (3.9 GB for a mutated 23-byte file) and can spend minutes on it.
+std::string glbProblem(std::string_view b) {
+    auto u32 = [&](size_t at) {
+        uint32_t v = 0;
+        std::memcpy(&v, b.data() + at, 4);
+        return v;
+    };
+    if (b.size() < 20) return "the .glb is shorter than its 12-byte header and a chunk header";
+    if (u32(4) != 2) return "the .glb is glTF version " + std::to_string(u32(4)) + "; only 2 is read";
+    if (u32(8) > b.size()) return "the .glb declares " + std::to_string(u32(8)) + " bytes but has " + std::to_string(b.size());
+    size_t end = u32(8);
+    for (size_t at = 12; at + 8 <= end;) {
+        uint64_t length = u32(at);
+        if (at + 8 + length > end)
+            return "a .glb chunk at byte " + std::to_string(at) + " declares " + std::to_string(length) + " bytes, past the file's end";
+        at += 8 + length;
+    }
+    return {};
 }
 
 struct ImportError {
@@ -157,6 +180,8 @@ std::vector<FileMaterial> materialsOf(const aiScene& s, MeshFileFormat format, c
     return out;
 }
 
+std::variant<ImportedFile, ImportError> checked(ImportedFile imported);
+
 // Flattens the file's node hierarchy into one triangle list (polygons fan-triangulated), in the
 // file's object space with node transforms applied.
 std::variant<ImportedFile, ImportError> import(const MeshFile& file, bool wantMaterials) {
@@ -171,12 +196,15 @@ std::variant<ImportedFile, ImportError> import(const MeshFile& file, bool wantMa
     size_t first = bytes.find_first_not_of(" \t\r\n");
     bool gltfText = file.format == MeshFileFormat::Gltf && first != std::string::npos && bytes[first] == '{';
     const std::string mainName = std::string("<trompe mesh>.") + (gltfText ? "gltf" : extensionOf(file.format));
-    // Assimp 5.2.5's PLY reader never returns on a header without end_header (it spins at 100%
-    // CPU): refuse those before it sees them. MeshImportTest.PlyHeaderWithoutEndIsRefused pins it.
+    if (file.format == MeshFileFormat::Gltf && bytes.rfind("glTF", 0) == 0)
+        if (std::string problem = glbProblem(bytes); !problem.empty()) return ImportError{problem};
+    ImportedFile imported;
     if (file.format == MeshFileFormat::Ply) {
-        std::string_view head(bytes.data(), std::min<size_t>(bytes.size(), 1 << 16));
-        if (head.rfind("ply", 0) != 0) return ImportError{"not a PLY file: it does not start with \"ply\""};
-        if (head.find("end_header") == std::string_view::npos) return ImportError{"the PLY header has no end_header (in its first 64 KiB)"};
+        // Ours, not Assimp's: see PlyReader.h.
+        auto ply = readPly(bytes);
+        if (auto* error = std::get_if<std::string>(&ply)) return ImportError{*error};
+        imported.mesh = std::move(std::get<InlineMesh>(ply));
+        return checked(std::move(imported));
     }
     files[mainName] = std::move(bytes);
     // Assimp's messages name the file by our name for it: say "the file".
@@ -193,7 +221,6 @@ std::variant<ImportedFile, ImportError> import(const MeshFile& file, bool wantMa
     if (!s || !s->mRootNode) return reason("the file could not be read: ", importer.GetErrorString());
     if (s->mFlags & AI_SCENE_FLAGS_INCOMPLETE) return reason("the file is incomplete: ", importer.GetErrorString());
 
-    ImportedFile imported;
     if (wantMaterials) imported.materials = materialsOf(*s, file.format, *io);
     InlineMesh& out = imported.mesh;
     bool allNormals = true, allUvs = true, anyColors = false;
@@ -242,7 +269,13 @@ std::variant<ImportedFile, ImportError> import(const MeshFile& file, bool wantMa
         for (unsigned c = 0; c < node->mNumChildren; ++c) visit(node->mChildren[c], transform);
     };
     visit(s->mRootNode, aiMatrix4x4());
+    return checked(std::move(imported));
+}
 
+// What every file's mesh must be: triangles, finite positions and uvs, indices in range; unusable
+// normals are dropped (computed later), colours clamped.
+std::variant<ImportedFile, ImportError> checked(ImportedFile imported) {
+    InlineMesh& out = imported.mesh;
     if (out.indices.empty()) return ImportError{"the file has no triangles"};
     if (out.positions.size() / 3 > Limits::maxVertices || out.indices.size() > Limits::maxIndices)
         return ImportError{"the file has " + std::to_string(out.positions.size() / 3) + " vertices and " + std::to_string(out.indices.size() / 3) +

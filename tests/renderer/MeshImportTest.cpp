@@ -269,3 +269,83 @@ TEST(MeshImportTest, EmbeddedSourcesThatCannotResolveSayWhy) {
         EXPECT_NE(r.problems[0].detail.find("textures/t: meshes/m"), std::string::npos) << r.problems[0].detail;
     }
 }
+
+// PLY is read by renderer/PlyReader (Assimp's reader hangs on inputs below).
+namespace {
+
+std::string plyHeader(const char* format, int faces = 2) {
+    return std::string("ply\nformat ") + format +
+           " 1.0\ncomment by hand\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\n"
+           "property float nz\nproperty float s\nproperty float t\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nelement face " +
+           std::to_string(faces) + "\nproperty list uchar int vertex_indices\nelement edge 1\nproperty int vertex1\nproperty int vertex2\nend_header\n";
+}
+
+// The four vertices of a unit quad (uvs = corners, colours red, green, blue, yellow), a triangle
+// and a quad over them, and an edge, in a binary byte order.
+std::string binaryPly(bool little) {
+    std::string out = plyHeader(little ? "binary_little_endian" : "binary_big_endian");
+    auto put = [&](const void* p, size_t n) {
+        const char* c = static_cast<const char*>(p);
+        for (size_t i = 0; i < n; ++i) out += little ? c[i] : c[n - 1 - i];
+    };
+    float v[4][8] = {{-1, -1, 0, 0, 0, 1, 0, 0}, {1, -1, 0, 0, 0, 1, 1, 0}, {1, 1, 0, 0, 0, 1, 1, 1}, {-1, 1, 0, 0, 0, 1, 0, 1}};
+    uint8_t rgb[4][3] = {{255, 0, 0}, {0, 255, 0}, {0, 0, 255}, {255, 255, 0}};
+    for (int i = 0; i < 4; ++i) {
+        for (float f : v[i]) put(&f, 4);
+        out.append(reinterpret_cast<const char*>(rgb[i]), 3);
+    }
+    for (std::vector<int32_t> face : {std::vector<int32_t>{0, 1, 2}, std::vector<int32_t>{0, 2, 3, 1}}) {
+        out += char(face.size());
+        for (int32_t i : face) put(&i, 4);
+    }
+    for (int32_t i : {0, 1}) put(&i, 4);
+    return out;
+}
+
+} // namespace
+
+TEST(MeshImportTest, PlyAsciiAndBothBinaryByteOrdersReadAlike) {
+    std::string ascii = plyHeader("ascii") +
+                        "-1 -1 0 0 0 1 0 0 255 0 0\n1 -1 0 0 0 1 1 0 0 255 0\n1 1 0 0 0 1 1 1 0 0 255\n-1 1 0 0 0 1 0 1 255 255 0\n3 0 1 2\n4 0 2 3 1\n0 1\n";
+    Imported a = importOne(MeshFileFormat::Ply, ascii);
+    ASSERT_TRUE(a.problems.empty()) << a.problems[0].detail;
+    EXPECT_EQ(a.mesh.indices, (std::vector<uint32_t>{0, 1, 2, 0, 2, 3, 0, 3, 1})) << "the quad fan-triangulated; the edge read past";
+    EXPECT_EQ(a.mesh.uvs, (std::vector<float>{0, 0, 1, 0, 1, 1, 0, 1}));
+    EXPECT_EQ(a.mesh.colors, (std::vector<float>{1, 0, 0, 1, 0, 1, 0, 1, 0, 0, 1, 1, 1, 1, 0, 1}));
+    EXPECT_EQ(a.mesh.normals.size(), 12u);
+    for (bool little : {true, false}) {
+        Imported b = importOne(MeshFileFormat::Ply, "data:application/octet-stream;base64," + base64(binaryPly(little)));
+        ASSERT_TRUE(b.problems.empty()) << b.problems[0].detail;
+        EXPECT_EQ(b.mesh.positions, a.mesh.positions) << (little ? "little" : "big") << " endian";
+        EXPECT_EQ(b.mesh.normals, a.mesh.normals);
+        EXPECT_EQ(b.mesh.uvs, a.mesh.uvs);
+        EXPECT_EQ(b.mesh.colors, a.mesh.colors);
+        EXPECT_EQ(b.mesh.indices, a.mesh.indices);
+    }
+}
+
+TEST(MeshImportTest, PlyInputsAssimpHangsOnAreRefusedAtOnce) {
+    // Found by mutation fuzzing: Assimp 5.2.5 spins forever (or for minutes) on each.
+    std::string body = "-1 -1 0 255 60 60\n1 -1 0 60 255 60\n1 1 0 60 60 255\n-1 1 0 255 255 60\n4 0 1 2 3\n";
+    std::string head = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\n"
+                       "property uchar green\nproperty uchar blue\nelement face ";
+    std::string binaryTail = binaryPly(true).substr(plyHeader("binary_little_endian").size());
+    struct Case {
+        std::string file;
+        const char* says;
+    } cases[] = {
+        {head + "1\nproperty list uchar int vertex_indices\nend_header0 " + body, "unknown keyword \"end_header0\""},
+        {head + "14294967295\nproperty list uchar int vertex_indices\nend_header\n" + body, "declares 14294967299 element instances, more than its 79 bytes"},
+        {head + "1\nproperty list uint int vertex_indices\nend_header\n" + body.substr(0, body.rfind('4')) + "4294967295 0 1 2 3\n",
+         "a list of 4294967295 items, more than the data can hold"},
+        {head + "1\nproperty list uchar iindices\nend_header\n" + body, "header line 11: expected \"property <type> <name>\""},
+        {plyHeader("binary_little_endian") + binaryTail.substr(0, 100), "element vertex 2: the data ends early"},
+        {plyHeader("ascii") + "-1 -1 0 0 0 1 0 0 255 0 0\n1 -1 0 0 0 1 1 0 0 255 0\n1 1 0 0 0 1 1 1 0 0 255\n-1 1 0 0 0 1 0 1 255 255 0\n3 0 1 2.5\n",
+         "\"2.5\" at data byte"},
+    };
+    for (const Case& c : cases) {
+        Imported r = importOne(MeshFileFormat::Ply, c.file);
+        ASSERT_EQ(r.problems.size(), 1u) << c.says;
+        EXPECT_NE(r.problems[0].detail.find(c.says), std::string::npos) << c.says << " — " << r.problems[0].detail;
+    }
+}

@@ -1,0 +1,21 @@
+// PLY files (ascii and binary, either byte order) read into an inline mesh, in bounded time.
+// Trompe reads PLY itself because Assimp 5.2.5's reader spins forever or for minutes on small
+// malformed headers and list counts (found by fuzzing; MeshImportTest.PlyInputsAssimpHangsOn).
+#pragma once
+
+#include "protocol/Scene.h"
+
+#include <string>
+#include <string_view>
+#include <variant>
+
+namespace trompe {
+
+// The vertex element's x, y, z (required), nx, ny, nz, texture coordinates (s/t, u/v,
+// texture_u/texture_v or texture_s/texture_t) and colours (red, green, blue, alpha; integer
+// types divided by their maximum), the face element's vertex_indices (or vertex_index) lists,
+// fan-triangulated. Other elements and properties are read past. Every count is checked against
+// the bytes that remain, so work is linear in the file's size. The error says what and where.
+std::variant<InlineMesh, std::string> readPly(std::string_view bytes);
+
+} // namespace trompe
