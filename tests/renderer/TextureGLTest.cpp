@@ -289,12 +289,15 @@ TEST_F(TextureGLTest, TexturesEmbeddedInObjAndGlbFilesMapThroughTheSamePath) {
     Mismatch m = mismatch(expected, ref, 1);
     EXPECT_GT(m.pixels, 6000u);
     EXPECT_LT(double(m.over), 0.005 * m.pixels) << "the inline quad against the reference";
+    std::printf("embedded: inline quad vs reference %zu of %zu interior pixels off by > 1 level\n", m.over, m.pixels);
     for (const Scene* scene : {&objScene, &glbScene}) {
         Image gl = render(*scene);
         size_t differ = 0;
         for (size_t i = 0; i < gl.pixels.size(); ++i) differ += gl.pixels[i] != expected.pixels[i];
         EXPECT_EQ(differ, 0u) << (scene == &objScene ? "OBJ/MTL" : "glb") << ": values differing from the inline quad";
         Mismatch own = mismatch(gl, reference::render(*scene), 1);
+        std::printf("embedded %s: %zu of %zu values differ from the inline quad; vs reference %zu of %zu pixels off by > 1\n",
+                    scene == &objScene ? "OBJ/MTL" : "glb", differ, gl.pixels.size(), own.over, own.pixels);
         EXPECT_LT(double(own.over), 0.005 * own.pixels) << "against the reference";
     }
 }
