@@ -191,6 +191,11 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
             if (hook != request.end() && hook->value() == "crash") render.kind = JobKind::TestCrash;
             if (hook != request.end() && hook->value() == "hang") render.kind = JobKind::TestHang;
         }
+        // The worker parses again (and reads mesh files and textures, which only it may do).
+        if (render.kind == JobKind::Render && render.body.size() <= services.config.preParseBytes) {
+            ParseResult parsed = parseScene(render.body);
+            if (!parsed.ok()) return renderResponse(render, JobOutcome{failureOf(parsed), "", ""}, services);
+        }
         return render;
     }
     if (get && path == "/healthz") return jsonResponse(http::status::ok, {{"status", "ok"}});

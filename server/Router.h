@@ -27,6 +27,10 @@ struct ServerConfig {
     size_t queueLimit = 64;
     int deadlineMs = 30000;
     int readTimeoutMs = 30000;
+    // Bodies up to this size are parsed on the server before they queue, so an invalid scene is
+    // answered at once (not after a busy worker, nor 503 on a full queue); ≤ 2 ms at 64 KiB. Larger
+    // ones are parsed by their worker only, keeping the network thread free.
+    size_t preParseBytes = 64u << 10;
     bool testHooks = false; // X-Trompe-Test: crash|hang, for the integration tests only
 };
 
@@ -63,7 +67,8 @@ struct RenderRequest {
 };
 
 // Every endpoint but the render itself; for POST /v1/render, the checks before it (content type,
-// Accept, draining), giving either a RenderRequest or the error response.
+// Accept, draining, and the scene itself when small), giving either a RenderRequest or the error
+// response.
 std::variant<Response, RenderRequest> route(Request& request, Services& services);
 
 // The answer to a finished render.

@@ -311,6 +311,10 @@ TEST(ServerQueueIntegrationTest, AFullQueueGets503WithRetryAfter) {
     Response full = post(s.port(), smallScene(16));
     EXPECT_EQ(full.result_int(), 503);
     EXPECT_EQ(full[http::field::retry_after], "1");
+    // An invalid scene does not need a worker: its 422 comes at once, full queue or not.
+    Response invalid = post(s.port(), R"({"version": 1, "meshes": {"b": {"primitive": "cube", "size": -1}}, "objects": [{"mesh": "b"}]})");
+    EXPECT_EQ(invalid.result_int(), 422);
+    EXPECT_EQ(problemOf(invalid)["pointer"], "/meshes/b/size");
     EXPECT_EQ(hung.get(), 504);
     EXPECT_EQ(queued.get(), 200) << "the queued job runs on the replacement worker";
 }

@@ -8,6 +8,8 @@ using namespace trompe;
 
 namespace {
 
+const std::string validScene = R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b"}]})";
+
 struct Fixture {
     ServerConfig config;
     Metrics metrics;
@@ -44,7 +46,7 @@ TEST(RouterTest, NegotiationByQValuesTiesGoToPng) {
 
 TEST(RouterTest, RenderChecksContentTypeAndAccept) {
     Fixture f;
-    auto ok = f.call(http::verb::post, "/v1/render", "{}", "application/json; charset=utf-8", "application/json");
+    auto ok = f.call(http::verb::post, "/v1/render", validScene, "application/json; charset=utf-8", "application/json");
     ASSERT_TRUE(std::holds_alternative<RenderRequest>(ok));
     EXPECT_EQ(std::get<RenderRequest>(ok).representation, Representation::Json);
     EXPECT_EQ(f.response(http::verb::post, "/v1/render", "text/plain").result_int(), 415);
@@ -59,9 +61,29 @@ TEST(RouterTest, TestHooksOnlyWhenEnabled) {
     Request req{http::verb::post, "/v1/render", 11};
     req.set(http::field::content_type, "application/json");
     req.set("X-Trompe-Test", "crash");
+    req.body() = validScene;
     EXPECT_EQ(std::get<RenderRequest>(route(req, f.services)).kind, JobKind::Render);
     f.config.testHooks = true;
     EXPECT_EQ(std::get<RenderRequest>(route(req, f.services)).kind, JobKind::TestCrash);
+}
+
+TEST(RouterTest, SmallInvalidScenesAreAnsweredBeforeTheyQueue) {
+    Fixture f;
+    auto invalid = f.call(http::verb::post, "/v1/render", R"({"version": 1, "meshes": {"b": {"primitive": "cube", "size": -1}}, "objects": [{"mesh": "b"}]})");
+    ASSERT_TRUE(std::holds_alternative<Response>(invalid)) << "answered here, not by a worker";
+    Response r = std::get<Response>(invalid);
+    EXPECT_EQ(r.result_int(), 422);
+    EXPECT_EQ(r[http::field::content_type], "application/problem+json");
+    EXPECT_EQ(nlohmann::json::parse(r.body())["errors"][0]["pointer"], "/meshes/b/size");
+    auto notJson = f.call(http::verb::post, "/v1/render", R"({"version": )");
+    ASSERT_TRUE(std::holds_alternative<Response>(notJson));
+    EXPECT_EQ(std::get<Response>(notJson).result_int(), 400);
+    // Mesh files and textures are the worker's to read: a valid scene naming a bad file queues.
+    EXPECT_TRUE(std::holds_alternative<RenderRequest>(
+        f.call(http::verb::post, "/v1/render", R"({"version": 1, "meshes": {"b": {"format": "obj", "data": "v 0 0 0\n"}}, "objects": [{"mesh": "b"}]})")));
+    // Above the limit the worker parses alone, so the network thread never parses a big body.
+    f.config.preParseBytes = 16;
+    EXPECT_TRUE(std::holds_alternative<RenderRequest>(f.call(http::verb::post, "/v1/render", R"({"version": 2, "meshes": {}, "objects": []})")));
 }
 
 TEST(RouterTest, StatusesForOtherEndpoints) {
