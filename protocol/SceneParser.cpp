@@ -1128,18 +1128,9 @@ size_t triangleCountOf(const Mesh& mesh) {
     return 0;
 }
 
-} // namespace
-
-ParseResult parseScene(std::string_view body) {
+// A scene from its parsed JSON: every problem, in document order, or the scene.
+ParseResult parseSceneDocument(const json& doc) {
     ParseResult result;
-    auto parsed = parseJson(body);
-    if (auto* syntax = std::get_if<JsonSyntaxError>(&parsed)) {
-        result.status = 400;
-        result.problems.push_back({"", syntax->detail + " (at byte " + std::to_string(syntax->offset) + ")"});
-        result.byteOffset = syntax->offset;
-        return result;
-    }
-    const json& doc = std::get<json>(parsed);
     Problems p;
     Scene scene;
     ObjectReader top(p, doc, "",
@@ -1236,6 +1227,93 @@ ParseResult parseScene(std::string_view body) {
         return result;
     }
     result.scene = std::move(scene);
+    return result;
+}
+
+ParseResult syntaxFailure(const JsonSyntaxError& syntax) {
+    ParseResult result;
+    result.status = 400;
+    result.problems.push_back({"", syntax.detail + " (at byte " + std::to_string(syntax.offset) + ")"});
+    result.byteOffset = syntax.offset;
+    return result;
+}
+
+} // namespace
+
+ParseResult parseScene(std::string_view body) {
+    auto parsed = parseJson(body);
+    if (auto* syntax = std::get_if<JsonSyntaxError>(&parsed)) return syntaxFailure(*syntax);
+    return parseSceneDocument(std::get<json>(parsed));
+}
+
+CompareParseResult parseCompareRequest(std::string_view body) {
+    CompareParseResult result;
+    auto parsed = parseJson(body);
+    if (auto* syntax = std::get_if<JsonSyntaxError>(&parsed)) {
+        ParseResult failure = syntaxFailure(*syntax);
+        result.status = 400;
+        result.problems = failure.problems;
+        result.byteOffset = failure.byteOffset;
+        return result;
+    }
+    const json& doc = std::get<json>(parsed);
+    Problems p;
+    CompareRequest request;
+    ObjectReader r(p, doc, "", {"expected", "actual", "metrics", "heatmap", "threshold", "mask"});
+    auto pngUri = [&](const char* key, std::string& out) {
+        if (!r.string(key, out)) return;
+        if (out.rfind("data:image/png;base64,", 0) != 0)
+            p.add(r.at(key), place(r.at(key)) + " must be a data:image/png;base64, URI (no paths or URLs are fetched)");
+    };
+    std::vector<Problem> sceneProblems;
+    if (r.require("expected")) {
+        const json& expected = r.get("expected");
+        if (expected.is_object()) {
+            // A scene: its problems, in its own document order, under /expected.
+            ParseResult scene = parseSceneDocument(expected);
+            for (Problem& problem : scene.problems) sceneProblems.push_back({"/expected" + problem.pointer, "expected: " + problem.detail});
+            request.expectedScene = std::move(scene.scene);
+        } else if (expected.is_string()) {
+            pngUri("expected", request.expectedPng);
+        } else {
+            p.add("/expected", "expected must be a PNG data URI or a scene, not " + std::string(typeName(expected)));
+        }
+    }
+    if (r.require("actual")) pngUri("actual", request.actualPng);
+    if (r.has("metrics")) {
+        const json& metrics = r.get("metrics");
+        static const std::pair<const char*, CompareMetric> names[] = {
+            {"rmse", CompareMetric::Rmse},        {"psnr", CompareMetric::Psnr},
+            {"ssim", CompareMetric::Ssim},        {"max_abs", CompareMetric::MaxAbs},
+            {"mean_abs", CompareMetric::MeanAbs}, {"tolerant_mean_abs", CompareMetric::TolerantMeanAbs},
+            {"pixels_over", CompareMetric::PixelsOver}};
+        if (!metrics.is_array() || metrics.empty()) {
+            p.add("/metrics", "metrics must be a non-empty array of metric names");
+        } else {
+            request.metrics.clear();
+            for (size_t i = 0; i < metrics.size(); ++i) {
+                auto it = std::find_if(std::begin(names), std::end(names), [&](const auto& n) { return metrics[i].is_string() && metrics[i] == n.first; });
+                if (it == std::end(names))
+                    p.add(join("/metrics", i), "metrics/" + std::to_string(i) + " must be one of rmse, psnr, ssim, max_abs, mean_abs, tolerant_mean_abs, pixels_over");
+                else if (std::find(request.metrics.begin(), request.metrics.end(), it->second) == request.metrics.end())
+                    request.metrics.push_back(it->second);
+            }
+        }
+    }
+    r.boolean("heatmap", request.heatmap);
+    r.number("threshold", request.threshold, 0, 1);
+    r.boolean("mask", request.mask);
+    std::vector<Problem> all = std::move(p.list());
+    all.insert(all.end(), sceneProblems.begin(), sceneProblems.end());
+    if (!all.empty()) {
+        result.status = 422;
+        std::vector<std::pair<std::vector<size_t>, Problem>> ordered;
+        for (Problem& problem : all) ordered.emplace_back(documentPosition(doc, problem.pointer), std::move(problem));
+        std::stable_sort(ordered.begin(), ordered.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+        for (auto& [_, problem] : ordered) result.problems.push_back(std::move(problem));
+        return result;
+    }
+    result.request = std::move(request);
     return result;
 }
 

@@ -27,6 +27,32 @@ struct ParseResult {
 
 [[nodiscard]] ParseResult parseScene(std::string_view body);
 
+// POST /v1/compare: {"expected": <PNG data URI or scene>, "actual": <PNG data URI>, "metrics": [...],
+// "heatmap": false, "threshold": 8/255, "mask": false}. A scene's problems point under /expected.
+enum class CompareMetric { Rmse, Psnr, Ssim, MaxAbs, MeanAbs, TolerantMeanAbs, PixelsOver };
+
+struct CompareRequest {
+    std::optional<Scene> expectedScene; // or
+    std::string expectedPng;            // a data:image/png;base64, URI
+    std::string actualPng;              // a data:image/png;base64, URI
+    std::vector<CompareMetric> metrics{CompareMetric::Rmse,    CompareMetric::Psnr,           CompareMetric::Ssim,      CompareMetric::MaxAbs,
+                                       CompareMetric::MeanAbs, CompareMetric::TolerantMeanAbs, CompareMetric::PixelsOver};
+    bool heatmap = false;
+    double threshold = 8.0 / 255; // pixels_over: a pixel counts when a channel differs by more
+    bool mask = false;            // only object pixels (see protocol/README.md)
+};
+
+struct CompareParseResult {
+    int status = 0; // as ParseResult
+    std::optional<CompareRequest> request;
+    std::vector<Problem> problems;
+    std::optional<size_t> byteOffset;
+
+    bool ok() const { return status == 0; }
+};
+
+[[nodiscard]] CompareParseResult parseCompareRequest(std::string_view body);
+
 // The scene with every default written out, as canonical JSON text (sorted keys): what the ETag hashes.
 std::string canonicalSceneJson(std::string_view body);
 

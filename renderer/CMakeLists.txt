@@ -10,7 +10,7 @@ add_custom_command(
   DEPENDS ${SHADERS} ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake)
 
 # GL-free: used by the reference renderer and tests without a context.
-add_library(trompe_geometry STATIC Geometry.cpp FramePlan.cpp Outline.cpp MeshImport.cpp PlyReader.cpp UvMapping.cpp TextureImage.cpp)
+add_library(trompe_geometry STATIC Geometry.cpp FramePlan.cpp Outline.cpp MeshImport.cpp PlyReader.cpp ImageMetrics.cpp UvMapping.cpp TextureImage.cpp)
 target_include_directories(trompe_geometry PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trompe_geometry PUBLIC trompe_protocol glm::glm PRIVATE assimp::assimp PkgConfig::OIIO)
 

@@ -52,41 +52,38 @@ bool declaredImageSize(const std::string& b, int& width, int& height, bool& png)
 
 namespace {
 
-std::variant<TextureTexels, std::string> decodeImage(const ImageSource& source) {
-    std::string decoded;
-    if (source.bytes.empty() && !decodeDataUri(source.dataUri, decoded)) return std::string("the image is not valid base64");
-    const std::string& bytes = source.bytes.empty() ? decoded : source.bytes;
-    int width = 0, height = 0;
+// PNG or JPEG bytes to RGBA8 after checking the magic bytes and declared size; only the reader
+// the magic names is used. An empty result: done.
+std::string decodeRgba8(const std::string& bytes, int maxSide, size_t maxBytes, bool pngOnly, bool bottomFirst, int& width, int& height,
+                        std::vector<uint8_t>& rgba8) {
     bool png = false;
-    if (!declaredImageSize(bytes, width, height, png)) return std::string("the image is neither a PNG nor a JPEG (by its magic bytes and header)");
-    if (width < 1 || height < 1 || width > Limits::maxTextureSide || height > Limits::maxTextureSide ||
-        size_t(width) * size_t(height) * 4 > Limits::maxTextureBytes)
-        return "the image declares " + std::to_string(width) + "×" + std::to_string(height) + " texels; at most 4096 per side and 64 MiB decoded are allowed";
-    OIIO::Filesystem::IOMemReader proxy(bytes.data(), bytes.size());
+    if (!declaredImageSize(bytes, width, height, png) || (pngOnly && !png))
+        return pngOnly ? "the image is not a PNG (by its magic bytes and header)" : "the image is neither a PNG nor a JPEG (by its magic bytes and header)";
+    if (width < 1 || height < 1 || width > maxSide || height > maxSide || size_t(width) * size_t(height) * 4 > maxBytes)
+        return "the image declares " + std::to_string(width) + "×" + std::to_string(height) + " pixels; at most " + std::to_string(maxSide) +
+               " per side and " + std::to_string(maxBytes >> 20) + " MiB decoded are allowed";
+    OIIO::Filesystem::IOMemReader proxy(const_cast<char*>(bytes.data()), bytes.size());
     // Only the reader the magic bytes named: no fall-through to other formats.
     auto in = OIIO::ImageInput::create(png ? "png" : "jpeg", false, nullptr, &proxy);
     if (!in) return "cannot create the " + std::string(png ? "PNG" : "JPEG") + " reader: " + OIIO::geterror();
     OIIO::ImageSpec config;
-    config.attribute("oiio:UnassociatedAlpha", 1); // the texels as stored, alpha not multiplied in
+    config.attribute("oiio:UnassociatedAlpha", 1); // the values as stored, alpha not multiplied in
     void* proxyPointer = &proxy;                   // a PTR attribute holds the pointer's value
     config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxyPointer);
     OIIO::ImageSpec spec;
-    if (!in->open("texture", spec, config)) return "the image could not be decoded: " + in->geterror();
+    if (!in->open("image", spec, config)) return "the image could not be decoded: " + in->geterror();
     if (spec.width != width || spec.height != height || spec.nchannels < 1 || spec.nchannels > 4)
         return "the image's header and contents disagree (" + std::to_string(spec.width) + "×" + std::to_string(spec.height) + ")";
     int channels = spec.nchannels;
     std::vector<uint16_t> pixels(size_t(width) * height * channels);
     if (!in->read_image(0, 0, 0, channels, OIIO::TypeDesc::UINT16, pixels.data())) return "the image could not be decoded: " + in->geterror();
     bool sixteen = spec.format.size() == 2;
-    TextureTexels t;
-    t.width = width;
-    t.height = height;
-    t.rgba8.resize(size_t(width) * height * 4);
+    rgba8.resize(size_t(width) * height * 4);
     // UINT16 reads scale 8-bit values by 257 exactly; 16-bit ones are round(v/257) as the format says.
     auto to8 = [&](uint16_t v) { return uint8_t(sixteen ? (v + 128) / 257 : v / 257); };
     for (int y = 0; y < height; ++y) {
-        const uint16_t* src = pixels.data() + size_t(height - 1 - y) * width * channels; // the bottom row is t = 0
-        uint8_t* dst = t.rgba8.data() + size_t(y) * width * 4;
+        const uint16_t* src = pixels.data() + size_t(bottomFirst ? height - 1 - y : y) * width * channels;
+        uint8_t* dst = rgba8.data() + size_t(y) * width * 4;
         for (int x = 0; x < width; ++x, src += channels, dst += 4) {
             uint8_t c[4] = {to8(src[0]), 0, 0, 255};
             if (channels >= 3)
@@ -98,6 +95,17 @@ std::variant<TextureTexels, std::string> decodeImage(const ImageSource& source) 
             std::memcpy(dst, c, 4);
         }
     }
+    return {};
+}
+
+std::variant<TextureTexels, std::string> decodeImage(const ImageSource& source) {
+    std::string decoded;
+    if (source.bytes.empty() && !decodeDataUri(source.dataUri, decoded)) return std::string("the image is not valid base64");
+    TextureTexels t;
+    // The bottom row is t = 0.
+    std::string error = decodeRgba8(source.bytes.empty() ? decoded : source.bytes, Limits::maxTextureSide, Limits::maxTextureBytes, false, true, t.width,
+                                    t.height, t.rgba8);
+    if (!error.empty()) return error;
     return t;
 }
 
@@ -142,6 +150,16 @@ std::variant<TextureTexels, std::string> decodeTexture(const Texture& texture) {
             p[3] = 1;
         }
     return t;
+}
+
+std::variant<Image, std::string> decodeUntrustedPng(const std::string& dataUri, int maxSide, size_t maxPixels) {
+    std::string bytes;
+    if (!decodeDataUri(dataUri, bytes)) return std::string("the PNG is not valid base64");
+    Image image;
+    image.channels = 4;
+    std::string error = decodeRgba8(bytes, maxSide, maxPixels * 4, true, false, image.width, image.height, image.pixels);
+    if (!error.empty()) return error;
+    return image;
 }
 
 } // namespace trompe

@@ -1,6 +1,7 @@
 // Texture sources to texels, no GL: PNG/JPEG data URIs decoded safely, texel arrays, procedurals.
 #pragma once
 
+#include "Image.h"
 #include "protocol/Scene.h"
 
 #include <cstdint>
@@ -23,6 +24,11 @@ struct TextureTexels {
 // Checks a PNG's or JPEG's magic bytes and declared size before decoding it (a 1 KB file that
 // declares 65535² is refused without allocating it); only those two readers are ever used.
 std::variant<TextureTexels, std::string> decodeTexture(const Texture& texture);
+
+// A PNG data URI from a client (POST /v1/compare) as RGBA8, top row first, decoded with the same
+// checks: PNG magic and declared size before any allocation (at most maxSide per side and
+// maxPixels in all), the PNG reader only.
+std::variant<Image, std::string> decodeUntrustedPng(const std::string& dataUri, int maxSide, size_t maxPixels);
 
 // The declared width and height of a PNG or JPEG, from its header; false if it is neither.
 bool declaredImageSize(const std::string& bytes, int& width, int& height, bool& png);
