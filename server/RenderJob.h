@@ -19,12 +19,18 @@ struct JobResult {
     int width = 0, height = 0;
     double parseMs = 0, encodeMs = 0;
     StageTimings stages;
+    std::string json; // a comparison's answer (POST /v1/compare), instead of a PNG
 };
 
 [[nodiscard]] JobResult runJob(Renderer& renderer, std::string_view sceneJson);
 
+// POST /v1/compare: renders `expected` when it is a scene, decodes the PNGs (the same checks as
+// textures), and measures; the answer is JSON in `json`.
+[[nodiscard]] JobResult runCompare(Renderer& renderer, std::string_view requestJson);
+
 // The failure of a parse as a JobResult (status, title, problems), so that the server can answer
 // without a worker when validation already fails.
 JobResult failureOf(const ParseResult& parsed);
+JobResult failureOf(const CompareParseResult& parsed);
 
 } // namespace trompe

@@ -108,44 +108,49 @@ Response problemResponse(int status, const std::string& slug, const std::string&
     return makeResponse(http::status(status), "application/problem+json", body.dump(2) + "\n");
 }
 
+namespace {
+
+// The q of the most specific range of `accept` matching type/subtype (RFC 9110 §12.5.1).
+double qualityOf(std::string_view accept, std::string_view type, std::string_view subtype) {
+    double q = 0;
+    int specificity = -1;
+    std::string_view rest = accept;
+    while (!rest.empty()) {
+        size_t comma = rest.find(',');
+        std::string item(rest.substr(0, comma));
+        rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
+        std::string range = mediaType(item);
+        double itemQ = 1;
+        size_t qPos = lower(item).find(";q=");
+        if (qPos == std::string::npos) qPos = lower(item).find("; q=");
+        if (qPos != std::string::npos) {
+            std::string value = item.substr(item.find('=', qPos) + 1);
+            try {
+                itemQ = std::clamp(std::stod(value), 0.0, 1.0);
+            } catch (...) {
+                itemQ = 0;
+            }
+        }
+        size_t slash = range.find('/');
+        if (slash == std::string::npos) continue;
+        std::string t = range.substr(0, slash), st = range.substr(slash + 1);
+        int spec = -1;
+        if (t == type && st == subtype)
+            spec = 2;
+        else if (t == type && st == "*")
+            spec = 1;
+        else if (t == "*" && st == "*")
+            spec = 0;
+        if (spec > specificity) specificity = spec, q = itemQ;
+    }
+    return q;
+}
+
+} // namespace
+
 std::optional<Representation> negotiate(std::string_view accept) {
     if (trim(accept).empty()) return Representation::Png;
-    // The q of the most specific range matching each candidate (RFC 9110 §12.5.1).
-    auto qualityOf = [&](std::string_view type, std::string_view subtype) {
-        double q = 0;
-        int specificity = -1;
-        std::string_view rest = accept;
-        while (!rest.empty()) {
-            size_t comma = rest.find(',');
-            std::string item(rest.substr(0, comma));
-            rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
-            std::string range = mediaType(item);
-            double itemQ = 1;
-            size_t qPos = lower(item).find(";q=");
-            if (qPos == std::string::npos) qPos = lower(item).find("; q=");
-            if (qPos != std::string::npos) {
-                std::string value = item.substr(item.find('=', qPos) + 1);
-                try {
-                    itemQ = std::clamp(std::stod(value), 0.0, 1.0);
-                } catch (...) {
-                    itemQ = 0;
-                }
-            }
-            size_t slash = range.find('/');
-            if (slash == std::string::npos) continue;
-            std::string t = range.substr(0, slash), st = range.substr(slash + 1);
-            int spec = -1;
-            if (t == type && st == subtype)
-                spec = 2;
-            else if (t == type && st == "*")
-                spec = 1;
-            else if (t == "*" && st == "*")
-                spec = 0;
-            if (spec > specificity) specificity = spec, q = itemQ;
-        }
-        return q;
-    };
-    double png = qualityOf("image", "png"), js = qualityOf("application", "json");
+    double png = qualityOf(accept, "image", "png"), js = qualityOf(accept, "application", "json");
     if (png <= 0 && js <= 0) return std::nullopt;
     return js > png ? Representation::Json : Representation::Png;
 }
@@ -171,7 +176,8 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
     http::verb method = request.method();
     bool get = method == http::verb::get || method == http::verb::head;
 
-    if (path == "/v1/render" && method == http::verb::post) {
+    bool compare = path == "/v1/compare";
+    if ((path == "/v1/render" || compare) && method == http::verb::post) {
         if (services.draining)
             return problemResponse(503, "draining", "The service is shutting down",
                                    {{"", "the service is draining and takes no new renders; retry on another instance"}});
@@ -182,10 +188,18 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
                 415, "unsupported-media-type", "The body must be application/json",
                 {{"", "Content-Type is \"" + (type == request.end() ? std::string() : std::string(type->value())) + "\", expected application/json"}});
         auto accept = request.find(http::field::accept);
-        auto representation = negotiate(accept == request.end() ? "" : std::string_view(accept->value().data(), accept->value().size()));
+        std::string acceptText = accept == request.end() ? "" : std::string(accept->value());
+        // A comparison answers JSON only.
+        std::optional<Representation> representation;
+        if (!compare)
+            representation = negotiate(acceptText);
+        else if (trim(acceptText).empty() || qualityOf(acceptText, "application", "json") > 0)
+            representation = Representation::Json;
         if (!representation)
-            return problemResponse(406, "not-acceptable", "No acceptable representation", {{"", "Accept allows neither image/png nor application/json"}});
-        RenderRequest render{std::move(request.body()), *representation};
+            return problemResponse(406, "not-acceptable", "No acceptable representation",
+                                   {{"", compare ? "Accept does not allow application/json, the only answer of /v1/compare"
+                                                 : "Accept allows neither image/png nor application/json"}});
+        RenderRequest render{std::move(request.body()), *representation, compare ? JobKind::Compare : JobKind::Render};
         if (services.config.testHooks) {
             auto hook = request.find("X-Trompe-Test");
             if (hook != request.end() && hook->value() == "crash") render.kind = JobKind::TestCrash;
@@ -194,6 +208,10 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
         // The worker parses again (and reads mesh files and textures, which only it may do).
         if (render.kind == JobKind::Render && render.body.size() <= services.config.preParseBytes) {
             ParseResult parsed = parseScene(render.body);
+            if (!parsed.ok()) return renderResponse(render, JobOutcome{failureOf(parsed), "", ""}, services);
+        }
+        if (render.kind == JobKind::Compare && render.body.size() <= services.config.preParseBytes) {
+            CompareParseResult parsed = parseCompareRequest(render.body);
             if (!parsed.ok()) return renderResponse(render, JobOutcome{failureOf(parsed), "", ""}, services);
         }
         return render;
@@ -246,6 +264,13 @@ Response renderResponse(const RenderRequest& request, const JobOutcome& outcome,
                                                : "render-failed";
         Response res = problemResponse(job.status, slug, job.title, job.problems, job.byteOffset);
         if (job.status == 503) res.set(http::field::retry_after, "1");
+        return res;
+    }
+    if (request.kind == JobKind::Compare) {
+        Response res = makeResponse(http::status::ok, "application/json", job.json);
+        char timing[64];
+        std::snprintf(timing, sizeof timing, "compare;dur=%.3f", job.parseMs + job.stages.uploadMs + job.stages.drawMs + job.stages.readbackMs);
+        res.set("Server-Timing", timing);
         return res;
     }
     char timing[256];

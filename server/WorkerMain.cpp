@@ -36,9 +36,10 @@ int workerCommand(int argc, char** argv) {
         if (kind == worker::Kind::Hang) {
             for (;;) pause();
         }
-        if (kind != worker::Kind::Render) return 1;
-        JobResult job = runJob(renderer, payload);
-        std::string sceneHash = job.status == 200 ? hashHex(canonicalSceneJson(payload)) : "";
+        if (kind != worker::Kind::Render && kind != worker::Kind::Compare) return 1;
+        bool render = kind == worker::Kind::Render;
+        JobResult job = render ? runJob(renderer, payload) : runCompare(renderer, payload);
+        std::string sceneHash = job.status == 200 && render ? hashHex(canonicalSceneJson(payload)) : "";
         if (!worker::writeFrame(fd, worker::Kind::Result, worker::encodeResult(job, sceneHash))) return 1;
     }
     return 0; // the server closed the socket

@@ -181,6 +181,7 @@ void WorkerPool::dispatch() {
         queue_.pop_front();
         worker::Kind kind = w->job->kind == JobKind::TestCrash  ? worker::Kind::Crash
                             : w->job->kind == JobKind::TestHang ? worker::Kind::Hang
+                            : w->job->kind == JobKind::Compare  ? worker::Kind::Compare
                                                                 : worker::Kind::Render;
         w->outgoing = worker::encodeHeader(kind, w->job->scene.size()) + w->job->scene;
         w->job->scene.clear();

@@ -32,7 +32,7 @@ struct JobOutcome {
     std::string renderer;  // the worker's GL_RENDERER
 };
 
-enum class JobKind { Render, TestCrash, TestHang };
+enum class JobKind { Render, Compare, TestCrash, TestHang };
 
 class WorkerPool {
 public:

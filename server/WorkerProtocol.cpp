@@ -71,6 +71,7 @@ std::string encodeResult(const JobResult& job, const std::string& sceneHash) {
     j["timings"] = {
         {"parse", job.parseMs}, {"upload", job.stages.uploadMs}, {"draw", job.stages.drawMs}, {"readback", job.stages.readbackMs}, {"encode", job.encodeMs}};
     j["scene_hash"] = sceneHash;
+    if (!job.json.empty()) j["json"] = job.json;
     return j.dump() + "\n" + job.png;
 }
 
@@ -93,6 +94,7 @@ bool decodeResult(const std::string& payload, JobResult& job, std::string& scene
         job.stages.readbackMs = t.at("readback").get<double>();
         job.encodeMs = t.at("encode").get<double>();
         sceneHash = j.at("scene_hash").get<std::string>();
+        if (j.contains("json")) job.json = j["json"].get<std::string>();
     } catch (const nlohmann::json::exception&) {
         return false;
     }

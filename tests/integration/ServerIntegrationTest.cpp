@@ -2,7 +2,9 @@
 // crashing and overrunning workers, a full queue, concurrent clients, and the drain on SIGTERM.
 #include "protocol/SceneParser.h"
 #include "renderer/GlRenderer.h"
+#include "renderer/MeshImport.h"
 #include "renderer/PngCodec.h"
+#include "support/SceneSupport.h"
 #include "server/Router.h"
 
 #include <boost/asio/connect.hpp>
@@ -13,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <fstream>
 #include <future>
@@ -330,4 +333,71 @@ TEST(ServerDrainIntegrationTest, SigtermFinishesInFlightRendersThenExits) {
     EXPECT_EQ(inFlight.get(), 200);
     EXPECT_TRUE(WIFEXITED(status));
     EXPECT_EQ(WEXITSTATUS(status), 0);
+}
+
+TEST_F(ServerIntegrationTest, CompareScoresAnImageAgainstAReferenceSceneOrPng) {
+    using nlohmann::json;
+    unsigned short port = server->port();
+    auto compare = [&](const json& body) {
+        Client c(port);
+        return c.request(http::verb::post, "/v1/compare", body.dump());
+    };
+    std::string reference = smallScene(32);
+    std::string student = smallScene(32, R"(, "lights": [{"type": "directional", "direction": [0, 0, -1]}])");
+    Response rendered = post(port, reference), other = post(port, student);
+    ASSERT_EQ(rendered.result_int(), 200);
+    ASSERT_EQ(other.result_int(), 200);
+    std::string referencePng = "data:image/png;base64," + trompe::testing::base64(rendered.body());
+    std::string studentPng = "data:image/png;base64," + trompe::testing::base64(other.body());
+
+    // The scene against its own render: identical (the same scene on the same build gives the same bytes).
+    Response same = compare({{"expected", json::parse(reference)}, {"actual", referencePng}});
+    ASSERT_EQ(same.result_int(), 200) << same.body();
+    EXPECT_EQ(same[http::field::content_type], "application/json");
+    json m = json::parse(same.body());
+    EXPECT_EQ(m["width"], 32);
+    EXPECT_EQ(m["pixels"], 32 * 32);
+    EXPECT_EQ(m["rmse"], 0.0);
+    EXPECT_TRUE(m["psnr"].is_null());
+    EXPECT_DOUBLE_EQ(m["ssim"].get<double>(), 1.0);
+    EXPECT_EQ(m["max_abs"], 0);
+    EXPECT_EQ(m["pixels_over"], 0);
+
+    // A student's render lit differently: worse on every metric, a heatmap of the same size, and
+    // with the mask only the sphere's pixels count.
+    Response differs = compare({{"expected", referencePng}, {"actual", studentPng}, {"heatmap", true}});
+    ASSERT_EQ(differs.result_int(), 200) << differs.body();
+    json d = json::parse(differs.body());
+    EXPECT_GT(d["rmse"].get<double>(), 0.01);
+    EXPECT_LT(d["psnr"].get<double>(), 40);
+    EXPECT_LT(d["ssim"].get<double>(), 1.0);
+    EXPECT_GT(d["pixels_over"].get<int>(), 0);
+    std::string heatmap = d["heatmap"].get<std::string>();
+    std::string bytes;
+    ASSERT_TRUE(decodeDataUri(heatmap, bytes));
+    auto heat = decodePng(bytes);
+    ASSERT_TRUE(heat.has_value());
+    EXPECT_EQ(heat->width, 32);
+    Response masked = compare({{"expected", json::parse(reference)}, {"actual", studentPng}, {"mask", true}, {"metrics", {"max_abs", "pixels_over"}}});
+    ASSERT_EQ(masked.result_int(), 200) << masked.body();
+    json k = json::parse(masked.body());
+    // The unit sphere 5 away with fov 45: a disc of radius 16·tan(asin(1/5))/tan(22.5°) = 7.81 px.
+    double disc = 3.14159265 * std::pow(16 * std::tan(std::asin(0.2)) / std::tan(22.5 * 3.14159265 / 180), 2);
+    EXPECT_NEAR(k["pixels"].get<double>(), disc, 0.05 * disc) << "the background is not an object pixel";
+    EXPECT_FALSE(k.contains("rmse")) << "only the metrics asked for";
+    EXPECT_EQ(k["max_abs"], d["max_abs"]) << "every difference is on the sphere";
+
+    // Sizes must match; a bad PNG and a bad scene are 422 at their pointer.
+    Response bigger = post(port, smallScene(40));
+    Response mismatch = compare({{"expected", json::parse(reference)}, {"actual", "data:image/png;base64," + trompe::testing::base64(bigger.body())}});
+    EXPECT_EQ(mismatch.result_int(), 422);
+    EXPECT_EQ(problemOf(mismatch)["pointer"], "/actual");
+    Response notPng = compare({{"expected", referencePng}, {"actual", "data:image/png;base64,R0lGODlhAQABAAAAACw="}});
+    EXPECT_EQ(notPng.result_int(), 422);
+    EXPECT_EQ(problemOf(notPng)["pointer"], "/actual");
+    json badScene = json::parse(reference);
+    badScene["meshes"]["b"]["radius"] = -1;
+    Response invalidScene = compare({{"expected", badScene}, {"actual", referencePng}});
+    EXPECT_EQ(invalidScene.result_int(), 422);
+    EXPECT_EQ(problemOf(invalidScene)["pointer"], "/expected/meshes/b/radius");
 }

@@ -86,6 +86,29 @@ TEST(RouterTest, SmallInvalidScenesAreAnsweredBeforeTheyQueue) {
     EXPECT_TRUE(std::holds_alternative<RenderRequest>(f.call(http::verb::post, "/v1/render", R"({"version": 2, "meshes": {}, "objects": []})")));
 }
 
+TEST(RouterTest, CompareAnswersJsonAndChecksItsBodyFirst) {
+    Fixture f;
+    const std::string body = R"({"expected": "data:image/png;base64,AAAA", "actual": "data:image/png;base64,AAAA", "metrics": ["ssim"]})";
+    auto ok = f.call(http::verb::post, "/v1/compare", body, "application/json", "image/png, application/json;q=0.5");
+    ASSERT_TRUE(std::holds_alternative<RenderRequest>(ok));
+    EXPECT_EQ(std::get<RenderRequest>(ok).kind, JobKind::Compare);
+    EXPECT_EQ(std::get<RenderRequest>(ok).representation, Representation::Json);
+    EXPECT_TRUE(std::holds_alternative<RenderRequest>(f.call(http::verb::post, "/v1/compare", body)));
+    auto png = f.call(http::verb::post, "/v1/compare", body, "application/json", "image/png");
+    ASSERT_TRUE(std::holds_alternative<Response>(png));
+    EXPECT_EQ(std::get<Response>(png).result_int(), 406);
+    auto bad = f.call(http::verb::post, "/v1/compare", R"({"expected": {"version": 1, "meshes": {}, "objects": [{"mesh": "x"}]}, "actual": 3, "metrics": ["psnr", "snr"]})");
+    ASSERT_TRUE(std::holds_alternative<Response>(bad));
+    Response r = std::get<Response>(bad);
+    EXPECT_EQ(r.result_int(), 422);
+    auto problems = nlohmann::json::parse(r.body())["errors"];
+    ASSERT_EQ(problems.size(), 3u) << r.body();
+    EXPECT_EQ(problems[0]["pointer"], "/expected/objects/0/mesh") << "a scene's problems point under /expected";
+    EXPECT_EQ(problems[1]["pointer"], "/actual");
+    EXPECT_EQ(problems[2]["pointer"], "/metrics/1");
+    EXPECT_EQ(f.response(http::verb::get, "/v1/compare").result_int(), 405);
+}
+
 TEST(RouterTest, StatusesForOtherEndpoints) {
     Fixture f;
     EXPECT_EQ(f.response(http::verb::get, "/healthz").result_int(), 200);
@@ -100,7 +123,7 @@ TEST(RouterTest, StatusesForOtherEndpoints) {
     EXPECT_EQ(r[http::field::allow], "POST");
     EXPECT_EQ(f.response(http::verb::delete_, "/healthz").result_int(), 405);
     EXPECT_EQ(f.response(http::verb::get, "/metrics").result_int(), 200);
-    EXPECT_EQ(f.response(http::verb::post, "/v1/compare").result_int(), 501);
+    EXPECT_EQ(f.response(http::verb::post, "/v1/compare").result_int(), 422) << "{} lacks expected and actual";
 }
 
 TEST(RouterTest, SchemaIsServedAsValidJson) {

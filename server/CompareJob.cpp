@@ -1,0 +1,124 @@
+// POST /v1/compare in a worker: what a grader runs to score a student's image against a reference.
+#include "RenderJob.h"
+
+#include "renderer/ImageMetrics.h"
+#include "renderer/MeshImport.h"
+#include "renderer/PngCodec.h"
+#include "renderer/TextureImage.h"
+
+#include <boost/beast/core/detail/base64.hpp>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+
+namespace trompe {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+JobResult invalid(std::vector<Problem> problems, const char* title = "The comparison request is not valid") {
+    JobResult job;
+    job.status = 422;
+    job.title = title;
+    job.problems = std::move(problems);
+    return job;
+}
+
+std::string dataUri(const std::string& png) {
+    std::string out(boost::beast::detail::base64::encoded_size(png.size()), '\0');
+    out.resize(boost::beast::detail::base64::encode(out.data(), png.data(), png.size()));
+    return "data:image/png;base64," + out;
+}
+
+// Images as big as a render may be.
+constexpr int maxSide = 8192;
+constexpr size_t maxPixels = 16777216;
+
+} // namespace
+
+JobResult failureOf(const CompareParseResult& parsed) {
+    JobResult job;
+    job.status = parsed.status;
+    job.title = parsed.status == 400 ? "The body is not valid JSON" : "The comparison request is not valid";
+    job.problems = parsed.problems;
+    job.byteOffset = parsed.byteOffset;
+    return job;
+}
+
+JobResult runCompare(Renderer& renderer, std::string_view requestJson) {
+    auto start = Clock::now();
+    CompareParseResult parsed = parseCompareRequest(requestJson);
+    if (!parsed.ok()) return failureOf(parsed);
+    CompareRequest& request = *parsed.request;
+    Image expected;
+    std::vector<uint8_t> mask;
+    if (request.expectedScene) {
+        Scene& scene = *request.expectedScene;
+        std::vector<Problem> problems = importMeshFiles(scene);
+        for (Problem& p : problems) p.pointer = "/expected" + p.pointer, p.detail = "expected: " + p.detail;
+        if (!problems.empty()) return invalid(std::move(problems));
+        RenderResult rendered = renderer.render(scene);
+        if (rendered.error) return invalid({{"/expected" + rendered.errorPointer, "expected: " + *rendered.error}}, "The expected scene cannot be rendered");
+        expected = std::move(rendered.image);
+        if (request.mask) {
+            // Object pixels: those a render over a transparent background covers. With one sample
+            // and that background already, the render itself says; otherwise a second render does.
+            bool transparent = scene.output.background[3] == 0 && scene.output.channels == 4;
+            Image coverage;
+            if (!transparent) {
+                Scene probe = scene;
+                probe.output.background[3] = 0;
+                probe.output.channels = 4;
+                RenderResult second = renderer.render(probe);
+                if (second.error) return invalid({{"/expected" + second.errorPointer, "expected: " + *second.error}}, "The expected scene cannot be rendered");
+                coverage = std::move(second.image);
+            }
+            const Image& alpha = transparent ? expected : coverage;
+            mask.resize(size_t(alpha.width) * alpha.height);
+            for (size_t i = 0; i < mask.size(); ++i) mask[i] = alpha.pixels[i * 4 + 3] > 0;
+        }
+    } else {
+        auto decoded = decodeUntrustedPng(request.expectedPng, maxSide, maxPixels);
+        if (auto* error = std::get_if<std::string>(&decoded)) return invalid({{"/expected", "expected: " + *error}});
+        expected = std::move(std::get<Image>(decoded));
+        if (request.mask) {
+            // Object pixels of a PNG: those its alpha covers (a render over a transparent background).
+            mask.resize(size_t(expected.width) * expected.height);
+            for (size_t i = 0; i < mask.size(); ++i) mask[i] = expected.pixels[i * 4 + 3] > 0;
+        }
+    }
+    auto decoded = decodeUntrustedPng(request.actualPng, maxSide, maxPixels);
+    if (auto* error = std::get_if<std::string>(&decoded)) return invalid({{"/actual", "actual: " + *error}});
+    Image actual = std::move(std::get<Image>(decoded));
+    if (actual.width != expected.width || actual.height != expected.height)
+        return invalid({{"/actual", "actual: the image is " + std::to_string(actual.width) + "×" + std::to_string(actual.height) + ", expected is " +
+                                        std::to_string(expected.width) + "×" + std::to_string(expected.height)}});
+
+    CompareOptions options;
+    options.threshold = request.threshold;
+    options.mask = request.mask ? &mask : nullptr;
+    options.heatmap = request.heatmap;
+    ImageComparison c = compareImages(expected, actual, options);
+    auto optional = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
+    nlohmann::json answer = {{"width", expected.width}, {"height", expected.height}, {"pixels", c.pixels}};
+    for (CompareMetric m : request.metrics) switch (m) {
+        case CompareMetric::Rmse: answer["rmse"] = optional(c.rmse); break;
+        case CompareMetric::Psnr: answer["psnr"] = optional(c.psnr); break;
+        case CompareMetric::Ssim: answer["ssim"] = optional(c.ssim); break;
+        case CompareMetric::MaxAbs: answer["max_abs"] = c.pixels ? nlohmann::json(c.maxAbs) : nlohmann::json(nullptr); break;
+        case CompareMetric::MeanAbs: answer["mean_abs"] = optional(c.meanAbs); break;
+        case CompareMetric::TolerantMeanAbs: answer["tolerant_mean_abs"] = optional(c.tolerantMeanAbs); break;
+        case CompareMetric::PixelsOver: answer["pixels_over"] = c.pixelsOver; break;
+        }
+    answer["threshold"] = request.threshold;
+    if (request.heatmap) answer["heatmap"] = dataUri(encodePng(c.heatmap, PngCompression::Fast));
+    JobResult job;
+    job.width = expected.width;
+    job.height = expected.height;
+    job.json = answer.dump();
+    job.parseMs = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+    return job;
+}
+
+} // namespace trompe
