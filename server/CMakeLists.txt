@@ -6,6 +6,14 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -DOUT=${EXAMPLES_CPP} -DDIR=${PROJECT_SOURCE_DIR}/examples -P ${PROJECT_SOURCE_DIR}/cmake/EmbedExamples.cmake
   DEPENDS ${EXAMPLE_FILES} ${PROJECT_SOURCE_DIR}/cmake/EmbedExamples.cmake)
 
+set(STATIC_CPP ${CMAKE_CURRENT_BINARY_DIR}/StaticText.cpp)
+add_custom_command(
+  OUTPUT ${STATIC_CPP}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${STATIC_CPP} -DNAMESPACE=trompe
+          "-DINPUTS=openapiText=${CMAKE_CURRENT_SOURCE_DIR}/static/openapi.json\;indexHtml=${CMAKE_CURRENT_SOURCE_DIR}/static/index.html"
+          -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
+  DEPENDS static/openapi.json static/index.html ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake)
+
 find_package(Git QUIET)
 set(TROMPE_BUILD_ID "${PROJECT_VERSION}")
 if(GIT_FOUND)
@@ -16,7 +24,7 @@ if(GIT_FOUND)
   endif()
 endif()
 
-add_library(trompe_server STATIC RenderJob.cpp CompareJob.cpp WorkerProtocol.cpp WorkerPool.cpp Router.cpp HttpServer.cpp ${EXAMPLES_CPP})
+add_library(trompe_server STATIC RenderJob.cpp CompareJob.cpp WorkerProtocol.cpp WorkerPool.cpp Router.cpp HttpServer.cpp ${EXAMPLES_CPP} ${STATIC_CPP})
 target_include_directories(trompe_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(trompe_server PRIVATE TROMPE_BUILD_ID="${TROMPE_BUILD_ID}")
 target_link_libraries(trompe_server PUBLIC trompe_protocol trompe_renderer Boost::headers Threads::Threads)

@@ -3,6 +3,7 @@
 #include "Examples.h"
 #include "Hash.h"
 #include "protocol/Schema.h"
+#include "server/StaticText.h"
 
 #include <boost/beast/core/detail/base64.hpp>
 #include <nlohmann/json.hpp>
@@ -227,6 +228,8 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
     }
     if (get && path == "/metrics") return metricsResponse(services);
     if (get && path == "/v1/schema") return makeResponse(http::status::ok, "application/schema+json", schemaText);
+    if (get && path == "/v1/openapi.json") return makeResponse(http::status::ok, "application/json", openapiText);
+    if (get && path == "/") return makeResponse(http::status::ok, "text/html; charset=utf-8", indexHtml);
     if (get && path == "/v1/examples") {
         json list = json::array();
         for (const Example& e : examples()) list.push_back({{"name", e.name}, {"href", "/v1/examples/" + e.name}});
@@ -240,10 +243,7 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
         return problemResponse(404, "not-found", "No such example", {{"", "there is no example named \"" + name + "\"; GET /v1/examples lists them"}});
     }
     for (const RouteInfo& r : knownRoutes) {
-        bool allowed = std::string_view(r.allow).find(std::string(http::to_string(method))) != std::string_view::npos;
-        if (path == r.path && allowed)
-            return problemResponse(501, "not-implemented", "Not implemented yet",
-                                   {{"", std::string(r.path) + " is part of the API but not implemented in this build yet"}});
+        // Every allowed method of a known route was answered above: what is left is not allowed.
         if (path == r.path || (std::string_view(r.path) == "/v1/examples" && path.rfind(examplesPrefix, 0) == 0)) {
             Response res = problemResponse(405, "method-not-allowed", "Method not allowed",
                                            {{"", std::string(http::to_string(method)) + " is not allowed on " + path + " (allowed: " + r.allow + ")"}});

@@ -109,6 +109,28 @@ TEST(RouterTest, CompareAnswersJsonAndChecksItsBodyFirst) {
     EXPECT_EQ(f.response(http::verb::get, "/v1/compare").result_int(), 405);
 }
 
+TEST(RouterTest, OpenApiDescribesEveryRouteAndTheScenePageRenders) {
+    Fixture f;
+    Response api = f.response(http::verb::get, "/v1/openapi.json");
+    ASSERT_EQ(api.result_int(), 200);
+    auto doc = nlohmann::json::parse(api.body());
+    EXPECT_EQ(doc["openapi"], "3.1.0");
+    for (const char* path : {"/v1/render", "/v1/compare", "/v1/schema", "/v1/openapi.json", "/v1/examples", "/v1/examples/{name}", "/healthz", "/readyz", "/metrics", "/"})
+        EXPECT_TRUE(doc["paths"].contains(path)) << path;
+    // Every metric the compare parser knows is in the document's enum, and no other.
+    auto names = doc["components"]["schemas"]["CompareRequest"]["properties"]["metrics"]["items"]["enum"];
+    for (const auto& name : names) {
+        auto r = f.call(http::verb::post, "/v1/compare", nlohmann::json{{"expected", "data:image/png;base64,A"}, {"actual", "data:image/png;base64,A"}, {"metrics", {name}}}.dump());
+        EXPECT_TRUE(std::holds_alternative<RenderRequest>(r)) << name;
+    }
+    EXPECT_EQ(names.size(), 7u);
+    Response page = f.response(http::verb::get, "/");
+    ASSERT_EQ(page.result_int(), 200);
+    EXPECT_EQ(page[http::field::content_type], "text/html; charset=utf-8");
+    EXPECT_NE(page.body().find("fetch(\"/v1/render\""), std::string::npos) << "the page renders through the API";
+    EXPECT_EQ(f.response(http::verb::post, "/").result_int(), 405);
+}
+
 TEST(RouterTest, StatusesForOtherEndpoints) {
     Fixture f;
     EXPECT_EQ(f.response(http::verb::get, "/healthz").result_int(), 200);
