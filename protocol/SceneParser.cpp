@@ -1317,10 +1317,4 @@ CompareParseResult parseCompareRequest(std::string_view body) {
     return result;
 }
 
-std::string canonicalSceneJson(std::string_view body) {
-    auto parsed = parseJson(body);
-    if (auto* doc = std::get_if<json>(&parsed)) return doc->dump();
-    return std::string(body);
-}
-
 } // namespace trompe

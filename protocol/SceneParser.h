@@ -53,8 +53,9 @@ struct CompareParseResult {
 
 [[nodiscard]] CompareParseResult parseCompareRequest(std::string_view body);
 
-// The scene with every default written out, as canonical JSON text (sorted keys): what the ETag hashes.
-std::string canonicalSceneJson(std::string_view body);
+// The scene with every default written out, as canonical JSON text (sorted keys; large arrays and
+// file contents by digest): what the ETag hashes (protocol/CanonicalScene.cpp).
+std::string canonicalSceneJson(const Scene& scene);
 
 // RFC 6901 escaping of one reference token.
 std::string escapePointerToken(std::string_view token);

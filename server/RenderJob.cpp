@@ -1,5 +1,6 @@
 #include "RenderJob.h"
 
+#include "protocol/Hash.h"
 #include "renderer/MeshImport.h"
 #include "renderer/PngCodec.h"
 
@@ -36,6 +37,7 @@ JobResult runJob(Renderer& renderer, std::string_view sceneJson) {
         return job;
     }
     JobResult job;
+    job.sceneHash = hashHex(canonicalSceneJson(*parsed.scene)); // before mesh files become arrays
     // Mesh files are read here, in the worker: a file that crashes a library costs only this job.
     std::vector<Problem> importProblems = importMeshFiles(*parsed.scene);
     job.parseMs = msSince(start);

@@ -19,7 +19,8 @@ struct JobResult {
     int width = 0, height = 0;
     double parseMs = 0, encodeMs = 0;
     StageTimings stages;
-    std::string json; // a comparison's answer (POST /v1/compare), instead of a PNG
+    std::string json;      // a comparison's answer (POST /v1/compare), instead of a PNG
+    std::string sceneHash; // renders: the digest of the scene with defaults applied (the ETag's)
 };
 
 [[nodiscard]] JobResult runJob(Renderer& renderer, std::string_view sceneJson);

@@ -1,7 +1,7 @@
 #include "Router.h"
 
 #include "Examples.h"
-#include "Hash.h"
+#include "protocol/Hash.h"
 #include "protocol/Schema.h"
 #include "server/StaticText.h"
 

@@ -1,5 +1,4 @@
 // `trompe worker --fd N`: one process, one EGL context for its life, one job at a time.
-#include "Hash.h"
 #include "WorkerProtocol.h"
 
 #include "protocol/SceneParser.h"
@@ -39,7 +38,7 @@ int workerCommand(int argc, char** argv) {
         if (kind != worker::Kind::Render && kind != worker::Kind::Compare) return 1;
         bool render = kind == worker::Kind::Render;
         JobResult job = render ? runJob(renderer, payload) : runCompare(renderer, payload);
-        std::string sceneHash = job.status == 200 && render ? hashHex(canonicalSceneJson(payload)) : "";
+        std::string sceneHash = job.status == 200 && render ? job.sceneHash : "";
         if (!worker::writeFrame(fd, worker::Kind::Result, worker::encodeResult(job, sceneHash))) return 1;
     }
     return 0; // the server closed the socket

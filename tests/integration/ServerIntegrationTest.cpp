@@ -200,6 +200,18 @@ TEST_F(ServerIntegrationTest, JsonRepresentationAndStableEtags) {
     EXPECT_EQ(j["png"], "data:image/png;base64," + base64Encode(png.body()));
     EXPECT_EQ(j["stats"]["width"], 64);
     EXPECT_NE(post(server->port(), smallScene(65))[http::field::etag], png[http::field::etag]);
+    // The ETag hashes the scene with defaults applied: the same scene spelled out (defaults
+    // written, 64.0 for 64, other key order and whitespace) is the same resource.
+    std::string spelledOut = R"({"objects": [{"mesh": "b", "material": "m", "visible": true, "cull": "none"}], "version": 1,
+        "output": {"height": 64.0, "width": 64, "samples": 1, "background": [0, 0, 0, 1], "channels": 4},
+        "camera": {"eye": [0, 0, 5], "fov_y": 45, "near": "auto"},
+        "lights": [{"type": "ambient", "color": [0.1, 0.1, 0.1]}, {"type": "point", "position": [3, 3, 5], "color": [1, 1, 1]}],
+        "materials": {"m": {"diffuse": [0.2, 0.5, 0.8], "ambient": [0.2, 0.5, 0.8], "specular": [1, 1, 1], "shininess": 32}},
+        "meshes": {"b": {"primitive": "sphere", "slices": 24, "stacks": 12, "radius": 1}}, "shading": "phong"})";
+    Response same = post(server->port(), spelledOut);
+    ASSERT_EQ(same.result_int(), 200) << same.body();
+    EXPECT_EQ(same.body(), png.body());
+    EXPECT_EQ(same[http::field::etag], png[http::field::etag]);
 }
 
 TEST_F(ServerIntegrationTest, KeepAliveServesManyRequestsOnOneConnection) {

@@ -358,3 +358,22 @@ TEST(SceneParserTest, EmbeddedTextureSourcesAndMeshFilesAreChecked) {
     expectProblem(scene(R"({"format": "obj", "data": "x", "files": {"": "x"}})", R"({"mesh": "m"})"), 422, "/meshes/m/files/");
     expectProblem(scene(R"({"format": "obj", "data": "x", "files": []})", R"({"mesh": "m"})"), 422, "/meshes/m/files");
 }
+
+TEST(SceneParserTest, CanonicalJsonWritesEveryDefaultOut) {
+    auto canonical = [](const std::string& text) {
+        ParseResult r = parse(text);
+        EXPECT_TRUE(r.ok()) << (r.problems.empty() ? "" : r.problems[0].detail);
+        return r.ok() ? canonicalSceneJson(*r.scene) : std::string();
+    };
+    std::string a = canonical(minimal);
+    EXPECT_EQ(a, canonical(R"({"objects": [{"mesh": "ball", "cull": "none"}], "meshes": {"ball": {"primitive": "sphere", "slices": 64.0}},
+                              "version": 1, "output": {"width": 512}, "lights": [{"type": "ambient", "color": [0.1, 0.1, 0.1]},
+                              {"type": "point", "position": [3, 3, 5]}], "materials": {}})"));
+    EXPECT_NE(a, canonical(with(R"("output": {"width": 511})")));
+    EXPECT_NE(a, canonical(R"({"version": 1, "meshes": {"ball": {"primitive": "sphere"}}, "objects": [{"mesh": "ball"}], "lights": []})"));
+    // Large contents count by digest: one changed position changes the text.
+    std::string t0 = canonical(R"({"version": 1, "meshes": {"t": {"positions": [0,0,0, 1,0,0, 0,1,0]}}, "objects": [{"mesh": "t"}]})");
+    std::string t1 = canonical(R"({"version": 1, "meshes": {"t": {"positions": [0,0,0, 1,0,0, 0,1,0.5]}}, "objects": [{"mesh": "t"}]})");
+    EXPECT_NE(t0, t1);
+    EXPECT_LT(t0.size(), 2000u) << "arrays by digest";
+}
