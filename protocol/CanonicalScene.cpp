@@ -89,16 +89,14 @@ json meshJson(const Mesh& m) {
 }
 
 json objectJson(const Scene& scene, const Object& o) {
-    json mapping = nullptr;
-    if (o.uvMapping) {
-        const UvMapping& u = *o.uvMapping;
-        mapping = {{"type", u.typeGiven ? json(code(u.type)) : json("default")},
+    // Omitted is every default, "type" omitted included.
+    const UvMapping& u = o.uvMapping ? *o.uvMapping : UvMapping{};
+    json mapping = {{"type", u.typeGiven ? json(code(u.type)) : json("default")},
                    {"axis", code(u.axis)},
                    {"center", u.center == MappingCenter::Point ? json(u.centerPoint) : json(code(u.center))},
                    {"vertex", u.perVertex},
                    {"scale", u.scale},
                    {"offset", u.offset}};
-    }
     return {{"mesh", o.mesh},
             {"material", o.material ? json(*o.material) : json(nullptr)},
             {"transform", o.transform},
