@@ -21,10 +21,14 @@ namespace {
 
 const char* nameOf(MeshFileFormat f) {
     switch (f) {
-    case MeshFileFormat::Obj: return "obj";
-    case MeshFileFormat::Gltf: return "gltf";
-    case MeshFileFormat::Ply: return "ply";
-    case MeshFileFormat::Stl: return "stl";
+    case MeshFileFormat::Obj:
+        return "obj";
+    case MeshFileFormat::Gltf:
+        return "gltf";
+    case MeshFileFormat::Ply:
+        return "ply";
+    case MeshFileFormat::Stl:
+        return "stl";
     }
     return "";
 }
@@ -35,11 +39,21 @@ std::string mutate(std::string s, std::mt19937& rng, bool bodyOnly) {
     for (int e = 0, edits = 1 + int(rng() % 8); e < edits && s.size() > lo; ++e) {
         size_t at = lo + rng() % (s.size() - lo);
         switch (rng() % 6) {
-        case 0: s[at] = char(rng()); break;
-        case 1: s.erase(at, 1 + rng() % 16); break;
-        case 2: s.insert(at, s.substr(rng() % s.size(), 1 + rng() % 32)); break;
-        case 3: s[at] = "0123456789-.e \n/"[rng() % 16]; break;
-        case 4: s.resize(at); break;
+        case 0:
+            s[at] = char(rng());
+            break;
+        case 1:
+            s.erase(at, 1 + rng() % 16);
+            break;
+        case 2:
+            s.insert(at, s.substr(rng() % s.size(), 1 + rng() % 32));
+            break;
+        case 3:
+            s[at] = "0123456789-.e \n/"[rng() % 16];
+            break;
+        case 4:
+            s.resize(at);
+            break;
         default: {
             static const char* numbers[] = {"99999999", "-1", "4294967295", "1e38", "nan", "0"};
             s.insert(at, numbers[rng() % 6]);
@@ -61,10 +75,14 @@ int main(int argc, char** argv) {
     bool bodyOnly = false;
     std::string dir = ".";
     for (int i = 2; i < argc; ++i) {
-        if (!std::strcmp(argv[i], "--mutants") && i + 1 < argc) mutants = std::atoi(argv[++i]);
-        else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc) seed = unsigned(std::atoi(argv[++i]));
-        else if (!std::strcmp(argv[i], "--body")) bodyOnly = true;
-        else if (!std::strcmp(argv[i], "--dir") && i + 1 < argc) dir = argv[++i];
+        if (!std::strcmp(argv[i], "--mutants") && i + 1 < argc)
+            mutants = std::atoi(argv[++i]);
+        else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc)
+            seed = unsigned(std::atoi(argv[++i]));
+        else if (!std::strcmp(argv[i], "--body"))
+            bodyOnly = true;
+        else if (!std::strcmp(argv[i], "--dir") && i + 1 < argc)
+            dir = argv[++i];
     }
     std::ifstream in(argv[1]);
     std::stringstream text;

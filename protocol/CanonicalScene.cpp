@@ -12,22 +12,19 @@ namespace {
 
 using json = nlohmann::json; // objects keep their keys sorted: canonical by construction
 
-template <class E>
-int code(E e) {
+template <class E> int code(E e) {
     return int(e);
 }
 
 // Large contents (inline arrays, file data, images) by their digest: the canonical text stays
 // small and one pass over the bytes is all it costs.
-template <class T>
-std::string digest(const std::vector<T>& values) {
+template <class T> std::string digest(const std::vector<T>& values) {
     return hashHex(std::string_view(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(T)));
 }
 
 json lightJson(const Light& l) {
-    return {{"type", code(l.type)},         {"color", l.color},         {"position", l.position}, {"direction", l.direction},
-            {"attenuation", l.attenuation}, {"cutoff", l.cutoff},       {"exponent", l.exponent}, {"ambient", l.ambient},
-            {"enabled", l.enabled},         {"view_space", l.viewSpace}};
+    return {{"type", code(l.type)}, {"color", l.color},       {"position", l.position}, {"direction", l.direction}, {"attenuation", l.attenuation},
+            {"cutoff", l.cutoff},   {"exponent", l.exponent}, {"ambient", l.ambient},   {"enabled", l.enabled},     {"view_space", l.viewSpace}};
 }
 
 json materialJson(const Material& m) {
@@ -62,20 +59,26 @@ json textureJson(const Texture& t) {
         source = {{"uv_grid", {{"size", {s->width, s->height}}}}};
     else if (auto* s = std::get_if<EmbeddedSource>(&t.source))
         source = {{"embedded", {{"mesh", s->mesh}, {"material", s->material ? json(*s->material) : json(nullptr)}}}};
-    return {{"source", source},           {"wrap", {code(t.wrapS), code(t.wrapT)}}, {"border_color", t.borderColor},
-            {"filter", code(t.filter)}, {"anisotropy", t.anisotropy}};
+    return {{"source", source},
+            {"wrap", {code(t.wrapS), code(t.wrapT)}},
+            {"border_color", t.borderColor},
+            {"filter", code(t.filter)},
+            {"anisotropy", t.anisotropy}};
 }
 
 json meshJson(const Mesh& m) {
     json out = {{"normal_weighting", code(m.normalWeighting)}, {"crease_angle", m.creaseAngle}};
     if (auto* p = std::get_if<Primitive>(&m.source)) {
-        out["primitive"] = {{"kind", code(p->kind)},     {"radius", p->radius}, {"height", p->height},
-                            {"size", p->size},           {"tube", p->tube},     {"slices", p->slices},
-                            {"stacks", p->stacks},       {"subdivisions", p->subdivisions}, {"caps", p->caps}};
+        out["primitive"] = {{"kind", code(p->kind)}, {"radius", p->radius}, {"height", p->height}, {"size", p->size},
+                            {"tube", p->tube},       {"slices", p->slices}, {"stacks", p->stacks}, {"subdivisions", p->subdivisions},
+                            {"caps", p->caps}};
         out["compute_normals"] = m.computeNormals.value_or(false); // primitives have normals
     } else if (auto* in = std::get_if<InlineMesh>(&m.source)) {
-        out["inline"] = {{"positions", digest(in->positions)}, {"indices", digest(in->indices)}, {"normals", digest(in->normals)},
-                         {"uvs", digest(in->uvs)},             {"colors", digest(in->colors)}};
+        out["inline"] = {{"positions", digest(in->positions)},
+                         {"indices", digest(in->indices)},
+                         {"normals", digest(in->normals)},
+                         {"uvs", digest(in->uvs)},
+                         {"colors", digest(in->colors)}};
         out["compute_normals"] = m.computeNormals.value_or(in->normals.empty());
     } else {
         const auto& file = std::get<MeshFile>(m.source);
@@ -92,17 +95,14 @@ json objectJson(const Scene& scene, const Object& o) {
     // Omitted is every default, "type" omitted included.
     const UvMapping& u = o.uvMapping ? *o.uvMapping : UvMapping{};
     json mapping = {{"type", u.typeGiven ? json(code(u.type)) : json("default")},
-                   {"axis", code(u.axis)},
-                   {"center", u.center == MappingCenter::Point ? json(u.centerPoint) : json(code(u.center))},
-                   {"vertex", u.perVertex},
-                   {"scale", u.scale},
-                   {"offset", u.offset}};
-    return {{"mesh", o.mesh},
-            {"material", o.material ? json(*o.material) : json(nullptr)},
-            {"transform", o.transform},
-            {"shading", code(scene.shadingOf(o))},
-            {"uv_mapping", mapping},
-            {"cull", code(o.cull)},
+                    {"axis", code(u.axis)},
+                    {"center", u.center == MappingCenter::Point ? json(u.centerPoint) : json(code(u.center))},
+                    {"vertex", u.perVertex},
+                    {"scale", u.scale},
+                    {"offset", u.offset}};
+    return {{"mesh", o.mesh},           {"material", o.material ? json(*o.material) : json(nullptr)},
+            {"transform", o.transform}, {"shading", code(scene.shadingOf(o))},
+            {"uv_mapping", mapping},    {"cull", code(o.cull)},
             {"visible", o.visible}};
 }
 
@@ -111,9 +111,12 @@ json objectJson(const Scene& scene, const Object& o) {
 std::string canonicalSceneJson(const Scene& s) {
     json out;
     out["version"] = s.version;
-    out["output"] = {{"width", s.output.width},           {"height", s.output.height},
-                     {"samples", s.output.samples},       {"background", s.output.background},
-                     {"channels", s.output.channels},     {"color_space", code(s.output.colorSpace)},
+    out["output"] = {{"width", s.output.width},
+                     {"height", s.output.height},
+                     {"samples", s.output.samples},
+                     {"background", s.output.background},
+                     {"channels", s.output.channels},
+                     {"color_space", code(s.output.colorSpace)},
                      {"png_compression", code(s.output.pngCompression)}};
     const Camera& c = s.camera;
     out["camera"] = {{"type", code(c.type)},

@@ -567,8 +567,7 @@ void readTexture(Problems& p, const json& v, const std::string& ptr, const json*
                     if (!mesh)
                         p.add(er.at("mesh"), place(er.at("mesh")) + ": no mesh named \"" + embedded.mesh + "\" in meshes");
                     else if (!format || !(*format == "gltf" || *format == "obj"))
-                        p.add(er.at("mesh"), place(er.at("mesh")) + ": meshes/" + embedded.mesh +
-                                                 " must be a gltf or obj file (only those carry textures)");
+                        p.add(er.at("mesh"), place(er.at("mesh")) + ": meshes/" + embedded.mesh + " must be a gltf or obj file (only those carry textures)");
                 }
                 std::string material;
                 if (er.string("material", material)) embedded.material = material;
@@ -852,8 +851,8 @@ void readMesh(Problems& p, const json& v, const std::string& ptr, Mesh& out) {
             } else if (!files.is_object()) {
                 p.add(r.at("files"), place(r.at("files")) + " must be an object of file names to contents, not " + std::string(typeName(files)));
             } else if (files.size() > size_t(Limits::maxMeshFiles)) {
-                p.add(r.at("files"), place(r.at("files")) + ": " + std::to_string(files.size()) + " files, at most " +
-                                         std::to_string(Limits::maxMeshFiles) + " allowed");
+                p.add(r.at("files"),
+                      place(r.at("files")) + ": " + std::to_string(files.size()) + " files, at most " + std::to_string(Limits::maxMeshFiles) + " allowed");
             } else {
                 for (auto& [name, content] : files.items()) {
                     std::string at = join(r.at("files"), name);
@@ -1282,11 +1281,13 @@ CompareParseResult parseCompareRequest(std::string_view body) {
     if (r.require("actual")) pngUri("actual", request.actualPng);
     if (r.has("metrics")) {
         const json& metrics = r.get("metrics");
-        static const std::pair<const char*, CompareMetric> names[] = {
-            {"rmse", CompareMetric::Rmse},        {"psnr", CompareMetric::Psnr},
-            {"ssim", CompareMetric::Ssim},        {"max_abs", CompareMetric::MaxAbs},
-            {"mean_abs", CompareMetric::MeanAbs}, {"tolerant_mean_abs", CompareMetric::TolerantMeanAbs},
-            {"pixels_over", CompareMetric::PixelsOver}};
+        static const std::pair<const char*, CompareMetric> names[] = {{"rmse", CompareMetric::Rmse},
+                                                                      {"psnr", CompareMetric::Psnr},
+                                                                      {"ssim", CompareMetric::Ssim},
+                                                                      {"max_abs", CompareMetric::MaxAbs},
+                                                                      {"mean_abs", CompareMetric::MeanAbs},
+                                                                      {"tolerant_mean_abs", CompareMetric::TolerantMeanAbs},
+                                                                      {"pixels_over", CompareMetric::PixelsOver}};
         if (!metrics.is_array() || metrics.empty()) {
             p.add("/metrics", "metrics must be a non-empty array of metric names");
         } else {
@@ -1294,7 +1295,8 @@ CompareParseResult parseCompareRequest(std::string_view body) {
             for (size_t i = 0; i < metrics.size(); ++i) {
                 auto it = std::find_if(std::begin(names), std::end(names), [&](const auto& n) { return metrics[i].is_string() && metrics[i] == n.first; });
                 if (it == std::end(names))
-                    p.add(join("/metrics", i), "metrics/" + std::to_string(i) + " must be one of rmse, psnr, ssim, max_abs, mean_abs, tolerant_mean_abs, pixels_over");
+                    p.add(join("/metrics", i),
+                          "metrics/" + std::to_string(i) + " must be one of rmse, psnr, ssim, max_abs, mean_abs, tolerant_mean_abs, pixels_over");
                 else if (std::find(request.metrics.begin(), request.metrics.end(), it->second) == request.metrics.end())
                     request.metrics.push_back(it->second);
             }

@@ -35,8 +35,9 @@ struct CompareRequest {
     std::optional<Scene> expectedScene; // or
     std::string expectedPng;            // a data:image/png;base64, URI
     std::string actualPng;              // a data:image/png;base64, URI
-    std::vector<CompareMetric> metrics{CompareMetric::Rmse,    CompareMetric::Psnr,           CompareMetric::Ssim,      CompareMetric::MaxAbs,
-                                       CompareMetric::MeanAbs, CompareMetric::TolerantMeanAbs, CompareMetric::PixelsOver};
+    std::vector<CompareMetric> metrics{CompareMetric::Rmse,      CompareMetric::Psnr,    CompareMetric::Ssim,
+                                       CompareMetric::MaxAbs,    CompareMetric::MeanAbs, CompareMetric::TolerantMeanAbs,
+                                       CompareMetric::PixelsOver};
     bool heatmap = false;
     double threshold = 8.0 / 255; // pixels_over: a pixel counts when a channel differs by more
     bool mask = false;            // only object pixels (see protocol/README.md)

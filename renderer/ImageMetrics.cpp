@@ -9,7 +9,9 @@ namespace trompe {
 
 namespace {
 
-double luma(const uint8_t* p) { return (0.299 * p[0] + 0.587 * p[1] + 0.114 * p[2]) / 255.0; }
+double luma(const uint8_t* p) {
+    return (0.299 * p[0] + 0.587 * p[1] + 0.114 * p[2]) / 255.0;
+}
 
 // Mean SSIM over every 11×11 window that fits, Gaussian weights σ = 1.5, on Rec. 601 luma
 // (Wang et al. 2004, as their reference code and scikit-image with gaussian_weights,

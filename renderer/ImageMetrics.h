@@ -10,18 +10,18 @@
 namespace trompe {
 
 struct CompareOptions {
-    double threshold = 8.0 / 255;              // pixels_over: some channel differs by more
+    double threshold = 8.0 / 255;               // pixels_over: some channel differs by more
     const std::vector<uint8_t>* mask = nullptr; // per pixel, nonzero = compared; null: all
     bool heatmap = false;
 };
 
 struct ImageComparison {
-    size_t pixels = 0;            // compared (the mask's)
-    std::optional<double> rmse;   // over the compared pixels' RGB; none without pixels
-    std::optional<double> psnr;   // 20·log10(1/rmse); none when rmse = 0
-    std::optional<double> ssim;   // Wang et al. 2004, Rec. 601 luma, 11×11 Gaussian σ = 1.5, over the
-                                  // windows that fit (centres in the mask); none below 11×11
-    int maxAbs = 0;               // levels 0..255
+    size_t pixels = 0;                     // compared (the mask's)
+    std::optional<double> rmse;            // over the compared pixels' RGB; none without pixels
+    std::optional<double> psnr;            // 20·log10(1/rmse); none when rmse = 0
+    std::optional<double> ssim;            // Wang et al. 2004, Rec. 601 luma, 11×11 Gaussian σ = 1.5, over the
+                                           // windows that fit (centres in the mask); none below 11×11
+    int maxAbs = 0;                        // levels 0..255
     std::optional<double> meanAbs;         // levels, per channel
     std::optional<double> tolerantMeanAbs; // levels: per pixel of `actual`, the smallest mean channel
                                            // difference to the expected 3×3 neighbourhood

@@ -61,8 +61,7 @@ std::string glbProblem(std::string_view b) {
     size_t end = u32(8);
     for (size_t at = 12; at + 8 <= end;) {
         uint64_t length = u32(at);
-        if (at + 8 + length > end)
-            return "a .glb chunk at byte " + std::to_string(at) + " declares " + std::to_string(length) + " bytes, past the file's end";
+        if (at + 8 + length > end) return "a .glb chunk at byte " + std::to_string(at) + " declares " + std::to_string(length) + " bytes, past the file's end";
         at += 8 + length;
     }
     return {};
@@ -302,8 +301,7 @@ std::variant<ImportedFile, ImportError> checked(ImportedFile imported) {
 }
 
 // The embedded source's image, chosen among the file's materials, or a problem.
-std::optional<Problem> resolve(const std::string& textureName, const EmbeddedSource& source, const std::vector<FileMaterial>& materials,
-                               ImageSource& image) {
+std::optional<Problem> resolve(const std::string& textureName, const EmbeddedSource& source, const std::vector<FileMaterial>& materials, ImageSource& image) {
     std::string at = "/textures/" + escapePointerToken(textureName) + "/source/embedded";
     std::string where = "textures/" + textureName + ": meshes/" + source.mesh;
     std::vector<const FileMaterial*> textured;

@@ -16,10 +16,10 @@ enum class Type { Int8, UInt8, Int16, UInt16, Int32, UInt32, Float32, Float64 };
 
 std::optional<Type> typeNamed(std::string_view name) {
     static const std::pair<const char*, Type> table[] = {
-        {"char", Type::Int8},     {"int8", Type::Int8},     {"uchar", Type::UInt8},    {"uint8", Type::UInt8},     {"short", Type::Int16},
-        {"int16", Type::Int16},   {"ushort", Type::UInt16}, {"uint16", Type::UInt16},  {"int", Type::Int32},       {"int32", Type::Int32},
-        {"uint", Type::UInt32},   {"uint32", Type::UInt32}, {"float", Type::Float32},  {"float32", Type::Float32}, {"double", Type::Float64},
-        {"float64", Type::Float64}};
+        {"char", Type::Int8},     {"int8", Type::Int8},       {"uchar", Type::UInt8},    {"uint8", Type::UInt8},
+        {"short", Type::Int16},   {"int16", Type::Int16},     {"ushort", Type::UInt16},  {"uint16", Type::UInt16},
+        {"int", Type::Int32},     {"int32", Type::Int32},     {"uint", Type::UInt32},    {"uint32", Type::UInt32},
+        {"float", Type::Float32}, {"float32", Type::Float32}, {"double", Type::Float64}, {"float64", Type::Float64}};
     for (auto& [n, t] : table)
         if (name == n) return t;
     return std::nullopt;
@@ -30,7 +30,9 @@ size_t sizeOf(Type t) {
     return sizes[int(t)];
 }
 
-bool isInteger(Type t) { return t != Type::Float32 && t != Type::Float64; }
+bool isInteger(Type t) {
+    return t != Type::Float32 && t != Type::Float64;
+}
 
 // What an integer colour channel is divided by.
 double maxOf(Type t) {
@@ -72,12 +74,24 @@ public:
         uint64_t bits = 0;
         for (size_t i = 0; i < n; ++i) bits |= uint64_t(b[little ? i : n - 1 - i]) << (8 * i);
         switch (type) {
-        case Type::Int8: out = double(int8_t(bits)); break;
-        case Type::UInt8: out = double(uint8_t(bits)); break;
-        case Type::Int16: out = double(int16_t(bits)); break;
-        case Type::UInt16: out = double(uint16_t(bits)); break;
-        case Type::Int32: out = double(int32_t(bits)); break;
-        case Type::UInt32: out = double(uint32_t(bits)); break;
+        case Type::Int8:
+            out = double(int8_t(bits));
+            break;
+        case Type::UInt8:
+            out = double(uint8_t(bits));
+            break;
+        case Type::Int16:
+            out = double(int16_t(bits));
+            break;
+        case Type::UInt16:
+            out = double(uint16_t(bits));
+            break;
+        case Type::Int32:
+            out = double(int32_t(bits));
+            break;
+        case Type::UInt32:
+            out = double(uint32_t(bits));
+            break;
         case Type::Float32: {
             uint32_t b32 = uint32_t(bits);
             float f;
@@ -85,7 +99,9 @@ public:
             out = f;
             break;
         }
-        case Type::Float64: std::memcpy(&out, &bits, 8); break;
+        case Type::Float64:
+            std::memcpy(&out, &bits, 8);
+            break;
         }
         return true;
     }

@@ -60,8 +60,8 @@ std::string decodeRgba8(const std::string& bytes, int maxSide, size_t maxBytes, 
     if (!declaredImageSize(bytes, width, height, png) || (pngOnly && !png))
         return pngOnly ? "the image is not a PNG (by its magic bytes and header)" : "the image is neither a PNG nor a JPEG (by its magic bytes and header)";
     if (width < 1 || height < 1 || width > maxSide || height > maxSide || size_t(width) * size_t(height) * 4 > maxBytes)
-        return "the image declares " + std::to_string(width) + "×" + std::to_string(height) + " pixels; at most " + std::to_string(maxSide) +
-               " per side and " + std::to_string(maxBytes >> 20) + " MiB decoded are allowed";
+        return "the image declares " + std::to_string(width) + "×" + std::to_string(height) + " pixels; at most " + std::to_string(maxSide) + " per side and " +
+               std::to_string(maxBytes >> 20) + " MiB decoded are allowed";
     OIIO::Filesystem::IOMemReader proxy(const_cast<char*>(bytes.data()), bytes.size());
     // Only the reader the magic bytes named: no fall-through to other formats.
     auto in = OIIO::ImageInput::create(png ? "png" : "jpeg", false, nullptr, &proxy);
@@ -103,8 +103,8 @@ std::variant<TextureTexels, std::string> decodeImage(const ImageSource& source) 
     if (source.bytes.empty() && !decodeDataUri(source.dataUri, decoded)) return std::string("the image is not valid base64");
     TextureTexels t;
     // The bottom row is t = 0.
-    std::string error = decodeRgba8(source.bytes.empty() ? decoded : source.bytes, Limits::maxTextureSide, Limits::maxTextureBytes, false, true, t.width,
-                                    t.height, t.rgba8);
+    std::string error =
+        decodeRgba8(source.bytes.empty() ? decoded : source.bytes, Limits::maxTextureSide, Limits::maxTextureBytes, false, true, t.width, t.height, t.rgba8);
     if (!error.empty()) return error;
     return t;
 }

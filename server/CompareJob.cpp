@@ -103,13 +103,27 @@ JobResult runCompare(Renderer& renderer, std::string_view requestJson) {
     auto optional = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
     nlohmann::json answer = {{"width", expected.width}, {"height", expected.height}, {"pixels", c.pixels}};
     for (CompareMetric m : request.metrics) switch (m) {
-        case CompareMetric::Rmse: answer["rmse"] = optional(c.rmse); break;
-        case CompareMetric::Psnr: answer["psnr"] = optional(c.psnr); break;
-        case CompareMetric::Ssim: answer["ssim"] = optional(c.ssim); break;
-        case CompareMetric::MaxAbs: answer["max_abs"] = c.pixels ? nlohmann::json(c.maxAbs) : nlohmann::json(nullptr); break;
-        case CompareMetric::MeanAbs: answer["mean_abs"] = optional(c.meanAbs); break;
-        case CompareMetric::TolerantMeanAbs: answer["tolerant_mean_abs"] = optional(c.tolerantMeanAbs); break;
-        case CompareMetric::PixelsOver: answer["pixels_over"] = c.pixelsOver; break;
+        case CompareMetric::Rmse:
+            answer["rmse"] = optional(c.rmse);
+            break;
+        case CompareMetric::Psnr:
+            answer["psnr"] = optional(c.psnr);
+            break;
+        case CompareMetric::Ssim:
+            answer["ssim"] = optional(c.ssim);
+            break;
+        case CompareMetric::MaxAbs:
+            answer["max_abs"] = c.pixels ? nlohmann::json(c.maxAbs) : nlohmann::json(nullptr);
+            break;
+        case CompareMetric::MeanAbs:
+            answer["mean_abs"] = optional(c.meanAbs);
+            break;
+        case CompareMetric::TolerantMeanAbs:
+            answer["tolerant_mean_abs"] = optional(c.tolerantMeanAbs);
+            break;
+        case CompareMetric::PixelsOver:
+            answer["pixels_over"] = c.pixelsOver;
+            break;
         }
     answer["threshold"] = request.threshold;
     if (request.heatmap) answer["heatmap"] = dataUri(encodePng(c.heatmap, PngCompression::Fast));

@@ -4,4 +4,4 @@
 namespace trompe {
 extern const char* const openapiText; // GET /v1/openapi.json
 extern const char* const indexHtml;   // GET /
-}
+} // namespace trompe

@@ -14,12 +14,12 @@ constexpr uint32_t magic = 0x54524d50; // "TRMP"
 constexpr size_t headerSize = 16;
 
 enum class Kind : uint32_t {
-    Ready = 1,  // worker → server: the GL context is up; payload: renderer description
-    Render = 2, // server → worker: payload: the scene JSON
-    Result = 3, // worker → server: payload: encodeResult()
+    Ready = 1,   // worker → server: the GL context is up; payload: renderer description
+    Render = 2,  // server → worker: payload: the scene JSON
+    Result = 3,  // worker → server: payload: encodeResult()
     Compare = 4, // server → worker: payload: the comparison request JSON
-    Crash = 10, // server → worker, test hook: abort() while "rendering"
-    Hang = 11,  // server → worker, test hook: never answer, as an overrunning render
+    Crash = 10,  // server → worker, test hook: abort() while "rendering"
+    Hang = 11,   // server → worker, test hook: never answer, as an overrunning render
 };
 
 struct Header {

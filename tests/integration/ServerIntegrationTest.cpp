@@ -4,8 +4,8 @@
 #include "renderer/GlRenderer.h"
 #include "renderer/MeshImport.h"
 #include "renderer/PngCodec.h"
-#include "support/SceneSupport.h"
 #include "server/Router.h"
+#include "support/SceneSupport.h"
 
 #include <boost/asio/connect.hpp>
 #include <boost/asio/ip/tcp.hpp>

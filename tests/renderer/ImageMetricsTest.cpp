@@ -17,7 +17,9 @@ Image filled(int w, int h, uint8_t r, uint8_t g, uint8_t b) {
     return image;
 }
 
-uint8_t* px(Image& image, int x, int y) { return image.pixels.data() + (size_t(y) * image.width + x) * image.channels; }
+uint8_t* px(Image& image, int x, int y) {
+    return image.pixels.data() + (size_t(y) * image.width + x) * image.channels;
+}
 
 // SSIM as the paper writes it: every window that fits, weights summed in place.
 double naiveSsim(const Image& a, const Image& b) {

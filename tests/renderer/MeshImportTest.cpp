@@ -160,7 +160,9 @@ Resolved resolveScene(const nlohmann::json& meshes, const nlohmann::json& textur
 const char* quadObj = "mtllib crate.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl wood\nf 1/1 2/2 3/3 4/4\n";
 const std::string fakePng = "\x89PNG\r\n\x1a\n pretend";
 
-nlohmann::json embedded(const char* mesh = "m") { return {{"t", {{"source", {{"embedded", {{"mesh", mesh}}}}}}}}; }
+nlohmann::json embedded(const char* mesh = "m") {
+    return {{"t", {{"source", {{"embedded", {{"mesh", mesh}}}}}}}};
+}
 
 } // namespace
 
@@ -195,11 +197,15 @@ TEST(MeshImportTest, NoFileOnThisMachineIsEverOpened) {
         float positions[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
         out.write(reinterpret_cast<const char*>(positions), sizeof positions);
     }
-    nlohmann::json gltf = {{"asset", {{"version", "2.0"}}}, {"scene", 0}, {"scenes", {{{"nodes", {0}}}}}, {"nodes", {{{"mesh", 0}}}},
-                           {"meshes", {{{"primitives", {{{"attributes", {{"POSITION", 0}}}}}}}}},
-                           {"accessors", {{{"bufferView", 0}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}, {"min", {0, 0, 0}}, {"max", {1, 1, 0}}}}},
-                           {"bufferViews", {{{"buffer", 0}, {"byteLength", 36}}}},
-                           {"buffers", {{{"byteLength", 36}, {"uri", bin}}}}};
+    nlohmann::json gltf = {
+        {"asset", {{"version", "2.0"}}},
+        {"scene", 0},
+        {"scenes", {{{"nodes", {0}}}}},
+        {"nodes", {{{"mesh", 0}}}},
+        {"meshes", {{{"primitives", {{{"attributes", {{"POSITION", 0}}}}}}}}},
+        {"accessors", {{{"bufferView", 0}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}, {"min", {0, 0, 0}}, {"max", {1, 1, 0}}}}},
+        {"bufferViews", {{{"buffer", 0}, {"byteLength", 36}}}},
+        {"buffers", {{{"byteLength", 36}, {"uri", bin}}}}};
     Imported disk = importOne(MeshFileFormat::Gltf, gltf.dump());
     ASSERT_EQ(disk.problems.size(), 1u) << "the buffer on disk must not have been read";
     EXPECT_NE(disk.problems[0].detail.find("could not open referenced file"), std::string::npos) << disk.problems[0].detail;
@@ -247,19 +253,29 @@ TEST(MeshImportTest, EmbeddedSourcesThatCannotResolveSayWhy) {
         return "data:model/gltf-binary;base64," + base64(trompe::testing::glb({0, 0, 0, 1, 0, 0, 0, 1, 0}, {0, 0, 1, 0, 0, 1}, {0, 1, 2}, &t));
     };
     std::vector<Case> cases = {
-        {{{"format", "obj"}, {"data", quadObj}, {"files", {{"crate.mtl", twoMaterials}, {"a.png", png}, {"b.png", png}}}}, {{"mesh", "m"}},
-         "/textures/t/source/embedded", "2 textured materials (\"wood\", \"iron\"): name one"},
-        {{{"format", "obj"}, {"data", quadObj}, {"files", {{"crate.mtl", twoMaterials}}}}, {{"mesh", "m"}, {"material", "steel"}},
-         "/textures/t/source/embedded/material", "no material named \"steel\""},
-        {{{"format", "obj"}, {"data", quadObj}, {"files", {{"crate.mtl", twoMaterials}}}}, {{"mesh", "m"}, {"material", "paint"}},
-         "/textures/t/source/embedded/material", "\"paint\" has no base-colour texture"},
-        {{{"format", "obj"}, {"data", quadObj}, {"files", {{"crate.mtl", twoMaterials}}}}, {{"mesh", "m"}, {"material", "iron"}},
-         "/textures/t/source/embedded", "\"b.png\" is not among the mesh's files"},
+        {{{"format", "obj"}, {"data", quadObj}, {"files", {{"crate.mtl", twoMaterials}, {"a.png", png}, {"b.png", png}}}},
+         {{"mesh", "m"}},
+         "/textures/t/source/embedded",
+         "2 textured materials (\"wood\", \"iron\"): name one"},
+        {{{"format", "obj"}, {"data", quadObj}, {"files", {{"crate.mtl", twoMaterials}}}},
+         {{"mesh", "m"}, {"material", "steel"}},
+         "/textures/t/source/embedded/material",
+         "no material named \"steel\""},
+        {{{"format", "obj"}, {"data", quadObj}, {"files", {{"crate.mtl", twoMaterials}}}},
+         {{"mesh", "m"}, {"material", "paint"}},
+         "/textures/t/source/embedded/material",
+         "\"paint\" has no base-colour texture"},
+        {{{"format", "obj"}, {"data", quadObj}, {"files", {{"crate.mtl", twoMaterials}}}},
+         {{"mesh", "m"}, {"material", "iron"}},
+         "/textures/t/source/embedded",
+         "\"b.png\" is not among the mesh's files"},
         {{{"format", "gltf"}, {"data", glbUri(external)}}, {{"mesh", "m"}}, "/textures/t/source/embedded", "\"skin.png\" is not embedded in the .glb"},
         {{{"format", "gltf"}, {"data", glbUri(secondSet)}}, {{"mesh", "m"}}, "/textures/t/source/embedded", "texture coordinate set 1"},
         {{{"format", "gltf"}, {"data", glbUri(transformed)}}, {{"mesh", "m"}}, "/textures/t/source/embedded", "has a uv transform, which are not applied"},
-        {{{"format", "obj"}, {"data", quadObj}, {"files", {{"crate.mtl", "newmtl wood\nmap_Kd -s 2 2 1 a.png\n"}, {"a.png", png}}}}, {{"mesh", "m"}},
-         "/textures/t/source/embedded", "its map_Kd has options"},
+        {{{"format", "obj"}, {"data", quadObj}, {"files", {{"crate.mtl", "newmtl wood\nmap_Kd -s 2 2 1 a.png\n"}, {"a.png", png}}}},
+         {{"mesh", "m"}},
+         "/textures/t/source/embedded",
+         "its map_Kd has options"},
     };
     for (const Case& c : cases) {
         Resolved r = resolveScene({{"m", c.mesh}}, {{"t", {{"source", {{"embedded", c.source}}}}}});

@@ -265,15 +265,13 @@ TEST_F(TextureGLTest, TexturesEmbeddedInObjAndGlbFilesMapThroughTheSamePath) {
     // (glTF's v runs down the image: its uvs are (u, 1 − v)). All three must be the same image.
     Image png;
     png.width = 8, png.height = 8, png.channels = 4;
-    for (int i = 0; i < 64; ++i)
-        png.pixels.insert(png.pixels.end(), {uint8_t(i * 4), uint8_t(255 - i * 3), uint8_t((i * 37) % 256), 255});
+    for (int i = 0; i < 64; ++i) png.pixels.insert(png.pixels.end(), {uint8_t(i * 4), uint8_t(255 - i * 3), uint8_t((i * 37) % 256), 255});
     std::string pngBytes = encodePng(png, PngCompression::Fast);
     std::string uri = "data:image/png;base64," + base64(pngBytes);
     std::vector<float> positions = {-1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0};
     trompe::testing::GlbTexture embedded;
     embedded.image = pngBytes;
-    std::string glbUri = "data:model/gltf-binary;base64," +
-                         base64(trompe::testing::glb(positions, {0, 1, 1, 1, 1, 0, 0, 0}, {0, 1, 2, 0, 2, 3}, &embedded));
+    std::string glbUri = "data:model/gltf-binary;base64," + base64(trompe::testing::glb(positions, {0, 1, 1, 1, 1, 0, 0, 0}, {0, 1, 2, 0, 2, 3}, &embedded));
     std::string head = R"({"version": 1, "output": {"width": 96, "height": 96}, "camera": {"type": "orthographic", "eye": [0, 0, 5], "height": 2.2},
         "materials": {"m": {"diffuse": [1, 1, 1], "specular": [0.5, 0.5, 0.5], "texture": "t"}}, "objects": [{"mesh": "q", "material": "m"}],)";
     Scene inlineScene = sceneFrom(head + R"("textures": {"t": {"source": {"image": ")" + uri + R"("}, "filter": "nearest"}},
@@ -281,9 +279,10 @@ TEST_F(TextureGLTest, TexturesEmbeddedInObjAndGlbFilesMapThroughTheSamePath) {
     Scene objScene = sceneFrom(head + R"("textures": {"t": {"source": {"embedded": {"mesh": "q"}}, "filter": "nearest"}},
         "meshes": {"q": {"format": "obj", "data": "mtllib q.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl paint\nf 1/1 2/2 3/3 4/4\n",
                          "files": {"q.mtl": "newmtl paint\nmap_Kd paint.png\n", "paint.png": ")" +
-                             uri + R"("}}}})");
+                               uri + R"("}}}})");
     Scene glbScene = sceneFrom(head + R"("textures": {"t": {"source": {"embedded": {"mesh": "q", "material": "skin"}}, "filter": "nearest"}},
-        "meshes": {"q": {"format": "gltf", "data": ")" + glbUri + R"("}}})");
+        "meshes": {"q": {"format": "gltf", "data": ")" +
+                               glbUri + R"("}}})");
     Image expected = render(inlineScene);
     reference::Result ref = reference::render(inlineScene);
     Mismatch m = mismatch(expected, ref, 1);

@@ -97,7 +97,8 @@ TEST(RouterTest, CompareAnswersJsonAndChecksItsBodyFirst) {
     auto png = f.call(http::verb::post, "/v1/compare", body, "application/json", "image/png");
     ASSERT_TRUE(std::holds_alternative<Response>(png));
     EXPECT_EQ(std::get<Response>(png).result_int(), 406);
-    auto bad = f.call(http::verb::post, "/v1/compare", R"({"expected": {"version": 1, "meshes": {}, "objects": [{"mesh": "x"}]}, "actual": 3, "metrics": ["psnr", "snr"]})");
+    auto bad = f.call(http::verb::post, "/v1/compare",
+                      R"({"expected": {"version": 1, "meshes": {}, "objects": [{"mesh": "x"}]}, "actual": 3, "metrics": ["psnr", "snr"]})");
     ASSERT_TRUE(std::holds_alternative<Response>(bad));
     Response r = std::get<Response>(bad);
     EXPECT_EQ(r.result_int(), 422);
@@ -115,12 +116,14 @@ TEST(RouterTest, OpenApiDescribesEveryRouteAndTheScenePageRenders) {
     ASSERT_EQ(api.result_int(), 200);
     auto doc = nlohmann::json::parse(api.body());
     EXPECT_EQ(doc["openapi"], "3.1.0");
-    for (const char* path : {"/v1/render", "/v1/compare", "/v1/schema", "/v1/openapi.json", "/v1/examples", "/v1/examples/{name}", "/healthz", "/readyz", "/metrics", "/"})
+    for (const char* path :
+         {"/v1/render", "/v1/compare", "/v1/schema", "/v1/openapi.json", "/v1/examples", "/v1/examples/{name}", "/healthz", "/readyz", "/metrics", "/"})
         EXPECT_TRUE(doc["paths"].contains(path)) << path;
     // Every metric the compare parser knows is in the document's enum, and no other.
     auto names = doc["components"]["schemas"]["CompareRequest"]["properties"]["metrics"]["items"]["enum"];
     for (const auto& name : names) {
-        auto r = f.call(http::verb::post, "/v1/compare", nlohmann::json{{"expected", "data:image/png;base64,A"}, {"actual", "data:image/png;base64,A"}, {"metrics", {name}}}.dump());
+        auto r = f.call(http::verb::post, "/v1/compare",
+                        nlohmann::json{{"expected", "data:image/png;base64,A"}, {"actual", "data:image/png;base64,A"}, {"metrics", {name}}}.dump());
         EXPECT_TRUE(std::holds_alternative<RenderRequest>(r)) << name;
     }
     EXPECT_EQ(names.size(), 7u);

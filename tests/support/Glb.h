@@ -13,10 +13,10 @@ namespace trompe::testing {
 
 struct GlbTexture {
     std::string material = "skin";
-    std::string image;    // the image file's bytes, stored in the BIN chunk
+    std::string image; // the image file's bytes, stored in the BIN chunk
     std::string mimeType = "image/png";
-    std::string uri;      // instead of image: an external image by name
-    int texCoord = 0;     // the texture's coordinate set (1 adds a TEXCOORD_1 equal to the first)
+    std::string uri;                 // instead of image: an external image by name
+    int texCoord = 0;                // the texture's coordinate set (1 adds a TEXCOORD_1 equal to the first)
     nlohmann::json textureTransform; // a KHR_texture_transform on the texture, when not null
 };
 
@@ -53,8 +53,12 @@ inline std::string glb(const std::vector<float>& positions, const std::vector<fl
     std::vector<float> lo(3, 1e30f), hi(3, -1e30f);
     for (size_t i = 0; i < positions.size(); ++i) lo[i % 3] = std::min(lo[i % 3], positions[i]), hi[i % 3] = std::max(hi[i % 3], positions[i]);
     json accessors = json::array();
-    accessors.push_back({{"bufferView", append(positions.data(), positions.size() * 4)}, {"componentType", 5126}, {"count", vertices}, {"type", "VEC3"},
-                         {"min", lo}, {"max", hi}});
+    accessors.push_back({{"bufferView", append(positions.data(), positions.size() * 4)},
+                         {"componentType", 5126},
+                         {"count", vertices},
+                         {"type", "VEC3"},
+                         {"min", lo},
+                         {"max", hi}});
     accessors.push_back({{"bufferView", append(uvs.data(), uvs.size() * 4)}, {"componentType", 5126}, {"count", vertices}, {"type", "VEC2"}});
     accessors.push_back({{"bufferView", append(indices.data(), indices.size() * 2)}, {"componentType", 5123}, {"count", indices.size()}, {"type", "SCALAR"}});
     json primitive = {{"attributes", {{"POSITION", 0}, {"TEXCOORD_0", 1}}}, {"indices", 2}};
