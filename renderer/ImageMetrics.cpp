@@ -18,40 +18,40 @@ double luma(const uint8_t* p) {
 // use_sample_covariance=False, data_range=1 compute it). Rows are filtered horizontally into a
 // ring of 11, then vertically: memory is 11 rows, not the image.
 std::optional<double> ssim(const Image& a, const Image& b, const std::vector<uint8_t>* mask) {
-    constexpr int R = 5, K = 2 * R + 1;
-    const int W = a.width, H = a.height;
-    if (W < K || H < K) return std::nullopt;
-    std::array<double, K> g{};
+    constexpr int radius = 5, taps = 2 * radius + 1;
+    const int width = a.width, height = a.height;
+    if (width < taps || height < taps) return std::nullopt;
+    std::array<double, taps> g{};
     double sum = 0;
-    for (int i = 0; i < K; ++i) sum += g[i] = std::exp(-double((i - R) * (i - R)) / (2 * 1.5 * 1.5));
+    for (int i = 0; i < taps; ++i) sum += g[i] = std::exp(-double((i - radius) * (i - radius)) / (2 * 1.5 * 1.5));
     for (double& w : g) w /= sum;
-    const int outW = W - 2 * R;
-    // ring[row % K][quantity][x]: μa, μb, E[a²], E[b²], E[ab] filtered along the row.
-    std::vector<std::array<std::vector<double>, 5>> ring(K);
+    const int outW = width - 2 * radius;
+    // ring[row % taps][quantity][x]: μa, μb, E[a²], E[b²], E[ab] filtered along the row.
+    std::vector<std::array<std::vector<double>, 5>> ring(taps);
     for (auto& row : ring)
         for (auto& q : row) q.assign(outW, 0);
-    std::vector<double> la(W), lb(W);
+    std::vector<double> la(width), lb(width);
     double total = 0;
     size_t count = 0;
     const double c1 = 0.01 * 0.01, c2 = 0.03 * 0.03;
-    for (int y = 0; y < H; ++y) {
-        for (int x = 0; x < W; ++x) la[x] = luma(a.at(x, y)), lb[x] = luma(b.at(x, y));
-        auto& row = ring[y % K];
+    for (int y = 0; y < height; ++y) {
+        for (int x = 0; x < width; ++x) la[x] = luma(a.at(x, y)), lb[x] = luma(b.at(x, y));
+        auto& row = ring[y % taps];
         for (int x = 0; x < outW; ++x) {
             double s[5] = {0, 0, 0, 0, 0};
-            for (int k = 0; k < K; ++k) {
+            for (int k = 0; k < taps; ++k) {
                 double va = la[x + k], vb = lb[x + k], w = g[k];
                 s[0] += w * va, s[1] += w * vb, s[2] += w * va * va, s[3] += w * vb * vb, s[4] += w * va * vb;
             }
             for (int q = 0; q < 5; ++q) row[q][x] = s[q];
         }
-        if (y < K - 1) continue;
-        int cy = y - R; // the centre row of the windows now complete
+        if (y < taps - 1) continue;
+        int cy = y - radius; // the centre row of the windows now complete
         for (int x = 0; x < outW; ++x) {
-            if (mask && !(*mask)[size_t(cy) * W + x + R]) continue;
+            if (mask && !(*mask)[size_t(cy) * width + x + radius]) continue;
             double s[5] = {0, 0, 0, 0, 0};
-            for (int k = 0; k < K; ++k) {
-                const auto& r = ring[(y - (K - 1) + k) % K];
+            for (int k = 0; k < taps; ++k) {
+                const auto& r = ring[(y - (taps - 1) + k) % taps];
                 for (int q = 0; q < 5; ++q) s[q] += g[k] * r[q][x];
             }
             double ma = s[0], mb = s[1];
@@ -68,17 +68,17 @@ std::optional<double> ssim(const Image& a, const Image& b, const std::vector<uin
 
 ImageComparison compareImages(const Image& expected, const Image& actual, const CompareOptions& options) {
     ImageComparison out;
-    const int W = expected.width, H = expected.height;
+    const int width = expected.width, height = expected.height;
     const std::vector<uint8_t>* mask = options.mask;
-    auto compared = [&](int x, int y) { return !mask || (*mask)[size_t(y) * W + x]; };
+    auto compared = [&](int x, int y) { return !mask || (*mask)[size_t(y) * width + x]; };
     double squares = 0, absolute = 0, tolerant = 0;
     if (options.heatmap) {
-        out.heatmap.width = W, out.heatmap.height = H, out.heatmap.channels = 3;
-        out.heatmap.pixels.assign(size_t(W) * H * 3, 0);
+        out.heatmap.width = width, out.heatmap.height = height, out.heatmap.channels = 3;
+        out.heatmap.pixels.assign(size_t(width) * height * 3, 0);
     }
-    for (int y = 0; y < H; ++y)
-        for (int x = 0; x < W; ++x) {
-            uint8_t* heat = options.heatmap ? out.heatmap.pixels.data() + (size_t(y) * W + x) * 3 : nullptr;
+    for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x) {
+            uint8_t* heat = options.heatmap ? out.heatmap.pixels.data() + (size_t(y) * width + x) * 3 : nullptr;
             if (!compared(x, y)) {
                 if (heat) heat[2] = 64;
                 continue;
@@ -99,7 +99,7 @@ ImageComparison compareImages(const Image& expected, const Image& actual, const 
             for (int dy = -1; dy <= 1; ++dy)
                 for (int dx = -1; dx <= 1; ++dx) {
                     int qx = x + dx, qy = y + dy;
-                    if (qx < 0 || qy < 0 || qx >= W || qy >= H) continue;
+                    if (qx < 0 || qy < 0 || qx >= width || qy >= height) continue;
                     const uint8_t* q = expected.at(qx, qy);
                     best = std::min(best, std::abs(int(q[0]) - int(a[0])) + std::abs(int(q[1]) - int(a[1])) + std::abs(int(q[2]) - int(a[2])));
                 }
