@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <filesystem>
 #include <fstream>
 #include <future>
 #include <spawn.h>
@@ -412,4 +413,27 @@ TEST_F(ServerIntegrationTest, CompareScoresAnImageAgainstAReferenceSceneOrPng) {
     Response invalidScene = compare({{"expected", badScene}, {"actual", referencePng}});
     EXPECT_EQ(invalidScene.result_int(), 422);
     EXPECT_EQ(problemOf(invalidScene)["pointer"], "/expected/meshes/b/radius");
+}
+
+TEST_F(ServerIntegrationTest, WorkersAreTheFirstTheKernelStopsOnMemoryExhaustion) {
+    // The server's children, by the PPid line of every process's status.
+    std::vector<int> pids;
+    for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+        std::string name = entry.path().filename();
+        if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+        std::ifstream status(entry.path() / "status");
+        for (std::string line; std::getline(status, line);)
+            if (line.rfind("PPid:", 0) == 0 && std::stoi(line.substr(5)) == server->pid()) pids.push_back(std::stoi(name));
+    }
+    ASSERT_EQ(pids.size(), 2u) << "two workers";
+    for (int pid : pids) {
+        std::ifstream adj("/proc/" + std::to_string(pid) + "/oom_score_adj");
+        int value = 0;
+        adj >> value;
+        EXPECT_EQ(value, 1000) << "worker " << pid;
+    }
+    std::ifstream own("/proc/" + std::to_string(server->pid()) + "/oom_score_adj");
+    int serverValue = -1;
+    own >> serverValue;
+    EXPECT_LT(serverValue, 1000) << "the server itself keeps its score";
 }
