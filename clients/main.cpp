@@ -1,8 +1,11 @@
-// The trompe command: serve, worker, render and validate.
+// The trompe command: serve, worker, render, validate and compare.
 #include "protocol/SceneParser.h"
 #include "renderer/GlRenderer.h"
 #include "renderer/MeshImport.h"
 #include "server/RenderJob.h"
+
+#include <boost/beast/core/detail/base64.hpp>
+#include <nlohmann/json.hpp>
 
 #include <cstdio>
 #include <cstring>
@@ -22,6 +25,7 @@ const char* usage = "usage: trompe <command> [options]\n"
                     "  serve [--host H] [--port N] [--workers N]   run the HTTP service (default 127.0.0.1:8080)\n"
                     "  render SCENE.json -o OUT.png                 render in-process, no server\n"
                     "  validate SCENE.json                          check a scene; problems as problem+json\n"
+                    "  compare EXPECTED ACTUAL.png                  score an image against a scene or PNG (as POST /v1/compare)\n"
                     "  worker --fd N                                a render worker (started by serve)\n"
                     "\n"
                     "`trompe <command> --help` shows each command's options. SCENE.json may be - for standard input.\n";
@@ -120,6 +124,71 @@ int validateCommand(int argc, char** argv) {
     return allValid ? 0 : 1;
 }
 
+std::string pngDataUri(const std::string& bytes) {
+    std::string out(boost::beast::detail::base64::encoded_size(bytes.size()), '\0');
+    out.resize(boost::beast::detail::base64::encode(out.data(), bytes.data(), bytes.size()));
+    return "data:image/png;base64," + out;
+}
+
+int compareCommand(int argc, char** argv) {
+    if (wantsHelp(argc, argv)) {
+        std::puts("usage: trompe compare EXPECTED ACTUAL.png [--mask] [--threshold T] [--metrics rmse,ssim,...] [--heatmap OUT.png]\n"
+                  "Scores ACTUAL.png against EXPECTED, a PNG or a scene (rendered in-process), as POST /v1/compare does,\n"
+                  "and prints the metrics as JSON. --mask compares object pixels only; --heatmap writes the differences.");
+        return 0;
+    }
+    std::vector<std::string> paths;
+    nlohmann::json request = nlohmann::json::object();
+    std::string heatmapPath;
+    for (int i = 2; i < argc; ++i) {
+        if (!std::strcmp(argv[i], "--mask")) {
+            request["mask"] = true;
+        } else if (!std::strcmp(argv[i], "--threshold") && i + 1 < argc) {
+            request["threshold"] = std::strtod(argv[++i], nullptr);
+        } else if (!std::strcmp(argv[i], "--metrics") && i + 1 < argc) {
+            std::stringstream list(argv[++i]);
+            request["metrics"] = nlohmann::json::array();
+            for (std::string name; std::getline(list, name, ',');) request["metrics"].push_back(name);
+        } else if (!std::strcmp(argv[i], "--heatmap") && i + 1 < argc) {
+            heatmapPath = argv[++i];
+            request["heatmap"] = true;
+        } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
+            return std::fprintf(stderr, "compare: unknown option %s\n", argv[i]), 2;
+        } else {
+            paths.push_back(argv[i]);
+        }
+    }
+    if (paths.size() != 2) return std::fprintf(stderr, "usage: trompe compare EXPECTED ACTUAL.png\n"), 2;
+    std::string expected, actual;
+    if (!readInput(paths[0], expected)) return std::fprintf(stderr, "compare: cannot read %s\n", paths[0].c_str()), 2;
+    if (!readInput(paths[1], actual)) return std::fprintf(stderr, "compare: cannot read %s\n", paths[1].c_str()), 2;
+    if (expected.rfind("\x89PNG", 0) == 0) {
+        request["expected"] = pngDataUri(expected);
+    } else {
+        auto scene = nlohmann::json::parse(expected, nullptr, false);
+        if (scene.is_discarded()) return std::fprintf(stderr, "compare: %s is neither a PNG nor JSON\n", paths[0].c_str()), 2;
+        request["expected"] = scene; // validated, problems and all, by runCompare
+    }
+    request["actual"] = pngDataUri(actual);
+    GlRenderer renderer;
+    JobResult job = runCompare(renderer, request.dump());
+    if (job.status != 200) {
+        printProblems(job);
+        return 1;
+    }
+    auto answer = nlohmann::json::parse(job.json);
+    if (!heatmapPath.empty()) {
+        std::string png;
+        decodeDataUri(answer["heatmap"].get<std::string>(), png);
+        std::ofstream out(heatmapPath, std::ios::binary);
+        out.write(png.data(), std::streamsize(png.size()));
+        if (!out) return std::fprintf(stderr, "compare: cannot write %s\n", heatmapPath.c_str()), 2;
+        answer.erase("heatmap");
+    }
+    std::puts(answer.dump(2).c_str());
+    return 0;
+}
+
 } // namespace
 
 int serveCommand(int argc, char** argv);
@@ -134,6 +203,7 @@ int main(int argc, char** argv) {
     try {
         if (command == "render") return renderCommand(argc, argv);
         if (command == "validate") return validateCommand(argc, argv);
+        if (command == "compare") return compareCommand(argc, argv);
         if (command == "serve") return serveCommand(argc, argv);
         if (command == "worker") return workerCommand(argc, argv);
     } catch (const std::exception& e) {

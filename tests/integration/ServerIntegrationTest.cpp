@@ -437,3 +437,30 @@ TEST_F(ServerIntegrationTest, WorkersAreTheFirstTheKernelStopsOnMemoryExhaustion
     own >> serverValue;
     EXPECT_LT(serverValue, 1000) << "the server itself keeps its score";
 }
+
+TEST(CliIntegrationTest, CompareScoresLikeTheService) {
+    std::string dir = ::testing::TempDir();
+    std::string scene = std::string(TROMPE_SOURCE_DIR) + "/examples/phong-sphere.json";
+    std::string png = dir + "trompe-cli-compare.png", out = dir + "trompe-cli-compare.json", heat = dir + "trompe-cli-heat.png";
+    ASSERT_EQ(std::system((std::string(TROMPE_BINARY) + " render " + scene + " -o " + png).c_str()), 0);
+    ASSERT_EQ(
+        std::system((std::string(TROMPE_BINARY) + " compare " + scene + " " + png + " --mask --metrics rmse,max_abs --heatmap " + heat + " > " + out).c_str()),
+        0);
+    auto answer = nlohmann::json::parse(readFile(out));
+    EXPECT_EQ(answer["rmse"], 0.0) << "a scene against its own render";
+    EXPECT_EQ(answer["max_abs"], 0);
+    EXPECT_FALSE(answer.contains("ssim")) << "only the metrics asked for";
+    EXPECT_GT(answer["pixels"].get<int>(), 0);
+    EXPECT_LT(answer["pixels"].get<int>(), 512 * 512) << "--mask: object pixels only";
+    auto heatmap = decodePng(readFile(heat));
+    ASSERT_TRUE(heatmap.has_value());
+    EXPECT_EQ(heatmap->width, 512);
+    // A PNG of another size: the 422 is printed, and the exit status says so.
+    std::string small = dir + "trompe-cli-small.png";
+    std::ofstream(dir + "trompe-cli-small.json")
+        << R"({"version": 1, "output": {"width": 8, "height": 8}, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b"}]})";
+    ASSERT_EQ(std::system((std::string(TROMPE_BINARY) + " render " + dir + "trompe-cli-small.json -o " + small).c_str()), 0);
+    int status = std::system((std::string(TROMPE_BINARY) + " compare " + scene + " " + small + " 2> " + out).c_str());
+    EXPECT_EQ(WEXITSTATUS(status), 1);
+    EXPECT_NE(readFile(out).find("/actual: actual: the image is 8×8, expected is 512×512"), std::string::npos) << readFile(out);
+}
