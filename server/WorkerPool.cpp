@@ -87,16 +87,39 @@ void WorkerPool::spawn(size_t slot) {
     readHeader(w);
 }
 
+namespace {
+
+// Why a worker whose socket closed has ended, for the 500's detail. It has closed its end, so it
+// is exiting: reap it, waiting at most ~50 ms (then it is killed as any retired worker is).
+std::string endOf(pid_t& pid) {
+    int status = 0;
+    pid_t done = 0;
+    for (int tries = 0; tries < 50 && pid > 0 && (done = ::waitpid(pid, &status, WNOHANG)) == 0; ++tries) ::usleep(1000);
+    if (done != pid) return "the worker process ended during the render";
+    pid = -1; // reaped
+    if (WIFEXITED(status)) return "the worker process exited (status " + std::to_string(WEXITSTATUS(status)) + ") during the render";
+    int sig = WTERMSIG(status);
+    std::string name = sig == SIGKILL ? "SIGKILL, most likely the kernel's out-of-memory killer: the scene needs more memory than the machine has"
+                       : sig == SIGSEGV ? "SIGSEGV"
+                       : sig == SIGABRT ? "SIGABRT"
+                       : sig == SIGBUS  ? "SIGBUS"
+                       : sig == SIGFPE  ? "SIGFPE"
+                                        : "signal " + std::to_string(sig);
+    return "the worker process was killed by " + name + " during the render";
+}
+
+} // namespace
+
 void WorkerPool::readHeader(const std::shared_ptr<Worker>& w) {
     asio::async_read(w->socket, asio::buffer(w->header), [this, w](boost::system::error_code ec, size_t) {
         if (w->retired) return;
-        if (ec) return fail(w, 500, "The render worker crashed", "the worker process ended during the render; it has been replaced");
+        if (ec) return fail(w, 500, "The render worker crashed", endOf(w->pid) + "; it has been replaced");
         auto h = worker::decodeHeader(w->header);
         if (!h || h->length > (uint64_t(1) << 32)) return fail(w, 500, "The render worker misbehaved", "the worker sent a malformed frame");
         w->payload.resize(h->length);
         asio::async_read(w->socket, asio::buffer(w->payload), [this, w, kind = uint32_t(h->kind)](boost::system::error_code ec, size_t) {
             if (w->retired) return;
-            if (ec) return fail(w, 500, "The render worker crashed", "the worker process ended during the render; it has been replaced");
+            if (ec) return fail(w, 500, "The render worker crashed", endOf(w->pid) + "; it has been replaced");
             onFrame(w, kind, std::move(w->payload));
         });
     });

@@ -287,6 +287,7 @@ TEST_F(ServerIntegrationTest, ACrashingWorkerCostsOnlyItsRequest) {
     Response crashed = post(server->port(), smallScene(16), {{"X-Trompe-Test", "crash"}});
     EXPECT_EQ(crashed.result_int(), 500);
     EXPECT_EQ(problemOf(crashed)["status"], 500);
+    EXPECT_EQ(problemOf(crashed)["detail"], "the worker process was killed by SIGABRT during the render; it has been replaced") << "why, when it is known";
     for (int i = 0; i < 4; ++i) EXPECT_EQ(post(server->port(), smallScene(24)).result_int(), 200) << "after the crash, request " << i;
 }
 
