@@ -234,8 +234,9 @@ std::variant<InlineMesh, std::string> readPly(std::string_view bytes) {
             x = find({"x"}), y = find({"y"}), z = find({"z"});
             if (x < 0 || y < 0 || z < 0) return std::string("the PLY vertex element has no x, y and z");
             nx = find({"nx"}), ny = find({"ny"}), nz = find({"nz"});
-            u = find({"s", "u", "texture_u", "texture_s"}), v = find({"t", "v", "texture_v", "texture_t"});
-            r = find({"red"}), g = find({"green"}), b = find({"blue"}), a = find({"alpha"});
+            u = find({"s", "u", "texture_u", "texture_s", "tx"}), v = find({"t", "v", "texture_v", "texture_t", "ty"});
+            r = find({"red", "diffuse_red", "r"}), g = find({"green", "diffuse_green", "g"}), b = find({"blue", "diffuse_blue", "b"});
+            a = find({"alpha", "diffuse_alpha", "a"});
             mesh.positions.reserve(size_t(e.count) * 3);
         }
         if (isFace)

@@ -12,8 +12,8 @@
 namespace trompe {
 
 // The vertex element's x, y, z (required), nx, ny, nz, texture coordinates (s/t, u/v,
-// texture_u/texture_v or texture_s/texture_t) and colours (red, green, blue, alpha; integer
-// types divided by their maximum), the face element's vertex_indices (or vertex_index) lists,
+// texture_u/texture_v, texture_s/texture_t or tx/ty) and colours (red, green, blue, alpha, or
+// diffuse_red..., or r, g, b, a; integer types divided by their maximum), the face element's vertex_indices (or vertex_index) lists,
 // fan-triangulated. Other elements and properties are read past. Every count is checked against
 // the bytes that remain, so work is linear in the file's size. The error says what and where.
 std::variant<InlineMesh, std::string> readPly(std::string_view bytes);

@@ -365,3 +365,16 @@ TEST(MeshImportTest, PlyInputsAssimpHangsOnAreRefusedAtOnce) {
         EXPECT_NE(r.problems[0].detail.find(c.says), std::string::npos) << c.says << " — " << r.problems[0].detail;
     }
 }
+
+TEST(MeshImportTest, PlyPropertyAliasesAndFloatColours) {
+    Imported r = importOne(MeshFileFormat::Ply, "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\nproperty double z\n"
+                                                "property float texture_u\nproperty float texture_v\nproperty float diffuse_red\nproperty float diffuse_green\n"
+                                                "property float diffuse_blue\nelement face 1\nproperty list uint8 int32 vertex_index\nend_header\n"
+                                                "0 0 0 0 0 0.5 0.25 1\n1 0 0 1 0 0.5 0.25 1\n0 1 0 0 1 0.5 0.25 1\n3 0 1 2\n");
+    ASSERT_TRUE(r.problems.empty()) << r.problems[0].detail;
+    EXPECT_EQ(r.mesh.indices, (std::vector<uint32_t>{0, 1, 2}));
+    EXPECT_EQ(r.mesh.uvs, (std::vector<float>{0, 0, 1, 0, 0, 1}));
+    EXPECT_EQ(r.mesh.colors[0], 0.5f) << "float colours as they are";
+    EXPECT_EQ(r.mesh.colors[1], 0.25f);
+    EXPECT_EQ(r.mesh.colors[3], 1.0f) << "no alpha: opaque";
+}
