@@ -95,8 +95,8 @@ ImageComparison compareImages(const Image& expected, const Image& actual, const 
             out.maxAbs = std::max(out.maxAbs, worst);
             out.pixelsOver += double(worst) / 255 > options.threshold;
             // Tolerant: the closest pixel of the expected 3×3 neighbourhood, by mean channel difference.
-            int best = 3 * 255;
-            for (int dy = -1; dy <= 1; ++dy)
+            int best = options.tolerant ? 3 * 255 : 0;
+            for (int dy = -1; dy <= 1 && options.tolerant; ++dy)
                 for (int dx = -1; dx <= 1; ++dx) {
                     int qx = x + dx, qy = y + dy;
                     if (qx < 0 || qy < 0 || qx >= width || qy >= height) continue;
@@ -115,9 +115,9 @@ ImageComparison compareImages(const Image& expected, const Image& actual, const 
         out.rmse = std::sqrt(squares / (3 * n)) / 255.0;
         if (*out.rmse > 0) out.psnr = 20 * std::log10(1 / *out.rmse);
         out.meanAbs = absolute / (3 * n);
-        out.tolerantMeanAbs = tolerant / n;
+        if (options.tolerant) out.tolerantMeanAbs = tolerant / n;
     }
-    out.ssim = ssim(expected, actual, mask);
+    if (options.ssim) out.ssim = ssim(expected, actual, mask);
     return out;
 }
 

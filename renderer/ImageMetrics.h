@@ -13,6 +13,7 @@ struct CompareOptions {
     double threshold = 8.0 / 255;               // pixels_over: some channel differs by more
     const std::vector<uint8_t>* mask = nullptr; // per pixel, nonzero = compared; null: all
     bool heatmap = false;
+    bool ssim = true, tolerant = true; // the two costly metrics, computed only when asked for
 };
 
 struct ImageComparison {

@@ -75,25 +75,34 @@ std::string decodeRgba8(const std::string& bytes, int maxSide, size_t maxBytes, 
     if (spec.width != width || spec.height != height || spec.nchannels < 1 || spec.nchannels > 4)
         return "the image's header and contents disagree (" + std::to_string(spec.width) + "×" + std::to_string(spec.height) + ")";
     int channels = spec.nchannels;
-    std::vector<uint16_t> pixels(size_t(width) * height * channels);
-    if (!in->read_image(0, 0, 0, channels, OIIO::TypeDesc::UINT16, pixels.data())) return "the image could not be decoded: " + in->geterror();
-    bool sixteen = spec.format.size() == 2;
     rgba8.resize(size_t(width) * height * 4);
-    // UINT16 reads scale 8-bit values by 257 exactly; 16-bit ones are round(v/257) as the format says.
-    auto to8 = [&](uint16_t v) { return uint8_t(sixteen ? (v + 128) / 257 : v / 257); };
-    for (int y = 0; y < height; ++y) {
-        const uint16_t* src = pixels.data() + size_t(bottomFirst ? height - 1 - y : y) * width * channels;
-        uint8_t* dst = rgba8.data() + size_t(y) * width * 4;
-        for (int x = 0; x < width; ++x, src += channels, dst += 4) {
-            uint8_t c[4] = {to8(src[0]), 0, 0, 255};
-            if (channels >= 3)
-                c[1] = to8(src[1]), c[2] = to8(src[2]);
-            else
-                c[1] = c[2] = c[0];
-            if (channels == 4) c[3] = to8(src[3]);
-            if (channels == 2) c[3] = to8(src[1]);
-            std::memcpy(dst, c, 4);
+    // To RGBA8, rows flipped when asked: grey replicated, alpha 255 when absent.
+    auto expand = [&](const auto* pixels, auto to8) {
+        for (int y = 0; y < height; ++y) {
+            const auto* src = pixels + size_t(bottomFirst ? height - 1 - y : y) * width * channels;
+            uint8_t* dst = rgba8.data() + size_t(y) * width * 4;
+            for (int x = 0; x < width; ++x, src += channels, dst += 4) {
+                uint8_t c[4] = {to8(src[0]), 0, 0, 255};
+                if (channels >= 3)
+                    c[1] = to8(src[1]), c[2] = to8(src[2]);
+                else
+                    c[1] = c[2] = c[0];
+                if (channels == 4) c[3] = to8(src[3]);
+                if (channels == 2) c[3] = to8(src[1]);
+                std::memcpy(dst, c, 4);
+            }
         }
+    };
+    if (spec.format.size() == 1) {
+        // 8-bit files read as they are (OIIO's conversion to 16 bits costs more than the decode).
+        std::vector<uint8_t> pixels(size_t(width) * height * channels);
+        if (!in->read_image(0, 0, 0, channels, OIIO::TypeDesc::UINT8, pixels.data())) return "the image could not be decoded: " + in->geterror();
+        expand(pixels.data(), [](uint8_t v) { return v; });
+    } else {
+        // 16-bit channels: round(v/257), as the format says.
+        std::vector<uint16_t> pixels(size_t(width) * height * channels);
+        if (!in->read_image(0, 0, 0, channels, OIIO::TypeDesc::UINT16, pixels.data())) return "the image could not be decoded: " + in->geterror();
+        expand(pixels.data(), [](uint16_t v) { return uint8_t((v + 128) / 257); });
     }
     return {};
 }

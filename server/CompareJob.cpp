@@ -9,6 +9,7 @@
 #include <boost/beast/core/detail/base64.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 
 namespace trompe {
@@ -99,6 +100,9 @@ JobResult runCompare(Renderer& renderer, std::string_view requestJson) {
     options.threshold = request.threshold;
     options.mask = request.mask ? &mask : nullptr;
     options.heatmap = request.heatmap;
+    auto asked = [&](CompareMetric m) { return std::find(request.metrics.begin(), request.metrics.end(), m) != request.metrics.end(); };
+    options.ssim = asked(CompareMetric::Ssim);
+    options.tolerant = asked(CompareMetric::TolerantMeanAbs);
     ImageComparison c = compareImages(expected, actual, options);
     auto optional = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
     nlohmann::json answer = {{"width", expected.width}, {"height", expected.height}, {"pixels", c.pixels}};
