@@ -3,8 +3,8 @@
 #include "renderer/GlRenderer.h"
 #include "renderer/MeshImport.h"
 #include "server/RenderJob.h"
+#include "server/Router.h"
 
-#include <boost/beast/core/detail/base64.hpp>
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
@@ -125,9 +125,7 @@ int validateCommand(int argc, char** argv) {
 }
 
 std::string pngDataUri(const std::string& bytes) {
-    std::string out(boost::beast::detail::base64::encoded_size(bytes.size()), '\0');
-    out.resize(boost::beast::detail::base64::encode(out.data(), bytes.data(), bytes.size()));
-    return "data:image/png;base64," + out;
+    return "data:image/png;base64," + base64Encode(bytes);
 }
 
 int compareCommand(int argc, char** argv) {

@@ -1102,6 +1102,16 @@ std::vector<size_t> documentPosition(const json& doc, const std::string& pointer
     return position;
 }
 
+// The problems sorted by where their pointers lead in the document (stable for equal places).
+std::vector<Problem> inDocumentOrder(const json& doc, std::vector<Problem> problems) {
+    std::vector<std::pair<std::vector<size_t>, Problem>> ordered;
+    for (Problem& problem : problems) ordered.emplace_back(documentPosition(doc, problem.pointer), std::move(problem));
+    std::stable_sort(ordered.begin(), ordered.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    problems.clear();
+    for (auto& [_, problem] : ordered) problems.push_back(std::move(problem));
+    return problems;
+}
+
 // Triangles a mesh will have once built (SCENE-FORMAT.md's tessellations), without building it.
 size_t triangleCountOf(const Mesh& mesh) {
     if (auto* in = std::get_if<InlineMesh>(&mesh.source)) return (in->indices.empty() ? in->positions.size() / 3 : in->indices.size()) / 3;
@@ -1217,12 +1227,7 @@ ParseResult parseSceneDocument(const json& doc) {
     }
     if (!p.empty()) {
         result.status = 422;
-        result.problems = std::move(p.list());
-        std::vector<std::pair<std::vector<size_t>, Problem>> ordered;
-        for (Problem& problem : result.problems) ordered.emplace_back(documentPosition(doc, problem.pointer), std::move(problem));
-        std::stable_sort(ordered.begin(), ordered.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-        result.problems.clear();
-        for (auto& [_, problem] : ordered) result.problems.push_back(std::move(problem));
+        result.problems = inDocumentOrder(doc, std::move(p.list()));
         return result;
     }
     result.scene = std::move(scene);
@@ -1309,10 +1314,7 @@ CompareParseResult parseCompareRequest(std::string_view body) {
     all.insert(all.end(), sceneProblems.begin(), sceneProblems.end());
     if (!all.empty()) {
         result.status = 422;
-        std::vector<std::pair<std::vector<size_t>, Problem>> ordered;
-        for (Problem& problem : all) ordered.emplace_back(documentPosition(doc, problem.pointer), std::move(problem));
-        std::stable_sort(ordered.begin(), ordered.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-        for (auto& [_, problem] : ordered) result.problems.push_back(std::move(problem));
+        result.problems = inDocumentOrder(doc, std::move(all));
         return result;
     }
     result.request = std::move(request);

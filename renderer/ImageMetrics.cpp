@@ -94,16 +94,16 @@ ImageComparison compareImages(const Image& expected, const Image& actual, const 
             }
             out.maxAbs = std::max(out.maxAbs, worst);
             out.pixelsOver += double(worst) / 255 > options.threshold;
-            // Tolerant: the closest pixel of the expected 3×3 neighbourhood, by mean channel difference.
-            int best = options.tolerant ? 3 * 255 : 0;
-            for (int dy = -1; dy <= 1 && options.tolerant; ++dy)
-                for (int dx = -1; dx <= 1; ++dx) {
-                    int qx = x + dx, qy = y + dy;
-                    if (qx < 0 || qy < 0 || qx >= width || qy >= height) continue;
-                    const uint8_t* q = expected.at(qx, qy);
-                    best = std::min(best, std::abs(int(q[0]) - int(a[0])) + std::abs(int(q[1]) - int(a[1])) + std::abs(int(q[2]) - int(a[2])));
-                }
-            tolerant += best / 3.0;
+            if (options.tolerant) {
+                // The closest pixel of the expected 3×3 neighbourhood, by mean channel difference.
+                int best = 3 * 255;
+                for (int qy = std::max(0, y - 1); qy <= std::min(height - 1, y + 1); ++qy)
+                    for (int qx = std::max(0, x - 1); qx <= std::min(width - 1, x + 1); ++qx) {
+                        const uint8_t* q = expected.at(qx, qy);
+                        best = std::min(best, std::abs(int(q[0]) - int(a[0])) + std::abs(int(q[1]) - int(a[1])) + std::abs(int(q[2]) - int(a[2])));
+                    }
+                tolerant += best / 3.0;
+            }
             if (heat) {
                 double s = std::min(1.0, 8.0 * worst / 255.0);
                 heat[0] = uint8_t(std::lround(255 * std::min(1.0, 2 * s)));

@@ -1,12 +1,12 @@
 // POST /v1/compare in a worker: what a grader runs to score a student's image against a reference.
 #include "RenderJob.h"
+#include "Router.h"
 
 #include "renderer/ImageMetrics.h"
 #include "renderer/MeshImport.h"
 #include "renderer/PngCodec.h"
 #include "renderer/TextureImage.h"
 
-#include <boost/beast/core/detail/base64.hpp>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -26,10 +26,11 @@ JobResult invalid(std::vector<Problem> problems, const char* title = "The compar
     return job;
 }
 
-std::string dataUri(const std::string& png) {
-    std::string out(boost::beast::detail::base64::encoded_size(png.size()), '\0');
-    out.resize(boost::beast::detail::base64::encode(out.data(), png.data(), png.size()));
-    return "data:image/png;base64," + out;
+// Object pixels: those with alpha > 0 (an RGBA image).
+std::vector<uint8_t> maskFromAlpha(const Image& image) {
+    std::vector<uint8_t> mask(size_t(image.width) * image.height);
+    for (size_t i = 0; i < mask.size(); ++i) mask[i] = image.pixels[i * 4 + 3] > 0;
+    return mask;
 }
 
 // Images as big as a render may be.
@@ -37,15 +38,6 @@ constexpr int maxSide = 8192;
 constexpr size_t maxPixels = 16777216;
 
 } // namespace
-
-JobResult failureOf(const CompareParseResult& parsed) {
-    JobResult job;
-    job.status = parsed.status;
-    job.title = parsed.status == 400 ? "The body is not valid JSON" : "The comparison request is not valid";
-    job.problems = parsed.problems;
-    job.byteOffset = parsed.byteOffset;
-    return job;
-}
 
 JobResult runCompare(Renderer& renderer, std::string_view requestJson) {
     auto start = Clock::now();
@@ -63,21 +55,19 @@ JobResult runCompare(Renderer& renderer, std::string_view requestJson) {
         if (rendered.error) return invalid({{"/expected" + rendered.errorPointer, "expected: " + *rendered.error}}, "The expected scene cannot be rendered");
         expected = std::move(rendered.image);
         if (request.mask) {
-            // Object pixels: those a render over a transparent background covers. With one sample
-            // and that background already, the render itself says; otherwise a second render does.
-            bool transparent = scene.output.background[3] == 0 && scene.output.channels == 4;
-            Image coverage;
-            if (!transparent) {
-                Scene probe = scene;
-                probe.output.background[3] = 0;
-                probe.output.channels = 4;
-                RenderResult second = renderer.render(probe);
-                if (second.error) return invalid({{"/expected" + second.errorPointer, "expected: " + *second.error}}, "The expected scene cannot be rendered");
-                coverage = std::move(second.image);
+            // Object pixels: those a render over a transparent background covers. If the scene's
+            // background already is one, the render says; otherwise render it again over one (the
+            // scene is ours and done with, so it changes in place rather than being copied).
+            if (scene.output.background[3] == 0 && scene.output.channels == 4) {
+                mask = maskFromAlpha(expected);
+            } else {
+                scene.output.background[3] = 0;
+                scene.output.channels = 4;
+                RenderResult coverage = renderer.render(scene);
+                if (coverage.error)
+                    return invalid({{"/expected" + coverage.errorPointer, "expected: " + *coverage.error}}, "The expected scene cannot be rendered");
+                mask = maskFromAlpha(coverage.image);
             }
-            const Image& alpha = transparent ? expected : coverage;
-            mask.resize(size_t(alpha.width) * alpha.height);
-            for (size_t i = 0; i < mask.size(); ++i) mask[i] = alpha.pixels[i * 4 + 3] > 0;
         }
     } else {
         auto decoded = decodeUntrustedPng(request.expectedPng, maxSide, maxPixels);
@@ -85,8 +75,7 @@ JobResult runCompare(Renderer& renderer, std::string_view requestJson) {
         expected = std::move(std::get<Image>(decoded));
         if (request.mask) {
             // Object pixels of a PNG: those its alpha covers (a render over a transparent background).
-            mask.resize(size_t(expected.width) * expected.height);
-            for (size_t i = 0; i < mask.size(); ++i) mask[i] = expected.pixels[i * 4 + 3] > 0;
+            mask = maskFromAlpha(expected);
         }
     }
     auto decoded = decodeUntrustedPng(request.actualPng, maxSide, maxPixels);
@@ -130,7 +119,7 @@ JobResult runCompare(Renderer& renderer, std::string_view requestJson) {
             break;
         }
     answer["threshold"] = request.threshold;
-    if (request.heatmap) answer["heatmap"] = dataUri(encodePng(c.heatmap, PngCompression::Fast));
+    if (request.heatmap) answer["heatmap"] = "data:image/png;base64," + base64Encode(encodePng(c.heatmap, PngCompression::Fast));
     JobResult job;
     job.width = expected.width;
     job.height = expected.height;

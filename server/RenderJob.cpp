@@ -15,16 +15,23 @@ double msSince(Clock::time_point start) {
 }
 } // namespace
 
-JobResult failureOf(const ParseResult& parsed) {
+namespace {
+template <class Parsed> JobResult failure(const Parsed& parsed, const char* invalidTitle) {
     JobResult job;
     job.status = parsed.status;
     job.problems = parsed.problems;
     job.byteOffset = parsed.byteOffset;
-    if (parsed.status == 400)
-        job.title = "The body is not valid JSON";
-    else
-        job.title = "The scene is not valid";
+    job.title = parsed.status == 400 ? "The body is not valid JSON" : invalidTitle;
     return job;
+}
+} // namespace
+
+JobResult failureOf(const ParseResult& parsed) {
+    return failure(parsed, "The scene is not valid");
+}
+
+JobResult failureOf(const CompareParseResult& parsed) {
+    return failure(parsed, "The comparison request is not valid");
 }
 
 JobResult runJob(Renderer& renderer, std::string_view sceneJson) {
