@@ -24,12 +24,6 @@ int workerCommand(int argc, char** argv) {
     }
     if (fd < 0) return std::fprintf(stderr, "worker: --fd is required\n"), 2;
     std::signal(SIGPIPE, SIG_IGN);
-    // If a scene exhausts the machine's memory, the kernel is to stop this worker (the pool
-    // answers 500 for that job and starts another), never the server. Raising it needs no privilege.
-    if (FILE* oom = std::fopen("/proc/self/oom_score_adj", "w")) {
-        std::fputs("1000", oom);
-        std::fclose(oom);
-    }
     GlRenderer renderer; // eglInitialize is the slow part (~140 ms): paid once per worker
     std::fprintf(stderr, "trompe worker %d: GL_RENDERER %s\n", int(getpid()), renderer.description().c_str());
     if (!worker::writeFrame(fd, worker::Kind::Ready, renderer.description())) return 1;

@@ -83,6 +83,14 @@ void WorkerPool::spawn(size_t slot) {
         return;
     }
     ++counters_.started;
+    // If a scene exhausts the machine's memory, the kernel is to stop a worker (the pool answers
+    // 500 for that job and starts another), never the server. Set here, not by the worker itself,
+    // so it holds from the moment posix_spawn returns (the exec is done): raising a child's score
+    // needs no privilege.
+    if (FILE* oom = std::fopen(("/proc/" + std::to_string(w->pid) + "/oom_score_adj").c_str(), "w")) {
+        std::fputs("1000", oom);
+        std::fclose(oom);
+    }
     w->socket.assign(asio::local::stream_protocol(), fds[0]);
     readHeader(w);
 }
