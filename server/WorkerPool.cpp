@@ -31,6 +31,7 @@ struct WorkerPool::Worker {
     asio::steady_timer restartTimer; // back-off before respawning a worker that failed to start
     bool ready = false;
     bool retired = false;
+    bool ending = false; // its socket closed; being reaped
     std::string renderer;
     std::optional<Job> job;
     uint8_t header[worker::headerSize];
@@ -97,14 +98,8 @@ void WorkerPool::spawn(size_t slot) {
 
 namespace {
 
-// Why a worker whose socket closed has ended, for the 500's detail. It has closed its end, so it
-// is exiting: reap it, waiting at most ~50 ms (then it is killed as any retired worker is).
-std::string endOf(pid_t& pid) {
-    int status = 0;
-    pid_t done = 0;
-    for (int tries = 0; tries < 50 && pid > 0 && (done = ::waitpid(pid, &status, WNOHANG)) == 0; ++tries) ::usleep(1000);
-    if (done != pid) return "the worker process ended during the render";
-    pid = -1; // reaped
+// Why a worker that has been reaped ended, for the 500's detail.
+std::string endOf(int status) {
     if (WIFEXITED(status)) return "the worker process exited (status " + std::to_string(WEXITSTATUS(status)) + ") during the render";
     int sig = WTERMSIG(status);
     std::string name = sig == SIGKILL ? "SIGKILL, most likely the kernel's out-of-memory killer: the scene needs more memory than the machine has"
@@ -121,16 +116,38 @@ std::string endOf(pid_t& pid) {
 void WorkerPool::readHeader(const std::shared_ptr<Worker>& w) {
     asio::async_read(w->socket, asio::buffer(w->header), [this, w](boost::system::error_code ec, size_t) {
         if (w->retired) return;
-        if (ec) return fail(w, 500, "The render worker crashed", endOf(w->pid) + "; it has been replaced");
+        if (ec) return ended(w);
         auto h = worker::decodeHeader(w->header);
         if (!h || h->length > (uint64_t(1) << 32)) return fail(w, 500, "The render worker misbehaved", "the worker sent a malformed frame");
         w->payload.resize(h->length);
         asio::async_read(w->socket, asio::buffer(w->payload), [this, w, kind = uint32_t(h->kind)](boost::system::error_code ec, size_t) {
             if (w->retired) return;
-            if (ec) return fail(w, 500, "The render worker crashed", endOf(w->pid) + "; it has been replaced");
+            if (ec) return ended(w);
             onFrame(w, kind, std::move(w->payload));
         });
     });
+}
+
+// The worker closed its end of the socket, so it is exiting: reap it to say why, polling from
+// the loop (a core dump can take a while) for at most two seconds, after which it is killed as
+// any retired worker is. Its job, if any, is answered then.
+void WorkerPool::ended(const std::shared_ptr<Worker>& w, int polls) {
+    w->ending = true; // no new job meanwhile
+    int status = 0;
+    pid_t done = w->pid > 0 ? ::waitpid(w->pid, &status, WNOHANG) : -1;
+    if (done == 0 && polls < 1000 && !stopping_) {
+        w->timer.expires_after(std::chrono::milliseconds(2));
+        w->timer.async_wait([this, w, polls](boost::system::error_code) {
+            if (!w->retired) ended(w, polls + 1);
+        });
+        return;
+    }
+    std::string why = "the worker process ended during the render";
+    if (done == w->pid && done > 0) {
+        w->pid = -1; // reaped
+        why = endOf(status);
+    }
+    fail(w, 500, "The render worker crashed", why + "; it has been replaced");
 }
 
 void WorkerPool::onFrame(const std::shared_ptr<Worker>& w, uint32_t kind, std::string payload) {
@@ -207,7 +224,7 @@ void WorkerPool::retire(const std::shared_ptr<Worker>& w) {
 void WorkerPool::dispatch() {
     for (auto& w : workers_) {
         if (queue_.empty()) return;
-        if (!w || w->retired || !w->ready || w->job) continue;
+        if (!w || w->retired || w->ending || !w->ready || w->job) continue;
         w->job = std::move(queue_.front());
         queue_.pop_front();
         worker::Kind kind = w->job->kind == JobKind::TestCrash  ? worker::Kind::Crash
@@ -241,7 +258,7 @@ bool WorkerPool::submit(std::string scene, JobKind kind, Callback done) {
 
 bool WorkerPool::ready() const {
     for (auto& w : workers_)
-        if (w && w->ready && !w->retired) return true;
+        if (w && w->ready && !w->retired && !w->ending) return true;
     return false;
 }
 

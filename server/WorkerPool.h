@@ -65,6 +65,7 @@ private:
 
     void spawn(size_t slot);
     void readHeader(const std::shared_ptr<Worker>& w);
+    void ended(const std::shared_ptr<Worker>& w, int polls = 0);
     void onFrame(const std::shared_ptr<Worker>& w, uint32_t kind, std::string payload);
     void fail(const std::shared_ptr<Worker>& w, int status, const std::string& title, const std::string& detail);
     void retire(const std::shared_ptr<Worker>& w);
