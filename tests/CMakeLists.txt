@@ -27,3 +27,12 @@ add_dependencies(integration_tests trompe)
 add_test(NAME SchemaAgreementTest
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/protocol/schema_agreement.py
                  ${PROJECT_BINARY_DIR}/trompe ${PROJECT_SOURCE_DIR}/protocol/scene.schema.json ${PROJECT_SOURCE_DIR}/examples)
+
+# The Python client library against a real service (standard library only).
+add_test(NAME PythonClientTest
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/clients/python_client_test.py ${PROJECT_BINARY_DIR}/trompe ${PROJECT_SOURCE_DIR})
+
+# The JavaScript client library against a real service (node:test; Debian's nodejs).
+find_program(NODE_EXECUTABLE node REQUIRED)
+add_test(NAME JsClientTest
+         COMMAND ${NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/clients/js_client_test.mjs ${PROJECT_BINARY_DIR}/trompe ${PROJECT_SOURCE_DIR})

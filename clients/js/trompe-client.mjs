@@ -1,0 +1,137 @@
+// A client for the Trompe render service: an ES module with no dependencies, for Node 18+ (global
+// fetch) and browsers.
+//
+//   import { Client, TrompeError } from "./trompe-client.mjs";
+//   const trompe = new Client("http://127.0.0.1:8080");
+//   const png = await trompe.render(scene);                  // a Uint8Array
+//   const score = await trompe.compare(scene, studentPng, { mask: true, metrics: ["psnr", "ssim"] });
+//
+// Errors are the service's problem+json answers (SCENE-FORMAT.md, HTTP API), thrown as TrompeError
+// with every problem and its JSON Pointer. A 503 (queue full, draining) is retried after its
+// Retry-After, `retries` times.
+
+const PNG_SIGNATURE = [0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a];
+
+export class TrompeError extends Error {
+  constructor(status, problem, retryAfter = null) {
+    const where = problem.pointer ? ` at ${problem.pointer}` : "";
+    super(`${status} ${problem.title ?? ""}${where}${problem.detail ? ": " + problem.detail : ""}`);
+    this.name = "TrompeError";
+    this.status = status;
+    this.problem = problem;
+    this.title = problem.title ?? "";
+    this.detail = problem.detail ?? "";
+    this.pointer = problem.pointer ?? null;
+    this.errors = problem.errors ?? [];
+    this.offset = problem.offset ?? null;
+    this.retryAfter = retryAfter;
+  }
+}
+
+function base64Of(bytes) {
+  if (typeof Buffer !== "undefined") return Buffer.from(bytes).toString("base64");
+  let text = "";
+  for (let i = 0; i < bytes.length; i += 0x8000) text += String.fromCharCode(...bytes.subarray(i, i + 0x8000));
+  return btoa(text);
+}
+
+// The PNG (a Uint8Array or ArrayBuffer) as a data URI; a string that already is one is returned as it is.
+export function pngDataUri(png) {
+  if (typeof png === "string") {
+    if (!png.startsWith("data:")) throw new TypeError("a PNG given as text must be a data: URI");
+    return png;
+  }
+  const bytes = png instanceof Uint8Array ? png : new Uint8Array(png);
+  if (bytes.length < 8 || PNG_SIGNATURE.some((b, i) => bytes[i] !== b))
+    throw new TypeError("not a PNG (its first 8 bytes are not the PNG signature)");
+  return "data:image/png;base64," + base64Of(bytes);
+}
+
+function sceneBody(scene) {
+  if (typeof scene === "string" || scene instanceof Uint8Array) return scene;
+  // JSON.stringify writes NaN and Infinity as null, which would render something else: refuse them.
+  return JSON.stringify(scene, (key, value) => {
+    if (typeof value === "number" && !Number.isFinite(value)) throw new TypeError(`${key || "a value"} is ${value}: every number must be finite`);
+    return value;
+  });
+}
+
+export class Client {
+  constructor(baseUrl = "http://127.0.0.1:8080", { retries = 2, timeoutMs = 120000, sleep = (s) => new Promise((r) => setTimeout(r, s * 1000)) } = {}) {
+    this.baseUrl = baseUrl.replace(/\/+$/, "");
+    this.retries = retries;
+    this.timeoutMs = timeoutMs;
+    this.sleep = sleep;
+    this.lastHeaders = null; // the Headers of the last answer (X-Request-Id, ETag, Server-Timing)
+  }
+
+  // The scene (an object, or its JSON text) as PNG bytes.
+  async render(scene, { requestId } = {}) {
+    const answer = await this.#call("POST", "/v1/render", sceneBody(scene), "image/png", requestId);
+    return new Uint8Array(await answer.arrayBuffer());
+  }
+
+  // {png: "data:image/png;base64,...", stats: {...}}
+  async renderJson(scene, { requestId } = {}) {
+    return (await this.#call("POST", "/v1/render", sceneBody(scene), "application/json", requestId)).json();
+  }
+
+  // Scores `actual` (a PNG) against `expected`: a scene object (rendered by the service) or a PNG.
+  async compare(expected, actual, { metrics, mask = false, threshold, heatmap = false } = {}) {
+    const isPng = typeof expected === "string" || expected instanceof Uint8Array || expected instanceof ArrayBuffer;
+    const body = { expected: isPng ? pngDataUri(expected) : expected, actual: pngDataUri(actual) };
+    if (metrics !== undefined) body.metrics = [...metrics];
+    if (mask) body.mask = true;
+    if (threshold !== undefined) body.threshold = threshold;
+    if (heatmap) body.heatmap = true;
+    return (await this.#call("POST", "/v1/compare", sceneBody(body), "application/json")).json();
+  }
+
+  async schema() { return (await this.#call("GET", "/v1/schema")).json(); }
+  async openapi() { return (await this.#call("GET", "/v1/openapi.json")).json(); }
+  async examples() { return (await this.#call("GET", "/v1/examples")).json(); }
+  async example(name) { return (await this.#call("GET", "/v1/examples/" + encodeURIComponent(name))).json(); }
+  async healthy() { return this.#probe("/healthz"); }
+  async ready() { return this.#probe("/readyz"); } // true once a worker's GL context is up
+
+  async #probe(path) {
+    try {
+      await this.#call("GET", path, undefined, "application/json", undefined, 0);
+      return true;
+    } catch {
+      return false;
+    }
+  }
+
+  async #call(method, path, body, accept = "application/json", requestId, retries = this.retries) {
+    const headers = { Accept: accept };
+    if (body !== undefined) headers["Content-Type"] = "application/json";
+    if (requestId) headers["X-Request-Id"] = requestId;
+    for (let attempt = 0; ; ++attempt) {
+      const answer = await fetch(this.baseUrl + path, { method, headers, body, signal: AbortSignal.timeout(this.timeoutMs) });
+      this.lastHeaders = answer.headers;
+      if (answer.ok) return answer;
+      const error = await errorOf(answer);
+      if (error.status === 503 && attempt < retries) {
+        await this.sleep(error.retryAfter ?? 1);
+        continue;
+      }
+      throw error;
+    }
+  }
+}
+
+async function errorOf(answer) {
+  let problem = {};
+  try {
+    const parsed = JSON.parse(await answer.text());
+    if (parsed && typeof parsed === "object" && !Array.isArray(parsed)) problem = parsed;
+  } catch {
+    // not JSON: keep the status line
+  }
+  problem.status ??= answer.status;
+  problem.title ??= answer.statusText;
+  const retry = answer.headers.get("Retry-After");
+  const seconds = retry === null ? NaN : Number(retry);
+  return new TrompeError(answer.status, problem, Number.isFinite(seconds) ? seconds : null);
+}

@@ -1,0 +1,199 @@
+"""A client for the Trompe render service, in Python's standard library alone.
+
+    from trompe_client import Client, TrompeError
+
+    trompe = Client("http://127.0.0.1:8080")
+    png = trompe.render(scene)                      # a dict, or the scene's JSON text
+    score = trompe.compare(scene, student_png, mask=True, metrics=["psnr", "ssim"])
+    try:
+        trompe.render({"version": 1, "meshes": {}, "objects": [{"mesh": "x"}]})
+    except TrompeError as e:
+        print(e.status, e.pointer, e.detail)     # 422 /objects/0/mesh ...
+
+Errors are the service's problem+json answers (SCENE-FORMAT.md, HTTP API), raised as TrompeError
+with every problem and its JSON Pointer. A 503 (queue full, draining) is retried after its
+Retry-After, `retries` times. Nothing here is specific to one version of Python 3 beyond 3.9.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import time
+import urllib.error
+import urllib.request
+from typing import Any, Callable, Iterable, Optional, Union
+
+__all__ = ["Client", "TrompeError", "png_data_uri"]
+
+Scene = Union[dict, str, bytes]
+Png = Union[bytes, str]  # the PNG's bytes, or a data:image/png;base64, URI
+
+_PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+class TrompeError(Exception):
+    """An answer other than 2xx. `problem` is the whole problem+json body when there is one."""
+
+    def __init__(self, status: int, problem: dict, retry_after: Optional[float] = None):
+        self.status = status
+        self.problem = problem
+        self.title = problem.get("title", "")
+        self.detail = problem.get("detail", "")
+        self.pointer = problem.get("pointer")
+        self.errors = problem.get("errors", [])
+        self.offset = problem.get("offset")
+        self.retry_after = retry_after
+        where = f" at {self.pointer}" if self.pointer else ""
+        super().__init__(f"{status} {self.title}{where}: {self.detail}" if self.detail else f"{status} {self.title}{where}")
+
+
+def png_data_uri(png: Png) -> str:
+    """The PNG as a data URI; a string that already is one is returned as it is."""
+    if isinstance(png, str):
+        if not png.startswith("data:"):
+            raise ValueError("a PNG given as text must be a data: URI")
+        return png
+    if not bytes(png[:8]) == _PNG_SIGNATURE:
+        raise ValueError("not a PNG (its first 8 bytes are not the PNG signature)")
+    return "data:image/png;base64," + base64.b64encode(png).decode("ascii")
+
+
+def _scene_body(scene: Scene) -> bytes:
+    if isinstance(scene, bytes):
+        return scene
+    if isinstance(scene, str):
+        return scene.encode("utf-8")
+    # allow_nan=False: the service refuses NaN and Infinity (400), so fail here, before sending.
+    return json.dumps(scene, allow_nan=False, separators=(",", ":")).encode("utf-8")
+
+
+class Client:
+    """One Trompe service. Thread-safe: it keeps no connection state between calls."""
+
+    def __init__(
+        self,
+        base_url: str = "http://127.0.0.1:8080",
+        timeout: float = 120.0,
+        retries: int = 2,
+        sleep: Callable[[float], None] = time.sleep,
+    ):
+        self.base_url = base_url.rstrip("/")
+        self.timeout = timeout
+        self.retries = retries
+        self._sleep = sleep
+        self.last_headers: dict = {}  # the headers of the last answer (X-Request-Id, ETag, Server-Timing)
+
+    # -- the API -------------------------------------------------------------------------------
+
+    def render(self, scene: Scene, request_id: Optional[str] = None) -> bytes:
+        """The scene as PNG bytes."""
+        return self._call("POST", "/v1/render", _scene_body(scene), accept="image/png", request_id=request_id)
+
+    def render_json(self, scene: Scene, request_id: Optional[str] = None) -> dict:
+        """{"png": "data:image/png;base64,...", "stats": {...}}"""
+        return json.loads(self._call("POST", "/v1/render", _scene_body(scene), accept="application/json", request_id=request_id))
+
+    def compare(
+        self,
+        expected: Union[dict, Png],
+        actual: Png,
+        metrics: Optional[Iterable[str]] = None,
+        mask: bool = False,
+        threshold: Optional[float] = None,
+        heatmap: bool = False,
+    ) -> dict:
+        """Scores `actual` (a PNG) against `expected`: a scene (a dict, rendered by the service) or a
+        PNG. The answer is the metrics JSON; with heatmap=True its "heatmap" is a PNG data URI."""
+        body: dict[str, Any] = {
+            "expected": expected if isinstance(expected, dict) else png_data_uri(expected),
+            "actual": png_data_uri(actual),
+        }
+        if metrics is not None:
+            body["metrics"] = list(metrics)
+        if mask:
+            body["mask"] = True
+        if threshold is not None:
+            body["threshold"] = threshold
+        if heatmap:
+            body["heatmap"] = True
+        return json.loads(self._call("POST", "/v1/compare", _scene_body(body), accept="application/json"))
+
+    def schema(self) -> dict:
+        return json.loads(self._call("GET", "/v1/schema"))
+
+    def openapi(self) -> dict:
+        return json.loads(self._call("GET", "/v1/openapi.json"))
+
+    def examples(self) -> Any:
+        return json.loads(self._call("GET", "/v1/examples"))
+
+    def example(self, name: str) -> dict:
+        return json.loads(self._call("GET", "/v1/examples/" + urllib.request.quote(name, safe="")))
+
+    def healthy(self) -> bool:
+        return self._probe("/healthz")
+
+    def ready(self) -> bool:
+        """True once a worker's GL context is up (GET /readyz)."""
+        return self._probe("/readyz")
+
+    def wait_ready(self, seconds: float = 10.0) -> None:
+        """Waits until the service is ready; raises TimeoutError after `seconds`."""
+        end = time.monotonic() + seconds
+        while not self.ready():
+            if time.monotonic() > end:
+                raise TimeoutError(f"{self.base_url} is not ready after {seconds} s")
+            self._sleep(0.05)
+
+    # -- plumbing ------------------------------------------------------------------------------
+
+    def _probe(self, path: str) -> bool:
+        try:
+            self._call("GET", path, retries=0)
+            return True
+        except (TrompeError, OSError):
+            return False
+
+    def _call(self, method: str, path: str, body: Optional[bytes] = None, accept: str = "application/json",
+              request_id: Optional[str] = None, retries: Optional[int] = None) -> bytes:
+        retries = self.retries if retries is None else retries
+        headers = {"Accept": accept}
+        if body is not None:
+            headers["Content-Type"] = "application/json"
+        if request_id:
+            headers["X-Request-Id"] = request_id
+        for attempt in range(retries + 1):
+            request = urllib.request.Request(self.base_url + path, data=body, method=method, headers=headers)
+            try:
+                with urllib.request.urlopen(request, timeout=self.timeout) as answer:
+                    self.last_headers = dict(answer.headers.items())
+                    return answer.read()
+            except urllib.error.HTTPError as answer:
+                self.last_headers = dict(answer.headers.items()) if answer.headers else {}
+                error = _error_of(answer)
+                if error.status == 503 and attempt < retries:
+                    self._sleep(error.retry_after if error.retry_after is not None else 1.0)
+                    continue
+                raise error from None
+        raise AssertionError("unreachable")
+
+
+def _error_of(answer: urllib.error.HTTPError) -> TrompeError:
+    text = answer.read()
+    try:
+        problem = json.loads(text) if text else {}
+        if not isinstance(problem, dict):
+            problem = {}
+    except ValueError:
+        problem = {}
+    problem.setdefault("status", answer.code)
+    problem.setdefault("title", answer.reason or "")
+    retry_after = None
+    value = answer.headers.get("Retry-After") if answer.headers else None
+    if value is not None:
+        try:
+            retry_after = float(value)
+        except ValueError:
+            retry_after = None  # an HTTP date: the service never sends one
+    return TrompeError(answer.code, problem, retry_after)

@@ -1,0 +1,131 @@
+// clients/js/trompe-client.mjs against a real `trompe serve` (node:test).
+// usage: node js_client_test.mjs TROMPE_BINARY SOURCE_DIR
+import { after, before, test } from "node:test";
+import assert from "node:assert/strict";
+import { spawn } from "node:child_process";
+import { createServer } from "node:net";
+import path from "node:path";
+import { pathToFileURL } from "node:url";
+
+const [trompeBinary, sourceDir] = process.argv.slice(2);
+const { Client, TrompeError, pngDataUri } = await import(pathToFileURL(path.join(sourceDir, "clients/js/trompe-client.mjs")));
+
+const freePort = () =>
+  new Promise((resolve) => {
+    const s = createServer().listen(0, "127.0.0.1", () => {
+      const { port } = s.address();
+      s.close(() => resolve(port));
+    });
+  });
+
+async function startServer(...flags) {
+  const port = await freePort();
+  const child = spawn(trompeBinary, ["serve", "--port", String(port), ...flags], { env: { ...process.env, TROMPE_TEST_HOOKS: "1" }, stdio: "ignore" });
+  const url = `http://127.0.0.1:${port}`;
+  const client = new Client(url);
+  const deadline = Date.now() + 30000;
+  while (!(await client.ready())) {
+    if (Date.now() > deadline) throw new Error("trompe serve did not become ready");
+    await new Promise((r) => setTimeout(r, 50));
+  }
+  const stop = () => new Promise((resolve) => { child.once("exit", resolve); child.kill("SIGTERM"); });
+  const inFlight = async () => Number((await (await fetch(url + "/metrics")).text()).match(/^trompe_jobs_in_flight (\S+)$/m)?.[1] ?? -1);
+  return { url, stop, inFlight };
+}
+
+const pngSize = (png) => {
+  assert.deepEqual([...png.subarray(0, 8)], [0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a], "a PNG signature");
+  const view = new DataView(png.buffer, png.byteOffset);
+  return [view.getUint32(16), view.getUint32(20)];
+};
+
+const smallScene = (size, shading = "phong", radius = 1) => ({
+  version: 1,
+  output: { width: size, height: size },
+  shading,
+  materials: { blue: { diffuse: [0.2, 0.3, 0.9], specular: [1, 1, 1] } },
+  meshes: { b: { primitive: "sphere", radius, slices: 16, stacks: 8 } },
+  objects: [{ mesh: "b", material: "blue" }],
+});
+
+let server, trompe;
+before(async () => {
+  server = await startServer("--workers", "2");
+  trompe = new Client(server.url);
+});
+after(() => server.stop());
+
+test("render gives a PNG, and renderJson the same one", async () => {
+  const scene = await trompe.example("phong-sphere");
+  const png = await trompe.render(scene, { requestId: "grader-7" });
+  assert.deepEqual(pngSize(png), [512, 512]);
+  assert.equal(trompe.lastHeaders.get("x-request-id"), "grader-7");
+  assert.ok(trompe.lastHeaders.get("etag"));
+  const answer = await trompe.renderJson(JSON.stringify(scene, null, 2));
+  assert.deepEqual(new Uint8Array(Buffer.from(answer.png.split(",")[1], "base64")), png, "the same scene gives the same bytes");
+});
+
+test("compare against a scene and against a PNG", async () => {
+  const scene = smallScene(48);
+  const png = await trompe.render(scene);
+  const same = await trompe.compare(scene, png);
+  assert.equal(same.rmse, 0);
+  assert.equal(same.psnr, null, "psnr is null when the images are identical");
+  const gouraud = await trompe.render(smallScene(48, "gouraud"));
+  const score = await trompe.compare(png, gouraud, { metrics: ["psnr", "max_abs"], mask: true, heatmap: true });
+  assert.ok(score.max_abs > 0 && score.psnr > 20);
+  assert.equal(score.rmse, undefined, "only the metrics asked for");
+  assert.deepEqual(pngSize(new Uint8Array(Buffer.from(score.heatmap.split(",")[1], "base64"))), [48, 48]);
+  await assert.rejects(trompe.compare(scene, await trompe.render(smallScene(40))), (e) => e instanceof TrompeError && e.status === 422 && e.pointer === "/actual");
+});
+
+test("problems are thrown with their pointers, and the next request is served", async () => {
+  const bad = smallScene(16, "phong", -1);
+  bad.objects.push({ mesh: "nothing" });
+  await assert.rejects(trompe.render(bad), (e) => {
+    assert.ok(e instanceof TrompeError);
+    assert.equal(e.status, 422);
+    assert.equal(e.pointer, "/meshes/b/radius");
+    assert.deepEqual(e.errors.map((p) => p.pointer), ["/meshes/b/radius", "/objects/1/mesh"]);
+    return true;
+  });
+  await assert.rejects(trompe.render('{"version": 1,'), (e) => e.status === 400 && e.offset !== null);
+  await assert.rejects(trompe.render({ ...smallScene(16), extras: NaN }), TypeError, "NaN is refused before it is sent");
+  await assert.rejects(trompe.example("no-such-example"), (e) => e.status === 404);
+  assert.deepEqual(pngSize(await trompe.render(smallScene(16))), [16, 16]);
+});
+
+test("documents, probes and data URIs", async () => {
+  assert.ok("$schema" in (await trompe.schema()));
+  assert.match((await trompe.openapi()).openapi, /^3\.1/);
+  assert.ok((await trompe.examples()).some((e) => e.name === "phong-sphere"));
+  assert.equal(await trompe.healthy(), true);
+  assert.equal(await new Client(`http://127.0.0.1:${await freePort()}`).healthy(), false, "nothing listens there");
+  const bytes = new Uint8Array([0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a, 1, 2]);
+  assert.equal(pngDataUri(bytes), "data:image/png;base64," + Buffer.from(bytes).toString("base64"));
+  assert.throws(() => pngDataUri(new Uint8Array([0x47, 0x49, 0x46])), TypeError);
+  assert.throws(() => pngDataUri("/etc/passwd"), TypeError);
+});
+
+test("a full queue is retried after its Retry-After, then thrown", async () => {
+  const s = await startServer("--workers", "1", "--queue", "1", "--deadline-ms", "1500");
+  try {
+    const hang = () =>
+      fetch(s.url + "/v1/render", { method: "POST", headers: { "Content-Type": "application/json", "X-Trompe-Test": "hang" }, body: JSON.stringify(smallScene(8)) }).then((r) => r.status);
+    const hung = [];
+    for (const expected of [1, 2]) { // one running, one queued: the queue is full
+      hung.push(hang());
+      const deadline = Date.now() + 10000;
+      while ((await s.inFlight()) !== expected && Date.now() < deadline) await new Promise((r) => setTimeout(r, 10));
+      assert.equal(await s.inFlight(), expected);
+    }
+    const waits = [];
+    const client = new Client(s.url, { retries: 2, sleep: async (seconds) => { waits.push(seconds); } });
+    await assert.rejects(client.render(smallScene(8)), (e) => e.status === 503 && e.retryAfter === 1);
+    assert.deepEqual(waits, [1, 1], "two retries, each after the Retry-After");
+    assert.deepEqual(await Promise.all(hung), [504, 504]);
+    assert.deepEqual(pngSize(await new Client(s.url, { retries: 0 }).render(smallScene(8))), [8, 8]);
+  } finally {
+    await s.stop();
+  }
+});
