@@ -7,10 +7,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -23,7 +26,7 @@ const char* usage = "usage: trompe <command> [options]\n"
                     "\n"
                     "commands:\n"
                     "  serve [--host H] [--port N] [--workers N]   run the HTTP service (default 127.0.0.1:8080)\n"
-                    "  render SCENE.json -o OUT.png                 render in-process, no server\n"
+                    "  render SCENE.json... -o OUT.png|DIR          render in-process, no server (several scenes: one context)\n"
                     "  validate SCENE.json                          check a scene; problems as problem+json\n"
                     "  compare EXPECTED ACTUAL.png                  score an image against a scene or PNG (as POST /v1/compare)\n"
                     "  worker --fd N                                a render worker (started by serve)\n"
@@ -51,46 +54,77 @@ bool wantsHelp(int argc, char** argv) {
     return false;
 }
 
-void printProblems(const JobResult& job) {
-    std::fprintf(stderr, "%d %s\n", job.status, job.title.c_str());
-    for (const Problem& p : job.problems) std::fprintf(stderr, "  %s: %s\n", p.pointer.empty() ? "(document)" : p.pointer.c_str(), p.detail.c_str());
+void printProblems(const JobResult& job, const std::string& prefix = "") {
+    std::fprintf(stderr, "%s%d %s\n", prefix.c_str(), job.status, job.title.c_str());
+    for (const Problem& p : job.problems)
+        std::fprintf(stderr, "%s  %s: %s\n", prefix.c_str(), p.pointer.empty() ? "(document)" : p.pointer.c_str(), p.detail.c_str());
 }
 
 int renderCommand(int argc, char** argv) {
     if (wantsHelp(argc, argv)) {
         std::puts("usage: trompe render SCENE.json -o OUT.png [--timings]\n"
-                  "Renders the scene in-process with the service's renderer and writes the PNG.\n"
-                  "--timings prints the stage timings (ms) to standard error.");
+                  "       trompe render SCENE.json SCENE.json ... -o DIR [--timings]\n"
+                  "Renders in-process with the service's renderer and writes the PNG. With several scenes, one GL\n"
+                  "context renders them all (EGL starts once), each to DIR/<name>.png (DIR is created); a scene\n"
+                  "with problems is reported with its file name and the others are still rendered; the exit status\n"
+                  "is 1 when any scene failed. --timings prints the stage timings (ms) to standard error.");
         return 0;
     }
-    std::string scenePath, outPath;
+    std::vector<std::string> scenePaths;
+    std::string outPath;
     bool timings = false;
     for (int i = 2; i < argc; ++i) {
         if (!std::strcmp(argv[i], "-o") && i + 1 < argc)
             outPath = argv[++i];
         else if (!std::strcmp(argv[i], "--timings"))
             timings = true;
-        else if (scenePath.empty())
-            scenePath = argv[i];
+        else if (argv[i][0] == '-' && argv[i][1] != 0)
+            return std::fprintf(stderr, "render: unknown option %s\n", argv[i]), 2;
         else
-            return std::fprintf(stderr, "render: unexpected argument %s\n", argv[i]), 2;
+            scenePaths.emplace_back(argv[i]);
     }
-    if (scenePath.empty() || outPath.empty()) return std::fprintf(stderr, "usage: trompe render SCENE.json -o OUT.png\n"), 2;
-    std::string body;
-    if (!readInput(scenePath, body)) return std::fprintf(stderr, "render: cannot read %s\n", scenePath.c_str()), 2;
-    GlRenderer renderer;
-    JobResult job = runJob(renderer, body);
-    if (job.status != 200) {
-        printProblems(job);
-        return 1;
+    if (scenePaths.empty() || outPath.empty()) return std::fprintf(stderr, "usage: trompe render SCENE.json -o OUT.png (or SCENE.json ... -o DIR)\n"), 2;
+    // Where each scene goes: OUT itself for one scene, DIR/<stem>.png for several (names must differ).
+    bool many = scenePaths.size() > 1;
+    std::vector<std::string> outPaths;
+    std::set<std::string> names;
+    for (const std::string& scene : scenePaths) {
+        if (!many) {
+            outPaths.push_back(outPath);
+            break;
+        }
+        if (scene == "-") return std::fprintf(stderr, "render: standard input (-) names no output file: give it alone\n"), 2;
+        std::string name = std::filesystem::path(scene).stem().string() + ".png";
+        if (!names.insert(name).second) return std::fprintf(stderr, "render: two scenes would both be written to %s\n", name.c_str()), 2;
+        outPaths.push_back((std::filesystem::path(outPath) / name).string());
     }
-    std::ofstream out(outPath, std::ios::binary);
-    out.write(job.png.data(), std::streamsize(job.png.size()));
-    if (!out) return std::fprintf(stderr, "render: cannot write %s\n", outPath.c_str()), 2;
-    if (timings)
-        std::fprintf(stderr, "parse %.2f upload %.2f draw %.2f readback %.2f encode %.2f ms (%s)\n", job.parseMs, job.stages.uploadMs, job.stages.drawMs,
-                     job.stages.readbackMs, job.encodeMs, renderer.description().c_str());
-    return 0;
+    std::error_code ec;
+    if (many && !std::filesystem::create_directories(outPath, ec) && ec)
+        return std::fprintf(stderr, "render: cannot create %s: %s\n", outPath.c_str(), ec.message().c_str()), 2;
+    GlRenderer renderer; // eglInitialize, once for every scene
+    int status = 0;
+    for (size_t k = 0; k < scenePaths.size(); ++k) {
+        std::string prefix = many ? scenePaths[k] + ": " : "";
+        std::string body;
+        if (!readInput(scenePaths[k], body)) {
+            std::fprintf(stderr, "render: cannot read %s\n", scenePaths[k].c_str());
+            status = std::max(status, many ? 1 : 2);
+            continue;
+        }
+        JobResult job = runJob(renderer, body);
+        if (job.status != 200) {
+            printProblems(job, prefix);
+            status = std::max(status, 1);
+            continue;
+        }
+        std::ofstream out(outPaths[k], std::ios::binary);
+        out.write(job.png.data(), std::streamsize(job.png.size()));
+        if (!out) return std::fprintf(stderr, "render: cannot write %s\n", outPaths[k].c_str()), 2;
+        if (timings)
+            std::fprintf(stderr, "%sparse %.2f upload %.2f draw %.2f readback %.2f encode %.2f ms (%s)\n", prefix.c_str(), job.parseMs, job.stages.uploadMs,
+                         job.stages.drawMs, job.stages.readbackMs, job.encodeMs, renderer.description().c_str());
+    }
+    return status;
 }
 
 int validateCommand(int argc, char** argv) {

@@ -465,3 +465,33 @@ TEST(CliIntegrationTest, CompareScoresLikeTheService) {
     EXPECT_EQ(WEXITSTATUS(status), 1);
     EXPECT_NE(readFile(out).find("/actual: actual: the image is 8×8, expected is 512×512"), std::string::npos) << readFile(out);
 }
+
+TEST(CliIntegrationTest, ManyScenesRenderInOneContextAsEachAlone) {
+    namespace fs = std::filesystem;
+    std::string dir = ::testing::TempDir() + "trompe-cli-batch/";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    std::string examples = std::string(TROMPE_SOURCE_DIR) + "/examples/";
+    std::ofstream(dir + "bad.json") << R"({"version": 1, "meshes": {"b": {"primitive": "sphere", "radius": -1}}, "objects": [{"mesh": "b"}]})";
+    // Texture, toon outline and plain scenes in turn, with a bad one between: no state may carry over.
+    std::vector<std::string> names = {"texture-mapping", "toon", "phong-sphere", "mesh-textures", "house"};
+    std::string command = std::string(TROMPE_BINARY) + " render";
+    for (size_t k = 0; k < names.size(); ++k) {
+        command += " " + examples + names[k] + ".json";
+        if (k == 2) command += " " + dir + "bad.json";
+    }
+    int status = std::system((command + " -o " + dir + "out 2> " + dir + "err.txt").c_str());
+    EXPECT_EQ(WEXITSTATUS(status), 1) << "a scene failed";
+    std::string err = readFile(dir + "err.txt");
+    EXPECT_NE(err.find(dir + "bad.json:   /meshes/b/radius: "), std::string::npos) << err;
+    EXPECT_FALSE(fs::exists(dir + "out/bad.png"));
+    for (const std::string& name : names) {
+        std::string alone = dir + name + ".alone.png";
+        ASSERT_EQ(std::system((std::string(TROMPE_BINARY) + " render " + examples + name + ".json -o " + alone).c_str()), 0);
+        EXPECT_EQ(readFile(dir + "out/" + name + ".png"), readFile(alone)) << name << ": the same bytes as rendered alone";
+    }
+    // Two scenes that would overwrite each other are refused before anything renders.
+    std::string twice = std::string(TROMPE_BINARY) + " render " + examples + "house.json " + dir + "../house.json -o " + dir + "twice 2> /dev/null";
+    EXPECT_EQ(WEXITSTATUS(std::system(twice.c_str())), 2);
+    EXPECT_FALSE(fs::exists(dir + "twice"));
+}
