@@ -22,6 +22,7 @@ using tcp = asio::ip::tcp;
 namespace {
 
 using Clock = std::chrono::steady_clock;
+constexpr uint32_t headerLimit = 64 * 1024; // request line and header fields, in bytes
 
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
 public:
@@ -37,7 +38,7 @@ private:
 
     void readHeader() {
         parser_.emplace();
-        parser_->header_limit(64 * 1024);
+        parser_->header_limit(headerLimit);
         parser_->body_limit(server_.config().maxBodyBytes);
         stream_.expires_after(readTimeout());
         http::async_read_header(stream_, buffer_, *parser_, [self = shared_from_this()](beast::error_code ec, size_t) { self->onHeader(ec); });
@@ -48,11 +49,14 @@ private:
             ec == asio::error::eof)
             return close();
         started_ = Clock::now();
-        requestId_ = "-";
+        requestId_ = requestIdFor(Request{}); // a fresh one: the header may not be readable
         // Beast compares Content-Length with body_limit while parsing the header, before any body.
         if (ec == http::error::body_limit)
             return sendProblemAndClose(413, "payload-too-large", "The body is too large",
                                        "Content-Length exceeds the limit of " + std::to_string(server_.config().maxBodyBytes) + " bytes");
+        if (ec == http::error::header_limit)
+            return sendProblemAndClose(431, "header-fields-too-large", "Request header fields too large",
+                                       "the request's header exceeds " + std::to_string(headerLimit) + " bytes");
         if (ec) return sendProblemAndClose(400, "bad-request", "Malformed HTTP request", "the request could not be parsed: " + ec.message());
         const auto& header = parser_->get();
         requestId_ = requestIdFor(header);

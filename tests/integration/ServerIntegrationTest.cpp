@@ -21,6 +21,7 @@
 #include <fstream>
 #include <future>
 #include <spawn.h>
+#include <set>
 #include <sstream>
 #include <sys/wait.h>
 #include <thread>
@@ -281,6 +282,25 @@ TEST_F(ServerIntegrationTest, OversizedBodiesAre413FromContentLengthAlone) {
         asio::write(d.stream().socket(), asio::buffer(size.str() + chunk + "\r\n"), ec);
     }
     EXPECT_EQ(d.read().result_int(), 413);
+}
+
+TEST_F(ServerIntegrationTest, UnreadableRequestsGetProblemsWithTheirOwnRequestIds) {
+    std::set<std::string> ids;
+    auto rawAnswer = [&](const std::string& bytes) {
+        Client c(server->port());
+        boost::system::error_code ec;
+        asio::write(c.stream().socket(), asio::buffer(bytes), ec);
+        Response r = c.read();
+        EXPECT_EQ(r[http::field::content_type], "application/problem+json");
+        std::string id(r["X-Request-Id"]);
+        EXPECT_EQ(id.size(), 16u) << "a generated id, not a placeholder: " << id;
+        ids.insert(id);
+        return r.result_int();
+    };
+    EXPECT_EQ(rawAnswer("GET /healthz HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(70000, 'a') + "\r\n\r\n"), 431);
+    EXPECT_EQ(rawAnswer("GARBAGE\r\n\r\n"), 400);
+    EXPECT_EQ(ids.size(), 2u) << "each answer its own id";
+    EXPECT_EQ(post(server->port(), smallScene(8)).result_int(), 200) << "and the service goes on";
 }
 
 TEST_F(ServerIntegrationTest, ACrashingWorkerCostsOnlyItsRequest) {
