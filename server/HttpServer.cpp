@@ -50,6 +50,7 @@ private:
             return close();
         started_ = Clock::now();
         requestId_ = requestIdFor(Request{}); // a fresh one: the header may not be readable
+        origin_.clear();
         // Beast compares Content-Length with body_limit while parsing the header, before any body.
         if (ec == http::error::body_limit)
             return sendProblemAndClose(413, "payload-too-large", "The body is too large",
@@ -60,6 +61,7 @@ private:
         if (ec) return sendProblemAndClose(400, "bad-request", "Malformed HTTP request", "the request could not be parsed: " + ec.message());
         const auto& header = parser_->get();
         requestId_ = requestIdFor(header);
+        origin_ = std::string(header[http::field::origin]);
         method_ = std::string(header.method_string());
         target_ = std::string(header.target());
         // The limit is checked from Content-Length before any of the body is read.
@@ -135,6 +137,7 @@ private:
         res.version(11);
         res.set(http::field::server, "trompe");
         res.set("X-Request-Id", requestId_);
+        addCorsHeaders(origin_, server_.config(), res);
         res.keep_alive(keepAlive);
         res.prepare_payload();
         if (head) {
@@ -167,6 +170,7 @@ private:
     Request request_;
     HttpServer& server_;
     std::string requestId_ = "-";
+    std::string origin_; // the request's Origin, for CORS
     std::string method_, target_;
     Clock::time_point started_ = Clock::now();
     bool closeAfterWrite_ = false;

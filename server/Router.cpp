@@ -171,6 +171,29 @@ std::string requestIdFor(const Request& request) {
     return buffer;
 }
 
+namespace {
+
+bool corsAllows(std::string_view origin, const ServerConfig& config) {
+    if (origin.empty()) return false;
+    for (const std::string& allowed : config.corsOrigins)
+        if (allowed == "*" || allowed == origin) return true;
+    return false;
+}
+
+} // namespace
+
+void addCorsHeaders(std::string_view origin, const ServerConfig& config, Response& res) {
+    if (!corsAllows(origin, config)) return;
+    bool any = std::find(config.corsOrigins.begin(), config.corsOrigins.end(), "*") != config.corsOrigins.end();
+    res.set(http::field::access_control_allow_origin, any ? std::string("*") : std::string(origin));
+    res.set(http::field::access_control_expose_headers, "X-Request-Id, ETag, Server-Timing, Retry-After");
+    if (!any) {
+        // The answer depends on the Origin: caches must keep one per origin.
+        auto vary = res.find(http::field::vary);
+        res.set(http::field::vary, vary == res.end() ? std::string("Origin") : std::string(vary->value()) + ", Origin");
+    }
+}
+
 std::variant<Response, RenderRequest> route(Request& request, Services& services) {
     std::string target(request.target());
     std::string path = target.substr(0, target.find('?'));
@@ -243,11 +266,25 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
         return problemResponse(404, "not-found", "No such example", {{"", "there is no example named \"" + name + "\"; GET /v1/examples lists them"}});
     }
     for (const RouteInfo& r : knownRoutes) {
+        if (method != http::verb::options) continue;
+        if (path != r.path && !(std::string_view(r.path) == "/v1/examples" && path.rfind(examplesPrefix, 0) == 0)) continue;
+        // OPTIONS (RFC 9110 §9.3.7), and the CORS preflight when the origin is allowed.
+        Response res{http::status::no_content, 11};
+        res.set(http::field::allow, std::string(r.allow) + ", OPTIONS");
+        auto origin = request.find(http::field::origin);
+        if (origin != request.end() && corsAllows(std::string_view(origin->value().data(), origin->value().size()), services.config)) {
+            res.set(http::field::access_control_allow_methods, std::string(r.allow) + ", OPTIONS");
+            res.set(http::field::access_control_allow_headers, "Content-Type, Accept, X-Request-Id");
+            res.set(http::field::access_control_max_age, "600");
+        }
+        return res;
+    }
+    for (const RouteInfo& r : knownRoutes) {
         // Every allowed method of a known route was answered above: what is left is not allowed.
         if (path == r.path || (std::string_view(r.path) == "/v1/examples" && path.rfind(examplesPrefix, 0) == 0)) {
             Response res = problemResponse(405, "method-not-allowed", "Method not allowed",
-                                           {{"", std::string(http::to_string(method)) + " is not allowed on " + path + " (allowed: " + r.allow + ")"}});
-            res.set(http::field::allow, r.allow);
+                                           {{"", std::string(http::to_string(method)) + " is not allowed on " + path + " (allowed: " + r.allow + ", OPTIONS)"}});
+            res.set(http::field::allow, std::string(r.allow) + ", OPTIONS");
             return res;
         }
     }

@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 #include <variant>
+#include <vector>
 
 namespace trompe {
 
@@ -32,6 +33,8 @@ struct ServerConfig {
     // ones are parsed by their worker only, keeping the network thread free.
     size_t preParseBytes = 64u << 10;
     bool testHooks = false; // X-Trompe-Test: crash|hang, for the integration tests only
+    // Origins whose browser pages may call the API (CORS); "*" for any; empty: none.
+    std::vector<std::string> corsOrigins;
 };
 
 // Counters for /metrics; the loop thread owns them.
@@ -73,6 +76,10 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
 
 // The answer to a finished render.
 Response renderResponse(const RenderRequest& request, const JobOutcome& outcome, const Services& services);
+
+// CORS: when `origin` (the request's Origin header) is allowed, the headers that let its page read
+// the answer (Access-Control-Allow-Origin, the exposed headers, Vary: Origin). Nothing otherwise.
+void addCorsHeaders(std::string_view origin, const ServerConfig& config, Response& res);
 
 // A client's X-Request-Id if it is well-formed (1..128 of [A-Za-z0-9._:-]), else a fresh one.
 std::string requestIdFor(const Request& request);

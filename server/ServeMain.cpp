@@ -3,6 +3,7 @@
 
 #include <boost/asio/io_context.hpp>
 
+#include <algorithm>
 #include <climits>
 #include <csignal>
 #include <cstdio>
@@ -10,6 +11,7 @@
 #include <cstring>
 #include <string>
 #include <thread>
+#include <vector>
 #include <unistd.h>
 
 using namespace trompe;
@@ -17,7 +19,7 @@ using namespace trompe;
 namespace {
 
 const char* serveUsage = "usage: trompe serve [--host H] [--port N] [--workers N] [--lp-threads N] [--deadline-ms N]\n"
-                         "                    [--queue N] [--max-body BYTES]\n"
+                         "                    [--queue N] [--max-body BYTES] [--cors ORIGINS]\n"
                          "\n"
                          "  --host H          address to listen on (default 127.0.0.1)\n"
                          "  --port N          port (default 8080)\n"
@@ -26,6 +28,8 @@ const char* serveUsage = "usage: trompe serve [--host H] [--port N] [--workers N
                          "  --deadline-ms N   a render past this is stopped with 504 (default 30000)\n"
                          "  --queue N         renders that may wait for a worker; beyond, 503 (default 64)\n"
                          "  --max-body BYTES  request body limit; beyond, 413 (default 67108864)\n"
+                         "  --cors ORIGINS    let browser pages from these origins call the API: comma-separated,\n"
+                         "                    e.g. https://grader.example.edu, or * for any (default: none)\n"
                          "\n"
                          "Environment: TROMPE_TEST_HOOKS=1 enables X-Trompe-Test: crash|hang (tests only).\n";
 
@@ -34,6 +38,25 @@ bool parseInt(const char* text, long lo, long hi, long& out) {
     long v = std::strtol(text, &end, 10);
     if (!text[0] || *end || v < lo || v > hi) return false;
     out = v;
+    return true;
+}
+
+// "https://a.example, http://localhost:3000" or "*": each an origin as browsers send it
+// (scheme://host[:port], no path), so that the match is a plain comparison.
+bool parseCorsOrigins(const char* text, std::vector<std::string>& out) {
+    std::string list = text;
+    for (size_t start = 0; start <= list.size();) {
+        size_t end = std::min(list.find(',', start), list.size());
+        std::string origin = list.substr(start, end - start);
+        origin.erase(0, origin.find_first_not_of(' '));
+        origin.erase(origin.find_last_not_of(' ') + 1);
+        size_t scheme = origin.find("://");
+        bool wellFormed = origin == "*" || (scheme != std::string::npos && scheme > 0 && origin.size() > scheme + 3 &&
+                                            origin.find('/', scheme + 3) == std::string::npos);
+        if (!wellFormed) return std::fprintf(stderr, "serve: --cors: \"%s\" is not an origin (scheme://host[:port]) or *\n", origin.c_str()), false;
+        out.push_back(origin);
+        start = end + 1;
+    }
     return true;
 }
 
@@ -70,6 +93,9 @@ int serveCommand(int argc, char** argv) {
             ok = parseInt(value, 0, 100000, v), config.queueLimit = size_t(v);
         else if (flag == "--max-body")
             ok = parseInt(value, 1, LONG_MAX, v), config.maxBodyBytes = size_t(v);
+        else if (flag == "--cors") {
+            if (!parseCorsOrigins(value, config.corsOrigins)) return 2; // it says why
+        }
         else
             return std::fprintf(stderr, "serve: unknown option %s\n\n%s", flag.c_str(), serveUsage), 2;
         if (!ok) return std::fprintf(stderr, "serve: bad value \"%s\" for %s\n", value, flag.c_str()), 2;

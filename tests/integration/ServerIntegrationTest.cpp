@@ -356,6 +356,28 @@ TEST(ServerQueueIntegrationTest, AFullQueueGets503WithRetryAfter) {
     EXPECT_EQ(queued.get(), 200) << "the queued job runs on the replacement worker";
 }
 
+TEST(ServerCorsIntegrationTest, AllowedOriginsCanReadRendersAndProblems) {
+    Server s({"--workers", "1", "--cors", "https://grader.example.edu, http://localhost:3000"});
+    Response render = post(s.port(), smallScene(8), {{"Origin", "http://localhost:3000"}});
+    EXPECT_EQ(render.result_int(), 200);
+    EXPECT_EQ(render[http::field::access_control_allow_origin], "http://localhost:3000");
+    EXPECT_EQ(render[http::field::vary], "Accept, Origin");
+    Response problem = post(s.port(), "{", {{"Origin", "https://grader.example.edu"}});
+    EXPECT_EQ(problem.result_int(), 400);
+    EXPECT_EQ(problem[http::field::access_control_allow_origin], "https://grader.example.edu") << "errors too, or the page cannot read why";
+    EXPECT_EQ(post(s.port(), smallScene(8), {{"Origin", "https://evil.example"}}).count(http::field::access_control_allow_origin), 0u);
+    Client c(s.port());
+    Response preflight = c.request(http::verb::options, "/v1/render", "", {{"Origin", "https://grader.example.edu"}, {"Access-Control-Request-Method", "POST"}});
+    EXPECT_EQ(preflight.result_int(), 204);
+    EXPECT_EQ(preflight[http::field::access_control_allow_origin], "https://grader.example.edu");
+    EXPECT_EQ(preflight[http::field::access_control_allow_methods], "POST, OPTIONS");
+}
+
+TEST(ServerCorsIntegrationTest, ABadOriginListIsRefusedAtStart) {
+    int status = std::system(("timeout 10 " + std::string(TROMPE_BINARY) + " serve --port 0 --cors https://a.example/path 2> /dev/null").c_str());
+    EXPECT_EQ(WEXITSTATUS(status), 2);
+}
+
 TEST(ServerDrainIntegrationTest, SigtermFinishesInFlightRendersThenExits) {
     Server s({"--workers", "1"});
     // Big enough (2048², 4× MSAA) to still be running when the signal arrives.

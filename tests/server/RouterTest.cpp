@@ -145,7 +145,7 @@ TEST(RouterTest, StatusesForOtherEndpoints) {
     EXPECT_EQ(f.response(http::verb::get, "/nope").result_int(), 404);
     Response r = f.response(http::verb::get, "/v1/render");
     EXPECT_EQ(r.result_int(), 405);
-    EXPECT_EQ(r[http::field::allow], "POST");
+    EXPECT_EQ(r[http::field::allow], "POST, OPTIONS");
     EXPECT_EQ(f.response(http::verb::delete_, "/healthz").result_int(), 405);
     EXPECT_EQ(f.response(http::verb::get, "/metrics").result_int(), 200);
     EXPECT_EQ(f.response(http::verb::post, "/v1/compare").result_int(), 422) << "{} lacks expected and actual";
@@ -201,4 +201,48 @@ TEST(RouterTest, RenderResponsesCarryEtagTimingAndVary) {
     outcome.result.status = 504;
     outcome.result.title = "late";
     EXPECT_EQ(renderResponse(request, outcome, f.services).result_int(), 504);
+}
+
+TEST(RouterTest, OptionsAndTheCorsPreflightOnlyForAllowedOrigins) {
+    auto preflight = [](Fixture& f, const std::string& target, const std::string& origin) {
+        Request req{http::verb::options, target, 11};
+        if (!origin.empty()) req.set(http::field::origin, origin);
+        req.set(http::field::access_control_request_method, "POST");
+        auto r = route(req, f.services);
+        EXPECT_TRUE(std::holds_alternative<Response>(r));
+        return std::get<Response>(r);
+    };
+    Fixture closed; // the default: no origin is allowed
+    Response plain = preflight(closed, "/v1/render", "https://grader.example.edu");
+    EXPECT_EQ(plain.result_int(), 204);
+    EXPECT_EQ(plain[http::field::allow], "POST, OPTIONS");
+    EXPECT_EQ(plain.count(http::field::access_control_allow_methods), 0u) << "no CORS unless configured";
+    EXPECT_EQ(preflight(closed, "/nope", "").result_int(), 404);
+
+    Fixture open;
+    open.config.corsOrigins = {"https://grader.example.edu"};
+    Response allowed = preflight(open, "/v1/compare", "https://grader.example.edu");
+    EXPECT_EQ(allowed.result_int(), 204);
+    EXPECT_EQ(allowed[http::field::access_control_allow_methods], "POST, OPTIONS");
+    EXPECT_NE(std::string(allowed[http::field::access_control_allow_headers]).find("Content-Type"), std::string::npos);
+    EXPECT_EQ(preflight(open, "/v1/examples/house", "https://grader.example.edu")[http::field::allow], "GET, HEAD, OPTIONS");
+    EXPECT_EQ(preflight(open, "/v1/render", "https://evil.example").count(http::field::access_control_allow_methods), 0u);
+
+    // On answers: the origin echoed with Vary: Origin, or * with no Vary; never for other origins.
+    Response answer{http::status::ok, 11};
+    answer.set(http::field::vary, "Accept");
+    addCorsHeaders("https://grader.example.edu", open.config, answer);
+    EXPECT_EQ(answer[http::field::access_control_allow_origin], "https://grader.example.edu");
+    EXPECT_EQ(answer[http::field::vary], "Accept, Origin");
+    EXPECT_NE(std::string(answer[http::field::access_control_expose_headers]).find("X-Request-Id"), std::string::npos);
+    Response other{http::status::ok, 11};
+    addCorsHeaders("https://evil.example", open.config, other);
+    addCorsHeaders("", open.config, other);
+    EXPECT_EQ(other.count(http::field::access_control_allow_origin), 0u);
+    Fixture any;
+    any.config.corsOrigins = {"*"};
+    Response star{http::status::ok, 11};
+    addCorsHeaders("https://anyone.example", any.config, star);
+    EXPECT_EQ(star[http::field::access_control_allow_origin], "*");
+    EXPECT_EQ(star.count(http::field::vary), 0u);
 }
