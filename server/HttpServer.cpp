@@ -108,8 +108,12 @@ private:
         if (auto* res = std::get_if<Response>(&routed)) return send(std::move(*res), head);
         auto render = std::make_shared<RenderRequest>(std::move(std::get<RenderRequest>(routed)));
         std::string body = std::move(render->body);
-        bool queued = server_.pool().submit(std::move(body), render->kind, [self = shared_from_this(), render](JobOutcome outcome) {
+        auto submitted = Clock::now();
+        bool queued = server_.pool().submit(std::move(body), render->kind, [self = shared_from_this(), render, submitted](JobOutcome outcome) {
             auto& server = self->server_;
+            Metrics& metrics = server.services().metrics;
+            (render->kind == JobKind::Compare ? metrics.compareJobSeconds : metrics.renderJobSeconds)
+                .observe(std::chrono::duration<double>(Clock::now() - submitted).count());
             if (outcome.result.status == 200) {
                 ++server.services().metrics.renders;
                 const JobResult& j = outcome.result;

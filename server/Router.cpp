@@ -83,6 +83,18 @@ Response metricsResponse(const Services& s) {
         out << "# HELP trompe_jobs_in_flight Jobs queued or running.\n# TYPE trompe_jobs_in_flight gauge\n";
         out << "trompe_jobs_in_flight " << s.pool->inFlight() << "\n";
     }
+    out << "# HELP trompe_job_duration_seconds Render and compare jobs from submission to the worker's answer, queueing included.\n"
+           "# TYPE trompe_job_duration_seconds histogram\n";
+    for (auto [kind, h] : {std::pair{"render", &s.metrics.renderJobSeconds}, std::pair{"compare", &s.metrics.compareJobSeconds}}) {
+        uint64_t cumulative = 0;
+        for (size_t i = 0; i < std::size(Histogram::bounds); ++i) {
+            cumulative += h->counts[i];
+            out << "trompe_job_duration_seconds_bucket{kind=\"" << kind << "\",le=\"" << Histogram::bounds[i] << "\"} " << cumulative << "\n";
+        }
+        out << "trompe_job_duration_seconds_bucket{kind=\"" << kind << "\",le=\"+Inf\"} " << h->count << "\n";
+        out << "trompe_job_duration_seconds_sum{kind=\"" << kind << "\"} " << h->sum << "\n";
+        out << "trompe_job_duration_seconds_count{kind=\"" << kind << "\"} " << h->count << "\n";
+    }
     return makeResponse(http::status::ok, "text/plain; version=0.0.4", out.str());
 }
 

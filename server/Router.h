@@ -7,6 +7,7 @@
 #include <boost/beast/http.hpp>
 
 #include <atomic>
+#include <iterator>
 #include <map>
 #include <optional>
 #include <string>
@@ -37,11 +38,30 @@ struct ServerConfig {
     std::vector<std::string> corsOrigins;
 };
 
+// A Prometheus histogram with fixed buckets (upper bounds in seconds; +Inf implied).
+struct Histogram {
+    static constexpr double bounds[] = {0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1, 2.5, 5, 10, 30};
+    uint64_t counts[std::size(bounds)] = {}; // per bucket, not cumulative
+    uint64_t count = 0;
+    double sum = 0;
+    void observe(double seconds) {
+        for (size_t i = 0; i < std::size(bounds); ++i)
+            if (seconds <= bounds[i]) {
+                ++counts[i];
+                break;
+            }
+        ++count;
+        sum += seconds;
+    }
+};
+
 // Counters for /metrics; the loop thread owns them.
 struct Metrics {
     std::map<int, uint64_t> responsesByStatus;
     uint64_t renders = 0;
     double renderSecondsTotal = 0;
+    // From submission to the worker's answer (queue wait included), every outcome, by job kind.
+    Histogram renderJobSeconds, compareJobSeconds;
 };
 
 struct Services {

@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <future>
@@ -214,6 +215,11 @@ TEST_F(ServerIntegrationTest, JsonRepresentationAndStableEtags) {
     ASSERT_EQ(same.result_int(), 200) << same.body();
     EXPECT_EQ(same.body(), png.body());
     EXPECT_EQ(same[http::field::etag], png[http::field::etag]);
+    // Each of those renders is in the job-duration histogram (other tests share the server: at least).
+    std::string metrics = Client(server->port()).request(http::verb::get, "/metrics").body();
+    auto at = metrics.find("trompe_job_duration_seconds_count{kind=\"render\"} ");
+    ASSERT_NE(at, std::string::npos) << metrics;
+    EXPECT_GE(std::stoi(metrics.substr(at + std::strlen("trompe_job_duration_seconds_count{kind=\"render\"} "))), 5);
 }
 
 TEST_F(ServerIntegrationTest, KeepAliveServesManyRequestsOnOneConnection) {

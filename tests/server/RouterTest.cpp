@@ -246,3 +246,21 @@ TEST(RouterTest, OptionsAndTheCorsPreflightOnlyForAllowedOrigins) {
     EXPECT_EQ(star[http::field::access_control_allow_origin], "*");
     EXPECT_EQ(star.count(http::field::vary), 0u);
 }
+
+TEST(RouterTest, JobDurationsAreAPrometheusHistogram) {
+    Fixture f;
+    for (double seconds : {0.003, 0.03, 0.005, 40.0}) f.metrics.renderJobSeconds.observe(seconds);
+    f.metrics.compareJobSeconds.observe(0.2);
+    std::string text = f.response(http::verb::get, "/metrics").body();
+    auto has = [&](const std::string& line) { return text.find(line + "\n") != std::string::npos; };
+    EXPECT_TRUE(has("# TYPE trompe_job_duration_seconds histogram"));
+    EXPECT_TRUE(has(R"(trompe_job_duration_seconds_bucket{kind="render",le="0.005"} 2)")) << "le is inclusive\n" << text;
+    EXPECT_TRUE(has(R"(trompe_job_duration_seconds_bucket{kind="render",le="0.025"} 2)"));
+    EXPECT_TRUE(has(R"(trompe_job_duration_seconds_bucket{kind="render",le="0.05"} 3)")) << "cumulative";
+    EXPECT_TRUE(has(R"(trompe_job_duration_seconds_bucket{kind="render",le="30"} 3)"));
+    EXPECT_TRUE(has(R"(trompe_job_duration_seconds_bucket{kind="render",le="+Inf"} 4)")) << "beyond the last bound";
+    EXPECT_TRUE(has(R"(trompe_job_duration_seconds_count{kind="render"} 4)"));
+    EXPECT_TRUE(has(R"(trompe_job_duration_seconds_sum{kind="render"} 40.038)"));
+    EXPECT_TRUE(has(R"(trompe_job_duration_seconds_bucket{kind="compare",le="0.1"} 0)"));
+    EXPECT_TRUE(has(R"(trompe_job_duration_seconds_bucket{kind="compare",le="0.25"} 1)"));
+}
