@@ -116,6 +116,10 @@ MinimalTimes minimalRender(int size, std::vector<uint8_t>& pixels) {
     glBindFramebuffer(GL_FRAMEBUFFER, fbo.get());
     glViewport(0, 0, size, size);
     glClearColor(0, 0, 0, 1);
+    // Its own depth state, whatever Trompe's render left (reversed depth: clip control, clear 0, GREATER).
+    glClipControl(GL_LOWER_LEFT, GL_NEGATIVE_ONE_TO_ONE);
+    glClearDepth(1.0);
+    glDepthFunc(GL_LESS);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     glEnable(GL_DEPTH_TEST);
     glUseProgram(p);

@@ -353,8 +353,45 @@ uint8_t quantize(double c) {
 
 } // namespace
 
+struct GlRenderer::Target {
+    int width = 0, height = 0, samples = 1;
+    GLenum format = 0;
+    gl::Framebuffer fbo, resolved;
+    gl::Renderbuffer color, depth, resolvedColor;
+
+    size_t bytes() const {
+        size_t pixels = size_t(width) * height, texel = format == GL_RGBA8 ? 4 : 8;
+        return pixels * samples * (texel + 4) + (samples > 1 ? pixels * texel : 0);
+    }
+};
+
 GlRenderer::GlRenderer() = default;
 GlRenderer::~GlRenderer() = default;
+
+GlRenderer::Target* GlRenderer::target(int width, int height, int samples, unsigned format) {
+    if (target_ && target_->width == width && target_->height == height && target_->samples == samples && target_->format == format) return target_.get();
+    target_.reset(); // free the old one first: both at once may not fit
+    auto t = std::make_unique<Target>();
+    t->width = width, t->height = height, t->samples = samples, t->format = format;
+    const bool msaa = samples > 1;
+    t->fbo = gl::createFramebuffer();
+    t->color = gl::createRenderbuffer(), t->depth = gl::createRenderbuffer();
+    glNamedRenderbufferStorageMultisample(t->color.get(), msaa ? samples : 0, format, width, height);
+    glNamedRenderbufferStorageMultisample(t->depth.get(), msaa ? samples : 0, GL_DEPTH_COMPONENT32F, width, height);
+    glNamedFramebufferRenderbuffer(t->fbo.get(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, t->color.get());
+    glNamedFramebufferRenderbuffer(t->fbo.get(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, t->depth.get());
+    if (msaa) {
+        t->resolved = gl::createFramebuffer();
+        t->resolvedColor = gl::createRenderbuffer();
+        glNamedRenderbufferStorage(t->resolvedColor.get(), format, width, height);
+        glNamedFramebufferRenderbuffer(t->resolved.get(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, t->resolvedColor.get());
+    }
+    if (glGetError() == GL_OUT_OF_MEMORY || glCheckNamedFramebufferStatus(t->fbo.get(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE ||
+        (msaa && glCheckNamedFramebufferStatus(t->resolved.get(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE))
+        return nullptr;
+    target_ = std::move(t);
+    return target_.get();
+}
 
 std::string GlRenderer::description() const {
     return context_.renderer() + " via EGL " + context_.platform();
@@ -437,16 +474,19 @@ RenderResult GlRenderer::render(const Scene& scene) {
     const GLenum colorFormat = eightBit ? GL_RGBA8 : GL_RGBA16F;
     const bool msaa = output.samples > 1;
 
-    gl::Framebuffer fbo = gl::createFramebuffer();
-    gl::Renderbuffer color = gl::createRenderbuffer(), depth = gl::createRenderbuffer();
-    glNamedRenderbufferStorageMultisample(color.get(), msaa ? output.samples : 0, colorFormat, width, height);
-    glNamedRenderbufferStorageMultisample(depth.get(), msaa ? output.samples : 0, GL_DEPTH_COMPONENT32F, width, height);
-    glNamedFramebufferRenderbuffer(fbo.get(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color.get());
-    glNamedFramebufferRenderbuffer(fbo.get(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth.get());
-    if (glGetError() == GL_OUT_OF_MEMORY || glCheckNamedFramebufferStatus(fbo.get(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+    Target* frame = target(width, height, output.samples, colorFormat);
+    if (!frame) {
         result.error = "could not allocate a " + std::to_string(width) + "×" + std::to_string(height) + " framebuffer";
         return result;
     }
+    // A large target is not kept for the next frame: the worker would hold its memory while idle.
+    struct Release {
+        std::unique_ptr<Target>& target;
+        ~Release() {
+            if (target && target->bytes() > (size_t(64) << 20)) target.reset();
+        }
+    } release{target_};
+    const GLuint fbo = frame->fbo.get();
 
     // One GPU mesh per (mesh, layout, uvs) the visible objects use.
     using MeshKey = std::tuple<const MeshData*, bool, std::string>;
@@ -486,7 +526,7 @@ RenderResult GlRenderer::render(const Scene& scene) {
     result.timings.uploadMs = msSince(start);
 
     start = Clock::now();
-    glBindFramebuffer(GL_FRAMEBUFFER, fbo.get());
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
     glViewport(0, 0, width, height);
     // Premultiplied, so that the MSAA resolve averages coverage as the format says.
     glClearColor(float(bg[0] * bg[3]), float(bg[1] * bg[3]), float(bg[2] * bg[3]), float(bg[3]));
@@ -620,22 +660,16 @@ RenderResult GlRenderer::render(const Scene& scene) {
             std::copy_n(depthRows.begin() + std::ptrdiff_t(from), width, viewDepth.begin() + std::ptrdiff_t(to));
             std::copy_n(idRows.begin() + std::ptrdiff_t(from), width, objectAt.begin() + std::ptrdiff_t(to));
         }
-        glBindFramebuffer(GL_FRAMEBUFFER, fbo.get());
+        glBindFramebuffer(GL_FRAMEBUFFER, fbo);
     }
     glFinish();
     result.timings.drawMs = msSince(start);
 
     start = Clock::now();
-    gl::Framebuffer resolved;
-    gl::Renderbuffer resolvedColor;
-    GLuint readFrom = fbo.get();
+    GLuint readFrom = fbo;
     if (msaa) {
-        resolved = gl::createFramebuffer();
-        resolvedColor = gl::createRenderbuffer();
-        glNamedRenderbufferStorage(resolvedColor.get(), colorFormat, width, height);
-        glNamedFramebufferRenderbuffer(resolved.get(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, resolvedColor.get());
-        glBlitNamedFramebuffer(fbo.get(), resolved.get(), 0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-        readFrom = resolved.get();
+        glBlitNamedFramebuffer(fbo, frame->resolved.get(), 0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+        readFrom = frame->resolved.get();
     }
     glBindFramebuffer(GL_READ_FRAMEBUFFER, readFrom);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
@@ -645,25 +679,27 @@ RenderResult GlRenderer::render(const Scene& scene) {
     image.channels = output.channels;
     image.pixels.resize(size_t(width) * height * output.channels);
     const size_t rowPixels = size_t(width);
-    // glReadPixels gives the bottom row first; PNG row 0 is the top.
-    if (eightBit) {
-        std::vector<uint8_t> rgba(rowPixels * height * 4);
-        glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
-        for (int y = 0; y < height; ++y) {
-            const uint8_t* src = rgba.data() + size_t(height - 1 - y) * rowPixels * 4;
-            uint8_t* dst = image.pixels.data() + size_t(y) * rowPixels * output.channels;
-            if (output.channels == 4)
-                std::copy(src, src + rowPixels * 4, dst);
-            else
-                for (size_t x = 0; x < rowPixels; ++x) dst[3 * x] = src[4 * x], dst[3 * x + 1] = src[4 * x + 1], dst[3 * x + 2] = src[4 * x + 2];
-        }
-    } else {
-        std::vector<float> rgba(rowPixels * height * 4);
-        glReadPixels(0, 0, width, height, GL_RGBA, GL_FLOAT, rgba.data());
-        const bool srgb = output.colorSpace == ColorSpace::Srgb;
-        for (int y = 0; y < height; ++y) {
-            const float* src = rgba.data() + size_t(height - 1 - y) * rowPixels * 4;
-            uint8_t* dst = image.pixels.data() + size_t(y) * rowPixels * output.channels;
+    // glReadPixels gives the bottom row first; PNG row 0 is the top. Read in strips of about
+    // 1 MiB: one buffer that big stays in the heap, where a whole frame's would be fresh pages
+    // (mmap) to fault in on every render.
+    const size_t texelBytes = eightBit ? 4 : 4 * sizeof(float);
+    const int stripRows = int(std::clamp<size_t>((size_t(1) << 20) / (rowPixels * texelBytes), 1, size_t(height)));
+    std::vector<uint8_t> strip(size_t(stripRows) * rowPixels * texelBytes);
+    const bool srgb = output.colorSpace == ColorSpace::Srgb;
+    for (int y0 = 0; y0 < height; y0 += stripRows) {
+        const int rows = std::min(stripRows, height - y0);
+        glReadPixels(0, y0, width, rows, GL_RGBA, eightBit ? GL_UNSIGNED_BYTE : GL_FLOAT, strip.data());
+        for (int r = 0; r < rows; ++r) {
+            uint8_t* dst = image.pixels.data() + size_t(height - 1 - (y0 + r)) * rowPixels * output.channels;
+            if (eightBit) {
+                const uint8_t* src = strip.data() + size_t(r) * rowPixels * 4;
+                if (output.channels == 4)
+                    std::copy(src, src + rowPixels * 4, dst);
+                else
+                    for (size_t x = 0; x < rowPixels; ++x) dst[3 * x] = src[4 * x], dst[3 * x + 1] = src[4 * x + 1], dst[3 * x + 2] = src[4 * x + 2];
+                continue;
+            }
+            const float* src = reinterpret_cast<const float*>(strip.data()) + size_t(r) * rowPixels * 4;
             for (size_t x = 0; x < rowPixels; ++x, src += 4, dst += output.channels) {
                 if (!std::isfinite(src[0]) || !std::isfinite(src[1]) || !std::isfinite(src[2]) || !std::isfinite(src[3])) ++result.nonFinitePixels;
                 double a = std::clamp(double(src[3]), 0.0, 1.0);

@@ -21,12 +21,17 @@ public:
     std::string description() const override;
 
     struct Program; // a linked program with its uniform locations
+    struct Target;  // the frame's framebuffers: colour and depth, and the MSAA resolve
 
 private:
     const Program& program(const std::string& defines, bool objectDepth = false);
+    Target* target(int width, int height, int samples, unsigned format);
 
     EglContext context_;
     std::map<std::string, std::unique_ptr<Program>> programs_; // per-context program cache
+    // The last frame's target, kept for the next frame of the same size and format (a worker's
+    // frames mostly are): allocating and zeroing renderbuffers costs more than drawing small scenes.
+    std::unique_ptr<Target> target_;
 };
 
 } // namespace trompe
