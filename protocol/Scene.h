@@ -221,6 +221,10 @@ struct Limits {
     static constexpr int maxTextureSide = 4096;
     static constexpr size_t maxTextureBytes = 64u << 20;   // decoded RGBA8
     static constexpr size_t maxSceneTriangles = 16u << 20; // distinct visible meshes, ~1.5 GB peak per worker
+    // The GPU works in float: a scene drawn at 1e-30 or 1e30 units shades as at 1 (StressGLTest);
+    // beyond, a float cannot hold its coordinates. Lengths (radius, size, scale, view height, ...)
+    // must lie in [minLength, maxLength], coordinates within ±maxLength.
+    static constexpr double minLength = 1e-30, maxLength = 1e30;
 };
 
 } // namespace trompe

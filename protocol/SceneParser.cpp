@@ -369,8 +369,9 @@ void readShading(ObjectReader& r, const char* key, std::optional<ShadingMode>& o
     if (r.enumeration(key, mode, shadingTable)) out = mode;
 }
 
+// hypot: no overflow for 1e300, no underflow for 1e-300 (a direction that small is still one).
 double length(const Vec3& v) {
-    return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    return std::hypot(v[0], v[1], v[2]);
 }
 
 Vec3 normalized(const Vec3& v) {
@@ -432,7 +433,7 @@ void readNearFar(ObjectReader& r, const char* key, std::optional<double>& out) {
         return;
     }
     double d = 0;
-    if (r.readNumber(v, r.at(key), d, -inf, inf, false)) out = d;
+    if (r.readNumber(v, r.at(key), d, -inf, inf, false)) out = d; // any far works: depth is reversed
 }
 
 void readCamera(Problems& p, const json& v, Camera& out) {
@@ -453,7 +454,7 @@ void readCamera(Problems& p, const json& v, Camera& out) {
     if (perspective)
         r.number("fov_y", out.fovY, 1, 179);
     else
-        r.number("height", out.height, 0, inf, true);
+        r.number("height", out.height, Limits::minLength, Limits::maxLength);
     readNearFar(r, "near", out.near);
     readNearFar(r, "far", out.far);
 
@@ -710,6 +711,12 @@ void readInlineMesh(ObjectReader& r, InlineMesh& out) {
     Problems& p = r.problems();
     if (!r.require("positions")) return;
     if (!readFloats(r, "positions", 3, Limits::maxVertices * 3, out.positions)) return;
+    for (size_t i = 0; i < out.positions.size(); ++i)
+        if (std::fabs(out.positions[i]) > Limits::maxLength) {
+            std::string at = join(r.at("positions"), std::to_string(i));
+            p.add(at, place(at) + " is " + formatNumber(out.positions[i]) + ", beyond ±1e30 (the GPU renders in float)");
+            return;
+        }
     size_t count = out.positions.size() / 3;
     if (count == 0) {
         p.add(r.at("positions"), place(r.at("positions")) + " is empty: a mesh needs at least one triangle");
@@ -816,10 +823,8 @@ void readPrimitive(Problems& p, const json& v, const std::string& ptr, Primitive
         return ObjectReader(p, v, ptr, {});
     };
     ObjectReader r = reader();
-    r.number("radius", out.radius, 0, inf, true);
-    r.number("height", out.height, 0, inf, true);
-    r.number("size", out.size, 0, inf, true);
-    r.number("tube", out.tube, 0, inf, true);
+    for (auto [key, length] : {std::pair{"radius", &out.radius}, {"height", &out.height}, {"size", &out.size}, {"tube", &out.tube}})
+        r.number(key, *length, Limits::minLength, Limits::maxLength);
     r.integer("slices", out.slices, 3, Limits::maxSlices);
     r.integer("stacks", out.stacks, out.kind == PrimitiveKind::Torus ? 3 : 2, Limits::maxStacks);
     r.integer("subdivisions", out.subdivisions, 1, Limits::maxSubdivisions);
@@ -902,6 +907,18 @@ double determinant3(const Mat4& m) {
     return m[0] * (m[5] * m[10] - m[9] * m[6]) - m[4] * (m[1] * m[10] - m[9] * m[2]) + m[8] * (m[1] * m[6] - m[5] * m[2]);
 }
 
+// Whether the 3×3 part is singular, judged on unit columns: diag(1e-200) has determinant 1e-600,
+// which is not 0 though a double cannot hold it; a zero column or dependent columns are singular.
+bool singular3(const Mat4& m) {
+    Mat4 unit = m;
+    for (int c = 0; c < 3; ++c) {
+        double l = std::hypot(m[c * 4], m[c * 4 + 1], m[c * 4 + 2]);
+        if (!(l > 0) || !std::isfinite(l)) return true;
+        for (int k = 0; k < 3; ++k) unit[c * 4 + k] = m[c * 4 + k] / l;
+    }
+    return !(std::fabs(determinant3(unit)) > 0);
+}
+
 Mat4 rotation(const Vec3& axis, double degrees) {
     double a = degrees * M_PI / 180.0, c = std::cos(a), s = std::sin(a), t = 1 - c;
     double x = axis[0], y = axis[1], z = axis[2];
@@ -956,9 +973,16 @@ void readTransform(Problems& p, const json& v, const std::string& ptr, Mat4& out
             p.add(r.at("matrix"), place(r.at("matrix")) + ": the last row (entries 3, 7, 11, 15) must be 0, 0, 0, 1");
             return;
         }
-        double det = determinant3(m);
-        if (!(std::fabs(det) > 0) || !std::isfinite(det)) {
-            p.add(r.at("matrix"), place(r.at("matrix")) + ": the matrix is singular (determinant " + formatNumber(det) + ")");
+        for (int c = 0; c < 4; ++c) {
+            double l = std::hypot(m[c * 4], m[c * 4 + 1], m[c * 4 + 2]);
+            if ((c < 3 && l > 0 && l < Limits::minLength) || l > Limits::maxLength) {
+                p.add(r.at("matrix"), place(r.at("matrix")) + ": column " + std::to_string(c) + " has length " + formatNumber(l) +
+                                          ", beyond 1e-30..1e30 (the GPU renders in float)");
+                return;
+            }
+        }
+        if (singular3(m)) {
+            p.add(r.at("matrix"), place(r.at("matrix")) + ": the matrix is singular (determinant " + formatNumber(determinant3(m)) + ")");
             return;
         }
         out = m;
@@ -975,6 +999,9 @@ void readTransform(Problems& p, const json& v, const std::string& ptr, Mat4& out
             ObjectReader rr(p, rv, rp, {"quaternion"});
             Vec4 q{};
             if (rr.vector("quaternion", q)) {
+                // Scaled by its largest entry first, so that neither 1e-300 nor 1e300 loses it.
+                double big = std::max({std::fabs(q[0]), std::fabs(q[1]), std::fabs(q[2]), std::fabs(q[3])});
+                for (double& e : q) e = big > 0 ? e / big : 0;
                 double l = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
                 if (!(l > 0))
                     p.add(rr.at("quaternion"), place(rr.at("quaternion")) + " must be non-zero");
@@ -1001,8 +1028,11 @@ void readTransform(Problems& p, const json& v, const std::string& ptr, Mat4& out
         } else {
             good = r.vector("scale", scale);
         }
+        auto outside = [](double k) { return !(std::fabs(k) >= Limits::minLength && std::fabs(k) <= Limits::maxLength); };
         if (good && (scale[0] == 0 || scale[1] == 0 || scale[2] == 0))
             p.add(r.at("scale"), place(r.at("scale")) + " must be non-zero on every axis");
+        else if (good && (outside(scale[0]) || outside(scale[1]) || outside(scale[2])))
+            p.add(r.at("scale"), place(r.at("scale")) + " must lie within 1e-30..1e30 in magnitude on every axis (the GPU renders in float)");
         else if (good)
             s[0] = scale[0], s[5] = scale[1], s[10] = scale[2];
     }

@@ -29,6 +29,23 @@ glm::dvec3 vec(const Vec3& v) {
     return {v[0], v[1], v[2]};
 }
 
+// The inverse transpose, up to a positive factor (normals are renormalised after it): computed on
+// unit columns and rescaled, so that a scale of 1e-200 (determinant 1e-600, 0 in a double) still
+// gives finite normals pointing the right way.
+double hypot3(const glm::dvec3& v) {
+    return std::hypot(v.x, v.y, v.z); // glm::length would underflow to 0 at 1e-200
+}
+
+glm::dmat3 normalMatrixOf(const glm::dmat3& m) {
+    glm::dvec3 lengths{hypot3(m[0]), hypot3(m[1]), hypot3(m[2])};
+    glm::dmat3 unit{m[0] / lengths[0], m[1] / lengths[1], m[2] / lengths[2]};
+    double shortest = std::min({lengths[0], lengths[1], lengths[2]});
+    // M = U·D, so M^{-T} = U^{-T}·D^{-1}; D^{-1} is scaled by the shortest length to stay ≤ 1.
+    glm::dmat3 inverseLengths(1.0);
+    for (int k = 0; k < 3; ++k) inverseLengths[k][k] = shortest / lengths[k];
+    return glm::transpose(glm::inverse(unit)) * inverseLengths;
+}
+
 // near/far "auto" (SCENE-FORMAT.md, camera): over the 8 transformed bounding-box corners.
 bool autoDepthRange(const Camera& camera, const FramePlan& plan, double& near, double& far) {
     double zMin = HUGE_VAL, zMax = -HUGE_VAL;
@@ -78,8 +95,10 @@ FramePlan planFrame(const Scene& scene, const MeshCache& meshes) {
         // T(−eye)·model, with the translation subtracted directly so large offsets cancel in double.
         o.modelFromEye = o.model;
         o.modelFromEye[3] = glm::dvec4(glm::dvec3(o.model[3]) - plan.eye, 1.0);
-        o.normalMatrix = glm::transpose(glm::inverse(glm::dmat3(o.model)));
-        o.mirrored = glm::determinant(glm::dmat3(o.model)) < 0;
+        o.normalMatrix = normalMatrixOf(glm::dmat3(o.model));
+        // The sign of the determinant, on unit columns (the determinant itself may underflow).
+        glm::dmat3 m3(o.model);
+        o.mirrored = glm::determinant(glm::dmat3(m3[0] / hypot3(m3[0]), m3[1] / hypot3(m3[1]), m3[2] / hypot3(m3[2]))) < 0;
         plan.objects.push_back(o);
     }
 

@@ -25,11 +25,19 @@ float powZero(float x, float e) {
     return e == 0.0 ? 1.0 : pow(max(x, 0.0), e);
 }
 
+// |v| without overflow or underflow: length() squares, so in float it fails beyond about 1e19 and
+// below about 1e-19 (a scene drawn at 1e20 or 1e-20 units must shade as at 1). Scaled by the
+// largest component first.
+float safeLength(vec3 v) {
+    float m = max(max(abs(v.x), abs(v.y)), abs(v.z));
+    return m > 0.0 ? m * length(v / m) : 0.0;
+}
+
 vec3 viewVector(vec3 P) {
 #ifdef ORTHOGRAPHIC
     return -uViewDirection;
 #else
-    float d = length(P);
+    float d = safeLength(P);
     return d > 0.0 ? -P / d : vec3(0.0, 0.0, 1.0);
 #endif
 }
@@ -46,12 +54,12 @@ float lightTerm(int i, vec3 P, vec3 N, out vec3 L) {
 #endif
 #if !defined(ALL_DIRECTIONAL)
     vec3 toLight = uLightPosition[i].xyz - P;
-    float d = length(toLight);
+    float d = safeLength(toLight);
     // A light exactly on the surface has no direction: treat it as straight above.
     L = d > 0.0 ? toLight / d : N;
 #ifdef HAS_ATTENUATION
     vec3 k = uLightAttenuation[i];
-    weight = 1.0 / (k.x + k.y * d + k.z * d * d);
+    weight = 1.0 / (k.x + d * (k.y + k.z * d)); // no 0·∞ when kq = 0 and d² would overflow
 #endif
 #ifdef HAS_SPOT_LIGHTS
     if (uLightSpot[i].x > -1.5) {

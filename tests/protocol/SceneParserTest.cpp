@@ -377,3 +377,30 @@ TEST(SceneParserTest, CanonicalJsonWritesEveryDefaultOut) {
     EXPECT_NE(t0, t1);
     EXPECT_LT(t0.size(), 2000u) << "arrays by digest";
 }
+
+TEST(SceneParserTest, TinyAndHugeValuesAreNormalisedExactlyOrRefusedClearly) {
+    auto object = [](const std::string& transform) {
+        return R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", "transform": )" + transform + "}]}";
+    };
+    // Not zero, so not "zero": squaring 1e-300 underflows, and a naive length said so.
+    ParseResult q = parse(object(R"({"rotate": {"quaternion": [0, 0, 1e-300, 1e-300]}})"));
+    ASSERT_TRUE(q.ok()) << q.problems.front().detail;
+    EXPECT_NEAR(q.scene->objects[0].transform[1], 1, 1e-12) << "the same rotation as [0, 0, 0.7071, 0.7071]";
+    ParseResult a = parse(object(R"({"rotate": {"axis": [0, 0, 1e-300], "angle": 90}})"));
+    ASSERT_TRUE(a.ok()) << a.problems.front().detail;
+    EXPECT_NEAR(a.scene->objects[0].transform[1], 1, 1e-12);
+    ParseResult d = parse(with(R"("lights": [{"type": "directional", "direction": [0, -1e-300, 0]}])"));
+    ASSERT_TRUE(d.ok());
+    EXPECT_EQ(d.scene->lights[0].direction[1], -1.0);
+    ParseResult far = parse(with(R"("camera": {"eye": [0, 0, 1e300], "far": 1e300})"));
+    EXPECT_TRUE(far.ok()) << "the up vector is not parallel to a view direction of length 1e300";
+    // The GPU renders in float: lengths beyond 1e-30..1e30 are refused, each at its value.
+    expectProblem(R"({"version": 1, "meshes": {"b": {"primitive": "sphere", "radius": 1e31}}, "objects": [{"mesh": "b"}]})", 422, "/meshes/b/radius");
+    expectProblem(R"({"version": 1, "meshes": {"b": {"primitive": "torus", "tube": 1e-31}}, "objects": [{"mesh": "b"}]})", 422, "/meshes/b/tube");
+    expectProblem(object(R"({"scale": [1, 1e-31, 1]})"), 422, "/objects/0/transform/scale");
+    expectProblem(object(R"({"matrix": [1e-200,0,0,0, 0,1e-200,0,0, 0,0,1e-200,0, 0,0,0,1]})"), 422, "/objects/0/transform/matrix");
+    expectProblem(R"({"version": 1, "meshes": {"b": {"positions": [0,0,0, 2e30,0,0, 0,1,0]}}, "objects": [{"mesh": "b"}]})", 422, "/meshes/b/positions/3");
+    expectProblem(with(R"("camera": {"type": "orthographic", "height": 1e-31})"), 422, "/camera/height");
+    EXPECT_TRUE(parse(object(R"({"matrix": [1e-20,0,0,0, 0,1e-20,0,0, 0,0,1e-20,0, 0,0,0,1]})")).ok()) << "determinant 1e-60: fine";
+    EXPECT_TRUE(parse(object(R"({"scale": [1e29, 1e-29, 1]})")).ok());
+}

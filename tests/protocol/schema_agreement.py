@@ -79,6 +79,10 @@ VALID = [
 ]
 
 INVALID = [
+    mesh({"primitive": "sphere", "radius": 1e31}),
+    mesh({"primitive": "torus", "tube": 1e-31}),
+    mesh({"positions": [0, 0, 0, 2e30, 0, 0, 0, 1, 0]}),
+    scene(camera={"type": "orthographic", "height": 1e-31}),
     {"meshes": {}, "objects": []},
     scene(version=2),
     scene(colour=1),
@@ -132,6 +136,8 @@ INVALID = [
 
 # The parser's alone: the schema accepts these.
 NOT_IN_SCHEMA = [
+    obj(transform={"scale": [1, 1e-31, 1]}),  # |scale| in 1e-30..1e30: the schema has no absolute value
+    obj(transform={"matrix": [1e-31, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]}),
     scene(output={"width": 8192, "height": 8192}),
     scene(camera={"eye": [0, 0, 0], "target": [0, 0, 0]}),
     scene(camera={"eye": [0, 5, 0]}),

@@ -86,6 +86,21 @@ TEST_F(StressGLTest, FarFromTheOriginAndTinyScalesMatchTheSceneAtTheOrigin) {
     }
 }
 
+TEST_F(StressGLTest, ASceneDrawnAt1eMinus29To1e29UnitsShadesAsAtOne) {
+    // Right: scaling a whole scene (camera, lights, geometry; constant attenuation) changes no
+    // pixel. In float, length() squares its argument: beyond ~1e19 or below ~1e-19 units the light
+    // and view vectors overflowed or vanished (at 1e20 no diffuse light, at 1e-20 every pixel lit
+    // as if the light sat on the surface). Lengths outside 1e-30..1e30 are refused (ParserTest).
+    Image unit = render(sceneFrom(offsetScene(0, 0, 0, 1)));
+    for (double scale : {1e-29, 1e-20, 1e20, 1e29}) { // its tube is 0.2 and its eye 5: inside the limits
+        Image scaled = render(sceneFrom(offsetScene(0, 0, 0, scale)));
+        ImageError e = compareRgb(scaled, unit, [](int, int) { return true; });
+        std::printf("scale %g vs 1: max %d, mean %.4f, %zu px > 1 level\n", scale, e.maxAbs, e.meanAbs, e.over1);
+        EXPECT_LT(e.over1, 40u) << "scale " << scale;
+        EXPECT_LT(e.meanAbs, 0.3) << "scale " << scale;
+    }
+}
+
 TEST_F(StressGLTest, ExtremeNearFarRatiosStillResolveDepth) {
     // Right: a red card 0.001 in front of a blue wall, 5.5 from the eye, shows red, with near/far
     // ratios of 10¹⁰. With a conventional [−1, 1] float depth the two are ~7·10⁻¹⁰ apart near 1,
