@@ -6,6 +6,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <charconv>
+#include <string>
+
 namespace trompe {
 
 namespace {
@@ -91,19 +94,45 @@ json meshJson(const Mesh& m) {
     return out;
 }
 
-json objectJson(const Scene& scene, const Object& o) {
+// An object as canonical text, written directly: a scene may have 100,000 of them, and building
+// each as a json value (some 30 allocations) made this the slowest step of parsing such a scene.
+// Keys sorted, as json's objects would have them; numbers in the shortest form that reads back.
+void appendNumber(std::string& out, double v) {
+    char buffer[32];
+    auto end = std::to_chars(buffer, buffer + sizeof buffer, v).ptr;
+    out.append(buffer, end);
+}
+
+template <class Array> void appendNumbers(std::string& out, const Array& values) {
+    out += '[';
+    for (size_t i = 0; i < values.size(); ++i) {
+        if (i) out += ',';
+        appendNumber(out, double(values[i]));
+    }
+    out += ']';
+}
+
+void appendObject(std::string& out, const Scene& scene, const Object& o) {
     // Omitted is every default, "type" omitted included.
     const UvMapping& u = o.uvMapping ? *o.uvMapping : UvMapping{};
-    json mapping = {{"type", u.typeGiven ? json(code(u.type)) : json("default")},
-                    {"axis", code(u.axis)},
-                    {"center", u.center == MappingCenter::Point ? json(u.centerPoint) : json(code(u.center))},
-                    {"vertex", u.perVertex},
-                    {"scale", u.scale},
-                    {"offset", u.offset}};
-    return {{"mesh", o.mesh},           {"material", o.material ? json(*o.material) : json(nullptr)},
-            {"transform", o.transform}, {"shading", code(scene.shadingOf(o))},
-            {"uv_mapping", mapping},    {"cull", code(o.cull)},
-            {"visible", o.visible}};
+    out += "{\"cull\":" + std::to_string(code(o.cull));
+    out += ",\"material\":" + (o.material ? json(*o.material).dump() : std::string("null"));
+    out += ",\"mesh\":" + json(o.mesh).dump();
+    out += ",\"shading\":" + std::to_string(code(scene.shadingOf(o)));
+    out += ",\"transform\":";
+    appendNumbers(out, o.transform);
+    out += ",\"uv_mapping\":{\"axis\":" + std::to_string(code(u.axis)) + ",\"center\":";
+    if (u.center == MappingCenter::Point)
+        appendNumbers(out, u.centerPoint);
+    else
+        out += std::to_string(code(u.center));
+    out += ",\"offset\":";
+    appendNumbers(out, u.offset);
+    out += ",\"scale\":";
+    appendNumbers(out, u.scale);
+    out += ",\"type\":" + (u.typeGiven ? std::to_string(code(u.type)) : std::string("\"default\""));
+    out += std::string(",\"vertex\":") + (u.perVertex ? "true" : "false") + "}";
+    out += std::string(",\"visible\":") + (o.visible ? "true" : "false") + "}";
 }
 
 } // namespace
@@ -137,9 +166,21 @@ std::string canonicalSceneJson(const Scene& s) {
     for (const auto& [name, t] : s.textures) out["textures"][name] = textureJson(t);
     out["meshes"] = json::object();
     for (const auto& [name, m] : s.meshes) out["meshes"][name] = meshJson(m);
-    out["objects"] = json::array();
-    for (const Object& o : s.objects) out["objects"].push_back(objectJson(s, o));
-    return out.dump();
+    // The objects are spliced in where json puts the key "objects" (keys are sorted): the pattern
+    // cannot occur anywhere else, since quotes inside a string are escaped.
+    out["objects"] = "\x01";
+    std::string text = out.dump();
+    const std::string placeholder = "\"objects\":\"\\u0001\"";
+    size_t at = text.find(placeholder);
+    std::string objects = "\"objects\":[";
+    objects.reserve(s.objects.size() * 200);
+    for (size_t i = 0; i < s.objects.size(); ++i) {
+        if (i) objects += ',';
+        appendObject(objects, s, s.objects[i]);
+    }
+    objects += ']';
+    text.replace(at, placeholder.size(), objects);
+    return text;
 }
 
 } // namespace trompe

@@ -83,39 +83,64 @@ private:
     size_t* position_;
 };
 
+// nlohmann's DOM builder with a depth limit and duplicate-key detection. Not its parser callback:
+// in 3.11 the callback parser's end_object scans the parent container each time, which made an
+// array of 100,000 objects take ~6 s to parse (now ~0.1 s).
+class CheckedDomParser : public nlohmann::detail::json_sax_dom_parser<json> {
+    using Base = nlohmann::detail::json_sax_dom_parser<json>;
+
+public:
+    CheckedDomParser(json& result, const size_t& position) : Base(result, true), position_(position) {}
+
+    bool start_object(std::size_t n) {
+        enter();
+        keys_.emplace_back();
+        return Base::start_object(n);
+    }
+    bool end_object() {
+        keys_.pop_back();
+        --depth_;
+        return Base::end_object();
+    }
+    bool start_array(std::size_t n) {
+        enter();
+        return Base::start_array(n);
+    }
+    bool end_array() {
+        --depth_;
+        return Base::end_array();
+    }
+    bool key(std::string& k) {
+        if (!keys_.back().insert(k).second) fail("duplicate key \"" + k + "\"");
+        return Base::key(k);
+    }
+
+    std::optional<JsonSyntaxError> error;
+
+private:
+    void enter() {
+        if (depth_ >= maxDepth) fail("nesting deeper than " + std::to_string(maxDepth) + " levels");
+        ++depth_;
+    }
+    [[noreturn]] void fail(std::string detail) {
+        error = JsonSyntaxError{std::move(detail), position_};
+        throw std::runtime_error("checked parse");
+    }
+
+    const size_t& position_;
+    int depth_ = 0;
+    std::vector<std::set<std::string>> keys_;
+};
+
 std::variant<json, JsonSyntaxError> parseJson(std::string_view text) {
     size_t position = 0;
-    std::vector<std::set<std::string>> keyStack;
-    std::optional<JsonSyntaxError> callbackError;
-    auto callback = [&](int depth, json::parse_event_t event, json& parsed) -> bool {
-        if (callbackError) return false;
-        switch (event) {
-        case json::parse_event_t::object_start:
-        case json::parse_event_t::array_start:
-            if (depth >= maxDepth) {
-                callbackError = JsonSyntaxError{"nesting deeper than " + std::to_string(maxDepth) + " levels", position};
-                throw std::runtime_error("depth");
-            }
-            if (event == json::parse_event_t::object_start) keyStack.emplace_back();
-            break;
-        case json::parse_event_t::object_end:
-            if (!keyStack.empty()) keyStack.pop_back();
-            break;
-        case json::parse_event_t::key:
-            if (!keyStack.empty() && !keyStack.back().insert(parsed.get<std::string>()).second) {
-                callbackError = JsonSyntaxError{"duplicate key \"" + parsed.get<std::string>() + "\"", position};
-                throw std::runtime_error("duplicate");
-            }
-            break;
-        default:
-            break;
-        }
-        return true;
-    };
+    json result;
+    CheckedDomParser handler(result, position);
     const char* base = text.data();
     CountingIterator first(base, base, &position), last(base + text.size(), base, &position);
     try {
-        return json::parse(first, last, callback, /*allow_exceptions=*/true, /*ignore_comments=*/false);
+        json::sax_parse(first, last, &handler, nlohmann::detail::input_format_t::json, /*strict=*/true, /*ignore_comments=*/false);
+        return result;
     } catch (const json::parse_error& e) {
         std::string what = e.what();
         // nlohmann prefixes "[json.exception.parse_error.101] parse error at line 1, column 2: "
@@ -126,7 +151,7 @@ std::variant<json, JsonSyntaxError> parseJson(std::string_view text) {
     } catch (const json::out_of_range& e) {
         return JsonSyntaxError{"not valid JSON: a number is out of the range of a double", position};
     } catch (const std::runtime_error&) {
-        if (callbackError) return *callbackError;
+        if (handler.error) return *handler.error;
         return JsonSyntaxError{"not valid JSON", position};
     }
 }
