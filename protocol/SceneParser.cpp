@@ -83,59 +83,97 @@ private:
     size_t* position_;
 };
 
-// nlohmann's DOM builder with a depth limit and duplicate-key detection. Not its parser callback:
-// in 3.11 the callback parser's end_object scans the parent container each time, which made an
-// array of 100,000 objects take ~6 s to parse (now ~0.1 s).
-class CheckedDomParser : public nlohmann::detail::json_sax_dom_parser<json> {
-    using Base = nlohmann::detail::json_sax_dom_parser<json>;
-
+// The document, built from nlohmann's SAX events with a depth limit and duplicate-key detection.
+// Not its parser callback: in 3.11 the callback parser's end_object scans the parent container
+// each time (an array of 100,000 objects took ~6 s to parse). Nor its plain DOM builder: that
+// inserts each key with ordered_map's linear find (100,000 meshes took 8 s). Keys are checked
+// for duplicates here, in a set, and appended.
+class CheckedDomBuilder {
 public:
-    CheckedDomParser(json& result, const size_t& position) : Base(result, true), position_(position) {}
+    CheckedDomBuilder(json& root, const size_t& position) : root_(root), position_(position) {}
 
-    bool start_object(std::size_t n) {
+    bool null() { return value(nullptr); }
+    bool boolean(bool v) { return value(v); }
+    bool number_integer(json::number_integer_t v) { return value(v); }
+    bool number_unsigned(json::number_unsigned_t v) { return value(v); }
+    bool number_float(json::number_float_t v, const std::string&) { return value(v); }
+    bool string(std::string& v) { return value(std::move(v)); }
+    bool binary(json::binary_t& v) { return value(std::move(v)); }
+
+    bool start_object(std::size_t) {
         enter();
         keys_.emplace_back();
-        return Base::start_object(n);
-    }
-    bool end_object() {
-        keys_.pop_back();
-        --depth_;
-        return Base::end_object();
-    }
-    bool start_array(std::size_t n) {
-        enter();
-        return Base::start_array(n);
-    }
-    bool end_array() {
-        --depth_;
-        return Base::end_array();
+        open_.push_back(place(json::value_t::object));
+        return true;
     }
     bool key(std::string& k) {
         if (!keys_.back().insert(k).second) fail("duplicate key \"" + k + "\"");
-        return Base::key(k);
+        // ordered_map is a vector of pairs: append, since the key is known to be new.
+        auto& members = static_cast<std::vector<std::pair<const std::string, json>>&>(*open_.back()->get_ptr<json::object_t*>());
+        members.emplace_back(std::move(k), nullptr);
+        member_ = &members.back().second;
+        return true;
+    }
+    bool end_object() {
+        keys_.pop_back();
+        return close();
+    }
+    bool start_array(std::size_t) {
+        enter();
+        open_.push_back(place(json::value_t::array));
+        return true;
+    }
+    bool end_array() { return close(); }
+
+    template <class Exception> bool parse_error(std::size_t, const std::string&, const Exception& e) {
+        throw e; // the concrete parse_error or out_of_range, as json::parse throws them
     }
 
     std::optional<JsonSyntaxError> error;
 
 private:
+    // Where a new value goes: the root, the open array's end, or the member whose key came last.
+    template <class V> json* place(V&& v) {
+        if (open_.empty()) {
+            root_ = json(std::forward<V>(v));
+            return &root_;
+        }
+        json& container = *open_.back();
+        if (container.is_array()) {
+            auto& items = *container.get_ptr<json::array_t*>();
+            items.emplace_back(std::forward<V>(v));
+            return &items.back();
+        }
+        *member_ = json(std::forward<V>(v));
+        return member_;
+    }
+    template <class V> bool value(V&& v) {
+        place(std::forward<V>(v));
+        return true;
+    }
     void enter() {
-        if (depth_ >= maxDepth) fail("nesting deeper than " + std::to_string(maxDepth) + " levels");
-        ++depth_;
+        if (open_.size() >= size_t(maxDepth)) fail("nesting deeper than " + std::to_string(maxDepth) + " levels");
+    }
+    bool close() {
+        open_.pop_back();
+        return true;
     }
     [[noreturn]] void fail(std::string detail) {
         error = JsonSyntaxError{std::move(detail), position_};
         throw std::runtime_error("checked parse");
     }
 
+    json& root_;
     const size_t& position_;
-    int depth_ = 0;
+    std::vector<json*> open_; // the containers being filled, outermost first
+    json* member_ = nullptr;
     std::vector<std::set<std::string>> keys_;
 };
 
 std::variant<json, JsonSyntaxError> parseJson(std::string_view text) {
     size_t position = 0;
     json result;
-    CheckedDomParser handler(result, position);
+    CheckedDomBuilder handler(result, position);
     const char* base = text.data();
     CountingIterator first(base, base, &position), last(base + text.size(), base, &position);
     try {
