@@ -3,6 +3,8 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <algorithm>
+#include <tuple>
+#include <variant>
 #include <cmath>
 
 namespace trompe {
@@ -16,9 +18,24 @@ glm::dmat4 toGlm(const Mat4& m) {
 
 MeshCache buildMeshes(const Scene& scene) {
     MeshCache cache;
+    using PrimitiveKey = std::tuple<int, double, double, double, double, int, int, int, bool, int, int, double>;
+    std::map<PrimitiveKey, std::shared_ptr<const MeshData>> primitives;
     for (const Object& object : scene.objects) {
         if (!object.visible || cache.count(object.mesh)) continue;
-        cache.emplace(object.mesh, buildMesh(scene.meshes.at(object.mesh)));
+        const Mesh& mesh = scene.meshes.at(object.mesh);
+        std::shared_ptr<const MeshData>* shared = nullptr;
+        if (auto* p = std::get_if<Primitive>(&mesh.source)) {
+            PrimitiveKey key{int(p->kind),   p->radius,     p->height, p->size, p->tube, p->slices, p->stacks, p->subdivisions, p->caps,
+                             mesh.computeNormals ? int(*mesh.computeNormals) : -1, int(mesh.normalWeighting), mesh.creaseAngle};
+            shared = &primitives[key];
+        }
+        if (shared && *shared) {
+            cache.emplace(object.mesh, *shared);
+            continue;
+        }
+        auto data = std::make_shared<const MeshData>(buildMesh(mesh));
+        if (shared) *shared = data;
+        cache.emplace(object.mesh, std::move(data));
     }
     return cache;
 }
@@ -89,7 +106,7 @@ FramePlan planFrame(const Scene& scene, const MeshCache& meshes) {
         if (!object.visible) continue;
         PlannedObject o;
         o.index = i;
-        o.mesh = &meshes.at(object.mesh);
+        o.mesh = meshes.at(object.mesh).get();
         // The mesh's positions are relative to its origin: fold that offset in here, in double.
         o.model = toGlm(object.transform) * glm::translate(glm::dmat4(1.0), glm::dvec3(o.mesh->origin[0], o.mesh->origin[1], o.mesh->origin[2]));
         // T(−eye)·model, with the translation subtracted directly so large offsets cancel in double.

@@ -8,6 +8,7 @@
 #include <glm/glm.hpp>
 
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -48,7 +49,9 @@ struct FramePlan {
 };
 
 // Meshes built from the scene, keyed by name; built once per render.
-using MeshCache = std::map<std::string, MeshData>;
+// Mesh name → its data. Meshes with the same primitive definition share one MeshData (and so one
+// set of GPU buffers): a scene of 100,000 identical cubes under different names tessellates once.
+using MeshCache = std::map<std::string, std::shared_ptr<const MeshData>>;
 
 MeshCache buildMeshes(const Scene& scene);
 FramePlan planFrame(const Scene& scene, const MeshCache& meshes);

@@ -1,4 +1,6 @@
 // Tessellations exactly as SCENE-FORMAT.md says, and computed normals that are never NaN.
+#include "protocol/SceneParser.h"
+#include "renderer/FramePlan.h"
 #include "renderer/Geometry.h"
 
 #include <glm/glm.hpp>
@@ -200,4 +202,25 @@ TEST(GeometryTest, CreaseAngleSplitsSharpEdgesOnly) {
     computeNormals(sphere, NormalWeighting::Uniform, 60);
     EXPECT_LE(sphere.vertexCount(), before) << "no splits, and the seam's duplicates are welded";
     expectUnitNormals(sphere);
+}
+
+TEST(GeometryTest, MeshesWithOneDefinitionShareTheirData) {
+    // Right: names are labels; the same primitive under two names is one tessellation (and so one
+    // set of GPU buffers), while any parameter or normal setting that differs is its own.
+    ParseResult r = parseScene(R"({"version": 1, "meshes": {
+        "a": {"primitive": "sphere", "slices": 12, "stacks": 6}, "b": {"primitive": "sphere", "stacks": 6, "slices": 12.0},
+        "c": {"primitive": "sphere", "slices": 12, "stacks": 7}, "d": {"primitive": "sphere", "slices": 12, "stacks": 6, "crease_angle": 30},
+        "e": {"positions": [0,0,0, 1,0,0, 0,1,0]}, "f": {"positions": [0,0,0, 1,0,0, 0,1,0]}},
+        "objects": [{"mesh": "a"}, {"mesh": "b"}, {"mesh": "c"}, {"mesh": "d"}, {"mesh": "e"}, {"mesh": "f"}, {"mesh": "a"}]})");
+    ASSERT_TRUE(r.ok());
+    MeshCache meshes = buildMeshes(*r.scene);
+    ASSERT_EQ(meshes.size(), 6u);
+    EXPECT_EQ(meshes.at("a"), meshes.at("b"));
+    EXPECT_NE(meshes.at("a"), meshes.at("c"));
+    EXPECT_NE(meshes.at("a"), meshes.at("d"));
+    EXPECT_NE(meshes.at("e"), meshes.at("f")) << "inline meshes are not compared (that would cost a pass over their data)";
+    EXPECT_EQ(meshes.at("a")->indices.size(), 3u * 12 * (2 * 6 - 2));
+    FramePlan plan = planFrame(*r.scene, meshes);
+    EXPECT_EQ(plan.objects[0].mesh, plan.objects[1].mesh);
+    EXPECT_EQ(plan.objects[0].mesh, plan.objects[6].mesh);
 }
