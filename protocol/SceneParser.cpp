@@ -970,16 +970,19 @@ double determinant3(const Mat4& m) {
     return m[0] * (m[5] * m[10] - m[9] * m[6]) - m[4] * (m[1] * m[10] - m[9] * m[2]) + m[8] * (m[1] * m[6] - m[5] * m[2]);
 }
 
-// Whether the 3×3 part is singular, judged on unit columns: diag(1e-200) has determinant 1e-600,
-// which is not 0 though a double cannot hold it; a zero column or dependent columns are singular.
-bool singular3(const Mat4& m) {
+// The problem with a matrix's 3×3 part, if any: a column outside the float range, or singular,
+// judged on unit columns (diag(1e-20) has determinant 1e-60 and is fine; dependent columns are not).
+std::string matrixProblem(const Mat4& m) {
     Mat4 unit = m;
     for (int c = 0; c < 3; ++c) {
         double l = std::hypot(m[c * 4], m[c * 4 + 1], m[c * 4 + 2]);
-        if (!(l > 0) || !std::isfinite(l)) return true;
-        for (int k = 0; k < 3; ++k) unit[c * 4 + k] = m[c * 4 + k] / l;
+        if (l > 0 && (l < Limits::minLength || l > Limits::maxLength))
+            return "column " + std::to_string(c) + " has length " + formatNumber(l) + ", beyond 1e-30..1e30 (the GPU renders in float)";
+        for (int k = 0; k < 3; ++k) unit[c * 4 + k] = l > 0 ? m[c * 4 + k] / l : 0;
     }
-    return !(std::fabs(determinant3(unit)) > 0);
+    if (std::hypot(m[12], m[13], m[14]) > Limits::maxLength) return "its translation is beyond 1e30 (the GPU renders in float)";
+    if (!(std::fabs(determinant3(unit)) > 0)) return "the matrix is singular (determinant " + formatNumber(determinant3(m)) + ")";
+    return "";
 }
 
 Mat4 rotation(const Vec3& axis, double degrees) {
@@ -1036,16 +1039,8 @@ void readTransform(Problems& p, const json& v, const std::string& ptr, Mat4& out
             p.add(r.at("matrix"), place(r.at("matrix")) + ": the last row (entries 3, 7, 11, 15) must be 0, 0, 0, 1");
             return;
         }
-        for (int c = 0; c < 4; ++c) {
-            double l = std::hypot(m[c * 4], m[c * 4 + 1], m[c * 4 + 2]);
-            if ((c < 3 && l > 0 && l < Limits::minLength) || l > Limits::maxLength) {
-                p.add(r.at("matrix"), place(r.at("matrix")) + ": column " + std::to_string(c) + " has length " + formatNumber(l) +
-                                          ", beyond 1e-30..1e30 (the GPU renders in float)");
-                return;
-            }
-        }
-        if (singular3(m)) {
-            p.add(r.at("matrix"), place(r.at("matrix")) + ": the matrix is singular (determinant " + formatNumber(determinant3(m)) + ")");
+        if (std::string problem = matrixProblem(m); !problem.empty()) {
+            p.add(r.at("matrix"), place(r.at("matrix")) + ": " + problem);
             return;
         }
         out = m;

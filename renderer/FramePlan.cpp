@@ -113,9 +113,9 @@ FramePlan planFrame(const Scene& scene, const MeshCache& meshes) {
         o.modelFromEye = o.model;
         o.modelFromEye[3] = glm::dvec4(glm::dvec3(o.model[3]) - plan.eye, 1.0);
         o.normalMatrix = normalMatrixOf(glm::dmat3(o.model));
-        // The sign of the determinant, on unit columns (the determinant itself may underflow).
-        glm::dmat3 m3(o.model);
-        o.mirrored = glm::determinant(glm::dmat3(m3[0] / hypot3(m3[0]), m3[1] / hypot3(m3[1]), m3[2] / hypot3(m3[2]))) < 0;
+        // The normal matrix is the inverse transpose times a positive factor: its determinant has
+        // the model's sign, without the model's determinant underflowing.
+        o.mirrored = glm::determinant(o.normalMatrix) < 0;
         plan.objects.push_back(o);
     }
 

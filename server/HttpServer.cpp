@@ -49,7 +49,7 @@ private:
             ec == asio::error::eof)
             return close();
         started_ = Clock::now();
-        requestId_ = requestIdFor(Request{}); // a fresh one: the header may not be readable
+        requestId_.clear(); // the request's own, once its header is read; else a fresh one in send()
         origin_.clear();
         // Beast compares Content-Length with body_limit while parsing the header, before any body.
         if (ec == http::error::body_limit)
@@ -140,6 +140,7 @@ private:
         bool keepAlive = !closeAfterWrite_ && request_.keep_alive() && !server_.services().draining;
         res.version(11);
         res.set(http::field::server, "trompe");
+        if (requestId_.empty()) requestId_ = newRequestId();
         res.set("X-Request-Id", requestId_);
         addCorsHeaders(origin_, server_.config(), res);
         res.keep_alive(keepAlive);
@@ -173,7 +174,7 @@ private:
     std::optional<http::request_parser<http::string_body>> parser_;
     Request request_;
     HttpServer& server_;
-    std::string requestId_ = "-";
+    std::string requestId_;
     std::string origin_; // the request's Origin, for CORS
     std::string method_, target_;
     Clock::time_point started_ = Clock::now();

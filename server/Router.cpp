@@ -177,6 +177,10 @@ std::string requestIdFor(const Request& request) {
         });
         if (wellFormed) return std::string(id);
     }
+    return newRequestId();
+}
+
+std::string newRequestId() {
     static std::mt19937_64 random{std::random_device{}()};
     char buffer[17];
     std::snprintf(buffer, sizeof buffer, "%016llx", static_cast<unsigned long long>(random()));
@@ -277,28 +281,26 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
             if (e.name == name) return makeResponse(http::status::ok, "application/json", e.json);
         return problemResponse(404, "not-found", "No such example", {{"", "there is no example named \"" + name + "\"; GET /v1/examples lists them"}});
     }
+    // Every allowed method of a known route was answered above, but OPTIONS (RFC 9110 §9.3.7, and
+    // the CORS preflight when the origin is allowed): what is left is not allowed.
     for (const RouteInfo& r : knownRoutes) {
-        if (method != http::verb::options) continue;
         if (path != r.path && !(std::string_view(r.path) == "/v1/examples" && path.rfind(examplesPrefix, 0) == 0)) continue;
-        // OPTIONS (RFC 9110 §9.3.7), and the CORS preflight when the origin is allowed.
+        const std::string allow = std::string(r.allow) + ", OPTIONS";
+        if (method != http::verb::options) {
+            Response res = problemResponse(405, "method-not-allowed", "Method not allowed",
+                                           {{"", std::string(http::to_string(method)) + " is not allowed on " + path + " (allowed: " + allow + ")"}});
+            res.set(http::field::allow, allow);
+            return res;
+        }
         Response res{http::status::no_content, 11};
-        res.set(http::field::allow, std::string(r.allow) + ", OPTIONS");
+        res.set(http::field::allow, allow);
         auto origin = request.find(http::field::origin);
         if (origin != request.end() && corsAllows(std::string_view(origin->value().data(), origin->value().size()), services.config)) {
-            res.set(http::field::access_control_allow_methods, std::string(r.allow) + ", OPTIONS");
+            res.set(http::field::access_control_allow_methods, allow);
             res.set(http::field::access_control_allow_headers, "Content-Type, Accept, X-Request-Id");
             res.set(http::field::access_control_max_age, "600");
         }
         return res;
-    }
-    for (const RouteInfo& r : knownRoutes) {
-        // Every allowed method of a known route was answered above: what is left is not allowed.
-        if (path == r.path || (std::string_view(r.path) == "/v1/examples" && path.rfind(examplesPrefix, 0) == 0)) {
-            Response res = problemResponse(405, "method-not-allowed", "Method not allowed",
-                                           {{"", std::string(http::to_string(method)) + " is not allowed on " + path + " (allowed: " + r.allow + ", OPTIONS)"}});
-            res.set(http::field::allow, std::string(r.allow) + ", OPTIONS");
-            return res;
-        }
     }
     return problemResponse(404, "not-found", "Not found", {{"", "no resource at " + path}});
 }

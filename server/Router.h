@@ -103,6 +103,7 @@ void addCorsHeaders(std::string_view origin, const ServerConfig& config, Respons
 
 // A client's X-Request-Id if it is well-formed (1..128 of [A-Za-z0-9._:-]), else a fresh one.
 std::string requestIdFor(const Request& request);
+std::string newRequestId(); // 16 hex digits
 
 std::string base64Encode(std::string_view data);
 
