@@ -1,4 +1,5 @@
 // The trompe command: serve, worker, render, validate and compare.
+#include "protocol/JsonText.h"
 #include "protocol/SceneParser.h"
 #include "renderer/GlRenderer.h"
 #include "renderer/MeshImport.h"
@@ -203,7 +204,7 @@ int compareCommand(int argc, char** argv) {
     }
     request["actual"] = pngDataUri(actual);
     GlRenderer renderer;
-    JobResult job = runCompare(renderer, request.dump());
+    JobResult job = runCompare(renderer, jsonText(request));
     if (job.status != 200) {
         printProblems(job);
         return 1;
@@ -217,7 +218,7 @@ int compareCommand(int argc, char** argv) {
         if (!out) return std::fprintf(stderr, "compare: cannot write %s\n", heatmapPath.c_str()), 2;
         answer.erase("heatmap");
     }
-    std::puts(answer.dump(2).c_str());
+    std::puts(jsonText(answer, 2).c_str());
     return 0;
 }
 

@@ -6,6 +6,6 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -DOUT=${TROMPE_SCHEMA_CPP} -DNAMESPACE=trompe -DINPUTS=schemaText=${TROMPE_SCHEMA}
           -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
   DEPENDS ${TROMPE_SCHEMA} ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake)
-add_library(trompe_protocol STATIC SceneParser.cpp CanonicalScene.cpp ${TROMPE_SCHEMA_CPP})
+add_library(trompe_protocol STATIC SceneParser.cpp CanonicalScene.cpp JsonText.cpp JsonScan.cpp ${TROMPE_SCHEMA_CPP})
 target_include_directories(trompe_protocol PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trompe_protocol PUBLIC nlohmann_json::nlohmann_json)

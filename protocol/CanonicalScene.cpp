@@ -3,6 +3,7 @@
 #include "SceneParser.h"
 
 #include "Hash.h"
+#include "JsonText.h"
 
 #include <nlohmann/json.hpp>
 
@@ -116,8 +117,8 @@ void appendObject(std::string& out, const Scene& scene, const Object& o) {
     // Omitted is every default, "type" omitted included.
     const UvMapping& u = o.uvMapping ? *o.uvMapping : UvMapping{};
     out += "{\"cull\":" + std::to_string(code(o.cull));
-    out += ",\"material\":" + (o.material ? json(*o.material).dump() : std::string("null"));
-    out += ",\"mesh\":" + json(o.mesh).dump();
+    out += ",\"material\":" + (o.material ? jsonText(json(*o.material)) : std::string("null"));
+    out += ",\"mesh\":" + jsonText(json(o.mesh));
     out += ",\"shading\":" + std::to_string(code(scene.shadingOf(o)));
     out += ",\"transform\":";
     appendNumbers(out, o.transform);
@@ -169,7 +170,7 @@ std::string canonicalSceneJson(const Scene& s) {
     // The objects are spliced in where json puts the key "objects" (keys are sorted): the pattern
     // cannot occur anywhere else, since quotes inside a string are escaped.
     out["objects"] = "\x01";
-    std::string text = out.dump();
+    std::string text = jsonText(out);
     const std::string placeholder = "\"objects\":\"\\u0001\"";
     size_t at = text.find(placeholder);
     std::string objects = "\"objects\":[";

@@ -1,5 +1,7 @@
 #include "SceneParser.h"
 
+#include "JsonScan.h"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -30,6 +32,31 @@ std::string escapePointerToken(std::string_view token) {
             out += c;
     }
     return out;
+}
+
+// Triangles a mesh will have once built (SCENE-FORMAT.md's tessellations), without building it.
+size_t triangleCountOf(const Mesh& mesh) {
+    if (auto* in = std::get_if<InlineMesh>(&mesh.source)) return (in->indices.empty() ? in->positions.size() / 3 : in->indices.size()) / 3;
+    auto* prim = std::get_if<Primitive>(&mesh.source);
+    if (!prim) return 0;
+    size_t slices = size_t(prim->slices), stacks = size_t(prim->stacks), n = size_t(prim->subdivisions);
+    switch (prim->kind) {
+    case PrimitiveKind::Sphere:
+        return 2 * slices * stacks - 2 * slices;
+    case PrimitiveKind::Cylinder:
+        return 2 * slices + (prim->caps ? 2 * slices : 0);
+    case PrimitiveKind::Cone:
+        return slices + (prim->caps ? slices : 0);
+    case PrimitiveKind::Cube:
+        return 12;
+    case PrimitiveKind::Plane:
+        return 2 * n * n;
+    case PrimitiveKind::Torus:
+        return 2 * slices * stacks;
+    case PrimitiveKind::House:
+        return 16; // the format's list: 9 faces, 7 quads and 2 gables
+    }
+    return 0;
 }
 
 const Material& Scene::materialOf(const Object& object) const {
@@ -1200,31 +1227,6 @@ std::vector<Problem> inDocumentOrder(const json& doc, std::vector<Problem> probl
     return problems;
 }
 
-// Triangles a mesh will have once built (SCENE-FORMAT.md's tessellations), without building it.
-size_t triangleCountOf(const Mesh& mesh) {
-    if (auto* in = std::get_if<InlineMesh>(&mesh.source)) return (in->indices.empty() ? in->positions.size() / 3 : in->indices.size()) / 3;
-    auto* prim = std::get_if<Primitive>(&mesh.source);
-    if (!prim) return 0;
-    size_t slices = size_t(prim->slices), stacks = size_t(prim->stacks), n = size_t(prim->subdivisions);
-    switch (prim->kind) {
-    case PrimitiveKind::Sphere:
-        return 2 * slices * stacks - 2 * slices;
-    case PrimitiveKind::Cylinder:
-        return 2 * slices + (prim->caps ? 2 * slices : 0);
-    case PrimitiveKind::Cone:
-        return slices + (prim->caps ? slices : 0);
-    case PrimitiveKind::Cube:
-        return 12;
-    case PrimitiveKind::Plane:
-        return 2 * n * n;
-    case PrimitiveKind::Torus:
-        return 2 * slices * stacks;
-    case PrimitiveKind::House:
-        return 0;
-    }
-    return 0;
-}
-
 // A scene from its parsed JSON: every problem, in document order, or the scene.
 ParseResult parseSceneDocument(const json& doc) {
     ParseResult result;
@@ -1330,16 +1332,41 @@ ParseResult syntaxFailure(const JsonSyntaxError& syntax) {
     return result;
 }
 
+// The budget's problem, when the document holds more values than it allows.
+std::optional<Problem> overBudget(std::string_view body, const ParseBudget& budget) {
+    if (budget.maxValues == SIZE_MAX) return std::nullopt;
+    ValueCount count = countJsonValues(body);
+    if (count.total <= budget.maxValues) return std::nullopt;
+    std::string pointer = count.biggest > 0 ? "/" + escapePointerToken(count.biggestKey) : "";
+    std::string where = count.biggest > 0 ? " (" + std::to_string(count.biggest) + " of them under " + pointer + ")" : "";
+    return Problem{pointer, "the document holds " + std::to_string(count.total) + " JSON values" + where + "; a request may hold at most " +
+                                std::to_string(budget.maxValues) + " (the memory budget per render, --max-scene-memory, at " +
+                                std::to_string(bytesPerJsonValue) + " bytes a value)"};
+}
+
 } // namespace
 
-ParseResult parseScene(std::string_view body) {
+ParseResult parseScene(std::string_view body, const ParseBudget& budget) {
+    if (auto problem = overBudget(body, budget)) {
+        ParseResult result;
+        result.status = 422;
+        result.overBudget = true;
+        result.problems.push_back(std::move(*problem));
+        return result;
+    }
     auto parsed = parseJson(body);
     if (auto* syntax = std::get_if<JsonSyntaxError>(&parsed)) return syntaxFailure(*syntax);
     return parseSceneDocument(std::get<json>(parsed));
 }
 
-CompareParseResult parseCompareRequest(std::string_view body) {
+CompareParseResult parseCompareRequest(std::string_view body, const ParseBudget& budget) {
     CompareParseResult result;
+    if (auto problem = overBudget(body, budget)) {
+        result.status = 422;
+        result.overBudget = true;
+        result.problems.push_back(std::move(*problem));
+        return result;
+    }
     auto parsed = parseJson(body);
     if (auto* syntax = std::get_if<JsonSyntaxError>(&parsed)) {
         ParseResult failure = syntaxFailure(*syntax);

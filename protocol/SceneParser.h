@@ -3,6 +3,7 @@
 
 #include "Scene.h"
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -21,11 +22,19 @@ struct ParseResult {
     std::optional<Scene> scene;
     std::vector<Problem> problems;    // in document order
     std::optional<size_t> byteOffset; // 400 only: where the JSON went wrong
+    bool overBudget = false;          // 422 for the ParseBudget, not for the scene's content
 
     bool ok() const { return status == 0; }
 };
 
-[[nodiscard]] ParseResult parseScene(std::string_view body);
+// What a document may cost before it is built: past `maxValues` JSON values it is a 422 (pointing
+// at the top-level member that holds the most), found by one scan of the bytes, before any DOM
+// is allocated. The service derives it from --max-scene-memory; the default is no limit.
+struct ParseBudget {
+    size_t maxValues = SIZE_MAX;
+};
+
+[[nodiscard]] ParseResult parseScene(std::string_view body, const ParseBudget& budget = {});
 
 // POST /v1/compare: {"expected": <PNG data URI or scene>, "actual": <PNG data URI>, "metrics": [...],
 // "heatmap": false, "threshold": 8/255, "mask": false}. A scene's problems point under /expected.
@@ -48,15 +57,20 @@ struct CompareParseResult {
     std::optional<CompareRequest> request;
     std::vector<Problem> problems;
     std::optional<size_t> byteOffset;
+    bool overBudget = false;
 
     bool ok() const { return status == 0; }
 };
 
-[[nodiscard]] CompareParseResult parseCompareRequest(std::string_view body);
+[[nodiscard]] CompareParseResult parseCompareRequest(std::string_view body, const ParseBudget& budget = {});
 
 // The scene with every default written out, as canonical JSON text (sorted keys; large arrays and
 // file contents by digest): what the ETag hashes (protocol/CanonicalScene.cpp).
 std::string canonicalSceneJson(const Scene& scene);
+
+// Triangles a mesh will have once built (SCENE-FORMAT.md's tessellations), without building it;
+// 0 for a mesh file, whose triangles are known once it is read.
+size_t triangleCountOf(const Mesh& mesh);
 
 // RFC 6901 escaping of one reference token.
 std::string escapePointerToken(std::string_view token);

@@ -476,7 +476,8 @@ RenderResult GlRenderer::render(const Scene& scene) {
 
     Target* frame = target(width, height, output.samples, colorFormat);
     if (!frame) {
-        result.error = "could not allocate a " + std::to_string(width) + "×" + std::to_string(height) + " framebuffer";
+        result.error = "could not allocate a " + std::to_string(width) + "×" + std::to_string(height) + " framebuffer; the scene is valid, retry later";
+        result.errorStatus = 503;
         return result;
     }
     // A large target is not kept for the next frame: the worker would hold its memory while idle.

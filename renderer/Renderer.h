@@ -18,6 +18,7 @@ struct StageTimings {
 struct RenderResult {
     std::optional<std::string> error;     // an expected failure (out of memory, size limits, a bad texture), for a 422
     std::string errorPointer = "/output"; // the JSON Pointer the failure is about
+    int errorStatus = 422;                // 503 where the scene is valid but this worker lacks the capacity (memory)
     Image image;
     StageTimings timings;
     // Pixels whose resolved value was NaN or infinite (counted where colours are read back as

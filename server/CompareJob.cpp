@@ -2,6 +2,7 @@
 #include "RenderJob.h"
 #include "Router.h"
 
+#include "protocol/JsonText.h"
 #include "renderer/ImageMetrics.h"
 #include "renderer/MeshImport.h"
 #include "renderer/PngCodec.h"
@@ -39,18 +40,20 @@ constexpr size_t maxPixels = 16777216;
 
 } // namespace
 
-JobResult runCompare(Renderer& renderer, std::string_view requestJson) {
+JobResult runCompare(Renderer& renderer, std::string_view requestJson, const JobLimits& limits) {
     auto start = Clock::now();
-    CompareParseResult parsed = parseCompareRequest(requestJson);
+    CompareParseResult parsed = parseCompareRequest(requestJson, limits.parseBudget());
     if (!parsed.ok()) return failureOf(parsed);
     CompareRequest& request = *parsed.request;
     Image expected;
     std::vector<uint8_t> mask;
     if (request.expectedScene) {
         Scene& scene = *request.expectedScene;
+        if (auto refused = admissionFailure(scene, limits, "/expected")) return *refused;
         std::vector<Problem> problems = importMeshFiles(scene);
         for (Problem& p : problems) p.pointer = "/expected" + p.pointer, p.detail = "expected: " + p.detail;
         if (!problems.empty()) return invalid(std::move(problems));
+        if (auto refused = admissionFailure(scene, limits, "/expected")) return *refused;
         RenderResult rendered = renderer.render(scene);
         if (rendered.error) return invalid({{"/expected" + rendered.errorPointer, "expected: " + *rendered.error}}, "The expected scene cannot be rendered");
         expected = std::move(rendered.image);
@@ -123,7 +126,7 @@ JobResult runCompare(Renderer& renderer, std::string_view requestJson) {
     JobResult job;
     job.width = expected.width;
     job.height = expected.height;
-    job.json = answer.dump();
+    job.json = jsonText(answer);
     job.parseMs = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
     return job;
 }

@@ -1,13 +1,18 @@
 #include "HttpServer.h"
 
+#include "protocol/JsonText.h"
+
 #include <boost/asio/dispatch.hpp>
 #include <boost/asio/strand.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 
+#include <array>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <stdexcept>
+#include <sys/resource.h>
 
 #ifndef TROMPE_BUILD_ID
 #define TROMPE_BUILD_ID "dev"
@@ -22,40 +27,93 @@ using tcp = asio::ip::tcp;
 namespace {
 
 using Clock = std::chrono::steady_clock;
-constexpr uint32_t headerLimit = 64 * 1024; // request line and header fields, in bytes
+// The request line and header fields, in bytes. The read buffer holds no more than this either, so
+// a chunked trailer (which Beast 1.74 does not count against the header limit, and whose fields it
+// stores with 16-bit lengths, throwing std::length_error past 65,535 bytes) is refused as 431.
+constexpr uint32_t headerLimit = 64 * 1024;
+// After an answer that closes the connection (413, 400, 408, ...), what the client is still sending
+// is read and dropped for up to this long, so that it reads the answer instead of a reset.
+constexpr auto lingerTime = std::chrono::seconds(5);
 
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
 public:
-    HttpSession(tcp::socket socket, HttpServer& server) : stream_(std::move(socket)), server_(server) { server_.sessionOpened(); }
+    HttpSession(tcp::socket socket, HttpServer& server) : stream_(std::move(socket)), timer_(stream_.get_executor()), server_(server) {
+        server_.sessionOpened();
+    }
     ~HttpSession() { server_.sessionClosed(); }
 
     void run() {
-        asio::dispatch(stream_.get_executor(), [self = shared_from_this()] { self->readHeader(); });
+        asio::dispatch(stream_.get_executor(), [self = shared_from_this()] { self->guard("start", [&] { self->readHeader(); }); });
     }
 
 private:
-    std::chrono::milliseconds readTimeout() const { return std::chrono::milliseconds(server_.config().readTimeoutMs); }
+    // Every handler runs through here: an exception (a bug) costs this request a 500, never the process.
+    template <class F> void guard(const char* where, F&& f) {
+        try {
+            f();
+        } catch (const std::exception& e) {
+            fault(where, e.what());
+        } catch (...) {
+            fault(where, "unknown exception");
+        }
+    }
+
+    void fault(const char* where, const char* what) {
+        server_.internalError(where, what);
+        if (faulted_ || writing_) return close();
+        faulted_ = true;
+        try {
+            sendProblemAndClose(500, "internal-error", "Internal server error",
+                                "the server met an internal error on this request and carried on; quote the X-Request-Id to report it");
+        } catch (...) {
+            close();
+        }
+    }
+
+    // A deadline on the read in progress: when it passes, the read is cancelled (not the socket
+    // closed, as beast::tcp_stream's own expiry would), so that a 408 can still be written.
+    void arm(int ms) {
+        timedOut_ = false;
+        uint64_t generation = ++armed_; // a stale expiry, queued as its read completed, does nothing
+        timer_.expires_after(std::chrono::milliseconds(ms));
+        timer_.async_wait([self = shared_from_this(), generation](beast::error_code ec) {
+            if (ec || generation != self->armed_) return;
+            self->timedOut_ = true;
+            beast::error_code ignored;
+            self->stream_.socket().cancel(ignored);
+        });
+    }
 
     void readHeader() {
         parser_.emplace();
         parser_->header_limit(headerLimit);
         parser_->body_limit(server_.config().maxBodyBytes);
-        stream_.expires_after(readTimeout());
-        http::async_read_header(stream_, buffer_, *parser_, [self = shared_from_this()](beast::error_code ec, size_t) { self->onHeader(ec); });
+        stream_.expires_never();
+        arm(server_.config().headerTimeoutMs);
+        http::async_read_header(stream_, buffer_, *parser_,
+                                [self = shared_from_this()](beast::error_code ec, size_t) { self->guard("header", [&] { self->onHeader(ec); }); });
     }
 
     void onHeader(beast::error_code ec) {
-        if (ec == http::error::end_of_stream || ec == beast::error::timeout || ec == asio::error::operation_aborted || ec == asio::error::connection_reset ||
-            ec == asio::error::eof)
-            return close();
+        timer_.cancel();
         started_ = Clock::now();
         requestId_.clear(); // the request's own, once its header is read; else a fresh one in send()
         origin_.clear();
+        method_.clear();
+        target_.clear();
+        if (timedOut_) {
+            // An idle keep-alive connection just closes; a request begun and not finished gets its 408.
+            if (!parser_->got_some() && buffer_.size() == 0) return close();
+            return sendProblemAndClose(408, "request-timeout", "Request timeout",
+                                       "the request's header did not arrive within " + std::to_string(server_.config().headerTimeoutMs) + " ms");
+        }
+        if (ec == http::error::end_of_stream || ec == asio::error::operation_aborted || ec == asio::error::connection_reset || ec == asio::error::eof)
+            return close();
         // Beast compares Content-Length with body_limit while parsing the header, before any body.
         if (ec == http::error::body_limit)
             return sendProblemAndClose(413, "payload-too-large", "The body is too large",
                                        "Content-Length exceeds the limit of " + std::to_string(server_.config().maxBodyBytes) + " bytes");
-        if (ec == http::error::header_limit)
+        if (ec == http::error::header_limit || ec == http::error::buffer_overflow)
             return sendProblemAndClose(431, "header-fields-too-large", "Request header fields too large",
                                        "the request's header exceeds " + std::to_string(headerLimit) + " bytes");
         if (ec) return sendProblemAndClose(400, "bad-request", "Malformed HTTP request", "the request could not be parsed: " + ec.message());
@@ -64,6 +122,9 @@ private:
         origin_ = std::string(header[http::field::origin]);
         method_ = std::string(header.method_string());
         target_ = std::string(header.target());
+        // RFC 9112 §6.1: Transfer-Encoding in an HTTP/1.0 request is faulty framing (a smuggling shape).
+        if (header.version() < 11 && parser_->chunked())
+            return sendProblemAndClose(400, "bad-request", "Malformed HTTP request", "Transfer-Encoding is not defined for HTTP/1.0");
         // The limit is checked from Content-Length before any of the body is read.
         auto length = parser_->content_length();
         if (length && *length > server_.config().maxBodyBytes)
@@ -73,10 +134,12 @@ private:
         auto expect = header.find(http::field::expect);
         if (expect != header.end() && beast::iequals(expect->value(), "100-continue")) {
             auto cont = std::make_shared<http::response<http::empty_body>>(http::status::continue_, 11);
-            stream_.expires_after(readTimeout());
+            stream_.expires_after(std::chrono::milliseconds(server_.config().readTimeoutMs));
             http::async_write(stream_, *cont, [self = shared_from_this(), cont](beast::error_code ec, size_t) {
-                if (ec) return self->close();
-                self->readBody();
+                self->guard("continue", [&] {
+                    if (ec) return self->close();
+                    self->readBody();
+                });
             });
             return;
         }
@@ -84,15 +147,23 @@ private:
     }
 
     void readBody() {
-        stream_.expires_after(readTimeout());
-        http::async_read(stream_, buffer_, *parser_, [self = shared_from_this()](beast::error_code ec, size_t) { self->onBody(ec); });
+        stream_.expires_never();
+        arm(server_.config().readTimeoutMs);
+        http::async_read(stream_, buffer_, *parser_,
+                         [self = shared_from_this()](beast::error_code ec, size_t) { self->guard("body", [&] { self->onBody(ec); }); });
     }
 
     void onBody(beast::error_code ec) {
+        timer_.cancel();
+        if (timedOut_)
+            return sendProblemAndClose(408, "request-timeout", "Request timeout",
+                                       "the body did not arrive within " + std::to_string(server_.config().readTimeoutMs) + " ms");
         if (ec == http::error::body_limit)
             return sendProblemAndClose(413, "payload-too-large", "The body is too large",
                                        "the body exceeds the limit of " + std::to_string(server_.config().maxBodyBytes) + " bytes");
-        if (ec == beast::error::timeout) return sendProblemAndClose(408, "request-timeout", "Request timeout", "the body did not arrive in time");
+        if (ec == http::error::buffer_overflow || ec == http::error::header_limit)
+            return sendProblemAndClose(431, "header-fields-too-large", "Request header fields too large",
+                                       "the chunked body's trailer exceeds " + std::to_string(headerLimit) + " bytes");
         if (ec == asio::error::operation_aborted || ec == asio::error::connection_reset || ec == asio::error::eof || ec == http::error::end_of_stream)
             return close();
         if (ec) return sendProblemAndClose(400, "bad-request", "Malformed HTTP request", "the request could not be parsed: " + ec.message());
@@ -109,25 +180,28 @@ private:
         auto render = std::make_shared<RenderRequest>(std::move(std::get<RenderRequest>(routed)));
         std::string body = std::move(render->body);
         auto submitted = Clock::now();
-        bool queued = server_.pool().submit(std::move(body), render->kind, [self = shared_from_this(), render, submitted](JobOutcome outcome) {
-            auto& server = self->server_;
-            Metrics& metrics = server.services().metrics;
-            (render->kind == JobKind::Compare ? metrics.compareJobSeconds : metrics.renderJobSeconds)
-                .observe(std::chrono::duration<double>(Clock::now() - submitted).count());
-            if (outcome.result.status == 200) {
-                ++server.services().metrics.renders;
-                const JobResult& j = outcome.result;
-                server.services().metrics.renderSecondsTotal += (j.parseMs + j.stages.uploadMs + j.stages.drawMs + j.stages.readbackMs + j.encodeMs) / 1000.0;
-            }
-            self->send(renderResponse(*render, outcome, server.services()), false);
+        auto outcome = server_.pool().submit(std::move(body), render->kind, [self = shared_from_this(), render, submitted](JobOutcome outcome) {
+            self->guard("answer", [&] {
+                auto& server = self->server_;
+                Metrics& metrics = server.services().metrics;
+                (render->kind == JobKind::Compare ? metrics.compareJobSeconds : metrics.renderJobSeconds)
+                    .observe(std::chrono::duration<double>(Clock::now() - submitted).count());
+                if (outcome.result.status == 200) {
+                    ++metrics.renders;
+                    const JobResult& j = outcome.result;
+                    metrics.renderSecondsTotal += (j.parseMs + j.stages.uploadMs + j.stages.drawMs + j.stages.readbackMs + j.encodeMs) / 1000.0;
+                }
+                self->send(renderResponse(*render, outcome, server.services()), false);
+            });
         });
-        if (!queued) {
-            Response res =
-                problemResponse(503, "queue-full", "The render queue is full",
-                                {{"", "all workers are busy and " + std::to_string(server_.config().queueLimit) + " renders are waiting; retry shortly"}});
-            res.set(http::field::retry_after, "1");
-            send(std::move(res), false);
-        }
+        if (outcome == WorkerPool::Submitted::Queued) return;
+        bool none = outcome == WorkerPool::Submitted::NoWorkers;
+        std::string detail = none ? "no render worker could be started; the service keeps trying, retry shortly"
+                                  : "all workers are busy and " + std::to_string(server_.config().queueLimit) + " renders are waiting; retry shortly";
+        Response res =
+            problemResponse(503, none ? "unavailable" : "queue-full", none ? "No render worker is available" : "The render queue is full", {{"", detail}});
+        res.set(http::field::retry_after, "1");
+        send(std::move(res), false);
     }
 
     void sendProblemAndClose(int status, const std::string& slug, const std::string& title, const std::string& detail) {
@@ -153,24 +227,48 @@ private:
         int status = res.result_int();
         server_.count(status);
         double ms = std::chrono::duration<double, std::milli>(Clock::now() - started_).count();
-        std::fprintf(stderr, "%s %s %s %d %.1fms\n", requestId_.c_str(), method_.c_str(), target_.c_str(), status, ms);
+        std::fprintf(stderr, "%s %s %s %d %.1fms\n", requestId_.c_str(), printable(method_, 32).c_str(), printable(target_).c_str(), status, ms);
         auto response = std::make_shared<Response>(std::move(res));
-        stream_.expires_after(readTimeout());
+        writing_ = true;
+        server_.writeStarted();
+        stream_.expires_after(std::chrono::milliseconds(server_.config().readTimeoutMs));
         http::async_write(stream_, *response, [self = shared_from_this(), response](beast::error_code ec, size_t) {
-            if (ec || !response->keep_alive()) return self->close();
-            self->request_ = {};
-            self->readHeader();
+            self->writing_ = false;
+            self->server_.writeEnded();
+            self->guard("write", [&] {
+                if (ec) return self->close();
+                if (!response->keep_alive()) return self->linger();
+                self->request_ = {};
+                self->readHeader();
+            });
+        });
+    }
+
+    // A graceful close: no more writes, then what the client still sends is dropped until it closes
+    // too (or lingerTime passes), so that its answer is not lost to a reset.
+    void linger() {
+        beast::error_code ignored;
+        stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
+        if (!lingerUntil_) lingerUntil_ = Clock::now() + lingerTime;
+        stream_.expires_at(*lingerUntil_);
+        stream_.async_read_some(asio::buffer(discard_), [self = shared_from_this()](beast::error_code ec, size_t) {
+            if (ec) return self->close();
+            self->linger();
         });
     }
 
     void close() {
         beast::error_code ignored;
-        stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
+        timer_.cancel();
+        stream_.socket().shutdown(tcp::socket::shutdown_both, ignored);
         stream_.socket().close(ignored);
     }
 
     beast::tcp_stream stream_;
-    beast::flat_buffer buffer_;
+    asio::steady_timer timer_;
+    bool timedOut_ = false;
+    uint64_t armed_ = 0;
+    beast::flat_buffer buffer_{headerLimit};
     std::optional<http::request_parser<http::string_body>> parser_;
     Request request_;
     HttpServer& server_;
@@ -178,14 +276,41 @@ private:
     std::string origin_; // the request's Origin, for CORS
     std::string method_, target_;
     Clock::time_point started_ = Clock::now();
+    std::optional<Clock::time_point> lingerUntil_;
+    std::array<char, 16384> discard_;
     bool closeAfterWrite_ = false;
+    bool writing_ = false;
+    bool faulted_ = false;
 };
+
+// What a connection past the cap is told, in one non-blocking write: it costs no session.
+const std::string refusedAnswer = [] {
+    std::string body = R"({"type":"urn:trompe:problem:too-many-connections","title":"Too many connections","status":503,)"
+                       R"("detail":"the server has as many open connections as it takes; retry shortly","pointer":"",)"
+                       R"("errors":[{"pointer":"","detail":"the server has as many open connections as it takes; retry shortly"}]})"
+                       "\n";
+    return "HTTP/1.1 503 Service Unavailable\r\nServer: trompe\r\nContent-Type: application/problem+json\r\nRetry-After: 1\r\n"
+           "Connection: close\r\nContent-Length: " +
+           std::to_string(body.size()) + "\r\n\r\n" + body;
+}();
 
 } // namespace
 
+size_t HttpServer::connectionCap(size_t configured, int workers) {
+    if (configured > 0) return configured;
+    rlimit limit{};
+    if (getrlimit(RLIMIT_NOFILE, &limit) != 0 || limit.rlim_cur == RLIM_INFINITY) return 4096;
+    // Each worker holds a socket and needs a pair and a pipe to be respawned; the rest (stdio,
+    // the listener, the signal pipe, Mesa's files in the server) is in the fixed part.
+    size_t reserve = 32 + 4 * size_t(std::max(1, workers));
+    size_t available = limit.rlim_cur > reserve ? size_t(limit.rlim_cur) - reserve : 1;
+    return std::max<size_t>(1, std::min<size_t>(available, 4096));
+}
+
 HttpServer::HttpServer(asio::io_context& io, const ServerConfig& config, WorkerPoolConfig poolConfig)
     : io_(io), config_(config), pool_(io, std::move(poolConfig)), services_{config_, &pool_, metrics_, TROMPE_BUILD_ID, false}, acceptor_(io),
-      signals_(io, SIGINT, SIGTERM), drainTimer_(io) {
+      signals_(io, SIGINT, SIGTERM, SIGHUP), drainTimer_(io), graceTimer_(io), acceptTimer_(io) {
+    config_.maxConnections = connectionCap(config_.maxConnections, pool_.config().workers);
     beast::error_code ec;
     tcp::endpoint endpoint(asio::ip::make_address(config_.host, ec), config_.port);
     if (ec) throw std::runtime_error("bad --host " + config_.host + ": " + ec.message());
@@ -196,17 +321,61 @@ HttpServer::HttpServer(asio::io_context& io, const ServerConfig& config, WorkerP
     if (ec) throw std::runtime_error("cannot listen on " + config_.host + ":" + std::to_string(config_.port) + ": " + ec.message());
 }
 
+void HttpServer::internalError(const char* where, const char* what) {
+    ++metrics_.internalErrors;
+    std::fprintf(stderr, "trompe: internal error (%s): %s; carrying on\n", where, printable(what).c_str());
+}
+
+void HttpServer::refuse(tcp::socket socket) {
+    ++metrics_.connectionsRefused;
+    ++metrics_.responsesByStatus[503];
+    beast::error_code ignored;
+    socket.non_blocking(true, ignored);
+    socket.send(asio::buffer(refusedAnswer), 0, ignored);
+    socket.shutdown(tcp::socket::shutdown_both, ignored);
+    socket.close(ignored);
+}
+
 void HttpServer::accept() {
     acceptor_.async_accept(asio::make_strand(io_), [this](beast::error_code ec, tcp::socket socket) {
-        if (ec == asio::error::operation_aborted || !acceptor_.is_open()) return;
-        if (!ec) std::make_shared<HttpSession>(std::move(socket), *this)->run();
+        if (ec == asio::error::operation_aborted || !acceptor_.is_open() || !accepting_) return;
+        if (ec == asio::error::no_descriptors || ec == boost::system::errc::too_many_files_open_in_system || ec == asio::error::no_memory ||
+            ec == asio::error::no_buffer_space) {
+            // Out of file descriptors: pause the listener (the kernel's backlog holds the
+            // connections) instead of spinning on a failing accept.
+            if (metrics_.acceptBackoffs++ % 100 == 0) std::fprintf(stderr, "trompe: accept failed (%s); pausing the listener\n", ec.message().c_str());
+            acceptTimer_.expires_after(acceptBackoff_);
+            acceptBackoff_ = std::min(acceptBackoff_ * 2, std::chrono::milliseconds(1000));
+            acceptTimer_.async_wait([this](beast::error_code ec) {
+                if (!ec) accept();
+            });
+            return;
+        }
+        acceptBackoff_ = std::chrono::milliseconds(10);
+        if (!ec) {
+            try {
+                if (metrics_.connectionsOpen >= config_.maxConnections)
+                    refuse(std::move(socket));
+                else
+                    std::make_shared<HttpSession>(std::move(socket), *this)->run();
+            } catch (const std::exception& e) {
+                internalError("accept", e.what());
+            }
+        }
         accept();
     });
 }
 
+void HttpServer::stopAccepting() {
+    accepting_ = false;
+    beast::error_code ignored;
+    acceptTimer_.cancel();
+    acceptor_.close(ignored);
+}
+
 void HttpServer::drain() {
-    // Finish what is in flight, then stop the workers and the loop.
-    if (pool_.inFlight() == 0) {
+    // Finish what is in flight and the answers being written, then stop the workers and the loop.
+    if (pool_.inFlight() == 0 && writesInFlight_ == 0) {
         pool_.shutdown();
         io_.stop();
         return;
@@ -215,18 +384,50 @@ void HttpServer::drain() {
     drainTimer_.async_wait([this](beast::error_code) { drain(); });
 }
 
-void HttpServer::run() {
-    signals_.async_wait([this](beast::error_code, int signal) {
-        std::fprintf(stderr, "trompe: signal %d, draining %zu job(s)\n", signal, pool_.inFlight());
+void HttpServer::onSignal(int signal) {
+    if (!services_.draining) {
         services_.draining = true;
-        beast::error_code ignored;
-        acceptor_.close(ignored);
-        drain();
+        // SIGTERM and SIGHUP (an orchestrator, a supervisor): /readyz says "draining" while the
+        // listener stays open for the grace period, so that probes see 503, not refused
+        // connections. SIGINT (a person at a terminal): no grace.
+        int grace = signal == SIGINT ? 0 : config_.drainGraceMs;
+        std::fprintf(stderr, "trompe: signal %d, draining: %zu job(s) in flight, listening for %d ms more\n", signal, pool_.inFlight(), grace);
+        graceTimer_.expires_after(std::chrono::milliseconds(grace));
+        graceTimer_.async_wait([this](beast::error_code) {
+            stopAccepting();
+            drain();
+        });
+    } else {
+        std::fprintf(stderr, "trompe: signal %d again: closing the listener now\n", signal);
+        graceTimer_.cancel(); // its handler stops accepting and drains
+    }
+    signals_.async_wait([this](beast::error_code ec, int signal) {
+        if (!ec) onSignal(signal);
+    });
+}
+
+void HttpServer::run() {
+    signals_.async_wait([this](beast::error_code ec, int signal) {
+        if (!ec) onSignal(signal);
     });
     accept();
-    std::fprintf(stderr, "trompe: listening on http://%s:%u (%d workers, LP_NUM_THREADS=%d)\n", config_.host.c_str(),
-                 unsigned(acceptor_.local_endpoint().port()), pool_.config().workers, pool_.config().lpNumThreads);
-    io_.run();
+    std::fprintf(stderr,
+                 "trompe: listening on http://%s:%u (%d workers, LP_NUM_THREADS=%d, at most %zu connections, %zu MiB per render, "
+                 "drain grace %d ms)\n",
+                 config_.host.c_str(), unsigned(acceptor_.local_endpoint().port()), pool_.config().workers, pool_.config().lpNumThreads, config_.maxConnections,
+                 config_.maxSceneMemory >> 20, config_.drainGraceMs);
+    // The last resort: an exception that escapes a handler (from inside Beast or Asio, where no
+    // session's guard reaches) is logged and counted, and the loop goes on.
+    for (;;) {
+        try {
+            io_.run();
+            return;
+        } catch (const std::exception& e) {
+            internalError("event loop", e.what());
+        } catch (...) {
+            internalError("event loop", "unknown exception");
+        }
+    }
 }
 
 } // namespace trompe

@@ -1,6 +1,9 @@
 #include "RenderJob.h"
 
+#include "Admission.h"
+
 #include "protocol/Hash.h"
+#include "protocol/JsonScan.h"
 #include "renderer/MeshImport.h"
 #include "renderer/PngCodec.h"
 
@@ -21,7 +24,7 @@ template <class Parsed> JobResult failure(const Parsed& parsed, const char* inva
     job.status = parsed.status;
     job.problems = parsed.problems;
     job.byteOffset = parsed.byteOffset;
-    job.title = parsed.status == 400 ? "The body is not valid JSON" : invalidTitle;
+    job.title = parsed.status == 400 ? "The body is not valid JSON" : parsed.overBudget ? overBudgetTitle : invalidTitle;
     return job;
 }
 } // namespace
@@ -34,14 +37,35 @@ JobResult failureOf(const CompareParseResult& parsed) {
     return failure(parsed, "The comparison request is not valid");
 }
 
-JobResult runJob(Renderer& renderer, std::string_view sceneJson) {
+ParseBudget JobLimits::parseBudget() const {
+    ParseBudget budget;
+    if (maxSceneMemory > 0) budget.maxValues = maxSceneMemory / bytesPerJsonValue;
+    return budget;
+}
+
+std::optional<JobResult> admissionFailure(const Scene& scene, const JobLimits& limits, const std::string& pointerPrefix) {
+    if (limits.maxSceneMemory == 0) return std::nullopt;
+    auto problem = admit(scene, limits.maxSceneMemory);
+    if (!problem) return std::nullopt;
+    JobResult job;
+    job.status = 422;
+    job.title = overBudgetTitle;
+    job.problems.push_back({pointerPrefix + problem->pointer, (pointerPrefix.empty() ? "" : "expected: ") + problem->detail});
+    return job;
+}
+
+JobResult runJob(Renderer& renderer, std::string_view sceneJson, const JobLimits& limits) {
     auto start = Clock::now();
-    ParseResult parsed = parseScene(sceneJson);
+    ParseResult parsed = parseScene(sceneJson, limits.parseBudget());
     double parseMs = msSince(start);
     if (!parsed.ok()) {
         JobResult job = failureOf(parsed);
         job.parseMs = parseMs;
         return job;
+    }
+    if (auto refused = admissionFailure(*parsed.scene, limits)) {
+        refused->parseMs = msSince(start);
+        return *refused;
     }
     JobResult job;
     job.sceneHash = hashHex(canonicalSceneJson(*parsed.scene)); // before mesh files become arrays
@@ -54,11 +78,16 @@ JobResult runJob(Renderer& renderer, std::string_view sceneJson) {
         job.problems = std::move(importProblems);
         return job;
     }
+    // Mesh files count once read: their triangles were unknown before.
+    if (auto refused = admissionFailure(*parsed.scene, limits)) {
+        refused->parseMs = job.parseMs;
+        return *refused;
+    }
     RenderResult rendered = renderer.render(*parsed.scene);
     job.stages = rendered.timings;
     if (rendered.error) {
-        job.status = 422;
-        job.title = "The scene cannot be rendered";
+        job.status = rendered.errorStatus;
+        job.title = rendered.errorStatus == 503 ? "The service cannot render this scene now" : "The scene cannot be rendered";
         job.problems.push_back({rendered.errorPointer, *rendered.error});
         return job;
     }

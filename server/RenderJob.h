@@ -23,11 +23,22 @@ struct JobResult {
     std::string sceneHash; // renders: the digest of the scene with defaults applied (the ETag's)
 };
 
-[[nodiscard]] JobResult runJob(Renderer& renderer, std::string_view sceneJson);
+// What one job may cost (server/Admission.h): the service's workers have a budget, `trompe render`
+// has none unless asked.
+struct JobLimits {
+    size_t maxSceneMemory = 0; // estimated peak bytes per render; 0: no budget
+    ParseBudget parseBudget() const;
+};
+
+[[nodiscard]] JobResult runJob(Renderer& renderer, std::string_view sceneJson, const JobLimits& limits = {});
 
 // POST /v1/compare: renders `expected` when it is a scene, decodes the PNGs (the same checks as
 // textures), and measures; the answer is JSON in `json`.
-[[nodiscard]] JobResult runCompare(Renderer& renderer, std::string_view requestJson);
+[[nodiscard]] JobResult runCompare(Renderer& renderer, std::string_view requestJson, const JobLimits& limits = {});
+
+// A scene's admission as a JobResult: nullopt when it fits the budget (or there is none), else the
+// 422. `pointerPrefix` is "/expected" for a comparison's scene.
+std::optional<JobResult> admissionFailure(const Scene& scene, const JobLimits& limits, const std::string& pointerPrefix = "");
 
 // The failure of a parse as a JobResult (status, title, problems), so that the server can answer
 // without a worker when validation already fails.

@@ -1,7 +1,9 @@
 #include "Router.h"
 
+#include "Admission.h"
 #include "Examples.h"
 #include "protocol/Hash.h"
+#include "protocol/JsonText.h"
 #include "protocol/Schema.h"
 #include "server/StaticText.h"
 
@@ -13,6 +15,7 @@
 #include <cstdio>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 
 namespace trompe {
 
@@ -28,7 +31,7 @@ Response makeResponse(http::status status, std::string contentType, std::string 
 }
 
 Response jsonResponse(http::status status, const json& body) {
-    return makeResponse(status, "application/json", body.dump(2) + "\n");
+    return makeResponse(status, "application/json", jsonText(body, 2) + "\n");
 }
 
 std::string trim(std::string_view s) {
@@ -82,7 +85,31 @@ Response metricsResponse(const Services& s) {
         out << "trompe_worker_timeouts_total " << c.timedOut << "\n";
         out << "# HELP trompe_jobs_in_flight Jobs queued or running.\n# TYPE trompe_jobs_in_flight gauge\n";
         out << "trompe_jobs_in_flight " << s.pool->inFlight() << "\n";
+        out << "# HELP trompe_queue_depth Jobs waiting for a worker.\n# TYPE trompe_queue_depth gauge\n";
+        out << "trompe_queue_depth " << s.pool->queued() << "\n";
+        out << "# HELP trompe_workers_ready Workers with a GL context up.\n# TYPE trompe_workers_ready gauge\n";
+        out << "trompe_workers_ready " << s.pool->readyWorkers() << "\n";
+        out << "# HELP trompe_workers_crash_looping Worker slots whose last three or more starts failed.\n"
+               "# TYPE trompe_workers_crash_looping gauge\n";
+        out << "trompe_workers_crash_looping " << s.pool->crashLooping() << "\n";
+        out << "# HELP trompe_worker_spawn_failures_total Worker starts that failed (retried with back-off).\n"
+               "# TYPE trompe_worker_spawn_failures_total counter\n";
+        out << "trompe_worker_spawn_failures_total " << c.spawnFailures << "\n";
+        out << "# HELP trompe_jobs_expired_total Jobs answered 503 after waiting past the queue deadline.\n"
+               "# TYPE trompe_jobs_expired_total counter\n";
+        out << "trompe_jobs_expired_total " << c.expired << "\n";
     }
+    out << "# HELP trompe_internal_errors_total Exceptions caught by a last-resort handler; the service carried on.\n"
+           "# TYPE trompe_internal_errors_total counter\n";
+    out << "trompe_internal_errors_total " << s.metrics.internalErrors << "\n";
+    out << "# HELP trompe_connections_open Open client connections.\n# TYPE trompe_connections_open gauge\n";
+    out << "trompe_connections_open " << s.metrics.connectionsOpen << "\n";
+    out << "# HELP trompe_connections_refused_total Connections answered 503 and closed past --max-connections.\n"
+           "# TYPE trompe_connections_refused_total counter\n";
+    out << "trompe_connections_refused_total " << s.metrics.connectionsRefused << "\n";
+    out << "# HELP trompe_accept_backoffs_total Pauses of the listener after accept failed (file descriptors exhausted).\n"
+           "# TYPE trompe_accept_backoffs_total counter\n";
+    out << "trompe_accept_backoffs_total " << s.metrics.acceptBackoffs << "\n";
     out << "# HELP trompe_job_duration_seconds Render and compare jobs from submission to the worker's answer, queueing included.\n"
            "# TYPE trompe_job_duration_seconds histogram\n";
     for (auto [kind, h] : {std::pair{"render", &s.metrics.renderJobSeconds}, std::pair{"compare", &s.metrics.compareJobSeconds}}) {
@@ -118,7 +145,7 @@ Response problemResponse(int status, const std::string& slug, const std::string&
     if (byteOffset) body["offset"] = *byteOffset;
     body["errors"] = json::array();
     for (const Problem& p : problems) body["errors"].push_back({{"pointer", p.pointer}, {"detail", p.detail}});
-    return makeResponse(http::status(status), "application/problem+json", body.dump(2) + "\n");
+    return makeResponse(http::status(status), "application/problem+json", jsonText(body, 2) + "\n");
 }
 
 namespace {
@@ -218,9 +245,12 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
 
     bool compare = path == "/v1/compare";
     if ((path == "/v1/render" || compare) && method == http::verb::post) {
-        if (services.draining)
-            return problemResponse(503, "draining", "The service is shutting down",
-                                   {{"", "the service is draining and takes no new renders; retry on another instance"}});
+        if (services.draining) {
+            Response res = problemResponse(503, "draining", "The service is shutting down",
+                                           {{"", "the service is draining and takes no new renders; retry on another instance"}});
+            res.set(http::field::retry_after, "1");
+            return res;
+        }
         auto type = request.find(http::field::content_type);
         std::string media = type == request.end() ? "" : mediaType(std::string_view(type->value().data(), type->value().size()));
         if (media != "application/json")
@@ -242,6 +272,7 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
         RenderRequest render{std::move(request.body()), *representation, compare ? JobKind::Compare : JobKind::Render};
         if (services.config.testHooks) {
             auto hook = request.find("X-Trompe-Test");
+            if (hook != request.end() && hook->value() == "throw") throw std::runtime_error("X-Trompe-Test: throw");
             if (hook != request.end() && hook->value() == "crash") render.kind = JobKind::TestCrash;
             if (hook != request.end() && hook->value() == "hang") render.kind = JobKind::TestHang;
         }
@@ -249,19 +280,32 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
         if (render.kind == JobKind::Render && render.body.size() <= services.config.preParseBytes) {
             ParseResult parsed = parseScene(render.body);
             if (!parsed.ok()) return renderResponse(render, JobOutcome{failureOf(parsed), "", ""}, services);
+            // A small body can still ask for GiBs (16 checker textures of 4096²): refused here, at once.
+            if (auto refused = admissionFailure(*parsed.scene, JobLimits{services.config.maxSceneMemory}))
+                return renderResponse(render, JobOutcome{*refused, "", ""}, services);
         }
         if (render.kind == JobKind::Compare && render.body.size() <= services.config.preParseBytes) {
             CompareParseResult parsed = parseCompareRequest(render.body);
             if (!parsed.ok()) return renderResponse(render, JobOutcome{failureOf(parsed), "", ""}, services);
+            if (parsed.request->expectedScene)
+                if (auto refused = admissionFailure(*parsed.request->expectedScene, JobLimits{services.config.maxSceneMemory}, "/expected"))
+                    return renderResponse(render, JobOutcome{*refused, "", ""}, services);
         }
         return render;
     }
     if (get && path == "/healthz") return jsonResponse(http::status::ok, {{"status", "ok"}});
     if (get && path == "/readyz") {
-        bool ready = services.pool && services.pool->ready() && !services.draining;
-        Response res = jsonResponse(ready ? http::status::ok : http::status::service_unavailable, {{"status", ready               ? "ready"
-                                                                                                              : services.draining ? "draining"
-                                                                                                                                  : "starting"}});
+        // Ready means a render sent now would be taken: not draining, a worker up, room in the queue.
+        const WorkerPool* pool = services.pool;
+        const char* status = services.draining              ? "draining"
+                             : !pool || pool->unavailable() ? "unavailable"
+                             : !pool->ready()               ? "starting"
+                             : pool->queueFull()            ? "saturated"
+                                                            : "ready";
+        bool ready = std::string_view(status) == "ready";
+        json body = {{"status", status}};
+        if (pool) body["workers_ready"] = pool->readyWorkers(), body["queued"] = pool->queued();
+        Response res = jsonResponse(ready ? http::status::ok : http::status::service_unavailable, body);
         if (!ready) res.set(http::field::retry_after, "1");
         return res;
     }
@@ -308,11 +352,12 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
 Response renderResponse(const RenderRequest& request, const JobOutcome& outcome, const Services& services) {
     const JobResult& job = outcome.result;
     if (job.status != 200) {
-        std::string slug = job.status == 400   ? "invalid-json"
-                           : job.status == 422 ? "invalid-scene"
-                           : job.status == 504 ? "deadline-exceeded"
-                           : job.status == 503 ? "unavailable"
-                                               : "render-failed";
+        std::string slug = job.status == 400                                   ? "invalid-json"
+                           : job.status == 422 && job.title == overBudgetTitle ? "over-budget"
+                           : job.status == 422                                 ? "invalid-scene"
+                           : job.status == 504                                 ? "deadline-exceeded"
+                           : job.status == 503                                 ? "unavailable"
+                                                                               : "render-failed";
         Response res = problemResponse(job.status, slug, job.title, job.problems, job.byteOffset);
         if (job.status == 503) res.set(http::field::retry_after, "1");
         return res;

@@ -28,12 +28,21 @@ struct ServerConfig {
     size_t maxBodyBytes = 64u << 20;
     size_t queueLimit = 64;
     int deadlineMs = 30000;
-    int readTimeoutMs = 30000;
+    int readTimeoutMs = 30000;   // the body, from the end of the header
+    int headerTimeoutMs = 10000; // a request's header, and the idle time between keep-alive requests
+    int queueDeadlineMs = 0;     // a job no worker has taken by then gets 503; 0: twice deadlineMs, at least 30 s
+    // Open connections at most; past it a connection gets 503 and is closed. 0: fit the file
+    // descriptor limit, keeping a reserve for workers (HttpServer).
+    size_t maxConnections = 0;
+    // SIGTERM/SIGHUP: /readyz says "draining" at once and renders get 503, while the listener
+    // stays open this long for probes and balancers; then in-flight work finishes and it exits 0.
+    int drainGraceMs = 5000;
+    size_t maxSceneMemory = size_t(768) << 20; // per render (server/Admission.h)
     // Bodies up to this size are parsed on the server before they queue, so an invalid scene is
     // answered at once (not after a busy worker, nor 503 on a full queue); ≤ 2 ms at 64 KiB. Larger
     // ones are parsed by their worker only, keeping the network thread free.
     size_t preParseBytes = 64u << 10;
-    bool testHooks = false; // X-Trompe-Test: crash|hang, for the integration tests only
+    bool testHooks = false; // X-Trompe-Test: crash|hang|throw, for the integration tests only
     // Origins whose browser pages may call the API (CORS); "*" for any; empty: none.
     std::vector<std::string> corsOrigins;
 };
@@ -58,6 +67,10 @@ struct Histogram {
 // Counters for /metrics; the loop thread owns them.
 struct Metrics {
     std::map<int, uint64_t> responsesByStatus;
+    uint64_t internalErrors = 0;     // exceptions caught by a last-resort handler (a bug, but not an outage)
+    uint64_t connectionsRefused = 0; // past --max-connections
+    uint64_t acceptBackoffs = 0;     // accept failed (no file descriptors): paused, not spun
+    size_t connectionsOpen = 0;
     uint64_t renders = 0;
     double renderSecondsTotal = 0;
     // From submission to the worker's answer (queue wait included), every outcome, by job kind.

@@ -4,22 +4,26 @@
 #include <boost/asio/io_context.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <climits>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <sys/resource.h>
 #include <thread>
-#include <vector>
 #include <unistd.h>
+#include <vector>
 
 using namespace trompe;
 
 namespace {
 
 const char* serveUsage = "usage: trompe serve [--host H] [--port N] [--workers N] [--lp-threads N] [--deadline-ms N]\n"
-                         "                    [--queue N] [--max-body BYTES] [--cors ORIGINS]\n"
+                         "                    [--queue N] [--max-body BYTES] [--max-scene-memory BYTES] [--max-connections N]\n"
+                         "                    [--header-timeout-ms N] [--read-timeout-ms N] [--queue-deadline-ms N]\n"
+                         "                    [--drain-grace-ms N] [--cors ORIGINS]\n"
                          "\n"
                          "  --host H          address to listen on (default 127.0.0.1)\n"
                          "  --port N          port (default 8080)\n"
@@ -28,10 +32,49 @@ const char* serveUsage = "usage: trompe serve [--host H] [--port N] [--workers N
                          "  --deadline-ms N   a render past this is stopped with 504 (default 30000)\n"
                          "  --queue N         renders that may wait for a worker; beyond, 503 (default 64)\n"
                          "  --max-body BYTES  request body limit; beyond, 413 (default 67108864)\n"
+                         "  --max-scene-memory BYTES\n"
+                         "                    each render's estimated peak memory (framebuffers, triangles, texels, the\n"
+                         "                    JSON document); beyond, 422 naming the biggest part (default 768MiB: two\n"
+                         "                    workers fit a 2 GiB container); K, M, G, KiB, MiB, GiB suffixes\n"
+                         "  --max-connections N\n"
+                         "                    open connections; beyond, 503 and close (default: the file descriptor\n"
+                         "                    limit less a reserve for workers, at most 4096)\n"
+                         "  --header-timeout-ms N\n"
+                         "                    a request's header, and a keep-alive connection's idle time (default 10000)\n"
+                         "  --read-timeout-ms N\n"
+                         "                    a request's body, from the end of its header; beyond, 408 (default 30000)\n"
+                         "  --queue-deadline-ms N\n"
+                         "                    a render no worker has taken by then gets 503 (default: twice --deadline-ms,\n"
+                         "                    at least 30000)\n"
+                         "  --drain-grace-ms N\n"
+                         "                    on SIGTERM/SIGHUP, /readyz is 503 \"draining\" and the listener stays open this\n"
+                         "                    long before in-flight work finishes and the server exits 0 (default 5000;\n"
+                         "                    SIGINT, or a second signal, skips it)\n"
                          "  --cors ORIGINS    let browser pages from these origins call the API: comma-separated,\n"
                          "                    e.g. https://grader.example.edu, or * for any (default: none)\n"
                          "\n"
-                         "Environment: TROMPE_TEST_HOOKS=1 enables X-Trompe-Test: crash|hang (tests only).\n";
+                         "Environment: TROMPE_TEST_HOOKS=1 enables X-Trompe-Test: crash|hang|throw, and TROMPE_TEST_WORKER_FAILS=1\n"
+                         "makes every worker exit before its context is up (tests only).\n";
+
+// "805306368", "768MiB", "768M", "2GiB", "2G", "64k"
+bool parseBytes(const char* text, size_t& out) {
+    char* end = nullptr;
+    double v = std::strtod(text, &end);
+    if (!text[0] || end == text || !(v > 0)) return false;
+    std::string unit = end;
+    for (char& c : unit) c = char(std::tolower(static_cast<unsigned char>(c)));
+    double scale = unit.empty() || unit == "b"    ? 1
+                   : unit == "k" || unit == "kib" ? 1024.0
+                   : unit == "m" || unit == "mib" ? 1048576.0
+                   : unit == "g" || unit == "gib" ? 1073741824.0
+                   : unit == "kb"                 ? 1e3
+                   : unit == "mb"                 ? 1e6
+                   : unit == "gb"                 ? 1e9
+                                                  : 0;
+    if (scale == 0 || v * scale > 1e15) return false;
+    out = size_t(v * scale);
+    return out > 0;
+}
 
 bool parseInt(const char* text, long lo, long hi, long& out) {
     char* end = nullptr;
@@ -51,8 +94,8 @@ bool parseCorsOrigins(const char* text, std::vector<std::string>& out) {
         origin.erase(0, origin.find_first_not_of(' '));
         origin.erase(origin.find_last_not_of(' ') + 1);
         size_t scheme = origin.find("://");
-        bool wellFormed = origin == "*" || (scheme != std::string::npos && scheme > 0 && origin.size() > scheme + 3 &&
-                                            origin.find('/', scheme + 3) == std::string::npos);
+        bool wellFormed =
+            origin == "*" || (scheme != std::string::npos && scheme > 0 && origin.size() > scheme + 3 && origin.find('/', scheme + 3) == std::string::npos);
         if (!wellFormed) return std::fprintf(stderr, "serve: --cors: \"%s\" is not an origin (scheme://host[:port]) or *\n", origin.c_str()), false;
         out.push_back(origin);
         start = end + 1;
@@ -93,10 +136,21 @@ int serveCommand(int argc, char** argv) {
             ok = parseInt(value, 0, 100000, v), config.queueLimit = size_t(v);
         else if (flag == "--max-body")
             ok = parseInt(value, 1, LONG_MAX, v), config.maxBodyBytes = size_t(v);
+        else if (flag == "--max-scene-memory")
+            ok = parseBytes(value, config.maxSceneMemory) && config.maxSceneMemory >= (size_t(16) << 20);
+        else if (flag == "--max-connections")
+            ok = parseInt(value, 1, 1000000, v), config.maxConnections = size_t(v);
+        else if (flag == "--header-timeout-ms")
+            ok = parseInt(value, 1, 3600000, v), config.headerTimeoutMs = int(v);
+        else if (flag == "--read-timeout-ms")
+            ok = parseInt(value, 1, 3600000, v), config.readTimeoutMs = int(v);
+        else if (flag == "--queue-deadline-ms")
+            ok = parseInt(value, 1, 3600000, v), config.queueDeadlineMs = int(v);
+        else if (flag == "--drain-grace-ms")
+            ok = parseInt(value, 0, 3600000, v), config.drainGraceMs = int(v);
         else if (flag == "--cors") {
             if (!parseCorsOrigins(value, config.corsOrigins)) return 2; // it says why
-        }
-        else
+        } else
             return std::fprintf(stderr, "serve: unknown option %s\n\n%s", flag.c_str(), serveUsage), 2;
         if (!ok) return std::fprintf(stderr, "serve: bad value \"%s\" for %s\n", value, flag.c_str()), 2;
     }
@@ -111,7 +165,17 @@ int serveCommand(int argc, char** argv) {
     pool.lpNumThreads = config.lpNumThreads > 0 ? config.lpNumThreads : std::max(1, cores / pool.workers);
     pool.queueLimit = config.queueLimit;
     pool.deadline = std::chrono::milliseconds(config.deadlineMs);
+    pool.queueDeadline = std::chrono::milliseconds(config.queueDeadlineMs);
     pool.executable = selfExecutable();
+    pool.maxSceneMemory = config.maxSceneMemory;
+
+    // Connections are capped below the file descriptor limit (HttpServer::connectionCap); raise the
+    // soft limit to what the hard one allows first.
+    rlimit files{};
+    if (getrlimit(RLIMIT_NOFILE, &files) == 0 && files.rlim_cur < files.rlim_max) {
+        files.rlim_cur = std::min<rlim_t>(files.rlim_max, 65536);
+        setrlimit(RLIMIT_NOFILE, &files);
+    }
 
     std::signal(SIGPIPE, SIG_IGN);
     boost::asio::io_context io(1);

@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
+#include <new>
 #include <string>
 #include <unistd.h>
 
@@ -15,15 +17,22 @@ using namespace trompe;
 
 int workerCommand(int argc, char** argv) {
     int fd = -1;
+    JobLimits limits;
     for (int i = 2; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--help")) {
-            std::puts("usage: trompe worker --fd N\nA render worker: started by `trompe serve`, talks frames over the Unix socket N.");
+            std::puts("usage: trompe worker --fd N [--max-scene-memory BYTES]\n"
+                      "A render worker: started by `trompe serve`, talks frames over the Unix socket N.");
             return 0;
         }
         if (!std::strcmp(argv[i], "--fd") && i + 1 < argc) fd = std::atoi(argv[++i]);
+        if (!std::strcmp(argv[i], "--max-scene-memory") && i + 1 < argc) limits.maxSceneMemory = std::strtoull(argv[++i], nullptr, 10);
     }
     if (fd < 0) return std::fprintf(stderr, "worker: --fd is required\n"), 2;
     std::signal(SIGPIPE, SIG_IGN);
+    // For the crash-loop tests: a worker that can never start (as without EGL).
+    const char* hooks = std::getenv("TROMPE_TEST_HOOKS");
+    const char* fails = std::getenv("TROMPE_TEST_WORKER_FAILS");
+    if (hooks && fails && std::string(hooks) == "1" && std::string(fails) == "1") return std::fprintf(stderr, "worker: failing to start (test hook)\n"), 1;
     GlRenderer renderer; // eglInitialize is the slow part (~140 ms): paid once per worker
     std::fprintf(stderr, "trompe worker %d: GL_RENDERER %s\n", int(getpid()), renderer.description().c_str());
     if (!worker::writeFrame(fd, worker::Kind::Ready, renderer.description())) return 1;
@@ -37,7 +46,21 @@ int workerCommand(int argc, char** argv) {
         }
         if (kind != worker::Kind::Render && kind != worker::Kind::Compare) return 1;
         bool render = kind == worker::Kind::Render;
-        JobResult job = render ? runJob(renderer, payload) : runCompare(renderer, payload);
+        JobResult job;
+        // Whatever a job throws costs that job, never the worker and its warm context.
+        try {
+            job = render ? runJob(renderer, payload, limits) : runCompare(renderer, payload, limits);
+        } catch (const std::bad_alloc&) {
+            job = JobResult{};
+            job.status = 503;
+            job.title = "The service cannot render this scene now";
+            job.problems.push_back({"", "the worker ran out of memory for this scene (its estimate was within --max-scene-memory); retry later"});
+        } catch (const std::exception& e) {
+            job = JobResult{};
+            job.status = 500;
+            job.title = "The render failed";
+            job.problems.push_back({"", std::string("the worker met an internal error: ") + e.what()});
+        }
         std::string sceneHash = job.status == 200 && render ? job.sceneHash : "";
         if (!worker::writeFrame(fd, worker::Kind::Result, worker::encodeResult(job, sceneHash))) return 1;
     }

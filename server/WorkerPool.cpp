@@ -5,6 +5,7 @@
 #include <boost/asio/read.hpp>
 #include <boost/asio/write.hpp>
 
+#include <algorithm>
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
@@ -39,8 +40,9 @@ struct WorkerPool::Worker {
     std::string outgoing;
 };
 
-WorkerPool::WorkerPool(asio::io_context& io, WorkerPoolConfig config) : io_(io), config_(std::move(config)) {
+WorkerPool::WorkerPool(asio::io_context& io, WorkerPoolConfig config) : io_(io), config_(std::move(config)), sweep_(io) {
     workers_.resize(size_t(std::max(1, config_.workers)));
+    failures_.assign(workers_.size(), 0);
     for (size_t i = 0; i < workers_.size(); ++i) spawn(i);
 }
 
@@ -54,13 +56,18 @@ void WorkerPool::spawn(size_t slot) {
     workers_[slot] = w;
     int fds[2];
     if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, fds) != 0) {
-        std::fprintf(stderr, "trompe: socketpair failed: %s\n", std::strerror(errno));
-        return;
+        std::fprintf(stderr, "trompe: cannot start worker: socketpair failed: %s\n", std::strerror(errno));
+        return spawnFailed(slot);
     }
     // The child's end goes to fd 3 by dup2, which clears close-on-exec there; keep the source
     // above 3 so that dup2 is never a no-op that would leave the flag set.
     int childFd = fcntl(fds[1], F_DUPFD_CLOEXEC, 10);
     ::close(fds[1]);
+    if (childFd < 0) {
+        std::fprintf(stderr, "trompe: cannot start worker: %s\n", std::strerror(errno));
+        ::close(fds[0]);
+        return spawnFailed(slot);
+    }
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_adddup2(&actions, childFd, 3);
@@ -71,8 +78,9 @@ void WorkerPool::spawn(size_t slot) {
     std::vector<char*> envp;
     for (auto& e : env) envp.push_back(e.data());
     envp.push_back(nullptr);
-    std::string exe = config_.executable, cmd = "worker", fdFlag = "--fd", fdValue = "3";
-    char* argv[] = {exe.data(), cmd.data(), fdFlag.data(), fdValue.data(), nullptr};
+    std::string exe = config_.executable, cmd = "worker", fdFlag = "--fd", fdValue = "3", budgetFlag = "--max-scene-memory",
+                budgetValue = std::to_string(config_.maxSceneMemory);
+    char* argv[] = {exe.data(), cmd.data(), fdFlag.data(), fdValue.data(), budgetFlag.data(), budgetValue.data(), nullptr};
     // A fresh exec, never a bare fork: the worker initialises EGL in a clean process.
     int rc = posix_spawn(&w->pid, exe.c_str(), &actions, nullptr, argv, envp.data());
     posix_spawn_file_actions_destroy(&actions);
@@ -81,7 +89,7 @@ void WorkerPool::spawn(size_t slot) {
         std::fprintf(stderr, "trompe: cannot start worker %s: %s\n", exe.c_str(), std::strerror(rc));
         ::close(fds[0]);
         w->pid = -1;
-        return;
+        return spawnFailed(slot);
     }
     ++counters_.started;
     // If a scene exhausts the machine's memory, the kernel is to stop a worker (the pool answers
@@ -102,7 +110,7 @@ namespace {
 std::string endOf(int status) {
     if (WIFEXITED(status)) return "the worker process exited (status " + std::to_string(WEXITSTATUS(status)) + ") during the render";
     int sig = WTERMSIG(status);
-    std::string name = sig == SIGKILL ? "SIGKILL, most likely the kernel's out-of-memory killer: the scene needs more memory than the machine has"
+    std::string name = sig == SIGKILL   ? "SIGKILL, most likely the kernel's out-of-memory killer: the scene needs more memory than the machine has"
                        : sig == SIGSEGV ? "SIGSEGV"
                        : sig == SIGABRT ? "SIGABRT"
                        : sig == SIGBUS  ? "SIGBUS"
@@ -153,6 +161,7 @@ void WorkerPool::ended(const std::shared_ptr<Worker>& w, int polls) {
 void WorkerPool::onFrame(const std::shared_ptr<Worker>& w, uint32_t kind, std::string payload) {
     if (worker::Kind(kind) == worker::Kind::Ready) {
         w->ready = true;
+        failures_[w->slot] = 0;
         w->renderer = payload;
         readHeader(w);
         dispatch();
@@ -182,19 +191,10 @@ void WorkerPool::fail(const std::shared_ptr<Worker>& w, int status, const std::s
     bool wasReady = w->ready;
     retire(w);
     if (!stopping_) {
-        if (wasReady) {
+        if (wasReady)
             spawn(w->slot);
-        } else {
-            // It died before its context was up (no EGL?): retry after a pause, not in a tight loop.
-            auto next = std::make_shared<Worker>(io_);
-            next->slot = w->slot;
-            next->retired = true;
-            workers_[w->slot] = next;
-            next->restartTimer.expires_after(std::chrono::seconds(1));
-            next->restartTimer.async_wait([this, slot = w->slot](boost::system::error_code ec) {
-                if (!ec && !stopping_) spawn(slot);
-            });
-        }
+        else
+            spawnFailed(w->slot); // it died before its context was up (no EGL? no memory?)
     }
     if (job) {
         JobOutcome outcome;
@@ -248,18 +248,95 @@ void WorkerPool::dispatch() {
     }
 }
 
-bool WorkerPool::submit(std::string scene, JobKind kind, Callback done) {
-    if (stopping_) return false;
-    if (queue_.size() >= config_.queueLimit) return false;
-    queue_.push_back({std::move(scene), kind, std::move(done)});
+void WorkerPool::spawnFailed(size_t slot) {
+    ++counters_.spawnFailures;
+    int failures = ++failures_[slot];
+    // 100 ms, 200 ms, ... 6.4 s, then every 6.4 s: a pool that cannot start (no EGL, no file
+    // descriptors, no memory) neither spins nor gives up.
+    auto delay = std::chrono::milliseconds(100) * (1 << std::min(failures - 1, 6));
+    auto next = std::make_shared<Worker>(io_);
+    next->slot = slot;
+    next->retired = true; // a placeholder until the timer fires
+    workers_[slot] = next;
+    next->restartTimer.expires_after(delay);
+    next->restartTimer.async_wait([this, slot](boost::system::error_code ec) {
+        if (!ec && !stopping_) spawn(slot);
+    });
+    if (unavailable()) failQueued("no render worker could be started (" + std::to_string(failures) + " failed starts in a row); retry shortly");
+}
+
+void WorkerPool::failQueued(const std::string& detail) {
+    std::deque<Job> failed;
+    failed.swap(queue_);
+    for (Job& job : failed) {
+        JobOutcome outcome;
+        outcome.result.status = 503;
+        outcome.result.title = "No render worker is available";
+        outcome.result.problems.push_back({"", detail});
+        job.done(std::move(outcome));
+    }
+}
+
+void WorkerPool::expireQueued() {
+    // By default a job may wait out two renders at their deadline (the one before it, then a
+    // replacement worker's start), and at least 30 s.
+    auto limit =
+        config_.queueDeadline.count() > 0 ? config_.queueDeadline : std::max<std::chrono::milliseconds>(2 * config_.deadline, std::chrono::seconds(30));
+    auto now = std::chrono::steady_clock::now();
+    std::vector<Job> expired;
+    while (!queue_.empty() && now - queue_.front().queuedAt > limit) {
+        expired.push_back(std::move(queue_.front()));
+        queue_.pop_front();
+    }
+    counters_.expired += expired.size();
+    for (Job& job : expired) {
+        JobOutcome outcome;
+        outcome.result.status = 503;
+        outcome.result.title = "No render worker took the job in time";
+        outcome.result.problems.push_back({"", "the render waited " + std::to_string(limit.count()) + " ms for a worker; retry shortly"});
+        job.done(std::move(outcome));
+    }
+    if (queue_.empty() || stopping_) {
+        sweeping_ = false;
+        return;
+    }
+    sweeping_ = true;
+    sweep_.expires_after(std::chrono::milliseconds(100));
+    sweep_.async_wait([this](boost::system::error_code ec) {
+        sweeping_ = false;
+        if (!ec) expireQueued();
+    });
+}
+
+WorkerPool::Submitted WorkerPool::submit(std::string scene, JobKind kind, Callback done) {
+    if (stopping_) return Submitted::QueueFull;
+    if (unavailable()) return Submitted::NoWorkers;
+    if (queue_.size() >= config_.queueLimit) return Submitted::QueueFull;
+    queue_.push_back({std::move(scene), kind, std::move(done), std::chrono::steady_clock::now()});
     dispatch();
-    return true;
+    if (!queue_.empty() && !sweeping_) expireQueued();
+    return Submitted::Queued;
 }
 
 bool WorkerPool::ready() const {
+    return readyWorkers() > 0;
+}
+
+size_t WorkerPool::readyWorkers() const {
+    size_t n = 0;
     for (auto& w : workers_)
-        if (w && w->ready && !w->retired && !w->ending) return true;
-    return false;
+        if (w && w->ready && !w->retired && !w->ending) ++n;
+    return n;
+}
+
+bool WorkerPool::unavailable() const {
+    for (auto& w : workers_)
+        if (w && !w->retired && (w->ready || w->pid > 0)) return false;
+    return true;
+}
+
+size_t WorkerPool::crashLooping() const {
+    return size_t(std::count_if(failures_.begin(), failures_.end(), [](int f) { return f >= 3; }));
 }
 
 size_t WorkerPool::inFlight() const {
@@ -272,6 +349,7 @@ size_t WorkerPool::inFlight() const {
 void WorkerPool::shutdown() {
     if (stopping_) return;
     stopping_ = true;
+    sweep_.cancel();
     std::deque<Job> pending;
     for (auto& w : workers_) {
         if (!w) continue;

@@ -22,7 +22,10 @@ struct WorkerPoolConfig {
     int lpNumThreads = 1;   // LP_NUM_THREADS of each worker
     size_t queueLimit = 64; // jobs waiting beyond those in flight
     std::chrono::milliseconds deadline{30000};
-    std::string executable; // the trompe binary, exec'd as `trompe worker --fd 3`
+    std::string executable;    // the trompe binary, exec'd as `trompe worker --fd 3`
+    size_t maxSceneMemory = 0; // each worker's budget per render (server/Admission.h); 0: none
+    // A job that no worker has taken after this long is answered 503 (0: twice the render deadline, at least 30 s).
+    std::chrono::milliseconds queueDeadline{0};
 };
 
 // What a job came to, as the HTTP layer needs it.
@@ -43,14 +46,23 @@ public:
     WorkerPool(const WorkerPool&) = delete;
     WorkerPool& operator=(const WorkerPool&) = delete;
 
-    // Queues a job; false when the queue is full (the caller answers 503). The callback runs on the loop.
-    [[nodiscard]] bool submit(std::string scene, JobKind kind, Callback done);
-    bool ready() const;      // some worker has its GL context up
-    size_t inFlight() const; // jobs queued or running
-    void shutdown();         // stop all workers; pending jobs get 503
+    enum class Submitted { Queued, QueueFull, NoWorkers };
+    // Queues a job, or says why not (the caller answers 503). The callback runs on the loop.
+    [[nodiscard]] Submitted submit(std::string scene, JobKind kind, Callback done);
+    bool ready() const; // some worker has its GL context up
+    size_t readyWorkers() const;
+    // No worker is up and none is starting: every slot is waiting out a back-off after failed starts.
+    bool unavailable() const;
+    size_t crashLooping() const; // slots whose last starts all failed (3 or more in a row)
+    size_t inFlight() const;     // jobs queued or running
+    size_t queued() const { return queue_.size(); }
+    bool queueFull() const { return queue_.size() >= config_.queueLimit; }
+    void shutdown(); // stop all workers; pending jobs get 503
 
     struct Counters {
         uint64_t started = 0, crashed = 0, timedOut = 0, completed = 0;
+        uint64_t spawnFailures = 0; // starts that failed: no socket, no exec, or died before ready
+        uint64_t expired = 0;       // jobs that waited past the queue deadline
     };
     const Counters& counters() const { return counters_; }
     const WorkerPoolConfig& config() const { return config_; }
@@ -60,10 +72,14 @@ private:
         std::string scene;
         JobKind kind;
         Callback done;
+        std::chrono::steady_clock::time_point queuedAt;
     };
     struct Worker;
 
     void spawn(size_t slot);
+    void spawnFailed(size_t slot); // schedule the next try, with back-off
+    void expireQueued();           // the queue deadline, and no queue when no worker can start
+    void failQueued(const std::string& detail);
     void readHeader(const std::shared_ptr<Worker>& w);
     void ended(const std::shared_ptr<Worker>& w, int polls = 0);
     void onFrame(const std::shared_ptr<Worker>& w, uint32_t kind, std::string payload);
@@ -75,6 +91,9 @@ private:
     WorkerPoolConfig config_;
     std::vector<std::shared_ptr<Worker>> workers_; // one slot per worker
     std::deque<Job> queue_;
+    std::vector<int> failures_; // per slot: starts failed in a row
+    boost::asio::steady_timer sweep_;
+    bool sweeping_ = false;
     Counters counters_;
     bool stopping_ = false;
 };

@@ -1,5 +1,7 @@
 #include "WorkerProtocol.h"
 
+#include "protocol/JsonText.h"
+
 #include <nlohmann/json.hpp>
 
 #include <cerrno>
@@ -72,7 +74,7 @@ std::string encodeResult(const JobResult& job, const std::string& sceneHash) {
         {"parse", job.parseMs}, {"upload", job.stages.uploadMs}, {"draw", job.stages.drawMs}, {"readback", job.stages.readbackMs}, {"encode", job.encodeMs}};
     j["scene_hash"] = sceneHash;
     if (!job.json.empty()) j["json"] = job.json;
-    return j.dump() + "\n" + job.png;
+    return jsonText(j) + "\n" + job.png;
 }
 
 bool decodeResult(const std::string& payload, JobResult& job, std::string& sceneHash) {

@@ -14,14 +14,16 @@ function(trompe_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
-trompe_test(protocol_tests protocol/SceneParserTest.cpp)
+trompe_test(protocol_tests protocol/SceneParserTest.cpp protocol/JsonTextTest.cpp)
 trompe_test(renderer_tests renderer/GeometryTest.cpp renderer/ReferenceTest.cpp renderer/OutlineTest.cpp renderer/MeshImportTest.cpp renderer/ImageMetricsTest.cpp)
 trompe_test(renderer_gl_tests renderer/RendererGLTest.cpp)
 trompe_test(stress_gl_tests renderer/StressGLTest.cpp)
 trompe_test(texture_gl_tests renderer/TextureGLTest.cpp)
-trompe_test(server_tests server/RouterTest.cpp server/WorkerProtocolTest.cpp)
+trompe_test(server_tests server/RouterTest.cpp server/WorkerProtocolTest.cpp server/AdmissionTest.cpp)
 trompe_test(integration_tests integration/ServerIntegrationTest.cpp)
 add_dependencies(integration_tests trompe)
+trompe_test(hostile_tests integration/HostileIntegrationTest.cpp)
+add_dependencies(hostile_tests trompe)
 
 # The JSON Schema and the parser must agree (python3-jsonschema, Draft 2020-12).
 add_test(NAME SchemaAgreementTest

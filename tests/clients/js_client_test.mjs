@@ -28,7 +28,7 @@ async function startServer(...flags) {
     if (Date.now() > deadline) throw new Error("trompe serve did not become ready");
     await new Promise((r) => setTimeout(r, 50));
   }
-  const stop = () => new Promise((resolve) => { child.once("exit", resolve); child.kill("SIGTERM"); });
+  const stop = () => new Promise((resolve) => { child.once("exit", resolve); child.kill("SIGINT"); });
   const inFlight = async () => Number((await (await fetch(url + "/metrics")).text()).match(/^trompe_jobs_in_flight (\S+)$/m)?.[1] ?? -1);
   return { url, stop, inFlight };
 }

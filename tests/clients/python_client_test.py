@@ -5,6 +5,7 @@ usage: python_client_test.py TROMPE_BINARY SOURCE_DIR
 
 import base64
 import json
+import signal
 import os
 import socket
 import struct
@@ -42,7 +43,7 @@ class Server:
         Client(self.url).wait_ready(30)
 
     def stop(self):
-        self.process.terminate()
+        self.process.send_signal(signal.SIGINT)  # no drain grace
         self.process.wait(30)
 
     def in_flight(self):

@@ -6,6 +6,7 @@
 #include "renderer/PngCodec.h"
 #include "server/Router.h"
 #include "support/SceneSupport.h"
+#include "support/ServerProcess.h"
 
 #include <boost/asio/connect.hpp>
 #include <boost/asio/ip/tcp.hpp>
@@ -31,138 +32,12 @@
 extern char** environ;
 
 using namespace trompe;
+using namespace trompe::test;
 namespace asio = boost::asio;
 namespace beast = boost::beast;
 using tcp = asio::ip::tcp;
 using Clock = std::chrono::steady_clock;
 
-namespace {
-
-std::string readFile(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
-unsigned short freePort() {
-    asio::io_context io;
-    tcp::acceptor a(io, tcp::endpoint(asio::ip::make_address("127.0.0.1"), 0));
-    return a.local_endpoint().port();
-}
-
-std::string smallScene(int size, const std::string& extra = "") {
-    return R"({"version": 1, "output": {"width": )" + std::to_string(size) + R"(, "height": )" + std::to_string(size) +
-           R"(}, "materials": {"m": {"diffuse": [0.2, 0.5, 0.8], "specular": [1, 1, 1]}},
-           "meshes": {"b": {"primitive": "sphere", "slices": 24, "stacks": 12}}, "objects": [{"mesh": "b", "material": "m"}])" +
-           extra + "}";
-}
-
-// A keep-alive HTTP client on one connection.
-class Client {
-public:
-    explicit Client(unsigned short port) : stream_(io_) { stream_.connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), port)); }
-
-    Response request(http::verb verb, const std::string& target, const std::string& body = "", std::map<std::string, std::string> headers = {}) {
-        Request req{verb, target, 11};
-        req.set(http::field::host, "127.0.0.1");
-        req.keep_alive(true);
-        if (verb == http::verb::post && !headers.count("Content-Type")) req.set(http::field::content_type, "application/json");
-        for (auto& [k, v] : headers) req.set(k, v);
-        req.body() = body;
-        req.prepare_payload();
-        http::write(stream_, req);
-        return read();
-    }
-
-    Response read() {
-        Response res;
-        http::response_parser<http::string_body> parser;
-        parser.body_limit(256u << 20);
-        http::read(stream_, buffer_, parser);
-        return parser.release();
-    }
-
-    beast::tcp_stream& stream() { return stream_; }
-
-private:
-    asio::io_context io_;
-    beast::tcp_stream stream_;
-    beast::flat_buffer buffer_;
-};
-
-Response post(unsigned short port, const std::string& body, std::map<std::string, std::string> headers = {}) {
-    Client c(port);
-    return c.request(http::verb::post, "/v1/render", body, std::move(headers));
-}
-
-nlohmann::json problemOf(const Response& r) {
-    EXPECT_EQ(r[http::field::content_type], "application/problem+json");
-    return nlohmann::json::parse(r.body());
-}
-
-// build/trompe serve as a child process, stopped (SIGTERM) when it goes out of scope.
-class Server {
-public:
-    explicit Server(std::vector<std::string> flags) : port_(freePort()) {
-        std::vector<std::string> args = {TROMPE_BINARY, "serve", "--port", std::to_string(port_)};
-        args.insert(args.end(), flags.begin(), flags.end());
-        std::vector<char*> argv;
-        for (auto& a : args) argv.push_back(a.data());
-        argv.push_back(nullptr);
-        std::vector<std::string> env = {"TROMPE_TEST_HOOKS=1"};
-        for (char** e = environ; *e; ++e) env.emplace_back(*e);
-        std::vector<char*> envp;
-        for (auto& e : env) envp.push_back(e.data());
-        envp.push_back(nullptr);
-        if (posix_spawn(&pid_, TROMPE_BINARY, nullptr, nullptr, argv.data(), envp.data()) != 0) throw std::runtime_error("cannot start trompe serve");
-        // Ready when /readyz says so: EGL initialisation takes a moment per worker.
-        auto deadline = Clock::now() + std::chrono::seconds(30);
-        while (Clock::now() < deadline) {
-            try {
-                Client c(port_);
-                if (c.request(http::verb::get, "/readyz").result_int() == 200) return;
-            } catch (const std::exception&) {
-            }
-            std::this_thread::sleep_for(std::chrono::milliseconds(50));
-        }
-        throw std::runtime_error("trompe serve did not become ready");
-    }
-    ~Server() {
-        if (pid_ > 0) {
-            ::kill(pid_, SIGTERM);
-            int status = 0;
-            waitpid(pid_, &status, 0);
-        }
-    }
-    unsigned short port() const { return port_; }
-    pid_t pid() const { return pid_; }
-    int stopAndWait() {
-        ::kill(pid_, SIGTERM);
-        int status = 0;
-        waitpid(pid_, &status, 0);
-        pid_ = -1;
-        return status;
-    }
-
-    // Waits until /metrics shows `n` jobs queued or running.
-    void waitForInFlight(int n) {
-        auto deadline = Clock::now() + std::chrono::seconds(10);
-        while (Clock::now() < deadline) {
-            Client c(port_);
-            std::string body = c.request(http::verb::get, "/metrics").body();
-            if (body.find("trompe_jobs_in_flight " + std::to_string(n) + "\n") != std::string::npos) return;
-            std::this_thread::sleep_for(std::chrono::milliseconds(10));
-        }
-        FAIL() << "never saw " << n << " jobs in flight";
-    }
-
-private:
-    unsigned short port_;
-    pid_t pid_ = -1;
-};
-
-} // namespace
 
 class ServerIntegrationTest : public ::testing::Test {
 protected:
@@ -385,7 +260,7 @@ TEST(ServerCorsIntegrationTest, ABadOriginListIsRefusedAtStart) {
 }
 
 TEST(ServerDrainIntegrationTest, SigtermFinishesInFlightRendersThenExits) {
-    Server s({"--workers", "1"});
+    Server s({"--workers", "1", "--drain-grace-ms", "200"});
     // Big enough (2048², 4× MSAA) to still be running when the signal arrives.
     std::string big =
         R"({"version": 1, "output": {"width": 2048, "height": 2048, "samples": 4}, "meshes": {"b": {"primitive": "sphere", "slices": 256, "stacks": 128}}, "objects": [{"mesh": "b"}]})";

@@ -1,0 +1,108 @@
+#include "Admission.h"
+
+#include "renderer/MeshImport.h"
+#include "renderer/TextureImage.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <set>
+
+namespace trompe {
+
+namespace {
+
+std::string meshPointer(const std::string& name) {
+    return "/meshes/" + escapePointerToken(name);
+}
+
+// The decoded size an image source declares in its header (PNG IHDR, JPEG SOF), without decoding.
+bool imageTexels(const ImageSource& image, double& texels) {
+    std::string bytes = image.bytes;
+    if (bytes.empty() && !decodeDataUri(image.dataUri, bytes)) return false;
+    int width = 0, height = 0;
+    bool png = false;
+    if (!declaredImageSize(bytes, width, height, png)) return false;
+    texels = double(width) * double(height);
+    return true;
+}
+
+} // namespace
+
+SceneCost estimateCost(const Scene& scene) {
+    SceneCost cost;
+    const Output& out = scene.output;
+    const double pixels = double(out.width) * double(out.height);
+    const bool eightBit = out.colorSpace == ColorSpace::Linear && out.background[3] == 1.0;
+    double frame = pixels * (CostModel::perPixelBase + out.samples * (eightBit ? CostModel::perSample8Bit : CostModel::perSampleHalfFloat));
+    bool toon = false;
+    for (const Object& o : scene.objects) toon = toon || (o.visible && scene.shadingOf(o) == ShadingMode::Toon);
+    if (toon) frame += pixels * CostModel::perPixelOutline;
+    cost.items.push_back({"/output", frame});
+
+    std::set<std::string> meshes, textures;
+    for (const Object& o : scene.objects) {
+        if (!o.visible) continue;
+        meshes.insert(o.mesh);
+        const Material& m = scene.materialOf(o);
+        if (m.texture) textures.insert(*m.texture);
+    }
+    for (const std::string& name : meshes) {
+        auto it = scene.meshes.find(name);
+        if (it == scene.meshes.end()) continue;
+        double bytes = double(triangleCountOf(it->second)) * CostModel::perTriangle;
+        if (auto* in = std::get_if<InlineMesh>(&it->second.source))
+            bytes += CostModel::perInlineVertexByte * double(in->positions.size() * sizeof(double) + in->indices.size() * sizeof(uint32_t) +
+                                                             (in->normals.size() + in->uvs.size() + in->colors.size()) * sizeof(float));
+        cost.items.push_back({meshPointer(name), bytes});
+    }
+    for (const std::string& name : textures) {
+        auto it = scene.textures.find(name);
+        if (it == scene.textures.end()) continue;
+        const Texture& t = it->second;
+        double texels = 0, perTexel = CostModel::perEncodedTexel;
+        if (auto* c = std::get_if<CheckerSource>(&t.source)) {
+            texels = double(c->width) * c->height;
+            perTexel = CostModel::perProceduralTexel;
+        } else if (auto* g = std::get_if<UvGridSource>(&t.source)) {
+            texels = double(g->width) * g->height;
+            perTexel = CostModel::perProceduralTexel;
+        } else if (auto* x = std::get_if<TexelSource>(&t.source)) {
+            texels = double(x->width) * x->height;
+        } else if (auto* image = std::get_if<ImageSource>(&t.source)) {
+            // An image that is not readable is refused when decoded, with its own problem.
+            if (!imageTexels(*image, texels)) texels = 0;
+        } else {
+            // An embedded source is resolved when its mesh file is read; the decoder's own limit
+            // (Limits::maxTextureBytes) bounds it.
+            texels = double(Limits::maxTextureBytes) / 4;
+        }
+        if (t.filter == Filter::Trilinear) perTexel *= CostModel::mipFactor;
+        cost.items.push_back({"/textures/" + escapePointerToken(name), texels * perTexel});
+    }
+    for (const CostItem& item : cost.items) cost.total += item.bytes;
+    std::stable_sort(cost.items.begin(), cost.items.end(), [](const CostItem& a, const CostItem& b) { return a.bytes > b.bytes; });
+    return cost;
+}
+
+std::string formatBytes(double bytes) {
+    char text[32];
+    if (bytes >= double(1u << 30))
+        std::snprintf(text, sizeof text, "%.2f GiB", bytes / double(1u << 30));
+    else if (bytes >= double(1u << 20))
+        std::snprintf(text, sizeof text, "%.0f MiB", bytes / double(1u << 20));
+    else
+        std::snprintf(text, sizeof text, "%.0f KiB", bytes / 1024);
+    return text;
+}
+
+std::optional<Problem> admit(const Scene& scene, size_t budgetBytes) {
+    SceneCost cost = estimateCost(scene);
+    if (cost.total <= double(budgetBytes)) return std::nullopt;
+    const CostItem& biggest = cost.items.front();
+    std::string what = biggest.pointer == "/output" ? "the framebuffers (width × height × samples)" : biggest.pointer.substr(1);
+    return Problem{biggest.pointer, "the scene needs about " + formatBytes(cost.total) + " of memory to render, more than this service's budget of " +
+                                        formatBytes(double(budgetBytes)) + " per render (--max-scene-memory); the biggest part is " + what + " at about " +
+                                        formatBytes(biggest.bytes)};
+}
+
+} // namespace trompe

@@ -1,0 +1,53 @@
+// Admission by cost: before a worker allocates anything for a scene, its peak memory is estimated
+// from what the scene asks for (framebuffers, triangles after tessellation, texels with their
+// mips, inline arrays) and checked against the worker's budget. Over budget is a 422 naming the
+// biggest contributor by pointer, never an out-of-memory kill or a 30 s timeout.
+#pragma once
+
+#include "protocol/SceneParser.h"
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace trompe {
+
+// Bytes of peak worker memory per unit, measured with /usr/bin/time -f %M on `trompe render` over
+// an empty scene's baseline (bench/admission-calibration.sh). Estimates, on the high side.
+struct CostModel {
+    static constexpr double perTriangle = 90;        // 4M- and 16M-triangle spheres: 86 B
+    static constexpr double perProceduralTexel = 24; // checker 4096², linear: 22 B
+    static constexpr double perEncodedTexel = 16;    // image and texels sources: RGBA8 + GL copy + decode
+    static constexpr double mipFactor = 1.2;         // trilinear: checker 4096² 25.7 B against 22 B
+    static constexpr double perPixelBase = 8;        // resolve, readback, PNG rows
+    static constexpr double perSample8Bit = 9;       // 8192×2048 at 1 and 4 samples: 12 and 39.5 B/pixel
+    static constexpr double perSampleHalfFloat = 13; // RGBA16F colour (sRGB or transparent output)
+    static constexpr double perPixelOutline = 24;    // toon's id pass: 4096² ×4 toon 63 B against 40 B
+    static constexpr double perInlineVertexByte = 2; // the Scene's arrays and the GPU copy
+};
+
+struct CostItem {
+    std::string pointer; // what the bytes are for
+    double bytes = 0;
+};
+
+struct SceneCost {
+    double total = 0;
+    std::vector<CostItem> items; // biggest first
+};
+
+// The estimate for the scene as parsed; mesh files count once they are imported (call again).
+SceneCost estimateCost(const Scene& scene);
+
+// nullopt when the scene fits `budgetBytes`; else the problem (the biggest contributor's pointer,
+// the estimate and the budget).
+std::optional<Problem> admit(const Scene& scene, size_t budgetBytes);
+
+// The title of a 422 for a scene over budget (its problem type is urn:trompe:problem:over-budget).
+inline constexpr const char* overBudgetTitle = "The scene is too costly to render here";
+
+// "768 MiB", "1.5 GiB", "12.3 MB"
+std::string formatBytes(double bytes);
+
+} // namespace trompe

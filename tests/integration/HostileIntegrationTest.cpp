@@ -1,0 +1,342 @@
+// What an attacker sends a real build/trompe serve, one regression test per way it used to end
+// the server, a worker, or the service (the hardening issue's list): invalid UTF-8 everywhere,
+// oversized trailers, smuggling shapes, slow clients, costly scenes, exhausted file descriptors,
+// workers that cannot start, and signals. Every test also checks that the next request is served.
+#include "renderer/MeshImport.h"
+#include "server/Router.h"
+#include "support/ServerProcess.h"
+
+#include <boost/beast/core/detail/base64.hpp>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <future>
+#include <sys/resource.h>
+
+using namespace trompe;
+using namespace trompe::test;
+
+namespace {
+
+std::string base64(std::string_view data) {
+    namespace b64 = boost::beast::detail::base64;
+    std::string out(b64::encoded_size(data.size()), '\0');
+    out.resize(b64::encode(out.data(), data.data(), data.size()));
+    return out;
+}
+
+std::string postBytes(const std::string& path, const std::string& body, const std::string& extraHeaders = "") {
+    return "POST " + path + " HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nConnection: close\r\nContent-Length: " + std::to_string(body.size()) +
+           "\r\n" + extraHeaders + "\r\n" + body;
+}
+
+// The body of a raw answer, parsed; also checks that it is valid JSON (and so valid UTF-8).
+nlohmann::json jsonBodyOf(const std::string& answer) {
+    size_t at = answer.find("\r\n\r\n");
+    if (at == std::string::npos) return nullptr;
+    return nlohmann::json::parse(answer.substr(at + 4), nullptr, false);
+}
+
+void expectServed(const Server& server) {
+    ASSERT_TRUE(alive(server.pid())) << "the server process ended";
+    Response r = post(server.port(), smallScene(8));
+    EXPECT_EQ(r.result_int(), 200) << "the next request is served: " << r.body();
+}
+
+class HostileIntegrationTest : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() {
+        server = std::make_unique<Server>(std::vector<std::string>{"--workers", "2", "--max-body", "4000000", "--max-scene-memory", "256MiB"});
+    }
+    static void TearDownTestSuite() { server.reset(); }
+    static std::unique_ptr<Server> server;
+};
+std::unique_ptr<Server> HostileIntegrationTest::server;
+
+} // namespace
+
+TEST_F(HostileIntegrationTest, InvalidUtf8InARequestPathIs404NotAnExit) {
+    std::string answer = exchange(server->port(), "GET /nope\xff HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+    EXPECT_EQ(statusOf(answer), 404) << answer;
+    auto body = jsonBodyOf(answer);
+    ASSERT_FALSE(body.is_discarded()) << "the problem is valid JSON: " << answer;
+    EXPECT_NE(body["detail"].get<std::string>().find("/nope\xEF\xBF\xBD"), std::string::npos) << "the byte is quoted as U+FFFD";
+    answer = exchange(server->port(), "DELETE /v1/render\xc3 HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+    EXPECT_EQ(statusOf(answer), 404);
+    expectServed(*server);
+}
+
+TEST_F(HostileIntegrationTest, InvalidUtf8InAJsonBodyIs400FromTheServerAndFromAWorker) {
+    // Small: parsed on the server's thread. Over 64 KiB: parsed by a worker, whose answer carries it.
+    std::string small = "{\"version\":1,\"extras\":\"\xff\",\"meshes\":{},\"objects\":[]}";
+    std::string large = "{\"version\":1,\"extras\":[\"" + std::string(70000, 'a') + "\",\"\xfe\"],\"meshes\":{},\"objects\":[]}";
+    double started = metric(server->port(), "trompe_workers_started_total");
+    for (const std::string* body : {&small, &large}) {
+        std::string answer = exchange(server->port(), postBytes("/v1/render", *body));
+        EXPECT_EQ(statusOf(answer), 400) << answer.substr(0, 300);
+        auto problem = jsonBodyOf(answer);
+        ASSERT_FALSE(problem.is_discarded());
+        EXPECT_EQ(problem["type"], "urn:trompe:problem:invalid-json");
+        EXPECT_TRUE(problem.contains("offset"));
+    }
+    EXPECT_EQ(metric(server->port(), "trompe_workers_started_total"), started) << "no worker ended over it";
+    expectServed(*server);
+}
+
+TEST_F(HostileIntegrationTest, InvalidUtf8InACompareBodyIs400) {
+    std::string body = "{\"expected\":\"data:image/png;base64,\xff\",\"actual\":\"x\"}";
+    std::string answer = exchange(server->port(), postBytes("/v1/compare", body));
+    EXPECT_EQ(statusOf(answer), 400) << answer;
+    EXPECT_FALSE(jsonBodyOf(answer).is_discarded());
+    expectServed(*server);
+}
+
+TEST_F(HostileIntegrationTest, AMeshFileProblemQuotingARawByteIs422AsTheCliSaysNotA500) {
+    std::string ply = "ply\nformat ascii 1.0\nelement vertex 3\np\xffroperty float x\nend_header\n";
+    std::string scene =
+        R"({"version":1,"meshes":{"m":{"format":"ply","data":"data:application/octet-stream;base64,)" + base64(ply) + R"("}},"objects":[{"mesh":"m"}]})";
+    double started = metric(server->port(), "trompe_workers_started_total");
+    Response r = post(server->port(), scene);
+    EXPECT_EQ(r.result_int(), 422) << r.body();
+    auto problem = nlohmann::json::parse(r.body(), nullptr, false);
+    ASSERT_FALSE(problem.is_discarded());
+    EXPECT_EQ(problem["pointer"], "/meshes/m/data");
+    EXPECT_EQ(metric(server->port(), "trompe_workers_started_total"), started) << "the worker that read it is still the same";
+    expectServed(*server);
+}
+
+TEST_F(HostileIntegrationTest, AChunkedTrailerOf64KiBIs431NotAnExit) {
+    std::string body = R"({"version":1,"meshes":{},"objects":[]})";
+    char size[16];
+    std::snprintf(size, sizeof size, "%zx", body.size());
+    std::string request = "POST /v1/render HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nTransfer-Encoding: chunked\r\nConnection: close\r\n\r\n" +
+                          std::string(size) + "\r\n" + body + "\r\n0\r\nX-Trailer: " + std::string(65536, 'a') + "\r\n\r\n";
+    EXPECT_EQ(statusOf(exchange(server->port(), request)), 431);
+    // Many small trailer fields adding up past the limit, too.
+    std::string many = "POST /v1/render HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nTransfer-Encoding: chunked\r\nConnection: close\r\n\r\n" +
+                       std::string(size) + "\r\n" + body + "\r\n0\r\n";
+    for (int i = 0; i < 4000; ++i) many += "X-T" + std::to_string(i) + ": " + std::string(30, 'b') + "\r\n";
+    many += "\r\n";
+    EXPECT_EQ(statusOf(exchange(server->port(), many)), 431);
+    expectServed(*server);
+}
+
+TEST_F(HostileIntegrationTest, SmugglingShapesAreRefused) {
+    std::string body = R"({"version":1,"meshes":{},"objects":[]})";
+    // Transfer-Encoding on HTTP/1.0.
+    std::string http10 =
+        "POST /v1/render HTTP/1.0\r\nHost: x\r\nContent-Type: application/json\r\nTransfer-Encoding: chunked\r\n\r\n26\r\n" + body + "\r\n0\r\n\r\n";
+    EXPECT_EQ(statusOf(exchange(server->port(), http10)), 400);
+    // Both Content-Length and Transfer-Encoding; two Content-Lengths that disagree.
+    std::string both =
+        "POST /v1/render HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: 5\r\nTransfer-Encoding: chunked\r\n\r\n26\r\n" + body +
+        "\r\n0\r\n\r\n";
+    EXPECT_EQ(statusOf(exchange(server->port(), both)), 400);
+    std::string twice = "POST /v1/render HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: 38\r\nContent-Length: 5\r\n\r\n" + body;
+    EXPECT_EQ(statusOf(exchange(server->port(), twice)), 400);
+    expectServed(*server);
+}
+
+TEST_F(HostileIntegrationTest, A413ReachesAClientStillSendingItsBody) {
+    // Content-Length over the limit, and the client goes on writing before it reads (as
+    // Python's http.client does): it must read the 413, not a connection reset.
+    asio::io_context io;
+    tcp::socket socket(io);
+    socket.connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), server->port()));
+    std::string header = "POST /v1/render HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: 20000000\r\n\r\n";
+    asio::write(socket, asio::buffer(header));
+    std::string chunk(1 << 20, ' ');
+    boost::system::error_code ec;
+    for (int i = 0; i < 20 && !ec; ++i) asio::write(socket, asio::buffer(chunk), ec);
+    EXPECT_FALSE(ec) << "the server kept reading while the client wrote: " << ec.message();
+    socket.shutdown(tcp::socket::shutdown_send, ec);
+    std::string answer;
+    char buffer[4096];
+    for (;;) {
+        size_t n = socket.read_some(asio::buffer(buffer), ec);
+        if (ec) break;
+        answer.append(buffer, n);
+    }
+    EXPECT_EQ(statusOf(answer), 413) << answer << " (" << ec.message() << ")";
+    expectServed(*server);
+}
+
+TEST(HostileTimeoutIntegrationTest, SlowHeadersAndBodiesGet408AndIdleConnectionsJustClose) {
+    Server s({"--workers", "1", "--header-timeout-ms", "300", "--read-timeout-ms", "300"});
+    std::string slowHeader = exchange(s.port(), "GET /healthz HTTP/1.1\r\nHost: x\r\n", std::chrono::seconds(5));
+    EXPECT_EQ(statusOf(slowHeader), 408) << slowHeader;
+    std::string slowBody = exchange(s.port(), "POST /v1/render HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: 100\r\n\r\n{\"ver",
+                                    std::chrono::seconds(5));
+    EXPECT_EQ(statusOf(slowBody), 408) << slowBody;
+    EXPECT_NE(slowBody.find("body did not arrive"), std::string::npos);
+    std::string idle = exchange(s.port(), "", std::chrono::seconds(5));
+    EXPECT_EQ(idle, "") << "a connection that sent nothing is closed without an answer";
+    expectServed(s);
+}
+
+TEST_F(HostileIntegrationTest, CheapRequestsForGiBsAreRefusedByCostBeforeAnyAllocation) {
+    // 16 checker textures of 4096² (2.4 KB of JSON; 3.2 GiB and a 504 after 30 s before).
+    nlohmann::json textures, materials, objects = nlohmann::json::array();
+    for (int i = 0; i < 16; ++i) {
+        std::string k = std::to_string(i);
+        textures["t" + k] = {{"source", {{"checker", {{"size", {4096, 4096}}}}}}};
+        materials["m" + k] = {{"texture", "t" + k}};
+        objects.push_back({{"mesh", "p"}, {"material", "m" + k}});
+    }
+    nlohmann::json scene = {
+        {"version", 1}, {"meshes", {{"p", {{"primitive", "plane"}}}}}, {"textures", textures}, {"materials", materials}, {"objects", objects}};
+    Response r = post(server->port(), scene.dump());
+    EXPECT_EQ(r.result_int(), 422) << r.body();
+    auto problem = nlohmann::json::parse(r.body());
+    EXPECT_EQ(problem["type"], "urn:trompe:problem:over-budget");
+    EXPECT_EQ(problem["pointer"], "/textures/t0") << "the biggest contributor (all tie; the first)";
+    EXPECT_NE(problem["detail"].get<std::string>().find("256 MiB"), std::string::npos) << "it says the budget: " << problem["detail"];
+
+    // A sphere at the triangle limit (2.2 GiB before).
+    std::string sphere = R"({"version":1,"meshes":{"s":{"primitive":"sphere","slices":4096,"stacks":2048}},"objects":[{"mesh":"s"}]})";
+    r = post(server->port(), sphere);
+    EXPECT_EQ(r.result_int(), 422);
+    EXPECT_EQ(nlohmann::json::parse(r.body())["pointer"], "/meshes/s");
+
+    // The largest framebuffer with 4× MSAA and toon's outline pass.
+    std::string frame =
+        R"({"version":1,"output":{"width":4096,"height":4096,"samples":4},"shading":"toon","meshes":{"s":{"primitive":"sphere"}},"objects":[{"mesh":"s"}]})";
+    r = post(server->port(), frame);
+    EXPECT_EQ(r.result_int(), 422);
+    EXPECT_EQ(nlohmann::json::parse(r.body())["pointer"], "/output");
+
+    // A document of 3.5 MB holding 1.75 million values in extras (23× its size as a DOM): a worker
+    // refuses it from one scan of its bytes. 256 MiB at 48 bytes a value is 5.6 million values.
+    std::string values = "[0";
+    values.reserve(12000000);
+    for (int i = 0; i < 5600000; ++i) values += ",0";
+    values += "]";
+    std::string body = R"({"version":1,"meshes":{},"objects":[],"extras":)" + values + "}";
+    ASSERT_GT(body.size(), size_t(64) << 10) << "over the server's pre-parse size: a worker's job";
+    Server big({"--workers", "1", "--max-body", "20000000", "--max-scene-memory", "256MiB"});
+    r = post(big.port(), body);
+    EXPECT_EQ(r.result_int(), 422) << r.body().substr(0, 400);
+    problem = nlohmann::json::parse(r.body());
+    EXPECT_EQ(problem["pointer"], "/extras");
+    EXPECT_EQ(problem["type"], "urn:trompe:problem:over-budget");
+    expectServed(big);
+    expectServed(*server);
+}
+
+TEST(HostileConnectionsIntegrationTest, ConnectionsPastTheCapGet503AndTheCapFrees) {
+    Server s({"--workers", "1", "--max-connections", "4"});
+    std::vector<std::unique_ptr<Client>> held;
+    for (int i = 0; i < 4; ++i) held.push_back(std::make_unique<Client>(s.port()));
+    for (auto& c : held) EXPECT_EQ(c->request(http::verb::get, "/healthz").result_int(), 200);
+    std::string refused = exchange(s.port(), "GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n", std::chrono::seconds(5));
+    EXPECT_EQ(statusOf(refused), 503) << refused;
+    EXPECT_NE(refused.find("Retry-After: 1"), std::string::npos);
+    held.pop_back();
+    std::this_thread::sleep_for(std::chrono::milliseconds(100)); // the server sees the close
+    EXPECT_EQ(held.front()->request(http::verb::get, "/metrics").result_int(), 200);
+    Client again(s.port());
+    EXPECT_EQ(again.request(http::verb::get, "/healthz").result_int(), 200) << "a freed slot is taken";
+    std::string metrics = again.request(http::verb::get, "/metrics").body();
+    EXPECT_NE(metrics.find("\ntrompe_connections_refused_total 1\n"), std::string::npos) << metrics;
+    EXPECT_NE(metrics.find("\ntrompe_connections_open 4\n"), std::string::npos);
+}
+
+TEST(HostileConnectionsIntegrationTest, ExhaustedFileDescriptorsNeitherSpinNorLoseTheWorkers) {
+    // 64 descriptors in all and a cap set above them: accept itself fails (EMFILE).
+    Server s({"--workers", "1", "--max-connections", "1000"}, ServerOptions{{}, 64});
+    Client keeper(s.port());
+    ASSERT_EQ(keeper.request(http::verb::get, "/readyz").result_int(), 200);
+    std::vector<std::unique_ptr<asio::io_context>> ios;
+    std::vector<std::unique_ptr<tcp::socket>> fillers;
+    for (int i = 0; i < 80; ++i) {
+        ios.push_back(std::make_unique<asio::io_context>());
+        fillers.push_back(std::make_unique<tcp::socket>(*ios.back()));
+        boost::system::error_code ec;
+        fillers.back()->connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), s.port()), ec);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    // The worker dies while no descriptor is free: its respawn fails, and must be retried.
+    std::string pids = readFile("/proc/" + std::to_string(s.pid()) + "/task/" + std::to_string(s.pid()) + "/children");
+    ASSERT_FALSE(pids.empty());
+    ::kill(std::stoi(pids), SIGKILL);
+    std::this_thread::sleep_for(std::chrono::milliseconds(700));
+    Response during = keeper.request(http::verb::post, "/v1/render", smallScene(8));
+    EXPECT_EQ(during.result_int(), 503) << "no worker can start: answered at once, not queued forever: " << during.body();
+    fillers.clear();
+    ios.clear();
+    // The listener resumes and the pool recovers by itself.
+    auto deadline = Clock::now() + std::chrono::seconds(20);
+    int ready = 0;
+    while (Clock::now() < deadline && ready != 200) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        try {
+            ready = Client(s.port()).request(http::verb::get, "/readyz").result_int();
+        } catch (const std::exception&) {
+        }
+    }
+    EXPECT_EQ(ready, 200) << "the pool recovered";
+    expectServed(s);
+    double backoffs = metric(s.port(), "trompe_accept_backoffs_total");
+    EXPECT_GE(backoffs, 1) << "accept failed and the listener paused";
+    EXPECT_LT(backoffs, 60) << "paused with back-off, not spun (a spinning loop counts thousands a second)";
+    EXPECT_GE(metric(s.port(), "trompe_worker_spawn_failures_total"), 1);
+}
+
+TEST(HostileWorkersIntegrationTest, ACrashLoopingPoolIsVisibleAndFailsRendersAtOnce) {
+    Server s({"--workers", "1"}, ServerOptions{{"TROMPE_TEST_WORKER_FAILS=1"}, 0, false});
+    auto deadline = Clock::now() + std::chrono::seconds(10);
+    while (Clock::now() < deadline && metric(s.port(), "trompe_workers_crash_looping") < 1) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    EXPECT_EQ(metric(s.port(), "trompe_workers_crash_looping"), 1);
+    Client c(s.port());
+    Response ready = c.request(http::verb::get, "/readyz");
+    EXPECT_EQ(ready.result_int(), 503);
+    auto status = nlohmann::json::parse(ready.body())["status"];
+    EXPECT_TRUE(status == "unavailable" || status == "starting") << status;
+    Response r = c.request(http::verb::post, "/v1/render", smallScene(8));
+    EXPECT_EQ(r.result_int(), 503) << r.body();
+    EXPECT_FALSE(r[http::field::retry_after].empty());
+    EXPECT_TRUE(alive(s.pid()));
+}
+
+TEST(HostileWorkersIntegrationTest, QueuedRendersGetADeadline) {
+    Server s({"--workers", "1", "--deadline-ms", "2500", "--queue-deadline-ms", "300"});
+    auto hung = std::async(std::launch::async, [&] { return post(s.port(), smallScene(8), {{"X-Trompe-Test", "hang"}}).result_int(); });
+    s.waitForInFlight(1);
+    Response queued = post(s.port(), smallScene(8));
+    EXPECT_EQ(queued.result_int(), 503) << queued.body();
+    EXPECT_NE(queued.body().find("waited 300 ms"), std::string::npos) << queued.body();
+    EXPECT_EQ(metric(s.port(), "trompe_jobs_expired_total"), 1);
+    EXPECT_EQ(hung.get(), 504) << "the running one keeps its own deadline";
+}
+
+TEST_F(HostileIntegrationTest, AnExceptionInAHandlerIsA500AndTheServiceGoesOn) {
+    double before = metric(server->port(), "trompe_internal_errors_total");
+    Response r = post(server->port(), smallScene(8), {{"X-Trompe-Test", "throw"}});
+    EXPECT_EQ(r.result_int(), 500);
+    EXPECT_EQ(nlohmann::json::parse(r.body())["type"], "urn:trompe:problem:internal-error");
+    EXPECT_EQ(metric(server->port(), "trompe_internal_errors_total"), before + 1);
+    expectServed(*server);
+}
+
+TEST(HostileSignalsIntegrationTest, SigtermAndSighupAnswerDrainingDuringTheGraceThenExitZero) {
+    for (int signal : {SIGTERM, SIGHUP}) {
+        Server s({"--workers", "1", "--drain-grace-ms", "1500"});
+        Client c(s.port());
+        ASSERT_EQ(c.request(http::verb::get, "/readyz").result_int(), 200);
+        ::kill(s.pid(), signal);
+        std::this_thread::sleep_for(std::chrono::milliseconds(200));
+        Client probe(s.port()); // still accepted during the grace
+        Response ready = probe.request(http::verb::get, "/readyz");
+        EXPECT_EQ(ready.result_int(), 503) << "signal " << signal;
+        EXPECT_EQ(nlohmann::json::parse(ready.body())["status"], "draining");
+        Client renderer(s.port());
+        Response render = renderer.request(http::verb::post, "/v1/render", smallScene(8));
+        EXPECT_EQ(render.result_int(), 503);
+        EXPECT_FALSE(render[http::field::retry_after].empty());
+        int status = 0;
+        waitpid(s.pid(), &status, 0);
+        EXPECT_TRUE(WIFEXITED(status)) << "signal " << signal;
+        EXPECT_EQ(WEXITSTATUS(status), 0);
+        s.forget();
+    }
+}

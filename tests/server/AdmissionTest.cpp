@@ -1,0 +1,83 @@
+// Admission by cost (server/Admission.h): each contributor's estimate from the cost model, and
+// the 422 that names the biggest by pointer and says the budget.
+#include "server/Admission.h"
+#include "protocol/SceneParser.h"
+#include "server/RenderJob.h"
+
+#include <gtest/gtest.h>
+
+using namespace trompe;
+
+namespace {
+
+Scene sceneOf(const std::string& text) {
+    ParseResult r = parseScene(text);
+    EXPECT_TRUE(r.ok()) << (r.problems.empty() ? "" : r.problems.front().detail);
+    return r.ok() ? *r.scene : Scene{};
+}
+
+double itemBytes(const SceneCost& cost, const std::string& pointer) {
+    for (const CostItem& item : cost.items)
+        if (item.pointer == pointer) return item.bytes;
+    return -1;
+}
+
+} // namespace
+
+TEST(AdmissionTest, EachContributorFollowsTheCostModel) {
+    Scene scene = sceneOf(R"({"version": 1, "output": {"width": 100, "height": 50, "samples": 4},
+        "meshes": {"s": {"primitive": "sphere", "slices": 10, "stacks": 5}, "h": {"primitive": "house"}, "unused": {"primitive": "torus"}},
+        "textures": {"c": {"source": {"checker": {"size": [64, 32]}}, "filter": "linear"},
+                     "g": {"source": {"uv_grid": {"size": [16, 16]}}},
+                     "x": {"source": {"texels": {"width": 2, "height": 1, "rgba8": [1,2,3,4,5,6,7,8]}}, "filter": "nearest"}},
+        "materials": {"mc": {"texture": "c"}, "mg": {"texture": "g"}, "mx": {"texture": "x"}},
+        "objects": [{"mesh": "s", "material": "mc"}, {"mesh": "h", "material": "mg"}, {"mesh": "s", "material": "mx"}]})");
+    SceneCost cost = estimateCost(scene);
+    EXPECT_DOUBLE_EQ(itemBytes(cost, "/output"), 5000 * (CostModel::perPixelBase + 4 * CostModel::perSample8Bit));
+    EXPECT_DOUBLE_EQ(itemBytes(cost, "/meshes/s"), (2 * 10 * 5 - 2 * 10) * CostModel::perTriangle) << "counted once for two objects";
+    EXPECT_DOUBLE_EQ(itemBytes(cost, "/meshes/h"), 16 * CostModel::perTriangle) << "the house's 16 triangles";
+    EXPECT_DOUBLE_EQ(itemBytes(cost, "/meshes/unused"), -1) << "no visible object uses it";
+    EXPECT_DOUBLE_EQ(itemBytes(cost, "/textures/c"), 64 * 32 * CostModel::perProceduralTexel);
+    EXPECT_DOUBLE_EQ(itemBytes(cost, "/textures/g"), 16 * 16 * CostModel::perProceduralTexel * CostModel::mipFactor) << "trilinear by default";
+    EXPECT_DOUBLE_EQ(itemBytes(cost, "/textures/x"), 2 * CostModel::perEncodedTexel);
+    double sum = 0;
+    for (const CostItem& item : cost.items) sum += item.bytes;
+    EXPECT_DOUBLE_EQ(cost.total, sum);
+    for (size_t i = 1; i < cost.items.size(); ++i) EXPECT_GE(cost.items[i - 1].bytes, cost.items[i].bytes) << "biggest first";
+}
+
+TEST(AdmissionTest, HalfFloatTargetsAndToonsOutlinePassCostMore) {
+    double linear = estimateCost(sceneOf(R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b"}]})")).items.front().bytes;
+    double srgb = itemBytes(
+        estimateCost(sceneOf(R"({"version": 1, "output": {"color_space": "srgb"}, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b"}]})")),
+        "/output");
+    double toon =
+        itemBytes(estimateCost(sceneOf(R"({"version": 1, "shading": "toon", "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b"}]})")), "/output");
+    const double pixels = 512 * 512;
+    EXPECT_DOUBLE_EQ(linear, pixels * (CostModel::perPixelBase + CostModel::perSample8Bit));
+    EXPECT_DOUBLE_EQ(srgb, pixels * (CostModel::perPixelBase + CostModel::perSampleHalfFloat));
+    EXPECT_DOUBLE_EQ(toon, linear + pixels * CostModel::perPixelOutline);
+}
+
+TEST(AdmissionTest, OverBudgetNamesTheBiggestContributorAndTheBudget) {
+    Scene scene = sceneOf(R"({"version": 1, "meshes": {"small": {"primitive": "cube"}, "big": {"primitive": "sphere", "slices": 1024, "stacks": 512}},
+        "objects": [{"mesh": "small"}, {"mesh": "big"}]})");
+    double total = estimateCost(scene).total;
+    EXPECT_FALSE(admit(scene, size_t(total) + 1)) << "within budget";
+    auto problem = admit(scene, size_t(total) - 1);
+    ASSERT_TRUE(problem);
+    EXPECT_EQ(problem->pointer, "/meshes/big");
+    EXPECT_NE(problem->detail.find("budget of " + formatBytes(double(size_t(total) - 1))), std::string::npos) << problem->detail;
+    auto job = admissionFailure(scene, JobLimits{size_t(total) - 1});
+    ASSERT_TRUE(job);
+    EXPECT_EQ(job->status, 422);
+    EXPECT_EQ(job->title, overBudgetTitle);
+    EXPECT_FALSE(admissionFailure(scene, JobLimits{0})) << "no budget, as `trompe render` by default";
+    EXPECT_EQ(admissionFailure(scene, JobLimits{1000}, "/expected")->problems.front().pointer, "/expected/meshes/big");
+}
+
+TEST(AdmissionTest, FormatsBytesForPeople) {
+    EXPECT_EQ(formatBytes(768.0 * 1048576), "768 MiB");
+    EXPECT_EQ(formatBytes(1.5 * 1073741824), "1.50 GiB");
+    EXPECT_EQ(formatBytes(2048), "2 KiB");
+}
