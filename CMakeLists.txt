@@ -14,6 +14,21 @@ if(CCACHE)
 endif()
 add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
 
+# ASan + UBSan over everything (bench/sanitize.sh runs the whole suite so).
+option(TROMPE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# Not vptr: its check of an object's memory needs a pipe, so with file descriptors exhausted (as the
+# hostile tests do on purpose) every fresh shared_ptr control block reports an "invalid vptr".
+if(TROMPE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=vptr -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+# libFuzzer harnesses in fuzz/ (clang): the libraries instrumented for coverage and sanitizers.
+option(TROMPE_FUZZ "Build the libFuzzer harnesses (target: fuzzers; needs clang)" OFF)
+if(TROMPE_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(glm REQUIRED)
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
@@ -33,3 +48,6 @@ add_subdirectory(server)
 add_subdirectory(clients)
 add_subdirectory(tests)
 add_subdirectory(bench)
+if(TROMPE_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -307,7 +307,8 @@ public:
             problems_.add(pointer_, place(pointer_) + " must be an object, not " + typeName(value));
             return;
         }
-        for (auto& [key, _] : value.items()) {
+        for (auto& member : value.items()) {
+            const std::string& key = member.key();
             if (key == "$schema" || key == "extras") continue;
             bool known = std::any_of(allowed.begin(), allowed.end(), [&](const char* k) { return key == k; });
             if (!known) {
@@ -1332,8 +1333,9 @@ ParseResult syntaxFailure(const JsonSyntaxError& syntax) {
     return result;
 }
 
-// The budget's problem, when the document holds more values than it allows.
-std::optional<Problem> overBudget(std::string_view body, const ParseBudget& budget) {
+} // namespace
+
+std::optional<Problem> overParseBudget(std::string_view body, const ParseBudget& budget) {
     if (budget.maxValues == SIZE_MAX) return std::nullopt;
     ValueCount count = countJsonValues(body);
     if (count.total <= budget.maxValues) return std::nullopt;
@@ -1344,10 +1346,8 @@ std::optional<Problem> overBudget(std::string_view body, const ParseBudget& budg
                                 std::to_string(bytesPerJsonValue) + " bytes a value)"};
 }
 
-} // namespace
-
 ParseResult parseScene(std::string_view body, const ParseBudget& budget) {
-    if (auto problem = overBudget(body, budget)) {
+    if (auto problem = overParseBudget(body, budget)) {
         ParseResult result;
         result.status = 422;
         result.overBudget = true;
@@ -1361,7 +1361,7 @@ ParseResult parseScene(std::string_view body, const ParseBudget& budget) {
 
 CompareParseResult parseCompareRequest(std::string_view body, const ParseBudget& budget) {
     CompareParseResult result;
-    if (auto problem = overBudget(body, budget)) {
+    if (auto problem = overParseBudget(body, budget)) {
         result.status = 422;
         result.overBudget = true;
         result.problems.push_back(std::move(*problem));

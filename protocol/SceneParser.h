@@ -36,6 +36,10 @@ struct ParseBudget {
 
 [[nodiscard]] ParseResult parseScene(std::string_view body, const ParseBudget& budget = {});
 
+// The budget's problem alone (one scan of the bytes, no parse): what parseScene and
+// parseCompareRequest check first, for a caller that must refuse a large body cheaply.
+[[nodiscard]] std::optional<Problem> overParseBudget(std::string_view body, const ParseBudget& budget);
+
 // POST /v1/compare: {"expected": <PNG data URI or scene>, "actual": <PNG data URI>, "metrics": [...],
 // "heatmap": false, "threshold": 8/255, "mask": false}. A scene's problems point under /expected.
 enum class CompareMetric { Rmse, Psnr, Ssim, MaxAbs, MeanAbs, TolerantMeanAbs, PixelsOver };

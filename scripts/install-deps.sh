@@ -7,6 +7,7 @@ packages=(
   libegl-dev libegl-mesa0 libgl1-mesa-dri libopengl-dev libgl-dev
   libgtest-dev googletest
   python3 python3-jsonschema curl nodejs
+  clang libclang-rt-14-dev
 )
 missing=()
 for p in "${packages[@]}"; do

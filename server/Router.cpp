@@ -277,6 +277,18 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
             if (hook != request.end() && hook->value() == "hang") render.kind = JobKind::TestHang;
         }
         // The worker parses again (and reads mesh files and textures, which only it may do).
+        // A large body is not parsed here (that is a worker's), but its values are counted: a
+        // document over the budget is refused at once (60 MB of "0," in ~70 ms of scanning)
+        // instead of being copied to a worker first.
+        if ((render.kind == JobKind::Render || render.kind == JobKind::Compare) && render.body.size() > services.config.preParseBytes) {
+            if (auto problem = overParseBudget(render.body, JobLimits{services.config.maxSceneMemory}.parseBudget())) {
+                JobResult refused;
+                refused.status = 422;
+                refused.title = overBudgetTitle;
+                refused.problems.push_back(std::move(*problem));
+                return renderResponse(render, JobOutcome{refused, "", ""}, services);
+            }
+        }
         if (render.kind == JobKind::Render && render.body.size() <= services.config.preParseBytes) {
             ParseResult parsed = parseScene(render.body);
             if (!parsed.ok()) return renderResponse(render, JobOutcome{failureOf(parsed), "", ""}, services);

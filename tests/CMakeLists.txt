@@ -23,6 +23,8 @@ trompe_test(server_tests server/RouterTest.cpp server/WorkerProtocolTest.cpp ser
 trompe_test(integration_tests integration/ServerIntegrationTest.cpp)
 add_dependencies(integration_tests trompe)
 trompe_test(hostile_tests integration/HostileIntegrationTest.cpp)
+trompe_test(fuzz_regression_tests fuzz/FuzzRegressionTest.cpp)
+target_include_directories(fuzz_regression_tests PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
 add_dependencies(hostile_tests trompe)
 
 # The JSON Schema and the parser must agree (python3-jsonschema, Draft 2020-12).

@@ -1,0 +1,6 @@
+// libFuzzer entry for fuzzCompareRequest (fuzz/Harnesses.h).
+#include "Harnesses.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+    return trompe::fuzz::fuzzCompareRequest(data, size);
+}

@@ -1,0 +1,56 @@
+#!/usr/bin/env python3
+"""Seed corpora for the fuzz harnesses, from the examples and the goldens: seeds.py OUT_DIR.
+
+Writes OUT_DIR/<harness>/<name> for every harness in fuzz/ (standard library only)."""
+import base64, json, os, re, struct, sys
+
+root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+out = sys.argv[1]
+
+
+def write(harness, name, data):
+    os.makedirs(os.path.join(out, harness), exist_ok=True)
+    with open(os.path.join(out, harness, name), "wb") as f:
+        f.write(data if isinstance(data, bytes) else data.encode())
+
+
+examples = sorted(f for f in os.listdir(os.path.join(root, "examples")) if f.endswith(".json"))
+goldens = sorted(f for f in os.listdir(os.path.join(root, "tests", "goldens")) if f.endswith(".png"))
+small_png = min((open(os.path.join(root, "tests", "goldens", g), "rb").read() for g in goldens), key=len)
+for name in examples:
+    text = open(os.path.join(root, "examples", name), "rb").read()
+    write("fuzz_scene_parser", name, text)
+    body = text
+    write("fuzz_http", name + ".post", b"POST /v1/render HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nAccept: application/json\r\n"
+          b"Content-Length: " + str(len(body)).encode() + b"\r\n\r\n" + body)
+    scene = json.loads(text)
+    compare = {"expected": scene, "actual": "data:image/png;base64," + base64.b64encode(small_png).decode(), "metrics": ["psnr", "ssim"], "mask": True}
+    write("fuzz_compare_request", name, json.dumps(compare))
+    # Embedded mesh files and images, for the importers and decoders.
+    for key, mesh in scene.get("meshes", {}).items():
+        if "format" in mesh:
+            data = mesh["data"]
+            raw = base64.b64decode(data.split(",", 1)[1]) if data.startswith("data:") else data.encode()
+            tag = {"obj": 0, "gltf": 1, "ply": 2, "stl": 3}[mesh["format"]]
+            write("fuzz_mesh_import", name + "." + key, bytes([tag]) + raw)
+    for m in re.finditer(rb"data:image/(png|jpeg);base64,([A-Za-z0-9+/=]+)", text):
+        write("fuzz_image_decode", name + "." + str(m.start()), base64.b64decode(m.group(2)))
+write("fuzz_compare_request", "pngs", json.dumps({"expected": "data:image/png;base64," + base64.b64encode(small_png).decode(),
+                                                  "actual": "data:image/png;base64," + base64.b64encode(small_png).decode(), "heatmap": True}))
+write("fuzz_image_decode", "golden.png", small_png)
+for path in ["/healthz", "/readyz", "/metrics", "/v1/schema", "/v1/examples", "/v1/examples/house", "/nope"]:
+    write("fuzz_http", "get" + path.replace("/", "_"), "GET " + path + " HTTP/1.1\r\nHost: x\r\nOrigin: https://a.example\r\n\r\n")
+write("fuzz_http", "pipelined", "GET /healthz HTTP/1.1\r\nHost: x\r\n\r\nHEAD /readyz HTTP/1.1\r\nHost: x\r\n\r\nOPTIONS /v1/render HTTP/1.1\r\nHost: x\r\n"
+      "Origin: https://a.example\r\nAccess-Control-Request-Method: POST\r\n\r\nDELETE /v1/render HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n")
+write("fuzz_http", "chunked", "POST /v1/render HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nTransfer-Encoding: chunked\r\n\r\n"
+      "4\r\n{\"ve\r\n10;ext=1\r\nrsion\":1,\"meshe\r\n0\r\nX-Trailer: a\r\n\r\n")
+write("fuzz_http", "expect", "POST /v1/compare HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nExpect: 100-continue\r\nContent-Length: 2\r\n\r\n{}")
+# Small mesh files of every format.
+write("fuzz_mesh_import", "tri.obj", b"\x00v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 3/1/1\n")
+write("fuzz_mesh_import", "tri.ply", b"\x02ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      b"element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
+write("fuzz_mesh_import", "tri-binary.ply", b"\x02ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      b"property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n" + struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0) +
+      struct.pack("<B3i", 3, 0, 1, 2))
+write("fuzz_mesh_import", "tri.stl", b"\x03solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n")
+write("fuzz_mesh_import", "tri-binary.stl", b"\x03" + b"\0" * 80 + struct.pack("<I", 1) + struct.pack("<12fH", 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0))
