@@ -34,8 +34,10 @@ const char* serveUsage = "usage: trompe serve [--host H] [--port N] [--workers N
                          "  --max-body BYTES  request body limit; beyond, 413 (default 67108864)\n"
                          "  --max-scene-memory BYTES\n"
                          "                    each render's estimated peak memory (framebuffers, triangles, texels, the\n"
-                         "                    JSON document); beyond, 422 naming the biggest part (default 768MiB: two\n"
-                         "                    workers fit a 2 GiB container); K, M, G, KiB, MiB, GiB suffixes\n"
+                         "                    JSON document); beyond, 422 naming the biggest part (default: 2/3 of\n"
+                         "                    (memory - 512 MiB) / workers, 128 MiB..2 GiB, the memory being the\n"
+                         "                    cgroup's limit where it has one: 512 MiB for 2 workers in 2 GiB);\n"
+                         "                    K, M, G, KiB, MiB, GiB suffixes\n"
                          "  --max-connections N\n"
                          "                    open connections; beyond, 503 and close (default: the file descriptor\n"
                          "                    limit less a reserve for workers, at most 4096)\n"
@@ -103,6 +105,34 @@ bool parseCorsOrigins(const char* text, std::vector<std::string>& out) {
     return true;
 }
 
+// The memory this process may use: the machine's, or less where its cgroup (v2 memory.max, v1
+// memory.limit_in_bytes) says so.
+size_t memoryLimitBytes(std::string& source) {
+    size_t limit = size_t(sysconf(_SC_PHYS_PAGES)) * size_t(sysconf(_SC_PAGESIZE));
+    source = "the machine's memory";
+    std::FILE* groups = std::fopen("/proc/self/cgroup", "r");
+    if (!groups) return limit;
+    char line[4096];
+    while (std::fgets(line, sizeof line, groups)) {
+        std::string entry(line);
+        if (!entry.empty() && entry.back() == '\n') entry.pop_back();
+        std::string path;
+        if (entry.rfind("0::", 0) == 0)
+            path = "/sys/fs/cgroup" + entry.substr(3) + "/memory.max";
+        else if (size_t at = entry.find(":memory:"); at != std::string::npos)
+            path = "/sys/fs/cgroup/memory" + entry.substr(at + 8) + "/memory.limit_in_bytes";
+        else
+            continue;
+        if (std::FILE* f = std::fopen(path.c_str(), "r")) {
+            unsigned long long value = 0;
+            if (std::fscanf(f, "%llu", &value) == 1 && value > 0 && value < limit) limit = size_t(value), source = "its cgroup's limit";
+            std::fclose(f);
+        }
+    }
+    std::fclose(groups);
+    return limit;
+}
+
 std::string selfExecutable() {
     char path[PATH_MAX];
     ssize_t n = readlink("/proc/self/exe", path, sizeof path - 1);
@@ -115,6 +145,7 @@ std::string selfExecutable() {
 
 int serveCommand(int argc, char** argv) {
     ServerConfig config;
+    bool budgetGiven = false;
     for (int i = 2; i < argc; ++i) {
         std::string flag = argv[i];
         if (flag == "--help" || flag == "-h") return std::fputs(serveUsage, stdout), 0;
@@ -137,7 +168,7 @@ int serveCommand(int argc, char** argv) {
         else if (flag == "--max-body")
             ok = parseInt(value, 1, LONG_MAX, v), config.maxBodyBytes = size_t(v);
         else if (flag == "--max-scene-memory")
-            ok = parseBytes(value, config.maxSceneMemory) && config.maxSceneMemory >= (size_t(16) << 20);
+            ok = parseBytes(value, config.maxSceneMemory) && config.maxSceneMemory >= (size_t(16) << 20), budgetGiven = true;
         else if (flag == "--max-connections")
             ok = parseInt(value, 1, 1000000, v), config.maxConnections = size_t(v);
         else if (flag == "--header-timeout-ms")
@@ -167,6 +198,19 @@ int serveCommand(int argc, char** argv) {
     pool.deadline = std::chrono::milliseconds(config.deadlineMs);
     pool.queueDeadline = std::chrono::milliseconds(config.queueDeadlineMs);
     pool.executable = selfExecutable();
+    // The default budget per render: two thirds of what each worker may have once 512 MiB are set
+    // aside (the server, the workers' idle ~210 MB, a respawn), 128 MiB..2 GiB. Two workers in a
+    // 2 GiB container get 512 MiB; bench/container-memory.sh showed 640 MiB OOM-killing a worker
+    // there, 512 MiB peaking at 1525 MiB.
+    if (!budgetGiven) {
+        std::string source;
+        size_t limit = memoryLimitBytes(source);
+        size_t reserve = size_t(512) << 20;
+        size_t perWorker = limit > reserve ? (limit - reserve) / size_t(pool.workers) : 0;
+        config.maxSceneMemory = std::clamp(perWorker / 3 * 2, size_t(128) << 20, size_t(2) << 30) >> 20 << 20;
+        std::fprintf(stderr, "trompe: %zu MiB per render (--max-scene-memory) from %s, %zu MiB, and %d workers\n", config.maxSceneMemory >> 20,
+                     source.c_str(), limit >> 20, pool.workers);
+    }
     pool.maxSceneMemory = config.maxSceneMemory;
 
     // Connections are capped below the file descriptor limit (HttpServer::connectionCap); raise the

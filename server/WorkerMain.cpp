@@ -11,9 +11,24 @@
 #include <exception>
 #include <new>
 #include <string>
+#include <malloc.h>
 #include <unistd.h>
 
 using namespace trompe;
+
+namespace {
+
+// The process's resident set, from /proc/self/statm.
+size_t residentBytes() {
+    FILE* statm = std::fopen("/proc/self/statm", "r");
+    if (!statm) return 0;
+    unsigned long pages = 0, resident = 0;
+    int n = std::fscanf(statm, "%lu %lu", &pages, &resident);
+    std::fclose(statm);
+    return n == 2 ? size_t(resident) * size_t(sysconf(_SC_PAGESIZE)) : 0;
+}
+
+} // namespace
 
 int workerCommand(int argc, char** argv) {
     int fd = -1;
@@ -36,6 +51,7 @@ int workerCommand(int argc, char** argv) {
     GlRenderer renderer; // eglInitialize is the slow part (~140 ms): paid once per worker
     std::fprintf(stderr, "trompe worker %d: GL_RENDERER %s\n", int(getpid()), renderer.description().c_str());
     if (!worker::writeFrame(fd, worker::Kind::Ready, renderer.description())) return 1;
+    const size_t idleBytes = residentBytes();
     worker::Kind kind{};
     std::string payload;
     const uint64_t maxPayload = uint64_t(1) << 32;
@@ -62,6 +78,11 @@ int workerCommand(int argc, char** argv) {
             job.problems.push_back({"", std::string("the worker met an internal error: ") + e.what()});
         }
         std::string sceneHash = job.status == 200 && render ? job.sceneHash : "";
+        // A big render's memory goes back to the system, not to malloc's free lists: an idle
+        // worker that kept it would leave the next big render less than its budget
+        // (bench/container-memory.sh: the third 8192×2048 4× MSAA render in a 2 GiB cgroup was
+        // OOM-killed before this).
+        if (residentBytes() > idleBytes + (size_t(64) << 20)) malloc_trim(0);
         if (!worker::writeFrame(fd, worker::Kind::Result, worker::encodeResult(job, sceneHash))) return 1;
     }
     return 0; // the server closed the socket
