@@ -14,8 +14,8 @@ a worker that died by itself (SIGSEGV, SIGABRT...), or a server that ended.
 
 --kill-every 2 kills workers while others start: the mode that looks for the SIGSEGV of the
 hardening issue (a worker dying by itself shows as a 500 naming its signal). --cores DIR runs the
-server in DIR with core dumps on (kernel.core_pattern "core" writes them there) and prints the
-stack of each core with gdb.
+server in DIR with core dumps on (kernel.core_pattern "core" writes them there) and --crash-dir
+DIR (a crashed worker's last 8 job bodies), and prints the stack of each core with gdb.
 Standard library only."""
 
 import argparse
@@ -86,7 +86,8 @@ class Soak:
             os.makedirs(self.args.cores, exist_ok=True)
             cwd = self.args.cores
             preexec = lambda: resource.setrlimit(resource.RLIMIT_CORE, (resource.RLIM_INFINITY, resource.RLIM_INFINITY))
-        self.server = subprocess.Popen([os.path.abspath(self.args.binary), "serve", "--port", str(self.port), "--workers", str(self.args.workers)],
+        crash = ["--crash-dir", os.path.abspath(self.args.cores)] if self.args.cores else []
+        self.server = subprocess.Popen([os.path.abspath(self.args.binary), "serve", "--port", str(self.port), "--workers", str(self.args.workers), *crash],
                                        stderr=self.log, stdout=self.log, env=env, cwd=cwd, preexec_fn=preexec)
         deadline = time.time() + 60
         while time.time() < deadline:

@@ -37,6 +37,7 @@ struct ServerConfig {
     // SIGTERM/SIGHUP: /readyz says "draining" at once and renders get 503, while the listener
     // stays open this long for probes and balancers; then in-flight work finishes and it exits 0.
     int drainGraceMs = 5000;
+    std::string crashDir; // --crash-dir: a crashed worker's last jobs (WorkerPoolConfig::crashDir)
     size_t maxSceneMemory = size_t(512) << 20; // per render (server/Admission.h); `trompe serve` derives it from the memory limit
     // Bodies up to this size are parsed on the server before they queue, so an invalid scene is
     // answered at once (not after a busy worker, nor 503 on a full queue); ≤ 2 ms at 64 KiB. Larger

@@ -23,7 +23,7 @@ namespace {
 const char* serveUsage = "usage: trompe serve [--host H] [--port N] [--workers N] [--lp-threads N] [--deadline-ms N]\n"
                          "                    [--queue N] [--max-body BYTES] [--max-scene-memory BYTES] [--max-connections N]\n"
                          "                    [--header-timeout-ms N] [--read-timeout-ms N] [--queue-deadline-ms N]\n"
-                         "                    [--drain-grace-ms N] [--cors ORIGINS]\n"
+                         "                    [--drain-grace-ms N] [--crash-dir DIR] [--cors ORIGINS]\n"
                          "\n"
                          "  --host H          address to listen on (default 127.0.0.1)\n"
                          "  --port N          port (default 8080)\n"
@@ -52,6 +52,8 @@ const char* serveUsage = "usage: trompe serve [--host H] [--port N] [--workers N
                          "                    on SIGTERM/SIGHUP, /readyz is 503 \"draining\" and the listener stays open this\n"
                          "                    long before in-flight work finishes and the server exits 0 (default 5000;\n"
                          "                    SIGINT, or a second signal, skips it)\n"
+                         "  --crash-dir DIR   a worker that dies by itself (SIGSEGV, SIGABRT...) leaves the bodies of its\n"
+                         "                    last 8 jobs there, for reproducing the crash (default: off)\n"
                          "  --cors ORIGINS    let browser pages from these origins call the API: comma-separated,\n"
                          "                    e.g. https://grader.example.edu, or * for any (default: none)\n"
                          "\n"
@@ -177,6 +179,8 @@ int serveCommand(int argc, char** argv) {
             ok = parseInt(value, 1, 3600000, v), config.readTimeoutMs = int(v);
         else if (flag == "--queue-deadline-ms")
             ok = parseInt(value, 1, 3600000, v), config.queueDeadlineMs = int(v);
+        else if (flag == "--crash-dir")
+            config.crashDir = value;
         else if (flag == "--drain-grace-ms")
             ok = parseInt(value, 0, 3600000, v), config.drainGraceMs = int(v);
         else if (flag == "--cors") {
@@ -208,10 +212,11 @@ int serveCommand(int argc, char** argv) {
         size_t reserve = size_t(512) << 20;
         size_t perWorker = limit > reserve ? (limit - reserve) / size_t(pool.workers) : 0;
         config.maxSceneMemory = std::clamp(perWorker / 3 * 2, size_t(128) << 20, size_t(2) << 30) >> 20 << 20;
-        std::fprintf(stderr, "trompe: %zu MiB per render (--max-scene-memory) from %s, %zu MiB, and %d workers\n", config.maxSceneMemory >> 20,
-                     source.c_str(), limit >> 20, pool.workers);
+        std::fprintf(stderr, "trompe: %zu MiB per render (--max-scene-memory) from %s, %zu MiB, and %d workers\n", config.maxSceneMemory >> 20, source.c_str(),
+                     limit >> 20, pool.workers);
     }
     pool.maxSceneMemory = config.maxSceneMemory;
+    pool.crashDir = config.crashDir;
 
     // Connections are capped below the file descriptor limit (HttpServer::connectionCap); raise the
     // soft limit to what the hard one allows first.

@@ -9,9 +9,9 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <malloc.h>
 #include <new>
 #include <string>
-#include <malloc.h>
 #include <unistd.h>
 
 using namespace trompe;

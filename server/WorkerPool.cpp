@@ -35,6 +35,7 @@ struct WorkerPool::Worker {
     bool ending = false; // its socket closed; being reaped
     std::string renderer;
     std::optional<Job> job;
+    std::deque<std::string> recent; // the last jobs' bodies, with --crash-dir
     uint8_t header[worker::headerSize];
     std::string payload;
     std::string outgoing;
@@ -154,8 +155,23 @@ void WorkerPool::ended(const std::shared_ptr<Worker>& w, int polls) {
     if (done == w->pid && done > 0) {
         w->pid = -1; // reaped
         why = endOf(status);
+        // SIGKILL comes from outside (the OOM killer, an operator); anything else is the worker's own.
+        if (WIFSIGNALED(status) && WTERMSIG(status) != SIGKILL && !config_.crashDir.empty()) keepForensics(*w, done, WTERMSIG(status));
     }
     fail(w, 500, "The render worker crashed", why + "; it has been replaced");
+}
+
+// The crashed worker's last jobs as files: DIR/<pid>-<signal>-<k>.json, k = 0 the oldest.
+void WorkerPool::keepForensics(const Worker& w, int pid, int signal) {
+    std::string prefix = config_.crashDir + "/" + std::to_string(pid) + "-" + (signal == SIGSEGV ? std::string("SIGSEGV") : std::to_string(signal));
+    for (size_t k = 0; k < w.recent.size(); ++k) {
+        std::string path = prefix + "-" + std::to_string(k) + ".json";
+        if (FILE* f = std::fopen(path.c_str(), "wb")) {
+            std::fwrite(w.recent[k].data(), 1, w.recent[k].size(), f);
+            std::fclose(f);
+        }
+    }
+    std::fprintf(stderr, "trompe: worker %d died by signal %d; its last %zu job(s) are in %s-*.json\n", pid, signal, w.recent.size(), prefix.c_str());
 }
 
 void WorkerPool::onFrame(const std::shared_ptr<Worker>& w, uint32_t kind, std::string payload) {
@@ -232,6 +248,10 @@ void WorkerPool::dispatch() {
                             : w->job->kind == JobKind::Compare  ? worker::Kind::Compare
                                                                 : worker::Kind::Render;
         w->outgoing = worker::encodeHeader(kind, w->job->scene.size()) + w->job->scene;
+        if (!config_.crashDir.empty() && w->job->scene.size() <= (size_t(1) << 20)) {
+            w->recent.push_back(w->job->scene);
+            if (w->recent.size() > 8) w->recent.pop_front();
+        }
         w->job->scene.clear();
         w->job->scene.shrink_to_fit();
         asio::async_write(w->socket, asio::buffer(w->outgoing), [this, w](boost::system::error_code ec, size_t) {

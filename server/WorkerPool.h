@@ -24,6 +24,9 @@ struct WorkerPoolConfig {
     std::chrono::milliseconds deadline{30000};
     std::string executable;    // the trompe binary, exec'd as `trompe worker --fd 3`
     size_t maxSceneMemory = 0; // each worker's budget per render (server/Admission.h); 0: none
+    // Where a worker that dies by itself (a signal the pool did not send) leaves the bodies of its
+    // last jobs (at most 8, each up to 1 MiB), newest last, for reproducing the crash; empty: off.
+    std::string crashDir;
     // A job that no worker has taken after this long is answered 503 (0: twice the render deadline, at least 30 s).
     std::chrono::milliseconds queueDeadline{0};
 };
@@ -80,6 +83,7 @@ private:
     void spawnFailed(size_t slot); // schedule the next try, with back-off
     void expireQueued();           // the queue deadline, and no queue when no worker can start
     void failQueued(const std::string& detail);
+    void keepForensics(const Worker& w, int pid, int signal);
     void readHeader(const std::shared_ptr<Worker>& w);
     void ended(const std::shared_ptr<Worker>& w, int polls = 0);
     void onFrame(const std::shared_ptr<Worker>& w, uint32_t kind, std::string payload);

@@ -10,6 +10,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <filesystem>
 #include <future>
 #include <sys/resource.h>
 
@@ -307,6 +309,56 @@ TEST(HostileWorkersIntegrationTest, QueuedRendersGetADeadline) {
     EXPECT_NE(queued.body().find("waited 300 ms"), std::string::npos) << queued.body();
     EXPECT_EQ(metric(s.port(), "trompe_jobs_expired_total"), 1);
     EXPECT_EQ(hung.get(), 504) << "the running one keeps its own deadline";
+}
+
+TEST(HostileFloodIntegrationTest, AFloodIsAnsweredOrShedNeverDropped) {
+    // 24 clients × 15 renders against one worker and a queue of 4: every request gets its image
+    // or a 503 with Retry-After, every image is the same bytes, and the service is ready after.
+    Server s({"--workers", "1", "--queue", "4"});
+    std::string scene = smallScene(32);
+    std::string reference = post(s.port(), scene).body();
+    std::vector<std::future<std::pair<int, int>>> clients;
+    for (int c = 0; c < 24; ++c)
+        clients.push_back(std::async(std::launch::async, [&] {
+            int served = 0, shed = 0;
+            auto client = std::make_unique<Client>(s.port());
+            for (int i = 0; i < 15; ++i) {
+                Response r = client->request(http::verb::post, "/v1/render", scene);
+                if (r.result_int() == 200 && r.body() == reference) ++served;
+                if (r.result_int() == 503 && r[http::field::retry_after] == "1") ++shed;
+                if (!r.keep_alive()) client = std::make_unique<Client>(s.port());
+            }
+            return std::pair{served, shed};
+        }));
+    int served = 0, shed = 0;
+    for (auto& c : clients) {
+        auto [a, b] = c.get();
+        served += a, shed += b;
+    }
+    EXPECT_EQ(served + shed, 24 * 15) << served << " served, " << shed << " shed";
+    EXPECT_GT(served, 0);
+    EXPECT_GT(shed, 0) << "a queue of 4 cannot hold 24 clients: some were shed";
+    Client c(s.port());
+    EXPECT_EQ(c.request(http::verb::get, "/readyz").result_int(), 200);
+}
+
+TEST(HostileWorkersIntegrationTest, ACrashedWorkerLeavesItsLastJobsForReproducingIt) {
+    std::string dir = ::testing::TempDir() + "trompe-crash-" + std::to_string(getpid());
+    std::filesystem::create_directories(dir);
+    Server s({"--workers", "1", "--crash-dir", dir});
+    std::string first = smallScene(8), second = smallScene(9);
+    ASSERT_EQ(post(s.port(), first).result_int(), 200);
+    Response crashed = post(s.port(), second, {{"X-Trompe-Test", "crash"}});
+    EXPECT_EQ(crashed.result_int(), 500);
+    std::vector<std::string> kept;
+    for (const auto& e : std::filesystem::directory_iterator(dir)) kept.push_back(e.path().filename().string());
+    std::sort(kept.begin(), kept.end());
+    ASSERT_EQ(kept.size(), 2u) << "the render before and the one it died on";
+    EXPECT_NE(kept[0].find("-6-0.json"), std::string::npos) << kept[0] << ": SIGABRT, the oldest first";
+    EXPECT_EQ(readFile(dir + "/" + kept[0]), first);
+    EXPECT_EQ(readFile(dir + "/" + kept[1]), second);
+    std::filesystem::remove_all(dir);
+    expectServed(s);
 }
 
 TEST_F(HostileIntegrationTest, AnExceptionInAHandlerIsA500AndTheServiceGoesOn) {
