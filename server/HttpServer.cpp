@@ -191,6 +191,7 @@ private:
                     const JobResult& j = outcome.result;
                     metrics.renderSecondsTotal += (j.parseMs + j.stages.uploadMs + j.stages.drawMs + j.stages.readbackMs + j.encodeMs) / 1000.0;
                 }
+                self->workerPid_ = outcome.workerPid;
                 self->send(renderResponse(*render, outcome, server.services()), false);
             });
         });
@@ -227,7 +228,11 @@ private:
         int status = res.result_int();
         server_.count(status);
         double ms = std::chrono::duration<double, std::milli>(Clock::now() - started_).count();
-        std::fprintf(stderr, "%s %s %s %d %.1fms\n", requestId_.c_str(), printable(method_, 32).c_str(), printable(target_).c_str(), status, ms);
+        // The worker's pid, for renders: which jobs a worker ran before it crashed.
+        char worker[24] = "";
+        if (workerPid_ > 0) std::snprintf(worker, sizeof worker, " worker=%d", workerPid_);
+        workerPid_ = 0;
+        std::fprintf(stderr, "%s %s %s %d %.1fms%s\n", requestId_.c_str(), printable(method_, 32).c_str(), printable(target_).c_str(), status, ms, worker);
         auto response = std::make_shared<Response>(std::move(res));
         writing_ = true;
         server_.writeStarted();
@@ -267,6 +272,7 @@ private:
     beast::tcp_stream stream_;
     asio::steady_timer timer_;
     bool timedOut_ = false;
+    int workerPid_ = 0; // the render's worker, for the log line
     uint64_t armed_ = 0;
     beast::flat_buffer buffer_{headerLimit};
     std::optional<http::request_parser<http::string_body>> parser_;

@@ -152,13 +152,15 @@ void WorkerPool::ended(const std::shared_ptr<Worker>& w, int polls) {
         return;
     }
     std::string why = "the worker process ended during the render";
+    const int pid = w->pid;
     if (done == w->pid && done > 0) {
         w->pid = -1; // reaped
         why = endOf(status);
         // SIGKILL comes from outside (the OOM killer, an operator); anything else is the worker's own.
         if (WIFSIGNALED(status) && WTERMSIG(status) != SIGKILL && !config_.crashDir.empty()) keepForensics(*w, done, WTERMSIG(status));
     }
-    fail(w, 500, "The render worker crashed", why + "; it has been replaced");
+    std::fprintf(stderr, "trompe: worker %d ended (%s)%s\n", pid, why.c_str(), w->job ? " with a job" : "");
+    fail(w, 500, "The render worker crashed", why + "; it has been replaced", pid);
 }
 
 // The crashed worker's last jobs as files: DIR/<pid>-<signal>-<k>.json, k = 0 the oldest.
@@ -187,6 +189,7 @@ void WorkerPool::onFrame(const std::shared_ptr<Worker>& w, uint32_t kind, std::s
     w->timer.cancel();
     JobOutcome outcome;
     outcome.renderer = w->renderer;
+    outcome.workerPid = w->pid;
     if (!worker::decodeResult(payload, outcome.result, outcome.sceneHash))
         return fail(w, 500, "The render worker misbehaved", "the worker sent a malformed result");
     ++counters_.completed;
@@ -197,7 +200,8 @@ void WorkerPool::onFrame(const std::shared_ptr<Worker>& w, uint32_t kind, std::s
     dispatch();
 }
 
-void WorkerPool::fail(const std::shared_ptr<Worker>& w, int status, const std::string& title, const std::string& detail) {
+void WorkerPool::fail(const std::shared_ptr<Worker>& w, int status, const std::string& title, const std::string& detail, int pid) {
+    if (pid == 0) pid = w->pid;
     if (status == 504)
         ++counters_.timedOut;
     else
@@ -217,6 +221,7 @@ void WorkerPool::fail(const std::shared_ptr<Worker>& w, int status, const std::s
         outcome.result.status = status;
         outcome.result.title = title;
         outcome.result.problems.push_back({"", detail});
+        outcome.workerPid = pid;
         job->done(std::move(outcome));
     }
     dispatch();

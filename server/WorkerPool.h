@@ -36,6 +36,7 @@ struct JobOutcome {
     JobResult result;      // status 200..599
     std::string sceneHash; // 200 only
     std::string renderer;  // the worker's GL_RENDERER
+    int workerPid = 0;     // the worker that ran it (for the log), 0 if none did
 };
 
 enum class JobKind { Render, Compare, TestCrash, TestHang };
@@ -87,7 +88,7 @@ private:
     void readHeader(const std::shared_ptr<Worker>& w);
     void ended(const std::shared_ptr<Worker>& w, int polls = 0);
     void onFrame(const std::shared_ptr<Worker>& w, uint32_t kind, std::string payload);
-    void fail(const std::shared_ptr<Worker>& w, int status, const std::string& title, const std::string& detail);
+    void fail(const std::shared_ptr<Worker>& w, int status, const std::string& title, const std::string& detail, int pid = 0);
     void retire(const std::shared_ptr<Worker>& w);
     void dispatch();
 
