@@ -21,14 +21,19 @@ namespace trompe::fuzz {
 
 namespace beast = boost::beast;
 
+// Problems written as an answer writes them (they quote input: this must never throw).
+inline void serialise(const std::vector<Problem>& list) {
+    nlohmann::json problems = nlohmann::json::array();
+    for (const Problem& p : list) problems.push_back({{"pointer", p.pointer}, {"detail", p.detail}});
+    (void)jsonText(problems);
+}
+
 // A scene body as POST /v1/render gets it: parsed with the service's value budget, problems
 // serialised as the answer would be, and, when valid, canonicalised (the ETag) and costed.
 inline int fuzzSceneParser(const uint8_t* data, size_t size) {
     std::string_view body(reinterpret_cast<const char*>(data), size);
     ParseResult parsed = parseScene(body, ParseBudget{1u << 20});
-    nlohmann::json problems = nlohmann::json::array();
-    for (const Problem& p : parsed.problems) problems.push_back({{"pointer", p.pointer}, {"detail", p.detail}});
-    (void)jsonText(problems);
+    serialise(parsed.problems);
     if (parsed.ok()) {
         (void)canonicalSceneJson(*parsed.scene);
         (void)admit(*parsed.scene, size_t(768) << 20);
@@ -40,9 +45,7 @@ inline int fuzzSceneParser(const uint8_t* data, size_t size) {
 inline int fuzzCompareRequest(const uint8_t* data, size_t size) {
     std::string_view body(reinterpret_cast<const char*>(data), size);
     CompareParseResult parsed = parseCompareRequest(body, ParseBudget{1u << 20});
-    nlohmann::json problems = nlohmann::json::array();
-    for (const Problem& p : parsed.problems) problems.push_back({{"pointer", p.pointer}, {"detail", p.detail}});
-    (void)jsonText(problems);
+    serialise(parsed.problems);
     return 0;
 }
 
@@ -99,9 +102,7 @@ inline int fuzzMeshImport(const uint8_t* data, size_t size) {
     Object object;
     object.mesh = "m";
     scene.objects.push_back(object);
-    nlohmann::json problems = nlohmann::json::array();
-    for (const Problem& p : importMeshFiles(scene)) problems.push_back({{"pointer", p.pointer}, {"detail", p.detail}});
-    (void)jsonText(problems);
+    serialise(importMeshFiles(scene));
     return 0;
 }
 

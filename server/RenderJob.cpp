@@ -47,10 +47,14 @@ std::optional<JobResult> admissionFailure(const Scene& scene, const JobLimits& l
     if (limits.maxSceneMemory == 0) return std::nullopt;
     auto problem = admit(scene, limits.maxSceneMemory);
     if (!problem) return std::nullopt;
+    return overBudgetFailure({pointerPrefix + problem->pointer, (pointerPrefix.empty() ? "" : "expected: ") + problem->detail});
+}
+
+JobResult overBudgetFailure(Problem problem) {
     JobResult job;
     job.status = 422;
     job.title = overBudgetTitle;
-    job.problems.push_back({pointerPrefix + problem->pointer, (pointerPrefix.empty() ? "" : "expected: ") + problem->detail});
+    job.problems.push_back(std::move(problem));
     return job;
 }
 

@@ -40,6 +40,9 @@ struct JobLimits {
 // 422. `pointerPrefix` is "/expected" for a comparison's scene.
 std::optional<JobResult> admissionFailure(const Scene& scene, const JobLimits& limits, const std::string& pointerPrefix = "");
 
+// The 422 over-budget answer for one problem (a scene's cost or a document's value count).
+JobResult overBudgetFailure(Problem problem);
+
 // The failure of a parse as a JobResult (status, title, problems), so that the server can answer
 // without a worker when validation already fails.
 JobResult failureOf(const ParseResult& parsed);

@@ -281,13 +281,8 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
         // document over the budget is refused at once (60 MB of "0," in ~70 ms of scanning)
         // instead of being copied to a worker first.
         if ((render.kind == JobKind::Render || render.kind == JobKind::Compare) && render.body.size() > services.config.preParseBytes) {
-            if (auto problem = overParseBudget(render.body, JobLimits{services.config.maxSceneMemory}.parseBudget())) {
-                JobResult refused;
-                refused.status = 422;
-                refused.title = overBudgetTitle;
-                refused.problems.push_back(std::move(*problem));
-                return renderResponse(render, JobOutcome{refused, "", ""}, services);
-            }
+            if (auto problem = overParseBudget(render.body, JobLimits{services.config.maxSceneMemory}.parseBudget()))
+                return renderResponse(render, JobOutcome{overBudgetFailure(std::move(*problem)), "", ""}, services);
         }
         if (render.kind == JobKind::Render && render.body.size() <= services.config.preParseBytes) {
             ParseResult parsed = parseScene(render.body);

@@ -6,7 +6,6 @@
 #include "server/Router.h"
 #include "support/ServerProcess.h"
 
-#include <boost/beast/core/detail/base64.hpp>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -19,13 +18,6 @@ using namespace trompe;
 using namespace trompe::test;
 
 namespace {
-
-std::string base64(std::string_view data) {
-    namespace b64 = boost::beast::detail::base64;
-    std::string out(b64::encoded_size(data.size()), '\0');
-    out.resize(b64::encode(out.data(), data.data(), data.size()));
-    return out;
-}
 
 std::string postBytes(const std::string& path, const std::string& body, const std::string& extraHeaders = "") {
     return "POST " + path + " HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nConnection: close\r\nContent-Length: " + std::to_string(body.size()) +
@@ -96,7 +88,7 @@ TEST_F(HostileIntegrationTest, InvalidUtf8InACompareBodyIs400) {
 TEST_F(HostileIntegrationTest, AMeshFileProblemQuotingARawByteIs422AsTheCliSaysNotA500) {
     std::string ply = "ply\nformat ascii 1.0\nelement vertex 3\np\xffroperty float x\nend_header\n";
     std::string scene =
-        R"({"version":1,"meshes":{"m":{"format":"ply","data":"data:application/octet-stream;base64,)" + base64(ply) + R"("}},"objects":[{"mesh":"m"}]})";
+        R"({"version":1,"meshes":{"m":{"format":"ply","data":"data:application/octet-stream;base64,)" + base64Encode(ply) + R"("}},"objects":[{"mesh":"m"}]})";
     double started = metric(server->port(), "trompe_workers_started_total");
     Response r = post(server->port(), scene);
     EXPECT_EQ(r.result_int(), 422) << r.body();
@@ -261,7 +253,13 @@ TEST(HostileConnectionsIntegrationTest, ExhaustedFileDescriptorsNeitherSpinNorLo
     std::string pids = readFile("/proc/" + std::to_string(s.pid()) + "/task/" + std::to_string(s.pid()) + "/children");
     ASSERT_FALSE(pids.empty());
     ::kill(std::stoi(pids), SIGKILL);
-    std::this_thread::sleep_for(std::chrono::milliseconds(700));
+    // Until the pool has seen the death and failed to respawn (asked on the one connection held:
+    // a new one would not be accepted); a render sent before that is the kill's casualty, a 500.
+    for (auto until = Clock::now() + std::chrono::seconds(20); Clock::now() < until;) {
+        std::string metrics = keeper.request(http::verb::get, "/metrics").body();
+        if (metrics.find("\ntrompe_worker_spawn_failures_total 0\n") == std::string::npos) break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
     Response during = keeper.request(http::verb::post, "/v1/render", smallScene(8));
     EXPECT_EQ(during.result_int(), 503) << "no worker can start: answered at once, not queued forever: " << during.body();
     fillers.clear();
