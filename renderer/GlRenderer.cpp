@@ -235,7 +235,14 @@ gl::Texture uploadTexture(const Texture& texture, const TextureTexels& texels, b
     // magnification (λ ≤ 0), for which trilinear is the linear filter on level 0 anyway.
     bool mips = texture.filter == Filter::Trilinear && minified;
     GLsizei levels = mips ? GLsizei(std::floor(std::log2(std::max(texels.width, texels.height)))) + 1 : 1;
-    GLenum format = texels.encoded() ? (srgbOutput ? GL_SRGB8_ALPHA8 : GL_RGBA8) : GL_RGBA16F;
+    // Filtering must be exact (SCENE-FORMAT.md, Conformance): llvmpipe filters RGBA8 in 8-bit fixed
+    // point, rounding the filtered value to 8 bits before it is lit, so filtered 8-bit texels are
+    // stored as RGBA16 (v·257, exact) and filtered in float; nearest lookups stay RGBA8. sRGB
+    // texels are decoded to float by GL before filtering, so SRGB8_ALPHA8 is already exact.
+    GLenum format = !texels.encoded()                   ? GL_RGBA16F
+                    : srgbOutput                        ? GL_SRGB8_ALPHA8
+                    : texture.filter == Filter::Nearest ? GL_RGBA8
+                                                        : GL_RGBA16;
     glTextureStorage2D(name, levels, format, texels.width, texels.height);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
     // Row 0 is t = 0, as GL's first row.

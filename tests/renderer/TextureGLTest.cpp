@@ -300,3 +300,40 @@ TEST_F(TextureGLTest, TexturesEmbeddedInObjAndGlbFilesMapThroughTheSamePath) {
         EXPECT_LT(double(own.over), 0.005 * own.pixels) << "against the reference";
     }
 }
+
+// The Conformance rule: filtering 8-bit textures is exact (a filtered value is not rounded to
+// 8 bits before it is lit). Dark texels magnified 50× under a directional light of colour 3:
+// an 8-bit filter's rounding (±0.5/255) comes out ×2.7, 2–3 levels (38 % of pixels before the fix).
+TEST_F(TextureGLTest, LinearFilteringOfEightBitTexturesIsExactUnderABrightLight) {
+    for (std::string space : {"linear", "srgb"})
+        for (std::string source : {"texels", "image", "checker"}) {
+            const uint8_t rgba[64] = {0, 10, 80, 255, 70, 3, 33, 200, 17, 60, 5, 255, 44, 44, 1, 90,   //
+                                      9, 80, 27, 255, 61, 12, 70, 255, 2, 31, 77, 128, 80, 0, 40, 255, //
+                                      33, 66, 11, 255, 5, 5, 79, 255, 71, 20, 2, 255, 13, 50, 63, 255, //
+                                      80, 80, 0, 255, 1, 2, 3, 255, 40, 72, 19, 255, 25, 9, 66, 255};
+            std::string json;
+            for (int i = 0; i < 64; ++i) json += (i ? "," : "") + std::to_string(rgba[i]);
+            std::string src;
+            if (source == "checker") {
+                src = R"({"checker": {"size": [4, 4], "cells": [2, 2], "colors": [[0.3127, 0.0123, 0.2987], [0.0411, 0.3001, 0.1777]]}})";
+            } else if (source == "texels") {
+                src = R"({"texels": {"width": 4, "height": 4, "rgba8": [)" + json + "]}}";
+            } else {
+                std::vector<uint8_t> flipped(64); // an image's bottom row is t = 0, as texel row 0
+                for (int y = 0; y < 4; ++y) std::copy_n(rgba + 16 * (3 - y), 16, flipped.begin() + 16 * y);
+                Image img{4, 4, 4, flipped};
+                src = R"({"image": "data:image/png;base64,)" + base64(encodePng(img, PngCompression::Fast)) + R"("})";
+            }
+            Scene scene = sceneFrom(R"({"version": 1, "output": {"width": 200, "height": 200, "color_space": ")" + space + R"("},
+                "camera": {"eye": [0, 2.5, 0], "target": [0, 0, 0], "up": [0, 0, -1]},
+                "lights": [{"type": "directional", "direction": [0, -1, 0], "color": [3, 3, 3]}],
+                "textures": {"t": {"source": )" + src + R"(, "filter": "linear", "wrap": "clamp"}},
+                "materials": {"m": {"diffuse": [0.9, 0.9, 0.9], "texture": "t"}},
+                "meshes": {"p": {"primitive": "plane"}}, "objects": [{"mesh": "p", "material": "m"}]})");
+            Image gl = render(scene);
+            reference::Result ref = reference::render(scene);
+            Mismatch m = mismatch(gl, ref, 1);
+            EXPECT_GT(m.pixels, 25000u);
+            EXPECT_EQ(m.over, 0u) << space << " " << source << ": " << m.over << " of " << m.pixels << " off by more than 1 level";
+        }
+}
