@@ -119,6 +119,7 @@ void appendObject(std::string& out, const Scene& scene, const Object& o) {
     out += "{\"cull\":" + std::to_string(code(o.cull));
     out += ",\"material\":" + (o.material ? jsonText(json(*o.material)) : std::string("null"));
     out += ",\"mesh\":" + jsonText(json(o.mesh));
+    out += ",\"name\":" + (o.name ? jsonText(json(*o.name)) : std::string("null"));
     out += ",\"shading\":" + std::to_string(code(scene.shadingOf(o)));
     out += ",\"transform\":";
     appendNumbers(out, o.transform);

@@ -180,6 +180,7 @@ struct UvMapping {
 enum class Cull { None, Back, Front };
 
 struct Object {
+    std::optional<std::string> name; // 1..64 of A-Z a-z 0-9 _ . -, unique among the objects; changes no pixel
     std::string mesh;
     std::optional<std::string> material;
     Mat4 transform{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};

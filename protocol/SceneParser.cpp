@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <climits>
 #include <cmath>
 #include <cstdint>
@@ -13,6 +14,7 @@
 #include <iterator>
 #include <set>
 #include <sstream>
+#include <unordered_map>
 #include <utility>
 
 namespace trompe {
@@ -1147,9 +1149,24 @@ void readUvMapping(Problems& p, const json& v, const std::string& ptr, UvMapping
     r.vector("offset", out.offset);
 }
 
+// An object's or a view's name (SCENE-FORMAT.md, objects): 1..64 characters of A-Z a-z 0-9 _ . -
+bool validName(const std::string& s) {
+    if (s.empty() || s.size() > 64) return false;
+    for (unsigned char c : s)
+        if (!std::isalnum(c) && c != '_' && c != '.' && c != '-') return false;
+    return true;
+}
+
 void readObject(Problems& p, const json& v, const std::string& ptr, const Scene& scene, Object& out) {
-    ObjectReader r(p, v, ptr, {"mesh", "material", "transform", "shading", "uv_mapping", "cull", "visible"});
+    ObjectReader r(p, v, ptr, {"name", "mesh", "material", "transform", "shading", "uv_mapping", "cull", "visible"});
     if (!r.ok()) return;
+    std::string name;
+    if (r.string("name", name)) {
+        if (validName(name))
+            out.name = name;
+        else
+            p.add(r.at("name"), place(r.at("name")) + " must be 1 to 64 characters from A-Z a-z 0-9 _ . - (it is " + std::to_string(name.size()) + " bytes)");
+    }
     if (r.require("mesh") && r.string("mesh", out.mesh) && !scene.meshes.count(out.mesh))
         p.add(r.at("mesh"), place(r.at("mesh")) + ": no mesh named \"" + out.mesh + "\" in meshes");
     std::string material;
@@ -1299,7 +1316,15 @@ ParseResult parseSceneDocument(const json& doc) {
                 p.add(join("/objects", Limits::maxObjects), "objects: " + std::to_string(objects.size()) + " objects, at most 100000 allowed");
             } else {
                 scene.objects.resize(objects.size());
-                for (size_t i = 0; i < objects.size(); ++i) readObject(p, objects[i], join("/objects", i), scene, scene.objects[i]);
+                std::unordered_map<std::string, size_t> named; // name → the first object carrying it
+                for (size_t i = 0; i < objects.size(); ++i) {
+                    readObject(p, objects[i], join("/objects", i), scene, scene.objects[i]);
+                    const auto& name = scene.objects[i].name;
+                    if (!name) continue;
+                    auto [first, inserted] = named.emplace(*name, i);
+                    if (!inserted)
+                        p.add(join("/objects", i) + "/name", place(join("/objects", i) + "/name") + ": \"" + *name + "\" is already the name of objects/" + std::to_string(first->second) + " (object names are unique)");
+                }
             }
         }
     }

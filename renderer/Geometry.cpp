@@ -164,22 +164,25 @@ void torus(Builder& b, double R, double t, int slices, int stacks) {
         for (int i = 0; i < slices; ++i) b.quad(index(i, j), index(i, j + 1), index(i + 1, j + 1), index(i + 1, j));
 }
 
-// The lecture's house: a unit-cube body, x, y, z ∈ [−1, 1], under a gable roof whose ridge runs
-// from (0, 2, −1) to (0, 2, 1); every face has its own vertices and its flat normal.
+// The lecture's house, exactly as SCENE-FORMAT.md lists it: a unit-cube body, x, y, z ∈ [−1, 1],
+// under a gable roof whose ridge runs from (0, 2, −1) to (0, 2, 1); 9 faces in the listed order,
+// each with its own vertices and its flat normal, each a fan from its first vertex (16 triangles,
+// already counter-clockwise seen from outside). The diagonals matter for flat and gouraud.
 void house(Builder& b) {
     auto face = [&](std::vector<D3> corners, D3 n) {
         std::vector<uint32_t> v;
         for (const D3& p : corners) v.push_back(b.vertex(p, n, 0, 0));
-        for (size_t i = 1; i + 1 < v.size(); ++i) b.triangle(v[0], v[i], v[i + 1]); // convex: a fan
+        for (size_t i = 1; i + 1 < v.size(); ++i) b.triangle(v[0], v[i], v[i + 1]);
     };
-    for (double z : {1.0, -1.0}) {
-        face({{-1, -1, z}, {1, -1, z}, {1, 1, z}, {-1, 1, z}}, {0, 0, z}); // wall
-        face({{-1, 1, z}, {1, 1, z}, {0, 2, z}}, {0, 0, z});               // gable
-    }
-    for (double x : {1.0, -1.0}) {
-        face({{x, -1, 1}, {x, -1, -1}, {x, 1, -1}, {x, 1, 1}}, {x, 0, 0});                                 // side wall
-        face({{x, 1, 1}, {x, 1, -1}, {0, 2, -1}, {0, 2, 1}}, {x / std::sqrt(2.0), 1 / std::sqrt(2.0), 0}); // roof
-    }
+    const double s = 1 / std::sqrt(2.0);
+    face({{-1, -1, 1}, {1, -1, 1}, {1, 1, 1}, {-1, 1, 1}}, {0, 0, 1});      // front wall
+    face({{-1, 1, 1}, {1, 1, 1}, {0, 2, 1}}, {0, 0, 1});                   // front gable
+    face({{-1, -1, -1}, {-1, 1, -1}, {1, 1, -1}, {1, -1, -1}}, {0, 0, -1}); // back wall
+    face({{-1, 1, -1}, {0, 2, -1}, {1, 1, -1}}, {0, 0, -1});                // back gable
+    face({{1, -1, 1}, {1, -1, -1}, {1, 1, -1}, {1, 1, 1}}, {1, 0, 0});      // right wall
+    face({{1, 1, 1}, {1, 1, -1}, {0, 2, -1}, {0, 2, 1}}, {s, s, 0});        // right roof
+    face({{-1, -1, 1}, {-1, 1, 1}, {-1, 1, -1}, {-1, -1, -1}}, {-1, 0, 0}); // left wall
+    face({{-1, 1, 1}, {0, 2, 1}, {0, 2, -1}, {-1, 1, -1}}, {-s, s, 0});     // left roof
     face({{-1, -1, -1}, {1, -1, -1}, {1, -1, 1}, {-1, -1, 1}}, {0, -1, 0}); // floor
 }
 

@@ -404,3 +404,29 @@ TEST(SceneParserTest, TinyAndHugeValuesAreNormalisedExactlyOrRefusedClearly) {
     EXPECT_TRUE(parse(object(R"({"matrix": [1e-20,0,0,0, 0,1e-20,0,0, 0,0,1e-20,0, 0,0,0,1]})")).ok()) << "determinant 1e-60: fine";
     EXPECT_TRUE(parse(object(R"({"scale": [1e29, 1e-29, 1]})")).ok());
 }
+
+TEST(SceneParserTest, ObjectNamesAreCheckedUniqueAndCanonical) {
+    auto objects = [](const std::string& list) {
+        return R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": )" + list + "}";
+    };
+    ParseResult ok = parse(objects(R"([{"name": "left-wall_1.v2", "mesh": "b"}, {"mesh": "b"}, {"name": ")" + std::string(64, 'z') + R"(", "mesh": "b"}])"));
+    ASSERT_TRUE(ok.ok()) << ok.problems.front().detail;
+    EXPECT_EQ(ok.scene->objects[0].name, "left-wall_1.v2");
+    EXPECT_FALSE(ok.scene->objects[1].name.has_value());
+    expectProblem(objects(R"([{"name": "", "mesh": "b"}])"), 422, "/objects/0/name");
+    expectProblem(objects(R"([{"name": ")" + std::string(65, 'z') + R"(", "mesh": "b"}])"), 422, "/objects/0/name");
+    expectProblem(objects(R"([{"mesh": "b"}, {"name": "a b", "mesh": "b"}])"), 422, "/objects/1/name");
+    expectProblem(objects(R"([{"name": "caf\u00e9", "mesh": "b"}])"), 422, "/objects/0/name");
+    expectProblem(objects(R"([{"name": "a/b", "mesh": "b"}])"), 422, "/objects/0/name");
+    expectProblem(objects(R"([{"name": 7, "mesh": "b"}])"), 422, "/objects/0/name");
+    // A duplicate is the second's problem, naming the first.
+    ParseResult dup = parse(objects(R"([{"name": "a", "mesh": "b"}, {"name": "x", "mesh": "b"}, {"name": "a", "mesh": "b"}])"));
+    ASSERT_EQ(dup.status, 422);
+    ASSERT_EQ(dup.problems.size(), 1u);
+    EXPECT_EQ(dup.problems[0].pointer, "/objects/2/name");
+    EXPECT_NE(dup.problems[0].detail.find("objects/0"), std::string::npos) << dup.problems[0].detail;
+    // No pixel changes, but the name is part of the scene: the canonical text (and so the ETag) differs.
+    std::string named = canonicalSceneJson(*parse(objects(R"([{"name": "a", "mesh": "b"}])")).scene);
+    EXPECT_NE(named, canonicalSceneJson(*parse(objects(R"([{"mesh": "b"}])")).scene));
+    EXPECT_NE(named, canonicalSceneJson(*parse(objects(R"([{"name": "c", "mesh": "b"}])")).scene));
+}

@@ -66,6 +66,7 @@ VALID = [
     obj(transform={"translate": [1, 2, 3], "rotate": {"axis": [0, 1, 0], "angle": 45}, "scale": [1, 2, 3]}),
     obj(transform={"rotate": {"quaternion": [0, 0, 0, 1]}, "scale": 2}),
     obj(transform={"matrix": [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 5, 0, 0, 1]}),
+    obj(name="roof_2.left-side"),
     obj(shading="normals", cull="back", visible=False, uv_mapping={"type": "box", "center": [0, 0, 0], "evaluate": "vertex", "scale": [2, 2]}),
     scene(**{"$schema": "urn:trompe:scene:1", "extras": {"anything": [1, 2]}}),
     scene(output={"width": 512.0}),
@@ -79,6 +80,10 @@ VALID = [
 ]
 
 INVALID = [
+    obj(name=""),
+    obj(name="z" * 65),
+    obj(name="a b"),
+    obj(name=3),
     mesh({"primitive": "sphere", "radius": 1e31}),
     mesh({"primitive": "torus", "tube": 1e-31}),
     mesh({"positions": [0, 0, 0, 2e30, 0, 0, 0, 1, 0]}),
@@ -136,6 +141,7 @@ INVALID = [
 
 # The parser's alone: the schema accepts these.
 NOT_IN_SCHEMA = [
+    {"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", "name": "a"}, {"mesh": "b", "name": "a"}]},  # unique names
     obj(transform={"scale": [1, 1e-31, 1]}),  # |scale| in 1e-30..1e30: the schema has no absolute value
     obj(transform={"matrix": [1e-31, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]}),
     scene(output={"width": 8192, "height": 8192}),

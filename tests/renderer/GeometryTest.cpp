@@ -224,3 +224,37 @@ TEST(GeometryTest, MeshesWithOneDefinitionShareTheirData) {
     EXPECT_EQ(plan.objects[0].mesh, plan.objects[1].mesh);
     EXPECT_EQ(plan.objects[0].mesh, plan.objects[6].mesh);
 }
+
+// SCENE-FORMAT.md lists the house's 9 faces; each is a fan from its first vertex. The 16
+// triangles, in order and with their vertex order, are pinned here from that list, typed anew.
+TEST(GeometryTest, HouseIsTheFormatsSixteenTrianglesInOrder) {
+    using P = glm::dvec3;
+    const std::vector<std::vector<P>> faces = {
+        {{-1, -1, 1}, {1, -1, 1}, {1, 1, 1}, {-1, 1, 1}},      {{-1, 1, 1}, {1, 1, 1}, {0, 2, 1}},
+        {{-1, -1, -1}, {-1, 1, -1}, {1, 1, -1}, {1, -1, -1}}, {{-1, 1, -1}, {0, 2, -1}, {1, 1, -1}},
+        {{1, -1, 1}, {1, -1, -1}, {1, 1, -1}, {1, 1, 1}},     {{1, 1, 1}, {1, 1, -1}, {0, 2, -1}, {0, 2, 1}},
+        {{-1, -1, 1}, {-1, 1, 1}, {-1, 1, -1}, {-1, -1, -1}}, {{-1, 1, 1}, {0, 2, 1}, {0, 2, -1}, {-1, 1, -1}},
+        {{-1, -1, -1}, {1, -1, -1}, {1, -1, 1}, {-1, -1, 1}}};
+    std::vector<std::array<P, 3>> expected;
+    for (const auto& f : faces)
+        for (size_t i = 1; i + 1 < f.size(); ++i) expected.push_back({f[0], f[i], f[i + 1]});
+    ASSERT_EQ(expected.size(), 16u);
+    MeshData m = tessellate(primitive(PrimitiveKind::House));
+    ASSERT_EQ(m.triangleCount(), 16u);
+    for (size_t t = 0; t < 16; ++t)
+        for (int c = 0; c < 3; ++c) {
+            uint32_t v = m.indices[3 * t + c];
+            EXPECT_EQ(position(m, v), expected[t][c]) << "triangle " << t << " corner " << c;
+            // The face's own flat normal: the listed winding's normal, counter-clockwise from outside.
+            glm::dvec3 n = glm::normalize(glm::cross(expected[t][1] - expected[t][0], expected[t][2] - expected[t][0]));
+            EXPECT_NEAR(glm::distance(normal(m, v), n), 0, 1e-6) << "triangle " << t << " corner " << c;
+        }
+    // Each face has its own vertices: 4·7 + 3·2 = 34, none shared between faces.
+    EXPECT_EQ(m.vertexCount(), 34u);
+    // Outward: every face normal points away from the body's centre (0, 0.5, 0).
+    for (size_t t = 0; t < 16; ++t) {
+        glm::dvec3 centroid = (expected[t][0] + expected[t][1] + expected[t][2]) / 3.0;
+        glm::dvec3 n = glm::cross(expected[t][1] - expected[t][0], expected[t][2] - expected[t][0]);
+        EXPECT_GT(glm::dot(n, centroid - glm::dvec3(0, 0.5, 0)), 0) << "triangle " << t;
+    }
+}
