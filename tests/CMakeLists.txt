@@ -19,6 +19,7 @@ trompe_test(renderer_tests renderer/GeometryTest.cpp renderer/ReferenceTest.cpp 
 trompe_test(renderer_gl_tests renderer/RendererGLTest.cpp)
 trompe_test(stress_gl_tests renderer/StressGLTest.cpp)
 trompe_test(texture_gl_tests renderer/TextureGLTest.cpp)
+trompe_test(conformance_gl_tests renderer/ConformanceGLTest.cpp)
 trompe_test(server_tests server/RouterTest.cpp server/WorkerProtocolTest.cpp server/AdmissionTest.cpp)
 trompe_test(integration_tests integration/ServerIntegrationTest.cpp)
 add_dependencies(integration_tests trompe)

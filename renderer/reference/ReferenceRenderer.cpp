@@ -50,6 +50,14 @@ Ray rayThrough(const Camera& c, double ndcX, double ndcY) {
     return {c.eye, glm::normalize(c.forward + c.right * (ndcX * c.halfWidth) + c.up * (ndcY * c.halfHeight))};
 }
 
+// Set by any discrete choice (texel, toon band, spot cone edge) whose deciding quantity lies within
+// the Conformance rule's 10⁻⁵ of its tie, during one pixel's evaluations: either side conforms.
+thread_local bool tieSeen = false;
+constexpr double tieTolerance = 1e-5;
+void noteTie(double quantity, double threshold, double tolerance = tieTolerance) {
+    if (std::fabs(quantity - threshold) <= tolerance) tieSeen = true;
+}
+
 double srgbEncode(double c) {
     return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055;
 }
@@ -193,7 +201,12 @@ dvec4 sampleTexture(const Texture& tex, const TextureTexels& t, double u, double
         return out;
     };
     double x = u * t.width, y = v * t.height;
-    if (tex.filter == Filter::Nearest) return texel(int(std::floor(x)), int(std::floor(y)));
+    if (tex.filter == Filter::Nearest) {
+        // The texel is chosen by u and v: a perturbation of 10⁻⁵ moves x by 10⁻⁵·W texels.
+        noteTie(x, std::round(x), tieTolerance * t.width);
+        noteTie(y, std::round(y), tieTolerance * t.height);
+        return texel(int(std::floor(x)), int(std::floor(y)));
+    }
     double fx = x - 0.5, fy = y - 0.5;
     int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
     double ax = fx - x0, ay = fy - y0;
@@ -237,6 +250,7 @@ template <class Visit> void forEachLight(const Scene& scene, const dvec3& P, con
             weight = 1 / (light.attenuation[0] + light.attenuation[1] * d + light.attenuation[2] * d * d);
             if (light.type == LightType::Spot) {
                 double c = glm::dot(-L, direction);
+                noteTie(c, std::cos(light.cutoff * M_PI / 180));
                 weight *= c >= std::cos(light.cutoff * M_PI / 180) ? (light.exponent == 0 ? 1.0 : std::pow(std::max(c, 0.0), light.exponent)) : 0.0;
             }
         }
@@ -335,6 +349,8 @@ void paintOutlines(const Scene& scene, Result& r) {
                 r.linear[4 * p + k] = c[k];
             }
             if (r.image.channels == 4) out[3] = 255;
+            std::copy_n(out, r.image.channels, r.low.data() + p * r.image.channels);
+            std::copy_n(out, r.image.channels, r.high.data() + p * r.image.channels);
         }
 }
 
@@ -426,9 +442,12 @@ Result render(const Scene& scene, const Options& options) {
     result.outline.assign(size_t(W) * H, false);
     const Vec4& bg = scene.output.background;
 
-    for (int j = 0; j < H; ++j)
-        for (int i = 0; i < W; ++i) {
-            Ray ray = rayThrough(cam, (2.0 * i + 1) / W - 1, 1 - (2.0 * j + 1) / H);
+    // One exact evaluation at (i + ½ + dx, j + ½ + dy) in pixels; only the centre's (dx = dy = 0)
+    // fills the per-pixel buffers. Returns the colour and whether it is written as is (normals).
+    auto evaluate = [&](int i, int j, double dx, double dy) -> std::pair<dvec4, bool> {
+            const bool centre = dx == 0 && dy == 0;
+            const size_t pixel = size_t(j) * W + i;
+            Ray ray = rayThrough(cam, (2.0 * (i + dx) + 1) / W - 1, 1 - (2.0 * (j + dy) + 1) / H);
             Hit hit;
             if (!plan.drawNothing) {
                 for (const WorldMesh& m : world)
@@ -441,9 +460,8 @@ Result render(const Scene& scene, const Options& options) {
                     if (z < plan.near || z > plan.far) hit.mesh = nullptr; // a farther surface could show; not needed by the tests
                 }
             }
-            size_t pixel = size_t(j) * W + i;
             dvec4 color(bg[0], bg[1], bg[2], bg[3]);
-            if (hit.mesh) {
+            if (hit.mesh && centre) {
                 result.viewDepth[pixel] = glm::dot(hit.position - cam.eye, cam.forward);
                 result.object[pixel] = int(hit.mesh->object);
             }
@@ -459,6 +477,8 @@ Result render(const Scene& scene, const Options& options) {
                     dvec3 v = cam.orthographic ? -cam.forward : glm::normalize(cam.eye - point);
                     auto [dt, st] = toonTerms(scene, material.shininess, point, normal, v);
                     const Toon& t = material.toon;
+                    noteTie(st, t.highlightThreshold);
+                    if (st <= t.highlightThreshold) noteTie(dt, t.threshold);
                     if (st > t.highlightThreshold) return vec(t.highlight);
                     if (dt > t.threshold) return vec(material.diffuse) * vc;
                     dvec3 shadow = t.shadow ? vec(*t.shadow) : vec(material.diffuse) * 0.4;
@@ -472,7 +492,7 @@ Result render(const Scene& scene, const Options& options) {
                     dvec3 N = hit.sphereNormal;
                     bool front = glm::dot(N, toEye) > 0;
                     if (!front) N = -N;
-                    result.triangle[pixel] = int64_t(m.object) << 32;
+                    if (centre) result.triangle[pixel] = int64_t(m.object) << 32;
                     if (mode == ShadingMode::Toon)
                         c = toon(P, N, dvec3(1.0));
                     else if (mode == ShadingMode::Unlit)
@@ -488,7 +508,7 @@ Result render(const Scene& scene, const Options& options) {
                     if (m.mirrored) geometric = -geometric;
                     bool front = glm::dot(geometric, toEye) > 0;
                     double sign = front ? 1 : -1;
-                    result.triangle[pixel] = (int64_t(m.object) << 32) | int64_t(hit.triangle);
+                    if (centre) result.triangle[pixel] = (int64_t(m.object) << 32) | int64_t(hit.triangle);
                     dvec3 vc = hit.b[0] * m.colors[idx[0]] + hit.b[1] * m.colors[idx[1]] + hit.b[2] * m.colors[idx[2]];
                     dvec3 N = glm::normalize(hit.b[0] * m.normals[idx[0]] + hit.b[1] * m.normals[idx[1]] + hit.b[2] * m.normals[idx[2]]) * sign;
                     // base and specular apart, so that a texture can combine with base alone.
@@ -563,15 +583,43 @@ Result render(const Scene& scene, const Options& options) {
                 c = glm::clamp(c, 0.0, 1.0);
                 color = dvec4(c, 1.0);
             }
-            for (int k = 0; k < 4; ++k) result.linear[4 * pixel + k] = color[k];
             bool normalsMode = hit.mesh && scene.shadingOf(scene.objects[hit.mesh->object]) == ShadingMode::Normals;
-            uint8_t* out = result.image.pixels.data() + pixel * scene.output.channels;
-            for (int k = 0; k < 3; ++k) {
-                double v = std::clamp(color[k], 0.0, 1.0);
-                if (scene.output.colorSpace == ColorSpace::Srgb && !normalsMode) v = srgbEncode(v);
-                out[k] = uint8_t(std::floor(255 * v + 0.5));
-            }
-            if (scene.output.channels == 4) out[3] = uint8_t(std::floor(255 * std::clamp(color[3], 0.0, 1.0) + 0.5));
+            return {color, normalsMode};
+    };
+    // The output rule's quantisation: clamp, encode, ⌊255·c + ½⌋.
+    auto quantise = [&](const dvec4& color, bool normalsMode, uint8_t* out) {
+        for (int k = 0; k < 3; ++k) {
+            double v = std::clamp(color[k], 0.0, 1.0);
+            if (scene.output.colorSpace == ColorSpace::Srgb && !normalsMode) v = srgbEncode(v);
+            out[k] = uint8_t(std::floor(255 * v + 0.5));
+        }
+        if (scene.output.channels == 4) out[3] = uint8_t(std::floor(255 * std::clamp(color[3], 0.0, 1.0) + 0.5));
+    };
+    const int channels = scene.output.channels;
+    result.low.resize(result.image.pixels.size());
+    result.high.resize(result.image.pixels.size());
+    result.tie.assign(size_t(W) * H, false);
+    for (int j = 0; j < H; ++j)
+        for (int i = 0; i < W; ++i) {
+            size_t pixel = size_t(j) * W + i;
+            tieSeen = false;
+            auto [color, normalsMode] = evaluate(i, j, 0, 0);
+            for (int k = 0; k < 4; ++k) result.linear[4 * pixel + k] = color[k];
+            uint8_t* out = result.image.pixels.data() + pixel * channels;
+            quantise(color, normalsMode, out);
+            uint8_t *low = result.low.data() + pixel * channels, *high = result.high.data() + pixel * channels;
+            std::copy_n(out, channels, low);
+            std::copy_n(out, channels, high);
+            // The Conformance rule's "any point within 0.02 pixel of the centre": the range of the
+            // quantised values at the centre and four points at that distance.
+            if (options.jitter > 0)
+                for (auto [dx, dy] : {std::pair{options.jitter, 0.0}, {-options.jitter, 0.0}, {0.0, options.jitter}, {0.0, -options.jitter}}) {
+                    auto [c, n] = evaluate(i, j, dx, dy);
+                    uint8_t q[4];
+                    quantise(c, n, q);
+                    for (int k = 0; k < channels; ++k) low[k] = std::min(low[k], q[k]), high[k] = std::max(high[k], q[k]);
+                }
+            result.tie[pixel] = tieSeen;
         }
     paintOutlines(scene, result);
     return result;

@@ -14,6 +14,9 @@ namespace trompe::reference {
 struct Options {
     // Sphere primitives are traced as exact spheres (normal = p/r), not as their triangles.
     bool analyticSpheres = false;
+    // Result::low/high also span the exact values at four points this far from each pixel centre
+    // (in pixels; the Conformance rule allows 0.02); 0 evaluates the centre only (5× faster).
+    double jitter = 0.02;
 };
 
 struct Result {
@@ -23,6 +26,13 @@ struct Result {
     std::vector<double> viewDepth; // per pixel: (P − eye)·forward of the visible surface
     std::vector<int> object;       // per pixel: the visible object's index, −1 = background
     std::vector<bool> outline;     // per pixel: painted by a toon outline
+    // What the Conformance rule accepts, per pixel and channel (as `image`): the range of the
+    // quantised exact values over the centre and the points `jitter` from it (outlines: the
+    // outline colour); a conforming render lies within [low − 1, high + 1] ...
+    std::vector<uint8_t> low, high;
+    // ... except where `tie` is set: a discrete choice (nearest texel, toon band, spot cone edge)
+    // was within 10⁻⁵ of its tie, so either side conforms.
+    std::vector<bool> tie;
 };
 
 // Precondition: the scene passed parseScene; samples are ignored (one ray per pixel centre).
