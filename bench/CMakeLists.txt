@@ -17,3 +17,6 @@ target_link_libraries(accuracy PRIVATE trompe_reference trompe_renderer)
 
 add_executable(mesh-fuzz MeshFuzz.cpp)
 target_link_libraries(mesh-fuzz PRIVATE trompe_geometry)
+
+add_executable(differential Differential.cpp)
+target_link_libraries(differential PRIVATE trompe_differential)

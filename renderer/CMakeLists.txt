@@ -21,3 +21,7 @@ target_link_libraries(trompe_renderer PUBLIC trompe_geometry OpenGL::OpenGL Open
 # The CPU reference (double precision, ray cast): what accuracy tests measure against.
 add_library(trompe_reference STATIC reference/ReferenceRenderer.cpp)
 target_link_libraries(trompe_reference PUBLIC trompe_geometry)
+
+# Differential testing against the reference: the Conformance rule, random scenes, shrinking.
+add_library(trompe_differential STATIC reference/Differential.cpp)
+target_link_libraries(trompe_differential PUBLIC trompe_reference trompe_renderer nlohmann_json::nlohmann_json)

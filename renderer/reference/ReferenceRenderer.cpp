@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <tuple>
 
 namespace trompe::reference {
 
@@ -58,6 +59,19 @@ void noteTie(double quantity, double threshold, double tolerance = tieTolerance)
     if (std::fabs(quantity - threshold) <= tolerance) tieSeen = true;
 }
 
+// The box face (the dominant axis of n, ties x, y, z) or the cylinder cap (|n̂·a| > cos 45°) of a
+// triangle with geometric normal n, within 10⁻⁵ of its tie.
+bool mappingTie(const UvMapping& mapping, const dvec3& n) {
+    double l = glm::length(n);
+    if (l == 0) return false;
+    dvec3 a = glm::abs(n / l);
+    double along = a[mapping.axis == Axis::X ? 0 : mapping.axis == Axis::Y ? 1 : 2];
+    bool capTie = std::fabs(along - std::sqrt(0.5)) <= tieTolerance;
+    double hi = std::max({a.x, a.y, a.z}), mid = a.x + a.y + a.z - hi - std::min({a.x, a.y, a.z});
+    bool faceTie = hi - mid <= tieTolerance;
+    return mapping.type == UvMappingType::Box ? faceTie : capTie || (along > std::sqrt(0.5) && faceTie);
+}
+
 double srgbEncode(double c) {
     return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055;
 }
@@ -76,11 +90,17 @@ struct WorldMesh {
     std::vector<dvec3> positions, normals, colors; // world positions, world unit vertex normals, vertex colours (RGB)
     std::vector<uint32_t> indices;
     bool mirrored;
+    Cull cull = Cull::None;
+    std::vector<bool> mappingTie; // per triangle: its box face or cylinder cap is within 10⁻⁵ of a tie
+    // Culling as glCullFace: a surface facing the ray (front) or not, per the object's setting.
+    bool culled(bool front) const { return (cull == Cull::Back && !front) || (cull == Cull::Front && front); }
     bool analyticSphere = false;
     glm::dmat4 model, inverseModel;
     glm::dmat3 normalMatrix;
     double radius = 1;
 };
+
+constexpr double coplanarTolerance = 1e-5; // relative, in ray distance
 
 struct Hit {
     double t = HUGE_VAL;
@@ -89,6 +109,14 @@ struct Hit {
     double b[3] = {0, 0, 0}; // barycentrics
     dvec3 position{0.0};
     dvec3 sphereNormal{0.0}; // analytic sphere: world unit normal
+    // Clipping, as the GL clips: only surfaces with view depth (P − eye)·forward in [near, far].
+    dvec3 eye{0.0}, forward{0.0};
+    double near = -HUGE_VAL, far = HUGE_VAL;
+    bool coplanar = false; // another object's surface within coplanarTolerance of this one
+    bool clipped(const dvec3& p) const {
+        double z = glm::dot(p - eye, forward);
+        return z < near || z > far;
+    }
 };
 
 void intersectTriangle(const Ray& ray, const WorldMesh& m, size_t t, Hit& hit) {
@@ -107,7 +135,16 @@ void intersectTriangle(const Ray& ray, const WorldMesh& m, size_t t, Hit& hit) {
     double v = glm::dot(ray.direction, qv) * inv;
     if (v < 0 || u + v > 1) return;
     double dist = glm::dot(e2, qv) * inv;
-    if (dist <= 0 || dist >= hit.t) return;
+    if (dist <= 0 || dist > hit.t * (1 + coplanarTolerance) || hit.clipped(ray.origin + dist * ray.direction)) return;
+    if (m.cull != Cull::None && m.culled((glm::dot(glm::cross(e1, e2), ray.direction) < 0) != m.mirrored)) return;
+    // Another object's surface as near as this one: a coplanar overlap, which the Conformance
+    // rule leaves out (the depth test decides it either way).
+    bool coplanar = hit.mesh && hit.mesh->object != m.object && std::fabs(dist - hit.t) <= coplanarTolerance * dist;
+    if (dist >= hit.t) {
+        hit.coplanar = hit.coplanar || coplanar;
+        return;
+    }
+    hit.coplanar = coplanar;
     hit.t = dist;
     hit.mesh = &m;
     hit.triangle = t;
@@ -125,12 +162,13 @@ void intersectSphere(const Ray& ray, const WorldMesh& m, Hit& hit) {
     if (disc < 0) return;
     double s = std::sqrt(disc);
     for (double t : {(-b - s) / a, (-b + s) / a}) {
-        if (t <= 0 || t >= hit.t) continue;
+        if (t <= 0 || t >= hit.t || hit.clipped(ray.origin + t * ray.direction)) continue;
+        dvec3 p = o + t * d, normal = glm::normalize(m.normalMatrix * (p / m.radius));
+        if (m.cull != Cull::None && m.culled(glm::dot(normal, ray.direction) < 0)) continue;
         hit.t = t;
         hit.mesh = &m;
         hit.position = ray.origin + t * ray.direction;
-        dvec3 p = o + t * d;
-        hit.sphereNormal = glm::normalize(m.normalMatrix * (p / m.radius));
+        hit.sphereNormal = normal;
         return;
     }
 }
@@ -307,28 +345,43 @@ namespace {
 
 // The toon outline by the letter of SCENE-FORMAT.md, on the per-pixel object and view depth:
 // for each toon pixel p, look for an edge pixel e of its object with Chebyshev distance < width.
-void paintOutlines(const Scene& scene, Result& r) {
+// Where an edge decision is uncertain (a pixel of the 3×3 whose coverage changes within the jitter,
+// or a depth ratio within 10⁻⁵ of 1.1), every pixel of the object that the decision could paint
+// is a tie: the outline follows coverage, which the Conformance rule leaves to either side.
+void paintOutlines(const Scene& scene, Result& r, const std::vector<bool>& uncertainCover) {
     const int W = r.image.width, H = r.image.height;
     auto widthOf = [&](int object) {
         if (object < 0) return 0;
         const Object& o = scene.objects[size_t(object)];
         return scene.shadingOf(o) == ShadingMode::Toon ? scene.materialOf(o).toon.outlineWidth : 0;
     };
+    std::vector<char> uncertain(size_t(W) * H, 0);
     auto isEdge = [&](int x, int y) {
         size_t p = size_t(y) * W + x;
+        bool edge = false;
+        if (uncertainCover[p]) uncertain[p] = 1;
         for (int dy = -1; dy <= 1; ++dy)
             for (int dx = -1; dx <= 1; ++dx) {
                 int qx = x + dx, qy = y + dy;
                 if ((dx || dy) && qx >= 0 && qy >= 0 && qx < W && qy < H) {
                     size_t q = size_t(qy) * W + qx;
-                    if (r.object[q] < 0 || r.viewDepth[q] > 1.1 * r.viewDepth[p]) return true;
+                    if (uncertainCover[q] || (r.object[q] >= 0 && std::fabs(r.viewDepth[q] - 1.1 * r.viewDepth[p]) <= 1e-5 * std::fabs(1.1 * r.viewDepth[p])))
+                        uncertain[p] = 1;
+                    if (r.object[q] < 0 || r.viewDepth[q] > 1.1 * r.viewDepth[p]) edge = true;
                 }
             }
-        return false;
+        return edge;
     };
     std::vector<char> edge(size_t(W) * H, 0);
     for (int y = 0; y < H; ++y)
         for (int x = 0; x < W; ++x) edge[size_t(y) * W + x] = widthOf(r.object[size_t(y) * W + x]) > 0 && isEdge(x, y);
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            int w = widthOf(r.object[size_t(y) * W + x]);
+            for (int ey = std::max(0, y - w + 1); ey <= std::min(H - 1, y + w - 1) && w > 0; ++ey)
+                for (int ex = std::max(0, x - w + 1); ex <= std::min(W - 1, x + w - 1); ++ex)
+                    if (uncertain[size_t(ey) * W + ex]) r.tie[size_t(y) * W + x] = true;
+        }
     for (int y = 0; y < H; ++y)
         for (int x = 0; x < W; ++x) {
             size_t p = size_t(y) * W + x;
@@ -372,6 +425,7 @@ Result render(const Scene& scene, const Options& options) {
         m.inverseModel = glm::inverse(o.model);
         m.normalMatrix = o.normalMatrix;
         m.mirrored = o.mirrored;
+        m.cull = scene.objects[o.index].cull;
         const Mesh& mesh = scene.meshes.at(scene.objects[o.index].mesh);
         if (auto* prim = std::get_if<Primitive>(&mesh.source); prim && prim->kind == PrimitiveKind::Sphere && options.analyticSpheres) {
             m.analyticSphere = true;
@@ -406,6 +460,13 @@ Result render(const Scene& scene, const Options& options) {
                 for (size_t v = 0; v < data.vertexCount(); ++v)
                     m.objectPositions.push_back({data.positions[3 * v], data.positions[3 * v + 1], data.positions[3 * v + 2]});
                 bool given = m.mapping.type == UvMappingType::Given;
+                // The per-triangle choices (box face, cylinder cap) by the geometric normal: ties.
+                if (m.mapping.type == UvMappingType::Box || m.mapping.type == UvMappingType::Cylindrical)
+                    for (size_t t = 0; t < data.triangleCount(); ++t) {
+                        const uint32_t* idx = &data.indices[3 * t];
+                        dvec3 n = glm::cross(m.objectPositions[idx[1]] - m.objectPositions[idx[0]], m.objectPositions[idx[2]] - m.objectPositions[idx[0]]);
+                        m.mappingTie.push_back(mappingTie(m.mapping, n));
+                    }
                 if (given || m.mapping.perVertex) {
                     for (size_t t = 0; t < data.triangleCount(); ++t) {
                         const uint32_t* idx = &data.indices[3 * t];
@@ -444,21 +505,17 @@ Result render(const Scene& scene, const Options& options) {
 
     // One exact evaluation at (i + ½ + dx, j + ½ + dy) in pixels; only the centre's (dx = dy = 0)
     // fills the per-pixel buffers. Returns the colour and whether it is written as is (normals).
-    auto evaluate = [&](int i, int j, double dx, double dy) -> std::pair<dvec4, bool> {
+    auto evaluate = [&](int i, int j, double dx, double dy) -> std::tuple<dvec4, bool, int, double> {
             const bool centre = dx == 0 && dy == 0;
             const size_t pixel = size_t(j) * W + i;
             Ray ray = rayThrough(cam, (2.0 * (i + dx) + 1) / W - 1, 1 - (2.0 * (j + dy) + 1) / H);
             Hit hit;
+            hit.eye = cam.eye, hit.forward = cam.forward, hit.near = plan.near, hit.far = plan.far;
             if (!plan.drawNothing) {
                 for (const WorldMesh& m : world)
                     if (m.analyticSphere) intersectSphere(ray, m, hit);
                 for (auto& [m, t] : grid.at(i, j)) intersectTriangle(ray, *m, t, hit);
                 for (auto& [m, t] : grid.everywhere()) intersectTriangle(ray, *m, t, hit);
-                if (hit.mesh) {
-                    // Clipped by near/far as the GL is (view depth for both camera types).
-                    double z = glm::dot(hit.position - cam.eye, cam.forward);
-                    if (z < plan.near || z > plan.far) hit.mesh = nullptr; // a farther surface could show; not needed by the tests
-                }
             }
             dvec4 color(bg[0], bg[1], bg[2], bg[3]);
             if (hit.mesh && centre) {
@@ -467,6 +524,8 @@ Result render(const Scene& scene, const Options& options) {
             }
             if (hit.mesh) {
                 const WorldMesh& m = *hit.mesh;
+                if (!m.mappingTie.empty() && !m.analyticSphere && m.mappingTie[hit.triangle]) tieSeen = true;
+                if (hit.coplanar) tieSeen = true;
                 const Object& object = scene.objects[m.object];
                 const Material& material = scene.materialOf(object);
                 ShadingMode mode = scene.shadingOf(object);
@@ -584,7 +643,7 @@ Result render(const Scene& scene, const Options& options) {
                 color = dvec4(c, 1.0);
             }
             bool normalsMode = hit.mesh && scene.shadingOf(scene.objects[hit.mesh->object]) == ShadingMode::Normals;
-            return {color, normalsMode};
+            return {color, normalsMode, hit.mesh ? int(hit.mesh->object) : -1, hit.mesh ? glm::dot(hit.position - cam.eye, cam.forward) : 0.0};
     };
     // The output rule's quantisation: clamp, encode, ⌊255·c + ½⌋.
     auto quantise = [&](const dvec4& color, bool normalsMode, uint8_t* out) {
@@ -599,11 +658,12 @@ Result render(const Scene& scene, const Options& options) {
     result.low.resize(result.image.pixels.size());
     result.high.resize(result.image.pixels.size());
     result.tie.assign(size_t(W) * H, false);
+    std::vector<bool> uncertainCover(size_t(W) * H, false); // another surface (or none) within the jitter
     for (int j = 0; j < H; ++j)
         for (int i = 0; i < W; ++i) {
             size_t pixel = size_t(j) * W + i;
             tieSeen = false;
-            auto [color, normalsMode] = evaluate(i, j, 0, 0);
+            auto [color, normalsMode, object, depth] = evaluate(i, j, 0, 0);
             for (int k = 0; k < 4; ++k) result.linear[4 * pixel + k] = color[k];
             uint8_t* out = result.image.pixels.data() + pixel * channels;
             quantise(color, normalsMode, out);
@@ -614,14 +674,16 @@ Result render(const Scene& scene, const Options& options) {
             // quantised values at the centre and four points at that distance.
             if (options.jitter > 0)
                 for (auto [dx, dy] : {std::pair{options.jitter, 0.0}, {-options.jitter, 0.0}, {0.0, options.jitter}, {0.0, -options.jitter}}) {
-                    auto [c, n] = evaluate(i, j, dx, dy);
+                    auto [c, n, o, z] = evaluate(i, j, dx, dy);
+                    // Another object, or another surface of this one (a fold's silhouette: a depth jump).
+                    if (o != object || std::fabs(z - depth) > 0.01 * std::fabs(depth)) uncertainCover[pixel] = true;
                     uint8_t q[4];
                     quantise(c, n, q);
                     for (int k = 0; k < channels; ++k) low[k] = std::min(low[k], q[k]), high[k] = std::max(high[k], q[k]);
                 }
             result.tie[pixel] = tieSeen;
         }
-    paintOutlines(scene, result);
+    paintOutlines(scene, result, uncertainCover);
     return result;
 }
 

@@ -4,6 +4,7 @@
 
 #include "protocol/SceneParser.h"
 #include "renderer/MeshImport.h"
+#include "renderer/reference/Differential.h"
 #include "renderer/reference/ReferenceRenderer.h"
 
 #include <gtest/gtest.h>
@@ -43,42 +44,9 @@ inline std::function<bool(int, int)> interiorOf(const reference::Result& ref, bo
     };
 }
 
-// The format's Conformance rule, as the tests apply it: at pixels whose 3×3 neighbourhood the
-// reference covers with one triangle (or, where !oneTriangle, one object: for modes continuous
-// across a smooth mesh's edges, so that finely tessellated meshes keep pixels to compare) and
-// `include` holds, a render conforms where every channel
-// lies within `levels` of the reference's accepted range [low, high] (the exact value anywhere
-// within 0.02 pixel of the centre); pixels where a discrete choice was within 10⁻⁵ of a tie are
-// counted in `ties` and not compared.
-struct Conformance {
-    size_t pixels = 0, over = 0, ties = 0;
-    int worst = 0; // levels beyond the accepted range, over all compared pixels
-};
-
-inline Conformance conformance(const Image& actual, const reference::Result& ref, bool oneTriangle = true, int levels = 1,
-                               const std::function<bool(int, int)>& include = nullptr) {
-    Conformance c;
-    auto interior = interiorOf(ref, oneTriangle);
-    const int W = actual.width, H = actual.height, n = actual.channels;
-    for (int y = 0; y < H; ++y)
-        for (int x = 0; x < W; ++x) {
-            if (!interior(x, y) || (include && !include(x, y))) continue;
-            size_t p = size_t(y) * W + x;
-            if (ref.tie[p]) {
-                ++c.ties;
-                continue;
-            }
-            ++c.pixels;
-            int beyond = 0;
-            for (int k = 0; k < n; ++k) {
-                int v = actual.at(x, y)[k], lo = ref.low[p * n + k], hi = ref.high[p * n + k];
-                beyond = std::max({beyond, lo - v, v - hi});
-            }
-            c.worst = std::max(c.worst, beyond);
-            c.over += beyond > levels;
-        }
-    return c;
-}
+// The format's Conformance rule (renderer/reference/Differential.h).
+using reference::Conformance;
+using reference::conformance;
 
 inline std::string readFile(const std::string& path) {
     std::ifstream in(path, std::ios::binary);

@@ -1,0 +1,406 @@
+#include "Differential.h"
+
+#include "protocol/SceneParser.h"
+#include "renderer/PngCodec.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace trompe::reference {
+
+using nlohmann::json;
+
+Conformance conformance(const Image& actual, const Result& ref, bool oneTriangle, int levels, const std::function<bool(int, int)>& include) {
+    Conformance c;
+    const int W = actual.width, H = actual.height, n = actual.channels;
+    auto interior = [&](int x, int y) {
+        int64_t id = ref.triangle[size_t(y) * W + x];
+        if (id < 0) return false;
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+                int qx = x + dx, qy = y + dy;
+                if (qx < 0 || qy < 0 || qx >= W || qy >= H) return false;
+                int64_t q = ref.triangle[size_t(qy) * W + qx];
+                if (q < 0 || (oneTriangle ? q != id : (q >> 32) != (id >> 32))) return false;
+            }
+        return true;
+    };
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            if (!interior(x, y) || (include && !include(x, y))) continue;
+            size_t p = size_t(y) * W + x;
+            if (ref.tie[p]) {
+                ++c.ties;
+                continue;
+            }
+            ++c.pixels;
+            int beyond = 0;
+            for (int k = 0; k < n; ++k) {
+                int v = actual.at(x, y)[k], lo = ref.low[p * n + k], hi = ref.high[p * n + k];
+                beyond = std::max({beyond, lo - v, v - hi});
+            }
+            c.worst = std::max(c.worst, beyond);
+            if (beyond > levels && !c.over++) c.firstX = x, c.firstY = y;
+        }
+    return c;
+}
+
+namespace {
+
+// splitmix64: the same numbers on every platform (std's distributions are not specified exactly).
+class Random {
+public:
+    // The seed is mixed first: seeds s and s + 1 must not give shifted copies of one sequence.
+    explicit Random(uint64_t seed) : state_(mix(seed ^ 0x632BE59BD9B4E019ull)) {}
+    uint64_t next() { return mix(state_ += 0x9E3779B97F4A7C15ull); }
+    double uniform(double lo = 0, double hi = 1) { return lo + (hi - lo) * double(next() >> 11) * 0x1.0p-53; }
+    int integer(int lo, int hi) { return lo + int(next() % uint64_t(hi - lo + 1)); } // inclusive
+    bool chance(double p) { return uniform() < p; }
+    template <class T> const T& pick(const std::vector<T>& v) { return v[next() % v.size()]; }
+    // A value rounded to 3 decimals: scenes stay readable, saved failures stay short.
+    double round3(double lo, double hi) { return std::round(uniform(lo, hi) * 1000) / 1000; }
+    json colour(double lo = 0, double hi = 1) { return {round3(lo, hi), round3(lo, hi), round3(lo, hi)}; }
+    json direction() {
+        for (;;) {
+            double x = uniform(-1, 1), y = uniform(-1, 1), z = uniform(-1, 1);
+            if (x * x + y * y + z * z > 0.05) return {std::round(x * 1000) / 1000, std::round(y * 1000) / 1000, std::round(z * 1000) / 1000};
+        }
+    }
+
+private:
+    static uint64_t mix(uint64_t z) {
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+        return z ^ (z >> 31);
+    }
+    uint64_t state_;
+};
+
+json primitive(Random& r, std::set<std::string>& f) {
+    std::string kind = r.pick<std::string>({"sphere", "cylinder", "cone", "cube", "plane", "torus", "house"});
+    f.insert("primitive:" + kind);
+    json m = {{"primitive", kind}};
+    if (kind == "sphere") m.update({{"radius", r.round3(0.6, 1.2)}, {"slices", r.integer(6, 24)}, {"stacks", r.integer(3, 12)}});
+    if (kind == "cylinder" || kind == "cone") {
+        m.update({{"radius", r.round3(0.5, 1.1)}, {"height", r.round3(0.8, 2)}, {"slices", r.integer(5, 24)}});
+        if (r.chance(0.3)) m["caps"] = false, f.insert("caps:false");
+    }
+    if (kind == "cube") m["size"] = r.round3(0.8, 1.8);
+    if (kind == "plane") m.update({{"size", r.round3(1, 2.5)}, {"subdivisions", r.integer(1, 3)}});
+    if (kind == "torus") m.update({{"radius", r.round3(0.6, 1)}, {"tube", r.round3(0.15, 0.45)}, {"slices", r.integer(8, 24)}, {"stacks", r.integer(4, 12)}});
+    return m;
+}
+
+// A small height field as an inline mesh: 3×3 quads, optional normals, uvs, colours.
+json inlineMesh(Random& r, std::set<std::string>& f) {
+    f.insert("mesh:inline");
+    const int n = 3;
+    json positions = json::array(), uvs = json::array(), colours = json::array(), indices = json::array();
+    for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) {
+            double x = -1 + 2.0 * i / n, z = -1 + 2.0 * j / n;
+            positions.insert(positions.end(), {x, r.round3(-0.4, 0.4), z});
+            uvs.insert(uvs.end(), {double(i) / n, double(j) / n});
+            colours.insert(colours.end(), {r.round3(0.2, 1), r.round3(0.2, 1), r.round3(0.2, 1)});
+        }
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1; // counter-clockwise seen from +y
+            indices.insert(indices.end(), {a, c, b, b, c, d});
+        }
+    json m = {{"positions", positions}, {"indices", indices}};
+    if (r.chance(0.6)) m["uvs"] = uvs, f.insert("mesh:uvs");
+    if (r.chance(0.6)) m["colors"] = colours, f.insert("vertex_colors");
+    std::string weighting = r.pick<std::string>({"uniform", "area", "angle"});
+    m["normal_weighting"] = weighting, f.insert("normal_weighting:" + weighting);
+    if (r.chance(0.3)) m["crease_angle"] = r.integer(10, 60), f.insert("crease_angle");
+    return m;
+}
+
+json texture(Random& r, std::set<std::string>& f) {
+    json t;
+    int kind = r.integer(0, 3);
+    if (kind <= 1) {
+        int w = r.integer(1, 6), h = r.integer(1, 6);
+        std::vector<uint8_t> rgba(size_t(4 * w * h));
+        for (auto& v : rgba) v = uint8_t(r.integer(0, 255));
+        if (kind == 0) {
+            t["source"] = {{"texels", {{"width", w}, {"height", h}, {"rgba8", rgba}}}};
+            f.insert("texture:texels");
+        } else {
+            Image img{w, h, 4, std::vector<uint8_t>(rgba.size())};
+            for (int y = 0; y < h; ++y) std::copy_n(rgba.begin() + 4 * w * y, 4 * w, img.pixels.begin() + 4 * w * (h - 1 - y)); // bottom row is t = 0
+            static const char* a = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+            std::string bytes = encodePng(img, PngCompression::Fast), b64;
+            for (size_t i = 0; i < bytes.size(); i += 3) {
+                uint32_t v = uint32_t(uint8_t(bytes[i])) << 16 | (i + 1 < bytes.size() ? uint32_t(uint8_t(bytes[i + 1])) << 8 : 0) |
+                             (i + 2 < bytes.size() ? uint32_t(uint8_t(bytes[i + 2])) : 0);
+                b64 += a[v >> 18 & 63], b64 += a[v >> 12 & 63];
+                b64 += i + 1 < bytes.size() ? a[v >> 6 & 63] : '=';
+                b64 += i + 2 < bytes.size() ? a[v & 63] : '=';
+            }
+            t["source"] = {{"image", "data:image/png;base64," + b64}};
+            f.insert("texture:image");
+        }
+    } else if (kind == 2) {
+        int w = r.pick<int>({8, 16, 30, 64}), h = r.pick<int>({8, 16, 30, 64});
+        t["source"] = {{"checker", {{"size", {w, h}}, {"cells", {r.integer(1, 6), r.integer(1, 6)}}, {"colors", {r.colour(), r.colour()}}}}};
+        f.insert("texture:checker");
+    } else {
+        t["source"] = {{"uv_grid", {{"size", {r.pick<int>({16, 32, 64}), r.pick<int>({16, 32, 64})}}}}};
+        f.insert("texture:uv_grid");
+    }
+    const std::vector<std::string> wraps = {"repeat", "mirrored_repeat", "clamp", "clamp_to_border"};
+    if (r.chance(0.3)) {
+        std::string s = r.pick(wraps), u = r.pick(wraps);
+        t["wrap"] = {{"s", s}, {"t", u}};
+        f.insert("wrap:" + s), f.insert("wrap:" + u), f.insert("wrap:per_axis");
+    } else {
+        std::string w = r.pick(wraps);
+        t["wrap"] = w, f.insert("wrap:" + w);
+    }
+    if (r.chance(0.5)) t["border_color"] = {r.round3(0, 1), r.round3(0, 1), r.round3(0, 1), r.round3(0, 1)};
+    std::string filter = r.pick<std::string>({"nearest", "linear"});
+    t["filter"] = filter, f.insert("filter:" + filter);
+    return t;
+}
+
+json material(Random& r, std::set<std::string>& f, const json& textures) {
+    json m;
+    if (r.chance(0.8)) m["diffuse"] = r.colour();
+    if (r.chance(0.3)) m["ambient"] = r.colour(), f.insert("material:ambient");
+    if (r.chance(0.6)) m["specular"] = r.colour(), f.insert("material:specular");
+    if (r.chance(0.6)) m["shininess"] = r.pick<double>({0, 1, 5, 16, 32, 90, 400});
+    if (r.chance(0.2)) m["emission"] = r.colour(0, 0.3), f.insert("material:emission");
+    if (!textures.empty() && r.chance(0.6)) {
+        auto it = textures.begin();
+        std::advance(it, r.integer(0, int(textures.size()) - 1));
+        m["texture"] = it.key();
+        std::string combine = r.pick<std::string>({"modulate", "replace", "blend", "decal"});
+        m["combine"] = combine, f.insert("combine:" + combine);
+        if (combine == "blend") m["blend_color"] = r.colour();
+    }
+    if (r.chance(0.3)) m["vertex_colors"] = "ignore", f.insert("vertex_colors:ignore");
+    json toon;
+    if (r.chance(0.4)) toon["shadow"] = r.colour();
+    if (r.chance(0.5)) toon["threshold"] = r.round3(0.1, 0.8);
+    if (r.chance(0.3)) toon["highlight"] = r.colour();
+    if (r.chance(0.5)) toon["highlight_threshold"] = r.round3(0.5, 0.98);
+    if (r.chance(0.3)) toon["outline"] = r.colour();
+    toon["outline_width"] = r.integer(0, 3);
+    if (toon["outline_width"] != 0) f.insert("toon:outline");
+    m["toon"] = toon;
+    return m;
+}
+
+json light(Random& r, std::set<std::string>& f) {
+    std::string type = r.pick<std::string>({"ambient", "directional", "point", "spot"});
+    f.insert("light:" + type);
+    json l = {{"type", type}};
+    if (r.chance(0.7)) {
+        // Bright lights (up to 3.5) multiply every error of a texture or a material below them.
+        bool bright = type != "ambient" && r.chance(0.3);
+        l["color"] = r.colour(bright ? 1.5 : 0, type == "ambient" ? 0.4 : bright ? 3.5 : 1.6);
+        if (bright) f.insert("light:bright");
+    } else {
+        f.insert("light:default_color");
+    }
+    if (type == "ambient") {
+        if (!l.contains("color")) l["color"] = r.colour(0, 0.3); // a default white ambient washes everything out
+        return l;
+    }
+    bool view = r.chance(0.25);
+    if (view) l["space"] = "view", f.insert("light:view");
+    if (type == "directional") l["direction"] = r.direction();
+    if (type == "point" || type == "spot") {
+        l["position"] = view ? json{r.round3(-2, 2), r.round3(-2, 2), r.round3(-1, 2)} : json{r.round3(-4, 4), r.round3(-1, 5), r.round3(-4, 4)};
+        if (r.chance(0.4)) l["attenuation"] = {r.round3(0.3, 1), r.round3(0, 0.3), r.round3(0, 0.1)}, f.insert("light:attenuation");
+    }
+    if (type == "spot") {
+        // Aimed near the origin (view space: down −z), so the cone shows.
+        l["direction"] = view ? json{r.round3(-0.3, 0.3), r.round3(-0.3, 0.3), -1} : json{-l["position"][0].get<double>(), -l["position"][1].get<double>(), -l["position"][2].get<double>()};
+        if (!view && l["direction"] == json{0, 0, 0}) l["direction"] = {0, -1, 0};
+        l["cutoff"] = r.integer(10, 60);
+        if (r.chance(0.5)) l["exponent"] = r.integer(0, 16);
+    }
+    if (r.chance(0.2)) l["ambient"] = r.colour(0, 0.2), f.insert("light:ambient_term");
+    if (r.chance(0.1)) l["enabled"] = false, f.insert("light:disabled");
+    return l;
+}
+
+json transform(Random& r, std::set<std::string>& f) {
+    json t;
+    if (r.chance(0.15)) {
+        // A general affine matrix: a rotation about z, a shear and a translation (column-major).
+        double a = r.uniform(0, 2 * M_PI), s = r.round3(-0.4, 0.4), k = r.round3(0.6, 1.1);
+        t["matrix"] = {k * std::cos(a), k * std::sin(a), 0, 0, -std::sin(a) + s, std::cos(a), 0, 0, 0, 0, k, 0, r.round3(-1, 1), r.round3(-1, 1), r.round3(-1, 1), 1};
+        f.insert("transform:matrix");
+        return t;
+    }
+    if (r.chance(0.7)) t["translate"] = {r.round3(-1.2, 1.2), r.round3(-1, 1), r.round3(-1.2, 1.2)};
+    if (r.chance(0.6)) {
+        if (r.chance(0.5)) {
+            t["rotate"] = {{"axis", r.direction()}, {"angle", r.round3(-180, 180)}};
+        } else {
+            t["rotate"] = {{"quaternion", {r.round3(-1, 1), r.round3(-1, 1), r.round3(-1, 1), r.round3(0.1, 1)}}};
+            f.insert("transform:quaternion");
+        }
+    }
+    if (r.chance(0.4)) {
+        if (r.chance(0.5)) {
+            t["scale"] = r.round3(0.5, 1.1);
+        } else {
+            json s = {r.round3(0.5, 1.2), r.round3(0.5, 1.2), r.round3(0.5, 1.2)};
+            if (r.chance(0.3)) s[r.integer(0, 2)] = -s[0].get<double>(), f.insert("transform:mirrored");
+            t["scale"] = s;
+        }
+    }
+    return t;
+}
+
+json uvMapping(Random& r, std::set<std::string>& f, bool meshHasUvs) {
+    json m;
+    std::string type = r.pick<std::string>({"given", "planar", "cylindrical", "spherical", "box"});
+    if (type == "given" && !meshHasUvs) type = "planar"; // "given" without uvs is a 422
+    m["type"] = type, f.insert("mapping:" + type);
+    if (r.chance(0.5)) m["axis"] = r.pick<std::string>({"x", "y", "z"});
+    if (r.chance(0.3)) m["center"] = r.chance(0.5) ? json("centroid") : json{r.round3(-0.3, 0.3), r.round3(-0.3, 0.3), r.round3(-0.3, 0.3)};
+    if (r.chance(0.3)) m["evaluate"] = "vertex", f.insert("evaluate:vertex");
+    if (r.chance(0.4)) m["scale"] = {r.round3(0.5, 3), r.round3(0.5, 3)};
+    if (r.chance(0.4)) m["offset"] = {r.round3(-0.5, 0.5), r.round3(-0.5, 0.5)};
+    return m;
+}
+
+const std::vector<std::string> modes = {"flat", "gouraud", "phong", "toon", "unlit", "normals"};
+
+} // namespace
+
+RandomScene randomScene(uint64_t seed, int size) {
+    Random r(seed);
+    RandomScene out;
+    auto& f = out.features;
+    json s = {{"version", 1}};
+    json output = {{"width", size}, {"height", r.chance(0.3) ? size * 3 / 4 : size}};
+    if (r.chance(0.5)) {
+        bool transparent = r.chance(0.3);
+        output["background"] = {r.round3(0, 1), r.round3(0, 1), r.round3(0, 1), transparent ? 0.0 : 1.0};
+        f.insert(transparent ? "background:transparent" : "background:colour");
+    }
+    if (r.chance(0.2)) output["channels"] = 3, f.insert("channels:3");
+    if (r.chance(0.3)) output["color_space"] = "srgb", f.insert("color_space:srgb");
+    s["output"] = output;
+
+    json camera;
+    double yaw = r.uniform(-M_PI, M_PI), pitch = r.uniform(-1.0, 1.0), dist = r.uniform(3.5, 6);
+    camera["eye"] = {std::round(dist * std::cos(pitch) * std::sin(yaw) * 1000) / 1000, std::round(dist * std::sin(pitch) * 1000) / 1000,
+                     std::round(dist * std::cos(pitch) * std::cos(yaw) * 1000) / 1000};
+    if (r.chance(0.5)) camera["target"] = {r.round3(-0.3, 0.3), r.round3(-0.3, 0.3), r.round3(-0.3, 0.3)};
+    if (r.chance(0.3)) {
+        camera["type"] = "orthographic", camera["height"] = r.round3(2.5, 5), f.insert("camera:orthographic");
+    } else {
+        camera["fov_y"] = r.integer(30, 70);
+    }
+    if (r.chance(0.15)) {
+        camera["near"] = std::round((dist - r.uniform(0.4, 1.2)) * 1000) / 1000; // cuts into the scene
+        f.insert("camera:near_given");
+    }
+    if (r.chance(0.1)) camera["far"] = std::round((dist + r.uniform(0.2, 1.5)) * 1000) / 1000, f.insert("camera:far_given");
+    s["camera"] = camera;
+
+    std::string shading = r.pick(modes);
+    s["shading"] = shading;
+    if (r.chance(0.4)) s["specular_model"] = "blinn", f.insert("specular:blinn");
+    if (r.chance(0.3)) s["separate_specular"] = false, f.insert("separate_specular:false");
+    if (r.chance(0.85)) {
+        json lights = json::array();
+        for (int i = r.integer(0, 3); i > 0; --i) lights.push_back(light(r, f));
+        s["lights"] = lights;
+        if (lights.empty()) f.insert("lights:none");
+    } else {
+        f.insert("lights:default");
+    }
+    json textures = json::object();
+    for (int i = r.integer(0, 2); i > 0; --i) textures["t" + std::to_string(i)] = texture(r, f);
+    s["textures"] = textures;
+    json materials = json::object();
+    for (int i = r.integer(1, 3); i > 0; --i) materials["m" + std::to_string(i)] = material(r, f, textures);
+    s["materials"] = materials;
+    json meshes = json::object();
+    int meshCount = r.integer(1, 3);
+    for (int i = 0; i < meshCount; ++i) meshes["g" + std::to_string(i)] = r.chance(0.2) ? inlineMesh(r, f) : primitive(r, f);
+    s["meshes"] = meshes;
+    json objects = json::array();
+    for (int i = r.integer(1, 3); i > 0; --i) {
+        std::string mesh = "g" + std::to_string(r.integer(0, meshCount - 1));
+        json o = {{"mesh", mesh}};
+        const json& m = meshes[mesh];
+        bool hasUvs = m.contains("uvs") || (m.contains("primitive") && m["primitive"] != "house");
+        if (r.chance(0.85)) o["material"] = "m" + std::to_string(r.integer(1, int(materials.size())));
+        json t = transform(r, f);
+        if (!t.empty()) o["transform"] = t;
+        std::string mode = shading;
+        if (r.chance(0.3)) mode = r.pick(modes), o["shading"] = mode;
+        f.insert("shading:" + mode);
+        if (r.chance(0.5)) o["uv_mapping"] = uvMapping(r, f, hasUvs);
+        if (r.chance(0.2)) {
+            std::string cull = r.pick<std::string>({"back", "front"});
+            o["cull"] = cull, f.insert("cull:" + cull);
+        }
+        if (r.chance(0.05)) o["visible"] = false, f.insert("visible:false");
+        if (r.chance(0.2)) o["name"] = "o" + std::to_string(i), f.insert("object:name");
+        objects.push_back(o);
+    }
+    s["objects"] = objects;
+    out.scene = s;
+    return out;
+}
+
+bool withinConformance(const json& scene) {
+    if (scene.contains("output") && scene["output"].value("samples", 1) != 1) return false;
+    if (scene.contains("textures"))
+        for (const auto& [name, t] : scene["textures"].items())
+            if (!t.is_object() || (t.value("filter", "trilinear") != "nearest" && t.value("filter", "trilinear") != "linear") || t.value("anisotropy", 1) != 1) return false;
+    return true;
+}
+
+json shrink(json scene, const std::function<bool(const json&)>& fails) {
+    // Candidate removals: every member below the top level's required keys, and every element of
+    // objects and lights; the first that keeps the scene valid and failing is taken, then again.
+    auto candidates = [](const json& s) {
+        std::vector<json::json_pointer> out;
+        std::function<void(const json&, const json::json_pointer&)> walk = [&](const json& v, const json::json_pointer& at) {
+            if (v.is_object())
+                for (auto& [k, child] : v.items()) {
+                    auto p = at / k;
+                    if (!(at.empty() && (k == "version" || k == "meshes" || k == "objects"))) out.push_back(p);
+                    walk(child, p);
+                }
+            if (v.is_array() && (at.to_string() == "/objects" || at.to_string() == "/lights"))
+                for (size_t i = v.size(); i-- > 0;) {
+                    out.push_back(at / i);
+                    walk(v[i], at / i);
+                }
+        };
+        walk(s, json::json_pointer());
+        return out;
+    };
+    for (bool changed = true; changed;) {
+        changed = false;
+        for (const auto& p : candidates(scene)) {
+            json trial = scene;
+            json& parent = trial.at(p.parent_pointer());
+            if (parent.is_array())
+                parent.erase(size_t(std::stoul(p.back())));
+            else
+                parent.erase(p.back());
+            if (!parseScene(trial.dump()).ok() || !fails(trial)) continue;
+            scene = std::move(trial);
+            changed = true;
+            break;
+        }
+    }
+    return scene;
+}
+
+} // namespace trompe::reference
