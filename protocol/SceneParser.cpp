@@ -299,6 +299,21 @@ bool isInteger(const json& v) {
     return std::isfinite(d) && d == std::floor(d) && std::fabs(d) < 9.0e15;
 }
 
+// Why an unknown key is not a typo: names of format 1.1 this build does not implement yet, and the
+// names the format reserves for later versions (SCENE-FORMAT.md, Conformance), by where they stand.
+std::string laterVersionNote(const std::string& pointer, const std::string& key) {
+    auto parent = [&](const char* collection) { // "/lights/3" for "lights"
+        std::string prefix = std::string("/") + collection + "/";
+        return pointer.rfind(prefix, 0) == 0 && pointer.find('/', prefix.size()) == std::string::npos;
+    };
+    if (pointer.empty() && key == "views") return "\"views\" (several cameras in one request) is format 1.1, which this build does not support yet";
+    if (pointer == "/output" && key == "buffers") return "\"buffers\" (depth, normal and object id images) is format 1.1, which this build does not support yet";
+    if ((pointer == "/output" && key == "bit_depth") || (parent("lights") && key == "shadows") || (parent("materials") && key == "alpha_mode") ||
+        (parent("objects") && key == "instances"))
+        return "\"" + key + "\" is reserved for a later version of the format";
+    return "";
+}
+
 // Reads the fields of one JSON object; reports unknown keys once at construction.
 class ObjectReader {
 public:
@@ -313,7 +328,9 @@ public:
             const std::string& key = member.key();
             if (key == "$schema" || key == "extras") continue;
             bool known = std::any_of(allowed.begin(), allowed.end(), [&](const char* k) { return key == k; });
-            if (!known) {
+            if (!known && !laterVersionNote(pointer_, key).empty()) {
+                problems_.add(join(pointer_, key), place(pointer_) + ": " + laterVersionNote(pointer_, key));
+            } else if (!known) {
                 std::string choices;
                 for (const char* k : allowed) choices += std::string(choices.empty() ? "" : ", ") + k;
                 problems_.add(join(pointer_, key), place(pointer_) + ": unknown key \"" + key + "\" (expected one of: " + choices + ")");

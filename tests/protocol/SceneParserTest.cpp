@@ -144,6 +144,26 @@ TEST(SceneParserTest, UnknownKeysPointAtTheKey) {
     expectProblem(R"({"version": 1, "meshes": {"ball": {"primitive": "sphere", "slices": 8, "height": 3}}, "objects": [{"mesh": "ball"}]})", 422,
                   "/meshes/ball/height");
     expectProblem(with(R"("views": [])"), 422, "/views");
+}
+
+TEST(SceneParserTest, FormatOneOneAndReservedNamesSayWhyNotJustUnknown) {
+    auto detail = [](const std::string& text, const std::string& pointer) {
+        ParseResult r = parseScene(text);
+        EXPECT_EQ(r.status, 422);
+        for (const auto& p : r.problems)
+            if (p.pointer == pointer) return p.detail;
+        ADD_FAILURE() << "no problem at " << pointer;
+        return std::string();
+    };
+    EXPECT_NE(detail(with(R"("views": [{"name": "a", "camera": {}}])"), "/views").find("format 1.1, which this build does not support yet"), std::string::npos);
+    EXPECT_NE(detail(with(R"("output": {"buffers": ["depth"]})"), "/output/buffers").find("format 1.1"), std::string::npos);
+    EXPECT_NE(detail(with(R"("output": {"bit_depth": 16})"), "/output/bit_depth").find("reserved for a later version"), std::string::npos);
+    EXPECT_NE(detail(with(R"("lights": [{"type": "ambient", "shadows": true}])"), "/lights/0/shadows").find("reserved"), std::string::npos);
+    EXPECT_NE(detail(with(R"("materials": {"m": {"alpha_mode": "blend"}})"), "/materials/m/alpha_mode").find("reserved"), std::string::npos);
+    EXPECT_NE(detail(R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", "instances": []}]})", "/objects/0/instances").find("reserved"),
+              std::string::npos);
+    // Elsewhere the same names are plain unknown keys, with the choices.
+    EXPECT_NE(detail(with(R"("output": {"views": 1})"), "/output/views").find("expected one of"), std::string::npos);
     // $schema and extras are allowed at any level.
     EXPECT_TRUE(parse(with(R"("$schema": "x", "extras": {"any": [1]}, "output": {"extras": 5})")).ok());
 }
