@@ -265,12 +265,21 @@ TEST_P(ExampleGoldenGLTest, MatchesGolden) {
     ASSERT_EQ(golden.width, actual.width);
     ASSERT_EQ(golden.height, actual.height);
     ASSERT_EQ(golden.channels, actual.channels);
-    ImageError e = compareRgb(actual, golden, [](int, int) { return true; });
-    // llvmpipe is deterministic for one build; the thresholds allow another LLVM's rounding
-    // (a level here and there, more along anti-aliased edges) but not a changed image.
-    bool ok = e.maxAbs <= 8 && e.meanAbs <= 0.05;
+    // All channels, alpha included. llvmpipe is deterministic for one build (measured: 0 pixels
+    // differ, on every example); another LLVM may round a level here and there, so a pixel may be
+    // off by 1 level, and at most 1 pixel in 2,000 may differ at all.
+    size_t differing = 0;
+    int worst = 0;
+    for (size_t i = 0; i < actual.pixels.size(); i += size_t(actual.channels)) {
+        int d = 0;
+        for (int c = 0; c < actual.channels; ++c) d = std::max(d, std::abs(int(actual.pixels[i + c]) - int(golden.pixels[i + c])));
+        worst = std::max(worst, d);
+        differing += d > 0;
+    }
+    size_t pixels = size_t(actual.width) * actual.height;
+    bool ok = worst <= 1 && differing * 2000 <= pixels;
     if (!ok) trompe::testing::writeFailureImages(goldenPath, actual, golden);
-    EXPECT_TRUE(ok) << name << ": max " << e.maxAbs << ", mean " << e.meanAbs << "; see " << name << ".actual.png / .diff.png";
+    EXPECT_TRUE(ok) << name << ": " << differing << " of " << pixels << " pixels differ, by up to " << worst << " levels; see " << name << ".actual.png / .diff.png";
 }
 
 INSTANTIATE_TEST_SUITE_P(Examples, ExampleGoldenGLTest, ::testing::ValuesIn([] {
