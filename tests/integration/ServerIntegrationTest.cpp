@@ -192,6 +192,24 @@ TEST_F(ServerIntegrationTest, ACrashingWorkerCostsOnlyItsRequest) {
     for (int i = 0; i < 4; ++i) EXPECT_EQ(post(server->port(), smallScene(24)).result_int(), 200) << "after the crash, request " << i;
 }
 
+// With one worker, nothing else can serve the next request: the pool must replace the crashed
+// one, count the crash and become ready again.
+TEST(ServerCrashIntegrationTest, TheOnlyWorkerIsReplacedCountedAndReadyAgain) {
+    Server s({"--workers", "1"});
+    ASSERT_EQ(metric(s.port(), "trompe_worker_crashes_total"), 0);
+    ASSERT_EQ(metric(s.port(), "trompe_workers_started_total"), 1);
+    EXPECT_EQ(post(s.port(), smallScene(16), {{"X-Trompe-Test", "crash"}}).result_int(), 500);
+    Response next = post(s.port(), smallScene(24));
+    EXPECT_EQ(next.result_int(), 200) << "the request after the crash is served by the replacement";
+    EXPECT_EQ(next[http::field::content_type], "image/png");
+    EXPECT_EQ(metric(s.port(), "trompe_worker_crashes_total"), 1);
+    EXPECT_EQ(metric(s.port(), "trompe_workers_started_total"), 2);
+    Client c(s.port());
+    Response ready = c.request(http::verb::get, "/readyz");
+    EXPECT_EQ(ready.result_int(), 200);
+    EXPECT_EQ(nlohmann::json::parse(ready.body())["workers_ready"], 1);
+}
+
 TEST_F(ServerIntegrationTest, AnOverrunningRenderGets504AndTheServiceGoesOn) {
     auto start = Clock::now();
     Response late = post(server->port(), smallScene(16), {{"X-Trompe-Test", "hang"}});

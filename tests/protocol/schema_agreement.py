@@ -182,7 +182,24 @@ def parser_verdicts(trompe, docs, workdir):
         path, _, verdict = line.partition(": ")
         verdicts[path] = verdict
     messages = r.stderr.decode().splitlines()
-    return [(verdicts[p] == "valid", " | ".join(m for m in messages if m.startswith(p + ":"))) for p in paths]
+    out = []
+    for p in paths:
+        mine = [m[len(p) + 1:].strip() for m in messages if m.startswith(p + ":")]
+        pointers = ["" if m.startswith("(document): ") else m.split(": ", 1)[0] for m in mine if m.startswith(("/", "(document): "))]
+        out.append((verdicts[p] == "valid", " | ".join(mine), pointers))
+    return out
+
+
+def pointer_of(error):
+    return "".join("/" + str(k).replace("~", "~0").replace("/", "~1") for k in error.absolute_path)
+
+
+def pointers_agree(parser_pointers, errors):
+    """The parser's first problem lies at or below a place the schema also faults."""
+    if not parser_pointers:
+        return False
+    first = parser_pointers[0]
+    return any(first == q or first.startswith(q + "/") or q == "" for q in (pointer_of(e) for e in errors))
 
 
 def main():
@@ -195,14 +212,22 @@ def main():
     failed = 0
     with tempfile.TemporaryDirectory() as workdir:
         verdicts = parser_verdicts(trompe, [c[0] for c in cases], workdir)
-    for (doc, schema_ok, parser_ok), (accepted, message) in zip(cases, verdicts):
+    pointer_checks = 0
+    for (doc, schema_ok, parser_ok), (accepted, message, pointers) in zip(cases, verdicts):
         errors = list(validator.iter_errors(doc))
+        if not schema_ok and not parser_ok and errors and not accepted:
+            # Both reject: they must also agree on where.
+            pointer_checks += 1
+            if not pointers_agree(pointers, errors):
+                failed += 1
+                print(f"POINTERS DISAGREE on {json.dumps(doc)[:200]}\n  schema at: {sorted({pointer_of(e) for e in errors})}\n  parser at: {pointers}")
+            continue
         if (not errors) != schema_ok or accepted != parser_ok:
             failed += 1
             print(f"DISAGREE on {json.dumps(doc)[:200]}\n  schema: {'accepts' if not errors else errors[0].message[:200]}\n"
                   f"  parser: {'accepts' if accepted else message[:300]}\n  expected schema {'accepts' if schema_ok else 'rejects'},"
                   f" parser {'accepts' if parser_ok else 'rejects'}")
-    print(f"{len(cases) - failed} passed, {failed} failed")
+    print(f"{len(cases) - failed} passed, {failed} failed ({pointer_checks} rejections compared by pointer)")
     return 1 if failed else 0
 
 
