@@ -120,8 +120,15 @@ class ClientTest(unittest.TestCase):
         self.assertGreater(score["psnr"], 20)
         self.assertNotIn("rmse", score, "only the metrics asked for")
         self.assertEqual(png_size(base64.b64decode(score["heatmap"].split(",", 1)[1])), (48, 48))
-        loose = self.trompe.compare(png, gouraud, metrics=["pixels_over"], threshold=1.0)
-        self.assertEqual(loose["pixels_over"], 0, "no channel differs by more than 1")
+        # The threshold reaches the service: half a level above the largest difference counts
+        # nothing, half a level below counts at least the pixel with it, 0 counts every changed pixel.
+        worst = self.trompe.compare(png, gouraud, metrics=["max_abs"])["max_abs"]
+        above = self.trompe.compare(png, gouraud, metrics=["pixels_over"], threshold=(worst + 0.5) / 255)
+        below = self.trompe.compare(png, gouraud, metrics=["pixels_over"], threshold=(worst - 0.5) / 255)
+        every = self.trompe.compare(png, gouraud, metrics=["pixels_over"], threshold=0)
+        self.assertEqual(above["pixels_over"], 0)
+        self.assertGreaterEqual(below["pixels_over"], 1)
+        self.assertGreater(every["pixels_over"], below["pixels_over"])
         with self.assertRaises(TrompeError) as bigger:
             self.trompe.compare(scene, self.trompe.render(small_scene(40)))
         self.assertEqual((bigger.exception.status, bigger.exception.pointer), (422, "/actual"))

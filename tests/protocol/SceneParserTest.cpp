@@ -254,6 +254,12 @@ TEST(SceneParserTest, InlineMeshes) {
     EXPECT_EQ(m.normals[2], 1.0f) << "normals are normalised";
     ASSERT_EQ(m.colors.size(), 12u) << "RGB colours get alpha 1";
     EXPECT_EQ(m.colors[3], 1.0f);
+    // Colours are in [0, 1], each out-of-range one at its own index.
+    const std::string coloured = R"({"version": 1, "meshes": {"t": {"positions": [0,0,0, 1,0,0, 0,1,0], "colors": )";
+    expectProblem(coloured + R"([1,0,0, 0,1.0001,0, 0,0,1]}}, "objects": []})", 422, "/meshes/t/colors/4");
+    expectProblem(coloured + R"([1,0,0, 0,1,0, 0,0,-0.5]}}, "objects": []})", 422, "/meshes/t/colors/8");
+    expectProblem(coloured + R"([1,0,0,1, 0,1,0,1, 0,0,1,2]}}, "objects": []})", 422, "/meshes/t/colors/11");
+    EXPECT_TRUE(parse(coloured + R"([1,0,0,0, 0,1,0,1, 0,0,1,0.5]}}, "objects": []})").ok()) << "RGBA";
 }
 
 TEST(SceneParserTest, CrossReferences) {

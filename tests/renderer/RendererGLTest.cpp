@@ -141,9 +141,21 @@ TEST_F(RendererGLTest, HouseAndCreasedMeshesConform) {
 }
 
 TEST_F(RendererGLTest, FileMeshesRenderLikeTheSameInlineMesh) {
-    // The same tetrahedron as OBJ text, as an STL data URI and inline: identical pixels, with
-    // materials, transforms and every lit mode alike.
+    // The same tetrahedron as OBJ, STL and PLY text and inline: identical pixels, with materials,
+    // transforms and every lit mode alike (the files' vertices are welded as the inline mesh's).
     const std::string obj = "v 0 1 0\\nv -0.9 -0.5 0.5\\nv 0.9 -0.5 0.5\\nv 0 -0.5 -1\\nf 1 2 3\\nf 1 3 4\\nf 1 4 2\\nf 2 4 3\\n";
+    const char* corners[4] = {"0 1 0", "-0.9 -0.5 0.5", "0.9 -0.5 0.5", "0 -0.5 -1"};
+    const int faces[4][3] = {{0, 1, 2}, {0, 2, 3}, {0, 3, 1}, {1, 3, 2}};
+    std::string stl = "solid t\\n", ply = "ply\\nformat ascii 1.0\\nelement vertex 4\\nproperty float x\\nproperty float y\\nproperty float z\\n"
+                                        "element face 4\\nproperty list uchar int vertex_indices\\nend_header\\n";
+    for (const char* c : corners) ply += std::string(c) + "\\n";
+    for (const auto& f : faces) {
+        stl += "facet normal 0 0 0\\nouter loop\\n";
+        for (int k : f) stl += std::string("vertex ") + corners[k] + "\\n";
+        stl += "endloop\\nendfacet\\n";
+        ply += "3 " + std::to_string(f[0]) + " " + std::to_string(f[1]) + " " + std::to_string(f[2]) + "\\n";
+    }
+    stl += "endsolid t\\n";
     const std::string inlineMesh = R"({"positions": [0, 1, 0, -0.9, -0.5, 0.5, 0.9, -0.5, 0.5, 0, -0.5, -1], "indices": [0, 1, 2, 0, 2, 3, 0, 3, 1, 1, 3, 2]})";
     for (std::string mode : {"flat", "gouraud", "phong", "toon"}) {
         auto scene = [&](const std::string& mesh) {
@@ -154,7 +166,13 @@ TEST_F(RendererGLTest, FileMeshesRenderLikeTheSameInlineMesh) {
         };
         Image fromInline = render(scene(inlineMesh));
         Image fromObj = render(scene(R"({"format": "obj", "data": ")" + obj + R"("})"));
-        EXPECT_EQ(fromObj.pixels, fromInline.pixels) << mode;
+        EXPECT_EQ(fromObj.pixels, fromInline.pixels) << mode << ": OBJ";
+        EXPECT_EQ(render(scene(R"({"format": "stl", "data": ")" + stl + R"("})")).pixels, fromInline.pixels) << mode << ": STL";
+        EXPECT_EQ(render(scene(R"({"format": "ply", "data": ")" + ply + R"("})")).pixels, fromInline.pixels) << mode << ": PLY";
+        // Not vacuous: the tetrahedron covers pixels (the background is black, the material is not).
+        size_t lit = 0;
+        for (size_t i = 0; i < fromInline.pixels.size(); i += 4) lit += fromInline.pixels[i + 2] > 0;
+        EXPECT_GT(lit, 1200u) << mode; // measured 1,337 of 9,216 (toon)
     }
 }
 
