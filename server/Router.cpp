@@ -2,6 +2,7 @@
 
 #include "Admission.h"
 #include "Examples.h"
+#include "ProcessStats.h"
 #include "protocol/Hash.h"
 #include "protocol/JsonText.h"
 #include "protocol/Schema.h"
@@ -16,6 +17,8 @@
 #include <random>
 #include <sstream>
 #include <stdexcept>
+
+#include <unistd.h>
 
 namespace trompe {
 
@@ -69,6 +72,31 @@ const RouteInfo knownRoutes[] = {{"/v1/render", "POST"},
 
 Response metricsResponse(const Services& s) {
     std::ostringstream out;
+    out << "# HELP trompe_build_info The build serving, as a label.\n# TYPE trompe_build_info gauge\n";
+    out << "trompe_build_info{version=\"" << s.buildId << "\"} 1\n";
+    if (auto self = processStats(::getpid())) {
+        out << "# HELP process_resident_memory_bytes The server process's resident memory.\n# TYPE process_resident_memory_bytes gauge\n";
+        out << "process_resident_memory_bytes " << self->residentBytes << "\n";
+        out << "# HELP process_open_fds The server process's open file descriptors.\n# TYPE process_open_fds gauge\n";
+        out << "process_open_fds " << self->openFds << "\n";
+        out << "# HELP process_cpu_seconds_total The server process's user and system CPU time.\n# TYPE process_cpu_seconds_total counter\n";
+        out << "process_cpu_seconds_total " << self->cpuSeconds << "\n";
+    }
+    if (s.pool) {
+        std::ostringstream rss, fds, cpu;
+        for (auto [slot, pid] : s.pool->workerPids())
+            if (auto w = processStats(pid)) {
+                std::string labels = "{slot=\"" + std::to_string(slot) + "\",pid=\"" + std::to_string(pid) + "\"}";
+                rss << "trompe_worker_resident_memory_bytes" << labels << " " << w->residentBytes << "\n";
+                fds << "trompe_worker_open_fds" << labels << " " << w->openFds << "\n";
+                cpu << "trompe_worker_cpu_seconds_total" << labels << " " << w->cpuSeconds << "\n";
+            }
+        out << "# HELP trompe_worker_resident_memory_bytes Each worker process's resident memory.\n# TYPE trompe_worker_resident_memory_bytes gauge\n" << rss.str();
+        out << "# HELP trompe_worker_open_fds Each worker process's open file descriptors.\n# TYPE trompe_worker_open_fds gauge\n" << fds.str();
+        out << "# HELP trompe_worker_cpu_seconds_total Each worker process's user and system CPU time (from its start).\n"
+               "# TYPE trompe_worker_cpu_seconds_total counter\n"
+            << cpu.str();
+    }
     out << "# HELP trompe_responses_total HTTP responses by status.\n# TYPE trompe_responses_total counter\n";
     for (auto& [status, count] : s.metrics.responsesByStatus) out << "trompe_responses_total{status=\"" << status << "\"} " << count << "\n";
     out << "# HELP trompe_renders_total Renders completed by a worker.\n# TYPE trompe_renders_total counter\n";

@@ -1,4 +1,5 @@
 // `trompe serve`: configuration from flags and environment, validated once, then the server.
+#include "ContainerLimits.h"
 #include "HttpServer.h"
 
 #include <boost/asio/io_context.hpp>
@@ -27,7 +28,8 @@ const char* serveUsage = "usage: trompe serve [--host H] [--port N] [--workers N
                          "\n"
                          "  --host H          address to listen on (default 127.0.0.1)\n"
                          "  --port N          port (default 8080)\n"
-                         "  --workers N       render worker processes (default: fit the cores, at least 2)\n"
+                         "  --workers N       render worker processes (default: half the usable CPUs, at least 2; usable:\n"
+                         "                    the affinity mask and the cgroup CPU quota, printed at start)\n"
                          "  --lp-threads N    LP_NUM_THREADS per worker (default: cores / workers, at least 1)\n"
                          "  --deadline-ms N   a render past this is stopped with 504 (default 30000)\n"
                          "  --queue N         renders that may wait for a worker; beyond, 503 (default 64)\n"
@@ -107,34 +109,6 @@ bool parseCorsOrigins(const char* text, std::vector<std::string>& out) {
     return true;
 }
 
-// The memory this process may use: the machine's, or less where its cgroup (v2 memory.max, v1
-// memory.limit_in_bytes) says so.
-size_t memoryLimitBytes(std::string& source) {
-    size_t limit = size_t(sysconf(_SC_PHYS_PAGES)) * size_t(sysconf(_SC_PAGESIZE));
-    source = "the machine's memory";
-    std::FILE* groups = std::fopen("/proc/self/cgroup", "r");
-    if (!groups) return limit;
-    char line[4096];
-    while (std::fgets(line, sizeof line, groups)) {
-        std::string entry(line);
-        if (!entry.empty() && entry.back() == '\n') entry.pop_back();
-        std::string path;
-        if (entry.rfind("0::", 0) == 0)
-            path = "/sys/fs/cgroup" + entry.substr(3) + "/memory.max";
-        else if (size_t at = entry.find(":memory:"); at != std::string::npos)
-            path = "/sys/fs/cgroup/memory" + entry.substr(at + 8) + "/memory.limit_in_bytes";
-        else
-            continue;
-        if (std::FILE* f = std::fopen(path.c_str(), "r")) {
-            unsigned long long value = 0;
-            if (std::fscanf(f, "%llu", &value) == 1 && value > 0 && value < limit) limit = size_t(value), source = "its cgroup's limit";
-            std::fclose(f);
-        }
-    }
-    std::fclose(groups);
-    return limit;
-}
-
 std::string selfExecutable() {
     char path[PATH_MAX];
     ssize_t n = readlink("/proc/self/exe", path, sizeof path - 1);
@@ -193,11 +167,14 @@ int serveCommand(int argc, char** argv) {
     config.testHooks = hooks && std::string(hooks) == "1";
 
     // llvmpipe renders one job per process at a time; processes in parallel use the cores, and
-    // LP_NUM_THREADS splits each render over what is left.
-    int cores = int(std::max(1u, std::thread::hardware_concurrency()));
+    // LP_NUM_THREADS splits each render over what is left. The cores are those this process may
+    // use (affinity mask, cgroup CPU quota), not the machine's.
+    CpuLimit cpu = processCpuLimit();
+    int cores = cpu.cpus;
     WorkerPoolConfig pool;
     pool.workers = config.workers > 0 ? config.workers : std::max(2, cores / 2);
     pool.lpNumThreads = config.lpNumThreads > 0 ? config.lpNumThreads : std::max(1, cores / pool.workers);
+    std::fprintf(stderr, "trompe: %d usable CPUs (%s): %d workers × %d llvmpipe threads\n", cores, cpu.source.c_str(), pool.workers, pool.lpNumThreads);
     pool.queueLimit = config.queueLimit;
     pool.deadline = std::chrono::milliseconds(config.deadlineMs);
     pool.queueDeadline = std::chrono::milliseconds(config.queueDeadlineMs);
@@ -207,8 +184,9 @@ int serveCommand(int argc, char** argv) {
     // 2 GiB container get 512 MiB; bench/container-memory.sh showed 640 MiB OOM-killing a worker
     // there, 512 MiB peaking at 1525 MiB.
     if (!budgetGiven) {
-        std::string source;
-        size_t limit = memoryLimitBytes(source);
+        MemoryLimit memory = processMemoryLimit();
+        size_t limit = memory.bytes;
+        const std::string& source = memory.source;
         size_t reserve = size_t(512) << 20;
         size_t perWorker = limit > reserve ? (limit - reserve) / size_t(pool.workers) : 0;
         config.maxSceneMemory = std::clamp(perWorker / 3 * 2, size_t(128) << 20, size_t(2) << 30) >> 20 << 20;

@@ -364,6 +364,13 @@ size_t WorkerPool::crashLooping() const {
     return size_t(std::count_if(failures_.begin(), failures_.end(), [](int f) { return f >= 3; }));
 }
 
+std::vector<std::pair<size_t, int>> WorkerPool::workerPids() const {
+    std::vector<std::pair<size_t, int>> out;
+    for (const auto& w : workers_)
+        if (w && w->pid > 0 && !w->ending) out.emplace_back(w->slot, int(w->pid));
+    return out;
+}
+
 size_t WorkerPool::inFlight() const {
     size_t n = queue_.size();
     for (auto& w : workers_)

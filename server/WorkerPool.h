@@ -60,6 +60,8 @@ public:
     size_t crashLooping() const; // slots whose last starts all failed (3 or more in a row)
     size_t inFlight() const;     // jobs queued or running
     size_t queued() const { return queue_.size(); }
+    // (slot, pid) of every worker process now running, for per-worker process metrics.
+    std::vector<std::pair<size_t, int>> workerPids() const;
     bool queueFull() const { return queue_.size() >= config_.queueLimit; }
     void shutdown(); // stop all workers; pending jobs get 503
 
