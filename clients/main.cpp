@@ -68,15 +68,31 @@ int renderCommand(int argc, char** argv) {
                   "Renders in-process with the service's renderer and writes the PNG. With several scenes, one GL\n"
                   "context renders them all (EGL starts once), each to DIR/<name>.png (DIR is created); a scene\n"
                   "with problems is reported with its file name and the others are still rendered; the exit status\n"
-                  "is 1 when any scene failed. --timings prints the stage timings (ms) to standard error.");
+                  "is 1 when any scene failed. --timings prints the stage timings (ms) to standard error.\n"
+                  "--shard INDEX/COUNT renders only this shard's share of the scenes (those at positions\n"
+                  "INDEX, INDEX + COUNT, ... of the list sorted by path), always into DIR, so COUNT processes given\n"
+                  "the same list render every scene exactly once; --shard COUNT takes INDEX from\n"
+                  "JOB_COMPLETION_INDEX (a Kubernetes Indexed Job).");
         return 0;
     }
     std::vector<std::string> scenePaths;
     std::string outPath;
     bool timings = false;
+    long shardIndex = -1, shardCount = 0;
     for (int i = 2; i < argc; ++i) {
         if (!std::strcmp(argv[i], "-o") && i + 1 < argc)
             outPath = argv[++i];
+        else if (!std::strcmp(argv[i], "--shard") && i + 1 < argc) {
+            std::string spec = argv[++i], index = spec.find('/') == std::string::npos ? "" : spec.substr(0, spec.find('/'));
+            std::string count = spec.substr(spec.find('/') == std::string::npos ? 0 : spec.find('/') + 1);
+            if (index.empty() && std::getenv("JOB_COMPLETION_INDEX")) index = std::getenv("JOB_COMPLETION_INDEX");
+            char* end = nullptr;
+            shardCount = std::strtol(count.c_str(), &end, 10);
+            bool countOk = !count.empty() && *end == 0 && shardCount >= 1 && shardCount <= 100000;
+            shardIndex = index.empty() ? -1 : std::strtol(index.c_str(), &end, 10);
+            if (!countOk || index.empty() || *end != 0 || shardIndex < 0 || shardIndex >= shardCount)
+                return std::fprintf(stderr, "render: --shard takes INDEX/COUNT with 0 <= INDEX < COUNT (or COUNT with JOB_COMPLETION_INDEX set), not \"%s\"\n", spec.c_str()), 2;
+        }
         else if (!std::strcmp(argv[i], "--timings"))
             timings = true;
         else if (argv[i][0] == '-' && argv[i][1] != 0)
@@ -86,7 +102,16 @@ int renderCommand(int argc, char** argv) {
     }
     if (scenePaths.empty() || outPath.empty()) return std::fprintf(stderr, "usage: trompe render SCENE.json -o OUT.png (or SCENE.json ... -o DIR)\n"), 2;
     // Where each scene goes: OUT itself for one scene, DIR/<stem>.png for several (names must differ).
-    bool many = scenePaths.size() > 1;
+    bool many = scenePaths.size() > 1 || shardCount > 0;
+    if (shardCount > 0) {
+        // This shard's share of the sorted list: every process sorts alike, whatever the shell gave.
+        std::sort(scenePaths.begin(), scenePaths.end());
+        std::vector<std::string> share;
+        for (size_t k = size_t(shardIndex); k < scenePaths.size(); k += size_t(shardCount)) share.push_back(scenePaths[k]);
+        std::fprintf(stderr, "render: shard %ld of %ld: %zu of %zu scenes\n", shardIndex, shardCount, share.size(), scenePaths.size());
+        scenePaths = std::move(share);
+        if (scenePaths.empty()) return 0;
+    }
     std::vector<std::string> outPaths;
     std::set<std::string> names;
     for (const std::string& scene : scenePaths) {

@@ -6,7 +6,7 @@ packages=(
   libboost-dev libboost-system-dev nlohmann-json3-dev libglm-dev libopenimageio-dev libassimp-dev zlib1g-dev
   libegl-dev libegl-mesa0 libgl1-mesa-dri libopengl-dev libgl-dev
   libgtest-dev googletest
-  python3 python3-jsonschema curl nodejs
+  python3 python3-jsonschema curl nodejs npm
   clang libclang-rt-14-dev
 )
 missing=()

@@ -210,6 +210,26 @@ TEST(ServerCrashIntegrationTest, TheOnlyWorkerIsReplacedCountedAndReadyAgain) {
     EXPECT_EQ(nlohmann::json::parse(ready.body())["workers_ready"], 1);
 }
 
+TEST_F(ServerIntegrationTest, MetricsCarryTheBuildAndEachProcesssMemoryFdsAndCpu) {
+    Client c(server->port());
+    std::string body = c.request(http::verb::get, "/metrics").body();
+    EXPECT_NE(body.find("trompe_build_info{version=\""), std::string::npos);
+    EXPECT_GT(metric(server->port(), "process_resident_memory_bytes"), 4e6);
+    EXPECT_GT(metric(server->port(), "process_open_fds"), 3);
+    EXPECT_GE(metric(server->port(), "process_cpu_seconds_total"), 0);
+    // One line per worker (2 here), each a live process with its GL context (tens of MB).
+    for (const char* name : {"trompe_worker_resident_memory_bytes{", "trompe_worker_open_fds{", "trompe_worker_cpu_seconds_total{"}) {
+        size_t lines = 0;
+        for (size_t at = body.find(std::string("\n") + name); at != std::string::npos; at = body.find(std::string("\n") + name, at + 1)) {
+            ++lines;
+            double value = std::stod(body.substr(body.find("} ", at) + 2));
+            if (std::string(name).find("resident") != std::string::npos) EXPECT_GT(value, 20e6) << name;
+            if (std::string(name).find("fds") != std::string::npos) EXPECT_GT(value, 2) << name;
+        }
+        EXPECT_EQ(lines, 2u) << name;
+    }
+}
+
 TEST_F(ServerIntegrationTest, AnOverrunningRenderGets504AndTheServiceGoesOn) {
     auto start = Clock::now();
     Response late = post(server->port(), smallScene(16), {{"X-Trompe-Test", "hang"}});
@@ -435,4 +455,35 @@ TEST(CliIntegrationTest, ManyScenesRenderInOneContextAsEachAlone) {
     std::string twice = std::string(TROMPE_BINARY) + " render " + examples + "house.json " + dir + "../house.json -o " + dir + "twice 2> /dev/null";
     EXPECT_EQ(WEXITSTATUS(std::system(twice.c_str())), 2);
     EXPECT_FALSE(fs::exists(dir + "twice"));
+}
+
+// An Indexed Job's pods split a folder with no coordinator: COUNT processes given the same list,
+// in any order, render every scene exactly once.
+TEST(CliIntegrationTest, ShardsRenderEverySceneExactlyOnce) {
+    namespace fs = std::filesystem;
+    std::string dir = ::testing::TempDir() + "trompe-cli-shards/";
+    fs::remove_all(dir);
+    fs::create_directories(dir + "scenes");
+    std::vector<std::string> scenes;
+    for (int k = 0; k < 7; ++k) {
+        scenes.push_back(dir + "scenes/s" + std::to_string(k) + ".json");
+        std::ofstream(scenes.back()) << smallScene(8 + k);
+    }
+    std::map<std::string, int> renderedBy;
+    for (int shard = 0; shard < 3; ++shard) {
+        std::string command = std::string(TROMPE_BINARY) + " render";
+        for (size_t k = 0; k < scenes.size(); ++k) command += " " + scenes[(k * 5 + size_t(shard)) % scenes.size()]; // another order each time
+        std::string out = dir + "out" + std::to_string(shard);
+        // Shard 2 takes its index from the Indexed Job's variable.
+        std::string shardFlag = shard == 2 ? " --shard 3" : " --shard " + std::to_string(shard) + "/3";
+        std::string env = shard == 2 ? "JOB_COMPLETION_INDEX=2 " : "";
+        ASSERT_EQ(std::system((env + command + shardFlag + " -o " + out + " 2> /dev/null").c_str()), 0) << shard;
+        for (auto& entry : fs::directory_iterator(out)) renderedBy[entry.path().filename().string()]++;
+    }
+    ASSERT_EQ(renderedBy.size(), scenes.size()) << "every scene";
+    for (auto& [name, times] : renderedBy) EXPECT_EQ(times, 1) << name << " exactly once";
+    // A bad shard is refused before anything renders.
+    EXPECT_EQ(WEXITSTATUS(std::system((std::string(TROMPE_BINARY) + " render " + scenes[0] + " --shard 3/3 -o " + dir + "bad 2> /dev/null").c_str())), 2);
+    EXPECT_EQ(WEXITSTATUS(std::system((std::string(TROMPE_BINARY) + " render " + scenes[0] + " --shard 3 -o " + dir + "bad 2> /dev/null").c_str())), 2)
+        << "COUNT alone needs JOB_COMPLETION_INDEX";
 }
