@@ -15,12 +15,12 @@ function(trompe_test name)
 endfunction()
 
 trompe_test(protocol_tests protocol/SceneParserTest.cpp protocol/JsonTextTest.cpp)
-trompe_test(renderer_tests renderer/GeometryTest.cpp renderer/ReferenceTest.cpp renderer/OutlineTest.cpp renderer/MeshImportTest.cpp renderer/ImageMetricsTest.cpp)
+trompe_test(renderer_tests renderer/GeometryTest.cpp renderer/HandComputedTest.cpp renderer/ReferenceTest.cpp renderer/OutlineTest.cpp renderer/MeshImportTest.cpp renderer/ImageMetricsTest.cpp)
 trompe_test(renderer_gl_tests renderer/RendererGLTest.cpp)
 trompe_test(stress_gl_tests renderer/StressGLTest.cpp)
 trompe_test(texture_gl_tests renderer/TextureGLTest.cpp)
 trompe_test(conformance_gl_tests renderer/ConformanceGLTest.cpp renderer/DifferentialGLTest.cpp)
-trompe_test(server_tests server/RouterTest.cpp server/WorkerProtocolTest.cpp server/AdmissionTest.cpp)
+trompe_test(server_tests server/RouterTest.cpp server/WorkerProtocolTest.cpp server/AdmissionTest.cpp server/ContainerLimitsTest.cpp)
 trompe_test(integration_tests integration/ServerIntegrationTest.cpp)
 add_dependencies(integration_tests trompe)
 trompe_test(hostile_tests integration/HostileIntegrationTest.cpp)
@@ -41,3 +41,7 @@ add_test(NAME PythonClientTest
 find_program(NODE_EXECUTABLE node REQUIRED)
 add_test(NAME JsClientTest
          COMMAND ${NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/clients/js_client_test.mjs ${PROJECT_BINARY_DIR}/trompe ${PROJECT_SOURCE_DIR})
+
+# The Kubernetes manifests against the Kubernetes schemas, offline once the validator is installed
+# (deploy/kubernetes/validate: kubernetes-models from the npm registry, pinned by package-lock.json).
+add_test(NAME KubernetesManifestsTest COMMAND bash ${PROJECT_SOURCE_DIR}/deploy/kubernetes/validate/run.sh)
