@@ -1,5 +1,7 @@
 #include "HttpServer.h"
 
+#include "Log.h"
+
 #include "protocol/JsonText.h"
 
 #include <boost/asio/dispatch.hpp>
@@ -119,6 +121,7 @@ private:
         if (ec) return sendProblemAndClose(400, "bad-request", "Malformed HTTP request", "the request could not be parsed: " + ec.message());
         const auto& header = parser_->get();
         requestId_ = requestIdFor(header);
+        traceId_ = traceIdOf(std::string(header["traceparent"]));
         origin_ = std::string(header[http::field::origin]);
         method_ = std::string(header.method_string());
         target_ = std::string(header.target());
@@ -228,11 +231,11 @@ private:
         int status = res.result_int();
         server_.count(status);
         double ms = std::chrono::duration<double, std::milli>(Clock::now() - started_).count();
-        // The worker's pid, for renders: which jobs a worker ran before it crashed.
-        char worker[24] = "";
-        if (workerPid_ > 0) std::snprintf(worker, sizeof worker, " worker=%d", workerPid_);
+        // The worker's pid, for renders: which jobs a worker ran before it crashed; the client's
+        // W3C trace id, so that its traces find this line.
+        RequestLog entry{requestId_, printable(method_, 32), printable(target_), traceId_, std::string(res["Server-Timing"]), status, workerPid_, ms};
         workerPid_ = 0;
-        std::fprintf(stderr, "%s %s %s %d %.1fms%s\n", requestId_.c_str(), printable(method_, 32).c_str(), printable(target_).c_str(), status, ms, worker);
+        logRequest(entry);
         auto response = std::make_shared<Response>(std::move(res));
         writing_ = true;
         server_.writeStarted();
@@ -279,6 +282,7 @@ private:
     Request request_;
     HttpServer& server_;
     std::string requestId_;
+    std::string traceId_; // from a well-formed traceparent header, else empty
     std::string origin_; // the request's Origin, for CORS
     std::string method_, target_;
     Clock::time_point started_ = Clock::now();
@@ -329,7 +333,7 @@ HttpServer::HttpServer(asio::io_context& io, const ServerConfig& config, WorkerP
 
 void HttpServer::internalError(const char* where, const char* what) {
     ++metrics_.internalErrors;
-    std::fprintf(stderr, "trompe: internal error (%s): %s; carrying on\n", where, printable(what).c_str());
+    logf("error", "trompe: internal error (%s): %s; carrying on", where, printable(what).c_str());
 }
 
 void HttpServer::refuse(tcp::socket socket) {
@@ -349,7 +353,7 @@ void HttpServer::accept() {
             ec == asio::error::no_buffer_space) {
             // Out of file descriptors: pause the listener (the kernel's backlog holds the
             // connections) instead of spinning on a failing accept.
-            if (metrics_.acceptBackoffs++ % 100 == 0) std::fprintf(stderr, "trompe: accept failed (%s); pausing the listener\n", ec.message().c_str());
+            if (metrics_.acceptBackoffs++ % 100 == 0) logf("warn", "trompe: accept failed (%s); pausing the listener", ec.message().c_str());
             acceptTimer_.expires_after(acceptBackoff_);
             acceptBackoff_ = std::min(acceptBackoff_ * 2, std::chrono::milliseconds(1000));
             acceptTimer_.async_wait([this](beast::error_code ec) {
@@ -397,14 +401,14 @@ void HttpServer::onSignal(int signal) {
         // listener stays open for the grace period, so that probes see 503, not refused
         // connections. SIGINT (a person at a terminal): no grace.
         int grace = signal == SIGINT ? 0 : config_.drainGraceMs;
-        std::fprintf(stderr, "trompe: signal %d, draining: %zu job(s) in flight, listening for %d ms more\n", signal, pool_.inFlight(), grace);
+        logf("info", "trompe: signal %d, draining: %zu job(s) in flight, listening for %d ms more", signal, pool_.inFlight(), grace);
         graceTimer_.expires_after(std::chrono::milliseconds(grace));
         graceTimer_.async_wait([this](beast::error_code) {
             stopAccepting();
             drain();
         });
     } else {
-        std::fprintf(stderr, "trompe: signal %d again: closing the listener now\n", signal);
+        logf("info", "trompe: signal %d again: closing the listener now", signal);
         graceTimer_.cancel(); // its handler stops accepting and drains
     }
     signals_.async_wait([this](beast::error_code ec, int signal) {
@@ -417,9 +421,9 @@ void HttpServer::run() {
         if (!ec) onSignal(signal);
     });
     accept();
-    std::fprintf(stderr,
+    logf("info",
                  "trompe: listening on http://%s:%u (%d workers, LP_NUM_THREADS=%d, at most %zu connections, %zu MiB per render, "
-                 "drain grace %d ms)\n",
+                 "drain grace %d ms)",
                  config_.host.c_str(), unsigned(acceptor_.local_endpoint().port()), pool_.config().workers, pool_.config().lpNumThreads, config_.maxConnections,
                  config_.maxSceneMemory >> 20, config_.drainGraceMs);
     // The last resort: an exception that escapes a handler (from inside Beast or Asio, where no

@@ -1,5 +1,6 @@
 // `trompe serve`: configuration from flags and environment, validated once, then the server.
 #include "ContainerLimits.h"
+#include "Log.h"
 #include "HttpServer.h"
 
 #include <boost/asio/io_context.hpp>
@@ -24,7 +25,7 @@ namespace {
 const char* serveUsage = "usage: trompe serve [--host H] [--port N] [--workers N] [--lp-threads N] [--deadline-ms N]\n"
                          "                    [--queue N] [--max-body BYTES] [--max-scene-memory BYTES] [--max-connections N]\n"
                          "                    [--header-timeout-ms N] [--read-timeout-ms N] [--queue-deadline-ms N]\n"
-                         "                    [--drain-grace-ms N] [--crash-dir DIR] [--cors ORIGINS]\n"
+                         "                    [--drain-grace-ms N] [--crash-dir DIR] [--cors ORIGINS] [--log-format text|json]\n"
                          "\n"
                          "  --host H          address to listen on (default 127.0.0.1)\n"
                          "  --port N          port (default 8080)\n"
@@ -56,6 +57,9 @@ const char* serveUsage = "usage: trompe serve [--host H] [--port N] [--workers N
                          "                    SIGINT, or a second signal, skips it)\n"
                          "  --crash-dir DIR   a worker that dies by itself (SIGSEGV, SIGABRT...) leaves the bodies of its\n"
                          "                    last 8 jobs there, for reproducing the crash (default: off)\n"
+                         "  --log-format F    text (default: one line per request, as is) or json (one object per line:\n"
+                         "                    time, level, request_id, method, path, status, ms, stages_ms, worker_pid,\n"
+                         "                    trace_id from a W3C traceparent header; other events as time, level, msg)\n"
                          "  --cors ORIGINS    let browser pages from these origins call the API: comma-separated,\n"
                          "                    e.g. https://grader.example.edu, or * for any (default: none)\n"
                          "\n"
@@ -157,12 +161,17 @@ int serveCommand(int argc, char** argv) {
             config.crashDir = value;
         else if (flag == "--drain-grace-ms")
             ok = parseInt(value, 0, 3600000, v), config.drainGraceMs = int(v);
-        else if (flag == "--cors") {
+        else if (flag == "--log-format") {
+            ok = !std::strcmp(value, "text") || !std::strcmp(value, "json");
+            if (ok) setLogFormat(!std::strcmp(value, "json") ? LogFormat::Json : LogFormat::Text);
+        } else if (flag == "--cors") {
             if (!parseCorsOrigins(value, config.corsOrigins)) return 2; // it says why
         } else
             return std::fprintf(stderr, "serve: unknown option %s\n\n%s", flag.c_str(), serveUsage), 2;
         if (!ok) return std::fprintf(stderr, "serve: bad value \"%s\" for %s\n", value, flag.c_str()), 2;
     }
+    // Workers log in the same format: they inherit the environment.
+    setenv("TROMPE_LOG_FORMAT", logFormat() == LogFormat::Json ? "json" : "text", 1);
     const char* hooks = std::getenv("TROMPE_TEST_HOOKS");
     config.testHooks = hooks && std::string(hooks) == "1";
 
@@ -174,7 +183,7 @@ int serveCommand(int argc, char** argv) {
     WorkerPoolConfig pool;
     pool.workers = config.workers > 0 ? config.workers : std::max(2, cores / 2);
     pool.lpNumThreads = config.lpNumThreads > 0 ? config.lpNumThreads : std::max(1, cores / pool.workers);
-    std::fprintf(stderr, "trompe: %d usable CPUs (%s): %d workers × %d llvmpipe threads\n", cores, cpu.source.c_str(), pool.workers, pool.lpNumThreads);
+    logf("info", "trompe: %d usable CPUs (%s): %d workers × %d llvmpipe threads", cores, cpu.source.c_str(), pool.workers, pool.lpNumThreads);
     pool.queueLimit = config.queueLimit;
     pool.deadline = std::chrono::milliseconds(config.deadlineMs);
     pool.queueDeadline = std::chrono::milliseconds(config.queueDeadlineMs);
@@ -190,7 +199,7 @@ int serveCommand(int argc, char** argv) {
         size_t reserve = size_t(512) << 20;
         size_t perWorker = limit > reserve ? (limit - reserve) / size_t(pool.workers) : 0;
         config.maxSceneMemory = std::clamp(perWorker / 3 * 2, size_t(128) << 20, size_t(2) << 30) >> 20 << 20;
-        std::fprintf(stderr, "trompe: %zu MiB per render (--max-scene-memory) from %s, %zu MiB, and %d workers\n", config.maxSceneMemory >> 20, source.c_str(),
+        logf("info", "trompe: %zu MiB per render (--max-scene-memory) from %s, %zu MiB, and %d workers", config.maxSceneMemory >> 20, source.c_str(),
                      limit >> 20, pool.workers);
     }
     pool.maxSceneMemory = config.maxSceneMemory;

@@ -1,4 +1,5 @@
 // `trompe worker --fd N`: one process, one EGL context for its life, one job at a time.
+#include "Log.h"
 #include "WorkerProtocol.h"
 
 #include "protocol/SceneParser.h"
@@ -43,13 +44,14 @@ int workerCommand(int argc, char** argv) {
         if (!std::strcmp(argv[i], "--max-scene-memory") && i + 1 < argc) limits.maxSceneMemory = std::strtoull(argv[++i], nullptr, 10);
     }
     if (fd < 0) return std::fprintf(stderr, "worker: --fd is required\n"), 2;
+    logFormatFromEnvironment(); // the server's --log-format
     std::signal(SIGPIPE, SIG_IGN);
     // For the crash-loop tests: a worker that can never start (as without EGL).
     const char* hooks = std::getenv("TROMPE_TEST_HOOKS");
     const char* fails = std::getenv("TROMPE_TEST_WORKER_FAILS");
     if (hooks && fails && std::string(hooks) == "1" && std::string(fails) == "1") return std::fprintf(stderr, "worker: failing to start (test hook)\n"), 1;
     GlRenderer renderer; // eglInitialize is the slow part (~140 ms): paid once per worker
-    std::fprintf(stderr, "trompe worker %d: GL_RENDERER %s\n", int(getpid()), renderer.description().c_str());
+    logf("info", "trompe worker %d: GL_RENDERER %s", int(getpid()), renderer.description().c_str());
     if (!worker::writeFrame(fd, worker::Kind::Ready, renderer.description())) return 1;
     const size_t idleBytes = residentBytes();
     worker::Kind kind{};

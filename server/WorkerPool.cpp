@@ -1,5 +1,7 @@
 #include "WorkerPool.h"
 
+#include "Log.h"
+
 #include "WorkerProtocol.h"
 
 #include <boost/asio/read.hpp>
@@ -57,7 +59,7 @@ void WorkerPool::spawn(size_t slot) {
     workers_[slot] = w;
     int fds[2];
     if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, fds) != 0) {
-        std::fprintf(stderr, "trompe: cannot start worker: socketpair failed: %s\n", std::strerror(errno));
+        logf("error", "trompe: cannot start worker: socketpair failed: %s", std::strerror(errno));
         return spawnFailed(slot);
     }
     // The child's end goes to fd 3 by dup2, which clears close-on-exec there; keep the source
@@ -65,7 +67,7 @@ void WorkerPool::spawn(size_t slot) {
     int childFd = fcntl(fds[1], F_DUPFD_CLOEXEC, 10);
     ::close(fds[1]);
     if (childFd < 0) {
-        std::fprintf(stderr, "trompe: cannot start worker: %s\n", std::strerror(errno));
+        logf("error", "trompe: cannot start worker: %s", std::strerror(errno));
         ::close(fds[0]);
         return spawnFailed(slot);
     }
@@ -87,7 +89,7 @@ void WorkerPool::spawn(size_t slot) {
     posix_spawn_file_actions_destroy(&actions);
     ::close(childFd);
     if (rc != 0) {
-        std::fprintf(stderr, "trompe: cannot start worker %s: %s\n", exe.c_str(), std::strerror(rc));
+        logf("error", "trompe: cannot start worker %s: %s", exe.c_str(), std::strerror(rc));
         ::close(fds[0]);
         w->pid = -1;
         return spawnFailed(slot);
@@ -159,7 +161,7 @@ void WorkerPool::ended(const std::shared_ptr<Worker>& w, int polls) {
         // SIGKILL comes from outside (the OOM killer, an operator); anything else is the worker's own.
         if (WIFSIGNALED(status) && WTERMSIG(status) != SIGKILL && !config_.crashDir.empty()) keepForensics(*w, done, WTERMSIG(status));
     }
-    std::fprintf(stderr, "trompe: worker %d ended (%s)%s\n", pid, why.c_str(), w->job ? " with a job" : "");
+    logf(w->job ? "error" : "info", "trompe: worker %d ended (%s)%s", pid, why.c_str(), w->job ? " with a job" : "");
     fail(w, 500, "The render worker crashed", why + "; it has been replaced", pid);
 }
 
@@ -173,7 +175,7 @@ void WorkerPool::keepForensics(const Worker& w, int pid, int signal) {
             std::fclose(f);
         }
     }
-    std::fprintf(stderr, "trompe: worker %d died by signal %d; its last %zu job(s) are in %s-*.json\n", pid, signal, w.recent.size(), prefix.c_str());
+    logf("error", "trompe: worker %d died by signal %d; its last %zu job(s) are in %s-*.json", pid, signal, w.recent.size(), prefix.c_str());
 }
 
 void WorkerPool::onFrame(const std::shared_ptr<Worker>& w, uint32_t kind, std::string payload) {

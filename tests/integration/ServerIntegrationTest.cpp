@@ -487,3 +487,46 @@ TEST(CliIntegrationTest, ShardsRenderEverySceneExactlyOnce) {
     EXPECT_EQ(WEXITSTATUS(std::system((std::string(TROMPE_BINARY) + " render " + scenes[0] + " --shard 3 -o " + dir + "bad 2> /dev/null").c_str())), 2)
         << "COUNT alone needs JOB_COMPLETION_INDEX";
 }
+
+// --log-format json: one JSON object per line, with a timestamp and a level, the request's id,
+// status, stage timings and worker, and the W3C trace id of a client's traceparent.
+TEST(ServerLogIntegrationTest, JsonLogLinesCarryTheRequestAndItsTrace) {
+    std::string log = ::testing::TempDir() + "trompe-json-log.txt";
+    {
+        Server s({"--workers", "1", "--log-format", "json"}, {.stderrPath = log});
+        Response ok = post(s.port(), smallScene(16), {{"X-Request-Id", "req-json-1"}, {"traceparent", "00-4bf92f3577b34da6a3ce929d0e0e4736-00f067aa0ba902b7-01"}});
+        ASSERT_EQ(ok.result_int(), 200);
+        Response bad = post(s.port(), "{\"version\": 1}", {{"X-Request-Id", "req-json-2"}, {"traceparent", "00-00000000000000000000000000000000-00f067aa0ba902b7-01"}});
+        ASSERT_EQ(bad.result_int(), 422);
+    }
+    std::ifstream in(log);
+    std::string line;
+    int lines = 0;
+    bool sawRender = false, sawProblem = false;
+    while (std::getline(in, line)) {
+        ++lines;
+        nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
+        ASSERT_FALSE(j.is_discarded()) << "not JSON: " << line;
+        ASSERT_TRUE(j.contains("time") && j.contains("level")) << line;
+        EXPECT_EQ(j["time"].get<std::string>().size(), 24u) << "2026-12-16T15:31:43.123Z";
+        if (j.value("request_id", "") == "req-json-1") {
+            sawRender = true;
+            EXPECT_EQ(j["status"], 200);
+            EXPECT_EQ(j["method"], "POST");
+            EXPECT_EQ(j["path"], "/v1/render");
+            EXPECT_EQ(j["level"], "info");
+            EXPECT_EQ(j["trace_id"], "4bf92f3577b34da6a3ce929d0e0e4736");
+            EXPECT_GT(j["worker_pid"].get<int>(), 0);
+            EXPECT_TRUE(j["stages_ms"].contains("draw")) << line;
+        }
+        if (j.value("request_id", "") == "req-json-2") {
+            sawProblem = true;
+            EXPECT_EQ(j["status"], 422);
+            EXPECT_EQ(j["level"], "warn");
+            EXPECT_FALSE(j.contains("trace_id")) << "an all-zero trace id is invalid";
+        }
+    }
+    EXPECT_TRUE(sawRender);
+    EXPECT_TRUE(sawProblem);
+    EXPECT_GE(lines, 4) << "start-up lines too, the worker's included";
+}

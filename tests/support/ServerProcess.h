@@ -15,6 +15,7 @@
 #include <csignal>
 #include <fstream>
 #include <map>
+#include <fcntl.h>
 #include <spawn.h>
 #include <sstream>
 #include <string>
@@ -100,6 +101,7 @@ struct ServerOptions {
     std::vector<std::string> env; // NAME=VALUE, added to the test's environment
     int openFiles = 0;            // RLIMIT_NOFILE for the server (ulimit -n); 0: inherited
     bool waitReady = true;        // until /readyz is 200
+    std::string stderrPath;       // the server's standard error (its log) to this file; empty: inherited
 };
 
 class Server {
@@ -121,7 +123,12 @@ public:
         std::vector<char*> envp;
         for (auto& e : env) envp.push_back(e.data());
         envp.push_back(nullptr);
-        if (posix_spawn(&pid_, argv[0], nullptr, nullptr, argv.data(), envp.data()) != 0) throw std::runtime_error("cannot start trompe serve");
+        posix_spawn_file_actions_t actions;
+        posix_spawn_file_actions_init(&actions);
+        if (!options.stderrPath.empty()) posix_spawn_file_actions_addopen(&actions, 2, options.stderrPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        int spawned = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), envp.data());
+        posix_spawn_file_actions_destroy(&actions);
+        if (spawned != 0) throw std::runtime_error("cannot start trompe serve");
         // Ready when /readyz says so: EGL initialisation takes a moment per worker.
         auto deadline = Clock::now() + std::chrono::seconds(30);
         while (Clock::now() < deadline) {
