@@ -1,4 +1,6 @@
 // `trompe serve`: configuration from flags and environment, validated once, then the server.
+#include "ContainerLimits.h"
+#include "Log.h"
 #include "HttpServer.h"
 
 #include <boost/asio/io_context.hpp>
@@ -23,11 +25,12 @@ namespace {
 const char* serveUsage = "usage: trompe serve [--host H] [--port N] [--workers N] [--lp-threads N] [--deadline-ms N]\n"
                          "                    [--queue N] [--max-body BYTES] [--max-scene-memory BYTES] [--max-connections N]\n"
                          "                    [--header-timeout-ms N] [--read-timeout-ms N] [--queue-deadline-ms N]\n"
-                         "                    [--drain-grace-ms N] [--crash-dir DIR] [--cors ORIGINS]\n"
+                         "                    [--drain-grace-ms N] [--crash-dir DIR] [--cors ORIGINS] [--log-format text|json]\n"
                          "\n"
                          "  --host H          address to listen on (default 127.0.0.1)\n"
                          "  --port N          port (default 8080)\n"
-                         "  --workers N       render worker processes (default: fit the cores, at least 2)\n"
+                         "  --workers N       render worker processes (default: half the usable CPUs, at least 2; usable:\n"
+                         "                    the affinity mask and the cgroup CPU quota, printed at start)\n"
                          "  --lp-threads N    LP_NUM_THREADS per worker (default: cores / workers, at least 1)\n"
                          "  --deadline-ms N   a render past this is stopped with 504 (default 30000)\n"
                          "  --queue N         renders that may wait for a worker; beyond, 503 (default 64)\n"
@@ -54,6 +57,9 @@ const char* serveUsage = "usage: trompe serve [--host H] [--port N] [--workers N
                          "                    SIGINT, or a second signal, skips it)\n"
                          "  --crash-dir DIR   a worker that dies by itself (SIGSEGV, SIGABRT...) leaves the bodies of its\n"
                          "                    last 8 jobs there, for reproducing the crash (default: off)\n"
+                         "  --log-format F    text (default: one line per request, as is) or json (one object per line:\n"
+                         "                    time, level, request_id, method, path, status, ms, stages_ms, worker_pid,\n"
+                         "                    trace_id from a W3C traceparent header; other events as time, level, msg)\n"
                          "  --cors ORIGINS    let browser pages from these origins call the API: comma-separated,\n"
                          "                    e.g. https://grader.example.edu, or * for any (default: none)\n"
                          "\n"
@@ -107,34 +113,6 @@ bool parseCorsOrigins(const char* text, std::vector<std::string>& out) {
     return true;
 }
 
-// The memory this process may use: the machine's, or less where its cgroup (v2 memory.max, v1
-// memory.limit_in_bytes) says so.
-size_t memoryLimitBytes(std::string& source) {
-    size_t limit = size_t(sysconf(_SC_PHYS_PAGES)) * size_t(sysconf(_SC_PAGESIZE));
-    source = "the machine's memory";
-    std::FILE* groups = std::fopen("/proc/self/cgroup", "r");
-    if (!groups) return limit;
-    char line[4096];
-    while (std::fgets(line, sizeof line, groups)) {
-        std::string entry(line);
-        if (!entry.empty() && entry.back() == '\n') entry.pop_back();
-        std::string path;
-        if (entry.rfind("0::", 0) == 0)
-            path = "/sys/fs/cgroup" + entry.substr(3) + "/memory.max";
-        else if (size_t at = entry.find(":memory:"); at != std::string::npos)
-            path = "/sys/fs/cgroup/memory" + entry.substr(at + 8) + "/memory.limit_in_bytes";
-        else
-            continue;
-        if (std::FILE* f = std::fopen(path.c_str(), "r")) {
-            unsigned long long value = 0;
-            if (std::fscanf(f, "%llu", &value) == 1 && value > 0 && value < limit) limit = size_t(value), source = "its cgroup's limit";
-            std::fclose(f);
-        }
-    }
-    std::fclose(groups);
-    return limit;
-}
-
 std::string selfExecutable() {
     char path[PATH_MAX];
     ssize_t n = readlink("/proc/self/exe", path, sizeof path - 1);
@@ -183,21 +161,29 @@ int serveCommand(int argc, char** argv) {
             config.crashDir = value;
         else if (flag == "--drain-grace-ms")
             ok = parseInt(value, 0, 3600000, v), config.drainGraceMs = int(v);
-        else if (flag == "--cors") {
+        else if (flag == "--log-format") {
+            ok = !std::strcmp(value, "text") || !std::strcmp(value, "json");
+            if (ok) setLogFormat(!std::strcmp(value, "json") ? LogFormat::Json : LogFormat::Text);
+        } else if (flag == "--cors") {
             if (!parseCorsOrigins(value, config.corsOrigins)) return 2; // it says why
         } else
             return std::fprintf(stderr, "serve: unknown option %s\n\n%s", flag.c_str(), serveUsage), 2;
         if (!ok) return std::fprintf(stderr, "serve: bad value \"%s\" for %s\n", value, flag.c_str()), 2;
     }
+    // Workers log in the same format: they inherit the environment.
+    setenv("TROMPE_LOG_FORMAT", logFormat() == LogFormat::Json ? "json" : "text", 1);
     const char* hooks = std::getenv("TROMPE_TEST_HOOKS");
     config.testHooks = hooks && std::string(hooks) == "1";
 
     // llvmpipe renders one job per process at a time; processes in parallel use the cores, and
-    // LP_NUM_THREADS splits each render over what is left.
-    int cores = int(std::max(1u, std::thread::hardware_concurrency()));
+    // LP_NUM_THREADS splits each render over what is left. The cores are those this process may
+    // use (affinity mask, cgroup CPU quota), not the machine's.
+    CpuLimit cpu = processCpuLimit();
+    int cores = cpu.cpus;
     WorkerPoolConfig pool;
     pool.workers = config.workers > 0 ? config.workers : std::max(2, cores / 2);
     pool.lpNumThreads = config.lpNumThreads > 0 ? config.lpNumThreads : std::max(1, cores / pool.workers);
+    logf("info", "trompe: %d usable CPUs (%s): %d workers × %d llvmpipe threads", cores, cpu.source.c_str(), pool.workers, pool.lpNumThreads);
     pool.queueLimit = config.queueLimit;
     pool.deadline = std::chrono::milliseconds(config.deadlineMs);
     pool.queueDeadline = std::chrono::milliseconds(config.queueDeadlineMs);
@@ -207,12 +193,13 @@ int serveCommand(int argc, char** argv) {
     // 2 GiB container get 512 MiB; bench/container-memory.sh showed 640 MiB OOM-killing a worker
     // there, 512 MiB peaking at 1525 MiB.
     if (!budgetGiven) {
-        std::string source;
-        size_t limit = memoryLimitBytes(source);
+        MemoryLimit memory = processMemoryLimit();
+        size_t limit = memory.bytes;
+        const std::string& source = memory.source;
         size_t reserve = size_t(512) << 20;
         size_t perWorker = limit > reserve ? (limit - reserve) / size_t(pool.workers) : 0;
         config.maxSceneMemory = std::clamp(perWorker / 3 * 2, size_t(128) << 20, size_t(2) << 30) >> 20 << 20;
-        std::fprintf(stderr, "trompe: %zu MiB per render (--max-scene-memory) from %s, %zu MiB, and %d workers\n", config.maxSceneMemory >> 20, source.c_str(),
+        logf("info", "trompe: %zu MiB per render (--max-scene-memory) from %s, %zu MiB, and %d workers", config.maxSceneMemory >> 20, source.c_str(),
                      limit >> 20, pool.workers);
     }
     pool.maxSceneMemory = config.maxSceneMemory;
