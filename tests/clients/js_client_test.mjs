@@ -76,6 +76,15 @@ test("compare against a scene and against a PNG", async () => {
   assert.ok(score.max_abs > 0 && score.psnr > 20);
   assert.equal(score.rmse, undefined, "only the metrics asked for");
   assert.deepEqual(pngSize(new Uint8Array(Buffer.from(score.heatmap.split(",")[1], "base64"))), [48, 48]);
+  // The threshold reaches the service: half a level above the largest difference counts nothing,
+  // half a level below counts at least that pixel, 0 counts every changed pixel.
+  const worst = score.max_abs;
+  const above = await trompe.compare(png, gouraud, { metrics: ["pixels_over"], threshold: (worst + 0.5) / 255 });
+  const below = await trompe.compare(png, gouraud, { metrics: ["pixels_over"], threshold: (worst - 0.5) / 255 });
+  const every = await trompe.compare(png, gouraud, { metrics: ["pixels_over"], threshold: 0 });
+  assert.equal(above.pixels_over, 0);
+  assert.ok(below.pixels_over >= 1);
+  assert.ok(every.pixels_over > below.pixels_over);
   await assert.rejects(trompe.compare(scene, await trompe.render(smallScene(40))), (e) => e instanceof TrompeError && e.status === 422 && e.pointer === "/actual");
 });
 
