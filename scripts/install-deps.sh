@@ -6,13 +6,16 @@ packages=(
   libboost-dev libboost-system-dev nlohmann-json3-dev libglm-dev libopenimageio-dev libassimp-dev zlib1g-dev
   libegl-dev libegl-mesa0 libgl1-mesa-dri libopengl-dev libgl-dev
   libgtest-dev googletest
-  python3 python3-jsonschema curl nodejs npm
+  python3 python3-jsonschema curl nodejs
   clang libclang-rt-14-dev
 )
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+# npm, for the Kubernetes manifests' validator: Debian's package, unless an npm is already there
+# (a nodesource nodejs bundles its own and conflicts with Debian's npm).
+command -v npm >/dev/null || dpkg-query -W -f='${Status}' npm 2>/dev/null | grep -q "install ok installed" || missing+=(npm)
 if [ ${#missing[@]} -gt 0 ]; then
   echo "installing: ${missing[*]}"
   export DEBIAN_FRONTEND=noninteractive
