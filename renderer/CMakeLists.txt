@@ -24,4 +24,4 @@ target_link_libraries(trompe_reference PUBLIC trompe_geometry)
 
 # Differential testing against the reference: the Conformance rule, random scenes, shrinking.
 add_library(trompe_differential STATIC reference/Differential.cpp)
-target_link_libraries(trompe_differential PUBLIC trompe_reference trompe_renderer nlohmann_json::nlohmann_json)
+target_link_libraries(trompe_differential PUBLIC trompe_reference trompe_renderer nlohmann_json::nlohmann_json PRIVATE Boost::headers)

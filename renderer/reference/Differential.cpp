@@ -3,6 +3,8 @@
 #include "protocol/SceneParser.h"
 #include "renderer/PngCodec.h"
 
+#include <boost/beast/core/detail/base64.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -11,10 +13,9 @@ namespace trompe::reference {
 
 using nlohmann::json;
 
-Conformance conformance(const Image& actual, const Result& ref, bool oneTriangle, int levels, const std::function<bool(int, int)>& include) {
-    Conformance c;
-    const int W = actual.width, H = actual.height, n = actual.channels;
-    auto interior = [&](int x, int y) {
+std::function<bool(int, int)> interiorOf(const Result& ref, bool oneTriangle) {
+    return [&ref, oneTriangle](int x, int y) {
+        const int W = ref.image.width, H = ref.image.height;
         int64_t id = ref.triangle[size_t(y) * W + x];
         if (id < 0) return false;
         for (int dy = -1; dy <= 1; ++dy)
@@ -26,6 +27,12 @@ Conformance conformance(const Image& actual, const Result& ref, bool oneTriangle
             }
         return true;
     };
+}
+
+Conformance conformance(const Image& actual, const Result& ref, bool oneTriangle, int levels, const std::function<bool(int, int)>& include) {
+    Conformance c;
+    const int W = actual.width, H = actual.height, n = actual.channels;
+    auto interior = interiorOf(ref, oneTriangle);
     for (int y = 0; y < H; ++y)
         for (int x = 0; x < W; ++x) {
             if (!interior(x, y) || (include && !include(x, y))) continue;
@@ -131,15 +138,8 @@ json texture(Random& r, std::set<std::string>& f) {
         } else {
             Image img{w, h, 4, std::vector<uint8_t>(rgba.size())};
             for (int y = 0; y < h; ++y) std::copy_n(rgba.begin() + 4 * w * y, 4 * w, img.pixels.begin() + 4 * w * (h - 1 - y)); // bottom row is t = 0
-            static const char* a = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-            std::string bytes = encodePng(img, PngCompression::Fast), b64;
-            for (size_t i = 0; i < bytes.size(); i += 3) {
-                uint32_t v = uint32_t(uint8_t(bytes[i])) << 16 | (i + 1 < bytes.size() ? uint32_t(uint8_t(bytes[i + 1])) << 8 : 0) |
-                             (i + 2 < bytes.size() ? uint32_t(uint8_t(bytes[i + 2])) : 0);
-                b64 += a[v >> 18 & 63], b64 += a[v >> 12 & 63];
-                b64 += i + 1 < bytes.size() ? a[v >> 6 & 63] : '=';
-                b64 += i + 2 < bytes.size() ? a[v & 63] : '=';
-            }
+            std::string bytes = encodePng(img, PngCompression::Fast), b64(boost::beast::detail::base64::encoded_size(bytes.size()), '\0');
+            b64.resize(boost::beast::detail::base64::encode(b64.data(), bytes.data(), bytes.size()));
             t["source"] = {{"image", "data:image/png;base64," + b64}};
             f.insert("texture:image");
         }

@@ -16,6 +16,10 @@
 
 namespace trompe::reference {
 
+// Pixels whose 3×3 neighbourhood the reference covers with one triangle (or, where !oneTriangle,
+// one object): where the format's Conformance paragraph applies. Holds `ref` by reference.
+std::function<bool(int, int)> interiorOf(const Result& ref, bool oneTriangle);
+
 // The Conformance rule: at pixels whose 3×3 neighbourhood the reference covers with one triangle
 // (or, where !oneTriangle, one object) and `include` holds, a render conforms where every channel
 // lies within `levels` of [low, high]; pixels with a tie are counted and not compared.

@@ -223,8 +223,12 @@ TEST_F(ServerIntegrationTest, MetricsCarryTheBuildAndEachProcesssMemoryFdsAndCpu
         for (size_t at = body.find(std::string("\n") + name); at != std::string::npos; at = body.find(std::string("\n") + name, at + 1)) {
             ++lines;
             double value = std::stod(body.substr(body.find("} ", at) + 2));
-            if (std::string(name).find("resident") != std::string::npos) EXPECT_GT(value, 20e6) << name;
-            if (std::string(name).find("fds") != std::string::npos) EXPECT_GT(value, 2) << name;
+            if (std::string(name).find("resident") != std::string::npos) {
+                EXPECT_GT(value, 20e6) << name;
+            }
+            if (std::string(name).find("fds") != std::string::npos) {
+                EXPECT_GT(value, 2) << name;
+            }
         }
         EXPECT_EQ(lines, 2u) << name;
     }

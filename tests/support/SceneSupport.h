@@ -26,27 +26,10 @@ inline Scene sceneFrom(const std::string& json) {
     return *r.scene;
 }
 
-// Pixels whose 3×3 neighbourhood the reference covers with one triangle (or, when !sameTriangle,
-// one object): where the format's Conformance paragraph applies.
-inline std::function<bool(int, int)> interiorOf(const reference::Result& ref, bool sameTriangle) {
-    return [&ref, sameTriangle](int x, int y) {
-        int W = ref.image.width, H = ref.image.height;
-        int64_t id = ref.triangle[size_t(y) * W + x];
-        if (id < 0) return false;
-        for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-                int qx = x + dx, qy = y + dy;
-                if (qx < 0 || qy < 0 || qx >= W || qy >= H) return false;
-                int64_t q = ref.triangle[size_t(qy) * W + qx];
-                if (q < 0 || (sameTriangle ? q != id : (q >> 32) != (id >> 32))) return false;
-            }
-        return true;
-    };
-}
-
-// The format's Conformance rule (renderer/reference/Differential.h).
+// The Conformance rule's pixels and the rule itself (renderer/reference/Differential.h).
 using reference::Conformance;
 using reference::conformance;
+using reference::interiorOf;
 
 inline std::string readFile(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
