@@ -35,6 +35,7 @@ find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 # OpenImageIO's CMake package in Debian 12 references its tools (openimageio-tools); pkg-config does not.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 find_package(Boost 1.74 REQUIRED)
 find_package(assimp 5.2 REQUIRED)
 find_package(Threads REQUIRED)

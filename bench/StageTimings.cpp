@@ -137,16 +137,21 @@ MinimalTimes minimalRender(int size, std::vector<uint8_t>& pixels) {
 }
 
 // OpenImageIO's PNG writer with its own defaults, for comparison with our settings.
-double encodeWithOiioDefaults(const Image& image) {
+// OpenImageIO's PNG writer (libpng + zlib), as the previous build encoded: filter and zlib level
+// given, or its defaults (filter < 0). Returns the milliseconds; `size` gets the bytes.
+double encodeWithOiio(const Image& image, int filter, int level, size_t& size) {
     auto start = Clock::now();
     std::vector<unsigned char> bytes;
     OIIO::Filesystem::IOVecOutput proxy(bytes);
     auto out = OIIO::ImageOutput::create("x.png", &proxy);
     OIIO::ImageSpec spec(image.width, image.height, image.channels, OIIO::TypeDesc::UINT8);
     spec.attribute("oiio:UnassociatedAlpha", 1);
+    if (filter >= 0) spec.attribute("png:filter", filter);
+    if (level >= 0) spec.attribute("png:compressionLevel", level);
     out->open("x.png", spec);
     out->write_image(OIIO::TypeDesc::UINT8, image.pixels.data());
     out->close();
+    size = bytes.size();
     return msSince(start);
 }
 
@@ -220,20 +225,29 @@ int main(int argc, char** argv) {
     std::printf("\nlargest difference between the two images: %d levels\n", maxDiff);
 
     std::printf("\nPNG encode of the %d² image (ms, median of %d):\n", size, runs);
-    std::vector<double> oiio;
-    for (int i = 0; i < runs; ++i) oiio.push_back(encodeWithOiioDefaults(image));
-    std::printf("  %-28s %7.2f ms\n", "OpenImageIO defaults", stats(oiio).median);
-    for (auto [name, setting] :
-         {std::pair{"fast (filter none, zlib 1)", PngCompression::Fast}, std::pair{"default (filter none, zlib 6)", PngCompression::Default},
-          std::pair{"small (adaptive, zlib 9)", PngCompression::Small}}) {
-        std::vector<double> t;
-        size_t bytes = 0;
+    // Trompe's encoder (libdeflate) beside OpenImageIO's with the settings the previous build used.
+    std::printf("  %-30s %10s %10s   %12s %10s %8s\n", "setting", "trompe ms", "bytes", "OpenImageIO", "bytes", "ratio");
+    struct Setting {
+        const char* name;
+        PngCompression ours;
+        int oiioFilter, oiioLevel;
+    };
+    for (Setting s : {Setting{"fast (none, level 1)", PngCompression::Fast, 8, 1}, Setting{"default (none, level 6)", PngCompression::Default, 8, 6},
+                      Setting{"small (adaptive, level 9)", PngCompression::Small, -1, 9}}) {
+        std::vector<double> ours, theirs;
+        size_t bytes = 0, oiioBytes = 0;
         for (int i = 0; i < runs; ++i) {
             auto start = Clock::now();
-            bytes = encodePng(image, setting).size();
-            t.push_back(msSince(start));
+            bytes = encodePng(image, s.ours).size();
+            ours.push_back(msSince(start));
+            theirs.push_back(encodeWithOiio(image, s.oiioFilter, s.oiioLevel, oiioBytes));
         }
-        std::printf("  %-28s %7.2f ms  %8zu bytes\n", name, stats(t).median, bytes);
+        double a = stats(ours).median, b = stats(theirs).median;
+        std::printf("  %-30s %10.2f %10zu   %12.2f %10zu %7.2fx\n", s.name, a, bytes, b, oiioBytes, a / b);
     }
+    size_t defaultBytes = 0;
+    std::vector<double> defaults;
+    for (int i = 0; i < runs; ++i) defaults.push_back(encodeWithOiio(image, -1, -1, defaultBytes));
+    std::printf("  %-30s %10s %10s   %12.2f %10zu\n", "OpenImageIO's own defaults", "", "", stats(defaults).median, defaultBytes);
     return 0;
 }

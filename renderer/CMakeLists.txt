@@ -16,7 +16,7 @@ target_link_libraries(trompe_geometry PUBLIC trompe_protocol glm::glm PRIVATE as
 
 add_library(trompe_renderer STATIC GlRenderer.cpp EglContext.cpp PngCodec.cpp ${SHADER_CPP})
 target_include_directories(trompe_renderer PUBLIC ${PROJECT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(trompe_renderer PUBLIC trompe_geometry OpenGL::OpenGL OpenGL::EGL PkgConfig::OIIO)
+target_link_libraries(trompe_renderer PUBLIC trompe_geometry OpenGL::OpenGL OpenGL::EGL PkgConfig::OIIO PRIVATE PkgConfig::DEFLATE)
 
 # The CPU reference (double precision, ray cast): what accuracy tests measure against.
 add_library(trompe_reference STATIC reference/ReferenceRenderer.cpp)

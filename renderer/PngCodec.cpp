@@ -3,39 +3,101 @@
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
+#include <libdeflate.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <memory>
 #include <vector>
 
 namespace trompe {
 
 namespace OIIO = OIIO_NAMESPACE;
 
-std::string encodePng(const Image& image, PngCompression compression) {
-    std::vector<unsigned char> bytes;
-    OIIO::Filesystem::IOVecOutput proxy(bytes);
-    auto out = OIIO::ImageOutput::create("out.png", &proxy);
-    if (!out) return {};
-    OIIO::ImageSpec spec(image.width, image.height, image.channels, OIIO::TypeDesc::UINT8);
-    // Our alpha is straight (unassociated) already: without this OIIO would divide it out again.
-    spec.attribute("oiio:UnassociatedAlpha", 1);
-    // Filter "none" (8) with a low zlib level is ~4x faster than OIIO's defaults at 512²
-    // (bench/png_settings); "small" spends the time for the smallest file.
-    switch (compression) {
-    case PngCompression::Fast:
-        spec.attribute("png:filter", 8);
-        spec.attribute("png:compressionLevel", 1);
-        break;
-    case PngCompression::Default:
-        spec.attribute("png:filter", 8);
-        spec.attribute("png:compressionLevel", 6);
-        break;
-    case PngCompression::Small:
-        spec.attribute("png:compressionLevel", 9);
-        break;
+namespace {
+
+void put32(std::string& out, uint32_t v) {
+    const char b[4] = {char(v >> 24), char(v >> 16), char(v >> 8), char(v)};
+    out.append(b, 4);
+}
+
+// One chunk: length, type, data, CRC-32 of type and data.
+void chunk(std::string& out, const char type[4], const void* data, size_t size) {
+    put32(out, uint32_t(size));
+    size_t typeAt = out.size();
+    out.append(type, 4);
+    out.append(static_cast<const char*>(data), size);
+    put32(out, uint32_t(libdeflate_crc32(0, out.data() + typeAt, size + 4)));
+}
+
+// PNG filter 4 (Paeth predictor).
+inline uint8_t paeth(int a, int b, int c) {
+    int p = a + b - c, pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
+    return uint8_t(pa <= pb && pa <= pc ? a : pb <= pc ? b : c);
+}
+
+// Row `y` filtered by `type` into `out` (stride bytes), bpp bytes per pixel.
+void filterRow(const uint8_t* row, const uint8_t* above, size_t stride, int bpp, int type, uint8_t* out) {
+    for (size_t i = 0; i < stride; ++i) {
+        int a = i >= size_t(bpp) ? row[i - bpp] : 0, b = above ? above[i] : 0, c = above && i >= size_t(bpp) ? above[i - bpp] : 0;
+        int predicted = type == 1 ? a : type == 2 ? b : type == 3 ? (a + b) / 2 : type == 4 ? paeth(a, b, c) : 0;
+        out[i] = uint8_t(row[i] - predicted);
     }
-    if (!out->open("out.png", spec)) return {};
-    if (!out->write_image(OIIO::TypeDesc::UINT8, image.pixels.data())) return {};
-    out->close();
-    return std::string(bytes.begin(), bytes.end());
+}
+
+// The filtered scanlines: filter "none" for the fast settings (compression then costs least), or
+// per row the filter whose bytes, read as signed, have the least sum of magnitudes (libpng's heuristic) for small.
+std::vector<uint8_t> filtered(const Image& image, bool adaptive) {
+    size_t stride = size_t(image.width) * image.channels;
+    std::vector<uint8_t> out((stride + 1) * image.height);
+    std::vector<uint8_t> trial(stride);
+    for (int y = 0; y < image.height; ++y) {
+        const uint8_t* row = image.pixels.data() + y * stride;
+        const uint8_t* above = y > 0 ? row - stride : nullptr;
+        uint8_t* dst = out.data() + y * (stride + 1);
+        if (!adaptive) {
+            dst[0] = 0;
+            std::memcpy(dst + 1, row, stride);
+            continue;
+        }
+        uint64_t best = UINT64_MAX;
+        for (int type = 0; type <= 4; ++type) {
+            filterRow(row, above, stride, image.channels, type, trial.data());
+            uint64_t cost = 0;
+            for (uint8_t v : trial) cost += v < 128 ? v : 256 - v;
+            if (cost < best) {
+                best = cost;
+                dst[0] = uint8_t(type);
+                std::memcpy(dst + 1, trial.data(), stride);
+            }
+        }
+    }
+    return out;
+}
+
+} // namespace
+
+std::string encodePng(const Image& image, PngCompression compression) {
+    // libdeflate compresses the whole image in one call; its levels 1, 6 and 12 for the three settings
+    // (bench/stage-timings compares them with OpenImageIO's).
+    int level = compression == PngCompression::Fast ? 1 : compression == PngCompression::Default ? 6 : 9;
+    std::vector<uint8_t> raw = filtered(image, compression == PngCompression::Small);
+    std::unique_ptr<libdeflate_compressor, decltype(&libdeflate_free_compressor)> compressor(libdeflate_alloc_compressor(level),
+                                                                                           &libdeflate_free_compressor);
+    if (!compressor) return {};
+    std::string idat(libdeflate_zlib_compress_bound(compressor.get(), raw.size()), '\0');
+    size_t size = libdeflate_zlib_compress(compressor.get(), raw.data(), raw.size(), idat.data(), idat.size());
+    if (size == 0) return {};
+    std::string out("\x89PNG\r\n\x1a\n", 8);
+    out.reserve(8 + 25 + size + 12 + 12);
+    uint8_t header[13] = {};
+    for (int i = 0; i < 4; ++i) header[i] = uint8_t(uint32_t(image.width) >> (24 - 8 * i)), header[4 + i] = uint8_t(uint32_t(image.height) >> (24 - 8 * i));
+    header[8] = 8;                            // bit depth
+    header[9] = image.channels == 4 ? 6 : 2;  // RGBA or RGB; compression, filter, interlace: 0
+    chunk(out, "IHDR", header, sizeof header);
+    chunk(out, "IDAT", idat.data(), size);
+    chunk(out, "IEND", "", 0);
+    return out;
 }
 
 std::optional<Image> decodePng(std::string_view bytes, std::string* error) {

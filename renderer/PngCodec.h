@@ -1,4 +1,4 @@
-// PNG encoding and decoding through OpenImageIO, in memory.
+// PNG encoding (libdeflate) and decoding (OpenImageIO), in memory.
 #pragma once
 
 #include "Image.h"

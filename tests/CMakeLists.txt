@@ -15,7 +15,7 @@ function(trompe_test name)
 endfunction()
 
 trompe_test(protocol_tests protocol/SceneParserTest.cpp protocol/JsonTextTest.cpp)
-trompe_test(renderer_tests renderer/GeometryTest.cpp renderer/HandComputedTest.cpp renderer/ReferenceTest.cpp renderer/OutlineTest.cpp renderer/MeshImportTest.cpp renderer/ImageMetricsTest.cpp)
+trompe_test(renderer_tests renderer/GeometryTest.cpp renderer/HandComputedTest.cpp renderer/ReferenceTest.cpp renderer/OutlineTest.cpp renderer/MeshImportTest.cpp renderer/ImageMetricsTest.cpp renderer/PngCodecTest.cpp)
 trompe_test(renderer_gl_tests renderer/RendererGLTest.cpp)
 trompe_test(stress_gl_tests renderer/StressGLTest.cpp)
 trompe_test(texture_gl_tests renderer/TextureGLTest.cpp)
