@@ -10,7 +10,7 @@ add_custom_command(
           -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
   DEPENDS minimal/minimal.vert minimal/minimal.frag ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake)
 add_executable(stage-timings StageTimings.cpp ${MINIMAL_CPP})
-target_link_libraries(stage-timings PRIVATE trompe_renderer)
+target_link_libraries(stage-timings PRIVATE trompe_renderer PkgConfig::OIIO)
 
 add_executable(accuracy Accuracy.cpp)
 target_link_libraries(accuracy PRIVATE trompe_reference trompe_renderer)

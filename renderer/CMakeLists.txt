@@ -10,13 +10,24 @@ add_custom_command(
   DEPENDS ${SHADERS} ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake)
 
 # GL-free: used by the reference renderer and tests without a context.
-add_library(trompe_geometry STATIC Geometry.cpp FramePlan.cpp Outline.cpp MeshImport.cpp PlyReader.cpp ImageMetrics.cpp UvMapping.cpp TextureImage.cpp)
-target_include_directories(trompe_geometry PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(trompe_geometry PUBLIC trompe_protocol glm::glm PRIVATE assimp::assimp PkgConfig::OIIO)
+# OpenImageIO and Assimp are reached only through the codec module, opened on first use
+# (codecs/Codecs.h): it is written beside build/trompe, which finds it there.
+add_library(trompe_codecs MODULE codecs/Module.cpp)
+set_target_properties(trompe_codecs PROPERTIES OUTPUT_NAME trompe-codecs LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}
+                      CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_include_directories(trompe_codecs PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(trompe_codecs PRIVATE assimp::assimp PkgConfig::OIIO)
+
+add_library(trompe_geometry STATIC Geometry.cpp FramePlan.cpp Outline.cpp MeshImport.cpp PlyReader.cpp ImageMetrics.cpp UvMapping.cpp TextureImage.cpp
+                                   codecs/Loader.cpp)
+target_include_directories(trompe_geometry PUBLIC ${PROJECT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(trompe_geometry PUBLIC trompe_protocol glm::glm PRIVATE ${CMAKE_DL_LIBS})
+target_compile_definitions(trompe_geometry PRIVATE TROMPE_CODECS_BUILD_PATH="$<TARGET_FILE:trompe_codecs>")
+add_dependencies(trompe_geometry trompe_codecs)
 
 add_library(trompe_renderer STATIC GlRenderer.cpp EglContext.cpp PngCodec.cpp ${SHADER_CPP})
 target_include_directories(trompe_renderer PUBLIC ${PROJECT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(trompe_renderer PUBLIC trompe_geometry OpenGL::OpenGL OpenGL::EGL PkgConfig::OIIO PRIVATE PkgConfig::DEFLATE)
+target_link_libraries(trompe_renderer PUBLIC trompe_geometry OpenGL::OpenGL OpenGL::EGL PRIVATE PkgConfig::DEFLATE)
 
 # The CPU reference (double precision, ray cast): what accuracy tests measure against.
 add_library(trompe_reference STATIC reference/ReferenceRenderer.cpp)

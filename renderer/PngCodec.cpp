@@ -1,7 +1,6 @@
 #include "PngCodec.h"
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
+#include "codecs/Codecs.h"
 
 #include <libdeflate.h>
 
@@ -11,8 +10,6 @@
 #include <vector>
 
 namespace trompe {
-
-namespace OIIO = OIIO_NAMESPACE;
 
 namespace {
 
@@ -101,25 +98,23 @@ std::string encodePng(const Image& image, PngCompression compression) {
 }
 
 std::optional<Image> decodePng(std::string_view bytes, std::string* error) {
-    OIIO::Filesystem::IOMemReader proxy(const_cast<char*>(bytes.data()), bytes.size());
-    OIIO::ImageSpec config;
-    void* proxyPointer = &proxy; // a PTR attribute holds the pointer's value
-    config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxyPointer);
-    config.attribute("oiio:UnassociatedAlpha", 1);
-    auto in = OIIO::ImageInput::open("in.png", &config);
-    if (!in) {
-        if (error) *error = OIIO::geterror();
+    std::string why;
+    const codecs::Module* codecs = codecs::module(&why);
+    codecs::StoredImage stored;
+    if (codecs) why = codecs->readImage(std::string(bytes), true, stored);
+    if (!why.empty()) {
+        if (error) *error = why;
         return std::nullopt;
     }
-    const OIIO::ImageSpec& spec = in->spec();
     Image image;
-    image.width = spec.width;
-    image.height = spec.height;
-    image.channels = spec.nchannels;
-    image.pixels.resize(size_t(spec.width) * spec.height * spec.nchannels);
-    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, image.pixels.data())) {
-        if (error) *error = in->geterror();
-        return std::nullopt;
+    image.width = stored.width;
+    image.height = stored.height;
+    image.channels = stored.channels;
+    if (!stored.pixels8.empty()) {
+        image.pixels = std::move(stored.pixels8);
+    } else {
+        image.pixels.resize(stored.pixels16.size());
+        for (size_t i = 0; i < image.pixels.size(); ++i) image.pixels[i] = uint8_t((stored.pixels16[i] + 128) / 257);
     }
     return image;
 }

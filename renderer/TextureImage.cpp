@@ -2,15 +2,12 @@
 
 #include "MeshImport.h"
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
+#include "codecs/Codecs.h"
 
 #include <cmath>
 #include <cstring>
 
 namespace trompe {
-
-namespace OIIO = OIIO_NAMESPACE;
 
 std::array<double, 4> TextureTexels::at(int x, int y) const {
     size_t i = (size_t(y) * width + x) * 4;
@@ -62,19 +59,14 @@ std::string decodeRgba8(const std::string& bytes, int maxSide, size_t maxBytes, 
     if (width < 1 || height < 1 || width > maxSide || height > maxSide || size_t(width) * size_t(height) * 4 > maxBytes)
         return "the image declares " + std::to_string(width) + "×" + std::to_string(height) + " pixels; at most " + std::to_string(maxSide) + " per side and " +
                std::to_string(maxBytes >> 20) + " MiB decoded are allowed";
-    OIIO::Filesystem::IOMemReader proxy(const_cast<char*>(bytes.data()), bytes.size());
-    // Only the reader the magic bytes named: no fall-through to other formats.
-    auto in = OIIO::ImageInput::create(png ? "png" : "jpeg", false, nullptr, &proxy);
-    if (!in) return "cannot create the " + std::string(png ? "PNG" : "JPEG") + " reader: " + OIIO::geterror();
-    OIIO::ImageSpec config;
-    config.attribute("oiio:UnassociatedAlpha", 1); // the values as stored, alpha not multiplied in
-    void* proxyPointer = &proxy;                   // a PTR attribute holds the pointer's value
-    config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxyPointer);
-    OIIO::ImageSpec spec;
-    if (!in->open("image", spec, config)) return "the image could not be decoded: " + in->geterror();
-    if (spec.width != width || spec.height != height || spec.nchannels < 1 || spec.nchannels > 4)
-        return "the image's header and contents disagree (" + std::to_string(spec.width) + "×" + std::to_string(spec.height) + ")";
-    int channels = spec.nchannels;
+    std::string error;
+    const codecs::Module* codecs = codecs::module(&error);
+    if (!codecs) return error;
+    codecs::StoredImage stored;
+    if (error = codecs->readImage(bytes, png, stored); !error.empty()) return error;
+    if (stored.width != width || stored.height != height)
+        return "the image's header and contents disagree (" + std::to_string(stored.width) + "×" + std::to_string(stored.height) + ")";
+    int channels = stored.channels;
     rgba8.resize(size_t(width) * height * 4);
     // To RGBA8, rows flipped when asked: grey replicated, alpha 255 when absent.
     auto expand = [&](const auto* pixels, auto to8) {
@@ -93,17 +85,10 @@ std::string decodeRgba8(const std::string& bytes, int maxSide, size_t maxBytes, 
             }
         }
     };
-    if (spec.format.size() == 1) {
-        // 8-bit files read as they are (OIIO's conversion to 16 bits costs more than the decode).
-        std::vector<uint8_t> pixels(size_t(width) * height * channels);
-        if (!in->read_image(0, 0, 0, channels, OIIO::TypeDesc::UINT8, pixels.data())) return "the image could not be decoded: " + in->geterror();
-        expand(pixels.data(), [](uint8_t v) { return v; });
-    } else {
-        // 16-bit channels: round(v/257), as the format says.
-        std::vector<uint16_t> pixels(size_t(width) * height * channels);
-        if (!in->read_image(0, 0, 0, channels, OIIO::TypeDesc::UINT16, pixels.data())) return "the image could not be decoded: " + in->geterror();
-        expand(pixels.data(), [](uint16_t v) { return uint8_t((v + 128) / 257); });
-    }
+    if (!stored.pixels8.empty())
+        expand(stored.pixels8.data(), [](uint8_t v) { return v; });
+    else // 16-bit channels: round(v/257), as the format says.
+        expand(stored.pixels16.data(), [](uint16_t v) { return uint8_t((v + 128) / 257); });
     return {};
 }
 

@@ -103,7 +103,7 @@ JobResult runJob(Renderer& renderer, std::string_view sceneJson, const JobLimits
     if (job.png.empty()) {
         job.status = 500;
         job.title = "PNG encoding failed";
-        job.problems.push_back({"", "OpenImageIO could not encode the image"});
+        job.problems.push_back({"", "the PNG encoder failed"});
     }
     return job;
 }

@@ -431,6 +431,32 @@ TEST(CliIntegrationTest, CompareScoresLikeTheService) {
     EXPECT_NE(readFile(out).find("/actual: actual: the image is 8×8, expected is 512×512"), std::string::npos) << readFile(out);
 }
 
+// OpenImageIO and Assimp (~250 libraries) are opened only by a scene with image textures or mesh
+// files; without the module such a scene fails clearly and every other scene renders the same.
+TEST(CliIntegrationTest, OpensTheCodecModuleOnlyForImagesAndMeshFiles) {
+    std::string dir = ::testing::TempDir(), examples = std::string(TROMPE_SOURCE_DIR) + "/examples/";
+    auto run = [&](const std::string& environment, const std::string& example, const std::string& png) {
+        std::string log = dir + "trompe-cli-codecs.log";
+        int status = std::system((environment + " " + TROMPE_BINARY + " render " + examples + example + " -o " + png + " 2> " + log).c_str());
+        return std::pair{WEXITSTATUS(status), readFile(log)};
+    };
+    auto [plainStatus, plainLog] = run("LD_DEBUG=libs", "phong-sphere.json", dir + "trompe-codecs-a.png");
+    ASSERT_EQ(plainStatus, 0) << plainLog;
+    EXPECT_EQ(plainLog.find("libOpenImageIO"), std::string::npos) << "a scene without images never loads OpenImageIO";
+    EXPECT_EQ(plainLog.find("libassimp"), std::string::npos);
+    auto [texturedStatus, texturedLog] = run("LD_DEBUG=libs", "mesh-textures.json", dir + "trompe-codecs-b.png");
+    ASSERT_EQ(texturedStatus, 0);
+    EXPECT_NE(texturedLog.find("libOpenImageIO"), std::string::npos) << "the check above can fail";
+    EXPECT_NE(texturedLog.find("libassimp"), std::string::npos);
+
+    auto [withoutStatus, withoutLog] = run("TROMPE_CODECS=/nonexistent/libtrompe-codecs.so", "phong-sphere.json", dir + "trompe-codecs-c.png");
+    EXPECT_EQ(withoutStatus, 0) << withoutLog;
+    EXPECT_EQ(readFile(dir + "trompe-codecs-c.png"), readFile(dir + "trompe-codecs-a.png"));
+    auto [missingStatus, missingLog] = run("TROMPE_CODECS=/nonexistent/libtrompe-codecs.so", "mesh-textures.json", dir + "trompe-codecs-d.png");
+    EXPECT_NE(missingStatus, 0);
+    EXPECT_NE(missingLog.find("the codec module libtrompe-codecs.so (OpenImageIO, Assimp) could not be opened"), std::string::npos) << missingLog;
+}
+
 TEST(CliIntegrationTest, ManyScenesRenderInOneContextAsEachAlone) {
     namespace fs = std::filesystem;
     std::string dir = ::testing::TempDir() + "trompe-cli-batch/";
