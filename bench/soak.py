@@ -87,7 +87,9 @@ class Soak:
             cwd = self.args.cores
             preexec = lambda: resource.setrlimit(resource.RLIMIT_CORE, (resource.RLIM_INFINITY, resource.RLIM_INFINITY))
         crash = ["--crash-dir", os.path.abspath(self.args.cores)] if self.args.cores else []
-        self.server = subprocess.Popen([os.path.abspath(self.args.binary), "serve", "--port", str(self.port), "--workers", str(self.args.workers), *crash],
+        # No response cache unless asked: the valid scenes repeat, and every answer should be a worker's.
+        cache = ["--response-cache", self.args.response_cache]
+        self.server = subprocess.Popen([os.path.abspath(self.args.binary), "serve", "--port", str(self.port), "--workers", str(self.args.workers), *crash, *cache],
                                        stderr=self.log, stdout=self.log, env=env, cwd=cwd, preexec_fn=preexec)
         deadline = time.time() + 60
         while time.time() < deadline:
@@ -264,6 +266,7 @@ def main():
     p.add_argument("--hostile", type=float, default=0.15)
     p.add_argument("--kill-every", type=float, default=60)
     p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--response-cache", default="0", help="the server's --response-cache (default 0: every render by a worker)")
     p.add_argument("--sample-every", type=float, default=30)
     p.add_argument("--binary", default=os.path.join(ROOT, "build", "trompe"))
     p.add_argument("--cores", help="run the server in this folder with core dumps on, and print their stacks")

@@ -24,7 +24,7 @@ if(GIT_FOUND)
   endif()
 endif()
 
-add_library(trompe_server STATIC Admission.cpp ContainerLimits.cpp Log.cpp ProcessStats.cpp RenderJob.cpp CompareJob.cpp WorkerProtocol.cpp WorkerPool.cpp Router.cpp HttpServer.cpp ${EXAMPLES_CPP} ${STATIC_CPP})
+add_library(trompe_server STATIC Admission.cpp ContainerLimits.cpp Log.cpp ProcessStats.cpp RenderJob.cpp CompareJob.cpp WorkerProtocol.cpp WorkerPool.cpp ResponseCache.cpp Router.cpp HttpServer.cpp ${EXAMPLES_CPP} ${STATIC_CPP})
 target_include_directories(trompe_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(trompe_server PRIVATE TROMPE_BUILD_ID="${TROMPE_BUILD_ID}")
 target_link_libraries(trompe_server PUBLIC trompe_protocol trompe_renderer Boost::headers Threads::Threads)

@@ -182,6 +182,8 @@ private:
         if (auto* res = std::get_if<Response>(&routed)) return send(std::move(*res), head);
         auto render = std::make_shared<RenderRequest>(std::move(std::get<RenderRequest>(routed)));
         std::string body = std::move(render->body);
+        // The cache keeps the answer under the body's bytes (≤ the pre-parse size, so small).
+        if (!render->canonicalScene.empty()) render->body = body;
         auto submitted = Clock::now();
         auto outcome = server_.pool().submit(std::move(body), render->kind, [self = shared_from_this(), render, submitted](JobOutcome outcome) {
             self->guard("answer", [&] {
@@ -195,6 +197,7 @@ private:
                     metrics.renderSecondsTotal += (j.parseMs + j.stages.uploadMs + j.stages.drawMs + j.stages.readbackMs + j.encodeMs) / 1000.0;
                 }
                 self->workerPid_ = outcome.workerPid;
+                cacheRender(*render, render->body, outcome, server.services());
                 self->send(renderResponse(*render, outcome, server.services()), false);
             });
         });
@@ -318,7 +321,8 @@ size_t HttpServer::connectionCap(size_t configured, int workers) {
 }
 
 HttpServer::HttpServer(asio::io_context& io, const ServerConfig& config, WorkerPoolConfig poolConfig)
-    : io_(io), config_(config), pool_(io, std::move(poolConfig)), services_{config_, &pool_, metrics_, TROMPE_BUILD_ID, false}, acceptor_(io),
+    : io_(io), config_(config), cache_(config.responseCacheBytes), pool_(io, std::move(poolConfig)),
+      services_{config_, &pool_, metrics_, TROMPE_BUILD_ID, false, config.responseCacheBytes > 0 ? &cache_ : nullptr}, acceptor_(io),
       signals_(io, SIGINT, SIGTERM, SIGHUP), drainTimer_(io), graceTimer_(io), acceptTimer_(io) {
     config_.maxConnections = connectionCap(config_.maxConnections, pool_.config().workers);
     beast::error_code ec;

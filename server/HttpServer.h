@@ -7,6 +7,7 @@
 // parser is caught around io_context::run, which is then run again).
 #pragma once
 
+#include "ResponseCache.h"
 #include "Router.h"
 #include "WorkerPool.h"
 
@@ -52,6 +53,7 @@ private:
     boost::asio::io_context& io_;
     ServerConfig config_;
     Metrics metrics_;
+    ResponseCache cache_;
     WorkerPool pool_;
     Services services_;
     boost::asio::ip::tcp::acceptor acceptor_;

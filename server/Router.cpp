@@ -65,10 +65,56 @@ const RouteInfo knownRoutes[] = {{"/v1/render", "POST"},
                                  {"/v1/schema", "GET, HEAD"},
                                  {"/v1/openapi.json", "GET, HEAD"},
                                  {"/v1/examples", "GET, HEAD"},
+                                 {"/v1/renders/", "GET, HEAD"},
                                  {"/healthz", "GET, HEAD"},
                                  {"/readyz", "GET, HEAD"},
                                  {"/metrics", "GET, HEAD"},
                                  {"/", "GET, HEAD"}};
+
+// A POST whose If-None-Match matches the render it would get: RFC 9110 §13.1.2 says 412.
+Response preconditionFailed(const std::string& etag) {
+    Response res = problemResponse(412, "precondition-failed", "Precondition failed",
+                                   {{"", "If-None-Match matches " + etag + ", the ETag of this render: the client has it already"}});
+    res.set(http::field::etag, etag);
+    return res;
+}
+
+// A render answered from the response cache: the bytes a worker would give.
+Response cachedAnswer(RenderRequest& render, const CachedRender& hit, Services& services) {
+    ++services.metrics.cacheHits;
+    render.cacheHit = true;
+    JobOutcome outcome;
+    outcome.result.png = hit.png;
+    outcome.result.width = hit.width;
+    outcome.result.height = hit.height;
+    outcome.sceneHash = hashHex(hit.canonicalScene);
+    outcome.renderer = hit.renderer;
+    Response res = renderResponse(render, outcome, services);
+    if (res.result_int() == 200) res.set("Server-Timing", "cache;desc=hit");
+    return res;
+}
+
+// GET /v1/renders/<etag>.png: a cached render's PNG, immutable; 304 on a matching If-None-Match;
+// 404 once evicted (the client POSTs the scene again).
+Response cachedPng(const Request& request, const std::string& path, Services& services) {
+    const std::string prefix = "/v1/renders/";
+    std::string name = path.substr(prefix.size());
+    bool wellFormed = name.size() == 36 && name.compare(32, 4, ".png") == 0 &&
+                      std::all_of(name.begin(), name.begin() + 32, [](char c) { return std::isdigit(static_cast<unsigned char>(c)) || (c >= 'a' && c <= 'f'); });
+    auto hit = wellFormed && services.cache ? services.cache->findEtag(name.substr(0, 32)) : nullptr;
+    if (!hit)
+        return problemResponse(404, "not-found", "No such render",
+                               {{"", wellFormed ? "the render " + path + " is not cached here (evicted, or never rendered by this instance): POST its scene to /v1/render again"
+                                                : "a render's address is /v1/renders/<32 hex digits of its PNG ETag>.png"}});
+    std::string etag = "\"" + name.substr(0, 32) + "\"";
+    auto none = request.find(http::field::if_none_match);
+    Response res = none != request.end() && ifNoneMatchMatches(std::string_view(none->value().data(), none->value().size()), etag)
+                       ? Response{http::status::not_modified, 11}
+                       : makeResponse(http::status::ok, "image/png", hit->png);
+    res.set(http::field::etag, etag);
+    res.set(http::field::cache_control, "public, max-age=31536000, immutable");
+    return res;
+}
 
 Response metricsResponse(const Services& s) {
     std::ostringstream out;
@@ -99,6 +145,20 @@ Response metricsResponse(const Services& s) {
     }
     out << "# HELP trompe_responses_total HTTP responses by status.\n# TYPE trompe_responses_total counter\n";
     for (auto& [status, count] : s.metrics.responsesByStatus) out << "trompe_responses_total{status=\"" << status << "\"} " << count << "\n";
+    if (s.cache) {
+        out << "# HELP trompe_response_cache_hits_total Renders answered from the response cache.\n# TYPE trompe_response_cache_hits_total counter\n";
+        out << "trompe_response_cache_hits_total " << s.metrics.cacheHits << "\n";
+        out << "# HELP trompe_response_cache_misses_total Cacheable renders not in the cache.\n# TYPE trompe_response_cache_misses_total counter\n";
+        out << "trompe_response_cache_misses_total " << s.metrics.cacheMisses << "\n";
+        out << "# HELP trompe_response_cache_evictions_total Renders evicted from the response cache.\n# TYPE trompe_response_cache_evictions_total counter\n";
+        out << "trompe_response_cache_evictions_total " << s.cache->evictions << "\n";
+        out << "# HELP trompe_response_cache_bytes Bytes the response cache holds.\n# TYPE trompe_response_cache_bytes gauge\n";
+        out << "trompe_response_cache_bytes " << s.cache->bytes() << "\n";
+        out << "# HELP trompe_response_cache_budget_bytes The response cache's budget (--response-cache).\n# TYPE trompe_response_cache_budget_bytes gauge\n";
+        out << "trompe_response_cache_budget_bytes " << s.cache->budget() << "\n";
+        out << "# HELP trompe_response_cache_entries Renders the response cache holds.\n# TYPE trompe_response_cache_entries gauge\n";
+        out << "trompe_response_cache_entries " << s.cache->entries() << "\n";
+    }
     out << "# HELP trompe_renders_total Renders completed by a worker.\n# TYPE trompe_renders_total counter\n";
     out << "trompe_renders_total " << s.metrics.renders << "\n";
     out << "# HELP trompe_render_seconds_total Time workers spent on completed renders.\n# TYPE trompe_render_seconds_total counter\n";
@@ -257,7 +317,7 @@ void addCorsHeaders(std::string_view origin, const ServerConfig& config, Respons
     if (!corsAllows(origin, config)) return;
     bool any = std::find(config.corsOrigins.begin(), config.corsOrigins.end(), "*") != config.corsOrigins.end();
     res.set(http::field::access_control_allow_origin, any ? std::string("*") : std::string(origin));
-    res.set(http::field::access_control_expose_headers, "X-Request-Id, ETag, Server-Timing, Retry-After");
+    res.set(http::field::access_control_expose_headers, "X-Request-Id, ETag, Server-Timing, Retry-After, Content-Location, Link, X-Cache");
     if (!any) {
         // The answer depends on the Origin: caches must keep one per origin.
         auto vary = res.find(http::field::vary);
@@ -304,6 +364,12 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
             if (hook != request.end() && hook->value() == "crash") render.kind = JobKind::TestCrash;
             if (hook != request.end() && hook->value() == "hang") render.kind = JobKind::TestHang;
         }
+        if (auto none = request.find(http::field::if_none_match); none != request.end()) render.ifNoneMatch = std::string(none->value());
+        // A body seen before is answered from the cache, unparsed: the same bytes give the same image.
+        bool small = render.body.size() <= services.config.preParseBytes;
+        bool cacheable = services.cache && render.kind == JobKind::Render && small;
+        if (cacheable)
+            if (auto hit = services.cache->findBody(render.body)) return cachedAnswer(render, *hit, services);
         // The worker parses again (and reads mesh files and textures, which only it may do).
         // A large body is not parsed here (that is a worker's), but its values are counted: a
         // document over the budget is refused at once (60 MB of "0," in ~70 ms of scanning)
@@ -318,6 +384,20 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
             // A small body can still ask for GiBs (16 checker textures of 4096²): refused here, at once.
             if (auto refused = admissionFailure(*parsed.scene, JobLimits{services.config.maxSceneMemory}))
                 return renderResponse(render, JobOutcome{*refused, "", ""}, services);
+            // The same scene spelled otherwise is in the cache; a client that has it gets 412.
+            if (cacheable || !render.ifNoneMatch.empty()) {
+                std::string canonical = canonicalSceneJson(*parsed.scene);
+                if (cacheable) {
+                    if (auto hit = services.cache->findScene(canonical)) {
+                        services.cache->insert(render.body, *hit, renderEtag(services.buildId, hashHex(canonical), Representation::Png).substr(1, 32));
+                        return cachedAnswer(render, *hit, services);
+                    }
+                    ++services.metrics.cacheMisses;
+                    render.canonicalScene = canonical;
+                }
+                std::string etag = renderEtag(services.buildId, hashHex(canonical), render.representation);
+                if (!render.ifNoneMatch.empty() && ifNoneMatchMatches(render.ifNoneMatch, etag)) return preconditionFailed(etag);
+            }
         }
         if (render.kind == JobKind::Compare && render.body.size() <= services.config.preParseBytes) {
             CompareParseResult parsed = parseCompareRequest(render.body);
@@ -353,6 +433,7 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
         for (const Example& e : examples()) list.push_back({{"name", e.name}, {"href", "/v1/examples/" + e.name}});
         return jsonResponse(http::status::ok, list);
     }
+    if (get && path.rfind("/v1/renders/", 0) == 0) return cachedPng(request, path, services);
     const std::string examplesPrefix = "/v1/examples/";
     if (get && path.rfind(examplesPrefix, 0) == 0) {
         std::string name = path.substr(examplesPrefix.size());
@@ -363,7 +444,9 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
     // Every allowed method of a known route was answered above, but OPTIONS (RFC 9110 §9.3.7, and
     // the CORS preflight when the origin is allowed): what is left is not allowed.
     for (const RouteInfo& r : knownRoutes) {
-        if (path != r.path && !(std::string_view(r.path) == "/v1/examples" && path.rfind(examplesPrefix, 0) == 0)) continue;
+        if (path != r.path && !(std::string_view(r.path) == "/v1/examples" && path.rfind(examplesPrefix, 0) == 0) &&
+            !(std::string_view(r.path) == "/v1/renders/" && path.rfind(r.path, 0) == 0))
+            continue;
         const std::string allow = std::string(r.allow) + ", OPTIONS";
         if (method != http::verb::options) {
             Response res = problemResponse(405, "method-not-allowed", "Method not allowed",
@@ -408,7 +491,6 @@ Response renderResponse(const RenderRequest& request, const JobOutcome& outcome,
     std::snprintf(timing, sizeof timing, "parse;dur=%.3f, upload;dur=%.3f, draw;dur=%.3f, readback;dur=%.3f, encode;dur=%.3f", job.parseMs, job.stages.uploadMs,
                   job.stages.drawMs, job.stages.readbackMs, job.encodeMs);
     Response res;
-    const char* representation = request.representation == Representation::Png ? "png" : "json";
     if (request.representation == Representation::Png) {
         res = makeResponse(http::status::ok, "image/png", job.png);
     } else {
@@ -416,10 +498,46 @@ Response renderResponse(const RenderRequest& request, const JobOutcome& outcome,
         json stats = {{"width", job.width}, {"height", job.height}, {"renderer", outcome.renderer}};
         res = jsonResponse(http::status::ok, {{"png", "data:image/png;base64," + base64Encode(job.png)}, {"stats", stats}});
     }
-    res.set(http::field::etag, "\"" + hashHex(services.buildId + "\n" + outcome.sceneHash + "\n" + representation) + "\"");
+    std::string etag = renderEtag(services.buildId, outcome.sceneHash, request.representation);
+    if (!request.ifNoneMatch.empty() && ifNoneMatchMatches(request.ifNoneMatch, etag)) return preconditionFailed(etag);
+    res.set(http::field::etag, etag);
     res.set(http::field::vary, "Accept");
     res.set("Server-Timing", timing);
+    // Where the PNG stays while the cache keeps it (GET it, with If-None-Match for a 304).
+    std::string location = "/v1/renders/" + renderEtag(services.buildId, outcome.sceneHash, Representation::Png).substr(1, 32) + ".png";
+    if (request.representation == Representation::Png)
+        res.set(http::field::content_location, location);
+    else
+        res.set(http::field::link, "<" + location + ">; rel=\"alternate\"; type=\"image/png\"");
+    res.set("X-Cache", request.cacheHit ? "hit" : "miss");
     return res;
+}
+
+void cacheRender(const RenderRequest& request, const std::string& body, const JobOutcome& outcome, Services& services) {
+    if (!services.cache || request.canonicalScene.empty() || outcome.result.status != 200) return;
+    const JobResult& job = outcome.result;
+    std::string etag = renderEtag(services.buildId, outcome.sceneHash, Representation::Png);
+    services.cache->insert(body, CachedRender{request.canonicalScene, job.png, job.width, job.height, outcome.renderer}, etag.substr(1, 32));
+}
+
+std::string renderEtag(const std::string& buildId, const std::string& sceneHash, Representation representation) {
+    return "\"" + hashHex(buildId + "\n" + sceneHash + "\n" + (representation == Representation::Png ? "png" : "json")) + "\"";
+}
+
+bool ifNoneMatchMatches(std::string_view field, std::string_view etag) {
+    auto opaque = [](std::string_view tag) {
+        if (tag.rfind("W/", 0) == 0) tag.remove_prefix(2);
+        return tag;
+    };
+    size_t at = 0;
+    while (at < field.size()) {
+        size_t comma = field.find(',', at);
+        std::string tag = trim(field.substr(at, comma == std::string_view::npos ? std::string_view::npos : comma - at));
+        if (tag == "*" || (!tag.empty() && opaque(tag) == opaque(etag))) return true;
+        if (comma == std::string_view::npos) break;
+        at = comma + 1;
+    }
+    return false;
 }
 
 } // namespace trompe

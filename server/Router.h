@@ -2,6 +2,7 @@
 #pragma once
 
 #include "RenderJob.h"
+#include "ResponseCache.h"
 #include "WorkerPool.h"
 
 #include <boost/beast/http.hpp>
@@ -46,6 +47,8 @@ struct ServerConfig {
     bool testHooks = false; // X-Trompe-Test: crash|hang|throw, for the integration tests only
     // Origins whose browser pages may call the API (CORS); "*" for any; empty: none.
     std::vector<std::string> corsOrigins;
+    // Finished renders kept for repeats (server/ResponseCache.h); 0: none kept.
+    size_t responseCacheBytes = size_t(128) << 20;
 };
 
 // A Prometheus histogram with fixed buckets (upper bounds in seconds; +Inf implied).
@@ -76,6 +79,7 @@ struct Metrics {
     double renderSecondsTotal = 0;
     // From submission to the worker's answer (queue wait included), every outcome, by job kind.
     Histogram renderJobSeconds, compareJobSeconds;
+    uint64_t cacheHits = 0, cacheMisses = 0; // renders answered from the response cache, or not
 };
 
 struct Services {
@@ -84,6 +88,7 @@ struct Services {
     Metrics& metrics;
     std::string buildId;
     bool draining = false;
+    ResponseCache* cache = nullptr; // null: no response cache
 };
 
 // Every problem+json answer goes through here (RFC 9457, with a JSON Pointer per problem).
@@ -101,6 +106,9 @@ struct RenderRequest {
     std::string body;
     Representation representation;
     JobKind kind = JobKind::Render;
+    std::string canonicalScene; // when the server parsed it and the cache may keep the answer
+    std::string ifNoneMatch;    // the request's If-None-Match, evaluated on the answer (412)
+    bool cacheHit = false;      // answered from the response cache (X-Cache)
 };
 
 // Every endpoint but the render itself; for POST /v1/render, the checks before it (content type,
@@ -110,6 +118,16 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
 
 // The answer to a finished render.
 Response renderResponse(const RenderRequest& request, const JobOutcome& outcome, const Services& services);
+
+// Keeps a successful render's answer in the response cache when the request allows it.
+void cacheRender(const RenderRequest& request, const std::string& body, const JobOutcome& outcome, Services& services);
+
+// The ETag of a scene's render in a representation, quoted (hash of build, scene, representation).
+std::string renderEtag(const std::string& buildId, const std::string& sceneHash, Representation representation);
+
+// Whether an If-None-Match field value matches `etag` (quoted): "*", or one of its entity tags by
+// the weak comparison (RFC 9110 §13.1.2).
+bool ifNoneMatchMatches(std::string_view field, std::string_view etag);
 
 // CORS: when `origin` (the request's Origin header) is allowed, the headers that let its page read
 // the answer (Access-Control-Allow-Origin, the exposed headers, Vary: Origin). Nothing otherwise.

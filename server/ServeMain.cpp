@@ -26,6 +26,7 @@ const char* serveUsage = "usage: trompe serve [--host H] [--port N] [--workers N
                          "                    [--queue N] [--max-body BYTES] [--max-scene-memory BYTES] [--max-connections N]\n"
                          "                    [--header-timeout-ms N] [--read-timeout-ms N] [--queue-deadline-ms N]\n"
                          "                    [--drain-grace-ms N] [--crash-dir DIR] [--cors ORIGINS] [--log-format text|json]\n"
+                         "                    [--response-cache BYTES]\n"
                          "\n"
                          "  --host H          address to listen on (default 127.0.0.1)\n"
                          "  --port N          port (default 8080)\n"
@@ -55,6 +56,9 @@ const char* serveUsage = "usage: trompe serve [--host H] [--port N] [--workers N
                          "                    on SIGTERM/SIGHUP, /readyz is 503 \"draining\" and the listener stays open this\n"
                          "                    long before in-flight work finishes and the server exits 0 (default 5000;\n"
                          "                    SIGINT, or a second signal, skips it)\n"
+                         "  --response-cache BYTES\n"
+                         "                    finished renders of bodies up to 64 KiB kept for repeats, answered without a\n"
+                         "                    worker and served at /v1/renders/<etag>.png (default 128 MiB; 0: none)\n"
                          "  --crash-dir DIR   a worker that dies by itself (SIGSEGV, SIGABRT...) leaves the bodies of its\n"
                          "                    last 8 jobs there, for reproducing the crash (default: off)\n"
                          "  --log-format F    text (default: one line per request, as is) or json (one object per line:\n"
@@ -159,6 +163,8 @@ int serveCommand(int argc, char** argv) {
             ok = parseInt(value, 1, 3600000, v), config.queueDeadlineMs = int(v);
         else if (flag == "--crash-dir")
             config.crashDir = value;
+        else if (flag == "--response-cache")
+            ok = !std::strcmp(value, "0") ? (config.responseCacheBytes = 0, true) : parseBytes(value, config.responseCacheBytes);
         else if (flag == "--drain-grace-ms")
             ok = parseInt(value, 0, 3600000, v), config.drainGraceMs = int(v);
         else if (flag == "--log-format") {

@@ -312,7 +312,7 @@ TEST(HostileWorkersIntegrationTest, QueuedRendersGetADeadline) {
 TEST(HostileFloodIntegrationTest, AFloodIsAnsweredOrShedNeverDropped) {
     // 24 clients × 15 renders against one worker and a queue of 4: every request gets its image
     // or a 503 with Retry-After, every image is the same bytes, and the service is ready after.
-    Server s({"--workers", "1", "--queue", "4"});
+    Server s({"--workers", "1", "--queue", "4", "--response-cache", "0"}); // every request to the worker
     std::string scene = smallScene(32);
     std::string reference = post(s.port(), scene).body();
     std::vector<std::future<std::pair<int, int>>> clients;

@@ -42,7 +42,8 @@ using Clock = std::chrono::steady_clock;
 class ServerIntegrationTest : public ::testing::Test {
 protected:
     static void SetUpTestSuite() {
-        server = std::make_unique<Server>(std::vector<std::string>{"--workers", "2", "--deadline-ms", "2000", "--max-body", "1000000"});
+        // No response cache: these tests send the same scenes again to see what the workers do.
+        server = std::make_unique<Server>(std::vector<std::string>{"--workers", "2", "--deadline-ms", "2000", "--max-body", "1000000", "--response-cache", "0"});
     }
     static void TearDownTestSuite() { server.reset(); }
     static std::unique_ptr<Server> server;
@@ -559,4 +560,103 @@ TEST(ServerLogIntegrationTest, JsonLogLinesCarryTheRequestAndItsTrace) {
     EXPECT_TRUE(sawRender);
     EXPECT_TRUE(sawProblem);
     EXPECT_GE(lines, 4) << "start-up lines too, the worker's included";
+}
+
+// The response cache: a repeat is answered without a worker, by the exact body or by the same
+// scene spelled otherwise; a changed scene never is; the PNG stays at its Content-Location.
+TEST(ResponseCacheIntegrationTest, ARepeatIsAnsweredWithoutAWorkerAndAChangeNeverIs) {
+    Server s({"--workers", "1", "--deadline-ms", "1200"});
+    std::string scene = smallScene(48);
+    Response first = post(s.port(), scene);
+    ASSERT_EQ(first.result_int(), 200) << first.body();
+    EXPECT_EQ(first["X-Cache"], "miss");
+    // The only worker hangs: what is answered now comes from the cache.
+    auto hung = std::async(std::launch::async, [&] { return post(s.port(), smallScene(8), {{"X-Trompe-Test", "hang"}}).result_int(); });
+    s.waitForInFlight(1);
+    Response again = post(s.port(), scene);
+    ASSERT_EQ(again.result_int(), 200) << again.body();
+    EXPECT_EQ(again["X-Cache"], "hit");
+    EXPECT_EQ(again.body(), first.body());
+    EXPECT_EQ(again[http::field::etag], first[http::field::etag]);
+    EXPECT_EQ(again[http::field::content_location], first[http::field::content_location]);
+    // Other key order and a default written out: the same scene, a hit too.
+    nlohmann::json reordered = nlohmann::json::parse(scene);
+    reordered["output"]["samples"] = 1;
+    Response respelled = post(s.port(), reordered.dump(4));
+    EXPECT_EQ(respelled["X-Cache"], "hit");
+    EXPECT_EQ(respelled.body(), first.body());
+    // The JSON representation of a cached render: its own ETag, the PNG linked.
+    Response json = post(s.port(), scene, {{"Accept", "application/json"}});
+    EXPECT_EQ(json["X-Cache"], "hit");
+    EXPECT_NE(json[http::field::etag], first[http::field::etag]);
+    EXPECT_EQ(nlohmann::json::parse(json.body())["png"], "data:image/png;base64," + base64Encode(first.body()));
+    EXPECT_NE(json[http::field::link].find(std::string(first[http::field::content_location])), std::string::npos);
+    EXPECT_EQ(hung.get(), 504);
+    // One value changed: rendered anew, a different image.
+    nlohmann::json changed = nlohmann::json::parse(scene);
+    changed["materials"]["m"]["diffuse"][0] = 0.9;
+    Response other = post(s.port(), changed.dump());
+    ASSERT_EQ(other.result_int(), 200) << other.body();
+    EXPECT_EQ(other["X-Cache"], "miss");
+    EXPECT_NE(other.body(), first.body());
+    EXPECT_NE(other[http::field::etag], first[http::field::etag]);
+    EXPECT_EQ(metric(s.port(), "trompe_response_cache_hits_total"), 3);
+    EXPECT_EQ(metric(s.port(), "trompe_response_cache_entries"), 2);
+}
+
+TEST(ResponseCacheIntegrationTest, ContentLocationServesThePngWithConditionalRequests) {
+    Server s({"--workers", "1"});
+    std::string scene = smallScene(40);
+    Response r = post(s.port(), scene);
+    ASSERT_EQ(r.result_int(), 200);
+    std::string location(r[http::field::content_location]), etag(r[http::field::etag]);
+    ASSERT_EQ(location, "/v1/renders/" + etag.substr(1, 32) + ".png");
+    Client c(s.port());
+    Response got = c.request(http::verb::get, location);
+    EXPECT_EQ(got.result_int(), 200);
+    EXPECT_EQ(got.body(), r.body());
+    EXPECT_EQ(got[http::field::etag], etag);
+    EXPECT_EQ(got[http::field::content_type], "image/png");
+    EXPECT_EQ(got[http::field::cache_control], "public, max-age=31536000, immutable");
+    Response notModified = c.request(http::verb::get, location, "", {{"If-None-Match", "\"0000\", W/" + etag}});
+    EXPECT_EQ(notModified.result_int(), 304);
+    EXPECT_EQ(notModified[http::field::etag], etag);
+    EXPECT_TRUE(notModified.body().empty());
+    EXPECT_EQ(c.request(http::verb::get, location, "", {{"If-None-Match", "\"0000\""}}).result_int(), 200);
+    // A POST the client already has the answer to: 412 (RFC 9110 §13.1.2), whether the scene is
+    // cached or only known by its ETag.
+    Response precondition = post(s.port(), scene, {{"If-None-Match", etag}});
+    EXPECT_EQ(precondition.result_int(), 412) << precondition.body();
+    EXPECT_EQ(precondition[http::field::etag], etag);
+    EXPECT_EQ(post(s.port(), scene, {{"If-None-Match", "\"other\""}}).result_int(), 200);
+    // Unknown and malformed addresses: 404 saying what to do; other methods: 405.
+    Response missing = c.request(http::verb::get, "/v1/renders/0123456789abcdef0123456789abcdef.png");
+    EXPECT_EQ(missing.result_int(), 404);
+    EXPECT_NE(problemOf(missing)["detail"].get<std::string>().find("POST its scene to /v1/render again"), std::string::npos);
+    EXPECT_EQ(c.request(http::verb::get, "/v1/renders/../../etc/passwd").result_int(), 404);
+    EXPECT_EQ(c.request(http::verb::delete_, location).result_int(), 405);
+}
+
+TEST(ResponseCacheIntegrationTest, PastItsBudgetTheOldestIsEvictedAndIsThenA404) {
+    // The budget fits one of these renders, not two: measured on a server with room for both.
+    size_t one = 0;
+    {
+        Server probe({"--workers", "1"});
+        ASSERT_EQ(post(probe.port(), smallScene(64)).result_int(), 200);
+        one = size_t(metric(probe.port(), "trompe_response_cache_bytes"));
+        ASSERT_GT(one, 0u);
+    }
+    Server s({"--workers", "1", "--response-cache", std::to_string(one * 3 / 2)});
+    Response a = post(s.port(), smallScene(64));
+    Response b = post(s.port(), smallScene(65));
+    ASSERT_EQ(a.result_int(), 200);
+    ASSERT_EQ(b.result_int(), 200);
+    Client c(s.port());
+    EXPECT_EQ(c.request(http::verb::get, std::string(a[http::field::content_location])).result_int(), 404) << "evicted";
+    EXPECT_EQ(c.request(http::verb::get, std::string(b[http::field::content_location])).result_int(), 200);
+    EXPECT_EQ(metric(s.port(), "trompe_response_cache_evictions_total"), 1);
+    EXPECT_LE(metric(s.port(), "trompe_response_cache_bytes"), double(one * 3 / 2));
+    Response again = post(s.port(), smallScene(64));
+    EXPECT_EQ(again["X-Cache"], "miss");
+    EXPECT_EQ(again.body(), a.body()) << "re-rendered: the same bytes";
 }

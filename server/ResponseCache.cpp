@@ -1,0 +1,72 @@
+#include "ResponseCache.h"
+
+namespace trompe {
+
+namespace {
+// What an entry costs besides its PNG: the strings and the three index nodes, roughly.
+constexpr size_t entryOverhead = 512;
+} // namespace
+
+std::shared_ptr<const CachedRender> ResponseCache::found(Lru::iterator it) {
+    lru_.splice(lru_.begin(), lru_, it);
+    return it->render;
+}
+
+std::shared_ptr<const CachedRender> ResponseCache::findBody(const std::string& body) {
+    auto it = byBody_.find(body);
+    if (it == byBody_.end()) return nullptr;
+    return found(it->second);
+}
+
+std::shared_ptr<const CachedRender> ResponseCache::findScene(const std::string& canonicalScene) {
+    auto it = byScene_.find(canonicalScene);
+    if (it == byScene_.end()) return nullptr;
+    return found(it->second);
+}
+
+std::shared_ptr<const CachedRender> ResponseCache::findEtag(const std::string& etagHex) {
+    auto it = byEtag_.find(etagHex);
+    if (it == byEtag_.end()) return nullptr;
+    return found(it->second);
+}
+
+void ResponseCache::insert(const std::string& body, CachedRender render, const std::string& etagHex) {
+    auto known = byScene_.find(render.canonicalScene);
+    if (known != byScene_.end()) {
+        // The same scene spelled another way: one more body for it, if the budget allows.
+        Entry& entry = *known->second;
+        if (!byBody_.count(body) && body.size() + 64 <= budget_) {
+            entry.bodies.push_back(body);
+            entry.cost += body.size() + 64;
+            bytes_ += body.size() + 64;
+            byBody_[entry.bodies.back()] = known->second;
+        }
+        lru_.splice(lru_.begin(), lru_, known->second);
+        evictPast(budget_);
+        return;
+    }
+    size_t cost = render.png.size() + render.canonicalScene.size() + render.renderer.size() + etagHex.size() + body.size() + entryOverhead;
+    if (cost > budget_) return;
+    evictPast(budget_ - cost);
+    lru_.push_front(Entry{std::make_shared<const CachedRender>(std::move(render)), etagHex, {body}, cost});
+    bytes_ += cost;
+    // The indexes view the entry's own strings, which stay put until it is evicted.
+    const Entry& entry = lru_.front();
+    byScene_[entry.render->canonicalScene] = lru_.begin();
+    byEtag_[entry.etagHex] = lru_.begin();
+    byBody_[entry.bodies.front()] = lru_.begin();
+}
+
+void ResponseCache::evictPast(size_t budget) {
+    while (bytes_ > budget && !lru_.empty()) {
+        Entry& last = lru_.back();
+        byScene_.erase(last.render->canonicalScene);
+        byEtag_.erase(last.etagHex);
+        for (const std::string& body : last.bodies) byBody_.erase(body);
+        bytes_ -= last.cost;
+        ++evictions;
+        lru_.pop_back();
+    }
+}
+
+} // namespace trompe
