@@ -187,6 +187,7 @@ struct Object {
     std::optional<ShadingMode> shading; // nullopt: the scene's
     std::optional<UvMapping> uvMapping;
     Cull cull = Cull::None;
+    bool cullGiven = false; // "cull" written: no automatic culling (the renderer's, FramePlan.h)
     bool visible = true;
 };
 

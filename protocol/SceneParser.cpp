@@ -1198,6 +1198,7 @@ void readObject(Problems& p, const json& v, const std::string& ptr, const Scene&
         readUvMapping(p, r.get("uv_mapping"), r.at("uv_mapping"), mapping);
         out.uvMapping = mapping;
     }
+    out.cullGiven = r.has("cull");
     r.enumeration<Cull>("cull", out.cull, {{"none", Cull::None}, {"back", Cull::Back}, {"front", Cull::Front}});
     r.boolean("visible", out.visible);
 }

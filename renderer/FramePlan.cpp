@@ -33,7 +33,10 @@ MeshCache buildMeshes(const Scene& scene) {
             cache.emplace(object.mesh, *shared);
             continue;
         }
-        auto data = std::make_shared<const MeshData>(buildMesh(mesh));
+        auto built = std::make_shared<MeshData>(buildMesh(mesh));
+        auto* primitive = std::get_if<Primitive>(&mesh.source);
+        built->closed = primitive ? primitiveIsClosed(*primitive) : isClosedTwoManifold(*built);
+        std::shared_ptr<const MeshData> data = std::move(built);
         if (shared) *shared = data;
         cache.emplace(object.mesh, std::move(data));
     }
@@ -87,6 +90,25 @@ bool autoDepthRange(const Camera& camera, const FramePlan& plan, double& near, d
         near -= widen;
         far += widen;
         if (camera.type == CameraType::Perspective) near = std::max(near, far / 1e4);
+    }
+    return true;
+}
+
+// PlannedObject::autoCull, once near is known.
+bool mayCullBackFaces(const Object& object, const PlannedObject& o, const FramePlan& plan) {
+    if (object.cullGiven || object.cull != Cull::None || !o.mesh->closed) return false;
+    // Far from singular: a flattened solid has its front and back faces at one depth.
+    glm::dmat3 m(o.model);
+    double columns = hypot3(m[0]) * hypot3(m[1]) * hypot3(m[2]);
+    double shortest = std::min({hypot3(m[0]), hypot3(m[1]), hypot3(m[2])}), longest = std::max({hypot3(m[0]), hypot3(m[1]), hypot3(m[2])});
+    if (!(columns > 0) || !(std::fabs(glm::determinant(m)) / columns > 1e-3) || !(shortest > 1e-3 * longest)) return false;
+    // Beyond the near plane by a margin: the bounding box's corners enclose every vertex.
+    double margin = 1e-6 * std::max(std::fabs(plan.near), std::fabs(plan.far));
+    for (int corner = 0; corner < 8; ++corner) {
+        glm::dvec4 p{corner & 1 ? o.mesh->boundsMax[0] : o.mesh->boundsMin[0], corner & 2 ? o.mesh->boundsMax[1] : o.mesh->boundsMin[1],
+                     corner & 4 ? o.mesh->boundsMax[2] : o.mesh->boundsMin[2], 1.0};
+        double depth = -(plan.viewRotation * (o.modelFromEye * p)).z;
+        if (!(depth > plan.near + margin)) return false;
     }
     return true;
 }
@@ -153,6 +175,7 @@ FramePlan planFrame(const Scene& scene, const MeshCache& meshes) {
     if (plan.objects.empty()) plan.drawNothing = true;
     plan.near = near;
     plan.far = far;
+    for (PlannedObject& o : plan.objects) o.autoCull = !plan.drawNothing && mayCullBackFaces(scene.objects[o.index], o, plan);
     if (camera.type == CameraType::Perspective) {
         plan.projection = glm::perspective(glm::radians(camera.fovY), aspect, near, far);
         // Reversed depth, [0, 1] from far to near: with a float depth buffer the precision is then

@@ -34,6 +34,11 @@ struct PlannedObject {
     glm::dmat4 modelFromEye; // object → eye-relative world (T(−eye)·model)
     glm::dmat3 normalMatrix; // inverse transpose of model's 3×3
     bool mirrored;           // det < 0: front faces are clockwise
+    // Back faces may be culled without changing a pixel: no "cull" given, the mesh closed
+    // (MeshData::closed), its transform far from singular, and all of it beyond the near plane
+    // (so the eye is outside it and no cut opens it). Every ray into it then meets a front face
+    // of it first, so no back face of it is ever the nearest.
+    bool autoCull = false;
 };
 
 struct FramePlan {

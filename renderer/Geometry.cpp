@@ -5,6 +5,8 @@
 #include <cmath>
 #include <map>
 #include <tuple>
+#include <unordered_map>
+#include <vector>
 
 namespace trompe {
 
@@ -201,6 +203,82 @@ void MeshData::computeBounds() {
             boundsMax[k] = std::max(boundsMax[k], double(positions[i + k]));
         }
     if (positions.empty()) boundsMin = boundsMax = {0, 0, 0};
+}
+
+bool isClosedTwoManifold(const MeshData& mesh, size_t maxTriangles) {
+    size_t triangles = mesh.triangleCount();
+    if (triangles < 4 || triangles > maxTriangles) return false;
+    double extent = 0;
+    for (int k = 0; k < 3; ++k) extent = std::max(extent, mesh.boundsMax[k] - mesh.boundsMin[k]);
+    if (!(extent > 0)) return false;
+    // Weld: positions on a grid of extent·1e-9 (seam vertices differ by ~1e-16 of it); a pair
+    // that straddles a grid line stays apart, which can only make the mesh look open.
+    const double cell = extent * 1e-9;
+    struct Key {
+        int64_t x, y, z;
+        bool operator==(const Key& o) const { return x == o.x && y == o.y && z == o.z; }
+    };
+    struct KeyHash {
+        size_t operator()(const Key& k) const { return size_t(k.x * 73856093) ^ size_t(k.y * 19349663) ^ size_t(k.z * 83492791); }
+    };
+    std::unordered_map<Key, uint32_t, KeyHash> ids;
+    ids.reserve(mesh.vertexCount());
+    std::vector<uint32_t> welded(mesh.vertexCount());
+    for (size_t v = 0; v < mesh.vertexCount(); ++v) {
+        Key key{};
+        int64_t* c[3] = {&key.x, &key.y, &key.z};
+        for (int k = 0; k < 3; ++k) *c[k] = int64_t(std::llround((mesh.positions[3 * v + k] - mesh.boundsMin[k]) / cell));
+        welded[v] = ids.emplace(key, uint32_t(ids.size())).first->second;
+    }
+    std::vector<uint64_t> edges;
+    edges.reserve(3 * triangles);
+    for (size_t t = 0; t < triangles; ++t) {
+        uint32_t a = welded[mesh.indices[3 * t]], b = welded[mesh.indices[3 * t + 1]], c = welded[mesh.indices[3 * t + 2]];
+        if (a == b || b == c || c == a) continue; // no area: never drawn
+        for (auto [from, to] : {std::pair{a, b}, std::pair{b, c}, std::pair{c, a}}) edges.push_back(uint64_t(from) << 32 | to);
+    }
+    if (edges.empty()) return false;
+    // Closed and consistently wound: the edges, sorted, are their own reverses, sorted, and none repeats.
+    std::vector<uint64_t> reversed(edges.size());
+    for (size_t i = 0; i < edges.size(); ++i) reversed[i] = (edges[i] << 32) | (edges[i] >> 32);
+    std::sort(edges.begin(), edges.end());
+    std::sort(reversed.begin(), reversed.end());
+    if (edges != reversed) return false;
+    if (std::adjacent_find(edges.begin(), edges.end()) != edges.end()) return false;
+    // Facing out: each connected part's signed volume (divergence theorem) is positive.
+    std::vector<uint32_t> parent(ids.size());
+    for (uint32_t i = 0; i < parent.size(); ++i) parent[i] = i;
+    auto root = [&](uint32_t i) {
+        while (parent[i] != i) i = parent[i] = parent[parent[i]];
+        return i;
+    };
+    for (size_t t = 0; t < triangles; ++t) {
+        uint32_t a = root(welded[mesh.indices[3 * t]]);
+        for (int k = 1; k < 3; ++k) parent[root(welded[mesh.indices[3 * t + k]])] = a;
+    }
+    std::unordered_map<uint32_t, double> volume;
+    D3 centre{};
+    for (int k = 0; k < 3; ++k) centre[k] = (mesh.boundsMin[k] + mesh.boundsMax[k]) / 2;
+    for (size_t t = 0; t < triangles; ++t) {
+        D3 p[3];
+        for (int k = 0; k < 3; ++k) p[k] = sub(positionOf(mesh, mesh.indices[3 * t + k]), centre);
+        volume[root(welded[mesh.indices[3 * t]])] += dot(p[0], cross(p[1], p[2])) / 6;
+    }
+    for (auto [part, v] : volume)
+        if (!(v > 1e-12 * extent * extent * extent)) return false;
+    return true;
+}
+
+bool primitiveIsClosed(const Primitive& p) {
+    switch (p.kind) {
+    case PrimitiveKind::Plane:
+        return false;
+    case PrimitiveKind::Cylinder:
+    case PrimitiveKind::Cone:
+        return p.caps;
+    default:
+        return true;
+    }
 }
 
 MeshData tessellate(const Primitive& p) {

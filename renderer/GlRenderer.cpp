@@ -263,14 +263,14 @@ gl::Texture uploadTexture(const Texture& texture, const TextureTexels& texels, b
 }
 
 // One object's draw call, with its winding and culling.
-void draw(const GpuMesh& gpu, const Object& object, bool mirrored) {
+void draw(const GpuMesh& gpu, Cull cull, bool mirrored) {
     // A mirroring transform turns the outside's counter-clockwise into clockwise.
     glFrontFace(mirrored ? GL_CW : GL_CCW);
-    if (object.cull == Cull::None) {
+    if (cull == Cull::None) {
         glDisable(GL_CULL_FACE);
     } else {
         glEnable(GL_CULL_FACE);
-        glCullFace(object.cull == Cull::Back ? GL_BACK : GL_FRONT);
+        glCullFace(cull == Cull::Back ? GL_BACK : GL_FRONT);
     }
     glBindVertexArray(gpu.vao.get());
     if (gpu.indexed)
@@ -458,6 +458,8 @@ const GlRenderer::Program& GlRenderer::program(const std::string& defines, bool 
 }
 
 RenderResult GlRenderer::render(const Scene& scene) {
+    // The object's own culling, or back faces where that provably changes no pixel (FramePlan.h).
+    auto cullOf = [this](const Object& object, const PlannedObject& o) { return autoCull_ && o.autoCull ? Cull::Back : object.cull; };
     assert(context_.onOwningThread() && "GL called off the thread that owns the context");
     RenderResult result;
     const Output& output = scene.output;
@@ -603,7 +605,7 @@ RenderResult GlRenderer::render(const Scene& scene) {
                         glm::dvec3(frame.center[0] - o.mesh->origin[0], frame.center[1] - o.mesh->origin[1], frame.center[2] - o.mesh->origin[2]));
                 setVec3(id, p.mappingSize, glm::dvec3(frame.size[0], frame.size[1], frame.size[2]));
             }
-            draw(gpu, object, o.mirrored);
+            draw(gpu, cullOf(object, o), o.mirrored);
         }
         glBindVertexArray(0);
     }
@@ -650,7 +652,7 @@ RenderResult GlRenderer::render(const Scene& scene) {
             glm::mat4 modelFromEye(o.modelFromEye);
             glProgramUniformMatrix4fv(id, p.modelFromEye, 1, GL_FALSE, glm::value_ptr(modelFromEye));
             glProgramUniform1i(id, p.object, GLint(k + 1));
-            draw(gpuMeshes.at(meshKeyOf(o)), object, o.mirrored);
+            draw(gpuMeshes.at(meshKeyOf(o)), cullOf(object, o), o.mirrored);
         }
         glBindVertexArray(0);
         std::vector<float> depthRows(size_t(width) * height);

@@ -20,6 +20,10 @@ public:
     RenderResult render(const Scene& scene) override;
     std::string description() const override;
 
+    // Back faces of closed meshes culled where no pixel can change (PlannedObject::autoCull); on by
+    // default, off for the test that proves it changes nothing.
+    void setAutoCull(bool on) { autoCull_ = on; }
+
     struct Program; // a linked program with its uniform locations
     struct Target;  // the frame's framebuffers: colour and depth, and the MSAA resolve
 
@@ -32,6 +36,7 @@ private:
     // The last frame's target, kept for the next frame of the same size and format (a worker's
     // frames mostly are): allocating and zeroing renderbuffers costs more than drawing small scenes.
     std::unique_ptr<Target> target_;
+    bool autoCull_ = true;
 };
 
 } // namespace trompe
