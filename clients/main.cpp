@@ -19,6 +19,8 @@
 #include <string>
 #include <vector>
 
+#include <malloc.h>
+
 using namespace trompe;
 
 namespace {
@@ -127,6 +129,9 @@ int renderCommand(int argc, char** argv) {
     std::error_code ec;
     if (many && !std::filesystem::create_directories(outPath, ec) && ec)
         return std::fprintf(stderr, "render: cannot create %s: %s\n", outPath.c_str(), ec.message().c_str()), 2;
+    // Frame buffers reused from the heap across a batch, not faulted in afresh (see WorkerMain.cpp).
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    mallopt(M_TRIM_THRESHOLD, 128 << 20);
     GlRenderer renderer; // eglInitialize, once for every scene
     int status = 0;
     for (size_t k = 0; k < scenePaths.size(); ++k) {

@@ -50,6 +50,12 @@ int workerCommand(int argc, char** argv) {
     const char* hooks = std::getenv("TROMPE_TEST_HOOKS");
     const char* fails = std::getenv("TROMPE_TEST_WORKER_FAILS");
     if (hooks && fails && std::string(hooks) == "1" && std::string(fails) == "1") return std::fprintf(stderr, "worker: failing to start (test hook)\n"), 1;
+    // A frame's buffers (the image, the PNG's filtered rows and stream: ~1 MiB each at 512²) are
+    // reused from the heap, not mapped afresh and faulted in on every job: by glibc's defaults
+    // they came and went by mmap or heap trimming, which cost S1 3 ms of readback and 4 ms of
+    // encoding in page faults. Big renders still give their memory back (malloc_trim below).
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    mallopt(M_TRIM_THRESHOLD, 128 << 20);
     GlRenderer renderer; // eglInitialize is the slow part (~140 ms): paid once per worker
     logf("info", "trompe worker %d: GL_RENDERER %s", int(getpid()), renderer.description().c_str());
     if (!worker::writeFrame(fd, worker::Kind::Ready, renderer.description())) return 1;
