@@ -358,6 +358,30 @@ uint8_t quantize(double c) {
     return uint8_t(std::floor(255.0 * std::clamp(c, 0.0, 1.0) + 0.5));
 }
 
+double halfToDouble(uint16_t h) {
+    int exponent = (h >> 10) & 0x1f, mantissa = h & 0x3ff;
+    double magnitude = exponent == 0    ? std::ldexp(mantissa, -24)
+                       : exponent == 31 ? (mantissa ? NAN : HUGE_VAL)
+                                        : std::ldexp(1024 + mantissa, exponent - 25);
+    return h & 0x8000 ? -magnitude : magnitude;
+}
+
+// The output level of every half-float value c of an opaque pixel, in both colour spaces:
+// quantize(c) and quantize(srgbEncode(c)) over c clamped to [0, 1], as the per-pixel code
+// computes them, so a lookup gives the same bytes. 256 marks a NaN.
+struct HalfLevels {
+    uint16_t linear[65536], srgb[65536];
+    HalfLevels() {
+        for (uint32_t h = 0; h < 65536; ++h) {
+            double c = halfToDouble(uint16_t(h));
+            bool nan = std::isnan(c);
+            c = std::clamp(nan ? 0.0 : c, 0.0, 1.0);
+            linear[h] = nan ? 256 : quantize(c);
+            srgb[h] = nan ? 256 : quantize(srgbEncode(c));
+        }
+    }
+};
+
 } // namespace
 
 struct GlRenderer::Target {
@@ -692,13 +716,20 @@ RenderResult GlRenderer::render(const Scene& scene) {
     // glReadPixels gives the bottom row first; PNG row 0 is the top. Read in strips of about
     // 1 MiB: one buffer that big stays in the heap, where a whole frame's would be fresh pages
     // (mmap) to fault in on every render.
-    const size_t texelBytes = eightBit ? 4 : 4 * sizeof(float);
+    const size_t texelBytes = eightBit ? 4 : 4 * sizeof(uint16_t);
     const int stripRows = int(std::clamp<size_t>((size_t(1) << 20) / (rowPixels * texelBytes), 1, size_t(height)));
     std::vector<uint8_t> strip(size_t(stripRows) * rowPixels * texelBytes);
     const bool srgb = output.colorSpace == ColorSpace::Srgb;
+    // Half floats are read as stored (no conversion in the driver); an opaque pixel's channels are
+    // looked up, a partly covered one (MSAA edges) unpremultiplied in double.
+    static const HalfLevels halfLevels;
+    const uint16_t* levelOf = srgb ? halfLevels.srgb : halfLevels.linear;
+    uint8_t backgroundLevel[3];
+    for (int c = 0; c < 3; ++c) backgroundLevel[c] = quantize(srgb ? srgbEncode(std::clamp(bg[c], 0.0, 1.0)) : std::clamp(bg[c], 0.0, 1.0));
+    constexpr uint16_t halfOne = 0x3c00;
     for (int y0 = 0; y0 < height; y0 += stripRows) {
         const int rows = std::min(stripRows, height - y0);
-        glReadPixels(0, y0, width, rows, GL_RGBA, eightBit ? GL_UNSIGNED_BYTE : GL_FLOAT, strip.data());
+        glReadPixels(0, y0, width, rows, GL_RGBA, eightBit ? GL_UNSIGNED_BYTE : GL_HALF_FLOAT, strip.data());
         for (int r = 0; r < rows; ++r) {
             uint8_t* dst = image.pixels.data() + size_t(height - 1 - (y0 + r)) * rowPixels * output.channels;
             if (eightBit) {
@@ -709,13 +740,34 @@ RenderResult GlRenderer::render(const Scene& scene) {
                     for (size_t x = 0; x < rowPixels; ++x) dst[3 * x] = src[4 * x], dst[3 * x + 1] = src[4 * x + 1], dst[3 * x + 2] = src[4 * x + 2];
                 continue;
             }
-            const float* src = reinterpret_cast<const float*>(strip.data()) + size_t(r) * rowPixels * 4;
+            const uint16_t* src = reinterpret_cast<const uint16_t*>(strip.data()) + size_t(r) * rowPixels * 4;
             for (size_t x = 0; x < rowPixels; ++x, src += 4, dst += output.channels) {
-                if (!std::isfinite(src[0]) || !std::isfinite(src[1]) || !std::isfinite(src[2]) || !std::isfinite(src[3])) ++result.nonFinitePixels;
-                double a = std::clamp(double(src[3]), 0.0, 1.0);
+                uint16_t alphaBits = src[3];
+                bool opaque = alphaBits >= halfOne && alphaBits < 0x7c00; // 1 ≤ a < ∞: clamped to 1, nothing to divide
+                if (opaque) {
+                    uint16_t l0 = levelOf[src[0]], l1 = levelOf[src[1]], l2 = levelOf[src[2]];
+                    if ((l0 | l1 | l2) & 256) ++result.nonFinitePixels, l0 &= 255, l1 &= 255, l2 &= 255;
+                    dst[0] = uint8_t(l0), dst[1] = uint8_t(l1), dst[2] = uint8_t(l2);
+                    if (output.channels == 4) dst[3] = 255;
+                    continue;
+                }
+                auto nonFinite = [](uint16_t h) { return (h & 0x7c00) == 0x7c00; };
+                if ((alphaBits & 0x7fff) == 0) { // a = ±0: no coverage, the background's RGB
+                    if (nonFinite(src[0]) || nonFinite(src[1]) || nonFinite(src[2])) ++result.nonFinitePixels;
+                    std::copy_n(backgroundLevel, 3, dst);
+                    if (output.channels == 4) dst[3] = 0;
+                    continue;
+                }
+                double value[4];
+                for (int c = 0; c < 4; ++c) value[c] = halfToDouble(src[c]);
+                if (!std::isfinite(value[0]) || !std::isfinite(value[1]) || !std::isfinite(value[2]) || !std::isfinite(value[3])) ++result.nonFinitePixels;
+                double a = std::clamp(value[3], 0.0, 1.0);
                 for (int c = 0; c < 3; ++c) {
-                    double v = a > 0 ? src[c] / a : bg[c]; // stored unpremultiplied; no coverage: background RGB
-                    v = std::clamp(v, 0.0, 1.0);
+                    if (!(a > 0)) {
+                        dst[c] = backgroundLevel[c]; // no coverage: background RGB
+                        continue;
+                    }
+                    double v = std::clamp(value[c] / a, 0.0, 1.0); // stored unpremultiplied
                     dst[c] = quantize(srgb ? srgbEncode(v) : v);
                 }
                 if (output.channels == 4) dst[3] = quantize(a);

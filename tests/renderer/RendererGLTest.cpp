@@ -219,6 +219,45 @@ TEST_F(RendererGLTest, SrgbOutputEncodesWithTheIecCurve) {
     for (int k = 0; k < 3; ++k) EXPECT_EQ(gl.at(5, 5)[k], uint8_t(std::floor(255 * encode(scene.output.background[k]) + 0.5))) << "channel " << k;
 }
 
+// sRGB and transparent output go through a half-float frame whose levels are looked up: exact
+// at the level boundaries, where a rounding slip would show. 64 unlit squares, each one value
+// just below or above the linear value where the sRGB level changes; each expected level is the
+// IEC curve's, computed here in double from the half float the frame stores.
+TEST_F(RendererGLTest, SrgbLevelsAreExactAtTheirBoundaries) {
+    auto encode = [](double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055; };
+    auto decode = [](double e) { return e <= 0.04045 ? e / 12.92 : std::pow((e + 0.055) / 1.055, 2.4); };
+    auto toHalf = [](double v) { // float → half, rounded toward zero, as llvmpipe stores it
+        v = double(float(v));
+        int e = std::ilogb(v);
+        return e < -14 ? std::ldexp(std::trunc(std::ldexp(v, 24)), -24) : std::ldexp(std::trunc(std::ldexp(v, 10 - e)), e - 10);
+    };
+    for (const char* background : {"[0, 0, 0, 1]", "[0, 0, 0, 0]"}) {
+        std::string materials, objects;
+        std::vector<double> values;
+        for (int k = 0; k < 64; ++k) {
+            int level = 2 + 4 * k;
+            double boundary = decode((level + 0.5) / 255), value = boundary * (k % 2 ? 1.0005 : 0.9995);
+            values.push_back(value);
+            char m[160];
+            std::snprintf(m, sizeof m, R"(%s"m%d": {"diffuse": [%.17g, %.17g, %.17g]})", k ? ", " : "", k, value, value, value);
+            materials += m;
+            std::snprintf(m, sizeof m, R"(%s{"mesh": "q", "material": "m%d", "transform": {"translate": [%d, 0, %d]}})", k ? ", " : "", k, k % 8, k / 8);
+            objects += m;
+        }
+        Scene scene = sceneFrom(std::string(R"({"version": 1, "output": {"width": 64, "height": 64, "color_space": "srgb", "background": )") + background +
+                                R"(}, "shading": "unlit", "camera": {"type": "orthographic", "eye": [3.5, 10, 3.5], "target": [3.5, 0, 3.5], "up": [0, 0, -1], "height": 8},
+            "materials": {)" + materials + R"(}, "meshes": {"q": {"primitive": "plane", "size": 1}}, "objects": [)" + objects + "]}");
+        Image gl = render(scene);
+        for (int k = 0; k < 64; ++k) {
+            // Square k's centre: column k % 8, row k / 8, 8 pixels each.
+            const uint8_t* p = gl.at(8 * (k % 8) + 4, 8 * (k / 8) + 4);
+            int expected = int(std::floor(255 * encode(toHalf(values[k])) + 0.5));
+            EXPECT_EQ(int(p[0]), expected) << "value " << values[k] << " on background " << background;
+            EXPECT_EQ(int(p[3]), 255);
+        }
+    }
+}
+
 TEST_F(RendererGLTest, TransparentBackgroundWithMsaaIsUnpremultiplied) {
     Scene scene = sceneFrom(R"({"version": 1, "output": {"width": 64, "height": 64, "samples": 4, "background": [0.1, 0.9, 0.3, 0]}, "shading": "unlit",
         "materials": {"w": {"diffuse": [1, 0.5, 0]}}, "meshes": {"b": {"primitive": "sphere", "slices": 16, "stacks": 8}},
