@@ -20,3 +20,10 @@ target_link_libraries(mesh-fuzz PRIVATE trompe_geometry)
 
 add_executable(differential Differential.cpp)
 target_link_libraries(differential PRIVATE trompe_differential)
+
+# The raw EGL floor of S1 with libspng (bench/s1.sh); built where libspng-dev is installed.
+pkg_check_modules(SPNG QUIET IMPORTED_TARGET spng)
+if(SPNG_FOUND)
+  add_executable(floor Floor.cpp ${MINIMAL_CPP})
+  target_link_libraries(floor PRIVATE trompe_renderer PkgConfig::SPNG)
+endif()

@@ -24,6 +24,8 @@
 #include <thread>
 #include <vector>
 
+#include <malloc.h>
+
 namespace trompe::bench {
 extern const char* const minimalVert;
 extern const char* const minimalFrag;
@@ -120,6 +122,7 @@ MinimalTimes minimalRender(int size, std::vector<uint8_t>& pixels) {
     glClipControl(GL_LOWER_LEFT, GL_NEGATIVE_ONE_TO_ONE);
     glClearDepth(1.0);
     glDepthFunc(GL_LESS);
+    glDisable(GL_CULL_FACE); // the floor draws every face (Trompe's last frame may have left culling on)
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     glEnable(GL_DEPTH_TEST);
     glUseProgram(p);
@@ -158,6 +161,9 @@ double encodeWithOiio(const Image& image, int filter, int level, size_t& size) {
 } // namespace
 
 int main(int argc, char** argv) {
+    // As a worker does (server/WorkerMain.cpp): a frame's buffers stay in the heap.
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    mallopt(M_TRIM_THRESHOLD, 128 << 20);
     int runs = 30, size = 512;
     for (int i = 1; i + 1 < argc; ++i) {
         if (!std::strcmp(argv[i], "--runs")) runs = std::max(3, std::atoi(argv[i + 1]));

@@ -3,7 +3,7 @@
 set -euo pipefail
 packages=(
   build-essential cmake ninja-build ccache pkg-config git
-  libboost-dev libboost-system-dev nlohmann-json3-dev libglm-dev libopenimageio-dev libassimp-dev zlib1g-dev libdeflate-dev
+  libboost-dev libboost-system-dev nlohmann-json3-dev libglm-dev libopenimageio-dev libassimp-dev zlib1g-dev libdeflate-dev libspng-dev
   libegl-dev libegl-mesa0 libgl1-mesa-dri libopengl-dev libgl-dev
   libgtest-dev googletest
   python3 python3-jsonschema curl nodejs

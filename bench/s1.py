@@ -1,0 +1,175 @@
+#!/usr/bin/python3
+"""bench/s1.py [--n N]: S1 (../shared/bench/s1.json) measured side by side in one run, every figure
+beside its baseline from the same run (this machine is shared and noisy: only ratios travel):
+
+- latency: one keep-alive HTTP client, POST /v1/render of S1, against a server without response
+  cache (every request rendered by a worker), the repeat with the cache, the raw EGL floor in process
+  (bench/floor: minimal EGL render + readback + libspng, no culling), three.js r187 in headless
+  Chromium (../shared/bench/three_bench.js, when chromium and three are installed: see its README);
+- throughput: 8 concurrent connections against the server, and one floor process per core;
+- cold start: `trompe render S1 -o x.png` and `trompe --help`, against the floor's whole process;
+- an idle worker's resident memory.
+The floor runs before and after the service, and the figures use the mean of the two."""
+import argparse, http.client, json, os, socket, statistics, subprocess, sys, tempfile, threading, time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SHARED = os.path.join(os.path.dirname(ROOT), "shared", "bench")
+TROMPE = os.path.join(ROOT, "build", "trompe")
+FLOOR = os.path.join(ROOT, "build", "bench", "floor")
+
+
+def free_port():
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+class Server:
+    def __init__(self, *flags):
+        self.port = free_port()
+        self.log = tempfile.TemporaryFile()
+        self.proc = subprocess.Popen([TROMPE, "serve", "--port", str(self.port), *flags], stderr=self.log, stdout=self.log)
+        for _ in range(300):
+            try:
+                c = http.client.HTTPConnection("127.0.0.1", self.port, timeout=2)
+                c.request("GET", "/readyz")
+                if c.getresponse().status == 200:
+                    return
+            except OSError:
+                pass
+            time.sleep(0.05)
+        raise SystemExit("trompe serve did not become ready")
+
+    def stop(self):
+        self.proc.terminate()
+        self.proc.wait()
+
+
+def latencies(port, body, n):
+    c = http.client.HTTPConnection("127.0.0.1", port)
+    out = []
+    for i in range(n + 3):
+        t = time.perf_counter()
+        c.request("POST", "/v1/render", body, {"Content-Type": "application/json"})
+        r = c.getresponse()
+        png = r.read()
+        if r.status != 200 or not png.startswith(b"\x89PNG"):
+            raise SystemExit(f"render failed: {r.status} {png[:200]!r}")
+        if i >= 3:  # warm-up: a fresh worker compiles its shaders
+            out.append((time.perf_counter() - t) * 1000)
+    return out
+
+
+def throughput(port, body, connections, per_connection):
+    done = []
+
+    def client():
+        c = http.client.HTTPConnection("127.0.0.1", port)
+        for _ in range(per_connection):
+            c.request("POST", "/v1/render", body, {"Content-Type": "application/json"})
+            r = c.getresponse()
+            r.read()
+            done.append(r.status)
+
+    threads = [threading.Thread(target=client) for _ in range(connections)]
+    t = time.perf_counter()
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    wall = time.perf_counter() - t
+    return sum(1 for s in done if s == 200) / wall
+
+
+def floor(frames):
+    return json.loads(subprocess.run([FLOOR, "--frames", str(frames)], capture_output=True, text=True, check=True).stdout)
+
+
+def floor_throughput(frames):
+    cores = os.cpu_count()
+    t = time.perf_counter()
+    procs = [subprocess.Popen([FLOOR, "--frames", str(frames)], stdout=subprocess.DEVNULL, env={**os.environ, "LP_NUM_THREADS": "1"}) for _ in range(cores)]
+    for p in procs:
+        p.wait()
+    return cores * (frames + 1) / (time.perf_counter() - t), cores
+
+
+def wall_ms(cmd, runs=5):
+    times = []
+    for _ in range(runs):
+        t = time.perf_counter()
+        subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True)
+        times.append((time.perf_counter() - t) * 1000)
+    return statistics.median(times)
+
+
+def three(n):
+    script = os.path.join(SHARED, "three_bench.js")
+    peer = os.environ.get("PEER_THREE_DIR", os.path.expanduser("~/.cache/trompe-peer-three"))
+    if not (os.path.exists("/usr/bin/chromium") and os.path.isdir(os.path.join(peer, "node_modules", "three"))):
+        return None
+    r = subprocess.run(["node", script, "--scene", "s1", "--n", str(n), "--gl", "angle-gl-egl"], capture_output=True, text=True, timeout=300)
+    try:
+        return json.loads(r.stdout.strip().splitlines()[-1])
+    except (IndexError, ValueError):
+        print("three.js failed:", r.stderr[-500:], file=sys.stderr)
+        return None
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--n", type=int, default=100)
+    args = p.parse_args()
+    body = open(os.path.join(SHARED, "s1.json"), "rb").read()
+    model = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "?")
+    print(f"machine: {os.cpu_count()} cores, {model}; S1 = 512², sphere 64×32, one point light, Phong; medians of {args.n}")
+
+    floor_before = floor(args.n)
+    plain = Server("--response-cache", "0")
+    render_ms = latencies(plain.port, body, args.n)
+    busy = throughput(plain.port, body, 8, max(10, args.n // 4))
+    rss = [int(float(l.split()[-1])) for l in open_metrics(plain.port) if l.startswith("trompe_worker_resident_memory_bytes")]
+    plain.stop()
+    cached = Server()
+    repeat_ms = latencies(cached.port, body, args.n)
+    cached.stop()
+    floor_after = floor(args.n)
+    floor_images, cores = floor_throughput(max(50, args.n))
+    peer = three(21)
+    with tempfile.TemporaryDirectory() as d:
+        scene = os.path.join(d, "s1.json")
+        open(scene, "wb").write(body)
+        cold_render = wall_ms([TROMPE, "render", scene, "-o", os.path.join(d, "x.png")])
+        cold_help = wall_ms([TROMPE, "--help"])
+        cold_floor = wall_ms([FLOOR, "--frames", "1"])
+
+    floor_ms = (floor_before["median_ms"] + floor_after["median_ms"]) / 2
+    trompe_ms = statistics.median(render_ms)
+    rows = [
+        ("floor in process (render+readback+libspng)", floor_ms, f"before {floor_before['median_ms']:.2f}, after {floor_after['median_ms']:.2f}", 1.0),
+        ("trompe over HTTP, rendered by a worker", trompe_ms, f"p90 {sorted(render_ms)[len(render_ms) * 9 // 10]:.2f}", trompe_ms / floor_ms),
+        ("trompe over HTTP, repeat from the cache", statistics.median(repeat_ms), "", statistics.median(repeat_ms) / floor_ms),
+    ]
+    if peer:
+        rows.append(("three.js in headless Chromium (render+toDataURL)", peer["warm_median_ms"], "", peer["warm_median_ms"] / floor_ms))
+    print(f"\n{'latency':52} {'ms':>8} {'× floor':>8}")
+    for name, ms, note, ratio in rows:
+        print(f"  {name:50} {ms:8.2f} {ratio:8.2f}   {note}")
+    if peer:
+        print(f"  trompe / three.js: {trompe_ms / peer['warm_median_ms']:.2f}")
+    print(f"\nthroughput: trompe, 8 connections: {busy:.0f} images/s; floor, {cores} processes (1 llvmpipe thread each): {floor_images:.0f} images/s; ratio {busy / floor_images:.2f}")
+    print(f"cold: trompe render S1 {cold_render:.0f} ms, trompe --help {cold_help:.0f} ms, floor process {cold_floor:.0f} ms; render/floor {cold_render / cold_floor:.2f}")
+    if rss:
+        print(f"idle worker after S1 renders: {max(rss) / 2**20:.0f} MB resident (largest of {len(rss)})")
+
+
+def open_metrics(port):
+    c = http.client.HTTPConnection("127.0.0.1", port)
+    c.request("GET", "/metrics")
+    return c.getresponse().read().decode().splitlines()
+
+
+if __name__ == "__main__":
+    main()
