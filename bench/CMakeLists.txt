@@ -27,3 +27,6 @@ if(SPNG_FOUND)
   add_executable(floor Floor.cpp ${MINIMAL_CPP})
   target_link_libraries(floor PRIVATE trompe_renderer PkgConfig::SPNG)
 endif()
+
+add_executable(error-vs-time ErrorVsTime.cpp)
+target_link_libraries(error-vs-time PRIVATE trompe_reference trompe_renderer)
