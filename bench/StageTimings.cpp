@@ -1,4 +1,5 @@
-// stage-timings [--runs N] [--size S]: per-stage timings of a Phong sphere (64×32) through Trompe's
+// stage-timings [--runs N] [--size S] [--slices N] [--minimal-culls]: per-stage timings of a Phong
+// sphere (64×32, or N×N/2) through Trompe's
 // renderer, beside a minimal direct EGL/GL render of the same scene in the same process, and the
 // PNG encode under each setting. Medians and 90th percentiles over N warm runs.
 #include "protocol/SceneParser.h"
@@ -49,10 +50,14 @@ Stats stats(std::vector<double> v) {
     return {v[v.size() / 2], v[std::min(v.size() - 1, v.size() * 9 / 10)]};
 }
 
+int slices = 64;            // the sphere's; stacks = slices / 2
+bool minimalCulls = false;  // the minimal render culls back faces too (the same culling as Trompe's for a sphere)
+
 std::string sceneJson(int size) {
     return R"({"version": 1, "output": {"width": )" + std::to_string(size) + R"(, "height": )" + std::to_string(size) +
            R"(}, "materials": {"red": {"diffuse": [0.8, 0.3, 0.3], "specular": [1, 1, 1], "shininess": 32}},
-           "meshes": {"ball": {"primitive": "sphere", "radius": 1, "slices": 64, "stacks": 32}}, "objects": [{"mesh": "ball", "material": "red"}]})";
+           "meshes": {"ball": {"primitive": "sphere", "radius": 1, "slices": )" + std::to_string(slices) +
+           R"(, "stacks": )" + std::to_string(slices / 2) + R"(}}, "objects": [{"mesh": "ball", "material": "red"}]})";
 }
 
 gl::Shader compile(GLenum stage, const char* source) {
@@ -71,7 +76,9 @@ MinimalTimes minimalRender(int size, std::vector<uint8_t>& pixels) {
     MinimalTimes t{};
     auto start = Clock::now();
     Primitive sphere;
-    MeshData mesh = tessellate(sphere);
+    sphere.slices = slices, sphere.stacks = slices / 2;
+    static MeshData mesh; // tessellated once (at 1M triangles that is most of a frame)
+    if (mesh.indices.empty()) mesh = tessellate(sphere);
     gl::VertexArray vao = gl::createVertexArray();
     gl::Buffer vbo = gl::createBuffer(), ibo = gl::createBuffer();
     std::vector<float> data;
@@ -122,7 +129,14 @@ MinimalTimes minimalRender(int size, std::vector<uint8_t>& pixels) {
     glClipControl(GL_LOWER_LEFT, GL_NEGATIVE_ONE_TO_ONE);
     glClearDepth(1.0);
     glDepthFunc(GL_LESS);
-    glDisable(GL_CULL_FACE); // the floor draws every face (Trompe's last frame may have left culling on)
+    // The floor draws every face unless asked (Trompe's last frame may have left culling on).
+    if (minimalCulls) {
+        glEnable(GL_CULL_FACE);
+        glCullFace(GL_BACK);
+        glFrontFace(GL_CCW);
+    } else {
+        glDisable(GL_CULL_FACE);
+    }
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     glEnable(GL_DEPTH_TEST);
     glUseProgram(p);
@@ -168,11 +182,15 @@ int main(int argc, char** argv) {
     for (int i = 1; i + 1 < argc; ++i) {
         if (!std::strcmp(argv[i], "--runs")) runs = std::max(3, std::atoi(argv[i + 1]));
         if (!std::strcmp(argv[i], "--size")) size = std::max(16, std::atoi(argv[i + 1]));
+        if (!std::strcmp(argv[i], "--slices")) slices = std::max(4, std::atoi(argv[i + 1]));
     }
+    for (int i = 1; i < argc; ++i)
+        if (!std::strcmp(argv[i], "--minimal-culls")) minimalCulls = true;
     const char* lp = std::getenv("LP_NUM_THREADS");
     GlRenderer renderer;
-    std::printf("renderer: %s; LP_NUM_THREADS=%s; %u hardware threads; %d×%d Phong sphere 64×32, %d warm runs\n", renderer.description().c_str(),
-                lp ? lp : "(unset)", std::thread::hardware_concurrency(), size, size, runs);
+    std::printf("renderer: %s; LP_NUM_THREADS=%s; %u hardware threads; %d×%d Phong sphere %d×%d, %d warm runs; the minimal render %s\n",
+                renderer.description().c_str(), lp ? lp : "(unset)", std::thread::hardware_concurrency(), size, size, slices, slices / 2, runs,
+                minimalCulls ? "culls back faces" : "draws every face");
     std::string json = sceneJson(size);
     std::vector<double> parse, upload, draw, readback, encode, total;
     std::vector<double> mUpload, mDraw, mReadback, mTotal;

@@ -16,7 +16,14 @@ glm::dmat4 toGlm(const Mat4& m) {
     return out;
 }
 
-MeshCache buildMeshes(const Scene& scene) {
+std::shared_ptr<const MeshData> buildMeshData(const Mesh& mesh) {
+    auto built = std::make_shared<MeshData>(buildMesh(mesh));
+    auto* primitive = std::get_if<Primitive>(&mesh.source);
+    built->closed = primitive ? primitiveIsClosed(*primitive) : isClosedTwoManifold(*built);
+    return built;
+}
+
+MeshCache buildMeshes(const Scene& scene, const MeshBuilder& build) {
     MeshCache cache;
     using PrimitiveKey = std::tuple<int, double, double, double, double, int, int, int, bool, int, int, double>;
     std::map<PrimitiveKey, std::shared_ptr<const MeshData>> primitives;
@@ -33,10 +40,7 @@ MeshCache buildMeshes(const Scene& scene) {
             cache.emplace(object.mesh, *shared);
             continue;
         }
-        auto built = std::make_shared<MeshData>(buildMesh(mesh));
-        auto* primitive = std::get_if<Primitive>(&mesh.source);
-        built->closed = primitive ? primitiveIsClosed(*primitive) : isClosedTwoManifold(*built);
-        std::shared_ptr<const MeshData> data = std::move(built);
+        std::shared_ptr<const MeshData> data = build(mesh);
         if (shared) *shared = data;
         cache.emplace(object.mesh, std::move(data));
     }

@@ -7,6 +7,7 @@
 
 #include <glm/glm.hpp>
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -58,7 +59,12 @@ struct FramePlan {
 // set of GPU buffers): a scene of 100,000 identical cubes under different names tessellates once.
 using MeshCache = std::map<std::string, std::shared_ptr<const MeshData>>;
 
-MeshCache buildMeshes(const Scene& scene);
+// Builds one mesh of a scene (tessellation or inline arrays, normals, MeshData::closed). The GL
+// renderer passes one that keeps meshes across renders (GlRenderer's mesh cache).
+using MeshBuilder = std::function<std::shared_ptr<const MeshData>(const Mesh& mesh)>;
+std::shared_ptr<const MeshData> buildMeshData(const Mesh& mesh);
+
+MeshCache buildMeshes(const Scene& scene, const MeshBuilder& build = buildMeshData);
 FramePlan planFrame(const Scene& scene, const MeshCache& meshes);
 
 glm::dmat4 toGlm(const Mat4& m);

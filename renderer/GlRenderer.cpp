@@ -14,6 +14,11 @@
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
+#include <list>
+#include <optional>
+#include <unordered_map>
+#include <cstdint>
+#include <string_view>
 #include <vector>
 
 namespace trompe {
@@ -396,8 +401,131 @@ struct GlRenderer::Target {
     }
 };
 
-GlRenderer::GlRenderer() = default;
+// What GlRenderer keeps across renders (setCacheBudget). Keys are the full content: a mesh's
+// definition (its primitive parameters, or its arrays' bytes), a texture's source and sampling.
+struct GlRenderer::Caches {
+    struct Entry {
+        std::shared_ptr<const MeshData> mesh;       // mesh entries, and the mesh a GPU mesh was made from (kept alive: its address is in the key)
+        std::optional<GpuMesh> gpu;                 // GPU mesh entries
+        std::optional<gl::Texture> texture;         // texture entries
+        int width = 0, height = 0;                  // texture entries: the texels' size
+        size_t bytes = 0;
+    };
+    size_t budget = size_t(128) << 20, bytes = 0;
+    std::list<std::pair<std::string, Entry>> lru; // most recent first
+    std::unordered_map<std::string_view, decltype(lru)::iterator> index; // views the keys in `lru`
+    CacheStats stats;
+
+    Entry* find(const std::string& key) {
+        auto it = index.find(key);
+        if (it == index.end()) return nullptr;
+        lru.splice(lru.begin(), lru, it->second);
+        return &it->second->second;
+    }
+    Entry& insert(std::string key, Entry entry) {
+        if (auto it = index.find(key); it != index.end()) { // replaced: one entry per key
+            bytes -= it->second->second.bytes;
+            auto old = it->second;
+            index.erase(it);
+            lru.erase(old);
+        }
+        entry.bytes += key.size() + 128;
+        bytes += entry.bytes;
+        lru.emplace_front(std::move(key), std::move(entry));
+        index[lru.front().first] = lru.begin();
+        return lru.front().second;
+    }
+    // After a frame: what the frame used stays if it fits, oldest out first.
+    void trim() {
+        while (bytes > budget && !lru.empty()) {
+            bytes -= lru.back().second.bytes;
+            index.erase(std::string_view(lru.back().first));
+            lru.pop_back();
+            ++stats.evictions;
+        }
+    }
+};
+
+namespace {
+
+template <class T> void appendBytes(std::string& key, const std::vector<T>& v) {
+    size_t n = v.size();
+    key.append(reinterpret_cast<const char*>(&n), sizeof n);
+    key.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+}
+
+template <class T> void appendValue(std::string& key, const T& value) {
+    key.append(reinterpret_cast<const char*>(&value), sizeof value);
+}
+
+// A mesh's definition as bytes; empty for a mesh file (read before rendering, never here).
+std::string meshKey(const Mesh& mesh) {
+    std::string key;
+    appendValue(key, mesh.computeNormals.has_value() ? int(*mesh.computeNormals) : -1);
+    appendValue(key, mesh.normalWeighting);
+    appendValue(key, mesh.creaseAngle);
+    if (auto* p = std::get_if<Primitive>(&mesh.source)) {
+        key += "primitive";
+        appendValue(key, p->kind);
+        for (double v : {p->radius, p->height, p->size, p->tube}) appendValue(key, v);
+        for (int v : {p->slices, p->stacks, p->subdivisions, int(p->caps)}) appendValue(key, v);
+    } else if (auto* m = std::get_if<InlineMesh>(&mesh.source)) {
+        key += "inline";
+        appendBytes(key, m->positions);
+        appendBytes(key, m->indices);
+        appendBytes(key, m->normals);
+        appendBytes(key, m->uvs);
+        appendBytes(key, m->colors);
+    } else {
+        return {};
+    }
+    return key;
+}
+
+// A texture's source and sampling as bytes, for one output colour space.
+std::string textureKey(const Texture& texture, bool srgbOutput) {
+    std::string key = "texture";
+    appendValue(key, texture.source.index());
+    if (auto* image = std::get_if<ImageSource>(&texture.source)) {
+        appendValue(key, image->dataUri.size());
+        key += image->dataUri;
+        key += image->bytes;
+    } else if (auto* texels = std::get_if<TexelSource>(&texture.source)) {
+        appendValue(key, texels->width), appendValue(key, texels->height);
+        appendBytes(key, texels->rgba8);
+    } else if (auto* checker = std::get_if<CheckerSource>(&texture.source)) {
+        for (int v : {checker->width, checker->height, checker->cellsX, checker->cellsY}) appendValue(key, v);
+        appendValue(key, checker->color0), appendValue(key, checker->color1);
+    } else if (auto* grid = std::get_if<UvGridSource>(&texture.source)) {
+        appendValue(key, grid->width), appendValue(key, grid->height);
+    } else {
+        return {};
+    }
+    appendValue(key, texture.wrapS), appendValue(key, texture.wrapT), appendValue(key, texture.borderColor);
+    appendValue(key, texture.filter), appendValue(key, texture.anisotropy), appendValue(key, srgbOutput);
+    return key;
+}
+
+size_t meshBytes(const MeshData& m) {
+    return (m.positions.size() + m.normals.size() + m.uvs.size() + m.colors.size()) * sizeof(float) + m.indices.size() * sizeof(uint32_t);
+}
+
+} // namespace
+
+GlRenderer::GlRenderer() : caches_(std::make_unique<Caches>()) {}
 GlRenderer::~GlRenderer() = default;
+
+void GlRenderer::setCacheBudget(size_t bytes) {
+    caches_->budget = bytes;
+    caches_->trim();
+}
+
+GlRenderer::CacheStats GlRenderer::cacheStats() const {
+    CacheStats s = caches_->stats;
+    s.bytes = caches_->bytes;
+    s.budget = caches_->budget;
+    return s;
+}
 
 GlRenderer::Target* GlRenderer::target(int width, int height, int samples, unsigned format) {
     if (target_ && target_->width == width && target_->height == height && target_->samples == samples && target_->format == format) return target_.get();
@@ -497,7 +625,29 @@ RenderResult GlRenderer::render(const Scene& scene) {
     }
 
     auto start = Clock::now();
-    MeshCache meshes = buildMeshes(scene);
+    Caches& cache = *caches_;
+    struct TrimAfter { // whatever this frame returns, the cache is brought back under its budget
+        Caches& cache;
+        ~TrimAfter() { cache.trim(); }
+    } trimAfter{cache};
+    MeshCache meshes = buildMeshes(scene, [&](const Mesh& mesh) {
+        std::string key = meshKey(mesh);
+        if (key.empty() || cache.budget == 0) return buildMeshData(mesh);
+        key.insert(0, "mesh ");
+        if (Caches::Entry* hit = cache.find(key)) {
+            ++cache.stats.meshHits;
+            return hit->mesh;
+        }
+        ++cache.stats.meshMisses;
+        std::shared_ptr<const MeshData> built = buildMeshData(mesh);
+        Caches::Entry entry;
+        entry.mesh = built;
+        entry.bytes = meshBytes(*built);
+        cache.insert(std::move(key), std::move(entry));
+        return built;
+    });
+    std::map<const MeshData*, std::shared_ptr<const MeshData>> owners;
+    for (const auto& [name, data] : meshes) owners[data.get()] = data;
     FramePlan plan = planFrame(scene, meshes);
 
     // 8-bit colour is exact where no unpremultiply or colour-space encode follows the resolve;
@@ -524,13 +674,16 @@ RenderResult GlRenderer::render(const Scene& scene) {
 
     // One GPU mesh per (mesh, layout, uvs) the visible objects use.
     using MeshKey = std::tuple<const MeshData*, bool, std::string>;
-    std::map<MeshKey, GpuMesh> gpuMeshes;
+    std::map<MeshKey, const GpuMesh*> gpuMeshes;
+    std::vector<GpuMesh> uncachedMeshes; // with no cache: this frame's only
+    uncachedMeshes.reserve(plan.objects.size());
     auto meshKeyOf = [&](const PlannedObject& o) {
         Texturing t = texturingOf(scene, o);
         return MeshKey{o.mesh, t.faceAttributes, t.uvKey};
     };
     // Textures the visible objects use, decoded (safely) and uploaded.
-    std::map<std::string, gl::Texture> textures;
+    std::map<std::string, GLuint> textures;
+    std::vector<gl::Texture> uncachedTextures; // with no cache: this frame's only
     if (!plan.drawNothing)
         for (const PlannedObject& o : plan.objects) {
             const Object& object = scene.objects[o.index];
@@ -542,19 +695,71 @@ RenderResult GlRenderer::render(const Scene& scene) {
             }
             const std::optional<std::string>& name = scene.materialOf(object).texture;
             if (t.textured && !textures.count(*name)) {
-                auto decoded = decodeTexture(scene.textures.at(*name));
-                if (auto* problem = std::get_if<std::string>(&decoded)) {
-                    result.error = "textures/" + *name + ": " + *problem;
-                    result.errorPointer = "/textures/" + escapePointerToken(*name) + "/source";
-                    return result;
+                const Texture& texture = scene.textures.at(*name);
+                const bool srgbOutput = output.colorSpace == ColorSpace::Srgb;
+                // Cached by source and sampling; the mip decision needs only the texels' size,
+                // which the cache keeps beside them.
+                std::string key = cache.budget ? textureKey(texture, srgbOutput) : std::string();
+                auto minifiedAt = [&](int w, int h) {
+                    TextureTexels size;
+                    size.width = w, size.height = h;
+                    return texture.filter == Filter::Trilinear && isMinified(scene, plan, *name, size, width, height);
+                };
+                if (!key.empty())
+                    if (Caches::Entry* size = cache.find("size " + key)) {
+                        bool minified = minifiedAt(size->width, size->height);
+                        if (Caches::Entry* hit = cache.find(std::string("texture ") + (minified ? "mipmapped " : "single ") + key)) {
+                            ++cache.stats.textureHits;
+                            result.mipmappedTextures += minified;
+                            textures.emplace(*name, hit->texture->get());
+                        }
+                    }
+                if (!textures.count(*name)) {
+                    if (!key.empty()) ++cache.stats.textureMisses;
+                    auto decoded = decodeTexture(texture);
+                    if (auto* problem = std::get_if<std::string>(&decoded)) {
+                        result.error = "textures/" + *name + ": " + *problem;
+                        result.errorPointer = "/textures/" + escapePointerToken(*name) + "/source";
+                        return result;
+                    }
+                    const TextureTexels& texels = std::get<TextureTexels>(decoded);
+                    bool minified = minifiedAt(texels.width, texels.height);
+                    result.mipmappedTextures += minified;
+                    gl::Texture uploaded = uploadTexture(texture, texels, srgbOutput, minified);
+                    if (key.empty()) {
+                        textures.emplace(*name, uploaded.get());
+                        uncachedTextures.push_back(std::move(uploaded));
+                    } else {
+                        Caches::Entry size;
+                        size.width = texels.width, size.height = texels.height;
+                        cache.insert("size " + key, std::move(size));
+                        Caches::Entry entry;
+                        size_t texel = texels.encoded() && (srgbOutput || texture.filter == Filter::Nearest) ? 4 : 8;
+                        entry.bytes = size_t(texels.width) * texels.height * texel * (minified ? 4 : 3) / 3;
+                        entry.texture = std::move(uploaded);
+                        textures.emplace(*name, entry.texture->get());
+                        cache.insert(std::string("texture ") + (minified ? "mipmapped " : "single ") + key, std::move(entry));
+                    }
                 }
-                const TextureTexels& texels = std::get<TextureTexels>(decoded);
-                bool minified = scene.textures.at(*name).filter == Filter::Trilinear && isMinified(scene, plan, *name, texels, width, height);
-                result.mipmappedTextures += minified;
-                textures.emplace(*name, uploadTexture(scene.textures.at(*name), texels, output.colorSpace == ColorSpace::Srgb, minified));
             }
             MeshKey key = meshKeyOf(o);
-            if (!gpuMeshes.count(key)) gpuMeshes.emplace(key, upload(*o.mesh, t));
+            if (gpuMeshes.count(key)) continue;
+            if (cache.budget == 0) {
+                uncachedMeshes.push_back(upload(*o.mesh, t));
+                gpuMeshes.emplace(key, &uncachedMeshes.back());
+                continue;
+            }
+            // The mesh's address is part of the key: the entry keeps the mesh alive, so no other can take it.
+            std::string gpuKey = "gpu " + std::to_string(reinterpret_cast<uintptr_t>(o.mesh)) + " " + std::to_string(t.faceAttributes) + " " + t.uvKey;
+            Caches::Entry* entry = cache.find(gpuKey);
+            if (!entry) {
+                Caches::Entry fresh;
+                fresh.mesh = owners.at(o.mesh);
+                fresh.gpu = upload(*o.mesh, t);
+                fresh.bytes = meshBytes(*o.mesh) * (t.faceAttributes ? 3 : 1);
+                entry = &cache.insert(std::move(gpuKey), std::move(fresh));
+            }
+            gpuMeshes.emplace(key, &*entry->gpu);
         }
     glFinish();
     result.timings.uploadMs = msSince(start);
@@ -617,10 +822,10 @@ RenderResult GlRenderer::render(const Scene& scene) {
                 setVec3(id, element(p.lightAttenuation), l.attenuation);
                 glProgramUniform2f(id, element(p.lightSpot), float(l.cosCutoff), float(l.exponent));
             }
-            const GpuMesh& gpu = gpuMeshes.at(meshKeyOf(o));
+            const GpuMesh& gpu = *gpuMeshes.at(meshKeyOf(o));
             if (material.texture && textures.count(*material.texture)) {
                 Texturing t = texturingOf(scene, o);
-                glBindTextureUnit(0, textures.at(*material.texture).get());
+                glBindTextureUnit(0, textures.at(*material.texture));
                 glProgramUniform2f(id, p.uvScale, float(t.mapping.scale[0]), float(t.mapping.scale[1]));
                 glProgramUniform2f(id, p.uvOffset, float(t.mapping.offset[0]), float(t.mapping.offset[1]));
                 setVec3(id, p.blendColor, material.blendColor);
@@ -676,7 +881,7 @@ RenderResult GlRenderer::render(const Scene& scene) {
             glm::mat4 modelFromEye(o.modelFromEye);
             glProgramUniformMatrix4fv(id, p.modelFromEye, 1, GL_FALSE, glm::value_ptr(modelFromEye));
             glProgramUniform1i(id, p.object, GLint(k + 1));
-            draw(gpuMeshes.at(meshKeyOf(o)), cullOf(object, o), o.mirrored);
+            draw(*gpuMeshes.at(meshKeyOf(o)), cullOf(object, o), o.mirrored);
         }
         glBindVertexArray(0);
         std::vector<float> depthRows(size_t(width) * height);

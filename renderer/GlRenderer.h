@@ -24,6 +24,16 @@ public:
     // default, off for the test that proves it changes nothing.
     void setAutoCull(bool on) { autoCull_ = on; }
 
+    // Meshes (tessellated or inline, and their GPU buffers) and textures (decoded and uploaded)
+    // are kept across renders, found by their full content (never by a digest alone), within a
+    // budget in bytes, least recently used out after each frame. 0 keeps nothing.
+    void setCacheBudget(size_t bytes);
+    struct CacheStats {
+        uint64_t meshHits = 0, meshMisses = 0, textureHits = 0, textureMisses = 0, evictions = 0;
+        size_t bytes = 0, budget = 0;
+    };
+    CacheStats cacheStats() const;
+
     struct Program; // a linked program with its uniform locations
     struct Target;  // the frame's framebuffers: colour and depth, and the MSAA resolve
 
@@ -37,6 +47,8 @@ private:
     // frames mostly are): allocating and zeroing renderbuffers costs more than drawing small scenes.
     std::unique_ptr<Target> target_;
     bool autoCull_ = true;
+    struct Caches;
+    std::unique_ptr<Caches> caches_;
 };
 
 } // namespace trompe

@@ -197,6 +197,7 @@ private:
                     metrics.renderSecondsTotal += (j.parseMs + j.stages.uploadMs + j.stages.drawMs + j.stages.readbackMs + j.encodeMs) / 1000.0;
                 }
                 self->workerPid_ = outcome.workerPid;
+                if (outcome.result.renderCache.present && outcome.workerPid) metrics.workerRenderCaches[outcome.workerPid] = outcome.result.renderCache;
                 cacheRender(*render, render->body, outcome, server.services());
                 self->send(renderResponse(*render, outcome, server.services()), false);
             });

@@ -21,6 +21,12 @@ struct JobResult {
     StageTimings stages;
     std::string json;      // a comparison's answer (POST /v1/compare), instead of a PNG
     std::string sceneHash; // renders: the digest of the scene with defaults applied (the ETag's)
+    // The worker's render caches (GlRenderer::cacheStats), cumulative, as of this job; for /metrics.
+    struct CacheCounters {
+        bool present = false;
+        uint64_t meshHits = 0, meshMisses = 0, textureHits = 0, textureMisses = 0, evictions = 0;
+        uint64_t bytes = 0, budget = 0;
+    } renderCache;
 };
 
 // What one job may cost (server/Admission.h): the service's workers have a budget, `trompe render`

@@ -80,6 +80,7 @@ struct Metrics {
     // From submission to the worker's answer (queue wait included), every outcome, by job kind.
     Histogram renderJobSeconds, compareJobSeconds;
     uint64_t cacheHits = 0, cacheMisses = 0; // renders answered from the response cache, or not
+    std::map<int, JobResult::CacheCounters> workerRenderCaches; // by worker pid, as of its last job
 };
 
 struct Services {

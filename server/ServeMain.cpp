@@ -26,7 +26,7 @@ const char* serveUsage = "usage: trompe serve [--host H] [--port N] [--workers N
                          "                    [--queue N] [--max-body BYTES] [--max-scene-memory BYTES] [--max-connections N]\n"
                          "                    [--header-timeout-ms N] [--read-timeout-ms N] [--queue-deadline-ms N]\n"
                          "                    [--drain-grace-ms N] [--crash-dir DIR] [--cors ORIGINS] [--log-format text|json]\n"
-                         "                    [--response-cache BYTES]\n"
+                         "                    [--response-cache BYTES] [--render-cache BYTES]\n"
                          "\n"
                          "  --host H          address to listen on (default 127.0.0.1)\n"
                          "  --port N          port (default 8080)\n"
@@ -59,6 +59,9 @@ const char* serveUsage = "usage: trompe serve [--host H] [--port N] [--workers N
                          "  --response-cache BYTES\n"
                          "                    finished renders of bodies up to 64 KiB kept for repeats, answered without a\n"
                          "                    worker and served at /v1/renders/<etag>.png (default 128 MiB; 0: none)\n"
+                         "  --render-cache BYTES\n"
+                         "                    each worker's meshes and textures kept across renders, found by their full\n"
+                         "                    content (default: a quarter of --max-scene-memory, at most 256 MiB; 0: none)\n"
                          "  --crash-dir DIR   a worker that dies by itself (SIGSEGV, SIGABRT...) leaves the bodies of its\n"
                          "                    last 8 jobs there, for reproducing the crash (default: off)\n"
                          "  --log-format F    text (default: one line per request, as is) or json (one object per line:\n"
@@ -130,6 +133,7 @@ std::string selfExecutable() {
 int serveCommand(int argc, char** argv) {
     ServerConfig config;
     bool budgetGiven = false;
+    size_t renderCache = SIZE_MAX; // SIZE_MAX: the workers' default
     for (int i = 2; i < argc; ++i) {
         std::string flag = argv[i];
         if (flag == "--help" || flag == "-h") return std::fputs(serveUsage, stdout), 0;
@@ -163,6 +167,8 @@ int serveCommand(int argc, char** argv) {
             ok = parseInt(value, 1, 3600000, v), config.queueDeadlineMs = int(v);
         else if (flag == "--crash-dir")
             config.crashDir = value;
+        else if (flag == "--render-cache")
+            ok = !std::strcmp(value, "0") ? (renderCache = 0, true) : parseBytes(value, renderCache);
         else if (flag == "--response-cache")
             ok = !std::strcmp(value, "0") ? (config.responseCacheBytes = 0, true) : parseBytes(value, config.responseCacheBytes);
         else if (flag == "--drain-grace-ms")
@@ -209,6 +215,7 @@ int serveCommand(int argc, char** argv) {
                      limit >> 20, pool.workers);
     }
     pool.maxSceneMemory = config.maxSceneMemory;
+    if (renderCache != SIZE_MAX) pool.renderCacheBytes = long(renderCache);
     pool.crashDir = config.crashDir;
 
     // Connections are capped below the file descriptor limit (HttpServer::connectionCap); raise the

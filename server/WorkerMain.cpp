@@ -34,14 +34,16 @@ size_t residentBytes() {
 int workerCommand(int argc, char** argv) {
     int fd = -1;
     JobLimits limits;
+    long cacheBytes = -1;
     for (int i = 2; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--help")) {
-            std::puts("usage: trompe worker --fd N [--max-scene-memory BYTES]\n"
+            std::puts("usage: trompe worker --fd N [--max-scene-memory BYTES] [--render-cache BYTES]\n"
                       "A render worker: started by `trompe serve`, talks frames over the Unix socket N.");
             return 0;
         }
         if (!std::strcmp(argv[i], "--fd") && i + 1 < argc) fd = std::atoi(argv[++i]);
         if (!std::strcmp(argv[i], "--max-scene-memory") && i + 1 < argc) limits.maxSceneMemory = std::strtoull(argv[++i], nullptr, 10);
+        if (!std::strcmp(argv[i], "--render-cache") && i + 1 < argc) cacheBytes = long(std::strtoull(argv[++i], nullptr, 10));
     }
     if (fd < 0) return std::fprintf(stderr, "worker: --fd is required\n"), 2;
     logFormatFromEnvironment(); // the server's --log-format
@@ -57,6 +59,9 @@ int workerCommand(int argc, char** argv) {
     mallopt(M_MMAP_THRESHOLD, 32 << 20);
     mallopt(M_TRIM_THRESHOLD, 128 << 20);
     GlRenderer renderer; // eglInitialize is the slow part (~140 ms): paid once per worker
+    // Meshes and textures kept across jobs (--render-cache): by default a quarter of the per-render
+    // budget (inside the headroom the server leaves beside it, server/ServeMain.cpp), at most 256 MiB.
+    renderer.setCacheBudget(cacheBytes >= 0 ? size_t(cacheBytes) : std::min(limits.maxSceneMemory ? limits.maxSceneMemory / 4 : size_t(128) << 20, size_t(256) << 20));
     logf("info", "trompe worker %d: GL_RENDERER %s", int(getpid()), renderer.description().c_str());
     if (!worker::writeFrame(fd, worker::Kind::Ready, renderer.description())) return 1;
     const size_t idleBytes = residentBytes();
@@ -86,6 +91,8 @@ int workerCommand(int argc, char** argv) {
             job.problems.push_back({"", std::string("the worker met an internal error: ") + e.what()});
         }
         std::string sceneHash = job.status == 200 && render ? job.sceneHash : "";
+        GlRenderer::CacheStats cache = renderer.cacheStats();
+        job.renderCache = {true, cache.meshHits, cache.meshMisses, cache.textureHits, cache.textureMisses, cache.evictions, cache.bytes, cache.budget};
         // A big render's memory goes back to the system, not to malloc's free lists: an idle
         // worker that kept it would leave the next big render less than its budget
         // (bench/container-memory.sh: the third 8192×2048 4× MSAA render in a 2 GiB cgroup was

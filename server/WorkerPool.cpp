@@ -83,7 +83,9 @@ void WorkerPool::spawn(size_t slot) {
     envp.push_back(nullptr);
     std::string exe = config_.executable, cmd = "worker", fdFlag = "--fd", fdValue = "3", budgetFlag = "--max-scene-memory",
                 budgetValue = std::to_string(config_.maxSceneMemory);
-    char* argv[] = {exe.data(), cmd.data(), fdFlag.data(), fdValue.data(), budgetFlag.data(), budgetValue.data(), nullptr};
+    std::string cacheFlag = "--render-cache", cacheValue = std::to_string(config_.renderCacheBytes);
+    char* argv[] = {exe.data(),         cmd.data(),        fdFlag.data(), fdValue.data(), budgetFlag.data(), budgetValue.data(),
+                    config_.renderCacheBytes >= 0 ? cacheFlag.data() : nullptr, cacheValue.data(), nullptr};
     // A fresh exec, never a bare fork: the worker initialises EGL in a clean process.
     int rc = posix_spawn(&w->pid, exe.c_str(), &actions, nullptr, argv, envp.data());
     posix_spawn_file_actions_destroy(&actions);

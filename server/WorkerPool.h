@@ -24,6 +24,7 @@ struct WorkerPoolConfig {
     std::chrono::milliseconds deadline{30000};
     std::string executable;    // the trompe binary, exec'd as `trompe worker --fd 3`
     size_t maxSceneMemory = 0; // each worker's budget per render (server/Admission.h); 0: none
+    long renderCacheBytes = -1; // each worker's mesh and texture caches; -1: the worker's default
     // Where a worker that dies by itself (a signal the pool did not send) leaves the bodies of its
     // last jobs (at most 8, each up to 1 MiB), newest last, for reproducing the crash; empty: off.
     std::string crashDir;

@@ -74,6 +74,9 @@ std::string encodeResult(const JobResult& job, const std::string& sceneHash) {
         {"parse", job.parseMs}, {"upload", job.stages.uploadMs}, {"draw", job.stages.drawMs}, {"readback", job.stages.readbackMs}, {"encode", job.encodeMs}};
     j["scene_hash"] = sceneHash;
     if (!job.json.empty()) j["json"] = job.json;
+    if (const auto& c = job.renderCache; c.present)
+        j["render_cache"] = {{"mesh_hits", c.meshHits},         {"mesh_misses", c.meshMisses}, {"texture_hits", c.textureHits},
+                             {"texture_misses", c.textureMisses}, {"evictions", c.evictions},  {"bytes", c.bytes}, {"budget", c.budget}};
     return jsonText(j) + "\n" + job.png;
 }
 
@@ -97,6 +100,14 @@ bool decodeResult(const std::string& payload, JobResult& job, std::string& scene
         job.encodeMs = t.at("encode").get<double>();
         sceneHash = j.at("scene_hash").get<std::string>();
         if (j.contains("json")) job.json = j["json"].get<std::string>();
+        if (j.contains("render_cache")) {
+            auto& c = j["render_cache"];
+            auto& out = job.renderCache;
+            out.present = true;
+            out.meshHits = c.at("mesh_hits").get<uint64_t>(), out.meshMisses = c.at("mesh_misses").get<uint64_t>();
+            out.textureHits = c.at("texture_hits").get<uint64_t>(), out.textureMisses = c.at("texture_misses").get<uint64_t>();
+            out.evictions = c.at("evictions").get<uint64_t>(), out.bytes = c.at("bytes").get<uint64_t>(), out.budget = c.at("budget").get<uint64_t>();
+        }
     } catch (const nlohmann::json::exception&) {
         return false;
     }

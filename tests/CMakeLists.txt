@@ -16,7 +16,7 @@ endfunction()
 
 trompe_test(protocol_tests protocol/SceneParserTest.cpp protocol/JsonTextTest.cpp)
 trompe_test(renderer_tests renderer/GeometryTest.cpp renderer/HandComputedTest.cpp renderer/ReferenceTest.cpp renderer/OutlineTest.cpp renderer/MeshImportTest.cpp renderer/ImageMetricsTest.cpp renderer/PngCodecTest.cpp)
-trompe_test(renderer_gl_tests renderer/RendererGLTest.cpp renderer/AutoCullGLTest.cpp)
+trompe_test(renderer_gl_tests renderer/RendererGLTest.cpp renderer/AutoCullGLTest.cpp renderer/RenderCacheGLTest.cpp)
 trompe_test(stress_gl_tests renderer/StressGLTest.cpp)
 trompe_test(texture_gl_tests renderer/TextureGLTest.cpp)
 target_link_libraries(texture_gl_tests PRIVATE PkgConfig::OIIO) # writes test images with it

@@ -660,3 +660,34 @@ TEST(ResponseCacheIntegrationTest, PastItsBudgetTheOldestIsEvictedAndIsThenA404)
     EXPECT_EQ(again["X-Cache"], "miss");
     EXPECT_EQ(again.body(), a.body()) << "re-rendered: the same bytes";
 }
+
+// The workers' mesh and texture caches, seen from /metrics: a second render of the same textured
+// mesh (another camera, so no response-cache hit) finds both; --render-cache 0 keeps nothing.
+TEST(RenderCacheIntegrationTest, WorkersReportTheirMeshAndTextureCachesInMetrics) {
+    std::string scene = readFile(std::string(TROMPE_SOURCE_DIR) + "/examples/texture-mapping.json");
+    auto counter = [](unsigned short port, const std::string& series) {
+        std::string body = Client(port).request(http::verb::get, "/metrics").body();
+        double sum = 0;
+        for (size_t at = body.find("\n" + series + "{"); at != std::string::npos; at = body.find("\n" + series + "{", at + 1))
+            sum += std::stod(body.substr(body.find("} ", at) + 2));
+        return sum;
+    };
+    for (bool cached : {true, false}) {
+        std::vector<std::string> flags = {"--workers", "1", "--response-cache", "0"};
+        if (!cached) flags.insert(flags.end(), {"--render-cache", "0"});
+        Server s(flags);
+        nlohmann::json moved = nlohmann::json::parse(scene);
+        ASSERT_EQ(post(s.port(), scene).result_int(), 200);
+        moved["camera"]["eye"] = {0.5, 2.5, 6};
+        ASSERT_EQ(post(s.port(), moved.dump()).result_int(), 200);
+        double hits = counter(s.port(), "trompe_worker_render_cache_hits_total"), bytes = counter(s.port(), "trompe_worker_render_cache_bytes");
+        if (cached) {
+            EXPECT_GE(hits, 2) << "the second render found its meshes and textures";
+            EXPECT_GT(bytes, 0);
+            EXPECT_GT(counter(s.port(), "trompe_worker_render_cache_budget_bytes"), 0);
+        } else {
+            EXPECT_EQ(hits, 0);
+            EXPECT_EQ(bytes, 0);
+        }
+    }
+}
