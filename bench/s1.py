@@ -8,6 +8,7 @@ beside its baseline from the same run (this machine is shared and noisy: only ra
   Chromium (../shared/bench/three_bench.js, when chromium and three are installed: see its README);
 - throughput: 8 concurrent connections against the server, and one floor process per core;
 - cold start: `trompe render S1 -o x.png` and `trompe --help`, against the floor's whole process;
+  a fresh worker's first S1 against its warm renders;
 - an idle worker's resident memory.
 The floor runs before and after the service, and the figures use the mean of the two."""
 import argparse, http.client, json, os, socket, statistics, subprocess, sys, tempfile, threading, time
@@ -47,7 +48,7 @@ class Server:
         self.proc.wait()
 
 
-def latencies(port, body, n):
+def latencies(port, body, n, first=None):
     c = http.client.HTTPConnection("127.0.0.1", port)
     out = []
     for i in range(n + 3):
@@ -57,7 +58,9 @@ def latencies(port, body, n):
         png = r.read()
         if r.status != 200 or not png.startswith(b"\x89PNG"):
             raise SystemExit(f"render failed: {r.status} {png[:200]!r}")
-        if i >= 3:  # warm-up: a fresh worker compiles its shaders
+        if i == 0 and first is not None:
+            first.append((time.perf_counter() - t) * 1000)  # a fresh worker's first render
+        if i >= 3:
             out.append((time.perf_counter() - t) * 1000)
     return out
 
@@ -128,7 +131,8 @@ def main():
 
     floor_before = floor(args.n)
     plain = Server("--response-cache", "0")
-    render_ms = latencies(plain.port, body, args.n)
+    first = []
+    render_ms = latencies(plain.port, body, args.n, first)
     busy = throughput(plain.port, body, 8, max(10, args.n // 4))
     rss = [int(float(l.split()[-1])) for l in open_metrics(plain.port) if l.startswith("trompe_worker_resident_memory_bytes")]
     plain.stop()
@@ -160,6 +164,7 @@ def main():
     if peer:
         print(f"  trompe / three.js: {trompe_ms / peer['warm_median_ms']:.2f}")
     print(f"\nthroughput: trompe, 8 connections: {busy:.0f} images/s; floor, {cores} processes (1 llvmpipe thread each): {floor_images:.0f} images/s; ratio {busy / floor_images:.2f}")
+    print(f"a fresh worker's first S1 over HTTP: {first[0]:.2f} ms, {first[0] / trompe_ms:.2f}× a warm one")
     print(f"cold: trompe render S1 {cold_render:.0f} ms, trompe --help {cold_help:.0f} ms, floor process {cold_floor:.0f} ms; render/floor {cold_render / cold_floor:.2f}")
     if rss:
         print(f"idle worker after S1 renders: {max(rss) / 2**20:.0f} MB resident (largest of {len(rss)})")

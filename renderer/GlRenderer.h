@@ -33,6 +33,7 @@ public:
         size_t bytes = 0, budget = 0;
     };
     CacheStats cacheStats() const;
+    size_t programCount() const { return programs_.size(); } // programs compiled so far
 
     struct Program; // a linked program with its uniform locations
     struct Target;  // the frame's framebuffers: colour and depth, and the MSAA resolve

@@ -2,9 +2,14 @@
 #include "Log.h"
 #include "WorkerProtocol.h"
 
+#include "Examples.h"
+
 #include "protocol/SceneParser.h"
 #include "renderer/GlRenderer.h"
+#include "renderer/MeshImport.h"
+#include "renderer/PngCodec.h"
 
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -18,6 +23,27 @@
 using namespace trompe;
 
 namespace {
+
+// Before its first job a worker renders the bundled examples small (those without image textures
+// or mesh files, so the codec module stays unloaded) and S1's size once: the programs llvmpipe
+// compiles on a first draw (30-50 ms each) and the frame's buffers are ready, so a fresh worker's
+// first render costs about what a warm one does. Returns the programs compiled.
+size_t warmUp(GlRenderer& renderer) {
+    size_t before = renderer.programCount();
+    for (const Example& e : examples()) {
+        if (e.json.find("\"image\"") != std::string::npos || e.json.find("\"file\"") != std::string::npos ||
+            e.json.find("\"format\"") != std::string::npos)
+            continue;
+        ParseResult parsed = parseScene(e.json);
+        if (!parsed.ok() || !importMeshFiles(*parsed.scene).empty()) continue;
+        parsed.scene->output.width = parsed.scene->output.height = 32;
+        (void)renderer.render(*parsed.scene);
+    }
+    // The default 512² frame, encoded: the framebuffer, the readback and the PNG encoder's buffers.
+    ParseResult s1 = parseScene(R"({"version": 1, "meshes": {"s": {"primitive": "sphere"}}, "objects": [{"mesh": "s"}]})");
+    if (s1.ok()) (void)encodePng(renderer.render(*s1.scene).image, PngCompression::Fast);
+    return renderer.programCount() - before;
+}
 
 // The process's resident set, from /proc/self/statm.
 size_t residentBytes() {
@@ -62,7 +88,10 @@ int workerCommand(int argc, char** argv) {
     // Meshes and textures kept across jobs (--render-cache): by default a quarter of the per-render
     // budget (inside the headroom the server leaves beside it, server/ServeMain.cpp), at most 256 MiB.
     renderer.setCacheBudget(cacheBytes >= 0 ? size_t(cacheBytes) : std::min(limits.maxSceneMemory ? limits.maxSceneMemory / 4 : size_t(128) << 20, size_t(256) << 20));
-    logf("info", "trompe worker %d: GL_RENDERER %s", int(getpid()), renderer.description().c_str());
+    auto warmStart = std::chrono::steady_clock::now();
+    size_t programs = warmUp(renderer);
+    double warmMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - warmStart).count();
+    logf("info", "trompe worker %d: GL_RENDERER %s; warmed %zu programs in %.0f ms", int(getpid()), renderer.description().c_str(), programs, warmMs);
     if (!worker::writeFrame(fd, worker::Kind::Ready, renderer.description())) return 1;
     const size_t idleBytes = residentBytes();
     worker::Kind kind{};
