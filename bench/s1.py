@@ -11,7 +11,7 @@ beside its baseline from the same run (this machine is shared and noisy: only ra
   a fresh worker's first S1 against its warm renders;
 - an idle worker's resident memory.
 The floor runs before and after the service, and the figures use the mean of the two."""
-import argparse, http.client, json, os, socket, statistics, subprocess, sys, tempfile, threading, time
+import argparse, http.client, json, os, re, socket, statistics, subprocess, sys, tempfile, threading, time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SHARED = os.path.join(os.path.dirname(ROOT), "shared", "bench")
@@ -58,8 +58,11 @@ def latencies(port, body, n, first=None):
         png = r.read()
         if r.status != 200 or not png.startswith(b"\x89PNG"):
             raise SystemExit(f"render failed: {r.status} {png[:200]!r}")
-        if i == 0 and first is not None:
-            first.append((time.perf_counter() - t) * 1000)  # a fresh worker's first render
+        if i == 0 and first is not None:  # a fresh worker's first render: over HTTP, and its Server-Timing stages
+            first.append((time.perf_counter() - t) * 1000)
+            first.append(sum(float(d) for d in re.findall(r"dur=([\d.]+)", r.getheader("Server-Timing", ""))))
+        if i == 3 and first is not None:
+            first.append(sum(float(d) for d in re.findall(r"dur=([\d.]+)", r.getheader("Server-Timing", ""))))
         if i >= 3:
             out.append((time.perf_counter() - t) * 1000)
     return out
@@ -164,7 +167,8 @@ def main():
     if peer:
         print(f"  trompe / three.js: {trompe_ms / peer['warm_median_ms']:.2f}")
     print(f"\nthroughput: trompe, 8 connections: {busy:.0f} images/s; floor, {cores} processes (1 llvmpipe thread each): {floor_images:.0f} images/s; ratio {busy / floor_images:.2f}")
-    print(f"a fresh worker's first S1 over HTTP: {first[0]:.2f} ms, {first[0] / trompe_ms:.2f}× a warm one")
+    print(f"a fresh worker's first S1: {first[0]:.2f} ms over HTTP ({first[0] / trompe_ms:.2f}× a warm request); in the worker "
+          f"(Server-Timing) {first[1]:.2f} ms, {first[1] / first[2]:.2f}× a warm render's {first[2]:.2f}")
     print(f"cold: trompe render S1 {cold_render:.0f} ms, trompe --help {cold_help:.0f} ms, floor process {cold_floor:.0f} ms; render/floor {cold_render / cold_floor:.2f}")
     if rss:
         print(f"idle worker after S1 renders: {max(rss) / 2**20:.0f} MB resident (largest of {len(rss)})")

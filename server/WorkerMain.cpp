@@ -2,11 +2,8 @@
 #include "Log.h"
 #include "WorkerProtocol.h"
 
-#include "Examples.h"
-
 #include "protocol/SceneParser.h"
 #include "renderer/GlRenderer.h"
-#include "renderer/MeshImport.h"
 #include "renderer/PngCodec.h"
 
 #include <chrono>
@@ -24,22 +21,24 @@ using namespace trompe;
 
 namespace {
 
-// Before its first job a worker renders the bundled examples small (those without image textures
-// or mesh files, so the codec module stays unloaded) and S1's size once: the programs llvmpipe
-// compiles on a first draw (30-50 ms each) and the frame's buffers are ready, so a fresh worker's
-// first render costs about what a warm one does. Returns the programs compiled.
+// Before its first job a worker renders the default scene once in each shading mode at 32², then
+// the default 512² frame, encoded: the programs llvmpipe compiles on a first draw (30-50 ms each),
+// the framebuffer and the encoder's buffers are then ready, so a fresh worker's first render of a
+// plain scene costs about what a warm one does. Other programs compile on first use (each ~1 MB
+// of JIT code: warming all the examples' 27 took 0.5 s and ~27 MB per worker). Returns the
+// programs compiled.
 size_t warmUp(GlRenderer& renderer) {
     size_t before = renderer.programCount();
-    for (const Example& e : examples()) {
-        if (e.json.find("\"image\"") != std::string::npos || e.json.find("\"file\"") != std::string::npos ||
-            e.json.find("\"format\"") != std::string::npos)
-            continue;
-        ParseResult parsed = parseScene(e.json);
-        if (!parsed.ok() || !importMeshFiles(*parsed.scene).empty()) continue;
-        parsed.scene->output.width = parsed.scene->output.height = 32;
-        (void)renderer.render(*parsed.scene);
-    }
-    // The default 512² frame, encoded: the framebuffer, the readback and the PNG encoder's buffers.
+    // The default lights and material, and S1's (one point light, a specular material).
+    const std::string lit[] = {"", R"("lights": [{"type": "point", "position": [3, 3, 5]}],
+        "materials": {"m": {"ambient": [0, 0, 0], "diffuse": [0.8, 0.3, 0.3], "specular": [1, 1, 1], "shininess": 32}},)"};
+    for (const std::string& lights : lit)
+        for (const char* shading : {"phong", "gouraud", "flat", "toon", "unlit"}) {
+            std::string material = lights.empty() ? "" : R"(, "material": "m")";
+            ParseResult parsed = parseScene(std::string(R"({"version": 1, "output": {"width": 32, "height": 32}, "shading": ")") + shading + "\", " + lights +
+                                            R"("meshes": {"s": {"primitive": "sphere"}}, "objects": [{"mesh": "s")" + material + "}]}");
+            if (parsed.ok()) (void)renderer.render(*parsed.scene);
+        }
     ParseResult s1 = parseScene(R"({"version": 1, "meshes": {"s": {"primitive": "sphere"}}, "objects": [{"mesh": "s"}]})");
     if (s1.ok()) (void)encodePng(renderer.render(*s1.scene).image, PngCompression::Fast);
     return renderer.programCount() - before;
