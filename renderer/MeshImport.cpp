@@ -10,6 +10,10 @@
 #include <cstring>
 #include <functional>
 #include <map>
+#include <unordered_map>
+#include <optional>
+#include <mutex>
+#include <list>
 #include <set>
 #include <sstream>
 #include <string_view>
@@ -192,6 +196,91 @@ bool decodeDataUri(const std::string& data, std::string& bytes) {
     return true;
 }
 
+namespace {
+
+// Files read before, by their full content (format, bytes, the files beside them, whether the
+// materials were wanted): a worker asked for the same mesh file again (another camera, another
+// material) skips Assimp. Least recently used out past the budget; successes only.
+class ImportCache {
+public:
+    static ImportCache& instance() {
+        static ImportCache cache;
+        return cache;
+    }
+    std::optional<ImportedFile> find(const std::string& key) {
+        std::lock_guard lock(mutex_);
+        auto it = index_.find(key);
+        if (it == index_.end()) return ++misses_, std::nullopt;
+        ++hits_;
+        lru_.splice(lru_.begin(), lru_, it->second);
+        return it->second->file;
+    }
+    void insert(std::string key, const ImportedFile& file) {
+        size_t cost = key.size() + 256 + (file.mesh.positions.size() * 8) +
+                      (file.mesh.normals.size() + file.mesh.uvs.size() + file.mesh.colors.size() + file.mesh.indices.size()) * 4;
+        for (const FileMaterial& m : file.materials) cost += m.name.size() + m.image.size() + m.problem.size() + 64;
+        std::lock_guard lock(mutex_);
+        if (cost > budget_ || index_.count(key)) return;
+        lru_.push_front({std::move(key), file, cost});
+        index_[lru_.front().key] = lru_.begin();
+        bytes_ += cost;
+        while (bytes_ > budget_) {
+            bytes_ -= lru_.back().cost;
+            index_.erase(lru_.back().key);
+            lru_.pop_back();
+        }
+    }
+    void setBudget(size_t bytes) {
+        std::lock_guard lock(mutex_);
+        budget_ = bytes;
+        while (bytes_ > budget_ && !lru_.empty()) {
+            bytes_ -= lru_.back().cost;
+            index_.erase(lru_.back().key);
+            lru_.pop_back();
+        }
+    }
+    ImportCacheStats stats() {
+        std::lock_guard lock(mutex_);
+        return {hits_, misses_, bytes_};
+    }
+
+private:
+    struct Entry {
+        std::string key;
+        ImportedFile file;
+        size_t cost;
+    };
+    std::mutex mutex_;
+    std::list<Entry> lru_;
+    std::unordered_map<std::string_view, std::list<Entry>::iterator> index_;
+    size_t budget_ = size_t(64) << 20, bytes_ = 0;
+    uint64_t hits_ = 0, misses_ = 0;
+};
+
+std::string importKey(const MeshFile& file, bool wantMaterials) {
+    std::string key;
+    auto put = [&](const std::string& s) {
+        size_t n = s.size();
+        key.append(reinterpret_cast<const char*>(&n), sizeof n);
+        key += s;
+    };
+    key += char('0' + int(file.format));
+    key += wantMaterials ? 'm' : '-';
+    put(file.data);
+    for (const auto& [name, data] : file.files) put(name), put(data);
+    return key;
+}
+
+} // namespace
+
+void setImportCacheBudget(size_t bytes) {
+    ImportCache::instance().setBudget(bytes);
+}
+
+ImportCacheStats importCacheStats() {
+    return ImportCache::instance().stats();
+}
+
 std::vector<Problem> importMeshFiles(Scene& scene) {
     std::vector<Problem> problems;
     std::set<std::string> texturing; // meshes whose materials a texture asks for
@@ -200,7 +289,15 @@ std::vector<Problem> importMeshFiles(Scene& scene) {
     for (auto& [name, mesh] : scene.meshes) {
         auto* file = std::get_if<MeshFile>(&mesh.source);
         if (!file) continue;
-        auto result = import(*file, texturing.count(name) > 0);
+        bool wantMaterials = texturing.count(name) > 0;
+        std::string key = importKey(*file, wantMaterials);
+        std::variant<ImportedFile, ImportError> result;
+        if (auto cached = ImportCache::instance().find(key)) {
+            result = std::move(*cached);
+        } else {
+            result = import(*file, wantMaterials);
+            if (auto* imported = std::get_if<ImportedFile>(&result)) ImportCache::instance().insert(std::move(key), *imported);
+        }
         if (auto* error = std::get_if<ImportError>(&result)) {
             problems.push_back({"/meshes/" + escapePointerToken(name) + "/data", "meshes/" + name + ": " + error->reason});
             continue;

@@ -18,4 +18,13 @@ namespace trompe {
 // Returns false on a malformed data URI.
 bool decodeDataUri(const std::string& data, std::string& bytes);
 
+// importMeshFiles keeps what it read, by the files' full content, for the next scene that gives
+// the same file (least recently used out; default 64 MiB per process; 0 keeps nothing).
+void setImportCacheBudget(size_t bytes);
+struct ImportCacheStats {
+    uint64_t hits = 0, misses = 0;
+    size_t bytes = 0;
+};
+ImportCacheStats importCacheStats();
+
 } // namespace trompe

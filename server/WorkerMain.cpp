@@ -4,6 +4,7 @@
 
 #include "protocol/SceneParser.h"
 #include "renderer/GlRenderer.h"
+#include "renderer/MeshImport.h"
 #include "renderer/PngCodec.h"
 
 #include <chrono>
@@ -86,7 +87,10 @@ int workerCommand(int argc, char** argv) {
     GlRenderer renderer; // eglInitialize is the slow part (~140 ms): paid once per worker
     // Meshes and textures kept across jobs (--render-cache): by default a quarter of the per-render
     // budget (inside the headroom the server leaves beside it, server/ServeMain.cpp), at most 256 MiB.
-    renderer.setCacheBudget(cacheBytes >= 0 ? size_t(cacheBytes) : std::min(limits.maxSceneMemory ? limits.maxSceneMemory / 4 : size_t(128) << 20, size_t(256) << 20));
+    size_t cacheBudget = cacheBytes >= 0 ? size_t(cacheBytes) : std::min(limits.maxSceneMemory ? limits.maxSceneMemory / 4 : size_t(128) << 20, size_t(256) << 20);
+    renderer.setCacheBudget(cacheBudget);
+    setImportCacheBudget(std::min(cacheBudget / 4, size_t(64) << 20)); // mesh files read, beside it
+
     auto warmStart = std::chrono::steady_clock::now();
     size_t programs = warmUp(renderer);
     double warmMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - warmStart).count();

@@ -378,3 +378,35 @@ TEST(MeshImportTest, PlyPropertyAliasesAndFloatColours) {
     EXPECT_EQ(r.mesh.colors[1], 0.25f);
     EXPECT_EQ(r.mesh.colors[3], 1.0f) << "no alpha: opaque";
 }
+
+// The import cache: the same file again is not read again and gives the same mesh; a file that
+// differs by one byte, or by a file beside it, is read anew; failures are never kept.
+TEST(MeshImportTest, TheSameFileIsReadOnceAndAChangedOneAnew) {
+    setImportCacheBudget(size_t(64) << 20);
+    const std::string obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    ImportCacheStats start = importCacheStats();
+    Imported first = importOne(MeshFileFormat::Obj, obj);
+    Imported again = importOne(MeshFileFormat::Obj, obj);
+    ASSERT_TRUE(first.problems.empty());
+    EXPECT_EQ(importCacheStats().misses - start.misses, 1u);
+    EXPECT_EQ(importCacheStats().hits - start.hits, 1u);
+    EXPECT_EQ(again.mesh.positions, first.mesh.positions);
+    EXPECT_EQ(again.mesh.indices, first.mesh.indices);
+    Imported changed = importOne(MeshFileFormat::Obj, "v 0 0 0\nv 1 0 0\nv 0 2 0\nf 1 2 3\n");
+    EXPECT_EQ(importCacheStats().misses - start.misses, 2u);
+    EXPECT_EQ(changed.mesh.positions[7], 2.0) << "the changed file's own vertex";
+    // Same bytes as another format: another file.
+    Imported asStl = importOne(MeshFileFormat::Stl, obj);
+    EXPECT_EQ(importCacheStats().misses - start.misses, 3u);
+    EXPECT_FALSE(asStl.problems.empty()) << "OBJ text is no STL: read as STL, not served as the OBJ";
+    // A failure is read again each time (and still fails).
+    importOne(MeshFileFormat::Obj, "this is no obj");
+    Imported bad = importOne(MeshFileFormat::Obj, "this is no obj");
+    EXPECT_FALSE(bad.problems.empty());
+    EXPECT_EQ(importCacheStats().misses - start.misses, 5u);
+    setImportCacheBudget(0);
+    EXPECT_EQ(importCacheStats().bytes, 0u);
+    importOne(MeshFileFormat::Obj, obj);
+    EXPECT_EQ(importCacheStats().hits - start.hits, 1u) << "nothing kept without a budget";
+    setImportCacheBudget(size_t(64) << 20);
+}
