@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -30,11 +31,12 @@ const char* usage = "usage: trompe <command> [options]\n"
                     "commands:\n"
                     "  serve [--host H] [--port N] [--workers N]   run the HTTP service (default 127.0.0.1:8080)\n"
                     "  render SCENE.json... -o OUT.png|DIR          render in-process, no server (several scenes: one context)\n"
-                    "  validate SCENE.json                          check a scene; problems as problem+json\n"
+                    "  validate SCENE.json...                       check scenes; every problem with its JSON Pointer\n"
                     "  compare EXPECTED ACTUAL.png                  score an image against a scene or PNG (as POST /v1/compare)\n"
                     "  worker --fd N                                a render worker (started by serve)\n"
                     "\n"
-                    "`trompe <command> --help` shows each command's options. SCENE.json may be - for standard input.\n";
+                    "`trompe <command> --help` shows each command's options; `trompe --version` the build. SCENE.json\n"
+                    "may be - for standard input, and render's -o - writes the PNG to standard output.\n";
 
 bool readInput(const std::string& path, std::string& out) {
     if (path == "-") {
@@ -114,6 +116,12 @@ int renderCommand(int argc, char** argv) {
         scenePaths = std::move(share);
         if (scenePaths.empty()) return 0;
     }
+    // One scene and -o DIR/ (a trailing slash, or an existing folder): DIR/<name>.png.
+    std::error_code isDir;
+    bool intoFolder = !many && outPath != "-" && (outPath.back() == '/' || std::filesystem::is_directory(outPath, isDir));
+    if (intoFolder && scenePaths[0] == "-") return std::fprintf(stderr, "render: standard input (-) names no file in %s: give -o OUT.png\n", outPath.c_str()), 2;
+    if (many && outPath == "-") return std::fprintf(stderr, "render: several scenes cannot all go to standard output: give -o DIR\n"), 2;
+    many = many || intoFolder;
     std::vector<std::string> outPaths;
     std::set<std::string> names;
     for (const std::string& scene : scenePaths) {
@@ -148,9 +156,14 @@ int renderCommand(int argc, char** argv) {
             status = std::max(status, 1);
             continue;
         }
-        std::ofstream out(outPaths[k], std::ios::binary);
-        out.write(job.png.data(), std::streamsize(job.png.size()));
-        if (!out) return std::fprintf(stderr, "render: cannot write %s\n", outPaths[k].c_str()), 2;
+        if (outPaths[k] == "-") { // -o -: the PNG on standard output
+            if (std::fwrite(job.png.data(), 1, job.png.size(), stdout) != job.png.size() || std::fflush(stdout) != 0)
+                return std::fprintf(stderr, "render: cannot write to standard output\n"), 2;
+        } else {
+            std::ofstream out(outPaths[k], std::ios::binary);
+            out.write(job.png.data(), std::streamsize(job.png.size()));
+            if (!out) return std::fprintf(stderr, "render: cannot write %s\n", outPaths[k].c_str()), 2;
+        }
         if (timings)
             std::fprintf(stderr, "%sparse %.2f upload %.2f draw %.2f readback %.2f encode %.2f ms (%s)\n", prefix.c_str(), job.parseMs, job.stages.uploadMs,
                          job.stages.drawMs, job.stages.readbackMs, job.encodeMs, renderer.description().c_str());
@@ -207,13 +220,19 @@ int compareCommand(int argc, char** argv) {
         if (!std::strcmp(argv[i], "--mask")) {
             request["mask"] = true;
         } else if (!std::strcmp(argv[i], "--threshold") && i + 1 < argc) {
-            request["threshold"] = std::strtod(argv[++i], nullptr);
+            const char* text = argv[++i];
+            char* end = nullptr;
+            double t = std::strtod(text, &end);
+            if (!*text || *end || !std::isfinite(t))
+                return std::fprintf(stderr, "compare: --threshold takes a number (0..1, a fraction of full scale), not \"%s\"\n", text), 2;
+            request["threshold"] = t; // its range is checked with the request, as the service does
         } else if (!std::strcmp(argv[i], "--metrics") && i + 1 < argc) {
             std::stringstream list(argv[++i]);
             request["metrics"] = nlohmann::json::array();
             for (std::string name; std::getline(list, name, ',');) request["metrics"].push_back(name);
         } else if (!std::strcmp(argv[i], "--heatmap") && i + 1 < argc) {
             heatmapPath = argv[++i];
+            if (heatmapPath == "-") return std::fprintf(stderr, "compare: the metrics go to standard output; give --heatmap a file\n"), 2;
             request["heatmap"] = true;
         } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
             return std::fprintf(stderr, "compare: unknown option %s\n", argv[i]), 2;
@@ -263,6 +282,7 @@ int main(int argc, char** argv) {
         return argc < 2 ? 2 : 0;
     }
     std::string command = argv[1];
+    if (command == "--version" || command == "-V") return std::printf("trompe %s\n", TROMPE_BUILD_ID), 0;
     try {
         if (command == "render") return renderCommand(argc, argv);
         if (command == "validate") return validateCommand(argc, argv);

@@ -691,3 +691,30 @@ TEST(RenderCacheIntegrationTest, WorkersReportTheirMeshAndTextureCachesInMetrics
         }
     }
 }
+
+// The CLI's edges a shell script meets: --version, -o - (standard output), -o DIR/ with one scene,
+// and arguments that are refused instead of being taken for something else.
+TEST(CliIntegrationTest, StandardOutputFoldersVersionAndBadArguments) {
+    namespace fs = std::filesystem;
+    std::string dir = ::testing::TempDir() + "trompe-cli-edges/";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    std::string bin = TROMPE_BINARY, scene = std::string(TROMPE_SOURCE_DIR) + "/examples/toon.json";
+    auto run = [&](const std::string& args, const std::string& out) {
+        return WEXITSTATUS(std::system((bin + " " + args + " > " + out + " 2> " + dir + "stderr").c_str()));
+    };
+    ASSERT_EQ(run("--version", dir + "version"), 0);
+    EXPECT_EQ(readFile(dir + "version").rfind("trompe 0.1.0", 0), 0u) << readFile(dir + "version");
+    ASSERT_EQ(run("render " + scene + " -o " + dir + "file.png", "/dev/null"), 0);
+    ASSERT_EQ(run("render " + scene + " -o -", dir + "stdout.png"), 0);
+    EXPECT_EQ(readFile(dir + "stdout.png"), readFile(dir + "file.png")) << "-o - writes the PNG itself to standard output";
+    EXPECT_FALSE(fs::exists(dir + "-"));
+    ASSERT_EQ(run("render " + scene + " -o " + dir + "out/", "/dev/null"), 0) << readFile(dir + "stderr");
+    EXPECT_EQ(readFile(dir + "out/toon.png"), readFile(dir + "file.png")) << "one scene into a folder: DIR/<name>.png";
+    EXPECT_EQ(run("render " + scene + " " + scene + " -o -", "/dev/null"), 2);
+    EXPECT_EQ(run("compare " + scene + " " + dir + "file.png --threshold abc", "/dev/null"), 2);
+    EXPECT_NE(readFile(dir + "stderr").find("--threshold takes a number"), std::string::npos);
+    EXPECT_EQ(run("compare " + scene + " " + dir + "file.png --heatmap -", "/dev/null"), 2);
+    ASSERT_EQ(run("compare " + scene + " " + dir + "file.png --threshold 0.02", dir + "scores.json"), 0);
+    EXPECT_EQ(nlohmann::json::parse(readFile(dir + "scores.json"))["max_abs"], 0);
+}
