@@ -48,7 +48,7 @@ class Server:
         self.proc.wait()
 
 
-def latencies(port, body, n, first=None):
+def latencies(port, body, n, first=None, stages=None):
     c = http.client.HTTPConnection("127.0.0.1", port)
     out = []
     for i in range(n + 3):
@@ -65,6 +65,8 @@ def latencies(port, body, n, first=None):
             first.append(sum(float(d) for d in re.findall(r"dur=([\d.]+)", r.getheader("Server-Timing", ""))))
         if i >= 3:
             out.append((time.perf_counter() - t) * 1000)
+            if stages is not None:
+                stages.append(sum(float(d) for d in re.findall(r"dur=([\d.]+)", r.getheader("Server-Timing", ""))))
     return out
 
 
@@ -134,8 +136,8 @@ def main():
 
     floor_before = floor(args.n)
     plain = Server("--response-cache", "0")
-    first = []
-    render_ms = latencies(plain.port, body, args.n, first)
+    first, stages = [], []
+    render_ms = latencies(plain.port, body, args.n, first, stages)
     busy = throughput(plain.port, body, 8, max(10, args.n // 4))
     rss = [int(float(l.split()[-1])) for l in open_metrics(plain.port) if l.startswith("trompe_worker_resident_memory_bytes")]
     plain.stop()
@@ -167,6 +169,9 @@ def main():
     if peer:
         print(f"  trompe / three.js: {trompe_ms / peer['warm_median_ms']:.2f}")
     print(f"\nthroughput: trompe, 8 connections: {busy:.0f} images/s; floor, {cores} processes (1 llvmpipe thread each): {floor_images:.0f} images/s; ratio {busy / floor_images:.2f}")
+    handoff = [a - b for a, b in zip(render_ms, stages)]
+    print(f"HTTP and worker hand-off (request time less the worker's Server-Timing stages, this Python client included): "
+          f"median {statistics.median(handoff):.2f} ms")
     print(f"a fresh worker's first S1: {first[0]:.2f} ms over HTTP ({first[0] / trompe_ms:.2f}× a warm request); in the worker "
           f"(Server-Timing) {first[1]:.2f} ms, {first[1] / first[2]:.2f}× a warm render's {first[2]:.2f}")
     print(f"cold: trompe render S1 {cold_render:.0f} ms, trompe --help {cold_help:.0f} ms, floor process {cold_floor:.0f} ms; render/floor {cold_render / cold_floor:.2f}")
