@@ -17,6 +17,14 @@ if [ ! -e "$root/.debootstrap-done" ]; then
   touch "$root/.debootstrap-done"
 fi
 cp /etc/resolv.conf "$root/etc/resolv.conf" 2>/dev/null || true
+# The network as the host sees it: where the host trusts extra CAs (a TLS-inspecting proxy, as in
+# this project's sandbox), npm in the chroot gets them through NODE_EXTRA_CA_CERTS. That is the
+# host's network, not a package: it hides no install step.
+extra_ca=()
+if compgen -G "/usr/local/share/ca-certificates/*.crt" >/dev/null; then
+  cat /usr/local/share/ca-certificates/*.crt > "$root/etc/trompe-host-extra-ca.crt"
+  extra_ca=(NODE_EXTRA_CA_CERTS=/etc/trompe-host-extra-ca.crt)
+fi
 mounted=()
 cleanup() { for ((k=${#mounted[@]}-1; k>=0; k--)); do umount -l "${mounted[k]}" 2>/dev/null || true; done; }
 trap cleanup EXIT
@@ -24,7 +32,7 @@ for m in proc sys dev; do mount --bind "/$m" "$root/$m"; mounted+=("$root/$m"); 
 rm -rf "$root/src/trompe"; mkdir -p "$root/src"
 git clone -q "$repo" "$root/src/trompe"
 echo "in the chroot: bash scripts/test.sh"
-chroot "$root" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin HOME=/root FUZZ_SECONDS="${FUZZ_SECONDS:-2}" \
+chroot "$root" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin HOME=/root FUZZ_SECONDS="${FUZZ_SECONDS:-2}" "${extra_ca[@]}" \
   bash -c 'cd /src/trompe && bash scripts/test.sh' 
 echo "in the chroot: bash scripts/serve.sh, then /readyz and a render"
 chroot "$root" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin HOME=/root bash -c '
