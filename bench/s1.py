@@ -11,41 +11,17 @@ beside its baseline from the same run (this machine is shared and noisy: only ra
   a fresh worker's first S1 against its warm renders;
 - an idle worker's resident memory.
 The floor runs before and after the service, and the figures use the mean of the two."""
-import argparse, http.client, json, os, re, socket, statistics, subprocess, sys, tempfile, threading, time
+import argparse, http.client, json, os, re, statistics, subprocess, sys, tempfile, threading, time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from benchlib import ROOT, TROMPE, Server
+
 SHARED = os.path.join(os.path.dirname(ROOT), "shared", "bench")
-TROMPE = os.path.join(ROOT, "build", "trompe")
 FLOOR = os.path.join(ROOT, "build", "bench", "floor")
 
 
-def free_port():
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
-
-
-class Server:
-    def __init__(self, *flags):
-        self.port = free_port()
-        self.log = tempfile.TemporaryFile()
-        self.proc = subprocess.Popen([TROMPE, "serve", "--port", str(self.port), *flags], stderr=self.log, stdout=self.log)
-        for _ in range(300):
-            try:
-                c = http.client.HTTPConnection("127.0.0.1", self.port, timeout=2)
-                c.request("GET", "/readyz")
-                if c.getresponse().status == 200:
-                    return
-            except OSError:
-                pass
-            time.sleep(0.05)
-        raise SystemExit("trompe serve did not become ready")
-
-    def stop(self):
-        self.proc.terminate()
-        self.proc.wait()
+def worker_ms(response):
+    """The worker's stages of one render, summed from its Server-Timing header."""
+    return sum(float(d) for d in re.findall(r"dur=([\d.]+)", response.getheader("Server-Timing", "")))
 
 
 def latencies(port, body, n, first=None, stages=None):
@@ -60,13 +36,13 @@ def latencies(port, body, n, first=None, stages=None):
             raise SystemExit(f"render failed: {r.status} {png[:200]!r}")
         if i == 0 and first is not None:  # a fresh worker's first render: over HTTP, and its Server-Timing stages
             first.append((time.perf_counter() - t) * 1000)
-            first.append(sum(float(d) for d in re.findall(r"dur=([\d.]+)", r.getheader("Server-Timing", ""))))
+            first.append(worker_ms(r))
         if i == 3 and first is not None:
-            first.append(sum(float(d) for d in re.findall(r"dur=([\d.]+)", r.getheader("Server-Timing", ""))))
+            first.append(worker_ms(r))
         if i >= 3:
             out.append((time.perf_counter() - t) * 1000)
             if stages is not None:
-                stages.append(sum(float(d) for d in re.findall(r"dur=([\d.]+)", r.getheader("Server-Timing", ""))))
+                stages.append(worker_ms(r))
     return out
 
 

@@ -30,21 +30,22 @@ std::shared_ptr<const CachedRender> ResponseCache::findEtag(const std::string& e
     return found(it->second);
 }
 
-void ResponseCache::insert(const std::string& body, CachedRender render, const std::string& etagHex) {
-    auto known = byScene_.find(render.canonicalScene);
-    if (known != byScene_.end()) {
-        // The same scene spelled another way: one more body for it, if the budget allows.
-        Entry& entry = *known->second;
-        if (!byBody_.count(body) && body.size() + 64 <= budget_) {
-            entry.bodies.push_back(body);
-            entry.cost += body.size() + 64;
-            bytes_ += body.size() + 64;
-            byBody_[entry.bodies.back()] = known->second;
-        }
-        lru_.splice(lru_.begin(), lru_, known->second);
-        evictPast(budget_);
-        return;
+void ResponseCache::addBody(const std::string& body, const std::string& canonicalScene) {
+    auto known = byScene_.find(canonicalScene);
+    if (known == byScene_.end()) return;
+    Entry& entry = *known->second;
+    if (!byBody_.count(body) && body.size() + 64 <= budget_) {
+        entry.bodies.push_back(body);
+        entry.cost += body.size() + 64;
+        bytes_ += body.size() + 64;
+        byBody_[entry.bodies.back()] = known->second;
     }
+    lru_.splice(lru_.begin(), lru_, known->second);
+    evictPast(budget_);
+}
+
+void ResponseCache::insert(const std::string& body, CachedRender render, const std::string& etagHex) {
+    if (byScene_.count(render.canonicalScene)) return addBody(body, render.canonicalScene); // the same scene spelled another way
     size_t cost = render.png.size() + render.canonicalScene.size() + render.renderer.size() + etagHex.size() + body.size() + entryOverhead;
     if (cost > budget_) return;
     evictPast(budget_ - cost);

@@ -36,6 +36,8 @@ public:
     // Keeps a render under its body too, evicting the least recently used past the budget; one
     // larger than the budget is not kept.
     void insert(const std::string& body, CachedRender render, const std::string& etagHex);
+    // One more body for a scene already kept (another spelling of it); nothing when it is not.
+    void addBody(const std::string& body, const std::string& canonicalScene);
 
     size_t bytes() const { return bytes_; }
     size_t budget() const { return budget_; }

@@ -417,7 +417,7 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
                 std::string canonical = canonicalSceneJson(*parsed.scene);
                 if (cacheable) {
                     if (auto hit = services.cache->findScene(canonical)) {
-                        services.cache->insert(render.body, *hit, renderEtag(services.buildId, hashHex(canonical), Representation::Png).substr(1, 32));
+                        services.cache->addBody(render.body, canonical);
                         return cachedAnswer(render, *hit, services);
                     }
                     ++services.metrics.cacheMisses;

@@ -31,8 +31,10 @@ struct Case {
     int culled; // objects autoCull should hold for; -1: not checked (the examples)
 };
 
-std::string primitiveScene(const std::string& mesh, const std::string& camera, const std::string& extra, const std::string& transform = "") {
-    return R"({"version": 1, "output": {"width": 96, "height": 80)" + extra + R"(}, "camera": )" + camera + R"(,
+// `output` and `top` add keys to the output object and to the scene; `transform` to the object.
+std::string primitiveScene(const std::string& mesh, const std::string& camera, const std::string& output, const std::string& transform = "",
+                           const std::string& top = "") {
+    return R"({"version": 1, "output": {"width": 96, "height": 80)" + output + R"(}, "camera": )" + camera + top + R"(,
         "lights": [{"type": "ambient", "color": [0.2, 0.2, 0.2]}, {"type": "point", "position": [2, 3, 4]}],
         "materials": {"m": {"diffuse": [0.8, 0.4, 0.2], "specular": [0.5, 0.5, 0.5], "shininess": 20,
                             "toon": {"outline_width": 2}}},
@@ -67,8 +69,8 @@ std::vector<Case> corpus() {
     for (const Primitive& p : primitives) {
         std::string n = p.name;
         cases.push_back({n + " from outside", primitiveScene(p.json, outside, ""), p.closed});
-        cases.push_back({n + " from outside, 4 samples, flat", primitiveScene(p.json, outside, R"(, "samples": 4}, "shading": "flat", "x": {)"), p.closed});
-        cases.push_back({n + " orthographic, toon outlines", primitiveScene(p.json, ortho, R"(}, "shading": "toon", "x": {)"), p.closed});
+        cases.push_back({n + " from outside, 4 samples, flat", primitiveScene(p.json, outside, R"(, "samples": 4)", "", R"(, "shading": "flat")"), p.closed});
+        cases.push_back({n + " orthographic, toon outlines", primitiveScene(p.json, ortho, "", "", R"(, "shading": "toon")"), p.closed});
         cases.push_back({n + " mirrored", primitiveScene(p.json, outside, "", R"(, "transform": {"scale": [-1, 1, 1.5]})"), p.closed});
         cases.push_back({n + " from inside", primitiveScene(p.json, inside, ""), 0});
         cases.push_back({n + " cut by the near plane", primitiveScene(p.json, cut, ""), 0});
@@ -79,10 +81,7 @@ std::vector<Case> corpus() {
 
 // The scene, with its mesh files read, and how many objects the plan would cull automatically.
 Scene prepared(const Case& c, int& culled) {
-    std::string json = c.json;
-    // The cases' "x": {} placeholder keeps primitiveScene's braces balanced; drop it.
-    for (size_t at; (at = json.find(R"(, "x": {})")) != std::string::npos;) json.erase(at, 9);
-    Scene scene = sceneFrom(json);
+    Scene scene = sceneFrom(c.json);
     EXPECT_TRUE(importMeshFiles(scene).empty()) << c.name;
     MeshCache meshes = buildMeshes(scene);
     FramePlan plan = planFrame(scene, meshes);
