@@ -70,8 +70,9 @@ int renderCommand(int argc, char** argv) {
         std::puts("usage: trompe render SCENE.json -o OUT.png [--timings]\n"
                   "       trompe render SCENE.json SCENE.json ... -o DIR [--timings]\n"
                   "Renders in-process with the service's renderer and writes the PNG. With several scenes, one GL\n"
-                  "context renders them all (EGL starts once), each to DIR/<name>.png (DIR is created); a scene\n"
-                  "with problems is reported with its file name and the others are still rendered; the exit status\n"
+                  "context renders them all (EGL starts once), each to DIR/<name>.png (DIR is created). A scene\n"
+                  "with several images (format 1.1 views or buffers) writes one file per view and buffer,\n"
+                  "OUT.<view>.<buffer>.png or DIR/<name>.<view>.<buffer>.png. A scene with problems is reported with its file name and the others are still rendered; the exit status\n"
                   "is 1 when any scene failed. --timings prints the stage timings (ms) to standard error.\n"
                   "--shard INDEX/COUNT renders only this shard's share of the scenes (those at positions\n"
                   "INDEX, INDEX + COUNT, ... of the list sorted by path), always into DIR, so COUNT processes given\n"
@@ -156,7 +157,23 @@ int renderCommand(int argc, char** argv) {
             status = std::max(status, 1);
             continue;
         }
-        if (outPaths[k] == "-") { // -o -: the PNG on standard output
+        if (!job.views.empty()) { // several images (format 1.1): OUT.<view>.<buffer>.png each
+            if (outPaths[k] == "-") {
+                std::fprintf(stderr, "%srender: this scene gives several images (views or buffers), which cannot all go to standard output: give -o OUT.png\n",
+                             prefix.c_str());
+                status = std::max(status, many ? 1 : 2);
+                continue;
+            }
+            std::string stem = outPaths[k];
+            if (stem.size() > 4 && stem.compare(stem.size() - 4, 4, ".png") == 0) stem.resize(stem.size() - 4);
+            for (const EncodedView& view : job.views)
+                for (const auto& [buffer, png] : view.pngs) {
+                    std::string path = stem + "." + view.name + "." + bufferName(buffer) + ".png";
+                    std::ofstream out(path, std::ios::binary);
+                    out.write(png.data(), std::streamsize(png.size()));
+                    if (!out) return std::fprintf(stderr, "render: cannot write %s\n", path.c_str()), 2;
+                }
+        } else if (outPaths[k] == "-") { // -o -: the PNG on standard output
             if (std::fwrite(job.png.data(), 1, job.png.size(), stdout) != job.png.size() || std::fflush(stdout) != 0)
                 return std::fprintf(stderr, "render: cannot write to standard output\n"), 2;
         } else {

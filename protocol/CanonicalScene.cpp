@@ -149,15 +149,27 @@ std::string canonicalSceneJson(const Scene& s) {
                      {"channels", s.output.channels},
                      {"color_space", code(s.output.colorSpace)},
                      {"png_compression", code(s.output.pngCompression)}};
-    const Camera& c = s.camera;
-    out["camera"] = {{"type", code(c.type)},
-                     {"eye", c.eye},
-                     {"target", c.target},
-                     {"up", c.up},
-                     {"fov_y", c.fovY},
-                     {"height", c.height},
-                     {"near", c.near ? json(*c.near) : json("auto")},
-                     {"far", c.far ? json(*c.far) : json("auto")}};
+    // Format 1.1's buffers and views only where given, so that a version 1 scene keeps its ETag.
+    if (s.severalImages() || !s.views.empty()) {
+        out["output"]["buffers"] = json::array();
+        for (Buffer b : s.output.buffers) out["output"]["buffers"].push_back(bufferName(b));
+    }
+    auto cameraJson = [](const Camera& c) {
+        return json{{"type", code(c.type)},
+                    {"eye", c.eye},
+                    {"target", c.target},
+                    {"up", c.up},
+                    {"fov_y", c.fovY},
+                    {"height", c.height},
+                    {"near", c.near ? json(*c.near) : json("auto")},
+                    {"far", c.far ? json(*c.far) : json("auto")}};
+    };
+    if (s.views.empty()) {
+        out["camera"] = cameraJson(s.camera);
+    } else {
+        out["views"] = json::array();
+        for (const View& v : s.views) out["views"].push_back({{"name", v.name}, {"camera", cameraJson(v.camera)}});
+    }
     out["specular_model"] = code(s.specularModel);
     out["separate_specular"] = s.separateSpecular;
     out["lights"] = json::array();

@@ -18,6 +18,9 @@ using Mat4 = std::array<double, 16>; // column-major
 
 enum class ColorSpace { Linear, Srgb };
 enum class PngCompression { Fast, Default, Small };
+// The images a render produces (format 1.1, output.buffers); every one but colour is a 16-bit PNG.
+enum class Buffer { Color, Depth, Normal, ObjectId };
+const char* bufferName(Buffer buffer); // "color", "depth", "normal", "object_id"
 
 struct Output {
     int width = 512;
@@ -27,6 +30,9 @@ struct Output {
     int channels = 4;
     ColorSpace colorSpace = ColorSpace::Linear;
     PngCompression pngCompression = PngCompression::Fast;
+    std::vector<Buffer> buffers{Buffer::Color}; // in the order asked, each at most once
+
+    bool wants(Buffer buffer) const;
 };
 
 enum class CameraType { Perspective, Orthographic };
@@ -40,6 +46,12 @@ struct Camera {
     double height = 2;          // orthographic only, world units
     std::optional<double> near; // nullopt = "auto"
     std::optional<double> far;  // nullopt = "auto"
+};
+
+// One camera of a scene (format 1.1, views); a scene without views is one named "default".
+struct View {
+    std::string name;
+    Camera camera;
 };
 
 enum class ShadingMode { Flat, Gouraud, Phong, Toon, Unlit, Normals };
@@ -203,7 +215,12 @@ struct Scene {
     std::map<std::string, Texture> textures;
     std::map<std::string, Mesh> meshes;
     std::vector<Object> objects;
+    std::vector<View> views; // empty: "views" not given, the one view is "default" with `camera`
 
+    // The views to render, in order: `views`, or {"default", camera}.
+    std::vector<View> renderedViews() const;
+    // More than one image: several views, or buffers other than ["color"] (no image/png answer).
+    bool severalImages() const;
     const Material& materialOf(const Object& object) const;
     ShadingMode shadingOf(const Object& object) const { return object.shading.value_or(shading); }
 };
@@ -212,6 +229,8 @@ struct Scene {
 // renderer, the server and the docs quote one source.
 struct Limits {
     static constexpr int maxLights = 16;
+    static constexpr size_t maxViews = 64;
+    static constexpr size_t maxObjectIds = 65534; // object_id is 16 bits and 0 is the background
     static constexpr size_t maxObjects = 100000;
     static constexpr int maxSlices = 4096;
     static constexpr int maxStacks = 4096;

@@ -68,6 +68,33 @@ const Material& Scene::materialOf(const Object& object) const {
     return it == materials.end() ? defaults : it->second;
 }
 
+const char* bufferName(Buffer buffer) {
+    switch (buffer) {
+    case Buffer::Color:
+        return "color";
+    case Buffer::Depth:
+        return "depth";
+    case Buffer::Normal:
+        return "normal";
+    case Buffer::ObjectId:
+        return "object_id";
+    }
+    return "color";
+}
+
+bool Output::wants(Buffer buffer) const {
+    return std::find(buffers.begin(), buffers.end(), buffer) != buffers.end();
+}
+
+std::vector<View> Scene::renderedViews() const {
+    if (!views.empty()) return views;
+    return {View{"default", camera}};
+}
+
+bool Scene::severalImages() const {
+    return views.size() > 1 || output.buffers.size() != 1 || output.buffers[0] != Buffer::Color;
+}
+
 namespace {
 
 constexpr size_t maxProblems = 100;
@@ -299,15 +326,13 @@ bool isInteger(const json& v) {
     return std::isfinite(d) && d == std::floor(d) && std::fabs(d) < 9.0e15;
 }
 
-// Why an unknown key is not a typo: names of format 1.1 this build does not implement yet, and the
-// names the format reserves for later versions (SCENE-FORMAT.md, Conformance), by where they stand.
+// Why an unknown key is not a typo: the names the format reserves for later versions
+// (SCENE-FORMAT.md, Conformance), by where they stand.
 std::string laterVersionNote(const std::string& pointer, const std::string& key) {
     auto parent = [&](const char* collection) { // "/lights/3" for "lights"
         std::string prefix = std::string("/") + collection + "/";
         return pointer.rfind(prefix, 0) == 0 && pointer.find('/', prefix.size()) == std::string::npos;
     };
-    if (pointer.empty() && key == "views") return "\"views\" (several cameras in one request) is format 1.1, which this build does not support yet";
-    if (pointer == "/output" && key == "buffers") return "\"buffers\" (depth, normal and object id images) is format 1.1, which this build does not support yet";
     if ((pointer == "/output" && key == "bit_depth") || (parent("lights") && key == "shadows") || (parent("materials") && key == "alpha_mode") ||
         (parent("objects") && key == "instances"))
         return "\"" + key + "\" is reserved for a later version of the format";
@@ -508,7 +533,7 @@ bool readDirection(ObjectReader& r, const char* key, Vec3& out) {
 // ---------------------------------------------------------------------------------------------
 
 void readOutput(Problems& p, const json& v, Output& out) {
-    ObjectReader r(p, v, "/output", {"width", "height", "samples", "background", "channels", "color_space", "png_compression"});
+    ObjectReader r(p, v, "/output", {"width", "height", "samples", "background", "channels", "color_space", "png_compression", "buffers"});
     if (!r.ok()) return;
     bool w = r.integer("width", out.width, 1, 8192);
     bool h = r.integer("height", out.height, 1, 8192);
@@ -532,6 +557,29 @@ void readOutput(Problems& p, const json& v, Output& out) {
     r.enumeration<ColorSpace>("color_space", out.colorSpace, {{"linear", ColorSpace::Linear}, {"srgb", ColorSpace::Srgb}});
     r.enumeration<PngCompression>("png_compression", out.pngCompression,
                                   {{"fast", PngCompression::Fast}, {"default", PngCompression::Default}, {"small", PngCompression::Small}});
+    if (r.has("buffers")) {
+        const json& list = r.get("buffers");
+        const std::string at = r.at("buffers");
+        if (!list.is_array()) {
+            p.add(at, "output/buffers must be an array, not " + std::string(typeName(list)));
+        } else if (list.empty()) {
+            p.add(at, "output/buffers is empty; it lists the images to produce, at least one of color, depth, normal, object_id");
+        } else {
+            std::vector<Buffer> buffers;
+            for (size_t i = 0; i < list.size(); ++i) {
+                Buffer b = Buffer::Color;
+                if (!ObjectReader::readEnum<Buffer>(p, list[i], join(at, i), b,
+                                                    {{"color", Buffer::Color}, {"depth", Buffer::Depth}, {"normal", Buffer::Normal}, {"object_id", Buffer::ObjectId}}))
+                    continue;
+                if (std::find(buffers.begin(), buffers.end(), b) != buffers.end()) {
+                    p.add(join(at, i), place(join(at, i)) + ": \"" + bufferName(b) + "\" is already listed (each buffer at most once)");
+                    continue;
+                }
+                buffers.push_back(b);
+            }
+            if (!buffers.empty()) out.buffers = buffers;
+        }
+    }
 }
 
 void readNearFar(ObjectReader& r, const char* key, std::optional<double>& out) {
@@ -546,18 +594,19 @@ void readNearFar(ObjectReader& r, const char* key, std::optional<double>& out) {
     if (r.readNumber(v, r.at(key), d, -inf, inf, false)) out = d; // any far works: depth is reversed
 }
 
-void readCamera(Problems& p, const json& v, Camera& out) {
+void readCamera(Problems& p, const json& v, const std::string& ptr, Camera& out) {
     if (!v.is_object()) {
-        ObjectReader(p, v, "/camera", {});
+        ObjectReader(p, v, ptr, {});
         return;
     }
     // The type decides which keys are allowed, so read it first.
     if (v.contains("type"))
-        ObjectReader::readEnum<CameraType>(p, v["type"], "/camera/type", out.type,
+        ObjectReader::readEnum<CameraType>(p, v["type"], join(ptr, "type"), out.type,
                                            {{"perspective", CameraType::Perspective}, {"orthographic", CameraType::Orthographic}});
     bool perspective = out.type == CameraType::Perspective;
-    ObjectReader r = perspective ? ObjectReader(p, v, "/camera", {"type", "eye", "target", "up", "fov_y", "near", "far"})
-                                 : ObjectReader(p, v, "/camera", {"type", "eye", "target", "up", "height", "near", "far"});
+    ObjectReader r = perspective ? ObjectReader(p, v, ptr, {"type", "eye", "target", "up", "fov_y", "near", "far"})
+                                 : ObjectReader(p, v, ptr, {"type", "eye", "target", "up", "height", "near", "far"});
+    const std::string where = place(ptr);
     bool eye = r.vector("eye", out.eye);
     bool target = r.vector("target", out.target);
     r.vector("up", out.up);
@@ -570,15 +619,15 @@ void readCamera(Problems& p, const json& v, Camera& out) {
 
     Vec3 view{out.target[0] - out.eye[0], out.target[1] - out.eye[1], out.target[2] - out.eye[2]};
     if (length(view) == 0) {
-        p.add(r.at(target || !eye ? "target" : "eye"), "camera: eye and target are the same point, so there is no view direction");
+        p.add(r.at(target || !eye ? "target" : "eye"), where + ": eye and target are the same point, so there is no view direction");
     } else if (length(out.up) == 0 || length(cross(normalized(view), normalized(out.up))) < 1e-9) {
-        p.add(r.at("up"), "camera/up is parallel to the view direction (or zero)");
+        p.add(r.at("up"), where + "/up is parallel to the view direction (or zero)");
     }
     if (out.near && out.far && !(*out.near < *out.far))
-        p.add(r.at("far"), "camera: far (" + formatNumber(*out.far) + ") must exceed near (" + formatNumber(*out.near) + ")");
+        p.add(r.at("far"), where + ": far (" + formatNumber(*out.far) + ") must exceed near (" + formatNumber(*out.near) + ")");
     if (perspective && out.near && !(*out.near > 0))
-        p.add(r.at("near"), "camera/near is " + formatNumber(*out.near) + ", must be > 0 for a perspective camera");
-    if (perspective && out.far && !(*out.far > 0)) p.add(r.at("far"), "camera/far is " + formatNumber(*out.far) + ", must be > 0 for a perspective camera");
+        p.add(r.at("near"), where + "/near is " + formatNumber(*out.near) + ", must be > 0 for a perspective camera");
+    if (perspective && out.far && !(*out.far > 0)) p.add(r.at("far"), where + "/far is " + formatNumber(*out.far) + ", must be > 0 for a perspective camera");
 }
 
 void readLight(Problems& p, const json& v, const std::string& ptr, Light& out) {
@@ -1174,6 +1223,36 @@ bool validName(const std::string& s) {
     return true;
 }
 
+// views (format 1.1): 1..64, each a unique name and a camera.
+void readViews(Problems& p, const json& v, std::vector<View>& out) {
+    if (!v.is_array()) {
+        p.add("/views", "views must be an array, not " + std::string(typeName(v)));
+        return;
+    }
+    if (v.empty() || v.size() > Limits::maxViews) {
+        p.add(v.empty() ? "/views" : join("/views", Limits::maxViews),
+              "views: " + std::to_string(v.size()) + " views, from 1 to " + std::to_string(Limits::maxViews) + " allowed");
+        return;
+    }
+    std::unordered_map<std::string, size_t> named;
+    for (size_t i = 0; i < v.size(); ++i) {
+        const std::string ptr = join("/views", i);
+        ObjectReader r(p, v[i], ptr, {"name", "camera"});
+        if (!r.ok()) continue;
+        View view;
+        if (r.require("name") && r.string("name", view.name)) {
+            if (!validName(view.name)) {
+                p.add(r.at("name"), place(r.at("name")) + " must be 1 to 64 characters from A-Z a-z 0-9 _ . - (it is " + std::to_string(view.name.size()) + " bytes)");
+            } else if (auto [first, inserted] = named.emplace(view.name, i); !inserted) {
+                p.add(r.at("name"), place(r.at("name")) + ": \"" + view.name + "\" is already the name of views/" + std::to_string(first->second) +
+                                        " (view names are unique)");
+            }
+        }
+        if (r.require("camera")) readCamera(p, r.get("camera"), r.at("camera"), view.camera);
+        out.push_back(std::move(view));
+    }
+}
+
 void readObject(Problems& p, const json& v, const std::string& ptr, const Scene& scene, Object& out) {
     ObjectReader r(p, v, ptr, {"name", "mesh", "material", "transform", "shading", "uv_mapping", "cull", "visible"});
     if (!r.ok()) return;
@@ -1269,14 +1348,22 @@ ParseResult parseSceneDocument(const json& doc) {
     Problems p;
     Scene scene;
     ObjectReader top(p, doc, "",
-                     {"version", "output", "camera", "shading", "specular_model", "separate_specular", "lights", "materials", "textures", "meshes", "objects"});
+                     {"version", "output", "camera", "views", "shading", "specular_model", "separate_specular", "lights", "materials", "textures", "meshes",
+                      "objects"});
     if (top.ok()) {
         if (top.require("version")) {
+            // 1.1 names the format with its additions (views, buffers); both read the same.
+            const json& given = top.get("version");
             int version = 0;
-            if (top.integer("version", version, 1, 1)) scene.version = version;
+            if (!(given.is_number_float() && given.get<double>() == 1.1) && top.integer("version", version, 1, 1)) scene.version = version;
         }
         if (top.has("output")) readOutput(p, top.get("output"), scene.output);
-        if (top.has("camera")) readCamera(p, top.get("camera"), scene.camera);
+        if (top.has("camera")) readCamera(p, top.get("camera"), "/camera", scene.camera);
+        if (top.has("views")) {
+            readViews(p, top.get("views"), scene.views);
+            if (top.has("camera"))
+                p.add("/camera", "camera: a scene with views gives each view its camera (views/N/camera), so the top-level camera is not allowed");
+        }
         std::optional<ShadingMode> shading;
         readShading(top, "shading", shading);
         if (shading) scene.shading = *shading;
@@ -1346,6 +1433,9 @@ ParseResult parseSceneDocument(const json& doc) {
             }
         }
     }
+    if (p.empty() && scene.output.wants(Buffer::ObjectId) && scene.objects.size() > Limits::maxObjectIds)
+        p.add("/output/buffers", "output/buffers asks for object_id, a 16-bit image, but the scene has " + std::to_string(scene.objects.size()) +
+                                     " objects; it can tell at most " + std::to_string(Limits::maxObjectIds) + " apart");
     // The meshes the objects use must fit in memory: a budget on their triangles, summed once
     // per mesh (objects share a mesh's buffers).
     if (p.empty()) {

@@ -120,8 +120,12 @@ bool mayCullBackFaces(const Object& object, const PlannedObject& o, const FrameP
 } // namespace
 
 FramePlan planFrame(const Scene& scene, const MeshCache& meshes) {
+    return planFrame(scene, meshes, scene.views.empty() ? scene.camera : scene.views.front().camera);
+}
+
+FramePlan planFrame(const Scene& scene, const MeshCache& meshes, const Camera& camera) {
     FramePlan plan;
-    const Camera& camera = scene.camera;
+    plan.orthographic = camera.type == CameraType::Orthographic;
     plan.eye = vec(camera.eye);
     plan.viewDirection = glm::normalize(vec(camera.target) - plan.eye);
     plan.viewRotation = glm::lookAt(glm::dvec3(0.0), plan.viewDirection, vec(camera.up));

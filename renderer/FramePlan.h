@@ -49,6 +49,7 @@ struct FramePlan {
     glm::dvec3 eye{0.0};
     glm::dvec3 viewDirection{0, 0, -1}; // world, unit
     double near = 0.1, far = 100;
+    bool orthographic = false;
     glm::dvec3 ambientLight{0.0};       // Σ colours of enabled ambient lights
     std::vector<PlannedLight> lights;   // enabled lights other than ambient ones
     std::vector<PlannedObject> objects; // visible objects, in array order
@@ -65,7 +66,10 @@ using MeshBuilder = std::function<std::shared_ptr<const MeshData>(const Mesh& me
 std::shared_ptr<const MeshData> buildMeshData(const Mesh& mesh);
 
 MeshCache buildMeshes(const Scene& scene, const MeshBuilder& build = buildMeshData);
+// The frame of one camera: the scene's own, or the first view's.
 FramePlan planFrame(const Scene& scene, const MeshCache& meshes);
+// The frame of one view (format 1.1): everything but the camera is the scene's.
+FramePlan planFrame(const Scene& scene, const MeshCache& meshes, const Camera& camera);
 
 glm::dmat4 toGlm(const Mat4& m);
 

@@ -317,7 +317,7 @@ std::string definesFor(const Scene& scene, const FramePlan& plan, const PlannedO
     d += "#define NUM_LIGHTS " + std::to_string(lights) + "\n";
     if (lights > 0 && !isZero(material.specular) && mode != ShadingMode::Toon) d += "#define HAS_SPECULAR\n";
     if (scene.specularModel == SpecularModel::Blinn) d += "#define SPECULAR_BLINN\n";
-    if (scene.camera.type == CameraType::Orthographic) d += "#define ORTHOGRAPHIC\n";
+    if (plan.orthographic) d += "#define ORTHOGRAPHIC\n";
     auto any = [&](auto predicate) { return std::any_of(plan.lights.begin(), plan.lights.end(), predicate); };
     auto all = [&](auto predicate) { return std::all_of(plan.lights.begin(), plan.lights.end(), predicate); };
     auto directional = [](const PlannedLight& l) { return l.type == LightType::Directional; };
@@ -609,9 +609,34 @@ const GlRenderer::Program& GlRenderer::program(const std::string& defines, bool 
     return *programs_.emplace(key, std::move(p)).first->second;
 }
 
-RenderResult GlRenderer::render(const Scene& scene) {
+// What one render shares among its views: the scene's GPU meshes and textures, prepared once.
+struct GlRenderer::Frame {
+    const Scene& scene;
+    bool autoCull = true;
+    GLuint fbo = 0; // the colour target's, when colour is asked for
+    Target* target = nullptr;
+    bool eightBit = true, msaa = false;
+    using MeshKey = std::tuple<const MeshData*, bool, std::string>;
+    std::map<MeshKey, const GpuMesh*> gpuMeshes; // one per (mesh, layout, uvs) the visible objects use
+    std::map<std::string, GLuint> textures;      // the visible objects' textures, uploaded
+
     // The object's own culling, or back faces where that provably changes no pixel (FramePlan.h).
-    auto cullOf = [this](const Object& object, const PlannedObject& o) { return autoCull_ && o.autoCull ? Cull::Back : object.cull; };
+    Cull cullOf(const PlannedObject& o) const { return autoCull && o.autoCull ? Cull::Back : scene.objects[o.index].cull; }
+    const GpuMesh& gpuOf(const PlannedObject& o) const {
+        Texturing t = texturingOf(scene, o);
+        return *gpuMeshes.at(MeshKey{o.mesh, t.faceAttributes, t.uvKey});
+    }
+};
+
+// The single-sample pass's output, top row first: view depth and object number (plan index + 1)
+// per pixel, and the view-space normal (xyzw) when asked.
+struct GlRenderer::PixelIds {
+    std::vector<float> viewDepth;
+    std::vector<int32_t> object;
+    std::vector<float> normal;
+};
+
+RenderResult GlRenderer::render(const Scene& scene) {
     assert(context_.onOwningThread() && "GL called off the thread that owns the context");
     RenderResult result;
     const Output& output = scene.output;
@@ -648,20 +673,30 @@ RenderResult GlRenderer::render(const Scene& scene) {
     });
     std::map<const MeshData*, std::shared_ptr<const MeshData>> owners;
     for (const auto& [name, data] : meshes) owners[data.get()] = data;
-    FramePlan plan = planFrame(scene, meshes);
+    // One plan per view (format 1.1); everything below the plans is prepared once for all of them.
+    const std::vector<View> views = scene.renderedViews();
+    std::vector<FramePlan> plans;
+    plans.reserve(views.size());
+    for (const View& view : views) plans.push_back(planFrame(scene, meshes, view.camera));
+    const bool drawAny = std::any_of(plans.begin(), plans.end(), [](const FramePlan& p) { return !p.drawNothing; });
+    // The visible objects are the same in every view; only the camera differs.
+    const std::vector<PlannedObject>& visible = plans.front().objects;
 
+    Frame f{scene, autoCull_};
     // 8-bit colour is exact where no unpremultiply or colour-space encode follows the resolve;
     // otherwise half floats keep the precision for them (SCENE-FORMAT.md, Output).
     const Vec4& bg = output.background;
-    const bool eightBit = output.colorSpace == ColorSpace::Linear && bg[3] == 1.0;
-    const GLenum colorFormat = eightBit ? GL_RGBA8 : GL_RGBA16F;
-    const bool msaa = output.samples > 1;
-
-    Target* frame = target(width, height, output.samples, colorFormat);
-    if (!frame) {
-        result.error = "could not allocate a " + std::to_string(width) + "×" + std::to_string(height) + " framebuffer; the scene is valid, retry later";
-        result.errorStatus = 503;
-        return result;
+    f.eightBit = output.colorSpace == ColorSpace::Linear && bg[3] == 1.0;
+    f.msaa = output.samples > 1;
+    const bool wantColor = output.wants(Buffer::Color);
+    if (wantColor) {
+        f.target = target(width, height, output.samples, f.eightBit ? GL_RGBA8 : GL_RGBA16F);
+        if (!f.target) {
+            result.error = "could not allocate a " + std::to_string(width) + "×" + std::to_string(height) + " framebuffer; the scene is valid, retry later";
+            result.errorStatus = 503;
+            return result;
+        }
+        f.fbo = f.target->fbo.get();
     }
     // A large target is not kept for the next frame: the worker would hold its memory while idle.
     struct Release {
@@ -670,22 +705,12 @@ RenderResult GlRenderer::render(const Scene& scene) {
             if (target && target->bytes() > (size_t(64) << 20)) target.reset();
         }
     } release{target_};
-    const GLuint fbo = frame->fbo.get();
 
-    // One GPU mesh per (mesh, layout, uvs) the visible objects use.
-    using MeshKey = std::tuple<const MeshData*, bool, std::string>;
-    std::map<MeshKey, const GpuMesh*> gpuMeshes;
     std::vector<GpuMesh> uncachedMeshes; // with no cache: this frame's only
-    uncachedMeshes.reserve(plan.objects.size());
-    auto meshKeyOf = [&](const PlannedObject& o) {
-        Texturing t = texturingOf(scene, o);
-        return MeshKey{o.mesh, t.faceAttributes, t.uvKey};
-    };
-    // Textures the visible objects use, decoded (safely) and uploaded.
-    std::map<std::string, GLuint> textures;
+    uncachedMeshes.reserve(visible.size());
     std::vector<gl::Texture> uncachedTextures; // with no cache: this frame's only
-    if (!plan.drawNothing)
-        for (const PlannedObject& o : plan.objects) {
+    if (drawAny)
+        for (const PlannedObject& o : visible) {
             const Object& object = scene.objects[o.index];
             Texturing t = texturingOf(scene, o);
             if (t.textured && t.mapping.type == UvMappingType::Given && o.mesh->uvs.empty()) {
@@ -694,16 +719,18 @@ RenderResult GlRenderer::render(const Scene& scene) {
                 return result;
             }
             const std::optional<std::string>& name = scene.materialOf(object).texture;
-            if (t.textured && !textures.count(*name)) {
+            if (wantColor && t.textured && !f.textures.count(*name)) {
                 const Texture& texture = scene.textures.at(*name);
                 const bool srgbOutput = output.colorSpace == ColorSpace::Srgb;
                 // Cached by source and sampling; the mip decision needs only the texels' size,
-                // which the cache keeps beside them.
+                // which the cache keeps beside them. Mipmaps where any view minifies the texture.
                 std::string key = cache.budget ? textureKey(texture, srgbOutput) : std::string();
                 auto minifiedAt = [&](int w, int h) {
                     TextureTexels size;
                     size.width = w, size.height = h;
-                    return texture.filter == Filter::Trilinear && isMinified(scene, plan, *name, size, width, height);
+                    return texture.filter == Filter::Trilinear && std::any_of(plans.begin(), plans.end(), [&](const FramePlan& plan) {
+                               return !plan.drawNothing && isMinified(scene, plan, *name, size, width, height);
+                           });
                 };
                 if (!key.empty())
                     if (Caches::Entry* size = cache.find("size " + key)) {
@@ -711,10 +738,10 @@ RenderResult GlRenderer::render(const Scene& scene) {
                         if (Caches::Entry* hit = cache.find(std::string("texture ") + (minified ? "mipmapped " : "single ") + key)) {
                             ++cache.stats.textureHits;
                             result.mipmappedTextures += minified;
-                            textures.emplace(*name, hit->texture->get());
+                            f.textures.emplace(*name, hit->texture->get());
                         }
                     }
-                if (!textures.count(*name)) {
+                if (!f.textures.count(*name)) {
                     if (!key.empty()) ++cache.stats.textureMisses;
                     auto decoded = decodeTexture(texture);
                     if (auto* problem = std::get_if<std::string>(&decoded)) {
@@ -727,7 +754,7 @@ RenderResult GlRenderer::render(const Scene& scene) {
                     result.mipmappedTextures += minified;
                     gl::Texture uploaded = uploadTexture(texture, texels, srgbOutput, minified);
                     if (key.empty()) {
-                        textures.emplace(*name, uploaded.get());
+                        f.textures.emplace(*name, uploaded.get());
                         uncachedTextures.push_back(std::move(uploaded));
                     } else {
                         Caches::Entry size;
@@ -737,16 +764,16 @@ RenderResult GlRenderer::render(const Scene& scene) {
                         size_t texel = texels.encoded() && (srgbOutput || texture.filter == Filter::Nearest) ? 4 : 8;
                         entry.bytes = size_t(texels.width) * texels.height * texel * (minified ? 4 : 3) / 3;
                         entry.texture = std::move(uploaded);
-                        textures.emplace(*name, entry.texture->get());
+                        f.textures.emplace(*name, entry.texture->get());
                         cache.insert(std::string("texture ") + (minified ? "mipmapped " : "single ") + key, std::move(entry));
                     }
                 }
             }
-            MeshKey key = meshKeyOf(o);
-            if (gpuMeshes.count(key)) continue;
+            Frame::MeshKey key{o.mesh, t.faceAttributes, t.uvKey};
+            if (f.gpuMeshes.count(key)) continue;
             if (cache.budget == 0) {
                 uncachedMeshes.push_back(upload(*o.mesh, t));
-                gpuMeshes.emplace(key, &uncachedMeshes.back());
+                f.gpuMeshes.emplace(key, &uncachedMeshes.back());
                 continue;
             }
             // The mesh's address is part of the key: the entry keeps the mesh alive, so no other can take it.
@@ -759,14 +786,63 @@ RenderResult GlRenderer::render(const Scene& scene) {
                 fresh.bytes = meshBytes(*o.mesh) * (t.faceAttributes ? 3 : 1);
                 entry = &cache.insert(std::move(gpuKey), std::move(fresh));
             }
-            gpuMeshes.emplace(key, &*entry->gpu);
+            f.gpuMeshes.emplace(key, &*entry->gpu);
         }
     glFinish();
     result.timings.uploadMs = msSince(start);
 
-    start = Clock::now();
-    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-    glViewport(0, 0, width, height);
+    const bool extraBuffers = output.wants(Buffer::Depth) || output.wants(Buffer::Normal) || output.wants(Buffer::ObjectId);
+    for (size_t v = 0; v < views.size(); ++v) {
+        const FramePlan& plan = plans[v];
+        start = Clock::now();
+        if (wantColor) drawColor(f, plan);
+        // Toon outlines need the single-sample view depth and object of every pixel, as the extra
+        // buffers do: one more pass, only when either is asked for, writing all of them at once.
+        std::vector<int> outlineWidthOf(plan.objects.size() + 1, 0);
+        bool outlines = false;
+        for (size_t k = 0; k < plan.objects.size() && !plan.drawNothing && wantColor; ++k) {
+            const Object& object = scene.objects[plan.objects[k].index];
+            if (scene.shadingOf(object) != ShadingMode::Toon) continue;
+            outlineWidthOf[k + 1] = scene.materialOf(object).toon.outlineWidth;
+            outlines |= outlineWidthOf[k + 1] > 0;
+        }
+        PixelIds ids;
+        if (outlines || extraBuffers) ids = drawPixelIds(f, plan, output.wants(Buffer::Normal));
+        glFinish();
+        result.timings.drawMs += msSince(start);
+
+        start = Clock::now();
+        RenderedView rendered;
+        rendered.name = views[v].name;
+        if (!plan.drawNothing || views[v].camera.near) rendered.near = plan.near;
+        if (!plan.drawNothing || views[v].camera.far) rendered.far = plan.far;
+        for (Buffer buffer : output.buffers) {
+            RenderedImage out{buffer, {}};
+            if (buffer == Buffer::Color) {
+                out.image = readColor(f, result);
+                if (outlines) paintOutlines(scene, plan, ids, outlineWidthOf, out.image);
+            } else {
+                out.image = bufferImage(buffer, plan, ids, width, height);
+            }
+            rendered.images.push_back(std::move(out));
+        }
+        result.timings.readbackMs += msSince(start);
+        result.views.push_back(std::move(rendered));
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    if (glGetError() == GL_OUT_OF_MEMORY) result.error = "the GL ran out of memory during the render";
+    if (!scene.severalImages()) {
+        result.image = std::move(result.views.front().images.front().image);
+        result.views.clear();
+    }
+    return result;
+}
+
+void GlRenderer::drawColor(const Frame& f, const FramePlan& plan) {
+    const Scene& scene = f.scene;
+    const Vec4& bg = scene.output.background;
+    glBindFramebuffer(GL_FRAMEBUFFER, f.fbo);
+    glViewport(0, 0, scene.output.width, scene.output.height);
     // Premultiplied, so that the MSAA resolve averages coverage as the format says.
     glClearColor(float(bg[0] * bg[3]), float(bg[1] * bg[3]), float(bg[2] * bg[3]), float(bg[3]));
     // Reversed depth (see FramePlan): clear to 0, nearer is greater. GREATER rejects ties as LESS
@@ -776,143 +852,158 @@ RenderResult GlRenderer::render(const Scene& scene) {
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_GREATER);
-    if (msaa) glEnable(GL_MULTISAMPLE);
-
-    if (!plan.drawNothing) {
-        glm::dmat4 viewProjection = plan.projection * plan.viewRotation;
-        glm::mat4 viewProjectionF(viewProjection);
-        glm::mat3 viewRotationF(glm::dmat3(plan.viewRotation));
-        for (const PlannedObject& o : plan.objects) {
-            const Object& object = scene.objects[o.index];
-            const Material& material = scene.materialOf(object);
-            ShadingMode mode = scene.shadingOf(object);
-            const Program& p = program(definesFor(scene, plan, o));
-            GLuint id = p.program.get();
-            glUseProgram(id);
-            glm::mat4 modelFromEye(o.modelFromEye);
-            glm::mat3 normalMatrix(o.normalMatrix);
-            glProgramUniformMatrix4fv(id, p.modelFromEye, 1, GL_FALSE, glm::value_ptr(modelFromEye));
-            glProgramUniformMatrix3fv(id, p.normalMatrix, 1, GL_FALSE, glm::value_ptr(normalMatrix));
-            glProgramUniformMatrix4fv(id, p.viewProjection, 1, GL_FALSE, glm::value_ptr(viewProjectionF));
-            if (p.viewRotation >= 0) glProgramUniformMatrix3fv(id, p.viewRotation, 1, GL_FALSE, glm::value_ptr(viewRotationF));
-            setVec3(id, p.viewDirection, plan.viewDirection);
-            setVec3(id, p.ambientLight, plan.ambientLight);
-            if (p.shininess >= 0) glProgramUniform1f(id, p.shininess, float(material.shininess));
-            setVec3(id, p.kd, material.diffuse);
-            setVec3(id, p.ka, material.ambientColor());
-            setVec3(id, p.ks, material.specular);
-            setVec3(id, p.emission, material.emission);
-            if (mode == ShadingMode::Toon) {
-                const Toon& toon = material.toon;
-                Vec3 shadow = toon.shadow.value_or(Vec3{material.diffuse[0] * 0.4, material.diffuse[1] * 0.4, material.diffuse[2] * 0.4});
-                glProgramUniform1f(id, p.toonThreshold, float(toon.threshold));
-                glProgramUniform1f(id, p.toonHighlightThreshold, float(toon.highlightThreshold));
-                setVec3(id, p.toonHighlight, toon.highlight);
-                setVec3(id, p.toonShadow, shadow);
-            }
-            for (size_t i = 0; i < plan.lights.size(); ++i) {
-                const PlannedLight& l = plan.lights[i];
-                // Element i of a uniform array; an array the shader does not use stays at −1.
-                auto element = [i](GLint location) { return location < 0 ? -1 : location + GLint(i); };
-                bool directional = l.type == LightType::Directional;
-                glProgramUniform4f(id, element(p.lightPosition), float(l.position.x), float(l.position.y), float(l.position.z), directional ? 0.0f : 1.0f);
-                setVec3(id, element(p.lightDirection), l.direction);
-                setVec3(id, element(p.lightColor), l.color);
-                setVec3(id, element(p.lightAmbient), l.ambient);
-                setVec3(id, element(p.lightAttenuation), l.attenuation);
-                glProgramUniform2f(id, element(p.lightSpot), float(l.cosCutoff), float(l.exponent));
-            }
-            const GpuMesh& gpu = *gpuMeshes.at(meshKeyOf(o));
-            if (material.texture && textures.count(*material.texture)) {
-                Texturing t = texturingOf(scene, o);
-                glBindTextureUnit(0, textures.at(*material.texture));
-                glProgramUniform2f(id, p.uvScale, float(t.mapping.scale[0]), float(t.mapping.scale[1]));
-                glProgramUniform2f(id, p.uvOffset, float(t.mapping.offset[0]), float(t.mapping.offset[1]));
-                setVec3(id, p.blendColor, material.blendColor);
-                MappingFrame frame = mappingFrameOf(t.mapping, *o.mesh);
-                setVec3(id, p.mappingCenter,
-                        glm::dvec3(frame.center[0] - o.mesh->origin[0], frame.center[1] - o.mesh->origin[1], frame.center[2] - o.mesh->origin[2]));
-                setVec3(id, p.mappingSize, glm::dvec3(frame.size[0], frame.size[1], frame.size[2]));
-            }
-            draw(gpu, cullOf(object, o), o.mirrored);
-        }
-        glBindVertexArray(0);
-    }
-
-    // Toon outlines need the single-sample view depth and object of every pixel: one more pass,
-    // only when a toon object with an outline is drawn.
-    std::vector<int> outlineWidthOf(plan.objects.size() + 1, 0);
-    bool outlines = false;
-    for (size_t k = 0; k < plan.objects.size() && !plan.drawNothing; ++k) {
-        const Object& object = scene.objects[plan.objects[k].index];
-        if (scene.shadingOf(object) != ShadingMode::Toon) continue;
-        outlineWidthOf[k + 1] = scene.materialOf(object).toon.outlineWidth;
-        outlines |= outlineWidthOf[k + 1] > 0;
-    }
-    std::vector<float> viewDepth;
-    std::vector<int32_t> objectAt;
-    if (outlines) {
-        gl::Framebuffer idFbo = gl::createFramebuffer();
-        gl::Renderbuffer depthColor = gl::createRenderbuffer(), idColor = gl::createRenderbuffer(), idDepth = gl::createRenderbuffer();
-        glNamedRenderbufferStorage(depthColor.get(), GL_R32F, width, height);
-        glNamedRenderbufferStorage(idColor.get(), GL_R32I, width, height);
-        glNamedRenderbufferStorage(idDepth.get(), GL_DEPTH_COMPONENT32F, width, height);
-        glNamedFramebufferRenderbuffer(idFbo.get(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, depthColor.get());
-        glNamedFramebufferRenderbuffer(idFbo.get(), GL_COLOR_ATTACHMENT1, GL_RENDERBUFFER, idColor.get());
-        glNamedFramebufferRenderbuffer(idFbo.get(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, idDepth.get());
-        const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
-        glNamedFramebufferDrawBuffers(idFbo.get(), 2, buffers);
-        glBindFramebuffer(GL_FRAMEBUFFER, idFbo.get());
-        const GLfloat farDepth[] = {0, 0, 0, 0};
-        const GLint background[] = {0, 0, 0, 0};
-        glClearBufferfv(GL_COLOR, 0, farDepth);
-        glClearBufferiv(GL_COLOR, 1, background);
-        glClearBufferfi(GL_DEPTH_STENCIL, 0, 0.0f, 0);
+    if (f.msaa)
+        glEnable(GL_MULTISAMPLE);
+    else
         glDisable(GL_MULTISAMPLE);
-        const Program& p = program("", true);
+    if (plan.drawNothing) return;
+
+    glm::dmat4 viewProjection = plan.projection * plan.viewRotation;
+    glm::mat4 viewProjectionF(viewProjection);
+    glm::mat3 viewRotationF(glm::dmat3(plan.viewRotation));
+    for (const PlannedObject& o : plan.objects) {
+        const Object& object = scene.objects[o.index];
+        const Material& material = scene.materialOf(object);
+        ShadingMode mode = scene.shadingOf(object);
+        const Program& p = program(definesFor(scene, plan, o));
         GLuint id = p.program.get();
         glUseProgram(id);
-        glm::mat4 viewProjectionF(plan.projection * plan.viewRotation);
+        glm::mat4 modelFromEye(o.modelFromEye);
+        glm::mat3 normalMatrix(o.normalMatrix);
+        glProgramUniformMatrix4fv(id, p.modelFromEye, 1, GL_FALSE, glm::value_ptr(modelFromEye));
+        glProgramUniformMatrix3fv(id, p.normalMatrix, 1, GL_FALSE, glm::value_ptr(normalMatrix));
+        glProgramUniformMatrix4fv(id, p.viewProjection, 1, GL_FALSE, glm::value_ptr(viewProjectionF));
+        if (p.viewRotation >= 0) glProgramUniformMatrix3fv(id, p.viewRotation, 1, GL_FALSE, glm::value_ptr(viewRotationF));
+        setVec3(id, p.viewDirection, plan.viewDirection);
+        setVec3(id, p.ambientLight, plan.ambientLight);
+        if (p.shininess >= 0) glProgramUniform1f(id, p.shininess, float(material.shininess));
+        setVec3(id, p.kd, material.diffuse);
+        setVec3(id, p.ka, material.ambientColor());
+        setVec3(id, p.ks, material.specular);
+        setVec3(id, p.emission, material.emission);
+        if (mode == ShadingMode::Toon) {
+            const Toon& toon = material.toon;
+            Vec3 shadow = toon.shadow.value_or(Vec3{material.diffuse[0] * 0.4, material.diffuse[1] * 0.4, material.diffuse[2] * 0.4});
+            glProgramUniform1f(id, p.toonThreshold, float(toon.threshold));
+            glProgramUniform1f(id, p.toonHighlightThreshold, float(toon.highlightThreshold));
+            setVec3(id, p.toonHighlight, toon.highlight);
+            setVec3(id, p.toonShadow, shadow);
+        }
+        for (size_t i = 0; i < plan.lights.size(); ++i) {
+            const PlannedLight& l = plan.lights[i];
+            // Element i of a uniform array; an array the shader does not use stays at −1.
+            auto element = [i](GLint location) { return location < 0 ? -1 : location + GLint(i); };
+            bool directional = l.type == LightType::Directional;
+            glProgramUniform4f(id, element(p.lightPosition), float(l.position.x), float(l.position.y), float(l.position.z), directional ? 0.0f : 1.0f);
+            setVec3(id, element(p.lightDirection), l.direction);
+            setVec3(id, element(p.lightColor), l.color);
+            setVec3(id, element(p.lightAmbient), l.ambient);
+            setVec3(id, element(p.lightAttenuation), l.attenuation);
+            glProgramUniform2f(id, element(p.lightSpot), float(l.cosCutoff), float(l.exponent));
+        }
+        if (material.texture && f.textures.count(*material.texture)) {
+            Texturing t = texturingOf(scene, o);
+            glBindTextureUnit(0, f.textures.at(*material.texture));
+            glProgramUniform2f(id, p.uvScale, float(t.mapping.scale[0]), float(t.mapping.scale[1]));
+            glProgramUniform2f(id, p.uvOffset, float(t.mapping.offset[0]), float(t.mapping.offset[1]));
+            setVec3(id, p.blendColor, material.blendColor);
+            MappingFrame frame = mappingFrameOf(t.mapping, *o.mesh);
+            setVec3(id, p.mappingCenter, glm::dvec3(frame.center[0] - o.mesh->origin[0], frame.center[1] - o.mesh->origin[1], frame.center[2] - o.mesh->origin[2]));
+            setVec3(id, p.mappingSize, glm::dvec3(frame.size[0], frame.size[1], frame.size[2]));
+        }
+        draw(f.gpuOf(o), f.cullOf(o), o.mirrored);
+    }
+    glBindVertexArray(0);
+}
+
+GlRenderer::PixelIds GlRenderer::drawPixelIds(const Frame& f, const FramePlan& plan, bool normals) {
+    const int width = f.scene.output.width, height = f.scene.output.height;
+    const size_t pixels = size_t(width) * height;
+    PixelIds ids;
+    ids.viewDepth.assign(pixels, 0.0f);
+    ids.object.assign(pixels, 0);
+    if (normals) ids.normal.assign(4 * pixels, 0.0f);
+    if (plan.drawNothing) return ids;
+    gl::Framebuffer idFbo = gl::createFramebuffer();
+    gl::Renderbuffer depthColor = gl::createRenderbuffer(), idColor = gl::createRenderbuffer(), idDepth = gl::createRenderbuffer();
+    gl::Renderbuffer normalColor;
+    glNamedRenderbufferStorage(depthColor.get(), GL_R32F, width, height);
+    glNamedRenderbufferStorage(idColor.get(), GL_R32I, width, height);
+    glNamedRenderbufferStorage(idDepth.get(), GL_DEPTH_COMPONENT32F, width, height);
+    glNamedFramebufferRenderbuffer(idFbo.get(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, depthColor.get());
+    glNamedFramebufferRenderbuffer(idFbo.get(), GL_COLOR_ATTACHMENT1, GL_RENDERBUFFER, idColor.get());
+    glNamedFramebufferRenderbuffer(idFbo.get(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, idDepth.get());
+    if (normals) {
+        normalColor = gl::createRenderbuffer();
+        glNamedRenderbufferStorage(normalColor.get(), GL_RGBA32F, width, height);
+        glNamedFramebufferRenderbuffer(idFbo.get(), GL_COLOR_ATTACHMENT2, GL_RENDERBUFFER, normalColor.get());
+    }
+    const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
+    glNamedFramebufferDrawBuffers(idFbo.get(), normals ? 3 : 2, buffers);
+    glBindFramebuffer(GL_FRAMEBUFFER, idFbo.get());
+    glViewport(0, 0, width, height);
+    const GLfloat zero[] = {0, 0, 0, 0};
+    const GLint background[] = {0, 0, 0, 0};
+    glClearBufferfv(GL_COLOR, 0, zero);
+    glClearBufferiv(GL_COLOR, 1, background);
+    if (normals) glClearBufferfv(GL_COLOR, 2, zero);
+    glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
+    glClearBufferfi(GL_DEPTH_STENCIL, 0, 0.0f, 0);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_GREATER);
+    glDisable(GL_MULTISAMPLE);
+    glm::mat4 viewProjectionF(plan.projection * plan.viewRotation);
+    glm::mat3 viewRotationF(glm::dmat3(plan.viewRotation));
+    for (size_t k = 0; k < plan.objects.size(); ++k) {
+        const PlannedObject& o = plan.objects[k];
+        // Flat objects give their face normal; the de-indexed layout they are uploaded in carries it.
+        bool face = normals && f.scene.shadingOf(f.scene.objects[o.index]) == ShadingMode::Flat;
+        const Program& p = program(normals ? (face ? "#define WRITE_NORMAL\n#define FACE_NORMAL\n" : "#define WRITE_NORMAL\n") : "", true);
+        GLuint id = p.program.get();
+        glUseProgram(id);
         glProgramUniformMatrix4fv(id, p.viewProjection, 1, GL_FALSE, glm::value_ptr(viewProjectionF));
         setVec3(id, p.viewDirection, plan.viewDirection);
-        for (size_t k = 0; k < plan.objects.size(); ++k) {
-            const PlannedObject& o = plan.objects[k];
-            const Object& object = scene.objects[o.index];
-            glm::mat4 modelFromEye(o.modelFromEye);
-            glProgramUniformMatrix4fv(id, p.modelFromEye, 1, GL_FALSE, glm::value_ptr(modelFromEye));
-            glProgramUniform1i(id, p.object, GLint(k + 1));
-            draw(*gpuMeshes.at(meshKeyOf(o)), cullOf(object, o), o.mirrored);
+        if (normals) {
+            glm::mat3 normalMatrix(o.normalMatrix);
+            glProgramUniformMatrix3fv(id, p.normalMatrix, 1, GL_FALSE, glm::value_ptr(normalMatrix));
+            glProgramUniformMatrix3fv(id, p.viewRotation, 1, GL_FALSE, glm::value_ptr(viewRotationF));
         }
-        glBindVertexArray(0);
-        std::vector<float> depthRows(size_t(width) * height);
-        std::vector<int32_t> idRows(size_t(width) * height);
-        glPixelStorei(GL_PACK_ALIGNMENT, 1);
-        glNamedFramebufferReadBuffer(idFbo.get(), GL_COLOR_ATTACHMENT0);
-        glBindFramebuffer(GL_READ_FRAMEBUFFER, idFbo.get());
-        glReadPixels(0, 0, width, height, GL_RED, GL_FLOAT, depthRows.data());
-        glNamedFramebufferReadBuffer(idFbo.get(), GL_COLOR_ATTACHMENT1);
-        glReadPixels(0, 0, width, height, GL_RED_INTEGER, GL_INT, idRows.data());
-        viewDepth.resize(depthRows.size());
-        objectAt.resize(idRows.size());
-        for (int y = 0; y < height; ++y) {
-            size_t from = size_t(height - 1 - y) * width, to = size_t(y) * width;
-            std::copy_n(depthRows.begin() + std::ptrdiff_t(from), width, viewDepth.begin() + std::ptrdiff_t(to));
-            std::copy_n(idRows.begin() + std::ptrdiff_t(from), width, objectAt.begin() + std::ptrdiff_t(to));
-        }
-        glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+        glm::mat4 modelFromEye(o.modelFromEye);
+        glProgramUniformMatrix4fv(id, p.modelFromEye, 1, GL_FALSE, glm::value_ptr(modelFromEye));
+        glProgramUniform1i(id, p.object, GLint(k + 1));
+        draw(f.gpuOf(o), f.cullOf(o), o.mirrored);
     }
-    glFinish();
-    result.timings.drawMs = msSince(start);
+    glBindVertexArray(0);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, idFbo.get());
+    auto readFlipped = [&](GLenum attachment, GLenum format, GLenum type, auto& out, size_t perPixel) {
+        std::remove_reference_t<decltype(out)> rows(out.size());
+        glNamedFramebufferReadBuffer(idFbo.get(), attachment);
+        glReadPixels(0, 0, width, height, format, type, rows.data());
+        const size_t row = size_t(width) * perPixel;
+        for (int y = 0; y < height; ++y)
+            std::copy_n(rows.begin() + std::ptrdiff_t(size_t(height - 1 - y) * row), row, out.begin() + std::ptrdiff_t(size_t(y) * row));
+    };
+    readFlipped(GL_COLOR_ATTACHMENT0, GL_RED, GL_FLOAT, ids.viewDepth, 1);
+    readFlipped(GL_COLOR_ATTACHMENT1, GL_RED_INTEGER, GL_INT, ids.object, 1);
+    if (normals) readFlipped(GL_COLOR_ATTACHMENT2, GL_RGBA, GL_FLOAT, ids.normal, 4);
+    glBindFramebuffer(GL_FRAMEBUFFER, f.fbo);
+    return ids;
+}
 
-    start = Clock::now();
-    GLuint readFrom = fbo;
-    if (msaa) {
-        glBlitNamedFramebuffer(fbo, frame->resolved.get(), 0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-        readFrom = frame->resolved.get();
+Image GlRenderer::readColor(const Frame& f, RenderResult& result) {
+    const Output& output = f.scene.output;
+    const int width = output.width, height = output.height;
+    const Vec4& bg = output.background;
+    const bool eightBit = f.eightBit;
+    GLuint readFrom = f.fbo;
+    if (f.msaa) {
+        glBlitNamedFramebuffer(f.fbo, f.target->resolved.get(), 0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+        readFrom = f.target->resolved.get();
     }
     glBindFramebuffer(GL_READ_FRAMEBUFFER, readFrom);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    Image& image = result.image;
+    Image image;
     image.width = width;
     image.height = height;
     image.channels = output.channels;
@@ -979,21 +1070,59 @@ RenderResult GlRenderer::render(const Scene& scene) {
             }
         }
     }
-    if (outlines) {
-        // The outline replaces the resolved colour, covered (alpha 1), in the output colour space.
-        std::vector<int32_t> painted = toonOutline(width, height, viewDepth, objectAt, outlineWidthOf);
-        for (size_t i = 0; i < painted.size(); ++i) {
-            if (!painted[i]) continue;
-            const Vec3& c = scene.materialOf(scene.objects[plan.objects[size_t(painted[i] - 1)].index]).toon.outline;
-            uint8_t* dst = image.pixels.data() + i * output.channels;
-            for (int k = 0; k < 3; ++k) dst[k] = quantize(output.colorSpace == ColorSpace::Srgb ? srgbEncode(c[k]) : c[k]);
-            if (output.channels == 4) dst[3] = 255;
+    return image;
+}
+
+void GlRenderer::paintOutlines(const Scene& scene, const FramePlan& plan, const PixelIds& ids, const std::vector<int>& outlineWidthOf, Image& image) {
+    // The outline replaces the resolved colour, covered (alpha 1), in the output colour space.
+    const Output& output = scene.output;
+    std::vector<int32_t> painted = toonOutline(output.width, output.height, ids.viewDepth, ids.object, outlineWidthOf);
+    for (size_t i = 0; i < painted.size(); ++i) {
+        if (!painted[i]) continue;
+        const Vec3& c = scene.materialOf(scene.objects[plan.objects[size_t(painted[i] - 1)].index]).toon.outline;
+        uint8_t* dst = image.pixels.data() + i * output.channels;
+        for (int k = 0; k < 3; ++k) dst[k] = quantize(output.colorSpace == ColorSpace::Srgb ? srgbEncode(c[k]) : c[k]);
+        if (output.channels == 4) dst[3] = 255;
+    }
+}
+
+// A 16-bit buffer image from the single-sample pass (SCENE-FORMAT.md, output.buffers).
+Image GlRenderer::bufferImage(Buffer buffer, const FramePlan& plan, const PixelIds& ids, int width, int height) {
+    Image image;
+    image.width = width;
+    image.height = height;
+    image.bitDepth = 16;
+    image.channels = buffer == Buffer::Normal ? 3 : 1;
+    const size_t pixels = size_t(width) * height;
+    image.pixels.resize(pixels * image.pixelBytes());
+    auto level = [](double x) { return uint16_t(std::clamp(std::floor(65535.0 * x + 0.5), 0.0, 65535.0)); };
+    uint8_t* out = image.pixels.data();
+    auto put = [&out](uint16_t v) { *out++ = uint8_t(v >> 8), *out++ = uint8_t(v); };
+    for (size_t i = 0; i < pixels; ++i) {
+        const int32_t k = ids.object[i];
+        switch (buffer) {
+        case Buffer::Depth:
+            put(k == 0 ? 65535 : level((double(ids.viewDepth[i]) - plan.near) / (plan.far - plan.near)));
+            break;
+        case Buffer::ObjectId:
+            put(k == 0 ? 0 : uint16_t(plan.objects[size_t(k - 1)].index + 1));
+            break;
+        case Buffer::Normal: {
+            if (k == 0) {
+                put(0), put(0), put(0);
+                break;
+            }
+            glm::dvec3 n(ids.normal[4 * i], ids.normal[4 * i + 1], ids.normal[4 * i + 2]);
+            double l = glm::length(n);
+            if (l > 0) n /= l;
+            for (int c = 0; c < 3; ++c) put(level(0.5 + 0.5 * n[c]));
+            break;
+        }
+        case Buffer::Color:
+            break;
         }
     }
-    glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    result.timings.readbackMs = msSince(start);
-    if (glGetError() == GL_OUT_OF_MEMORY) result.error = "the GL ran out of memory during the render";
-    return result;
+    return image;
 }
 
 } // namespace trompe

@@ -12,6 +12,8 @@
 
 namespace trompe {
 
+struct FramePlan;
+
 class GlRenderer final : public Renderer {
 public:
     GlRenderer(); // creates the context on the calling thread; throws std::runtime_error without GL
@@ -35,10 +37,19 @@ public:
     CacheStats cacheStats() const;
     size_t programCount() const { return programs_.size(); } // programs compiled so far
 
-    struct Program; // a linked program with its uniform locations
-    struct Target;  // the frame's framebuffers: colour and depth, and the MSAA resolve
+    struct Program;  // a linked program with its uniform locations
+    struct Target;   // the frame's framebuffers: colour and depth, and the MSAA resolve
+    struct Frame;    // what one render's views share: GPU meshes and textures
+    struct PixelIds; // the single-sample pass's depth, object and normal per pixel
 
 private:
+    // The stages of one view, on a Frame prepared once per render.
+    void drawColor(const Frame& frame, const FramePlan& plan);
+    PixelIds drawPixelIds(const Frame& frame, const FramePlan& plan, bool normals);
+    Image readColor(const Frame& frame, RenderResult& result);
+    static void paintOutlines(const Scene& scene, const FramePlan& plan, const PixelIds& ids, const std::vector<int>& outlineWidthOf, Image& image);
+    static Image bufferImage(Buffer buffer, const FramePlan& plan, const PixelIds& ids, int width, int height);
+
     const Program& program(const std::string& defines, bool objectDepth = false);
     Target* target(int width, int height, int samples, unsigned format);
 

@@ -45,7 +45,8 @@ void filterRow(const uint8_t* row, const uint8_t* above, size_t stride, int bpp,
 // The filtered scanlines: filter "none" for the fast settings (compression then costs least), or
 // per row the filter whose bytes, read as signed, have the least sum of magnitudes (libpng's heuristic) for small.
 std::vector<uint8_t> filtered(const Image& image, bool adaptive) {
-    size_t stride = size_t(image.width) * image.channels;
+    size_t stride = size_t(image.width) * image.pixelBytes();
+    const int bpp = int(image.pixelBytes());
     std::vector<uint8_t> out((stride + 1) * image.height);
     std::vector<uint8_t> trial(stride);
     for (int y = 0; y < image.height; ++y) {
@@ -59,7 +60,7 @@ std::vector<uint8_t> filtered(const Image& image, bool adaptive) {
         }
         uint64_t best = UINT64_MAX;
         for (int type = 0; type <= 4; ++type) {
-            filterRow(row, above, stride, image.channels, type, trial.data());
+            filterRow(row, above, stride, bpp, type, trial.data());
             uint64_t cost = 0;
             for (uint8_t v : trial) cost += v < 128 ? v : 256 - v;
             if (cost < best) {
@@ -89,15 +90,15 @@ std::string encodePng(const Image& image, PngCompression compression) {
     out.reserve(8 + 25 + size + 12 + 12);
     uint8_t header[13] = {};
     for (int i = 0; i < 4; ++i) header[i] = uint8_t(uint32_t(image.width) >> (24 - 8 * i)), header[4 + i] = uint8_t(uint32_t(image.height) >> (24 - 8 * i));
-    header[8] = 8;                            // bit depth
-    header[9] = image.channels == 4 ? 6 : 2;  // RGBA or RGB; compression, filter, interlace: 0
+    header[8] = uint8_t(image.bitDepth);                                    // 8 or 16
+    header[9] = image.channels == 4 ? 6 : image.channels == 3 ? 2 : 0;      // RGBA, RGB or grey; compression, filter, interlace: 0
     chunk(out, "IHDR", header, sizeof header);
     chunk(out, "IDAT", idat.data(), size);
     chunk(out, "IEND", "", 0);
     return out;
 }
 
-std::optional<Image> decodePng(std::string_view bytes, std::string* error) {
+std::optional<Image> decodePng(std::string_view bytes, std::string* error, bool keepSixteenBits) {
     std::string why;
     const codecs::Module* codecs = codecs::module(&why);
     codecs::StoredImage stored;
@@ -112,6 +113,10 @@ std::optional<Image> decodePng(std::string_view bytes, std::string* error) {
     image.channels = stored.channels;
     if (!stored.pixels8.empty()) {
         image.pixels = std::move(stored.pixels8);
+    } else if (keepSixteenBits) {
+        image.bitDepth = 16;
+        image.pixels.resize(2 * stored.pixels16.size());
+        for (size_t i = 0; i < stored.pixels16.size(); ++i) image.pixels[2 * i] = uint8_t(stored.pixels16[i] >> 8), image.pixels[2 * i + 1] = uint8_t(stored.pixels16[i]);
     } else {
         image.pixels.resize(stored.pixels16.size());
         for (size_t i = 0; i < image.pixels.size(); ++i) image.pixels[i] = uint8_t((stored.pixels16[i] + 128) / 257);

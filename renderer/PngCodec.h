@@ -13,7 +13,8 @@ namespace trompe {
 // Encodes with no colour chunks (gAMA, sRGB, iCCP); `compression` trades speed for size only.
 std::string encodePng(const Image& image, PngCompression compression);
 
-// Decodes an 8-bit PNG (tests and the CLI use it to read goldens); nullopt with `error` set on failure.
-std::optional<Image> decodePng(std::string_view bytes, std::string* error = nullptr);
+// Decodes a PNG (tests and the CLI use it to read goldens); nullopt with `error` set on failure.
+// A 16-bit file becomes 8 bits, or stays 16 with `keepSixteenBits` (Image::bitDepth says which).
+std::optional<Image> decodePng(std::string_view bytes, std::string* error = nullptr, bool keepSixteenBits = false);
 
 } // namespace trompe

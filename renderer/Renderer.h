@@ -6,6 +6,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace trompe {
 
@@ -15,12 +16,27 @@ struct StageTimings {
     double readbackMs = 0; // resolve, read back, convert to 8 bits
 };
 
+// One image of a view: colour (8-bit) or an extra buffer (16-bit), format 1.1.
+struct RenderedImage {
+    Buffer buffer = Buffer::Color;
+    Image image;
+};
+
+// A view's images in the order of output.buffers, and the near and far its depth buffer used
+// (nullopt where "auto" found nothing to draw).
+struct RenderedView {
+    std::string name;
+    std::optional<double> near, far;
+    std::vector<RenderedImage> images;
+};
+
 struct RenderResult {
     std::optional<std::string> error;     // an expected failure (out of memory, size limits, a bad texture), for a 422
     std::string errorPointer = "/output"; // the JSON Pointer the failure is about
     int errorStatus = 422;                // 503 where the scene is valid but this worker lacks the capacity (memory)
-    Image image;
-    StageTimings timings;
+    Image image;                    // the colour image, when the scene asks for one image (Scene::severalImages false)
+    std::vector<RenderedView> views; // every view's images otherwise, in view order
+    StageTimings timings;            // summed over the views
     // Pixels whose resolved value was NaN or infinite (counted where colours are read back as
     // floats: sRGB output or a background alpha below 1). Tests assert it is 0.
     size_t nonFinitePixels = 0;

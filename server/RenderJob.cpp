@@ -96,11 +96,24 @@ JobResult runJob(Renderer& renderer, std::string_view sceneJson, const JobLimits
         return job;
     }
     start = Clock::now();
-    job.png = encodePng(rendered.image, parsed.scene->output.pngCompression);
+    const PngCompression compression = parsed.scene->output.pngCompression;
+    job.width = parsed.scene->output.width;
+    job.height = parsed.scene->output.height;
+    bool encoded = true;
+    if (rendered.views.empty()) {
+        job.png = encodePng(rendered.image, compression);
+        encoded = !job.png.empty();
+    }
+    for (const RenderedView& view : rendered.views) {
+        EncodedView out{view.name, view.near, view.far, {}};
+        for (const RenderedImage& image : view.images) {
+            out.pngs.emplace_back(image.buffer, encodePng(image.image, compression));
+            encoded &= !out.pngs.back().second.empty();
+        }
+        job.views.push_back(std::move(out));
+    }
     job.encodeMs = msSince(start);
-    job.width = rendered.image.width;
-    job.height = rendered.image.height;
-    if (job.png.empty()) {
+    if (!encoded) {
         job.status = 500;
         job.title = "PNG encoding failed";
         job.problems.push_back({"", "the PNG encoder failed"});

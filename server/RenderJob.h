@@ -10,12 +10,20 @@
 
 namespace trompe {
 
+// One view's PNGs (format 1.1), in the order of output.buffers, and the near and far its depth used.
+struct EncodedView {
+    std::string name;
+    std::optional<double> near, far;
+    std::vector<std::pair<Buffer, std::string>> pngs;
+};
+
 struct JobResult {
     int status = 200;              // 200, or the HTTP status of the failure (400, 422, 500)
     std::string title;             // failures: a short summary
     std::vector<Problem> problems; // failures: every problem, with pointers
     std::optional<size_t> byteOffset;
-    std::string png;
+    std::string png;                 // one colour image: its PNG
+    std::vector<EncodedView> views;  // several images (Scene::severalImages): every view's PNGs; png is then empty
     int width = 0, height = 0;
     double parseMs = 0, encodeMs = 0;
     StageTimings stages;

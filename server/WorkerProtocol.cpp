@@ -77,7 +77,21 @@ std::string encodeResult(const JobResult& job, const std::string& sceneHash) {
     if (const auto& c = job.renderCache; c.present)
         j["render_cache"] = {{"mesh_hits", c.meshHits},         {"mesh_misses", c.meshMisses}, {"texture_hits", c.textureHits},
                              {"texture_misses", c.textureMisses}, {"evictions", c.evictions},  {"bytes", c.bytes}, {"budget", c.budget}};
-    return jsonText(j) + "\n" + job.png;
+    // Several images: their names and lengths here, their bytes after the colour PNG, in order.
+    std::string images;
+    if (!job.views.empty()) {
+        j["views"] = nlohmann::json::array();
+        for (const EncodedView& view : job.views) {
+            nlohmann::json v = {{"name", view.name}, {"near", view.near ? nlohmann::json(*view.near) : nlohmann::json()},
+                                {"far", view.far ? nlohmann::json(*view.far) : nlohmann::json()}, {"images", nlohmann::json::array()}};
+            for (const auto& [buffer, png] : view.pngs) {
+                v["images"].push_back({{"buffer", int(buffer)}, {"bytes", png.size()}});
+                images += png;
+            }
+            j["views"].push_back(std::move(v));
+        }
+    }
+    return jsonText(j) + "\n" + job.png + images;
 }
 
 bool decodeResult(const std::string& payload, JobResult& job, std::string& sceneHash) {
@@ -108,10 +122,34 @@ bool decodeResult(const std::string& payload, JobResult& job, std::string& scene
             out.textureHits = c.at("texture_hits").get<uint64_t>(), out.textureMisses = c.at("texture_misses").get<uint64_t>();
             out.evictions = c.at("evictions").get<uint64_t>(), out.bytes = c.at("bytes").get<uint64_t>(), out.budget = c.at("budget").get<uint64_t>();
         }
+        size_t imageBytes = 0;
+        if (j.contains("views"))
+            for (auto& v : j["views"]) {
+                EncodedView view;
+                view.name = v.at("name").get<std::string>();
+                if (!v.at("near").is_null()) view.near = v["near"].get<double>();
+                if (!v.at("far").is_null()) view.far = v["far"].get<double>();
+                for (auto& image : v.at("images")) {
+                    int buffer = image.at("buffer").get<int>();
+                    if (buffer < 0 || buffer > int(Buffer::ObjectId)) return false;
+                    view.pngs.emplace_back(Buffer(buffer), std::string());
+                    view.pngs.back().second.resize(image.at("bytes").get<size_t>()); // sized now, filled below
+                    imageBytes += view.pngs.back().second.size();
+                }
+                job.views.push_back(std::move(view));
+            }
+        size_t rest = payload.size() - newline - 1;
+        if (imageBytes > rest) return false;
+        job.png = payload.substr(newline + 1, rest - imageBytes);
+        size_t at = payload.size() - imageBytes;
+        for (EncodedView& view : job.views)
+            for (auto& [buffer, png] : view.pngs) {
+                payload.copy(png.data(), png.size(), at);
+                at += png.size();
+            }
     } catch (const nlohmann::json::exception&) {
         return false;
     }
-    job.png = payload.substr(newline + 1);
     return true;
 }
 

@@ -1,13 +1,30 @@
-// Writes the visible surface's view depth and object number (index + 1; 0 is the background).
+// Writes the visible surface's view depth and object number (index + 1; 0 is the background),
+// and with WRITE_NORMAL its unit normal in view space after the two-sided flip.
 
 in float vViewDepth;
+#ifdef WRITE_NORMAL
+#ifdef FACE_NORMAL
+flat in vec3 vNormal;
+#else
+in vec3 vNormal;
+#endif
+uniform mat3 uViewRotation; // world → view
+#endif
 
 uniform int uObject;
 
 layout(location = 0) out float outViewDepth;
 layout(location = 1) out int outObject;
+#ifdef WRITE_NORMAL
+layout(location = 2) out vec4 outNormal;
+#endif
 
 void main() {
     outViewDepth = vViewDepth;
     outObject = uObject;
+#ifdef WRITE_NORMAL
+    vec3 N = normalize(vNormal);
+    if (!gl_FrontFacing) N = -N;
+    outNormal = vec4(normalize(uViewRotation * N), 0.0);
+#endif
 }

@@ -1,6 +1,19 @@
-// The single-sample object and depth pass for toon outlines: position and view depth only.
+// The single-sample pass at pixel centres (toon outlines; format 1.1's depth, normal and object id
+// buffers): view depth and object number, and with WRITE_NORMAL the shading normal.
 
 layout(location = 0) in vec3 aPosition;
+#ifdef WRITE_NORMAL
+layout(location = 1) in vec3 aNormal;
+#ifdef FACE_NORMAL
+layout(location = 3) in vec3 aFaceNormal; // object space, the same on the triangle's three vertices
+#endif
+uniform mat3 uNormalMatrix; // inverse transpose of the model's 3×3
+#ifdef FACE_NORMAL
+flat out vec3 vNormal; // world: flat objects give their face normal
+#else
+out vec3 vNormal; // world, the vertex normal renormalised, then interpolated
+#endif
+#endif
 
 uniform mat4 uModelFromEye;
 uniform mat4 uViewProjection;
@@ -11,5 +24,12 @@ out float vViewDepth;
 void main() {
     vec4 world = uModelFromEye * vec4(aPosition, 1.0);
     vViewDepth = dot(world.xyz, uViewDirection);
+#ifdef WRITE_NORMAL
+#ifdef FACE_NORMAL
+    vNormal = normalize(uNormalMatrix * aFaceNormal);
+#else
+    vNormal = normalize(uNormalMatrix * aNormal);
+#endif
+#endif
     gl_Position = uViewProjection * world;
 }

@@ -146,7 +146,7 @@ TEST(SceneParserTest, UnknownKeysPointAtTheKey) {
     expectProblem(with(R"("views": [])"), 422, "/views");
 }
 
-TEST(SceneParserTest, FormatOneOneAndReservedNamesSayWhyNotJustUnknown) {
+TEST(SceneParserTest, ReservedNamesSayWhyNotJustUnknown) {
     auto detail = [](const std::string& text, const std::string& pointer) {
         ParseResult r = parseScene(text);
         EXPECT_EQ(r.status, 422);
@@ -155,17 +155,66 @@ TEST(SceneParserTest, FormatOneOneAndReservedNamesSayWhyNotJustUnknown) {
         ADD_FAILURE() << "no problem at " << pointer;
         return std::string();
     };
-    EXPECT_NE(detail(with(R"("views": [{"name": "a", "camera": {}}])"), "/views").find("format 1.1, which this build does not support yet"), std::string::npos);
-    EXPECT_NE(detail(with(R"("output": {"buffers": ["depth"]})"), "/output/buffers").find("format 1.1"), std::string::npos);
     EXPECT_NE(detail(with(R"("output": {"bit_depth": 16})"), "/output/bit_depth").find("reserved for a later version"), std::string::npos);
     EXPECT_NE(detail(with(R"("lights": [{"type": "ambient", "shadows": true}])"), "/lights/0/shadows").find("reserved"), std::string::npos);
     EXPECT_NE(detail(with(R"("materials": {"m": {"alpha_mode": "blend"}})"), "/materials/m/alpha_mode").find("reserved"), std::string::npos);
     EXPECT_NE(detail(R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", "instances": []}]})", "/objects/0/instances").find("reserved"),
               std::string::npos);
+    EXPECT_NE(detail(with(R"("output": {"buffers": ["uv"]})"), "/output/buffers/0").find("\"color\""), std::string::npos);
     // Elsewhere the same names are plain unknown keys, with the choices.
     EXPECT_NE(detail(with(R"("output": {"views": 1})"), "/output/views").find("expected one of"), std::string::npos);
     // $schema and extras are allowed at any level.
     EXPECT_TRUE(parse(with(R"("$schema": "x", "extras": {"any": [1]}, "output": {"extras": 5})")).ok());
+}
+
+TEST(SceneParserTest, ViewsAndBuffersOfFormatOneOne) {
+    ParseResult r = parse(R"({"version": 1.1, "meshes": {"ball": {"primitive": "sphere"}}, "objects": [{"mesh": "ball"}], "output": {"buffers": ["depth", "color", "object_id"]},
+        "views": [{"name": "front", "camera": {"eye": [0, 0, 4]}}, {"name": "top", "camera": {"type": "orthographic", "eye": [0, 5, 0], "up": [0, 0, -1], "height": 3}}]})");
+    ASSERT_TRUE(r.ok());
+    const Scene& s = *r.scene;
+    ASSERT_EQ(s.views.size(), 2u);
+    EXPECT_EQ(s.views[0].name, "front");
+    EXPECT_EQ(s.views[0].camera.eye, (Vec3{0, 0, 4}));
+    EXPECT_EQ(s.views[0].camera.fovY, 45);
+    EXPECT_EQ(s.views[1].camera.type, CameraType::Orthographic);
+    EXPECT_EQ(s.views[1].camera.height, 3);
+    EXPECT_EQ(s.output.buffers, (std::vector<Buffer>{Buffer::Depth, Buffer::Color, Buffer::ObjectId}));
+    EXPECT_TRUE(s.severalImages());
+    EXPECT_EQ(s.renderedViews().size(), 2u);
+
+    // No views: one view named "default" with the scene's camera, and one colour image.
+    const Scene plain = *parse(minimal).scene;
+    ASSERT_EQ(plain.renderedViews().size(), 1u);
+    EXPECT_EQ(plain.renderedViews()[0].name, "default");
+    EXPECT_FALSE(plain.severalImages());
+    // One named view with colour alone is still one image; one view with depth is two.
+    EXPECT_FALSE(parse(with(R"("views": [{"name": "a", "camera": {}}])")).scene->severalImages());
+    EXPECT_TRUE(parse(with(R"("output": {"buffers": ["depth"]})")).scene->severalImages());
+    EXPECT_FALSE(parse(with(R"("output": {"buffers": ["color"]})")).scene->severalImages());
+
+    // Every rule, at its pointer.
+    expectProblem(with(R"("views": [{"name": "a", "camera": {}}], "camera": {})"), 422, "/camera");
+    expectProblem(with(R"("views": [])"), 422, "/views");
+    expectProblem(with(R"("views": {})"), 422, "/views");
+    expectProblem(with(R"("views": [{"camera": {}}])"), 422, "/views/0");
+    expectProblem(with(R"("views": [{"name": "a"}])"), 422, "/views/0");
+    expectProblem(with(R"("views": [{"name": "a b", "camera": {}}])"), 422, "/views/0/name");
+    expectProblem(with(R"("views": [{"name": "a", "camera": {}}, {"name": "a", "camera": {}}])"), 422, "/views/1/name");
+    expectProblem(with(R"("views": [{"name": "a", "camera": {"eye": [0, 0, 0]}}])"), 422, "/views/0/camera/eye");
+    expectProblem(with(R"("views": [{"name": "a", "camera": {"fov_y": 180}}])"), 422, "/views/0/camera/fov_y");
+    expectProblem(with(R"("views": [{"name": "a", "camera": {"height": 2}}])"), 422, "/views/0/camera/height");
+    expectProblem(with(R"("views": [{"name": "a", "camera": {}, "fov": 1}])"), 422, "/views/0/fov");
+    std::string many = R"("views": [)";
+    for (int i = 0; i < 65; ++i) many += std::string(i ? "," : "") + R"({"name": "v)" + std::to_string(i) + R"(", "camera": {}})";
+    expectProblem(with(many + "]"), 422, "/views/64");
+    expectProblem(with(R"("output": {"buffers": []})"), 422, "/output/buffers");
+    expectProblem(with(R"("output": {"buffers": "depth"})"), 422, "/output/buffers");
+    expectProblem(with(R"("output": {"buffers": ["depth", "depth"]})"), 422, "/output/buffers/1");
+    expectProblem(with(R"("output": {"buffers": ["color", 3]})"), 422, "/output/buffers/1");
+    expectProblem(R"({"version": 1.2, "meshes": {}, "objects": []})", 422, "/version");
+    std::string crowd = R"({"version": 1, "output": {"buffers": ["object_id"]}, "meshes": {"b": {"primitive": "cube"}}, "objects": [)";
+    for (int i = 0; i < 65535; ++i) crowd += std::string(i ? "," : "") + R"({"mesh": "b"})";
+    expectProblem(crowd + "]}", 422, "/output/buffers");
 }
 
 TEST(SceneParserTest, WrongTypes) {
