@@ -49,6 +49,10 @@ JobResult runCompare(Renderer& renderer, std::string_view requestJson, const Job
     std::vector<uint8_t> mask;
     if (request.expectedScene) {
         Scene& scene = *request.expectedScene;
+        if (scene.severalImages())
+            return invalid({{scene.views.size() > 1 ? "/expected/views" : "/expected/output/buffers",
+                             "expected: a comparison scores one colour image, and this scene asks for several (views or output.buffers); "
+                             "give one view and buffers [\"color\"]"}});
         if (auto refused = admissionFailure(scene, limits, "/expected")) return *refused;
         std::vector<Problem> problems = importMeshFiles(scene);
         for (Problem& p : problems) p.pointer = "/expected" + p.pointer, p.detail = "expected: " + p.detail;

@@ -46,7 +46,10 @@ void ResponseCache::addBody(const std::string& body, const std::string& canonica
 
 void ResponseCache::insert(const std::string& body, CachedRender render, const std::string& etagHex) {
     if (byScene_.count(render.canonicalScene)) return addBody(body, render.canonicalScene); // the same scene spelled another way
-    size_t cost = render.png.size() + render.canonicalScene.size() + render.renderer.size() + etagHex.size() + body.size() + entryOverhead;
+    size_t images = 0;
+    for (const EncodedView& view : render.views)
+        for (const auto& [buffer, png] : view.pngs) images += png.size() + view.name.size() + 64;
+    size_t cost = render.png.size() + images + render.canonicalScene.size() + render.renderer.size() + etagHex.size() + body.size() + entryOverhead;
     if (cost > budget_) return;
     evictPast(budget_ - cost);
     lru_.push_front(Entry{std::make_shared<const CachedRender>(std::move(render)), etagHex, {body}, cost});

@@ -6,6 +6,8 @@
 // render). A budget in bytes, least recently used out first. The loop thread owns it.
 #pragma once
 
+#include "RenderJob.h"
+
 #include <cstddef>
 #include <cstdint>
 #include <list>
@@ -21,6 +23,7 @@ struct CachedRender {
     std::string png;
     int width = 0, height = 0;
     std::string renderer;
+    std::vector<EncodedView> views; // several images (format 1.1); png is then empty
 };
 
 class ResponseCache {

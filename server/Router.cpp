@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <charconv>
 #include <cctype>
 #include <cstdio>
 #include <random>
@@ -86,6 +87,7 @@ Response cachedAnswer(RenderRequest& render, const CachedRender& hit, Services& 
     render.cacheHit = true;
     JobOutcome outcome;
     outcome.result.png = hit.png;
+    outcome.result.views = hit.views;
     outcome.result.width = hit.width;
     outcome.result.height = hit.height;
     outcome.sceneHash = hashHex(hit.canonicalScene);
@@ -100,18 +102,30 @@ Response cachedAnswer(RenderRequest& render, const CachedRender& hit, Services& 
 Response cachedPng(const Request& request, const std::string& path, Services& services) {
     const std::string prefix = "/v1/renders/";
     std::string name = path.substr(prefix.size());
-    bool wellFormed = name.size() == 36 && name.compare(32, 4, ".png") == 0 &&
-                      std::all_of(name.begin(), name.begin() + 32, [](char c) { return std::isdigit(static_cast<unsigned char>(c)) || (c >= 'a' && c <= 'f'); });
+    auto hex = [](std::string_view s) {
+        return s.size() == 32 && std::all_of(s.begin(), s.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)) || (c >= 'a' && c <= 'f'); });
+    };
+    // <hex>.png, a single image; <hex>/<view>.<buffer>.png, one of several (format 1.1).
+    bool single = name.size() == 36 && name.compare(32, 4, ".png") == 0 && hex(std::string_view(name).substr(0, 32));
+    bool several = !single && name.size() > 37 && name[32] == '/' && hex(std::string_view(name).substr(0, 32)) && name.compare(name.size() - 4, 4, ".png") == 0;
+    bool wellFormed = single || several;
     auto hit = wellFormed && services.cache ? services.cache->findEtag(name.substr(0, 32)) : nullptr;
-    if (!hit)
+    const std::string* png = hit && single && hit->views.empty() ? &hit->png : nullptr;
+    std::string etag = "\"" + name.substr(0, 32) + "\"";
+    if (hit && several) {
+        std::string image = name.substr(33, name.size() - 33 - 4); // <view>.<buffer>
+        for (const EncodedView& view : hit->views)
+            for (const auto& [buffer, bytes] : view.pngs)
+                if (image == view.name + "." + bufferName(buffer)) png = &bytes, etag = "\"" + hashHex(name.substr(0, 32) + "\n" + image) + "\"";
+    }
+    if (!png)
         return problemResponse(404, "not-found", "No such render",
                                {{"", wellFormed ? "the render " + path + " is not cached here (evicted, or never rendered by this instance): POST its scene to /v1/render again"
-                                                : "a render's address is /v1/renders/<32 hex digits of its PNG ETag>.png"}});
-    std::string etag = "\"" + name.substr(0, 32) + "\"";
+                                                : "a render's address is /v1/renders/<32 hex digits of its PNG ETag>.png, or /v1/renders/<hex>/<view>.<buffer>.png for one of several images"}});
     auto none = request.find(http::field::if_none_match);
     Response res = none != request.end() && ifNoneMatchMatches(std::string_view(none->value().data(), none->value().size()), etag)
                        ? Response{http::status::not_modified, 11}
-                       : makeResponse(http::status::ok, "image/png", hit->png);
+                       : makeResponse(http::status::ok, "image/png", *png);
     res.set(http::field::etag, etag);
     res.set(http::field::cache_control, "public, max-age=31536000, immutable");
     return res;
@@ -311,6 +325,13 @@ std::optional<Representation> negotiate(std::string_view accept) {
     return js > png ? Representation::Json : Representation::Png;
 }
 
+std::optional<Representation> negotiateSeveral(std::string_view accept) {
+    if (trim(accept).empty()) return Representation::Json;
+    double js = qualityOf(accept, "application", "json"), multipart = qualityOf(accept, "multipart", "mixed");
+    if (js <= 0 && multipart <= 0) return std::nullopt;
+    return multipart > js ? Representation::Multipart : Representation::Json;
+}
+
 std::string requestIdFor(const Request& request) {
     auto it = request.find("X-Request-Id");
     if (it != request.end()) {
@@ -353,6 +374,71 @@ void addCorsHeaders(std::string_view origin, const ServerConfig& config, Respons
     }
 }
 
+namespace {
+
+Response notAcceptableFor(bool severalImages) {
+    return problemResponse(406, "not-acceptable", "No acceptable representation",
+                           {{"", severalImages ? "this scene gives several images (views or output.buffers), answered as application/json or multipart/mixed; "
+                                                 "image/png is offered only for a single colour image"
+                                               : "this scene gives one image, answered as image/png or application/json"}});
+}
+
+Response notAcceptable(const Scene& scene) {
+    return notAcceptableFor(scene.severalImages());
+}
+
+std::string formatDouble(double v) { // the shortest text that reads back as v
+    char text[32];
+    auto end = std::to_chars(text, text + sizeof text, v).ptr;
+    return std::string(text, end);
+}
+
+// An image of a several-image render: its address while the cache keeps the render.
+std::string imageAddress(const std::string& folderHex, const EncodedView& view, Buffer buffer) {
+    return "/v1/renders/" + folderHex + "/" + view.name + "." + bufferName(buffer) + ".png";
+}
+
+// Several images (format 1.1): JSON with data URIs, or multipart/mixed with one image/png part per
+// view and buffer, in view order and buffers in the order asked. Byte-identical for the same
+// scene and build: the boundary comes from the ETag.
+Response severalImagesResponse(const JobResult& job, Representation representation, const std::string& renderer, const std::string& etag,
+                               const std::string& folderHex) {
+    if (representation == Representation::Json) {
+        nlohmann::ordered_json views = nlohmann::ordered_json::array();
+        for (const EncodedView& view : job.views) {
+            nlohmann::ordered_json images = nlohmann::ordered_json::object();
+            for (const auto& [buffer, png] : view.pngs) images[bufferName(buffer)] = "data:image/png;base64," + base64Encode(png);
+            nlohmann::ordered_json stats = {{"width", job.width}, {"height", job.height}, {"renderer", renderer}};
+            stats["near"] = view.near ? nlohmann::ordered_json(*view.near) : nlohmann::ordered_json();
+            stats["far"] = view.far ? nlohmann::ordered_json(*view.far) : nlohmann::ordered_json();
+            views.push_back({{"name", view.name}, {"images", std::move(images)}, {"stats", std::move(stats)}});
+        }
+        return makeResponse(http::status::ok, "application/json", jsonText(nlohmann::ordered_json{{"views", std::move(views)}}, 2) + "\n");
+    }
+    std::string boundary = "trompe-" + etag.substr(1, 32);
+    auto contains = [&](const std::string& png) { return png.find(boundary) != std::string::npos; };
+    for (int salt = 0; std::any_of(job.views.begin(), job.views.end(), [&](const EncodedView& v) {
+             return std::any_of(v.pngs.begin(), v.pngs.end(), [&](const auto& p) { return contains(p.second); });
+         });
+         ++salt)
+        boundary = "trompe-" + etag.substr(1, 32) + "-" + std::to_string(salt);
+    std::string body;
+    for (const EncodedView& view : job.views)
+        for (const auto& [buffer, png] : view.pngs) {
+            std::string name = view.name + "." + bufferName(buffer);
+            body += "--" + boundary + "\r\nContent-Type: image/png\r\nContent-Disposition: inline; name=\"" + name + "\"; filename=\"" + name + ".png\"\r\n";
+            if (view.near) body += "X-Near: " + formatDouble(*view.near) + "\r\n";
+            if (view.far) body += "X-Far: " + formatDouble(*view.far) + "\r\n";
+            body += "Content-Location: " + imageAddress(folderHex, view, buffer) + "\r\n\r\n";
+            body += png;
+            body += "\r\n";
+        }
+    body += "--" + boundary + "--\r\n";
+    return makeResponse(http::status::ok, "multipart/mixed; boundary=\"" + boundary + "\"", std::move(body));
+}
+
+} // namespace
+
 std::variant<Response, RenderRequest> route(Request& request, Services& services) {
     std::string target(request.target());
     std::string path = target.substr(0, target.find('?'));
@@ -376,16 +462,21 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
         auto accept = request.find(http::field::accept);
         std::string acceptText = accept == request.end() ? "" : std::string(accept->value());
         // A comparison answers JSON only.
+        // A render's answer depends on the scene too (several images are never image/png), so
+        // only an Accept that allows none of the three is refused before the scene is read.
         std::optional<Representation> representation;
-        if (!compare)
+        if (!compare) {
             representation = negotiate(acceptText);
-        else if (trim(acceptText).empty() || qualityOf(acceptText, "application", "json") > 0)
+            if (!representation && negotiateSeveral(acceptText)) representation = Representation::Json; // decided once the scene is known
+        } else if (trim(acceptText).empty() || qualityOf(acceptText, "application", "json") > 0) {
             representation = Representation::Json;
+        }
         if (!representation)
             return problemResponse(406, "not-acceptable", "No acceptable representation",
                                    {{"", compare ? "Accept does not allow application/json, the only answer of /v1/compare"
-                                                 : "Accept allows neither image/png nor application/json"}});
+                                                 : "Accept allows none of image/png, application/json and multipart/mixed"}});
         RenderRequest render{std::move(request.body()), *representation, compare ? JobKind::Compare : JobKind::Render};
+        render.accept = acceptText;
         if (services.config.testHooks) {
             auto hook = request.find("X-Trompe-Test");
             if (hook != request.end() && hook->value() == "throw") throw std::runtime_error("X-Trompe-Test: throw");
@@ -409,6 +500,9 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
         if (render.kind == JobKind::Render && render.body.size() <= services.config.preParseBytes) {
             ParseResult parsed = parseScene(render.body);
             if (!parsed.ok()) return renderResponse(render, JobOutcome{failureOf(parsed), "", ""}, services);
+            auto chosen = parsed.scene->severalImages() ? negotiateSeveral(render.accept) : negotiate(render.accept);
+            if (!chosen) return notAcceptable(*parsed.scene);
+            render.representation = *chosen;
             // A small body can still ask for GiBs (16 checker textures of 4096²): refused here, at once.
             if (auto refused = admissionFailure(*parsed.scene, JobLimits{services.config.maxSceneMemory}))
                 return renderResponse(render, JobOutcome{*refused, "", ""}, services);
@@ -518,6 +612,28 @@ Response renderResponse(const RenderRequest& request, const JobOutcome& outcome,
     char timing[256];
     std::snprintf(timing, sizeof timing, "parse;dur=%.3f, upload;dur=%.3f, draw;dur=%.3f, readback;dur=%.3f, encode;dur=%.3f", job.parseMs, job.stages.uploadMs,
                   job.stages.drawMs, job.stages.readbackMs, job.encodeMs);
+    if (!job.views.empty()) {
+        auto representation = negotiateSeveral(request.accept);
+        if (!representation) return notAcceptableFor(true);
+        std::string etag = renderEtag(services.buildId, outcome.sceneHash, *representation);
+        if (!request.ifNoneMatch.empty() && ifNoneMatchMatches(request.ifNoneMatch, etag)) return preconditionFailed(etag);
+        // The images stay at /v1/renders/<hex>/<view>.<buffer>.png while the cache keeps them.
+        std::string folder = renderEtag(services.buildId, outcome.sceneHash, Representation::Png).substr(1, 32);
+        Response res = severalImagesResponse(job, *representation, outcome.renderer, etag, folder);
+        res.set(http::field::etag, etag);
+        res.set(http::field::vary, "Accept");
+        res.set("Server-Timing", timing);
+        if (representation == Representation::Json) {
+            std::string links;
+            for (const EncodedView& view : job.views)
+                for (const auto& [buffer, png] : view.pngs)
+                    links += (links.empty() ? "<" : ", <") + imageAddress(folder, view, buffer) + ">; rel=\"item\"; type=\"image/png\"";
+            res.set(http::field::link, links);
+        }
+        res.set("X-Cache", request.cacheHit ? "hit" : "miss");
+        return res;
+    }
+    if (!negotiate(request.accept)) return notAcceptableFor(false);
     Response res;
     if (request.representation == Representation::Png) {
         res = makeResponse(http::status::ok, "image/png", job.png);
@@ -545,11 +661,12 @@ void cacheRender(const RenderRequest& request, const std::string& body, const Jo
     if (!services.cache || request.canonicalScene.empty() || outcome.result.status != 200) return;
     const JobResult& job = outcome.result;
     std::string etag = renderEtag(services.buildId, outcome.sceneHash, Representation::Png);
-    services.cache->insert(body, CachedRender{request.canonicalScene, job.png, job.width, job.height, outcome.renderer}, etag.substr(1, 32));
+    services.cache->insert(body, CachedRender{request.canonicalScene, job.png, job.width, job.height, outcome.renderer, job.views}, etag.substr(1, 32));
 }
 
 std::string renderEtag(const std::string& buildId, const std::string& sceneHash, Representation representation) {
-    return "\"" + hashHex(buildId + "\n" + sceneHash + "\n" + (representation == Representation::Png ? "png" : "json")) + "\"";
+    const char* name = representation == Representation::Png ? "png" : representation == Representation::Json ? "json" : "multipart";
+    return "\"" + hashHex(buildId + "\n" + sceneHash + "\n" + name) + "\"";
 }
 
 bool ifNoneMatchMatches(std::string_view field, std::string_view etag) {

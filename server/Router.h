@@ -96,17 +96,21 @@ struct Services {
 Response problemResponse(int status, const std::string& slug, const std::string& title, const std::vector<Problem>& problems,
                          std::optional<size_t> byteOffset = std::nullopt);
 
-enum class Representation { Png, Json };
+enum class Representation { Png, Json, Multipart };
 
 // Content negotiation by q-values between image/png and application/json; ties go to PNG;
 // nullopt when neither is acceptable (406).
 std::optional<Representation> negotiate(std::string_view accept);
+// For a scene with several images (format 1.1): application/json or multipart/mixed, ties to JSON;
+// nullopt when neither is acceptable (image/png is not offered).
+std::optional<Representation> negotiateSeveral(std::string_view accept);
 
 // A render the session must hand to the pool.
 struct RenderRequest {
     std::string body;
-    Representation representation;
+    Representation representation; // one image's; several images negotiate again from `accept` (renderResponse)
     JobKind kind = JobKind::Render;
+    std::string accept;            // the request's Accept
     std::string canonicalScene; // when the server parsed it and the cache may keep the answer
     std::string ifNoneMatch;    // the request's If-None-Match, evaluated on the answer (412)
     bool cacheHit = false;      // answered from the response cache (X-Cache)

@@ -4,6 +4,7 @@
 
     trompe = Client("http://127.0.0.1:8080")
     png = trompe.render(scene)                      # a dict, or the scene's JSON text
+    views = trompe.render_views(turntable)          # {"front": {"images": {"color": b"...", "depth": b"..."}, ...}}
     score = trompe.compare(scene, student_png, mask=True, metrics=["psnr", "ssim"])
     try:
         trompe.render({"version": 1, "meshes": {}, "objects": [{"mesh": "x"}]})
@@ -18,6 +19,8 @@ Retry-After, `retries` times. Nothing here is specific to one version of Python 
 from __future__ import annotations
 
 import base64
+import email
+import email.policy
 import json
 import time
 import urllib.error
@@ -93,6 +96,37 @@ class Client:
     def render_json(self, scene: Scene, request_id: Optional[str] = None) -> dict:
         """{"png": "data:image/png;base64,...", "stats": {...}}"""
         return json.loads(self._call("POST", "/v1/render", _scene_body(scene), accept="application/json", request_id=request_id))
+
+    def render_views(self, scene: Scene, via: str = "multipart", request_id: Optional[str] = None) -> dict:
+        """A scene's images (format 1.1: several views, extra buffers), in view order:
+        {view name: {"images": {buffer: PNG bytes, in the order asked}, "near": float|None, "far": float|None}}.
+        `via` picks the answer: "multipart" (multipart/mixed, raw PNG parts) or "json" (data URIs).
+        A scene with a single colour image gives {"default" or its view's name: ...} too."""
+        if via not in ("multipart", "json"):
+            raise ValueError('via is "multipart" or "json"')
+        body = _scene_body(scene)
+        accept = "multipart/mixed, application/json;q=0.9, image/png;q=0.8" if via == "multipart" else "application/json"
+        answer = self._call("POST", "/v1/render", body, accept=accept, request_id=request_id)
+        kind = self.last_headers.get("Content-Type", "")
+        views: dict[str, dict] = {}
+        if kind.startswith("multipart/"):
+            # The standard library's MIME parser reads the parts: name="<view>.<buffer>", X-Near, X-Far.
+            head = f"Content-Type: {kind}\r\n\r\n".encode("ascii")
+            message = email.message_from_bytes(head + answer, policy=email.policy.HTTP)
+            for part in message.iter_parts():
+                name = part.get_param("name", header="content-disposition")
+                view, _, buffer = str(name).rpartition(".")
+                entry = views.setdefault(view, {"images": {}, "near": _number(part["X-Near"]), "far": _number(part["X-Far"])})
+                entry["images"][buffer] = part.get_payload(decode=True)
+            return views
+        parsed = json.loads(answer)
+        if "views" not in parsed:  # one colour image: the version 1 answer
+            name = (json.loads(body).get("views") or [{"name": "default"}])[0]["name"]
+            return {name: {"images": {"color": _png_of(parsed["png"])}, "near": None, "far": None}}
+        for view in parsed["views"]:
+            views[view["name"]] = {"images": {b: _png_of(uri) for b, uri in view["images"].items()},
+                                   "near": view["stats"].get("near"), "far": view["stats"].get("far")}
+        return views
 
     def compare(
         self,
@@ -177,6 +211,17 @@ class Client:
                     continue
                 raise error from None
         raise AssertionError("unreachable")
+
+
+def _number(text: Optional[str]) -> Optional[float]:
+    return None if text is None else float(text)
+
+
+def _png_of(data_uri: str) -> bytes:
+    prefix = "data:image/png;base64,"
+    if not data_uri.startswith(prefix):
+        raise ValueError("not a PNG data URI")
+    return base64.b64decode(data_uri[len(prefix):])
 
 
 def _error_of(answer: urllib.error.HTTPError) -> TrompeError:

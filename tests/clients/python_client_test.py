@@ -4,6 +4,8 @@ usage: python_client_test.py TROMPE_BINARY SOURCE_DIR
 """
 
 import base64
+import email
+import email.policy
 import json
 import signal
 import os
@@ -17,6 +19,7 @@ import time
 import unittest
 import urllib.error
 import urllib.request
+import zlib
 
 TROMPE = sys.argv[1]
 SOURCE = sys.argv[2]
@@ -169,6 +172,181 @@ class ClientTest(unittest.TestCase):
         self.assertEqual(png_data_uri("data:image/png;base64,AAAA"), "data:image/png;base64,AAAA")
         with self.assertRaises(ValueError):
             png_data_uri("/etc/passwd")
+
+
+def decode_png(png):
+    """(width, height, channels, bit depth, samples row-major) of a non-interlaced PNG, by hand."""
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    at, idat, chunks = 8, b"", []
+    while at < len(png):
+        length, kind = struct.unpack(">I4s", png[at:at + 8])
+        data = png[at + 8:at + 8 + length]
+        chunks.append(kind)
+        if kind == b"IHDR":
+            width, height, depth, colour = struct.unpack(">IIBB", data[:10])
+        elif kind == b"IDAT":
+            idat += data
+        at += 12 + length
+    channels = {0: 1, 2: 3, 6: 4}[colour]
+    bpp = channels * depth // 8
+    stride = width * bpp
+    raw, rows, above = zlib.decompress(idat), [], bytearray(stride)
+    for y in range(height):
+        kind, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
+        for i in range(stride):
+            a = line[i - bpp] if i >= bpp else 0
+            b, c = above[i], above[i - bpp] if i >= bpp else 0
+            p = a + b - c
+            predictor = [0, a, b, (a + b) // 2, a if abs(p - a) <= abs(p - b) and abs(p - a) <= abs(p - c) else b if abs(p - b) <= abs(p - c) else c][kind]
+            line[i] = (line[i] + predictor) & 255
+        rows.append(bytes(line))
+        above = line
+    data = b"".join(rows)
+    samples = struct.unpack(f">{len(data) // 2}H", data) if depth == 16 else tuple(data)
+    return width, height, channels, depth, samples, chunks
+
+
+def views_scene():
+    """Two views (a perspective front, an orthographic side) and every buffer, colour second."""
+    return {
+        "version": 1.1,
+        "output": {"width": 40, "height": 30, "buffers": ["depth", "color", "normal", "object_id"]},
+        "views": [{"name": "front", "camera": {"eye": [0, 0, 5]}},
+                  {"name": "side", "camera": {"type": "orthographic", "eye": [5, 0, 0], "height": 3}}],
+        "materials": {"r": {"diffuse": [0.8, 0.2, 0.2], "specular": [1, 1, 1]}},
+        "meshes": {"b": {"primitive": "sphere", "slices": 24, "stacks": 12}, "c": {"primitive": "cube", "size": 0.6}},
+        "objects": [{"mesh": "c", "visible": False}, {"mesh": "b", "material": "r"},
+                    {"mesh": "c", "shading": "flat", "transform": {"translate": [0, 0, 1.2]}}],
+    }
+
+
+def post(url, body, accept):
+    request = urllib.request.Request(url + "/v1/render", data=json.dumps(body).encode(), method="POST",
+                                     headers={"Content-Type": "application/json", "Accept": accept})
+    with urllib.request.urlopen(request) as answer:
+        return dict(answer.headers.items()), answer.read()
+
+
+def parse_multipart(headers, body):
+    """The parts of a multipart/mixed answer, read by Python's email package: [(name, headers, bytes)]."""
+    message = email.message_from_bytes(f"Content-Type: {headers['Content-Type']}\r\n\r\n".encode() + body, policy=email.policy.HTTP)
+    assert message.is_multipart()
+    return [(part.get_param("name", header="content-disposition"), part, part.get_payload(decode=True)) for part in message.iter_parts()]
+
+
+class ViewsTest(unittest.TestCase):
+    """Format 1.1: several views and extra buffers, as JSON and as multipart/mixed."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.server = Server("--workers", "1")
+        cls.trompe = Client(cls.server.url)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.server.stop()
+
+    def test_multipart_and_json_carry_the_same_images_in_view_then_buffer_order(self):
+        scene = views_scene()
+        head, body = post(self.server.url, scene, "multipart/mixed")
+        self.assertTrue(head["Content-Type"].startswith("multipart/mixed; boundary="))
+        parts = parse_multipart(head, body)
+        names = [n for n, _, _ in parts]
+        self.assertEqual(names, [f"{v}.{b}" for v in ("front", "side") for b in ("depth", "color", "normal", "object_id")])
+        for name, part, png in parts:
+            self.assertEqual(part.get_content_type(), "image/png")
+            self.assertEqual(part.get_filename(), name + ".png")
+            self.assertEqual(png_size(png), (40, 30))
+        jhead, jbody = post(self.server.url, scene, "application/json")
+        answer = json.loads(jbody)
+        self.assertEqual([v["name"] for v in answer["views"]], ["front", "side"])
+        for view in answer["views"]:
+            self.assertEqual(list(view["images"]), ["depth", "color", "normal", "object_id"], "buffers in the order asked")
+            for buffer, uri in view["images"].items():
+                png = dict((n, p) for n, _, p in parts)[view["name"] + "." + buffer]
+                self.assertEqual(base64.b64decode(uri.split(",", 1)[1]), png)
+            near = [p["X-Near"] for n, p, _ in parts if n.startswith(view["name"] + ".")]
+            self.assertEqual({float(x) for x in near}, {view["stats"]["near"]})
+        # The sphere (radius 1) and the cube in front of it, from z = 5: near by the format's auto rule.
+        front = answer["views"][0]["stats"]
+        self.assertAlmostEqual(front["near"], (5 - 1.5) * 0.99, places=6)  # bounds of float vertices
+        self.assertAlmostEqual(front["far"], 6 * 1.01, places=6)
+        self.assertNotEqual(head["ETag"], jhead["ETag"], "each representation has its ETag")
+        # Ties and no Accept go to JSON; image/png alone is refused, naming the two types.
+        self.assertTrue(post(self.server.url, scene, "*/*")[0]["Content-Type"].startswith("application/json"))
+        with self.assertRaises(urllib.error.HTTPError) as refused:
+            post(self.server.url, scene, "image/png")
+        self.assertEqual(refused.exception.code, 406)
+        detail = json.loads(refused.exception.read())["detail"]
+        self.assertIn("application/json", detail)
+        self.assertIn("multipart/mixed", detail)
+
+    def test_each_view_is_the_scene_rendered_with_that_camera_alone(self):
+        scene = views_scene()
+        rendered = self.trompe.render_views(scene)
+        self.assertEqual(rendered, self.trompe.render_views(scene, via="json"), "the client reads both answers alike")
+        for view in scene["views"]:
+            alone = dict(scene, camera=view["camera"])
+            del alone["views"]
+            alone["output"] = dict(scene["output"])
+            for buffer in scene["output"]["buffers"]:
+                alone["output"]["buffers"] = [buffer]
+                single = self.trompe.render_views(alone)["default"]
+                self.assertEqual(single["images"][buffer], rendered[view["name"]]["images"][buffer], f"{view['name']}.{buffer}")
+        # A single colour image keeps the version 1 answers.
+        plain = dict(scene, camera=scene["views"][0]["camera"], output={"width": 40, "height": 30})
+        del plain["views"]
+        self.assertEqual(self.trompe.render(plain), rendered["front"]["images"]["color"])
+
+    def test_the_buffers_hold_what_the_format_says(self):
+        images = self.trompe.render_views(views_scene())["front"]["images"]
+        w, h, c, depth, ids, chunks = decode_png(images["object_id"])
+        self.assertEqual((w, h, c, depth), (40, 30, 1, 16))
+        self.assertNotIn(b"gAMA", chunks)
+        self.assertNotIn(b"sRGB", chunks)
+        self.assertEqual(ids[0], 0, "the background is 0")
+        self.assertEqual(ids[15 * 40 + 20], 3, "objects[2], the cube in front, is 3")
+        self.assertEqual(ids[15 * 40 + 25], 2, "the sphere beside it is 2")
+        self.assertNotIn(1, ids, "the invisible objects[0] is nowhere")
+        _, _, _, _, z, _ = decode_png(images["depth"])
+        self.assertEqual(z[0], 65535, "the background is 65535")
+        near, far = (5 - 1.5) * 0.99, 6 * 1.01
+        # The cube's front face, at view depth 5 − 1.5 = 3.5.
+        self.assertLessEqual(abs(z[15 * 40 + 20] - (65535 * (3.5 - near) / (far - near) + 0.5) // 1), 1)
+        _, _, c, _, n, _ = decode_png(images["normal"])
+        self.assertEqual(c, 3)
+        self.assertEqual(n[0:3], (0, 0, 0), "the background is 0")
+        centre = n[3 * (15 * 40 + 20):3 * (15 * 40 + 20) + 3]
+        self.assertEqual(centre, (32768, 32768, 65535), "the cube's face looks at the camera: N = (0, 0, 1)")
+
+    def test_repeats_come_from_the_cache_and_each_part_from_its_address(self):
+        scene = views_scene()
+        scene["output"]["width"] = 24
+        first_head, first = post(self.server.url, scene, "multipart/mixed")
+        again_head, again = post(self.server.url, scene, "multipart/mixed")
+        self.assertEqual((first_head["X-Cache"], again_head["X-Cache"]), ("miss", "hit"))
+        self.assertEqual(first, again, "the same scene gives the same bytes")
+        for name, part, png in parse_multipart(again_head, again):
+            with urllib.request.urlopen(self.server.url + part["Content-Location"]) as answer:
+                self.assertEqual(answer.read(), png, name)
+        json_head, _ = post(self.server.url, scene, "application/json")
+        self.assertIn('rel="item"', json_head["Link"])
+
+    def test_the_cli_writes_one_file_per_view_and_buffer(self):
+        scene = views_scene()
+        parts = dict((n, p) for n, _, p in parse_multipart(*post(self.server.url, scene, "multipart/mixed")))
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "turn.json")
+            with open(path, "w") as f:
+                json.dump(scene, f)
+            subprocess.run([TROMPE, "render", path, "-o", os.path.join(d, "out.png")], check=True, stderr=subprocess.DEVNULL)
+            subprocess.run([TROMPE, "render", path, "-o", os.path.join(d, "dir") + "/"], check=True, stderr=subprocess.DEVNULL)
+            for name, png in parts.items():
+                with open(os.path.join(d, f"out.{name}.png"), "rb") as f:
+                    self.assertEqual(f.read(), png, name)
+                with open(os.path.join(d, "dir", f"turn.{name}.png"), "rb") as f:
+                    self.assertEqual(f.read(), png, name)
+            self.assertNotEqual(subprocess.run([TROMPE, "render", path, "-o", "-"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode, 0)
 
 
 class RetryTest(unittest.TestCase):
