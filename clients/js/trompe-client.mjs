@@ -76,6 +76,30 @@ export class Client {
     return (await this.#call("POST", "/v1/render", sceneBody(scene), "application/json", requestId)).json();
   }
 
+  // A scene's images (format 1.1: several views, extra buffers), in view order, from the JSON
+  // answer: {viewName: {images: {buffer: Uint8Array, in the order asked}, near, far}}. A scene
+  // with a single colour image gives {"default" (or its one view's name): {images: {color}}} too.
+  async renderViews(scene, { requestId } = {}) {
+    const body = sceneBody(scene);
+    const answer = await (await this.#call("POST", "/v1/render", body, "application/json", requestId)).json();
+    const bytesOf = (uri) => {
+      if (!uri.startsWith("data:image/png;base64,")) throw new Error("not a PNG data URI");
+      return new Uint8Array(Buffer.from(uri.slice("data:image/png;base64,".length), "base64"));
+    };
+    const views = {};
+    if (!answer.views) {
+      const name = JSON.parse(body).views?.[0]?.name ?? "default";
+      views[name] = { images: { color: bytesOf(answer.png) }, near: null, far: null };
+      return views;
+    }
+    for (const view of answer.views) {
+      const images = {};
+      for (const [buffer, uri] of Object.entries(view.images)) images[buffer] = bytesOf(uri);
+      views[view.name] = { images, near: view.stats.near ?? null, far: view.stats.far ?? null };
+    }
+    return views;
+  }
+
   // Scores `actual` (a PNG) against `expected`: a scene object (rendered by the service) or a PNG.
   async compare(expected, actual, { metrics, mask = false, threshold, heatmap = false } = {}) {
     const isPng = typeof expected === "string" || expected instanceof Uint8Array || expected instanceof ArrayBuffer;

@@ -65,6 +65,27 @@ test("render gives a PNG, and renderJson the same one", async () => {
   assert.deepEqual(new Uint8Array(Buffer.from(answer.png.split(",")[1], "base64")), png, "the same scene gives the same bytes");
 });
 
+test("renderViews gives every view's images by name, each as the view rendered alone", async () => {
+  const scene = {
+    version: 1.1,
+    output: { width: 20, height: 16, buffers: ["color", "object_id"] },
+    views: [{ name: "front", camera: { eye: [0, 0, 4] } }, { name: "top", camera: { eye: [0, 4, 0], up: [0, 0, -1] } }],
+    meshes: { b: { primitive: "torus" } },
+    objects: [{ mesh: "b" }],
+  };
+  const views = await trompe.renderViews(scene);
+  assert.deepEqual(Object.keys(views), ["front", "top"]);
+  assert.deepEqual(Object.keys(views.front.images), ["color", "object_id"]);
+  assert.ok(views.top.near > 0 && views.top.far > views.top.near);
+  for (const view of scene.views) {
+    const alone = { ...scene, camera: view.camera, output: { width: 20, height: 16 } };
+    delete alone.views;
+    assert.deepEqual(views[view.name].images.color, await trompe.render(alone), view.name);
+  }
+  assert.deepEqual(Object.keys(await trompe.renderViews({ ...scene, views: undefined, output: { width: 8, height: 8 } })), ["default"]);
+  await assert.rejects(trompe.render(scene), (e) => e instanceof TrompeError && e.status === 406);
+});
+
 test("compare against a scene and against a PNG", async () => {
   const scene = smallScene(48);
   const png = await trompe.render(scene);
