@@ -20,7 +20,7 @@ trompe_test(renderer_gl_tests renderer/RendererGLTest.cpp renderer/AutoCullGLTes
 trompe_test(stress_gl_tests renderer/StressGLTest.cpp)
 trompe_test(texture_gl_tests renderer/TextureGLTest.cpp)
 target_link_libraries(texture_gl_tests PRIVATE PkgConfig::OIIO) # writes test images with it
-trompe_test(conformance_gl_tests renderer/ConformanceGLTest.cpp renderer/DifferentialGLTest.cpp)
+trompe_test(conformance_gl_tests renderer/ConformanceGLTest.cpp renderer/DifferentialGLTest.cpp renderer/BuffersGLTest.cpp)
 trompe_test(server_tests server/RouterTest.cpp server/WorkerProtocolTest.cpp server/AdmissionTest.cpp server/ContainerLimitsTest.cpp server/LogTest.cpp server/ResponseCacheTest.cpp)
 trompe_test(integration_tests integration/ServerIntegrationTest.cpp)
 add_dependencies(integration_tests trompe)

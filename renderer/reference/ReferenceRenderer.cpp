@@ -29,17 +29,21 @@ struct Camera {
     double halfHeight, halfWidth; // tan(fov/2)-scaled (perspective) or world units (orthographic)
 };
 
-Camera cameraOf(const Scene& scene) {
+Camera cameraOf(const Scene& scene, const trompe::Camera& camera) {
     Camera c;
-    c.eye = vec(scene.camera.eye);
-    c.forward = glm::normalize(vec(scene.camera.target) - c.eye);
-    c.right = glm::normalize(glm::cross(c.forward, vec(scene.camera.up)));
+    c.eye = vec(camera.eye);
+    c.forward = glm::normalize(vec(camera.target) - c.eye);
+    c.right = glm::normalize(glm::cross(c.forward, vec(camera.up)));
     c.up = glm::cross(c.right, c.forward);
-    c.orthographic = scene.camera.type == CameraType::Orthographic;
+    c.orthographic = camera.type == CameraType::Orthographic;
     double aspect = double(scene.output.width) / scene.output.height;
-    c.halfHeight = c.orthographic ? scene.camera.height / 2 : std::tan(scene.camera.fovY * M_PI / 360.0);
+    c.halfHeight = c.orthographic ? camera.height / 2 : std::tan(camera.fovY * M_PI / 360.0);
     c.halfWidth = c.halfHeight * aspect;
     return c;
+}
+
+Camera cameraOf(const Scene& scene) {
+    return cameraOf(scene, scene.camera);
 }
 
 struct Ray {
@@ -409,7 +413,17 @@ void paintOutlines(const Scene& scene, Result& r, const std::vector<bool>& uncer
 
 } // namespace
 
-Result render(const Scene& scene, const Options& options) {
+Result render(const Scene& given, const Options& options) {
+    // A view renders the scene as if its camera were the scene's (view-space lights included).
+    if (options.camera || !given.views.empty()) {
+        Scene scene = given;
+        scene.camera = options.camera ? *options.camera : given.views.front().camera;
+        scene.views.clear();
+        Options rest = options;
+        rest.camera = nullptr;
+        return render(scene, rest);
+    }
+    const Scene& scene = given;
     const int W = scene.output.width, H = scene.output.height;
     Camera cam = cameraOf(scene);
     MeshCache meshes = buildMeshes(scene);
@@ -500,6 +514,8 @@ Result render(const Scene& scene, const Options& options) {
     result.triangle.assign(size_t(W) * H, -1);
     result.viewDepth.assign(size_t(W) * H, 0.0);
     result.object.assign(size_t(W) * H, -1);
+    result.normal.assign(size_t(W) * H * 3, 0.0);
+    result.near = plan.near, result.far = plan.far;
     result.outline.assign(size_t(W) * H, false);
     const Vec4& bg = scene.output.background;
 
@@ -547,10 +563,17 @@ Result render(const Scene& scene, const Options& options) {
                     dvec3 v = cam.orthographic ? -cam.forward : glm::normalize(cam.eye - point);
                     return lightAt(scene, material.shininess, &point[0], &normal[0], &v[0]);
                 };
+                // The normal buffer's value: the shading normal in view space after the flip.
+                auto noteNormal = [&](const dvec3& N) {
+                    if (!centre) return;
+                    dvec3 view(glm::dot(N, cam.right), glm::dot(N, cam.up), -glm::dot(N, cam.forward));
+                    std::copy_n(&glm::normalize(view)[0], 3, result.normal.data() + 3 * pixel);
+                };
                 if (m.analyticSphere) {
                     dvec3 N = hit.sphereNormal;
                     bool front = glm::dot(N, toEye) > 0;
                     if (!front) N = -N;
+                    noteNormal(N);
                     if (centre) result.triangle[pixel] = int64_t(m.object) << 32;
                     if (mode == ShadingMode::Toon)
                         c = toon(P, N, dvec3(1.0));
@@ -570,6 +593,7 @@ Result render(const Scene& scene, const Options& options) {
                     if (centre) result.triangle[pixel] = (int64_t(m.object) << 32) | int64_t(hit.triangle);
                     dvec3 vc = hit.b[0] * m.colors[idx[0]] + hit.b[1] * m.colors[idx[1]] + hit.b[2] * m.colors[idx[2]];
                     dvec3 N = glm::normalize(hit.b[0] * m.normals[idx[0]] + hit.b[1] * m.normals[idx[1]] + hit.b[2] * m.normals[idx[2]]) * sign;
+                    noteNormal(mode == ShadingMode::Flat ? glm::normalize(geometric) * sign : N);
                     // base and specular apart, so that a texture can combine with base alone.
                     dvec3 base(0.0), spec(0.0);
                     auto split = [&](const LightSums& s, const dvec3& vcolor, dvec3& b, dvec3& sp) {
@@ -685,6 +709,24 @@ Result render(const Scene& scene, const Options& options) {
         }
     paintOutlines(scene, result, uncertainCover);
     return result;
+}
+
+Image bufferImage(const Result& result, Buffer buffer, int width, int height) {
+    Image image;
+    image.width = width, image.height = height, image.bitDepth = 16;
+    image.channels = buffer == Buffer::Normal ? 3 : 1;
+    image.pixels.resize(size_t(width) * height * image.pixelBytes());
+    auto level = [](double x) { return uint16_t(std::clamp(std::floor(65535 * x + 0.5), 0.0, 65535.0)); };
+    uint8_t* out = image.pixels.data();
+    auto put = [&out](uint16_t v) { *out++ = uint8_t(v >> 8), *out++ = uint8_t(v); };
+    for (size_t p = 0; p < size_t(width) * height; ++p) {
+        bool covered = result.object[p] >= 0;
+        if (buffer == Buffer::Depth) put(covered ? level((result.viewDepth[p] - result.near) / (result.far - result.near)) : 65535);
+        if (buffer == Buffer::ObjectId) put(covered ? uint16_t(result.object[p] + 1) : 0);
+        if (buffer == Buffer::Normal)
+            for (int c = 0; c < 3; ++c) put(covered ? level(0.5 + 0.5 * result.normal[3 * p + size_t(c)]) : 0);
+    }
+    return image;
 }
 
 } // namespace trompe::reference

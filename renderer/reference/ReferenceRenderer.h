@@ -17,6 +17,8 @@ struct Options {
     // Result::low/high also span the exact values at four points this far from each pixel centre
     // (in pixels; the Conformance rule allows 0.02); 0 evaluates the centre only (5× faster).
     double jitter = 0.02;
+    // The camera to render (format 1.1 views); null: the scene's, or its first view's.
+    const Camera* camera = nullptr;
 };
 
 struct Result {
@@ -25,6 +27,10 @@ struct Result {
     std::vector<int64_t> triangle; // per pixel: object·2³² + triangle index (analytic: object·2³²), −1 = background
     std::vector<double> viewDepth; // per pixel: (P − eye)·forward of the visible surface
     std::vector<int> object;       // per pixel: the visible object's index, −1 = background
+    // per pixel: the shading normal in view space after the two-sided flip (flat objects: the face
+    // normal), unit, xyz; 0 on the background (format 1.1's normal buffer before quantisation)
+    std::vector<double> normal;
+    double near = 0, far = 0;      // the near and far used (auto or given)
     std::vector<bool> outline;     // per pixel: painted by a toon outline
     // What the Conformance rule accepts, per pixel and channel (as `image`): the range of the
     // quantised exact values over the centre and the points `jitter` from it (outlines: the
@@ -37,6 +43,10 @@ struct Result {
 
 // Precondition: the scene passed parseScene; samples are ignored (one ray per pixel centre).
 Result render(const Scene& scene, const Options& options = {});
+
+// Format 1.1's extra buffers from a reference render, exactly as SCENE-FORMAT.md (output.buffers)
+// quantises them: 16-bit grey (depth, object id) or RGB (normal).
+Image bufferImage(const Result& result, Buffer buffer, int width, int height);
 
 // The normative lighting at one point, in world space; exposed for the reference's own tests.
 struct LightSums {
