@@ -36,8 +36,17 @@ SceneCost estimateCost(const Scene& scene) {
     double frame = pixels * (CostModel::perPixelBase + out.samples * (eightBit ? CostModel::perSample8Bit : CostModel::perSampleHalfFloat));
     bool toon = false;
     for (const Object& o : scene.objects) toon = toon || (o.visible && scene.shadingOf(o) == ShadingMode::Toon);
-    if (toon) frame += pixels * CostModel::perPixelOutline;
+    const bool extra = out.wants(Buffer::Depth) || out.wants(Buffer::Normal) || out.wants(Buffer::ObjectId);
+    if (toon || extra) frame += pixels * CostModel::perPixelOutline;
+    if (out.wants(Buffer::Normal)) frame += pixels * CostModel::perPixelNormalPass;
     cost.items.push_back({"/output", frame});
+    if (scene.severalImages()) {
+        // Each view's images stay until the answer goes: samples per pixel over the buffers asked.
+        double samples = 0;
+        for (Buffer b : out.buffers) samples += b == Buffer::Color ? out.channels : b == Buffer::Normal ? 6 : 2;
+        double views = double(std::max<size_t>(1, scene.views.size()));
+        cost.items.push_back({scene.views.size() > 1 ? "/views" : "/output/buffers", views * pixels * samples * CostModel::perImageSampleByte});
+    }
 
     std::set<std::string> meshes, textures;
     for (const Object& o : scene.objects) {
@@ -99,7 +108,10 @@ std::optional<Problem> admit(const Scene& scene, size_t budgetBytes) {
     SceneCost cost = estimateCost(scene);
     if (cost.total <= double(budgetBytes)) return std::nullopt;
     const CostItem& biggest = cost.items.front();
-    std::string what = biggest.pointer == "/output" ? "the framebuffers (width × height × samples)" : biggest.pointer.substr(1);
+    std::string what = biggest.pointer == "/output"           ? "the framebuffers (width × height × samples)"
+                       : biggest.pointer == "/views"          ? "the images of every view (views × buffers × width × height)"
+                       : biggest.pointer == "/output/buffers" ? "the images asked for (buffers × width × height)"
+                                                              : biggest.pointer.substr(1);
     return Problem{biggest.pointer, "the scene needs about " + formatBytes(cost.total) + " of memory to render, more than this service's budget of " +
                                         formatBytes(double(budgetBytes)) + " per render (--max-scene-memory); the biggest part is " + what + " at about " +
                                         formatBytes(biggest.bytes)};

@@ -25,6 +25,10 @@ struct CostModel {
     static constexpr double perSampleHalfFloat = 13; // RGBA16F colour (sRGB or transparent output)
     static constexpr double perPixelOutline = 24;    // toon's id pass: 4096² ×4 toon 63 B against 40 B
     static constexpr double perInlineVertexByte = 2; // the Scene's arrays and the GPU copy
+    // Format 1.1: the normal buffer's pass (RGBA32F on the GPU, read back and flipped), and every
+    // image of every view held until the answer is sent (the raw samples, their PNG, its base64).
+    static constexpr double perPixelNormalPass = 48;
+    static constexpr double perImageSampleByte = 3;
 };
 
 struct CostItem {

@@ -44,8 +44,13 @@ def obj(**o):
     return {"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [dict(mesh="b", **o)]}
 
 
+VIEWS = [{"name": "front", "camera": {"eye": [0, 0, 5]}}, {"name": "top.1", "camera": {"type": "orthographic", "eye": [0, 5, 0], "up": [0, 0, -1]}}]
+
 VALID = [
     BASE,
+    scene(version=1.1),
+    scene(views=VIEWS, output={"buffers": ["object_id", "color", "depth", "normal"]}),
+    scene(output={"buffers": ["depth"]}),
     scene(output={"width": 64, "height": 32, "samples": 4, "background": [0, 0, 0, 0], "channels": 3, "color_space": "srgb", "png_compression": "small"}),
     scene(camera={"type": "orthographic", "eye": [0, 0, 3], "height": 4, "near": -1, "far": "auto"}),
     scene(camera={"type": "perspective", "fov_y": 30, "near": 0.5, "far": 20}),
@@ -80,6 +85,19 @@ VALID = [
 ]
 
 INVALID = [
+    scene(version=1.2),
+    scene(views=[]),
+    scene(views=VIEWS, camera={"eye": [0, 0, 3]}),
+    scene(views=[{"name": "a"}]),
+    scene(views=[{"camera": {}}]),
+    scene(views=[{"name": "a b", "camera": {}}]),
+    scene(views=[{"name": "a", "camera": {"fov_y": 0}}]),
+    scene(views=[{"name": "a", "camera": {}, "extra": 1}]),
+    scene(views=[{"name": f"v{i}", "camera": {}} for i in range(65)]),
+    scene(output={"buffers": []}),
+    scene(output={"buffers": ["uv"]}),
+    scene(output={"buffers": ["depth", "depth"]}),
+    scene(output={"buffers": "color"}),
     obj(name=""),
     obj(name="z" * 65),
     obj(name="a b"),
@@ -141,6 +159,7 @@ INVALID = [
 
 # The parser's alone: the schema accepts these.
 NOT_IN_SCHEMA = [
+    scene(views=[{"name": "a", "camera": {}}, {"name": "a", "camera": {}}]),  # unique view names
     {"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", "name": "a"}, {"mesh": "b", "name": "a"}]},  # unique names
     obj(transform={"scale": [1, 1e-31, 1]}),  # |scale| in 1e-30..1e30: the schema has no absolute value
     obj(transform={"matrix": [1e-31, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]}),

@@ -81,3 +81,24 @@ TEST(AdmissionTest, FormatsBytesForPeople) {
     EXPECT_EQ(formatBytes(1.5 * 1073741824), "1.50 GiB");
     EXPECT_EQ(formatBytes(2048), "2 KiB");
 }
+
+TEST(AdmissionTest, ViewsAndBuffersCountEveryImageTheyHold) {
+    std::string views;
+    for (int i = 0; i < 64; ++i) views += std::string(i ? "," : "") + R"({"name": "v)" + std::to_string(i) + R"(", "camera": {"eye": [0, 0, 5]}})";
+    Scene scene = sceneOf(R"({"version": 1.1, "output": {"width": 2048, "height": 1024, "buffers": ["color", "depth", "normal", "object_id"]},
+        "views": [)" + views + R"(], "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b"}]})");
+    SceneCost cost = estimateCost(scene);
+    const double pixels = 2048.0 * 1024;
+    EXPECT_DOUBLE_EQ(itemBytes(cost, "/views"), 64 * pixels * (4 + 2 + 6 + 2) * CostModel::perImageSampleByte);
+    EXPECT_DOUBLE_EQ(itemBytes(cost, "/output"),
+                     pixels * (CostModel::perPixelBase + CostModel::perSample8Bit + CostModel::perPixelOutline + CostModel::perPixelNormalPass));
+    auto problem = admit(scene, size_t(512) << 20);
+    ASSERT_TRUE(problem);
+    EXPECT_EQ(problem->pointer, "/views");
+    EXPECT_NE(problem->detail.find("every view"), std::string::npos) << problem->detail;
+    // One view with depth alone: the image is counted at its buffers; a plain scene counts none.
+    Scene depth = sceneOf(R"({"version": 1, "output": {"buffers": ["depth"]}, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b"}]})");
+    EXPECT_DOUBLE_EQ(itemBytes(estimateCost(depth), "/output/buffers"), 512.0 * 512 * 2 * CostModel::perImageSampleByte);
+    Scene plain = sceneOf(R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b"}]})");
+    EXPECT_DOUBLE_EQ(itemBytes(estimateCost(plain), "/output/buffers"), -1);
+}
