@@ -17,9 +17,9 @@ def free_port():
 class Server:
     """build/trompe serve on a free port with `flags`; stop() ends it."""
 
-    def __init__(self, *flags):
+    def __init__(self, *flags, binary=TROMPE):
         self.port = free_port()
-        self.proc = subprocess.Popen([TROMPE, "serve", "--port", str(self.port), *flags], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        self.proc = subprocess.Popen([binary, "serve", "--port", str(self.port), *flags], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         for _ in range(300):
             try:
                 c = http.client.HTTPConnection("127.0.0.1", self.port, timeout=2)

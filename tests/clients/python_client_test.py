@@ -349,6 +349,30 @@ class ViewsTest(unittest.TestCase):
             self.assertNotEqual(subprocess.run([TROMPE, "render", path, "-o", "-"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode, 0)
 
 
+class TurntableExampleTest(unittest.TestCase):
+    def test_the_turntable_script_writes_every_view_and_buffer(self):
+        server = Server("--workers", "1")
+        try:
+            with tempfile.TemporaryDirectory() as d:
+                script = os.path.join(SOURCE, "clients", "examples", "turntable.py")
+                run = subprocess.run(["/usr/bin/python3", script, os.path.join(SOURCE, "examples", "house.json"), "-n", "3", "-o", d,
+                                      "--buffers", "color,object_id", "--url", server.url], capture_output=True, text=True)
+                self.assertEqual(run.returncode, 0, run.stderr)
+                names = sorted(os.listdir(d))
+                self.assertEqual(names, sorted(f"house.turn{k:02d}.{b}.png" for k in range(3) for b in ("color", "object_id")))
+                images = set()
+                for k in range(3):
+                    with open(os.path.join(d, f"house.turn{k:02d}.color.png"), "rb") as f:
+                        images.add(f.read())
+                self.assertEqual(len(images), 3, "three different cameras")
+                bad = subprocess.run(["/usr/bin/python3", script, os.path.join(SOURCE, "examples", "house.json"), "-n", "65", "-o", d,
+                                      "--url", server.url], capture_output=True, text=True)
+                self.assertEqual(bad.returncode, 1)
+                self.assertIn("/views/64", bad.stderr)
+        finally:
+            server.stop()
+
+
 class RetryTest(unittest.TestCase):
     def test_a_full_queue_is_retried_after_retry_after_then_raised(self):
         server = Server("--workers", "1", "--queue", "1", "--deadline-ms", "1500")
