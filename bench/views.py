@@ -116,30 +116,43 @@ def main():
         extra.setdefault("output", {})["buffers"] = ["color", "depth", "normal", "object_id"]
         _, buffers = median_of(port, extra, args.reps * 2)
         pass_ms = buffers["draw"] - colour["draw"]
+        ids = json.loads(json.dumps(s1))
+        ids.setdefault("output", {})["buffers"] = ["color", "depth", "object_id"]
+        _, no_normal = median_of(port, ids, args.reps * 2)
         print("| stage | S1, colour | S1 + depth, normal, object_id | growth |")
         print("|---|---|---|---|")
         for k in STAGES:
             print(f"| {k} | {colour[k]:.2f} ms | {buffers[k]:.2f} ms | {buffers[k] - colour[k]:+.2f} ms |")
         print(f"\nThe extra pass (draw growth) is {pass_ms:.2f} ms = {pass_ms / colour['draw']:.2f}× the colour pass's draw "
               f"({colour['draw']:.2f} ms; goal ≤ 0.5×); the three 16-bit images add {buffers['readback'] - colour['readback']:.2f} ms of "
-              f"readback and {buffers['encode'] - colour['encode']:.2f} ms of encoding.")
+              f"readback and {buffers['encode'] - colour['encode']:.2f} ms of encoding. Without the normal (depth and object_id): "
+              f"{(no_normal['draw'] - colour['draw']) / colour['draw']:.2f}× the colour pass's draw.")
         if args.previous:
-            print("\n## S1 against the build before format 1.1 (alternating, same machine, same run)\n")
+            print("\n## S1 against the build before format 1.1 (two fresh servers, alternating requests, same run)\n")
+            print("| | this build | before | ratio |\n|---|---|---|---|")
+            now_server = Server("--workers", "1", "--response-cache", "0")
             old = Server("--workers", "1", "--response-cache", "0", binary=args.previous)
+            m = statistics.median
             try:
-                post(port, s1, "image/png"), post(old.port, s1, "image/png")
-                now, before, now_w, before_w = [], [], [], []
-                for _ in range(args.reps * 4):
-                    w, s = post(port, s1, "image/png")
-                    now.append(w), now_w.append(sum(s.get(k, 0) for k in STAGES))
-                    w, s = post(old.port, s1, "image/png")
-                    before.append(w), before_w.append(sum(s.get(k, 0) for k in STAGES))
-                m = statistics.median
-                print("| | this build | before | ratio |\n|---|---|---|---|")
-                print(f"| over HTTP (median ms) | {m(now):.2f} | {m(before):.2f} | {m(now) / m(before):.2f}× |")
-                print(f"| worker stages (median ms) | {m(now_w):.2f} | {m(before_w):.2f} | {m(now_w) / m(before_w):.2f}× |")
+                def alternate(label):
+                    post(now_server.port, s1, "image/png"), post(old.port, s1, "image/png")
+                    now, before, now_w, before_w = [], [], [], []
+                    for _ in range(args.reps * 4):
+                        w, st = post(now_server.port, s1, "image/png")
+                        now.append(w), now_w.append(sum(st.get(k, 0) for k in STAGES))
+                        w, st = post(old.port, s1, "image/png")
+                        before.append(w), before_w.append(sum(st.get(k, 0) for k in STAGES))
+                    print(f"| {label}: over HTTP (median ms) | {m(now):.2f} | {m(before):.2f} | {m(now) / m(before):.2f}× |")
+                    print(f"| {label}: worker stages (median ms) | {m(now_w):.2f} | {m(before_w):.2f} | {m(now_w) / m(before_w):.2f}× |")
+                alternate("S1")
+                # One big job (the 65k-triangle OBJ, ~4 MB of text) in each worker, then S1 again.
+                name, mesh = subjects()[1]
+                for p in (now_server.port, old.port):
+                    post(p, dict(mesh, camera=turntable(1)[0]["camera"]), "image/png")
+                alternate("S1 after one OBJ render")
             finally:
                 old.stop()
+                now_server.stop()
     finally:
         server.stop()
 

@@ -628,12 +628,23 @@ struct GlRenderer::Frame {
     }
 };
 
+// The single-sample pass's framebuffer: view depth (R32F), object (R32I), depth, and the normal
+// buffer's value (RGBA16: 0.5 + 0.5·N, quantised as the format says by GL's unorm conversion)
+// when a frame asked for it.
+struct GlRenderer::IdTarget {
+    int width = 0, height = 0;
+    bool normals = false;
+    gl::Framebuffer fbo;
+    gl::Renderbuffer depthColor, idColor, depth, normalColor;
+};
+
 // The single-sample pass's output, top row first: view depth and object number (plan index + 1)
-// per pixel, and the view-space normal (xyzw) when asked.
+// per pixel, and the normal buffer's levels (RGBA16) when asked. Depth and normal hold something
+// only where the object is not 0 (they are not cleared: nothing reads them elsewhere).
 struct GlRenderer::PixelIds {
     std::vector<float> viewDepth;
     std::vector<int32_t> object;
-    std::vector<float> normal;
+    std::vector<uint16_t> normal;
 };
 
 RenderResult GlRenderer::render(const Scene& scene) {
@@ -922,31 +933,41 @@ GlRenderer::PixelIds GlRenderer::drawPixelIds(const Frame& f, const FramePlan& p
     PixelIds ids;
     ids.viewDepth.assign(pixels, 0.0f);
     ids.object.assign(pixels, 0);
-    if (normals) ids.normal.assign(4 * pixels, 0.0f);
+    if (normals) ids.normal.assign(4 * pixels, 0);
     if (plan.drawNothing) return ids;
-    gl::Framebuffer idFbo = gl::createFramebuffer();
-    gl::Renderbuffer depthColor = gl::createRenderbuffer(), idColor = gl::createRenderbuffer(), idDepth = gl::createRenderbuffer();
-    gl::Renderbuffer normalColor;
-    glNamedRenderbufferStorage(depthColor.get(), GL_R32F, width, height);
-    glNamedRenderbufferStorage(idColor.get(), GL_R32I, width, height);
-    glNamedRenderbufferStorage(idDepth.get(), GL_DEPTH_COMPONENT32F, width, height);
-    glNamedFramebufferRenderbuffer(idFbo.get(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, depthColor.get());
-    glNamedFramebufferRenderbuffer(idFbo.get(), GL_COLOR_ATTACHMENT1, GL_RENDERBUFFER, idColor.get());
-    glNamedFramebufferRenderbuffer(idFbo.get(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, idDepth.get());
-    if (normals) {
-        normalColor = gl::createRenderbuffer();
-        glNamedRenderbufferStorage(normalColor.get(), GL_RGBA32F, width, height);
-        glNamedFramebufferRenderbuffer(idFbo.get(), GL_COLOR_ATTACHMENT2, GL_RENDERBUFFER, normalColor.get());
+    // The pass's framebuffer is kept for the next frame of the same size, as the colour target is.
+    if (!idTarget_ || idTarget_->width != width || idTarget_->height != height || (normals && !idTarget_->normals)) {
+        idTarget_.reset();
+        auto t = std::make_unique<IdTarget>();
+        t->width = width, t->height = height, t->normals = normals;
+        t->fbo = gl::createFramebuffer();
+        t->depthColor = gl::createRenderbuffer(), t->idColor = gl::createRenderbuffer(), t->depth = gl::createRenderbuffer();
+        glNamedRenderbufferStorage(t->depthColor.get(), GL_R32F, width, height);
+        glNamedRenderbufferStorage(t->idColor.get(), GL_R32I, width, height);
+        glNamedRenderbufferStorage(t->depth.get(), GL_DEPTH_COMPONENT32F, width, height);
+        glNamedFramebufferRenderbuffer(t->fbo.get(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, t->depthColor.get());
+        glNamedFramebufferRenderbuffer(t->fbo.get(), GL_COLOR_ATTACHMENT1, GL_RENDERBUFFER, t->idColor.get());
+        glNamedFramebufferRenderbuffer(t->fbo.get(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, t->depth.get());
+        if (normals) {
+            t->normalColor = gl::createRenderbuffer();
+            glNamedRenderbufferStorage(t->normalColor.get(), GL_RGBA16, width, height);
+            glNamedFramebufferRenderbuffer(t->fbo.get(), GL_COLOR_ATTACHMENT2, GL_RENDERBUFFER, t->normalColor.get());
+        }
+        idTarget_ = std::move(t);
     }
+    struct Release { // a large one is not kept: the worker would hold its memory while idle
+        std::unique_ptr<IdTarget>& target;
+        ~Release() {
+            if (target && size_t(target->width) * target->height * (target->normals ? 28 : 12) > (size_t(64) << 20)) target.reset();
+        }
+    } release{idTarget_};
+    const gl::Framebuffer& idFbo = idTarget_->fbo;
     const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
     glNamedFramebufferDrawBuffers(idFbo.get(), normals ? 3 : 2, buffers);
     glBindFramebuffer(GL_FRAMEBUFFER, idFbo.get());
     glViewport(0, 0, width, height);
-    const GLfloat zero[] = {0, 0, 0, 0};
     const GLint background[] = {0, 0, 0, 0};
-    glClearBufferfv(GL_COLOR, 0, zero);
     glClearBufferiv(GL_COLOR, 1, background);
-    if (normals) glClearBufferfv(GL_COLOR, 2, zero);
     glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
     glClearBufferfi(GL_DEPTH_STENCIL, 0, 0.0f, 0);
     glEnable(GL_DEPTH_TEST);
@@ -986,7 +1007,7 @@ GlRenderer::PixelIds GlRenderer::drawPixelIds(const Frame& f, const FramePlan& p
     };
     readFlipped(GL_COLOR_ATTACHMENT0, GL_RED, GL_FLOAT, ids.viewDepth, 1);
     readFlipped(GL_COLOR_ATTACHMENT1, GL_RED_INTEGER, GL_INT, ids.object, 1);
-    if (normals) readFlipped(GL_COLOR_ATTACHMENT2, GL_RGBA, GL_FLOAT, ids.normal, 4);
+    if (normals) readFlipped(GL_COLOR_ATTACHMENT2, GL_RGBA, GL_UNSIGNED_SHORT, ids.normal, 4);
     glBindFramebuffer(GL_FRAMEBUFFER, f.fbo);
     return ids;
 }
@@ -1112,10 +1133,7 @@ Image GlRenderer::bufferImage(Buffer buffer, const FramePlan& plan, const PixelI
                 put(0), put(0), put(0);
                 break;
             }
-            glm::dvec3 n(ids.normal[4 * i], ids.normal[4 * i + 1], ids.normal[4 * i + 2]);
-            double l = glm::length(n);
-            if (l > 0) n /= l;
-            for (int c = 0; c < 3; ++c) put(level(0.5 + 0.5 * n[c]));
+            for (int c = 0; c < 3; ++c) put(ids.normal[4 * i + size_t(c)]);
             break;
         }
         case Buffer::Color:

@@ -41,6 +41,7 @@ public:
     struct Target;   // the frame's framebuffers: colour and depth, and the MSAA resolve
     struct Frame;    // what one render's views share: GPU meshes and textures
     struct PixelIds; // the single-sample pass's depth, object and normal per pixel
+    struct IdTarget; // its framebuffer
 
 private:
     // The stages of one view, on a Frame prepared once per render.
@@ -58,6 +59,7 @@ private:
     // The last frame's target, kept for the next frame of the same size and format (a worker's
     // frames mostly are): allocating and zeroing renderbuffers costs more than drawing small scenes.
     std::unique_ptr<Target> target_;
+    std::unique_ptr<IdTarget> idTarget_; // the single-sample pass's, kept likewise
     bool autoCull_ = true;
     struct Caches;
     std::unique_ptr<Caches> caches_;

@@ -96,7 +96,9 @@ int workerCommand(int argc, char** argv) {
     double warmMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - warmStart).count();
     logf("info", "trompe worker %d: GL_RENDERER %s; warmed %zu programs in %.0f ms", int(getpid()), renderer.description().c_str(), programs, warmMs);
     if (!worker::writeFrame(fd, worker::Kind::Ready, renderer.description())) return 1;
-    const size_t idleBytes = residentBytes();
+    // What the worker holds between jobs: at first its idle set, then whatever the last trim left
+    // (the render and import caches' contents, within their budgets).
+    size_t steadyBytes = residentBytes();
     worker::Kind kind{};
     std::string payload;
     const uint64_t maxPayload = uint64_t(1) << 32;
@@ -129,7 +131,13 @@ int workerCommand(int argc, char** argv) {
         // worker that kept it would leave the next big render less than its budget
         // (bench/container-memory.sh: the third 8192×2048 4× MSAA render in a 2 GiB cgroup was
         // OOM-killed before this).
-        if (residentBytes() > idleBytes + (size_t(64) << 20)) malloc_trim(0);
+        // Only a job that grew the worker past what it holds trims: trimming after every job, once
+        // the caches held 64 MiB, gave the next frame's buffers back too, and S1 paid 6 ms of
+        // readback and 5 ms of encoding in page faults after one 65k-triangle mesh file (bench/views.py).
+        if (residentBytes() > steadyBytes + (size_t(64) << 20)) {
+            malloc_trim(0);
+            steadyBytes = residentBytes();
+        }
         if (!worker::writeFrame(fd, worker::Kind::Result, worker::encodeResult(job, sceneHash))) return 1;
     }
     return 0; // the server closed the socket

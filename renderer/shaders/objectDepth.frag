@@ -1,5 +1,5 @@
 // Writes the visible surface's view depth and object number (index + 1; 0 is the background),
-// and with WRITE_NORMAL its unit normal in view space after the two-sided flip.
+// and with WRITE_NORMAL its unit normal in view space after the two-sided flip, as 0.5 + 0.5·N.
 
 in float vViewDepth;
 #ifdef WRITE_NORMAL
@@ -25,6 +25,7 @@ void main() {
 #ifdef WRITE_NORMAL
     vec3 N = normalize(vNormal);
     if (!gl_FrontFacing) N = -N;
-    outNormal = vec4(normalize(uViewRotation * N), 0.0);
+    // 0.5 + 0.5·N into a 16-bit unorm target: GL's conversion is the format's ⌊65535·x + ½⌋.
+    outNormal = vec4(0.5 + 0.5 * normalize(uViewRotation * N), 0.0);
 #endif
 }
