@@ -1,10 +1,8 @@
 #include "JsonScan.h"
 
-#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <cstring>
-#include <vector>
 
 namespace trompe {
 
@@ -19,23 +17,54 @@ constexpr auto delimiter = [] {
 
 } // namespace
 
-ValueCount countJsonValues(std::string_view text) {
-    ValueCount count;
-    std::vector<char> open; // '{' or '[' per level
-    open.reserve(64);
-    bool expectKey = false;
-    std::string_view key; // the current top-level key
-    bool haveKey = false;
-    size_t keyStart = 0; // total when it began
-    auto closeKey = [&] {
-        if (haveKey) {
-            size_t held = count.total - keyStart;
-            if (held > count.biggest) count.biggest = held, count.biggestKey = std::string(key);
-        }
-    };
-    const char* p = text.data();
-    const char* end = p + text.size();
+void JsonValueCounter::closeKey(ValueCount& count) const {
+    if (!haveKey_) return;
+    size_t held = count.total - keyStart_;
+    if (held > count.biggest) count.biggest = held, count.biggestKey = key_;
+}
+
+ValueCount JsonValueCounter::count() const {
+    ValueCount c = count_;
+    closeKey(c);
+    return c;
+}
+
+void JsonValueCounter::feed(std::string_view bytes) {
+    const char* p = bytes.data();
+    const char* end = p + bytes.size();
     while (p < end) {
+        if (inString_) {
+            // To the closing quote, past escaped ones; a piece may end anywhere, even after a backslash.
+            const char* s = p;
+            while (p < end) {
+                if (escaped_) {
+                    escaped_ = false;
+                    ++p;
+                    continue;
+                }
+                const void* q = std::memchr(p, '"', size_t(end - p));
+                const char* stop = q ? static_cast<const char*>(q) : end;
+                const void* b = std::memchr(p, '\\', size_t(stop - p));
+                if (b) {
+                    p = static_cast<const char*>(b) + 1;
+                    escaped_ = true;
+                    continue;
+                }
+                p = stop;
+                break;
+            }
+            if (stringIsKey_) key_.append(s, size_t(p - s));
+            if (p == end) return;
+            ++p; // the closing quote
+            inString_ = false;
+            continue;
+        }
+        if (inScalar_) {
+            while (p < end && !delimiter[uint8_t(*p)]) ++p;
+            if (p == end) return;
+            inScalar_ = false;
+            continue;
+        }
         char c = *p;
         switch (c) {
         case ' ':
@@ -45,64 +74,57 @@ ValueCount countJsonValues(std::string_view text) {
             ++p;
             break;
         case ':':
-            expectKey = false;
+            expectKey_ = false;
             ++p;
             break;
         case ',':
-            expectKey = !open.empty() && open.back() == '{';
+            expectKey_ = !open_.empty() && open_.back() == '{';
             ++p;
             break;
         case '{':
         case '[':
-            ++count.total;
-            open.push_back(c);
-            expectKey = c == '{';
+            ++count_.total;
+            open_.push_back(c);
+            expectKey_ = c == '{';
             ++p;
             break;
         case '}':
         case ']':
-            if (!open.empty()) open.pop_back();
-            expectKey = false;
+            if (!open_.empty()) open_.pop_back();
+            expectKey_ = false;
             ++p;
             break;
-        case '"': {
-            const char* s = ++p;
-            // To the closing quote, past escaped ones.
-            while (p < end) {
-                const void* q = std::memchr(p, '"', size_t(end - p));
-                if (!q) {
-                    p = end;
-                    break;
+        case '"':
+            ++p;
+            inString_ = true;
+            stringIsKey_ = false;
+            if (expectKey_) {
+                if (open_.size() == 1 && open_.back() == '{') {
+                    closeKey(count_);
+                    key_.clear();
+                    keyStart_ = count_.total;
+                    haveKey_ = true;
+                    stringIsKey_ = true;
                 }
-                const char* quote = static_cast<const char*>(q);
-                size_t backslashes = 0;
-                for (const char* b = quote; b > s && b[-1] == '\\'; --b) ++backslashes;
-                p = quote + 1;
-                if (backslashes % 2 == 0) break;
-            }
-            if (expectKey) {
-                if (open.size() == 1 && open.back() == '{') {
-                    closeKey();
-                    key = std::string_view(s, size_t(std::max(p - 1, s) - s));
-                    keyStart = count.total;
-                    haveKey = true;
-                }
-                expectKey = false;
+                expectKey_ = false;
             } else {
-                ++count.total;
+                ++count_.total;
             }
             break;
-        }
         default:
             // A number or a literal: one value, to its end.
-            ++count.total;
+            ++count_.total;
             ++p;
-            while (p < end && !delimiter[uint8_t(*p)]) ++p;
+            inScalar_ = true;
             break;
         }
     }
-    closeKey();
-    return count;
+}
+
+ValueCount countJsonValues(std::string_view text) {
+    JsonValueCounter counter;
+    counter.feed(text);
+    return counter.count();
 }
 
 } // namespace trompe

@@ -1470,13 +1470,16 @@ ParseResult syntaxFailure(const JsonSyntaxError& syntax) {
 
 std::optional<Problem> overParseBudget(std::string_view body, const ParseBudget& budget) {
     if (budget.maxValues == SIZE_MAX) return std::nullopt;
-    ValueCount count = countJsonValues(body);
+    return overParseBudget(countJsonValues(body), budget, false);
+}
+
+std::optional<Problem> overParseBudget(const ValueCount& count, const ParseBudget& budget, bool partial) {
     if (count.total <= budget.maxValues) return std::nullopt;
     std::string pointer = count.biggest > 0 ? "/" + escapePointerToken(count.biggestKey) : "";
     std::string where = count.biggest > 0 ? " (" + std::to_string(count.biggest) + " of them under " + pointer + ")" : "";
-    return Problem{pointer, "the document holds " + std::to_string(count.total) + " JSON values" + where + "; a request may hold at most " +
-                                std::to_string(budget.maxValues) + " (the memory budget per render, --max-scene-memory, at " +
-                                std::to_string(bytesPerJsonValue) + " bytes a value)"};
+    return Problem{pointer, std::string(partial ? "the document holds at least " : "the document holds ") + std::to_string(count.total) + " JSON values" +
+                                where + (partial ? ", counted as it arrived" : "") + "; a request may hold at most " + std::to_string(budget.maxValues) +
+                                " (the memory budget per render, --max-scene-memory, at " + std::to_string(bytesPerJsonValue) + " bytes a value)"};
 }
 
 ParseResult parseScene(std::string_view body, const ParseBudget& budget) {

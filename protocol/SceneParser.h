@@ -1,6 +1,7 @@
 // Turns a request body into a validated Scene, or into every problem found, each with its JSON Pointer.
 #pragma once
 
+#include "JsonScan.h"
 #include "Scene.h"
 
 #include <cstdint>
@@ -39,6 +40,8 @@ struct ParseBudget {
 // The budget's problem alone (one scan of the bytes, no parse): what parseScene and
 // parseCompareRequest check first, for a caller that must refuse a large body cheaply.
 [[nodiscard]] std::optional<Problem> overParseBudget(std::string_view body, const ParseBudget& budget);
+// The same for a count already made (JsonScan.h); `partial`: made on the part of the body read so far.
+[[nodiscard]] std::optional<Problem> overParseBudget(const ValueCount& count, const ParseBudget& budget, bool partial);
 
 // POST /v1/compare: {"expected": <PNG data URI or scene>, "actual": <PNG data URI>, "metrics": [...],
 // "heatmap": false, "threshold": 8/255, "mask": false}. A scene's problems point under /expected.

@@ -2,6 +2,9 @@
 
 #include "Log.h"
 
+#include "Admission.h"
+#include "RenderJob.h"
+#include "protocol/JsonScan.h"
 #include "protocol/JsonText.h"
 
 #include <boost/asio/dispatch.hpp>
@@ -152,8 +155,45 @@ private:
     void readBody() {
         stream_.expires_never();
         arm(server_.config().readTimeoutMs);
-        http::async_read(stream_, buffer_, *parser_,
-                         [self = shared_from_this()](beast::error_code ec, size_t) { self->guard("body", [&] { self->onBody(ec); }); });
+        // A render's or a comparison's JSON values are counted as the body arrives: a document
+        // over the budget is refused as soon as it is (60 MB of "0," is refused at the budget's
+        // count, not after the whole upload and a scan of it), and nothing scans it again.
+        const auto& header = parser_->get();
+        std::string_view target(header.target().data(), header.target().size());
+        std::string_view path = target.substr(0, target.find('?'));
+        counting_ = header.method() == http::verb::post && (path == "/v1/render" || path == "/v1/compare");
+        counter_ = JsonValueCounter{};
+        counted_ = 0;
+        if (!counting_) {
+            http::async_read(stream_, buffer_, *parser_,
+                             [self = shared_from_this()](beast::error_code ec, size_t) { self->guard("body", [&] { self->onBody(ec); }); });
+            return;
+        }
+        readSomeBody();
+    }
+
+    void readSomeBody() {
+        http::async_read_some(stream_, buffer_, *parser_,
+                              [self = shared_from_this()](beast::error_code ec, size_t) { self->guard("body", [&] { self->onSomeBody(ec); }); });
+    }
+
+    void onSomeBody(beast::error_code ec) {
+        if (!ec && !timedOut_) {
+            const std::string& body = parser_->get().body();
+            if (body.size() > counted_) {
+                counter_.feed(std::string_view(body).substr(counted_));
+                counted_ = body.size();
+            }
+            ParseBudget budget = JobLimits{server_.config().maxSceneMemory}.parseBudget();
+            if (counter_.total() > budget.maxValues) {
+                timer_.cancel();
+                auto problem = overParseBudget(counter_.count(), budget, !parser_->is_done());
+                closeAfterWrite_ = true; // the rest of the body is not read: the connection lingers, then closes
+                return send(problemResponse(422, "over-budget", overBudgetTitle, {*problem}), false);
+            }
+            if (!parser_->is_done()) return readSomeBody();
+        }
+        onBody(ec);
     }
 
     void onBody(beast::error_code ec) {
@@ -178,7 +218,7 @@ private:
         bool head = request_.method() == http::verb::head;
         if (head) request_.method(http::verb::get);
         Services& services = server_.services();
-        auto routed = route(request_, services);
+        auto routed = route(request_, services, counting_);
         if (auto* res = std::get_if<Response>(&routed)) return send(std::move(*res), head);
         auto render = std::make_shared<RenderRequest>(std::move(std::get<RenderRequest>(routed)));
         std::string body = std::move(render->body);
@@ -293,6 +333,9 @@ private:
     std::optional<Clock::time_point> lingerUntil_;
     std::array<char, 16384> discard_;
     bool closeAfterWrite_ = false;
+    bool counting_ = false;  // this body's JSON values are counted as it arrives
+    JsonValueCounter counter_;
+    size_t counted_ = 0;     // bytes of the body counted so far
     bool writing_ = false;
     bool faulted_ = false;
 };

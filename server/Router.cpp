@@ -439,7 +439,7 @@ Response severalImagesResponse(const JobResult& job, Representation representati
 
 } // namespace
 
-std::variant<Response, RenderRequest> route(Request& request, Services& services) {
+std::variant<Response, RenderRequest> route(Request& request, Services& services, bool bodyCounted) {
     std::string target(request.target());
     std::string path = target.substr(0, target.find('?'));
     http::verb method = request.method();
@@ -493,7 +493,7 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
         // A large body is not parsed here (that is a worker's), but its values are counted: a
         // document over the budget is refused at once (60 MB of "0," in ~70 ms of scanning)
         // instead of being copied to a worker first.
-        if ((render.kind == JobKind::Render || render.kind == JobKind::Compare) && render.body.size() > services.config.preParseBytes) {
+        if (!bodyCounted && (render.kind == JobKind::Render || render.kind == JobKind::Compare) && render.body.size() > services.config.preParseBytes) {
             if (auto problem = overParseBudget(render.body, JobLimits{services.config.maxSceneMemory}.parseBudget()))
                 return renderResponse(render, JobOutcome{overBudgetFailure(std::move(*problem)), "", ""}, services);
         }

@@ -119,7 +119,9 @@ struct RenderRequest {
 // Every endpoint but the render itself; for POST /v1/render, the checks before it (content type,
 // Accept, draining, and the scene itself when small), giving either a RenderRequest or the error
 // response.
-std::variant<Response, RenderRequest> route(Request& request, Services& services);
+// `bodyCounted`: the server counted the body's JSON values as it arrived, within the budget, so
+// a large body need not be scanned again.
+std::variant<Response, RenderRequest> route(Request& request, Services& services, bool bodyCounted = false);
 
 // The answer to a finished render.
 Response renderResponse(const RenderRequest& request, const JobOutcome& outcome, const Services& services);

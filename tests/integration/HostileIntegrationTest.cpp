@@ -217,6 +217,48 @@ TEST_F(HostileIntegrationTest, CheapRequestsForGiBsAreRefusedByCostBeforeAnyAllo
     expectServed(*server);
 }
 
+// The body's values are counted as it arrives: a document over the budget gets its 422 while the
+// client has sent only part of it (before, the whole upload was read, then scanned: 60 MB of "0,"
+// was refused 0.14-0.21 s after its last byte). Here 12 MB are announced and 2 MB sent, then the
+// client waits: the answer must come without the rest.
+TEST(HostileBudgetIntegrationTest, ADocumentOverTheBudgetIsRefusedWhileItIsStillArriving) {
+    // 16 MiB at 48 bytes a value: 349,525 values. 2 MB of ",0" is a million.
+    Server s({"--workers", "1", "--max-body", "20000000", "--max-scene-memory", "16MiB"});
+    for (const char* path : {"/v1/render", "/v1/compare"}) {
+        asio::io_context io;
+        tcp::socket socket(io);
+        socket.connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), s.port()));
+        std::string header = std::string("POST ") + path + " HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: 12000000\r\n\r\n";
+        std::string start = R"({"version": 1, "meshes": {}, "objects": [], "extras": [0)";
+        std::string values;
+        values.reserve(2 << 20);
+        while (values.size() < (size_t(2) << 20)) values += ",0";
+        asio::write(socket, asio::buffer(header + start + values));
+        struct timeval patience {10, 0}; // the test fails, not hangs, if the server waits for the rest
+        setsockopt(socket.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &patience, sizeof patience);
+        std::string answer;
+        char buffer[4096];
+        boost::system::error_code ec;
+        while (answer.find("\r\n\r\n") == std::string::npos || answer.size() < answer.find("\r\n\r\n") + 200) {
+            size_t n = socket.read_some(asio::buffer(buffer), ec);
+            if (ec) break;
+            answer.append(buffer, n);
+        }
+        ASSERT_EQ(statusOf(answer), 422) << path << ": " << answer.substr(0, 300) << " (" << ec.message() << ")";
+        size_t body = answer.find("\r\n\r\n") + 4;
+        std::string rest = answer.substr(body);
+        EXPECT_NE(rest.find("over-budget"), std::string::npos) << rest;
+        EXPECT_NE(rest.find("/extras"), std::string::npos) << rest;
+        EXPECT_NE(rest.find("counted as it arrived"), std::string::npos) << rest;
+    }
+    expectServed(s);
+    // A document within the budget, large and sent in pieces, is counted once and rendered.
+    std::string fits = R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b"}], "extras": [0)";
+    while (fits.size() < 200000) fits += ",0";
+    fits += "]}";
+    EXPECT_EQ(post(s.port(), fits).result_int(), 200);
+}
+
 TEST(HostileConnectionsIntegrationTest, ConnectionsPastTheCapGet503AndTheCapFrees) {
     Server s({"--workers", "1", "--max-connections", "4"});
     std::vector<std::unique_ptr<Client>> held;

@@ -42,8 +42,10 @@ using Clock = std::chrono::steady_clock;
 class ServerIntegrationTest : public ::testing::Test {
 protected:
     static void SetUpTestSuite() {
-        // No response cache: these tests send the same scenes again to see what the workers do.
-        server = std::make_unique<Server>(std::vector<std::string>{"--workers", "2", "--deadline-ms", "2000", "--max-body", "1000000", "--response-cache", "0"});
+        // No response cache: these tests send the same scenes again to see what the workers do. The
+        // deadline leaves a worker's first comparison room to load the codec module on a loaded
+        // 2-core machine (4.6 s seen with a build running beside the suite).
+        server = std::make_unique<Server>(std::vector<std::string>{"--workers", "2", "--deadline-ms", "6000", "--max-body", "1000000", "--response-cache", "0"});
     }
     static void TearDownTestSuite() { server.reset(); }
     static std::unique_ptr<Server> server;
@@ -213,6 +215,12 @@ TEST(ServerCrashIntegrationTest, TheOnlyWorkerIsReplacedCountedAndReadyAgain) {
 
 TEST_F(ServerIntegrationTest, MetricsCarryTheBuildAndEachProcesssMemoryFdsAndCpu) {
     Client c(server->port());
+    // Both workers up (the crash test before replaced one; its replacement may still be starting).
+    for (int i = 0; i < 200; ++i) {
+        Response ready = c.request(http::verb::get, "/readyz");
+        if (ready.result_int() == 200 && nlohmann::json::parse(ready.body())["workers_ready"] == 2) break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
     std::string body = c.request(http::verb::get, "/metrics").body();
     EXPECT_NE(body.find("trompe_build_info{version=\""), std::string::npos);
     EXPECT_GT(metric(server->port(), "process_resident_memory_bytes"), 4e6);
@@ -240,8 +248,8 @@ TEST_F(ServerIntegrationTest, AnOverrunningRenderGets504AndTheServiceGoesOn) {
     Response late = post(server->port(), smallScene(16), {{"X-Trompe-Test", "hang"}});
     double seconds = std::chrono::duration<double>(Clock::now() - start).count();
     EXPECT_EQ(late.result_int(), 504);
-    EXPECT_GE(seconds, 1.9);
-    EXPECT_LT(seconds, 10);
+    EXPECT_GE(seconds, 5.9);
+    EXPECT_LT(seconds, 14);
     for (int i = 0; i < 4; ++i) EXPECT_EQ(post(server->port(), smallScene(24)).result_int(), 200);
 }
 

@@ -87,6 +87,37 @@ TEST(JsonScanTest, CountsEveryValueAsNlohmannDoes) {
     }
 }
 
+// The server counts a body as it arrives: any split of the text gives the count of the whole,
+// splits inside strings, escapes, numbers and keys included.
+TEST(JsonScanTest, FedInPiecesItCountsAsTheWholeText) {
+    std::mt19937 random(11);
+    const std::string texts[] = {
+        R"({"a": [1, 2.5e3, -0, true, false, null], "b": {"c": "x,y]:{\"z\\\\", "d": []}, "e\"q": "\u00e9", "extras": [0, 0, 0, 12345]})",
+        R"({"version": 1, "meshes": {"b": {"primitive": "sphere"}}, "objects": [{"mesh": "b"}], "a\\": "\\\\\"", "extras": [[0], [1, 2]]})",
+    };
+    for (const std::string& text : texts) {
+        ValueCount whole = countJsonValues(text);
+        for (int trial = 0; trial < 300; ++trial) {
+            JsonValueCounter counter;
+            size_t at = 0;
+            while (at < text.size()) {
+                size_t n = std::min(text.size() - at, size_t(random() % 4));
+                counter.feed(std::string_view(text).substr(at, n));
+                at += n;
+            }
+            ValueCount pieces = counter.count();
+            ASSERT_EQ(pieces.total, whole.total) << text;
+            ASSERT_EQ(pieces.biggestKey, whole.biggestKey) << text;
+            ASSERT_EQ(pieces.biggest, whole.biggest) << text;
+        }
+    }
+    // The count so far is a lower bound, usable before the text has all arrived.
+    JsonValueCounter counter;
+    counter.feed(R"({"extras": [0, 0, 0,)");
+    EXPECT_EQ(counter.total(), 5u);
+    EXPECT_EQ(counter.count().biggestKey, "extras");
+}
+
 TEST(JsonScanTest, NamesTheTopLevelMemberHoldingTheMost) {
     ValueCount c = countJsonValues(R"({"version": 1, "meshes": {"a": [1, 2]}, "extras": [0, 0, 0, 0, 0], "objects": []})");
     EXPECT_EQ(c.total, 13u);
