@@ -1,4 +1,4 @@
-// Plain structs for a Trompe scene (../shared/SCENE-FORMAT.md, version 1), defaults applied.
+// Plain structs for a Trompe scene (docs/scene-format.md, version 1 with the 1.1 additions), defaults applied.
 #pragma once
 
 #include <array>

@@ -10,9 +10,9 @@ set(STATIC_CPP ${CMAKE_CURRENT_BINARY_DIR}/StaticText.cpp)
 add_custom_command(
   OUTPUT ${STATIC_CPP}
   COMMAND ${CMAKE_COMMAND} -DOUT=${STATIC_CPP} -DNAMESPACE=trompe
-          "-DINPUTS=openapiText=${CMAKE_CURRENT_SOURCE_DIR}/static/openapi.json\;indexHtml=${CMAKE_CURRENT_SOURCE_DIR}/static/index.html"
+          "-DINPUTS=openapiText=${CMAKE_CURRENT_SOURCE_DIR}/static/openapi.json\;indexHtml=${CMAKE_CURRENT_SOURCE_DIR}/static/index.html\;sceneFormatText=${PROJECT_SOURCE_DIR}/docs/scene-format.md"
           -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
-  DEPENDS static/openapi.json static/index.html ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake)
+  DEPENDS static/openapi.json static/index.html ${PROJECT_SOURCE_DIR}/docs/scene-format.md ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake)
 
 find_package(Git QUIET)
 set(TROMPE_BUILD_ID "${PROJECT_VERSION}")

@@ -66,6 +66,7 @@ const RouteInfo knownRoutes[] = {{"/v1/render", "POST"},
                                  {"/v1/compare", "POST"},
                                  {"/v1/schema", "GET, HEAD"},
                                  {"/v1/openapi.json", "GET, HEAD"},
+                                 {"/v1/docs/scene-format", "GET, HEAD"},
                                  {"/v1/examples", "GET, HEAD"},
                                  {"/v1/renders/", "GET, HEAD"},
                                  {"/healthz", "GET, HEAD"},
@@ -549,6 +550,7 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
     if (get && path == "/metrics") return metricsResponse(services);
     if (get && path == "/v1/schema") return makeResponse(http::status::ok, "application/schema+json", schemaText);
     if (get && path == "/v1/openapi.json") return makeResponse(http::status::ok, "application/json", openapiText);
+    if (get && path == "/v1/docs/scene-format") return makeResponse(http::status::ok, "text/markdown; charset=utf-8", sceneFormatText);
     if (get && path == "/") return makeResponse(http::status::ok, "text/html; charset=utf-8", indexHtml);
     if (get && path == "/v1/examples") {
         json list = json::array();

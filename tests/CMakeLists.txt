@@ -46,3 +46,10 @@ add_test(NAME JsClientTest
 # The Kubernetes manifests against the Kubernetes schemas, offline once the validator is installed
 # (deploy/kubernetes/validate: kubernetes-models from the npm registry, pinned by package-lock.json).
 add_test(NAME KubernetesManifestsTest COMMAND bash ${PROJECT_SOURCE_DIR}/deploy/kubernetes/validate/run.sh)
+
+# docs/scene-format.md is the contract's copy in the repository: it must equal the contract beside
+# the checkout (../shared/SCENE-FORMAT.md), so that a change to the contract fails the suite until
+# the docs follow. Skipped (77) where the checkout has no contract beside it.
+add_test(NAME ContractCopyTest
+         COMMAND sh -c "f='${PROJECT_SOURCE_DIR}/../shared/SCENE-FORMAT.md'; [ -f \"$f\" ] || { echo \"no $f beside the checkout\"; exit 77; }; cmp \"$f\" '${PROJECT_SOURCE_DIR}/docs/scene-format.md' || { echo 'docs/scene-format.md differs from the contract: copy it over'; exit 1; }")
+set_tests_properties(ContractCopyTest PROPERTIES SKIP_RETURN_CODE 77)

@@ -2,6 +2,9 @@
 #include "server/Router.h"
 
 #include <gtest/gtest.h>
+
+#include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 using namespace trompe;
@@ -110,6 +113,20 @@ TEST(RouterTest, CompareAnswersJsonAndChecksItsBodyFirst) {
     EXPECT_EQ(f.response(http::verb::get, "/v1/compare").result_int(), 405);
 }
 
+// The contract travels with the code: docs/scene-format.md, served as it is.
+TEST(RouterTest, TheContractIsServedAsMarkdown) {
+    Fixture f;
+    Response doc = f.response(http::verb::get, "/v1/docs/scene-format");
+    ASSERT_EQ(doc.result_int(), 200);
+    EXPECT_EQ(doc[http::field::content_type], "text/markdown; charset=utf-8");
+    std::ifstream file(TROMPE_SOURCE_DIR "/docs/scene-format.md", std::ios::binary);
+    std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+    ASSERT_FALSE(text.empty());
+    EXPECT_EQ(doc.body(), text);
+    EXPECT_NE(text.find("## views (version 1.1)"), std::string::npos);
+    EXPECT_EQ(f.response(http::verb::post, "/v1/docs/scene-format").result_int(), 405);
+}
+
 TEST(RouterTest, OpenApiDescribesEveryRouteAndTheScenePageRenders) {
     Fixture f;
     Response api = f.response(http::verb::get, "/v1/openapi.json");
@@ -117,7 +134,8 @@ TEST(RouterTest, OpenApiDescribesEveryRouteAndTheScenePageRenders) {
     auto doc = nlohmann::json::parse(api.body());
     EXPECT_EQ(doc["openapi"], "3.1.0");
     for (const char* path :
-         {"/v1/render", "/v1/compare", "/v1/schema", "/v1/openapi.json", "/v1/examples", "/v1/examples/{name}", "/healthz", "/readyz", "/metrics", "/"})
+         {"/v1/render", "/v1/compare", "/v1/schema", "/v1/openapi.json", "/v1/docs/scene-format", "/v1/examples", "/v1/examples/{name}", "/healthz", "/readyz",
+          "/metrics", "/"})
         EXPECT_TRUE(doc["paths"].contains(path)) << path;
     // Every metric the compare parser knows is in the document's enum, and no other.
     auto names = doc["components"]["schemas"]["CompareRequest"]["properties"]["metrics"]["items"]["enum"];
