@@ -190,28 +190,55 @@ int renderCommand(int argc, char** argv) {
 
 int validateCommand(int argc, char** argv) {
     if (wantsHelp(argc, argv) || argc < 3) {
-        std::puts("usage: trompe validate SCENE.json [SCENE.json ...]\n"
-                  "Checks each scene. Exits 0 when all are valid; otherwise prints every problem with its JSON Pointer\n"
-                  "(with several files, each line starts with the file name) and exits 1.");
+        std::puts("usage: trompe validate SCENE.json [SCENE.json ...] [--format text|json]\n"
+                  "Checks each scene (- reads standard input). Exits 0 when all are valid, 1 when any is not, 2 when a\n"
+                  "file cannot be read. --format text (the default) prints \"valid\" or the status and title on standard\n"
+                  "output and every problem with its JSON Pointer on standard error (with several files, each line starts\n"
+                  "with the file name); --format json prints one JSON line per file on standard output: the service's\n"
+                  "problem+json (type, title, status, detail, pointer, errors, offset for 400) with \"file\" added, or\n"
+                  "{\"file\": ..., \"valid\": true}.");
         return argc < 3 ? 2 : 0;
     }
-    bool allValid = true, many = argc > 3;
+    bool json = false;
+    std::vector<std::string> paths;
     for (int i = 2; i < argc; ++i) {
+        if (!std::strcmp(argv[i], "--format") && i + 1 < argc) {
+            std::string format = argv[++i];
+            if (format != "text" && format != "json") return std::fprintf(stderr, "validate: --format is text or json, not \"%s\"\n", format.c_str()), 2;
+            json = format == "json";
+        } else {
+            paths.emplace_back(argv[i]);
+        }
+    }
+    if (paths.empty()) return std::fprintf(stderr, "usage: trompe validate SCENE.json [SCENE.json ...] [--format text|json]\n"), 2;
+    bool allValid = true, many = paths.size() > 1;
+    for (const std::string& path : paths) {
         std::string body;
-        if (!readInput(argv[i], body)) return std::fprintf(stderr, "validate: cannot read %s\n", argv[i]), 2;
+        if (!readInput(path, body)) return std::fprintf(stderr, "validate: cannot read %s\n", path.c_str()), 2;
         ParseResult parsed = parseScene(body);
         if (parsed.ok()) {
             // Mesh files too: their content is part of the scene's validity.
             std::vector<Problem> problems = importMeshFiles(*parsed.scene);
             if (!problems.empty()) parsed.status = 422, parsed.problems = std::move(problems);
         }
-        std::string prefix = many ? std::string(argv[i]) + ": " : "";
+        std::string prefix = many ? path + ": " : "";
+        JobResult failure = parsed.ok() ? JobResult{} : failureOf(parsed);
+        allValid = allValid && parsed.ok();
+        if (json) {
+            nlohmann::json line = {{"file", path}, {"valid", true}};
+            if (!parsed.ok()) {
+                line = nlohmann::json::parse(problemResponse(failure.status, failure.status == 400 ? "invalid-json" : "invalid-scene", failure.title,
+                                                             failure.problems, failure.byteOffset)
+                                                 .body());
+                line["file"] = path;
+            }
+            std::printf("%s\n", jsonText(line).c_str());
+            continue;
+        }
         if (parsed.ok()) {
             std::printf("%svalid\n", prefix.c_str());
             continue;
         }
-        allValid = false;
-        JobResult failure = failureOf(parsed);
         std::printf("%s%d %s\n", prefix.c_str(), failure.status, failure.title.c_str());
         for (const Problem& p : failure.problems)
             std::fprintf(stderr, "%s  %s: %s\n", prefix.c_str(), p.pointer.empty() ? "(document)" : p.pointer.c_str(), p.detail.c_str());

@@ -725,4 +725,29 @@ TEST(CliIntegrationTest, StandardOutputFoldersVersionAndBadArguments) {
     EXPECT_EQ(run("compare " + scene + " " + dir + "file.png --heatmap -", "/dev/null"), 2);
     ASSERT_EQ(run("compare " + scene + " " + dir + "file.png --threshold 0.02", dir + "scores.json"), 0);
     EXPECT_EQ(nlohmann::json::parse(readFile(dir + "scores.json"))["max_abs"], 0);
+
+    // validate --format json: one line per file, the service's problem+json with the file added.
+    {
+        std::ofstream bad(dir + "bad.json");
+        bad << R"({"version": 1, "meshes": {"b": {"primitive": "sphere", "radius": -1}}, "objects": [{"mesh": "nothing"}]})";
+        std::ofstream broken(dir + "broken.json");
+        broken << R"({"version": 1,)";
+    }
+    ASSERT_EQ(run("validate " + scene + " " + dir + "bad.json " + dir + "broken.json --format json", dir + "validate.jsonl"), 1);
+    std::istringstream lines(readFile(dir + "validate.jsonl"));
+    std::string line;
+    std::vector<nlohmann::json> answers;
+    while (std::getline(lines, line)) answers.push_back(nlohmann::json::parse(line));
+    ASSERT_EQ(answers.size(), 3u);
+    EXPECT_EQ(answers[0], (nlohmann::json{{"file", scene}, {"valid", true}}));
+    EXPECT_EQ(answers[1]["status"], 422);
+    EXPECT_EQ(answers[1]["type"], "urn:trompe:problem:invalid-scene");
+    EXPECT_EQ(answers[1]["pointer"], "/meshes/b/radius");
+    EXPECT_EQ(answers[1]["errors"].size(), 2u);
+    EXPECT_EQ(answers[1]["file"], dir + "bad.json");
+    EXPECT_EQ(answers[2]["status"], 400);
+    EXPECT_TRUE(answers[2].contains("offset"));
+    EXPECT_EQ(run("validate " + scene + " --format yaml", "/dev/null"), 2);
+    EXPECT_EQ(run("validate " + scene, dir + "validate.txt"), 0);
+    EXPECT_EQ(readFile(dir + "validate.txt"), "valid\n");
 }
