@@ -1223,6 +1223,24 @@ bool validName(const std::string& s) {
     return true;
 }
 
+// A `name` (of an object or a view): read and checked; nullopt when absent or invalid (reported).
+std::optional<std::string> readName(Problems& p, ObjectReader& r) {
+    std::string name;
+    if (!r.string("name", name)) return std::nullopt;
+    if (validName(name)) return name;
+    p.add(r.at("name"), place(r.at("name")) + " must be 1 to 64 characters from A-Z a-z 0-9 _ . - (it is " + std::to_string(name.size()) + " bytes)");
+    return std::nullopt;
+}
+
+// Names are unique within their collection ("objects", "views"): the second use is the problem.
+void checkUnique(Problems& p, std::unordered_map<std::string, size_t>& named, const std::string& name, const char* collection, size_t index) {
+    auto [first, inserted] = named.emplace(name, index);
+    if (inserted) return;
+    std::string pointer = join(std::string("/") + collection, index) + "/name";
+    p.add(pointer, place(pointer) + ": \"" + name + "\" is already the name of " + collection + "/" + std::to_string(first->second) + " (" +
+                       (std::string(collection) == "views" ? "view" : "object") + " names are unique)");
+}
+
 // views (format 1.1): 1..64, each a unique name and a camera.
 void readViews(Problems& p, const json& v, std::vector<View>& out) {
     if (!v.is_array()) {
@@ -1240,14 +1258,11 @@ void readViews(Problems& p, const json& v, std::vector<View>& out) {
         ObjectReader r(p, v[i], ptr, {"name", "camera"});
         if (!r.ok()) continue;
         View view;
-        if (r.require("name") && r.string("name", view.name)) {
-            if (!validName(view.name)) {
-                p.add(r.at("name"), place(r.at("name")) + " must be 1 to 64 characters from A-Z a-z 0-9 _ . - (it is " + std::to_string(view.name.size()) + " bytes)");
-            } else if (auto [first, inserted] = named.emplace(view.name, i); !inserted) {
-                p.add(r.at("name"), place(r.at("name")) + ": \"" + view.name + "\" is already the name of views/" + std::to_string(first->second) +
-                                        " (view names are unique)");
+        if (r.require("name"))
+            if (auto name = readName(p, r)) {
+                view.name = *name;
+                checkUnique(p, named, view.name, "views", i);
             }
-        }
         if (r.require("camera")) readCamera(p, r.get("camera"), r.at("camera"), view.camera);
         out.push_back(std::move(view));
     }
@@ -1256,13 +1271,7 @@ void readViews(Problems& p, const json& v, std::vector<View>& out) {
 void readObject(Problems& p, const json& v, const std::string& ptr, const Scene& scene, Object& out) {
     ObjectReader r(p, v, ptr, {"name", "mesh", "material", "transform", "shading", "uv_mapping", "cull", "visible"});
     if (!r.ok()) return;
-    std::string name;
-    if (r.string("name", name)) {
-        if (validName(name))
-            out.name = name;
-        else
-            p.add(r.at("name"), place(r.at("name")) + " must be 1 to 64 characters from A-Z a-z 0-9 _ . - (it is " + std::to_string(name.size()) + " bytes)");
-    }
+    out.name = readName(p, r);
     if (r.require("mesh") && r.string("mesh", out.mesh) && !scene.meshes.count(out.mesh))
         p.add(r.at("mesh"), place(r.at("mesh")) + ": no mesh named \"" + out.mesh + "\" in meshes");
     std::string material;
@@ -1424,11 +1433,7 @@ ParseResult parseSceneDocument(const json& doc) {
                 std::unordered_map<std::string, size_t> named; // name → the first object carrying it
                 for (size_t i = 0; i < objects.size(); ++i) {
                     readObject(p, objects[i], join("/objects", i), scene, scene.objects[i]);
-                    const auto& name = scene.objects[i].name;
-                    if (!name) continue;
-                    auto [first, inserted] = named.emplace(*name, i);
-                    if (!inserted)
-                        p.add(join("/objects", i) + "/name", place(join("/objects", i) + "/name") + ": \"" + *name + "\" is already the name of objects/" + std::to_string(first->second) + " (object names are unique)");
+                    if (const auto& name = scene.objects[i].name) checkUnique(p, named, *name, "objects", i);
                 }
             }
         }

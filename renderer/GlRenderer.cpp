@@ -997,13 +997,13 @@ GlRenderer::PixelIds GlRenderer::drawPixelIds(const Frame& f, const FramePlan& p
     glBindVertexArray(0);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     glBindFramebuffer(GL_READ_FRAMEBUFFER, idFbo.get());
+    // Read into place, then flip the rows there (glReadPixels gives the bottom row first).
     auto readFlipped = [&](GLenum attachment, GLenum format, GLenum type, auto& out, size_t perPixel) {
-        std::remove_reference_t<decltype(out)> rows(out.size());
         glNamedFramebufferReadBuffer(idFbo.get(), attachment);
-        glReadPixels(0, 0, width, height, format, type, rows.data());
-        const size_t row = size_t(width) * perPixel;
-        for (int y = 0; y < height; ++y)
-            std::copy_n(rows.begin() + std::ptrdiff_t(size_t(height - 1 - y) * row), row, out.begin() + std::ptrdiff_t(size_t(y) * row));
+        glReadPixels(0, 0, width, height, format, type, out.data());
+        const std::ptrdiff_t row = std::ptrdiff_t(size_t(width) * perPixel);
+        for (int y = 0; y < height / 2; ++y)
+            std::swap_ranges(out.begin() + y * row, out.begin() + (y + 1) * row, out.begin() + (height - 1 - y) * row);
     };
     readFlipped(GL_COLOR_ATTACHMENT0, GL_RED, GL_FLOAT, ids.viewDepth, 1);
     readFlipped(GL_COLOR_ATTACHMENT1, GL_RED_INTEGER, GL_INT, ids.object, 1);
