@@ -583,7 +583,7 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
         auto origin = request.find(http::field::origin);
         if (origin != request.end() && corsAllows(std::string_view(origin->value().data(), origin->value().size()), services.config)) {
             res.set(http::field::access_control_allow_methods, allow);
-            res.set(http::field::access_control_allow_headers, "Content-Type, Accept, X-Request-Id");
+            res.set(http::field::access_control_allow_headers, "Content-Type, Accept, X-Request-Id, X-Trompe-Scene-Hash, traceparent");
             res.set(http::field::access_control_max_age, "600");
         }
         return res;

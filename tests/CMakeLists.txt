@@ -53,3 +53,12 @@ add_test(NAME KubernetesManifestsTest COMMAND bash ${PROJECT_SOURCE_DIR}/deploy/
 add_test(NAME ContractCopyTest
          COMMAND sh -c "f='${PROJECT_SOURCE_DIR}/../shared/SCENE-FORMAT.md'; [ -f \"$f\" ] || { echo \"no $f beside the checkout\"; exit 77; }; cmp \"$f\" '${PROJECT_SOURCE_DIR}/docs/scene-format.md' || { echo 'docs/scene-format.md differs from the contract: copy it over'; exit 1; }")
 set_tests_properties(ContractCopyTest PROPERTIES SKIP_RETURN_CODE 77)
+
+# /metrics against Prometheus's linter (`promtool check metrics`, Debian's prometheus package).
+add_test(NAME PromtoolMetricsIntegrationTest
+         COMMAND /usr/bin/python3 -W ignore ${CMAKE_CURRENT_SOURCE_DIR}/integration/promtool_metrics_test.py ${PROJECT_BINARY_DIR}/trompe ${PROJECT_SOURCE_DIR})
+
+# Three instances behind HAProxy (deploy/scale-out/run.sh): spread, affinity and its cache hits, an
+# instance killed under load with no failed request, a draining instance given no new work.
+add_test(NAME ScaleOutIntegrationTest
+         COMMAND /usr/bin/python3 -W ignore ${CMAKE_CURRENT_SOURCE_DIR}/integration/scale_out_test.py ${PROJECT_BINARY_DIR}/trompe ${PROJECT_SOURCE_DIR})

@@ -8,7 +8,8 @@
 //
 // Errors are the service's problem+json answers (SCENE-FORMAT.md, HTTP API), thrown as TrompeError
 // with every problem and its JSON Pointer. A 503 (queue full, draining) is retried after its
-// Retry-After, `retries` times.
+// Retry-After, `retries` times. Every POST carries X-Trompe-Scene-Hash, the SHA-256 of its body,
+// by which a load balancer sends identical scenes to the same instance (deploy/scale-out/).
 
 const PNG_SIGNATURE = [0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a];
 
@@ -129,7 +130,13 @@ export class Client {
 
   async #call(method, path, body, accept = "application/json", requestId, retries = this.retries) {
     const headers = { Accept: accept };
-    if (body !== undefined) headers["Content-Type"] = "application/json";
+    if (body !== undefined) {
+      headers["Content-Type"] = "application/json";
+      // A routing hint for a load balancer (deploy/scale-out/): identical bodies reach the same
+      // instance, whose response cache answers them. The service ignores it.
+      const hash = await sceneHash(body);
+      if (hash) headers["X-Trompe-Scene-Hash"] = hash;
+    }
     if (requestId) headers["X-Request-Id"] = requestId;
     for (let attempt = 0; ; ++attempt) {
       const answer = await fetch(this.baseUrl + path, { method, headers, body, signal: AbortSignal.timeout(this.timeoutMs) });
@@ -143,6 +150,16 @@ export class Client {
       throw error;
     }
   }
+}
+
+// The SHA-256 of a request body in hex, or null where Web Crypto is missing (a page not served
+// from a secure context).
+export async function sceneHash(body) {
+  const subtle = globalThis.crypto?.subtle;
+  if (!subtle) return null;
+  const bytes = typeof body === "string" ? new TextEncoder().encode(body) : body;
+  const digest = new Uint8Array(await subtle.digest("SHA-256", bytes));
+  return Array.from(digest, (b) => b.toString(16).padStart(2, "0")).join("");
 }
 
 async function errorOf(answer) {

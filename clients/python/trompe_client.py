@@ -13,7 +13,8 @@
 
 Errors are the service's problem+json answers (SCENE-FORMAT.md, HTTP API), raised as TrompeError
 with every problem and its JSON Pointer. A 503 (queue full, draining) is retried after its
-Retry-After, `retries` times. Nothing here is specific to one version of Python 3 beyond 3.9.
+Retry-After, `retries` times. Every POST carries X-Trompe-Scene-Hash, the SHA-256 of its body, by
+which a load balancer sends identical scenes to the same instance (deploy/scale-out/). Nothing here is specific to one version of Python 3 beyond 3.9.
 """
 
 from __future__ import annotations
@@ -21,6 +22,8 @@ from __future__ import annotations
 import base64
 import email
 import email.policy
+import hashlib
+import http.client
 import json
 import time
 import urllib.error
@@ -85,7 +88,9 @@ class Client:
         self.timeout = timeout
         self.retries = retries
         self._sleep = sleep
-        self.last_headers: dict = {}  # the headers of the last answer (X-Request-Id, ETag, Server-Timing)
+        # The headers of the last answer (X-Request-Id, ETag, Server-Timing), looked up by name
+        # whatever its case (a proxy may send them in lower case).
+        self.last_headers: http.client.HTTPMessage = http.client.HTTPMessage()
 
     # -- the API -------------------------------------------------------------------------------
 
@@ -195,16 +200,19 @@ class Client:
         headers = {"Accept": accept}
         if body is not None:
             headers["Content-Type"] = "application/json"
+            # A routing hint for a load balancer (deploy/scale-out/): identical bodies reach the
+            # same instance, whose response cache answers them. The service ignores it.
+            headers["X-Trompe-Scene-Hash"] = hashlib.sha256(body).hexdigest()
         if request_id:
             headers["X-Request-Id"] = request_id
         for attempt in range(retries + 1):
             request = urllib.request.Request(self.base_url + path, data=body, method=method, headers=headers)
             try:
                 with urllib.request.urlopen(request, timeout=self.timeout) as answer:
-                    self.last_headers = dict(answer.headers.items())
+                    self.last_headers = answer.headers
                     return answer.read()
             except urllib.error.HTTPError as answer:
-                self.last_headers = dict(answer.headers.items()) if answer.headers else {}
+                self.last_headers = answer.headers if answer.headers else http.client.HTTPMessage()
                 error = _error_of(answer)
                 if error.status == 503 and attempt < retries:
                     self._sleep(error.retry_after if error.retry_after is not None else 1.0)

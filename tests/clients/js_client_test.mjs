@@ -3,12 +3,14 @@
 import { after, before, test } from "node:test";
 import assert from "node:assert/strict";
 import { spawn } from "node:child_process";
+import { createHash } from "node:crypto";
+import { createServer as createHttpServer } from "node:http";
 import { createServer } from "node:net";
 import path from "node:path";
 import { pathToFileURL } from "node:url";
 
 const [trompeBinary, sourceDir] = process.argv.slice(2);
-const { Client, TrompeError, pngDataUri } = await import(pathToFileURL(path.join(sourceDir, "clients/js/trompe-client.mjs")));
+const { Client, TrompeError, pngDataUri, sceneHash } = await import(pathToFileURL(path.join(sourceDir, "clients/js/trompe-client.mjs")));
 
 const freePort = () =>
   new Promise((resolve) => {
@@ -157,5 +159,28 @@ test("a full queue is retried after its Retry-After, then thrown", async () => {
     assert.deepEqual(pngSize(await new Client(s.url, { retries: 0 }).render(smallScene(8))), [8, 8]);
   } finally {
     await s.stop();
+  }
+});
+
+test("every POST carries the SHA-256 of its body, the load balancer's routing key", async () => {
+  assert.equal(await sceneHash("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  const seen = [];
+  const capture = createHttpServer((request, response) => {
+    const chunks = [];
+    request.on("data", (c) => chunks.push(c));
+    request.on("end", () => {
+      seen.push({ hash: request.headers["x-trompe-scene-hash"], body: Buffer.concat(chunks) });
+      response.writeHead(422, { "Content-Type": "application/problem+json" }).end('{"title": "captured"}');
+    });
+  });
+  await new Promise((r) => capture.listen(0, "127.0.0.1", r));
+  try {
+    const client = new Client(`http://127.0.0.1:${capture.address().port}`);
+    await assert.rejects(client.render(smallScene(8)), TrompeError);
+    await assert.rejects(client.compare(smallScene(8), new Uint8Array([0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a])), TrompeError);
+    assert.equal(seen.length, 2);
+    for (const { hash, body } of seen) assert.equal(hash, createHash("sha256").update(body).digest("hex"));
+  } finally {
+    capture.close();
   }
 });

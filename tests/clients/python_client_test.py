@@ -6,6 +6,8 @@ usage: python_client_test.py TROMPE_BINARY SOURCE_DIR
 import base64
 import email
 import email.policy
+import hashlib
+import http.server
 import json
 import signal
 import os
@@ -405,6 +407,42 @@ class RetryTest(unittest.TestCase):
             self.assertEqual(png_size(Client(server.url, retries=0).render(small_scene(8))), (8, 8))
         finally:
             server.stop()
+
+
+class SceneHashTest(unittest.TestCase):
+    """Every POST carries X-Trompe-Scene-Hash, the SHA-256 of its body: the key by which a load
+    balancer sends identical scenes to the same instance (deploy/scale-out/)."""
+
+    def test_every_post_carries_the_hash_of_its_body(self):
+        seen = []
+
+        class Capture(http.server.BaseHTTPRequestHandler):
+            def do_POST(self):
+                body = self.rfile.read(int(self.headers["Content-Length"]))
+                seen.append((self.headers.get("X-Trompe-Scene-Hash"), body))
+                answer = b'{"title": "captured"}'
+                self.send_response(422)
+                self.send_header("Content-Type", "application/problem+json")
+                self.send_header("Content-Length", str(len(answer)))
+                self.end_headers()
+                self.wfile.write(answer)
+
+            def log_message(self, *args):
+                pass
+
+        capture = http.server.HTTPServer(("127.0.0.1", 0), Capture)
+        threading.Thread(target=capture.serve_forever, daemon=True).start()
+        try:
+            client = Client(f"http://127.0.0.1:{capture.server_address[1]}", retries=0)
+            for call in (lambda: client.render(small_scene(8)), lambda: client.render_views(small_scene(8)),
+                         lambda: client.compare(small_scene(8), b"\x89PNG\r\n\x1a\n")):
+                with self.assertRaises(TrompeError):
+                    call()
+            self.assertEqual(len(seen), 3)
+            for hash_, body in seen:
+                self.assertEqual(hash_, hashlib.sha256(body).hexdigest())
+        finally:
+            capture.shutdown()
 
 
 if __name__ == "__main__":
