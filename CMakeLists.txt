@@ -40,6 +40,8 @@ find_package(Boost 1.74 REQUIRED)
 find_package(assimp 5.2 REQUIRED)
 find_package(Threads REQUIRED)
 
+# The tests and benchmarks (on by default); the container image's build stage builds the product only.
+option(TROMPE_TESTS "Build the tests and the benchmarks" ON)
 enable_testing()
 
 # Each top-level folder is one target, layered one way: protocol ← renderer ← server; clients use them.
@@ -47,8 +49,10 @@ add_subdirectory(protocol)
 add_subdirectory(renderer)
 add_subdirectory(server)
 add_subdirectory(clients)
-add_subdirectory(tests)
-add_subdirectory(bench)
+if(TROMPE_TESTS)
+  add_subdirectory(tests)
+  add_subdirectory(bench)
+endif()
 if(TROMPE_FUZZ)
   add_subdirectory(fuzz)
 endif()

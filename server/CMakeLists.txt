@@ -14,9 +14,14 @@ add_custom_command(
           -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
   DEPENDS static/openapi.json static/index.html ${PROJECT_SOURCE_DIR}/docs/scene-format.md ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake)
 
+# The build id: the version and the commit, from git or, where the sources have no .git (the container
+# image's build stage), from -DTROMPE_COMMIT.
+set(TROMPE_COMMIT "" CACHE STRING "The commit the sources are, where they have no .git")
 find_package(Git QUIET)
 set(TROMPE_BUILD_ID "${PROJECT_VERSION}")
-if(GIT_FOUND)
+if(TROMPE_COMMIT)
+  set(TROMPE_BUILD_ID "${PROJECT_VERSION}+${TROMPE_COMMIT}")
+elseif(GIT_FOUND)
   execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short=12 HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                   OUTPUT_VARIABLE GIT_HEAD OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
   if(GIT_HEAD)
