@@ -645,6 +645,8 @@ struct GlRenderer::PixelIds {
     std::vector<float> viewDepth;
     std::vector<int32_t> object;
     std::vector<uint16_t> normal;
+    bool bottomFirst = false; // rows as glReadPixels gives them (bufferImage reads them so); outlines flip them
+    void flip(int width, int height);
 };
 
 RenderResult GlRenderer::render(const Scene& scene) {
@@ -806,9 +808,10 @@ RenderResult GlRenderer::render(const Scene& scene) {
     for (size_t v = 0; v < views.size(); ++v) {
         const FramePlan& plan = plans[v];
         start = Clock::now();
-        if (wantColor) drawColor(f, plan);
         // Toon outlines need the single-sample view depth and object of every pixel, as the extra
-        // buffers do: one more pass, only when either is asked for, writing all of them at once.
+        // buffers do. A single-sample colour pass writes them itself, beside the colour (the
+        // same triangles, positions and depth test: the same pixels); with MSAA, or without
+        // colour, one more pass writes all of them at once. Either only when asked for.
         std::vector<int> outlineWidthOf(plan.objects.size() + 1, 0);
         bool outlines = false;
         for (size_t k = 0; k < plan.objects.size() && !plan.drawNothing && wantColor; ++k) {
@@ -817,8 +820,20 @@ RenderResult GlRenderer::render(const Scene& scene) {
             outlineWidthOf[k + 1] = scene.materialOf(object).toon.outlineWidth;
             outlines |= outlineWidthOf[k + 1] > 0;
         }
+        const bool normals = output.wants(Buffer::Normal);
+        const bool idsInColourPass = wantColor && !f.msaa && !plan.drawNothing && (outlines || extraBuffers);
         PixelIds ids;
-        if (outlines || extraBuffers) ids = drawPixelIds(f, plan, output.wants(Buffer::Normal));
+        if (wantColor) drawColor(f, plan, idsInColourPass ? &idTarget(width, height, normals) : nullptr, normals);
+        if (idsInColourPass) {
+            ids = readPixelIds(f.fbo, GL_COLOR_ATTACHMENT1, normals, width, height);
+            // Back to the colour alone, for readColor and the next frame.
+            for (GLenum a : {GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2, GL_COLOR_ATTACHMENT3}) glNamedFramebufferRenderbuffer(f.fbo, a, GL_RENDERBUFFER, 0);
+            glNamedFramebufferDrawBuffer(f.fbo, GL_COLOR_ATTACHMENT0);
+            glNamedFramebufferReadBuffer(f.fbo, GL_COLOR_ATTACHMENT0);
+            releaseLargeIdTarget();
+        } else if (outlines || extraBuffers) {
+            ids = drawPixelIds(f, plan, normals);
+        }
         glFinish();
         result.timings.drawMs += msSince(start);
 
@@ -831,7 +846,7 @@ RenderResult GlRenderer::render(const Scene& scene) {
             RenderedImage out{buffer, {}};
             if (buffer == Buffer::Color) {
                 out.image = readColor(f, result);
-                if (outlines) paintOutlines(scene, plan, ids, outlineWidthOf, out.image);
+                if (outlines) ids.flip(width, height), paintOutlines(scene, plan, ids, outlineWidthOf, out.image);
             } else {
                 out.image = bufferImage(buffer, plan, ids, width, height);
             }
@@ -849,7 +864,7 @@ RenderResult GlRenderer::render(const Scene& scene) {
     return result;
 }
 
-void GlRenderer::drawColor(const Frame& f, const FramePlan& plan) {
+void GlRenderer::drawColor(const Frame& f, const FramePlan& plan, IdTarget* extras, bool extraNormals) {
     const Scene& scene = f.scene;
     const Vec4& bg = scene.output.background;
     glBindFramebuffer(GL_FRAMEBUFFER, f.fbo);
@@ -861,6 +876,19 @@ void GlRenderer::drawColor(const Frame& f, const FramePlan& plan) {
     glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
     glClearDepth(0.0);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    std::string extraDefines;
+    if (extras) {
+        // The single-sample pass's attachments beside the colour; only the object is cleared
+        // (0: the background), as that pass does. glClear left them alone: it ran first.
+        glNamedFramebufferRenderbuffer(f.fbo, GL_COLOR_ATTACHMENT1, GL_RENDERBUFFER, extras->depthColor.get());
+        glNamedFramebufferRenderbuffer(f.fbo, GL_COLOR_ATTACHMENT2, GL_RENDERBUFFER, extras->idColor.get());
+        if (extraNormals) glNamedFramebufferRenderbuffer(f.fbo, GL_COLOR_ATTACHMENT3, GL_RENDERBUFFER, extras->normalColor.get());
+        const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2, GL_COLOR_ATTACHMENT3};
+        glNamedFramebufferDrawBuffers(f.fbo, extraNormals ? 4 : 3, buffers);
+        const GLint background[] = {0, 0, 0, 0};
+        glClearBufferiv(GL_COLOR, 2, background);
+        extraDefines = extraNormals ? "#define EXTRA_BUFFERS\n#define WRITE_NORMAL\n" : "#define EXTRA_BUFFERS\n";
+    }
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_GREATER);
     if (f.msaa)
@@ -876,9 +904,10 @@ void GlRenderer::drawColor(const Frame& f, const FramePlan& plan) {
         const Object& object = scene.objects[o.index];
         const Material& material = scene.materialOf(object);
         ShadingMode mode = scene.shadingOf(object);
-        const Program& p = program(definesFor(scene, plan, o));
+        const Program& p = program(definesFor(scene, plan, o) + extraDefines);
         GLuint id = p.program.get();
         glUseProgram(id);
+        if (extras) glProgramUniform1i(id, p.object, GLint(&o - plan.objects.data() + 1));
         glm::mat4 modelFromEye(o.modelFromEye);
         glm::mat3 normalMatrix(o.normalMatrix);
         glProgramUniformMatrix4fv(id, p.modelFromEye, 1, GL_FALSE, glm::value_ptr(modelFromEye));
@@ -927,15 +956,8 @@ void GlRenderer::drawColor(const Frame& f, const FramePlan& plan) {
     glBindVertexArray(0);
 }
 
-GlRenderer::PixelIds GlRenderer::drawPixelIds(const Frame& f, const FramePlan& plan, bool normals) {
-    const int width = f.scene.output.width, height = f.scene.output.height;
-    const size_t pixels = size_t(width) * height;
-    PixelIds ids;
-    ids.viewDepth.assign(pixels, 0.0f);
-    ids.object.assign(pixels, 0);
-    if (normals) ids.normal.assign(4 * pixels, 0);
-    if (plan.drawNothing) return ids;
-    // The pass's framebuffer is kept for the next frame of the same size, as the colour target is.
+GlRenderer::IdTarget& GlRenderer::idTarget(int width, int height, bool normals) {
+    // Kept for the next frame of the same size, as the colour target is.
     if (!idTarget_ || idTarget_->width != width || idTarget_->height != height || (normals && !idTarget_->normals)) {
         idTarget_.reset();
         auto t = std::make_unique<IdTarget>();
@@ -955,13 +977,57 @@ GlRenderer::PixelIds GlRenderer::drawPixelIds(const Frame& f, const FramePlan& p
         }
         idTarget_ = std::move(t);
     }
-    struct Release { // a large one is not kept: the worker would hold its memory while idle
-        std::unique_ptr<IdTarget>& target;
-        ~Release() {
-            if (target && size_t(target->width) * target->height * (target->normals ? 28 : 12) > (size_t(64) << 20)) target.reset();
-        }
-    } release{idTarget_};
-    const gl::Framebuffer& idFbo = idTarget_->fbo;
+    return *idTarget_;
+}
+
+void GlRenderer::releaseLargeIdTarget() {
+    // A large one is not kept: the worker would hold its memory while idle.
+    if (idTarget_ && size_t(idTarget_->width) * idTarget_->height * (idTarget_->normals ? 28 : 12) > (size_t(64) << 20)) idTarget_.reset();
+}
+
+GlRenderer::PixelIds GlRenderer::readPixelIds(unsigned fbo, unsigned first, bool normals, int width, int height) {
+    const size_t pixels = size_t(width) * height;
+    PixelIds ids;
+    ids.viewDepth.resize(pixels);
+    ids.object.resize(pixels);
+    if (normals) ids.normal.resize(4 * pixels);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
+    // Read into place, then flip the rows there (glReadPixels gives the bottom row first).
+    auto read = [&](GLenum attachment, GLenum format, GLenum type, auto& out) {
+        glNamedFramebufferReadBuffer(fbo, attachment);
+        glReadPixels(0, 0, width, height, format, type, out.data());
+    };
+    read(first, GL_RED, GL_FLOAT, ids.viewDepth);
+    read(first + 1, GL_RED_INTEGER, GL_INT, ids.object);
+    if (normals) read(first + 2, GL_RGBA, GL_UNSIGNED_SHORT, ids.normal);
+    ids.bottomFirst = true;
+    return ids;
+}
+
+// Top row first, in place.
+void GlRenderer::PixelIds::flip(int width, int height) {
+    if (!bottomFirst) return;
+    auto flipRows = [&](auto& v, size_t perPixel) {
+        if (v.empty()) return;
+        const std::ptrdiff_t row = std::ptrdiff_t(size_t(width) * perPixel);
+        for (int y = 0; y < height / 2; ++y) std::swap_ranges(v.begin() + y * row, v.begin() + (y + 1) * row, v.begin() + (height - 1 - y) * row);
+    };
+    flipRows(viewDepth, 1), flipRows(object, 1), flipRows(normal, 4);
+    bottomFirst = false;
+}
+
+GlRenderer::PixelIds GlRenderer::drawPixelIds(const Frame& f, const FramePlan& plan, bool normals) {
+    const int width = f.scene.output.width, height = f.scene.output.height;
+    if (plan.drawNothing) {
+        const size_t pixels = size_t(width) * height;
+        PixelIds ids;
+        ids.viewDepth.assign(pixels, 0.0f);
+        ids.object.assign(pixels, 0);
+        if (normals) ids.normal.assign(4 * pixels, 0);
+        return ids;
+    }
+    const gl::Framebuffer& idFbo = idTarget(width, height, normals).fbo;
     const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
     glNamedFramebufferDrawBuffers(idFbo.get(), normals ? 3 : 2, buffers);
     glBindFramebuffer(GL_FRAMEBUFFER, idFbo.get());
@@ -995,20 +1061,9 @@ GlRenderer::PixelIds GlRenderer::drawPixelIds(const Frame& f, const FramePlan& p
         draw(f.gpuOf(o), f.cullOf(o), o.mirrored);
     }
     glBindVertexArray(0);
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, idFbo.get());
-    // Read into place, then flip the rows there (glReadPixels gives the bottom row first).
-    auto readFlipped = [&](GLenum attachment, GLenum format, GLenum type, auto& out, size_t perPixel) {
-        glNamedFramebufferReadBuffer(idFbo.get(), attachment);
-        glReadPixels(0, 0, width, height, format, type, out.data());
-        const std::ptrdiff_t row = std::ptrdiff_t(size_t(width) * perPixel);
-        for (int y = 0; y < height / 2; ++y)
-            std::swap_ranges(out.begin() + y * row, out.begin() + (y + 1) * row, out.begin() + (height - 1 - y) * row);
-    };
-    readFlipped(GL_COLOR_ATTACHMENT0, GL_RED, GL_FLOAT, ids.viewDepth, 1);
-    readFlipped(GL_COLOR_ATTACHMENT1, GL_RED_INTEGER, GL_INT, ids.object, 1);
-    if (normals) readFlipped(GL_COLOR_ATTACHMENT2, GL_RGBA, GL_UNSIGNED_SHORT, ids.normal, 4);
+    PixelIds ids = readPixelIds(idFbo.get(), GL_COLOR_ATTACHMENT0, normals, width, height);
     glBindFramebuffer(GL_FRAMEBUFFER, f.fbo);
+    releaseLargeIdTarget();
     return ids;
 }
 
@@ -1119,25 +1174,29 @@ Image GlRenderer::bufferImage(Buffer buffer, const FramePlan& plan, const PixelI
     auto level = [](double x) { return uint16_t(std::clamp(std::floor(65535.0 * x + 0.5), 0.0, 65535.0)); };
     uint8_t* out = image.pixels.data();
     auto put = [&out](uint16_t v) { *out++ = uint8_t(v >> 8), *out++ = uint8_t(v); };
-    for (size_t i = 0; i < pixels; ++i) {
-        const int32_t k = ids.object[i];
-        switch (buffer) {
-        case Buffer::Depth:
-            put(k == 0 ? 65535 : level((double(ids.viewDepth[i]) - plan.near) / (plan.far - plan.near)));
-            break;
-        case Buffer::ObjectId:
-            put(k == 0 ? 0 : uint16_t(plan.objects[size_t(k - 1)].index + 1));
-            break;
-        case Buffer::Normal: {
-            if (k == 0) {
-                put(0), put(0), put(0);
+    // The output is top row first; the ids may be bottom first.
+    for (int y = 0; y < height; ++y) {
+        const size_t row = size_t(ids.bottomFirst ? height - 1 - y : y) * size_t(width);
+        for (size_t i = row; i < row + size_t(width); ++i) {
+            const int32_t k = ids.object[i];
+            switch (buffer) {
+            case Buffer::Depth:
+                put(k == 0 ? 65535 : level((double(ids.viewDepth[i]) - plan.near) / (plan.far - plan.near)));
+                break;
+            case Buffer::ObjectId:
+                put(k == 0 ? 0 : uint16_t(plan.objects[size_t(k - 1)].index + 1));
+                break;
+            case Buffer::Normal: {
+                if (k == 0) {
+                    put(0), put(0), put(0);
+                    break;
+                }
+                for (int c = 0; c < 3; ++c) put(ids.normal[4 * i + size_t(c)]);
                 break;
             }
-            for (int c = 0; c < 3; ++c) put(ids.normal[4 * i + size_t(c)]);
-            break;
-        }
-        case Buffer::Color:
-            break;
+            case Buffer::Color:
+                break;
+            }
         }
     }
     return image;

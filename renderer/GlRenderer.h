@@ -45,8 +45,12 @@ public:
 
 private:
     // The stages of one view, on a Frame prepared once per render.
-    void drawColor(const Frame& frame, const FramePlan& plan);
+    // With `extras`, the colour pass also writes the pixel ids into them (single-sample frames).
+    void drawColor(const Frame& frame, const FramePlan& plan, IdTarget* extras = nullptr, bool extraNormals = false);
     PixelIds drawPixelIds(const Frame& frame, const FramePlan& plan, bool normals);
+    IdTarget& idTarget(int width, int height, bool normals);
+    PixelIds readPixelIds(unsigned fbo, unsigned firstAttachment, bool normals, int width, int height);
+    void releaseLargeIdTarget();
     Image readColor(const Frame& frame, RenderResult& result);
     static void paintOutlines(const Scene& scene, const FramePlan& plan, const PixelIds& ids, const std::vector<int>& outlineWidthOf, Image& image);
     static Image bufferImage(Buffer buffer, const FramePlan& plan, const PixelIds& ids, int width, int height);

@@ -32,6 +32,21 @@ uniform vec3 uToonShadow;
 
 layout(location = 0) out vec4 fragColor;
 
+#ifdef EXTRA_BUFFERS
+// Format 1.1's view depth, object number and normal, written beside the colour (single-sample
+// frames), as objectDepth.frag writes them in a pass of their own.
+in float vViewDepth;
+uniform int uObject;
+layout(location = 1) out float outViewDepth;
+layout(location = 2) out int outObject;
+#ifdef WRITE_NORMAL
+#ifdef SHADING_FLAT
+flat in vec3 vBufferNormal;
+#endif
+layout(location = 3) out vec4 outNormal;
+#endif
+#endif
+
 #ifdef HAS_TEXTURE
 in vec2 vUv;
 in vec3 vObjectPosition;
@@ -119,4 +134,17 @@ void main() {
     color = finish(uKd * vColor, vec3(0.0));
 #endif
     fragColor = vec4(clamp(color, 0.0, 1.0), 1.0);
+#ifdef EXTRA_BUFFERS
+    outViewDepth = vViewDepth;
+    outObject = uObject;
+#ifdef WRITE_NORMAL
+#ifdef SHADING_FLAT
+    vec3 B = normalize(vBufferNormal);
+#else
+    vec3 B = normalize(vNormal);
+#endif
+    if (!gl_FrontFacing) B = -B;
+    outNormal = vec4(0.5 + 0.5 * normalize(uViewRotation * B), 0.0);
+#endif
+#endif
 }

@@ -21,6 +21,14 @@ uniform mat4 uViewProjection; // eye-relative world → clip
 
 out vec3 vPosition;
 out vec3 vNormal;
+#ifdef EXTRA_BUFFERS
+// Format 1.1's extra buffers written by this pass itself (single-sample colour): what the
+// single-sample pass (objectDepth.vert) computes, from the same position.
+out float vViewDepth;
+#if defined(WRITE_NORMAL) && defined(SHADING_FLAT)
+flat out vec3 vBufferNormal; // world: flat objects give their face normal
+#endif
+#endif
 #ifdef HAS_VERTEX_COLORS
 out vec3 vColor;
 #endif
@@ -53,6 +61,12 @@ void main() {
     const vec3 vertexColor = vec3(1.0);
 #endif
     gl_Position = uViewProjection * world;
+#ifdef EXTRA_BUFFERS
+    vViewDepth = dot(world.xyz, uViewDirection);
+#if defined(WRITE_NORMAL) && defined(SHADING_FLAT)
+    vBufferNormal = normalize(uNormalMatrix * aFaceNormal);
+#endif
+#endif
 #ifdef HAS_TEXTURE
     vUv = aUv;
     vObjectPosition = aPosition;

@@ -114,7 +114,9 @@ INSTANTIATE_TEST_SUITE_P(EveryPrimitive, BuffersGLTest,
                          [](const auto& info) { return info.param.name; });
 
 // Views share the preparation but not the camera: a view's images are those of the scene with that
-// camera alone, byte for byte, and asking for extra buffers changes no colour pixel.
+// camera alone, byte for byte, and asking for extra buffers changes no colour pixel. A single-sample
+// colour pass writes the buffers itself; alone, or with MSAA, a pass of their own does: the same
+// values either way.
 TEST_F(BuffersGLTest, EachViewIsTheSceneWithItsCameraAndBuffersChangeNoColour) {
     Scene scene = sceneFrom(sceneOf(Case{"torus", R"({"primitive": "torus"})"}));
     scene.objects[1].shading = ShadingMode::Toon; // the outline pass and the buffer pass are one
@@ -134,6 +136,14 @@ TEST_F(BuffersGLTest, EachViewIsTheSceneWithItsCameraAndBuffersChangeNoColour) {
             EXPECT_EQ(one.views[0].images[0].image.pixels, all.views[v].images[size_t(b)].image.pixels) << bufferName(alone.output.buffers[0]);
         }
     }
+    Scene msaa = scene;
+    msaa.output.samples = 4;
+    RenderResult four = renderer->render(msaa);
+    ASSERT_FALSE(four.error);
+    for (size_t v = 0; v < scene.views.size(); ++v)
+        for (int b = 0; b < 3; ++b)
+            EXPECT_EQ(four.views[v].images[size_t(b)].image.pixels, all.views[v].images[size_t(b)].image.pixels)
+                << scene.views[v].name << " " << bufferName(all.views[v].images[size_t(b)].buffer) << " with 4 samples";
 }
 
 // Nothing visible: the buffers are their backgrounds, and near/far are not invented.
