@@ -4,11 +4,10 @@
 in float vViewDepth;
 #ifdef WRITE_NORMAL
 #ifdef FACE_NORMAL
-flat in vec3 vNormal;
+flat in vec3 vNormal; // view space
 #else
-in vec3 vNormal;
+in vec3 vNormal; // view space
 #endif
-uniform mat3 uViewRotation; // world → view
 #endif
 
 uniform int uObject;
@@ -26,6 +25,6 @@ void main() {
     vec3 N = normalize(vNormal);
     if (!gl_FrontFacing) N = -N;
     // 0.5 + 0.5·N into a 16-bit unorm target: GL's conversion is the format's ⌊65535·x + ½⌋.
-    outNormal = vec4(0.5 + 0.5 * normalize(uViewRotation * N), 0.0);
+    outNormal = vec4(0.5 + 0.5 * N, 0.0);
 #endif
 }

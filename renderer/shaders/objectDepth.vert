@@ -8,10 +8,11 @@ layout(location = 1) in vec3 aNormal;
 layout(location = 3) in vec3 aFaceNormal; // object space, the same on the triangle's three vertices
 #endif
 uniform mat3 uNormalMatrix; // inverse transpose of the model's 3×3
+uniform mat3 uViewRotation; // world → view
 #ifdef FACE_NORMAL
-flat out vec3 vNormal; // world: flat objects give their face normal
+flat out vec3 vNormal; // view space: flat objects give their face normal
 #else
-out vec3 vNormal; // world, the vertex normal renormalised, then interpolated
+out vec3 vNormal; // view space: the vertex normal renormalised and rotated, then interpolated
 #endif
 #endif
 
@@ -26,9 +27,9 @@ void main() {
     vViewDepth = dot(world.xyz, uViewDirection);
 #ifdef WRITE_NORMAL
 #ifdef FACE_NORMAL
-    vNormal = normalize(uNormalMatrix * aFaceNormal);
+    vNormal = uViewRotation * normalize(uNormalMatrix * aFaceNormal);
 #else
-    vNormal = normalize(uNormalMatrix * aNormal);
+    vNormal = uViewRotation * normalize(uNormalMatrix * aNormal);
 #endif
 #endif
     gl_Position = uViewProjection * world;

@@ -42,6 +42,8 @@ layout(location = 2) out int outObject;
 #ifdef WRITE_NORMAL
 #ifdef SHADING_FLAT
 flat in vec3 vBufferNormal;
+#else
+in vec3 vBufferNormal;
 #endif
 layout(location = 3) out vec4 outNormal;
 #endif
@@ -138,13 +140,9 @@ void main() {
     outViewDepth = vViewDepth;
     outObject = uObject;
 #ifdef WRITE_NORMAL
-#ifdef SHADING_FLAT
     vec3 B = normalize(vBufferNormal);
-#else
-    vec3 B = normalize(vNormal);
-#endif
     if (!gl_FrontFacing) B = -B;
-    outNormal = vec4(0.5 + 0.5 * normalize(uViewRotation * B), 0.0);
+    outNormal = vec4(0.5 + 0.5 * B, 0.0);
 #endif
 #endif
 }

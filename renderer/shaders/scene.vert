@@ -25,8 +25,13 @@ out vec3 vNormal;
 // Format 1.1's extra buffers written by this pass itself (single-sample colour): what the
 // single-sample pass (objectDepth.vert) computes, from the same position.
 out float vViewDepth;
-#if defined(WRITE_NORMAL) && defined(SHADING_FLAT)
-flat out vec3 vBufferNormal; // world: flat objects give their face normal
+#ifdef WRITE_NORMAL
+uniform mat3 uViewRotation; // world → view
+#ifdef SHADING_FLAT
+flat out vec3 vBufferNormal; // view space: flat objects give their face normal
+#else
+out vec3 vBufferNormal; // view space: the unit vertex normal, rotated, then interpolated
+#endif
 #endif
 #endif
 #ifdef HAS_VERTEX_COLORS
@@ -63,8 +68,12 @@ void main() {
     gl_Position = uViewProjection * world;
 #ifdef EXTRA_BUFFERS
     vViewDepth = dot(world.xyz, uViewDirection);
-#if defined(WRITE_NORMAL) && defined(SHADING_FLAT)
-    vBufferNormal = normalize(uNormalMatrix * aFaceNormal);
+#ifdef WRITE_NORMAL
+#ifdef SHADING_FLAT
+    vBufferNormal = uViewRotation * normalize(uNormalMatrix * aFaceNormal);
+#else
+    vBufferNormal = uViewRotation * vNormal;
+#endif
 #endif
 #endif
 #ifdef HAS_TEXTURE
