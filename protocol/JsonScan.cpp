@@ -35,15 +35,20 @@ void JsonValueCounter::feed(std::string_view bytes) {
     while (p < end) {
         if (inString_) {
             // To the closing quote, past escaped ones; a piece may end anywhere, even after a backslash.
+            // The next quote is searched for again only once p has passed it (it was escaped):
+            // each byte is looked at a bounded number of times, however many escapes a string has.
             const char* s = p;
+            const char* stop = nullptr;
             while (p < end) {
                 if (escaped_) {
                     escaped_ = false;
                     ++p;
                     continue;
                 }
-                const void* q = std::memchr(p, '"', size_t(end - p));
-                const char* stop = q ? static_cast<const char*>(q) : end;
+                if (!stop || stop < p) {
+                    const void* q = std::memchr(p, '"', size_t(end - p));
+                    stop = q ? static_cast<const char*>(q) : end;
+                }
                 const void* b = std::memchr(p, '\\', size_t(stop - p));
                 if (b) {
                     p = static_cast<const char*>(b) + 1;

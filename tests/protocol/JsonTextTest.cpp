@@ -118,6 +118,22 @@ TEST(JsonScanTest, FedInPiecesItCountsAsTheWholeText) {
     EXPECT_EQ(counter.count().biggestKey, "extras");
 }
 
+// An OBJ mesh's text is one long string of "\n" escapes; escaped quotes and backslashes too must
+// not end it. (The scan once searched to the string's end again after every escape: quadratic,
+// 12 s for a 2 MB body; bench/escaped-strings.py measures it.)
+TEST(JsonScanTest, AStringDenseWithEscapesIsOneValueWholeOrInPieces) {
+    std::string data;
+    for (int k = 0; k < 200000; ++k) data += k % 7 == 0 ? "\\\"" : k % 5 == 0 ? "\\\\" : "v 1 2 3\\n";
+    const std::string text = R"({"version": 1, "meshes": {"s": {"format": "obj", "data": ")" + data + R"("}}, "objects": [1, 2]})";
+    ValueCount whole = countJsonValues(text);
+    EXPECT_EQ(whole.total, valuesOf(json::parse(text)));
+    EXPECT_EQ(whole.total, 9u);
+    JsonValueCounter counter;
+    for (size_t at = 0; at < text.size(); at += 65536) counter.feed(std::string_view(text).substr(at, 65536));
+    EXPECT_EQ(counter.count().total, whole.total);
+    EXPECT_EQ(counter.count().biggestKey, whole.biggestKey);
+}
+
 TEST(JsonScanTest, NamesTheTopLevelMemberHoldingTheMost) {
     ValueCount c = countJsonValues(R"({"version": 1, "meshes": {"a": [1, 2]}, "extras": [0, 0, 0, 0, 0], "objects": []})");
     EXPECT_EQ(c.total, 13u);
