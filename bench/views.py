@@ -9,7 +9,7 @@ run in the same command, on one `trompe serve --workers 1 --response-cache 0`:
    for the house and for a 65,536-triangle OBJ mesh file.
 2. The extra-buffer pass at 512² (S1 with buffers depth, normal, object_id) against the colour
    pass: the draw stage's growth over S1's draw (goal: ≤ 0.5×), and the images' readback and encode.
-3. S1 itself against the build before format 1.1 (--previous BINARY), alternating requests on two
+3. S1 itself against a previous build (--previous BINARY: the build before format 1.1, or before a change), alternating requests on two
    servers: a scene that asks for nothing new must pay nothing new.
 
 usage: bench/views.py [--reps 15] [--previous /tmp/prev/build/trompe]
@@ -82,7 +82,7 @@ def subjects():
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--reps", type=int, default=15)
-    ap.add_argument("--previous", help="the trompe binary of the build before format 1.1, for the S1 comparison")
+    ap.add_argument("--previous", help="a previous build's trompe binary (before format 1.1, or before a change), for the S1 comparison")
     args = ap.parse_args()
     server = Server("--workers", "1", "--response-cache", "0")
     port = server.port
@@ -128,7 +128,7 @@ def main():
               f"readback and {buffers['encode'] - colour['encode']:.2f} ms of encoding. Without the normal (depth and object_id): "
               f"{(no_normal['draw'] - colour['draw']) / colour['draw']:.2f}× the colour pass's draw.")
         if args.previous:
-            print("\n## S1 against the build before format 1.1 (two fresh servers, alternating requests, same run)\n")
+            print("\n## S1 against --previous (two fresh servers, alternating requests, same run)\n")
             print("| | this build | before | ratio |\n|---|---|---|---|")
             now_server = Server("--workers", "1", "--response-cache", "0")
             old = Server("--workers", "1", "--response-cache", "0", binary=args.previous)
