@@ -15,6 +15,7 @@
 #include <charconv>
 #include <cctype>
 #include <cstdio>
+#include <functional>
 #include <random>
 #include <set>
 #include <sstream>
@@ -37,6 +38,39 @@ Response makeResponse(http::status status, std::string contentType, std::string 
 
 Response jsonResponse(http::status status, const json& body) {
     return makeResponse(status, "application/json", jsonText(body, 2) + "\n");
+}
+
+// GET /v1/openapi.json: server/static/openapi.json with the scene's JSON Schema in
+// components/schemas/Scene (its "#/$defs/..." references pointed there, and the document's
+// "/v1/schema" ones at it), so that a saved copy resolves offline. Built once.
+const std::string& openapiDocument() {
+    static const std::string text = [] {
+        json scene = json::parse(schemaText);
+        scene.erase("$schema"); // the OpenAPI 3.1 dialect is 2020-12 already
+        scene.erase("$id");     // its $defs are reached by JSON Pointer from the document's root
+        std::function<void(json&)> point = [&](json& j) {
+            if (j.is_array())
+                for (json& v : j) point(v);
+            if (!j.is_object()) return;
+            for (auto& [key, value] : j.items()) {
+                if (key == "$ref" && value.is_string()) {
+                    const std::string& ref = value.get_ref<const std::string&>();
+                    if (ref.rfind("#/$defs/", 0) == 0)
+                        value = "#/components/schemas/Scene/$defs/" + ref.substr(8);
+                    else if (ref == "/v1/schema")
+                        value = "#/components/schemas/Scene";
+                } else {
+                    point(value);
+                }
+            }
+        };
+        json doc = json::parse(openapiText);
+        point(doc);
+        point(scene);
+        doc["components"]["schemas"]["Scene"] = std::move(scene);
+        return jsonText(doc, 2) + "\n";
+    }();
+    return text;
 }
 
 std::string trim(std::string_view s) {
@@ -549,7 +583,7 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
     }
     if (get && path == "/metrics") return metricsResponse(services);
     if (get && path == "/v1/schema") return makeResponse(http::status::ok, "application/schema+json", schemaText);
-    if (get && path == "/v1/openapi.json") return makeResponse(http::status::ok, "application/json", openapiText);
+    if (get && path == "/v1/openapi.json") return makeResponse(http::status::ok, "application/json", openapiDocument());
     if (get && path == "/v1/docs/scene-format") return makeResponse(http::status::ok, "text/markdown; charset=utf-8", sceneFormatText);
     if (get && path == "/") return makeResponse(http::status::ok, "text/html; charset=utf-8", indexHtml);
     if (get && path == "/v1/examples") {

@@ -62,3 +62,7 @@ add_test(NAME PromtoolMetricsIntegrationTest
 # instance killed under load with no failed request, a draining instance given no new work.
 add_test(NAME ScaleOutIntegrationTest
          COMMAND /usr/bin/python3 -W ignore ${CMAKE_CURRENT_SOURCE_DIR}/integration/scale_out_test.py ${PROJECT_BINARY_DIR}/trompe ${PROJECT_SOURCE_DIR})
+
+# The served OpenAPI document, saved and linted offline by Redocly CLI's recommended ruleset
+# (tests/openapi: npm, pinned by package-lock.json; each remaining rule justified in lint-ignore.yaml).
+add_test(NAME OpenApiLintTest COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/openapi/run.sh ${PROJECT_BINARY_DIR}/trompe)
