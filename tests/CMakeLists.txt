@@ -66,3 +66,7 @@ add_test(NAME ScaleOutIntegrationTest
 # The served OpenAPI document, saved and linted offline by Redocly CLI's recommended ruleset
 # (tests/openapi: npm, pinned by package-lock.json; each remaining rule justified in lint-ignore.yaml).
 add_test(NAME OpenApiLintTest COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/openapi/run.sh ${PROJECT_BINARY_DIR}/trompe)
+
+# Every shell example of the README's "Using it" section, run as written against a real service.
+add_test(NAME ReadmeExamplesTest
+         COMMAND /usr/bin/python3 -W ignore ${CMAKE_CURRENT_SOURCE_DIR}/clients/readme_test.py ${PROJECT_BINARY_DIR}/trompe ${PROJECT_SOURCE_DIR})
