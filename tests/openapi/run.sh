@@ -6,7 +6,7 @@
 # Usage: tests/openapi/run.sh TROMPE_BINARY
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
-trompe="$1"
+trompe="$(realpath "$1")"
 cd "$here"
 [ -x node_modules/.bin/redocly ] || npm ci --no-audit --no-fund --loglevel=error >/dev/null
 export REDOCLY_TELEMETRY=off REDOCLY_SUPPRESS_UPDATE_NOTICE=true NO_UPDATE_NOTIFIER=1
@@ -15,7 +15,7 @@ port=$(/usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0
 "$trompe" serve --port "$port" --workers 1 >"$work/serve.log" 2>&1 &
 server=$!
 trap 'kill -INT $server 2>/dev/null || true; wait $server 2>/dev/null || true; rm -rf "$work"' EXIT
-for _ in $(seq 1 200); do curl -fs "http://127.0.0.1:$port/healthz" >/dev/null 2>&1 && break; sleep 0.05; done
+for _ in $(seq 1 1200); do curl -fs "http://127.0.0.1:$port/healthz" >/dev/null 2>&1 && break; sleep 0.05; done
 curl -fs "http://127.0.0.1:$port/v1/openapi.json" -o "$work/openapi.json"
 cp redocly.yaml "$work/redocly.yaml"
 cp lint-ignore.yaml "$work/.redocly.lint-ignore.yaml"
