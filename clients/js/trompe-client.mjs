@@ -153,13 +153,21 @@ export class Client {
 }
 
 // The SHA-256 of a request body in hex, or null where Web Crypto is missing (a page not served
-// from a secure context).
+// from a secure context). Node 18 has it only as node:crypto's webcrypto, not as a global.
 export async function sceneHash(body) {
-  const subtle = globalThis.crypto?.subtle;
+  const subtle = globalThis.crypto?.subtle ?? (await nodeWebCrypto())?.subtle;
   if (!subtle) return null;
   const bytes = typeof body === "string" ? new TextEncoder().encode(body) : body;
   const digest = new Uint8Array(await subtle.digest("SHA-256", bytes));
   return Array.from(digest, (b) => b.toString(16).padStart(2, "0")).join("");
+}
+
+async function nodeWebCrypto() {
+  try {
+    return (await import("node:crypto")).webcrypto;
+  } catch {
+    return null; // a browser
+  }
 }
 
 async function errorOf(answer) {
