@@ -82,7 +82,16 @@ JobResult runCompare(Renderer& renderer, std::string_view requestJson, const Job
         expected = std::move(std::get<Image>(decoded));
         if (request.mask) {
             // Object pixels of a PNG: those its alpha covers (a render over a transparent background).
+            // An opaque PNG covers everything and a clear one nothing: neither says which pixels are
+            // the objects, so the mask would silently be the whole frame or nothing.
             mask = maskFromAlpha(expected);
+            bool opaque = true;
+            for (size_t i = 0; i < mask.size() && opaque; ++i) opaque = expected.pixels[i * 4 + 3] == 255;
+            if (opaque || std::find(mask.begin(), mask.end(), 1) == mask.end())
+                return invalid({{"/mask", std::string("mask: the expected PNG is ") + (opaque ? "opaque (every pixel's alpha is 255" : "clear (every pixel's alpha is 0") +
+                                              "), so its alpha cannot say which pixels are the objects'; give the reference scene as expected "
+                                              "(its objects are found by rendering it over a transparent background), or a PNG rendered with "
+                                              "output.background alpha 0 and channels 4"}});
         }
     }
     auto decoded = decodeUntrustedPng(request.actualPng, maxSide, maxPixels);

@@ -95,7 +95,9 @@ test("compare against a scene and against a PNG", async () => {
   assert.equal(same.rmse, 0);
   assert.equal(same.psnr, null, "psnr is null when the images are identical");
   const gouraud = await trompe.render(smallScene(48, "gouraud"));
-  const score = await trompe.compare(png, gouraud, { metrics: ["psnr", "max_abs"], mask: true, heatmap: true });
+  const score = await trompe.compare(png, gouraud, { metrics: ["psnr", "max_abs"], heatmap: true });
+  // An opaque PNG's alpha cannot mask the objects: 422 at /mask, not a silent whole frame.
+  await assert.rejects(trompe.compare(png, gouraud, { mask: true }), (e) => e instanceof TrompeError && e.status === 422 && e.pointer === "/mask");
   assert.ok(score.max_abs > 0 && score.psnr > 20);
   assert.equal(score.rmse, undefined, "only the metrics asked for");
   assert.deepEqual(pngSize(new Uint8Array(Buffer.from(score.heatmap.split(",")[1], "base64"))), [48, 48]);

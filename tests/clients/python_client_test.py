@@ -120,7 +120,11 @@ class ClientTest(unittest.TestCase):
         self.assertIsNone(same["psnr"], "psnr is null when the images are identical")
         self.assertEqual(same["max_abs"], 0)
         gouraud = self.trompe.render(small_scene(48, "gouraud"))
-        score = self.trompe.compare(png, gouraud, metrics=["psnr", "max_abs"], mask=True, heatmap=True)
+        score = self.trompe.compare(png, gouraud, metrics=["psnr", "max_abs"], heatmap=True)
+        # An opaque PNG's alpha cannot mask the objects: 422 at /mask, not a silent whole frame.
+        with self.assertRaises(TrompeError) as opaque:
+            self.trompe.compare(png, gouraud, mask=True)
+        self.assertEqual((opaque.exception.status, opaque.exception.pointer), (422, "/mask"))
         self.assertGreater(score["max_abs"], 0)
         self.assertGreater(score["psnr"], 20)
         self.assertNotIn("rmse", score, "only the metrics asked for")

@@ -374,6 +374,21 @@ TEST_F(ServerIntegrationTest, CompareScoresAnImageAgainstAReferenceSceneOrPng) {
     EXPECT_NEAR(k["pixels"].get<double>(), disc, 0.05 * disc) << "the background is not an object pixel";
     EXPECT_FALSE(k.contains("rmse")) << "only the metrics asked for";
     EXPECT_EQ(k["max_abs"], d["max_abs"]) << "every difference is on the sphere";
+    // A PNG reference masks by its alpha: rendered over a transparent background it gives the same
+    // object pixels as the scene; an opaque one cannot say which pixels are objects (422 at /mask).
+    json clearScene = json::parse(reference);
+    clearScene["output"]["background"] = {0, 0, 0, 0};
+    clearScene["output"]["channels"] = 4;
+    Response clear = post(port, clearScene.dump());
+    ASSERT_EQ(clear.result_int(), 200) << clear.body();
+    Response byAlpha = compare({{"expected", "data:image/png;base64," + trompe::testing::base64(clear.body())}, {"actual", studentPng}, {"mask", true},
+                                {"metrics", {"max_abs"}}});
+    ASSERT_EQ(byAlpha.result_int(), 200) << byAlpha.body();
+    EXPECT_EQ(json::parse(byAlpha.body())["pixels"], k["pixels"]);
+    Response opaque = compare({{"expected", referencePng}, {"actual", studentPng}, {"mask", true}});
+    ASSERT_EQ(opaque.result_int(), 422) << opaque.body();
+    EXPECT_EQ(json::parse(opaque.body())["pointer"], "/mask");
+    EXPECT_NE(json::parse(opaque.body())["detail"].get<std::string>().find("opaque"), std::string::npos) << opaque.body();
 
     // Sizes must match; a bad PNG and a bad scene are 422 at their pointer.
     Response bigger = post(port, smallScene(40));
