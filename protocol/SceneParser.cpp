@@ -1519,7 +1519,7 @@ CompareParseResult parseCompareRequest(std::string_view body, const ParseBudget&
     const json& doc = std::get<json>(parsed);
     Problems p;
     CompareRequest request;
-    ObjectReader r(p, doc, "", {"expected", "actual", "metrics", "heatmap", "threshold", "mask"});
+    ObjectReader r(p, doc, "", {"expected", "actual", "metrics", "heatmap", "threshold", "mask", "pass"});
     auto pngUri = [&](const char* key, std::string& out) {
         if (!r.string(key, out)) return;
         if (out.rfind("data:image/png;base64,", 0) != 0)
@@ -1566,6 +1566,36 @@ CompareParseResult parseCompareRequest(std::string_view body, const ParseBudget&
     r.boolean("heatmap", request.heatmap);
     r.number("threshold", request.threshold, 0, 1);
     r.boolean("mask", request.mask);
+    if (r.has("pass")) {
+        // {"psnr": {"min": 35}, "pixels_over_fraction": {"max": 0.01}}: every condition must hold.
+        static const std::pair<const char*, std::optional<CompareMetric>> quantities[] = {
+            {"rmse", CompareMetric::Rmse},         {"psnr", CompareMetric::Psnr},
+            {"ssim", CompareMetric::Ssim},         {"max_abs", CompareMetric::MaxAbs},
+            {"mean_abs", CompareMetric::MeanAbs},  {"tolerant_mean_abs", CompareMetric::TolerantMeanAbs},
+            {"pixels_over", CompareMetric::PixelsOver}, {"pixels_over_fraction", CompareMetric::PixelsOver}};
+        ObjectReader pass(p, r.get("pass"), "/pass",
+                          {"rmse", "psnr", "ssim", "max_abs", "mean_abs", "tolerant_mean_abs", "pixels_over", "pixels_over_fraction"});
+        if (pass.ok() && r.get("pass").empty()) p.add("/pass", "pass must name at least one condition, e.g. {\"psnr\": {\"min\": 35}}");
+        for (const auto& [name, metric] : quantities) {
+            if (!pass.has(name)) continue;
+            ObjectReader bounds(p, pass.get(name), pass.at(name), {"min", "max"});
+            if (!bounds.ok()) continue;
+            PassCondition condition{name, {}, {}};
+            double v = 0;
+            if (bounds.number("min", v, -1e300, 1e300)) condition.min = v;
+            if (bounds.number("max", v, -1e300, 1e300)) condition.max = v;
+            if (!condition.min && !condition.max) {
+                if (!bounds.has("min") && !bounds.has("max")) p.add(pass.at(name), "pass/" + std::string(name) + " needs a min or a max");
+                continue; // else its bad bound is reported already
+            }
+            if (condition.min && condition.max && *condition.min > *condition.max) {
+                p.add(join(pass.at(name), "max"), "pass/" + std::string(name) + "/max is below its min: no value could pass");
+                continue;
+            }
+            if (std::find(request.metrics.begin(), request.metrics.end(), *metric) == request.metrics.end()) request.metrics.push_back(*metric);
+            request.pass.push_back(std::move(condition));
+        }
+    }
     std::vector<Problem> all = std::move(p.list());
     all.insert(all.end(), sceneProblems.begin(), sceneProblems.end());
     if (!all.empty()) {

@@ -47,6 +47,13 @@ struct ParseBudget {
 // "heatmap": false, "threshold": 8/255, "mask": false}. A scene's problems point under /expected.
 enum class CompareMetric { Rmse, Psnr, Ssim, MaxAbs, MeanAbs, TolerantMeanAbs, PixelsOver };
 
+// A pass condition of a comparison (its "pass" object): the named quantity within [min, max], either
+// bound optional. The quantities are the metrics and pixels_over_fraction (pixels_over / pixels).
+struct PassCondition {
+    std::string quantity;
+    std::optional<double> min, max;
+};
+
 struct CompareRequest {
     std::optional<Scene> expectedScene; // or
     std::string expectedPng;            // a data:image/png;base64, URI
@@ -57,6 +64,7 @@ struct CompareRequest {
     bool heatmap = false;
     double threshold = 8.0 / 255; // pixels_over: a pixel counts when a channel differs by more
     bool mask = false;            // only object pixels (see protocol/README.md)
+    std::vector<PassCondition> pass; // with any, the answer has a verdict; the metrics they name are computed
 };
 
 struct CompareParseResult {

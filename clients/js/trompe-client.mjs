@@ -102,13 +102,15 @@ export class Client {
   }
 
   // Scores `actual` (a PNG) against `expected`: a scene object (rendered by the service) or a PNG.
-  async compare(expected, actual, { metrics, mask = false, threshold, heatmap = false } = {}) {
+  // With `pass` ({psnr: {min: 35}, pixels_over_fraction: {max: 0.01}}) the answer has a verdict.
+  async compare(expected, actual, { metrics, mask = false, threshold, heatmap = false, pass } = {}) {
     const isPng = typeof expected === "string" || expected instanceof Uint8Array || expected instanceof ArrayBuffer;
     const body = { expected: isPng ? pngDataUri(expected) : expected, actual: pngDataUri(actual) };
     if (metrics !== undefined) body.metrics = [...metrics];
     if (mask) body.mask = true;
     if (threshold !== undefined) body.threshold = threshold;
     if (heatmap) body.heatmap = true;
+    if (pass !== undefined) body.pass = pass;
     return (await this.#call("POST", "/v1/compare", sceneBody(body), "application/json")).json();
   }
 

@@ -141,9 +141,12 @@ class Client:
         mask: bool = False,
         threshold: Optional[float] = None,
         heatmap: bool = False,
+        pass_conditions: Optional[dict] = None,
     ) -> dict:
         """Scores `actual` (a PNG) against `expected`: a scene (a dict, rendered by the service) or a
-        PNG. The answer is the metrics JSON; with heatmap=True its "heatmap" is a PNG data URI."""
+        PNG. The answer is the metrics JSON; with heatmap=True its "heatmap" is a PNG data URI. With
+        pass_conditions, e.g. {"psnr": {"min": 35}, "pixels_over_fraction": {"max": 0.01}}, it has a
+        "verdict": {"pass": bool, "failed": [{"quantity", "value", "min"/"max"}, ...]}."""
         body: dict[str, Any] = {
             "expected": expected if isinstance(expected, dict) else png_data_uri(expected),
             "actual": png_data_uri(actual),
@@ -156,6 +159,8 @@ class Client:
             body["threshold"] = threshold
         if heatmap:
             body["heatmap"] = True
+        if pass_conditions is not None:
+            body["pass"] = pass_conditions
         return json.loads(self._call("POST", "/v1/compare", _scene_body(body), accept="application/json"))
 
     def schema(self) -> dict:

@@ -98,6 +98,10 @@ test("compare against a scene and against a PNG", async () => {
   const score = await trompe.compare(png, gouraud, { metrics: ["psnr", "max_abs"], heatmap: true });
   // An opaque PNG's alpha cannot mask the objects: 422 at /mask, not a silent whole frame.
   await assert.rejects(trompe.compare(png, gouraud, { mask: true }), (e) => e instanceof TrompeError && e.status === 422 && e.pointer === "/mask");
+  // A verdict from pass conditions: Gouraud against Phong passes 20 dB and fails 60 dB.
+  assert.deepEqual((await trompe.compare(scene, gouraud, { pass: { psnr: { min: 20 } } })).verdict, { pass: true, failed: [] });
+  const strict = await trompe.compare(scene, gouraud, { pass: { psnr: { min: 60 } } });
+  assert.deepEqual(strict.verdict, { pass: false, failed: [{ quantity: "psnr", value: strict.psnr, min: 60 }] });
   assert.ok(score.max_abs > 0 && score.psnr > 20);
   assert.equal(score.rmse, undefined, "only the metrics asked for");
   assert.deepEqual(pngSize(new Uint8Array(Buffer.from(score.heatmap.split(",")[1], "base64"))), [48, 48]);

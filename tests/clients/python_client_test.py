@@ -125,6 +125,12 @@ class ClientTest(unittest.TestCase):
         with self.assertRaises(TrompeError) as opaque:
             self.trompe.compare(png, gouraud, mask=True)
         self.assertEqual((opaque.exception.status, opaque.exception.pointer), (422, "/mask"))
+        # A verdict from pass conditions: Gouraud against Phong passes 20 dB and fails 60 dB.
+        graded = self.trompe.compare(scene, gouraud, pass_conditions={"psnr": {"min": 20}})
+        self.assertEqual(graded["verdict"], {"pass": True, "failed": []})
+        strict = self.trompe.compare(scene, gouraud, pass_conditions={"psnr": {"min": 60}})
+        self.assertFalse(strict["verdict"]["pass"])
+        self.assertEqual(strict["verdict"]["failed"], [{"quantity": "psnr", "value": strict["psnr"], "min": 60}])
         self.assertGreater(score["max_abs"], 0)
         self.assertGreater(score["psnr"], 20)
         self.assertNotIn("rmse", score, "only the metrics asked for")

@@ -385,6 +385,29 @@ TEST_F(ServerIntegrationTest, CompareScoresAnImageAgainstAReferenceSceneOrPng) {
                                 {"metrics", {"max_abs"}}});
     ASSERT_EQ(byAlpha.result_int(), 200) << byAlpha.body();
     EXPECT_EQ(json::parse(byAlpha.body())["pixels"], k["pixels"]);
+    // A verdict: every pass condition on the answer's values, the failed ones listed with their values.
+    Response strict = compare({{"expected", referencePng}, {"actual", studentPng}, {"metrics", {"rmse"}},
+                               {"pass", {{"psnr", {{"min", 100}}}, {"pixels_over_fraction", {{"max", 1}}}}}});
+    ASSERT_EQ(strict.result_int(), 200) << strict.body();
+    json sv = json::parse(strict.body());
+    EXPECT_EQ(sv["verdict"]["pass"], false);
+    ASSERT_EQ(sv["verdict"]["failed"].size(), 1u) << sv.dump();
+    EXPECT_EQ(sv["verdict"]["failed"][0]["quantity"], "psnr");
+    EXPECT_EQ(sv["verdict"]["failed"][0]["value"], sv["psnr"]) << "the metric a condition names is computed";
+    EXPECT_EQ(sv["verdict"]["failed"][0]["min"], 100);
+    EXPECT_DOUBLE_EQ(sv["pixels_over_fraction"].get<double>(), double(sv["pixels_over"]) / double(sv["pixels"]));
+    Response lenient = compare({{"expected", referencePng}, {"actual", studentPng}, {"pass", {{"psnr", {{"min", 10}}}, {"ssim", {{"min", 0.5}, {"max", 1}}}}}});
+    ASSERT_EQ(lenient.result_int(), 200) << lenient.body();
+    EXPECT_EQ(json::parse(lenient.body())["verdict"], json::parse(R"({"pass": true, "failed": []})"));
+    Response identical = compare({{"expected", referencePng}, {"actual", referencePng}, {"pass", {{"psnr", {{"min", 35}}}}}});
+    EXPECT_EQ(json::parse(identical.body())["verdict"]["pass"], true) << "identical images: psnr null, above any min";
+    for (auto [pass, pointer] : {std::pair{json::parse(R"({"psnr": {}})"), "/pass/psnr"}, std::pair{json::parse(R"({"psnr": {"min": 5, "max": 1}})"), "/pass/psnr/max"},
+                                 std::pair{json::parse(R"({"bogus": {"min": 1}})"), "/pass/bogus"}, std::pair{json::parse(R"({})"), "/pass"},
+                                 std::pair{json::parse(R"({"ssim": {"min": "high"}})"), "/pass/ssim/min"}}) {
+        Response bad = compare({{"expected", referencePng}, {"actual", studentPng}, {"pass", pass}});
+        ASSERT_EQ(bad.result_int(), 422) << pass.dump() << " " << bad.body();
+        EXPECT_EQ(json::parse(bad.body())["pointer"], pointer) << bad.body();
+    }
     Response opaque = compare({{"expected", referencePng}, {"actual", studentPng}, {"mask", true}});
     ASSERT_EQ(opaque.result_int(), 422) << opaque.body();
     EXPECT_EQ(json::parse(opaque.body())["pointer"], "/mask");
