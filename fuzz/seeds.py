@@ -37,6 +37,9 @@ for name in examples:
         write("fuzz_image_decode", name + "." + str(m.start()), base64.b64decode(m.group(2)))
 write("fuzz_compare_request", "pngs", json.dumps({"expected": "data:image/png;base64," + base64.b64encode(small_png).decode(),
                                                   "actual": "data:image/png;base64," + base64.b64encode(small_png).decode(), "heatmap": True}))
+write("fuzz_compare_request", "verdict", json.dumps({"expected": "data:image/png;base64," + base64.b64encode(small_png).decode(),
+                                                     "actual": "data:image/png;base64," + base64.b64encode(small_png).decode(),
+                                                     "pass": {"psnr": {"min": 35}, "pixels_over_fraction": {"max": 0.01}, "ssim": {"min": 0.9, "max": 1}}}))
 write("fuzz_image_decode", "golden.png", small_png)
 for path in ["/healthz", "/readyz", "/metrics", "/v1/schema", "/v1/examples", "/v1/examples/house", "/nope"]:
     write("fuzz_http", "get" + path.replace("/", "_"), "GET " + path + " HTTP/1.1\r\nHost: x\r\nOrigin: https://a.example\r\n\r\n")
