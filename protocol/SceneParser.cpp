@@ -1540,22 +1540,25 @@ CompareParseResult parseCompareRequest(std::string_view body, const ParseBudget&
         }
     }
     if (r.require("actual")) pngUri("actual", request.actualPng);
+    // The metrics by name, and the quantities a pass condition may name: them and pixels_over_fraction.
+    static const std::pair<const char*, CompareMetric> names[] = {{"rmse", CompareMetric::Rmse},
+                                                                  {"psnr", CompareMetric::Psnr},
+                                                                  {"ssim", CompareMetric::Ssim},
+                                                                  {"max_abs", CompareMetric::MaxAbs},
+                                                                  {"mean_abs", CompareMetric::MeanAbs},
+                                                                  {"tolerant_mean_abs", CompareMetric::TolerantMeanAbs},
+                                                                  {"pixels_over", CompareMetric::PixelsOver},
+                                                                  {"pixels_over_fraction", CompareMetric::PixelsOver}};
+    const auto metricNames = std::begin(names), metricNamesEnd = std::end(names) - 1;
     if (r.has("metrics")) {
         const json& metrics = r.get("metrics");
-        static const std::pair<const char*, CompareMetric> names[] = {{"rmse", CompareMetric::Rmse},
-                                                                      {"psnr", CompareMetric::Psnr},
-                                                                      {"ssim", CompareMetric::Ssim},
-                                                                      {"max_abs", CompareMetric::MaxAbs},
-                                                                      {"mean_abs", CompareMetric::MeanAbs},
-                                                                      {"tolerant_mean_abs", CompareMetric::TolerantMeanAbs},
-                                                                      {"pixels_over", CompareMetric::PixelsOver}};
         if (!metrics.is_array() || metrics.empty()) {
             p.add("/metrics", "metrics must be a non-empty array of metric names");
         } else {
             request.metrics.clear();
             for (size_t i = 0; i < metrics.size(); ++i) {
-                auto it = std::find_if(std::begin(names), std::end(names), [&](const auto& n) { return metrics[i].is_string() && metrics[i] == n.first; });
-                if (it == std::end(names))
+                auto it = std::find_if(metricNames, metricNamesEnd, [&](const auto& n) { return metrics[i].is_string() && metrics[i] == n.first; });
+                if (it == metricNamesEnd)
                     p.add(join("/metrics", i),
                           "metrics/" + std::to_string(i) + " must be one of rmse, psnr, ssim, max_abs, mean_abs, tolerant_mean_abs, pixels_over");
                 else if (std::find(request.metrics.begin(), request.metrics.end(), it->second) == request.metrics.end())
@@ -1568,15 +1571,10 @@ CompareParseResult parseCompareRequest(std::string_view body, const ParseBudget&
     r.boolean("mask", request.mask);
     if (r.has("pass")) {
         // {"psnr": {"min": 35}, "pixels_over_fraction": {"max": 0.01}}: every condition must hold.
-        static const std::pair<const char*, std::optional<CompareMetric>> quantities[] = {
-            {"rmse", CompareMetric::Rmse},         {"psnr", CompareMetric::Psnr},
-            {"ssim", CompareMetric::Ssim},         {"max_abs", CompareMetric::MaxAbs},
-            {"mean_abs", CompareMetric::MeanAbs},  {"tolerant_mean_abs", CompareMetric::TolerantMeanAbs},
-            {"pixels_over", CompareMetric::PixelsOver}, {"pixels_over_fraction", CompareMetric::PixelsOver}};
         ObjectReader pass(p, r.get("pass"), "/pass",
                           {"rmse", "psnr", "ssim", "max_abs", "mean_abs", "tolerant_mean_abs", "pixels_over", "pixels_over_fraction"});
         if (pass.ok() && r.get("pass").empty()) p.add("/pass", "pass must name at least one condition, e.g. {\"psnr\": {\"min\": 35}}");
-        for (const auto& [name, metric] : quantities) {
+        for (const auto& [name, metric] : names) {
             if (!pass.has(name)) continue;
             ObjectReader bounds(p, pass.get(name), pass.at(name), {"min", "max"});
             if (!bounds.ok()) continue;
@@ -1592,7 +1590,7 @@ CompareParseResult parseCompareRequest(std::string_view body, const ParseBudget&
                 p.add(join(pass.at(name), "max"), "pass/" + std::string(name) + "/max is below its min: no value could pass");
                 continue;
             }
-            if (std::find(request.metrics.begin(), request.metrics.end(), *metric) == request.metrics.end()) request.metrics.push_back(*metric);
+            if (std::find(request.metrics.begin(), request.metrics.end(), metric) == request.metrics.end()) request.metrics.push_back(metric);
             request.pass.push_back(std::move(condition));
         }
     }

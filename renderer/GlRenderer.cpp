@@ -993,7 +993,8 @@ GlRenderer::PixelIds GlRenderer::readPixelIds(unsigned fbo, unsigned first, bool
     if (normals) ids.normal.resize(4 * pixels);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
-    // Read into place, then flip the rows there (glReadPixels gives the bottom row first).
+    // As glReadPixels gives them, bottom row first: bufferImage reads the rows in the PNG's order,
+    // and only outlines flip them (PixelIds::flip).
     auto read = [&](GLenum attachment, GLenum format, GLenum type, auto& out) {
         glNamedFramebufferReadBuffer(fbo, attachment);
         glReadPixels(0, 0, width, height, format, type, out.data());

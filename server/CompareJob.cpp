@@ -137,27 +137,21 @@ JobResult runCompare(Renderer& renderer, std::string_view requestJson, const Job
     answer["threshold"] = request.threshold;
     if (!request.pass.empty()) {
         // The verdict: every condition on the answer's values. A psnr of null (identical images) is
-        // above any min; a metric that is null for want of pixels (an empty mask) fails its condition.
+        // above any min; a value that is null for want of pixels (an empty mask) fails its condition.
+        for (const PassCondition& condition : request.pass)
+            if (condition.quantity == "pixels_over_fraction")
+                answer["pixels_over_fraction"] = c.pixels ? nlohmann::json(double(c.pixelsOver) / double(c.pixels)) : nlohmann::json(nullptr);
         nlohmann::json failed = nlohmann::json::array();
         for (const PassCondition& condition : request.pass) {
-            std::optional<double> value;
-            bool infinite = false;
-            if (condition.quantity == "pixels_over_fraction") {
-                if (c.pixels) value = double(c.pixelsOver) / double(c.pixels);
-            } else if (auto v = answer.find(condition.quantity); v != answer.end() && v->is_number()) {
-                value = v->get<double>();
-            } else if (condition.quantity == "psnr" && c.pixels) {
-                infinite = true; // identical: rmse 0
-            }
-            bool ok = infinite ? !condition.max : value && (!condition.min || *value >= *condition.min) && (!condition.max || *value <= *condition.max);
+            const nlohmann::json& value = answer.at(condition.quantity);
+            bool ok = value.is_number() ? (!condition.min || value.get<double>() >= *condition.min) && (!condition.max || value.get<double>() <= *condition.max)
+                                        : condition.quantity == "psnr" && c.pixels && !condition.max; // identical: rmse 0
             if (ok) continue;
-            nlohmann::json f = {{"quantity", condition.quantity}, {"value", value ? nlohmann::json(*value) : nlohmann::json(nullptr)}};
+            nlohmann::json f = {{"quantity", condition.quantity}, {"value", value}};
             if (condition.min) f["min"] = *condition.min;
             if (condition.max) f["max"] = *condition.max;
             failed.push_back(std::move(f));
         }
-        if (std::any_of(request.pass.begin(), request.pass.end(), [](const PassCondition& k) { return k.quantity == "pixels_over_fraction"; }))
-            answer["pixels_over_fraction"] = c.pixels ? nlohmann::json(double(c.pixelsOver) / double(c.pixels)) : nlohmann::json(nullptr);
         answer["verdict"] = {{"pass", failed.empty()}, {"failed", std::move(failed)}};
     }
     if (request.heatmap) answer["heatmap"] = "data:image/png;base64," + base64Encode(encodePng(c.heatmap, PngCompression::Fast));
