@@ -28,6 +28,7 @@ struct JobResult {
     double parseMs = 0, encodeMs = 0;
     StageTimings stages;
     std::string json;      // a comparison's answer (POST /v1/compare), instead of a PNG
+    std::string referenceCache; // a comparison with a reference scene: "hit" when the worker had its render, else "miss"
     std::string sceneHash; // renders: the digest of the scene with defaults applied (the ETag's)
     // The worker's render caches (GlRenderer::cacheStats), cumulative, as of this job; for /metrics.
     struct CacheCounters {

@@ -643,6 +643,7 @@ Response renderResponse(const RenderRequest& request, const JobOutcome& outcome,
         char timing[64];
         std::snprintf(timing, sizeof timing, "compare;dur=%.3f", job.parseMs + job.stages.uploadMs + job.stages.drawMs + job.stages.readbackMs);
         res.set("Server-Timing", timing);
+        if (!job.referenceCache.empty()) res.set("X-Cache", job.referenceCache);
         return res;
     }
     char timing[256];

@@ -74,6 +74,7 @@ std::string encodeResult(const JobResult& job, const std::string& sceneHash) {
         {"parse", job.parseMs}, {"upload", job.stages.uploadMs}, {"draw", job.stages.drawMs}, {"readback", job.stages.readbackMs}, {"encode", job.encodeMs}};
     j["scene_hash"] = sceneHash;
     if (!job.json.empty()) j["json"] = job.json;
+    if (!job.referenceCache.empty()) j["reference_cache"] = job.referenceCache;
     if (const auto& c = job.renderCache; c.present)
         j["render_cache"] = {{"mesh_hits", c.meshHits},         {"mesh_misses", c.meshMisses}, {"texture_hits", c.textureHits},
                              {"texture_misses", c.textureMisses}, {"evictions", c.evictions},  {"bytes", c.bytes}, {"budget", c.budget}};
@@ -114,6 +115,7 @@ bool decodeResult(const std::string& payload, JobResult& job, std::string& scene
         job.encodeMs = t.at("encode").get<double>();
         sceneHash = j.at("scene_hash").get<std::string>();
         if (j.contains("json")) job.json = j["json"].get<std::string>();
+        if (j.contains("reference_cache")) job.referenceCache = j["reference_cache"].get<std::string>();
         if (j.contains("render_cache")) {
             auto& c = j["render_cache"];
             auto& out = job.renderCache;

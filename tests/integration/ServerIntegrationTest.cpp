@@ -428,6 +428,139 @@ TEST_F(ServerIntegrationTest, CompareScoresAnImageAgainstAReferenceSceneOrPng) {
     EXPECT_EQ(problemOf(invalidScene)["pointer"], "/expected/meshes/b/radius");
 }
 
+TEST_F(ServerIntegrationTest, CompareGradesAClassAgainstOneReferenceWithScoresPerObject) {
+    using nlohmann::json;
+    unsigned short port = server->port();
+    auto compare = [&](const json& body) {
+        Client c(port);
+        return c.request(http::verb::post, "/v1/compare", body.dump());
+    };
+    // Two unit spheres side by side, orthographic, 96×48 over 4×2 world units: 24 pixels a unit. The
+    // reference is Phong; students render it flat, or with the right sphere's colour wrong.
+    json reference = json::parse(R"({"version": 1, "output": {"width": 96, "height": 48},
+        "camera": {"type": "orthographic", "eye": [0, 0, 5], "target": [0, 0, 0], "height": 2},
+        "materials": {"a": {"diffuse": [0.8, 0.3, 0.2], "specular": [1, 1, 1]}, "b": {"diffuse": [0.2, 0.5, 0.8]}},
+        "meshes": {"s": {"primitive": "sphere", "slices": 48, "stacks": 24}},
+        "objects": [{"name": "left", "mesh": "s", "material": "a", "transform": {"translate": [-1, 0, 0]}},
+                    {"name": "right", "mesh": "s", "material": "b", "transform": {"translate": [1, 0, 0]}}]})");
+    json flat = reference, wrongRight = reference;
+    flat["shading"] = "flat";
+    wrongRight["materials"]["b"]["diffuse"] = {0.8, 0.5, 0.2};
+    auto uri = [&](const json& scene) {
+        Response r = post(port, scene.dump());
+        EXPECT_EQ(r.result_int(), 200) << r.body();
+        return "data:image/png;base64," + trompe::testing::base64(r.body());
+    };
+    std::string exact = uri(reference), flatPng = uri(flat), wrongPng = uri(wrongRight);
+    json small = json::parse(smallScene(32));
+    std::string smallPng = uri(small);
+
+    // A fresh reference is rendered (X-Cache: miss), then kept by the worker that rendered it.
+    reference["extras"] = {{"grading-test", 1}}; // a body no earlier test sent
+    json body = {{"expected", reference},
+                 {"actual", {exact, {{"id", "flat"}, {"png", flatPng}}, {{"id", "wrong"}, {"png", wrongPng}}, {{"id", "small"}, {"png", smallPng}}}},
+                 {"objects", true},
+                 {"pass", {{"psnr", {{"min", 40}}}}}};
+    Response graded = compare(body);
+    ASSERT_EQ(graded.result_int(), 200) << graded.body();
+    EXPECT_EQ(graded["X-Cache"], "miss");
+    json g = json::parse(graded.body());
+    ASSERT_EQ(g["submissions"].size(), 4u);
+    const json &first = g["submissions"][0], &flatOne = g["submissions"][1], &wrong = g["submissions"][2], &bad = g["submissions"][3];
+    EXPECT_EQ(first["id"], "0") << "an entry without an id is named by its index";
+    EXPECT_EQ(first["max_abs"], 0);
+    EXPECT_EQ(first["verdict"]["pass"], true);
+    EXPECT_EQ(flatOne["verdict"]["pass"], false);
+    EXPECT_EQ(flatOne["verdict"]["failed"][0]["quantity"], "psnr");
+    EXPECT_EQ(bad["error"]["pointer"], "/actual/3/png");
+    EXPECT_NE(bad["error"]["detail"].get<std::string>().find("32×32"), std::string::npos) << bad.dump();
+    EXPECT_EQ(bad["verdict"]["pass"], false) << "an unreadable submission fails";
+    EXPECT_EQ(g["summary"], json::parse(R"({"submissions": 4, "passed": 1, "failed": 3, "errors": 1})"));
+    // Per object: each sphere a disc of radius 24 px (π·24² = 1809.6 pixels at pixel centres, give
+    // or take the 48-gon's outline), keyed by name. Only the right one differs in the wrong student.
+    for (const char* name : {"left", "right"}) {
+        double disc = 3.14159265 * 24 * 24;
+        EXPECT_NEAR(first["objects"][name]["pixels"].get<double>(), disc, 0.01 * disc) << name;
+        EXPECT_EQ(first["objects"][name]["max_abs"], 0) << name;
+        EXPECT_EQ(first["objects"][name]["index"], std::string(name) == "left" ? 0 : 1);
+    }
+    EXPECT_EQ(wrong["objects"]["left"]["max_abs"], 0);
+    EXPECT_GE(wrong["objects"]["right"]["max_abs"].get<int>(), 100) << "0.6 of diffuse red more";
+    EXPECT_GT(flatOne["objects"]["left"]["max_abs"].get<int>(), 0);
+
+    // The same reference again: the worker that has it answers from its cache (one of two workers
+    // may not have it yet; after a few requests both do), with the same numbers.
+    bool hit = false;
+    for (int i = 0; i < 6 && !hit; ++i) {
+        Response again = compare(body);
+        ASSERT_EQ(again.result_int(), 200);
+        hit = again["X-Cache"] == "hit";
+        if (hit) EXPECT_EQ(again.body(), graded.body());
+    }
+    EXPECT_TRUE(hit) << "the reference is kept across requests";
+
+    // A mask of one object gives, to the last digit, that object's per-object scores: both read
+    // the same pixels, one on the whole frame and one on the object's rectangle.
+    Response masked = compare({{"expected", reference}, {"actual", wrongPng}, {"mask", {{"objects", {"right"}}}}});
+    ASSERT_EQ(masked.result_int(), 200) << masked.body();
+    json m = json::parse(masked.body());
+    EXPECT_FALSE(m.contains("submissions")) << "one actual keeps the one-image answer";
+    for (const char* metric : {"pixels", "rmse", "psnr", "ssim", "max_abs", "mean_abs", "tolerant_mean_abs", "pixels_over"})
+        EXPECT_EQ(m[metric], wrong["objects"]["right"][metric]) << metric;
+    Response byIndex = compare({{"expected", reference}, {"actual", wrongPng}, {"mask", {{"objects", {1}}}}});
+    EXPECT_EQ(byIndex.body(), masked.body());
+
+    // A mask PNG: white is compared. The left half holds only the left sphere, which is right.
+    Image half{96, 48, 3, std::vector<uint8_t>(96 * 48 * 3, 0), 8};
+    for (int y = 0; y < 48; ++y)
+        for (int x = 0; x < 48; ++x) std::fill_n(half.pixels.begin() + (y * 96 + x) * 3, 3, 255);
+    std::string halfPng = "data:image/png;base64," + trompe::testing::base64(encodePng(half, PngCompression::Fast));
+    Response left = compare({{"expected", exact}, {"actual", wrongPng}, {"mask", halfPng}, {"metrics", {"max_abs"}}, {"heatmap", true}, {"legend", true}});
+    ASSERT_EQ(left.result_int(), 200) << left.body();
+    json l = json::parse(left.body());
+    EXPECT_EQ(l["pixels"], 48 * 48);
+    EXPECT_EQ(l["max_abs"], 0);
+    std::string heat;
+    ASSERT_TRUE(decodeDataUri(l["heatmap"].get<std::string>(), heat));
+    auto heatImage = decodePng(heat);
+    ASSERT_TRUE(heatImage.has_value());
+    EXPECT_EQ(heatImage->at(90, 24)[2], 64) << "dark blue outside the mask";
+    EXPECT_EQ(l["legend"]["scale"], 8);
+    EXPECT_EQ(l["legend"]["outside_mask"], json({0, 0, 64}));
+    std::string legendBytes;
+    ASSERT_TRUE(decodeDataUri(l["legend"]["png"].get<std::string>(), legendBytes));
+    auto legend = decodePng(legendBytes);
+    ASSERT_TRUE(legend.has_value());
+    // The ramp, 8 pixels a level from x = 6: black at 0, red at 16 levels, yellow past 32.
+    EXPECT_EQ(legend->at(6, 2)[0], 0);
+    const uint8_t* red = legend->at(6 + 16 * 8, 2);
+    EXPECT_EQ(red[0], 255);
+    EXPECT_LE(red[1], 8);
+    const uint8_t* yellow = legend->at(6 + 33 * 8, 2);
+    EXPECT_EQ(yellow[0], 255);
+    EXPECT_EQ(yellow[1], 255);
+
+    // Each bad part at its pointer.
+    std::vector<std::pair<json, std::string>> bads = {
+        {{{"expected", exact}, {"actual", json::array()}}, "/actual"},
+        {{{"expected", exact}, {"actual", {{{"id", "a"}, {"png", exact}}, {{"id", "a"}, {"png", exact}}}}}, "/actual/1/id"},
+        {{{"expected", exact}, {"actual", {exact, 7}}}, "/actual/1"},
+        {{{"expected", exact}, {"actual", {{{"png", "student.png"}}}}}, "/actual/0/png"},
+        {{{"expected", exact}, {"actual", exact}, {"objects", true}}, "/objects"},
+        {{{"expected", exact}, {"actual", exact}, {"mask", {{"objects", {0}}}}}, "/mask/objects"},
+        {{{"expected", reference}, {"actual", exact}, {"mask", {{"objects", {"middle"}}}}}, "/mask/objects/0"},
+        {{{"expected", reference}, {"actual", exact}, {"mask", {{"objects", {2}}}}}, "/mask/objects/0"},
+        {{{"expected", reference}, {"actual", exact}, {"mask", smallPng}}, "/mask"},
+        {{{"expected", reference}, {"actual", exact}, {"mask", "yes"}}, "/mask"},
+        {{{"expected", reference}, {"actual", exact}, {"legend", 1}}, "/legend"},
+    };
+    for (const auto& [request, pointer] : bads) {
+        Response r = compare(request);
+        EXPECT_EQ(r.result_int(), 422) << pointer << " " << r.body();
+        EXPECT_EQ(problemOf(r)["pointer"], pointer) << r.body();
+    }
+}
+
 TEST_F(ServerIntegrationTest, WorkersAreTheFirstTheKernelStopsOnMemoryExhaustion) {
     // The server's children, by the PPid line of every process's status.
     std::vector<int> pids;
