@@ -41,6 +41,14 @@ write("fuzz_compare_request", "verdict", json.dumps({"expected": "data:image/png
                                                      "actual": "data:image/png;base64," + base64.b64encode(small_png).decode(),
                                                      "pass": {"psnr": {"min": 35}, "pixels_over_fraction": {"max": 0.01}, "ssim": {"min": 0.9, "max": 1}}}))
 write("fuzz_image_decode", "golden.png", small_png)
+uri = "data:image/png;base64," + base64.b64encode(small_png).decode()
+write("fuzz_compare_request", "class", json.dumps({"expected": {"version": 1, "output": {"width": 8, "height": 8},
+                                                               "meshes": {"b": {"primitive": "sphere"}},
+                                                               "objects": [{"name": "ball", "mesh": "b"}, {"mesh": "b"}]},
+                                                  "actual": [uri, {"id": "bo", "png": uri}, {"id": "cy", "png": "data:image/png;base64,AAAA"}],
+                                                  "objects": True, "legend": True, "heatmap": True,
+                                                  "mask": {"objects": ["ball", 1]}, "pass": {"psnr": {"min": 35}}}))
+write("fuzz_compare_request", "mask-png", json.dumps({"expected": uri, "actual": [uri], "mask": uri}))
 for path in ["/healthz", "/readyz", "/metrics", "/v1/schema", "/v1/examples", "/v1/examples/house", "/nope"]:
     write("fuzz_http", "get" + path.replace("/", "_"), "GET " + path + " HTTP/1.1\r\nHost: x\r\nOrigin: https://a.example\r\n\r\n")
 write("fuzz_http", "pipelined", "GET /healthz HTTP/1.1\r\nHost: x\r\n\r\nHEAD /readyz HTTP/1.1\r\nHost: x\r\n\r\nOPTIONS /v1/render HTTP/1.1\r\nHost: x\r\n"

@@ -57,6 +57,21 @@ function sceneBody(scene) {
   });
 }
 
+function compareBody(expected, { metrics, mask = false, threshold, heatmap = false, pass, objects = false, legend = false } = {}) {
+  const isPng = (v) => typeof v === "string" || v instanceof Uint8Array || v instanceof ArrayBuffer;
+  const body = { expected: isPng(expected) ? pngDataUri(expected) : expected };
+  if (metrics !== undefined) body.metrics = [...metrics];
+  if (mask === true) body.mask = true;
+  else if (isPng(mask)) body.mask = pngDataUri(mask);
+  else if (mask) body.mask = { objects: [...mask] };
+  if (threshold !== undefined) body.threshold = threshold;
+  if (heatmap) body.heatmap = true;
+  if (pass !== undefined) body.pass = pass;
+  if (objects) body.objects = true;
+  if (legend) body.legend = true;
+  return body;
+}
+
 export class Client {
   constructor(baseUrl = "http://127.0.0.1:8080", { retries = 2, timeoutMs = 120000, sleep = (s) => new Promise((r) => setTimeout(r, s * 1000)) } = {}) {
     this.baseUrl = baseUrl.replace(/\/+$/, "");
@@ -103,14 +118,22 @@ export class Client {
 
   // Scores `actual` (a PNG) against `expected`: a scene object (rendered by the service) or a PNG.
   // With `pass` ({psnr: {min: 35}, pixels_over_fraction: {max: 0.01}}) the answer has a verdict.
-  async compare(expected, actual, { metrics, mask = false, threshold, heatmap = false, pass } = {}) {
-    const isPng = typeof expected === "string" || expected instanceof Uint8Array || expected instanceof ArrayBuffer;
-    const body = { expected: isPng ? pngDataUri(expected) : expected, actual: pngDataUri(actual) };
-    if (metrics !== undefined) body.metrics = [...metrics];
-    if (mask) body.mask = true;
-    if (threshold !== undefined) body.threshold = threshold;
-    if (heatmap) body.heatmap = true;
-    if (pass !== undefined) body.pass = pass;
+  // mask: true (the reference's object pixels), a mask PNG (white counts) or an array of object
+  // indices and names; objects: scores per object of a reference scene; legend: the heatmap's legend.
+  async compare(expected, actual, options = {}) {
+    const body = compareBody(expected, options);
+    body.actual = pngDataUri(actual);
+    return (await this.#call("POST", "/v1/compare", sceneBody(body), "application/json")).json();
+  }
+
+  // A class against one reference in one request: submissions is {id: PNG} or an array of PNGs (at
+  // most 256); the answer lists them under "submissions" (each with "id", metrics, "verdict",
+  // "objects", "heatmap", or "error") with a "summary".
+  async grade(expected, submissions, options = {}) {
+    const body = compareBody(expected, options);
+    body.actual = Array.isArray(submissions)
+      ? submissions.map((png) => pngDataUri(png))
+      : Object.entries(submissions).map(([id, png]) => ({ id, png: pngDataUri(png) }));
     return (await this.#call("POST", "/v1/compare", sceneBody(body), "application/json")).json();
   }
 

@@ -138,30 +138,69 @@ class Client:
         expected: Union[dict, Png],
         actual: Png,
         metrics: Optional[Iterable[str]] = None,
-        mask: bool = False,
+        mask: Union[bool, Png, Iterable[Union[int, str]]] = False,
         threshold: Optional[float] = None,
         heatmap: bool = False,
         pass_conditions: Optional[dict] = None,
+        objects: bool = False,
+        legend: bool = False,
     ) -> dict:
         """Scores `actual` (a PNG) against `expected`: a scene (a dict, rendered by the service) or a
         PNG. The answer is the metrics JSON; with heatmap=True its "heatmap" is a PNG data URI. With
         pass_conditions, e.g. {"psnr": {"min": 35}, "pixels_over_fraction": {"max": 0.01}}, it has a
-        "verdict": {"pass": bool, "failed": [{"quantity", "value", "min"/"max"}, ...]}."""
-        body: dict[str, Any] = {
-            "expected": expected if isinstance(expected, dict) else png_data_uri(expected),
-            "actual": png_data_uri(actual),
-        }
+        "verdict": {"pass": bool, "failed": [{"quantity", "value", "min"/"max"}, ...]}. mask: True
+        (the reference's object pixels), a mask PNG (white counts) or object indices and names;
+        objects=True adds scores per object of a reference scene; legend=True the heatmap's legend."""
+        body = self._compare_body(expected, metrics, mask, threshold, heatmap, pass_conditions, objects, legend)
+        body["actual"] = png_data_uri(actual)
+        return json.loads(self._call("POST", "/v1/compare", _scene_body(body), accept="application/json"))
+
+    def grade(
+        self,
+        expected: Union[dict, Png],
+        submissions: Union[dict, Iterable[Png]],
+        pass_conditions: Optional[dict] = None,
+        metrics: Optional[Iterable[str]] = None,
+        mask: Union[bool, Png, Iterable[Union[int, str]]] = False,
+        threshold: Optional[float] = None,
+        heatmap: bool = False,
+        objects: bool = False,
+        legend: bool = False,
+    ) -> dict:
+        """Scores a class against one reference in one request (the reference renders once):
+        `submissions` is {id: PNG} or a list of PNGs (ids "0", "1", ...), at most 256. The answer has
+        "submissions" in that order, each with "id", its metrics, "verdict" (with pass_conditions),
+        "objects" and "heatmap" when asked, or "error": {"pointer", "detail"} for one that cannot be
+        read; and a "summary" {"submissions", "errors", "passed", "failed"}."""
+        body = self._compare_body(expected, metrics, mask, threshold, heatmap, pass_conditions, objects, legend)
+        if isinstance(submissions, dict):
+            body["actual"] = [{"id": str(k), "png": png_data_uri(v)} for k, v in submissions.items()]
+        else:
+            body["actual"] = [png_data_uri(v) for v in submissions]
+        return json.loads(self._call("POST", "/v1/compare", _scene_body(body), accept="application/json"))
+
+    @staticmethod
+    def _compare_body(expected, metrics, mask, threshold, heatmap, pass_conditions, objects, legend) -> dict:
+        body: dict[str, Any] = {"expected": expected if isinstance(expected, dict) else png_data_uri(expected)}
         if metrics is not None:
             body["metrics"] = list(metrics)
-        if mask:
+        if mask is True:
             body["mask"] = True
+        elif isinstance(mask, (bytes, bytearray, str)):
+            body["mask"] = png_data_uri(mask)
+        elif mask is not False and mask is not None:
+            body["mask"] = {"objects": list(mask)}
         if threshold is not None:
             body["threshold"] = threshold
         if heatmap:
             body["heatmap"] = True
         if pass_conditions is not None:
             body["pass"] = pass_conditions
-        return json.loads(self._call("POST", "/v1/compare", _scene_body(body), accept="application/json"))
+        if objects:
+            body["objects"] = True
+        if legend:
+            body["legend"] = True
+        return body
 
     def schema(self) -> dict:
         return json.loads(self._call("GET", "/v1/schema"))

@@ -117,6 +117,28 @@ test("compare against a scene and against a PNG", async () => {
   await assert.rejects(trompe.compare(scene, await trompe.render(smallScene(40))), (e) => e instanceof TrompeError && e.status === 422 && e.pointer === "/actual");
 });
 
+test("grade a class: verdicts, scores per object, masks", async () => {
+  const scene = smallScene(48);
+  scene.objects[0].name = "ball";
+  const phong = await trompe.render(scene), gouraud = await trompe.render(smallScene(48, "gouraud"));
+  const graded = await trompe.grade(scene, { ann: phong, bo: gouraud, cy: await trompe.render(smallScene(40)) },
+    { pass: { psnr: { min: 60 } }, objects: true, metrics: ["psnr", "max_abs"], legend: true });
+  const [ann, bo, cy] = graded.submissions;
+  assert.deepEqual([ann.id, bo.id, cy.id], ["ann", "bo", "cy"]);
+  assert.deepEqual([ann.verdict.pass, bo.verdict.pass, cy.verdict.pass], [true, false, false]);
+  assert.equal(cy.error.pointer, "/actual/2/png");
+  assert.deepEqual(graded.summary, { submissions: 3, errors: 1, passed: 1, failed: 2 });
+  assert.equal(ann.objects.ball.max_abs, 0);
+  assert.ok(bo.objects.ball.max_abs > 0);
+  assert.equal(graded.legend.scale, 8);
+  const byName = await trompe.compare(scene, gouraud, { mask: ["ball"], metrics: ["psnr"] });
+  assert.deepEqual(byName, await trompe.compare(scene, gouraud, { mask: [0], metrics: ["psnr"] }));
+  assert.deepEqual([byName.pixels, byName.psnr], [bo.objects.ball.pixels, bo.objects.ball.psnr]);
+  const white = await trompe.render({ ...scene, materials: { blue: { diffuse: [1, 1, 1], ambient: [1, 1, 1] } }, lights: [{ type: "ambient", color: [1, 1, 1] }] });
+  assert.equal((await trompe.compare(scene, gouraud, { mask: white, metrics: ["psnr"] })).pixels, byName.pixels, "a white sphere on black masks the sphere");
+  assert.deepEqual((await trompe.grade(phong, [phong, gouraud], { metrics: ["max_abs"] })).submissions.map((e) => e.id), ["0", "1"]);
+});
+
 test("problems are thrown with their pointers, and the next request is served", async () => {
   const bad = smallScene(16, "phong", -1);
   bad.objects.push({ mesh: "nothing" });

@@ -150,6 +150,30 @@ class ClientTest(unittest.TestCase):
         with self.assertRaises(ValueError):
             self.trompe.compare(scene, b"GIF89a not a png")
 
+    def test_grade_a_class_with_verdicts_scores_per_object_and_masks(self):
+        scene = small_scene(48)
+        scene["objects"][0]["name"] = "ball"
+        phong, gouraud = self.trompe.render(scene), self.trompe.render(small_scene(48, "gouraud"))
+        graded = self.trompe.grade(scene, {"ann": phong, "bo": gouraud, "cy": self.trompe.render(small_scene(40))},
+                                   pass_conditions={"psnr": {"min": 60}}, objects=True, metrics=["psnr", "max_abs"], legend=True)
+        ann, bo, cy = graded["submissions"]
+        self.assertEqual([ann["id"], bo["id"], cy["id"]], ["ann", "bo", "cy"])
+        self.assertEqual((ann["verdict"]["pass"], bo["verdict"]["pass"], cy["verdict"]["pass"]), (True, False, False))
+        self.assertEqual(cy["error"]["pointer"], "/actual/2/png")
+        self.assertEqual(graded["summary"], {"submissions": 3, "errors": 1, "passed": 1, "failed": 2})
+        self.assertEqual(ann["objects"]["ball"]["max_abs"], 0)
+        self.assertGreater(bo["objects"]["ball"]["max_abs"], 0)
+        self.assertEqual(graded["legend"]["scale"], 8)
+        # Each mask form reaches the service: the object by name, by index, and a mask PNG.
+        by_name = self.trompe.compare(scene, gouraud, mask=["ball"], metrics=["psnr"])
+        self.assertEqual(by_name, self.trompe.compare(scene, gouraud, mask=[0], metrics=["psnr"]))
+        self.assertEqual((by_name["pixels"], by_name["psnr"]), (bo["objects"]["ball"]["pixels"], bo["objects"]["ball"]["psnr"]))
+        everything = self.trompe.compare(scene, gouraud, mask=self.trompe.render(dict(scene, materials={"blue": {"diffuse": [1, 1, 1], "ambient": [1, 1, 1]}},
+                                                                                   lights=[{"type": "ambient", "color": [1, 1, 1]}])), metrics=["psnr"])
+        self.assertEqual(everything["pixels"], by_name["pixels"], "a white sphere on black masks the sphere")
+        listed = self.trompe.grade(phong, [phong, gouraud], metrics=["max_abs"])
+        self.assertEqual([e["id"] for e in listed["submissions"]], ["0", "1"])
+
     def test_problems_are_raised_with_their_pointers(self):
         bad = small_scene(16, radius=-1)
         bad["objects"].append({"mesh": "nothing"})

@@ -88,6 +88,9 @@ class ReadmeTest(unittest.TestCase):
         self.assertTrue(is_png(self.file("student.png")))
         self.assertRegex(out, r'"psnr":41\.15\d*')
         self.assertIn('"max_abs":34', out)
+        # The class: alice (Gouraud) and bob (Phong itself), each with a verdict and the sphere's own score.
+        self.assertIn('"submissions":[{"id":"alice","max_abs":34,"objects":{"0":{"index":0,"max_abs":34,"pixels":49916,"psnr":41.15', out)
+        self.assertRegex(out, r'"summary":\{"errors":0,"failed":0,"passed":2,"submissions":2\}')
         for probe in ('"openapi": "3.1.0"', '"status": "ok"', '"status": "ready"', "trompe_build_info"):
             self.assertIn(probe, out)
 
