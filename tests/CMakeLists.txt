@@ -68,5 +68,8 @@ add_test(NAME ScaleOutIntegrationTest
 add_test(NAME OpenApiLintTest COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/openapi/run.sh ${PROJECT_BINARY_DIR}/trompe)
 
 # Every shell example of the README's "Using it" section, run as written against a real service.
+# clients/examples/grade.py on a generated class, against a real service.
+add_test(NAME GradeReportTest
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/clients/grade_test.py ${PROJECT_BINARY_DIR}/trompe ${PROJECT_SOURCE_DIR})
 add_test(NAME ReadmeExamplesTest
          COMMAND /usr/bin/python3 -W ignore ${CMAKE_CURRENT_SOURCE_DIR}/clients/readme_test.py ${PROJECT_BINARY_DIR}/trompe ${PROJECT_SOURCE_DIR})
