@@ -61,7 +61,8 @@ class ReadmeTest(unittest.TestCase):
         shutil.copytree(os.path.join(SOURCE, "examples"), os.path.join(cls.dir, "examples"))
         cls.outputs = []
         for block in blocks():
-            script = block.replace("localhost:8080", f"localhost:{cls.port}").replace("build/trompe", TROMPE)
+            script = (block.replace("localhost:8080", f"localhost:{cls.port}").replace("build/trompe", TROMPE)
+                      .replace("clients/examples/", os.path.join(SOURCE, "clients", "examples") + "/"))
             run = subprocess.run(["bash", "-e", "-o", "pipefail", "-c", script], cwd=cls.dir, capture_output=True, text=True, timeout=300)
             cls.outputs.append((block, run))
 
@@ -105,8 +106,13 @@ class ReadmeTest(unittest.TestCase):
         examples = sorted(f for f in os.listdir(self.file("examples")) if f.endswith(".json"))
         self.assertEqual(sorted(os.listdir(self.file("shard"))), sorted(f[:-5] + ".png" for f in examples[1::4]))
 
-    def test_the_cache_examples_answer_200_304_412(self):
+    def test_the_grading_script_grades_a_generated_class(self):
         run = self.outputs[2][1]
+        self.assertIn("30 graded: 9 passed, 21 failed (4 unreadable); report/index.html", run.stdout)
+        self.assertTrue(os.path.exists(self.file("report/index.html")))
+
+    def test_the_cache_examples_answer_200_304_412(self):
+        run = self.outputs[3][1]
         self.assertRegex(run.stdout, r"(?i)etag: \"[0-9a-f]+\"")
         self.assertRegex(run.stdout, r"(?i)content-location: /v1/renders/[0-9a-f]+\.png")
         self.assertEqual(run.stdout.split()[-2:], ["304", "412"])
@@ -114,7 +120,7 @@ class ReadmeTest(unittest.TestCase):
             self.assertEqual(a.read(), b.read())
 
     def test_the_views_examples_give_every_view_and_buffer(self):
-        run = self.outputs[3][1]
+        run = self.outputs[4][1]
         self.assertTrue(run.stdout.startswith('{"views": [{"name": "front"') or run.stdout.startswith('{\n  "views"'), run.stdout[:200])
         parts = open(self.file("views.multipart"), "rb").read()
         for name in ("front.color", "front.depth", "front.object_id", "side.color", "side.depth", "side.object_id"):
