@@ -85,6 +85,8 @@ EglContext::EglContext() : owner_(std::this_thread::get_id()) {
     }
     const char* r = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
     renderer_ = r ? r : "unknown";
+    const char* v = reinterpret_cast<const char*>(glGetString(GL_VERSION));
+    version_ = v ? v : "unknown";
 }
 
 EglContext::~EglContext() {

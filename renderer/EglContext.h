@@ -18,6 +18,7 @@ public:
     EglContext& operator=(const EglContext&) = delete;
 
     const std::string& renderer() const { return renderer_; }
+    const std::string& version() const { return version_; } // GL_VERSION
     const std::string& platform() const { return platform_; }
     // GL is only ever called on the thread that owns the context.
     bool onOwningThread() const { return std::this_thread::get_id() == owner_; }
@@ -26,6 +27,7 @@ private:
     EGLDisplay display_ = EGL_NO_DISPLAY;
     EGLContext context_ = EGL_NO_CONTEXT;
     std::string renderer_;
+    std::string version_;
     std::string platform_;
     std::thread::id owner_;
 };

@@ -21,6 +21,7 @@ public:
 
     RenderResult render(const Scene& scene) override;
     std::string description() const override;
+    const std::string& glVersion() const { return context_.version(); } // GL_VERSION, Mesa's version in it
 
     // Back faces of closed meshes culled where no pixel can change (PlannedObject::autoCull); on by
     // default, off for the test that proves it changes nothing.

@@ -28,7 +28,7 @@ elseif(GIT_FOUND)
     set(TROMPE_BUILD_ID "${PROJECT_VERSION}+${GIT_HEAD}")
   endif()
 endif()
-set(TROMPE_BUILD_ID "${TROMPE_BUILD_ID}" PARENT_SCOPE) # `trompe --version` (clients/)
+set(TROMPE_BUILD_ID "${TROMPE_BUILD_ID}" PARENT_SCOPE) # `trompe --version` (app/)
 
 add_library(trompe_server STATIC Admission.cpp ContainerLimits.cpp Log.cpp ProcessStats.cpp RenderJob.cpp CompareJob.cpp WorkerProtocol.cpp WorkerPool.cpp ResponseCache.cpp Router.cpp HttpServer.cpp ${EXAMPLES_CPP} ${STATIC_CPP})
 target_include_directories(trompe_server PUBLIC ${PROJECT_SOURCE_DIR})

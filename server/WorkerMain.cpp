@@ -1,4 +1,5 @@
 // `trompe worker --fd N`: one process, one EGL context for its life, one job at a time.
+#include "ServeMain.h"
 #include "Log.h"
 #include "WorkerProtocol.h"
 
@@ -57,21 +58,7 @@ size_t residentBytes() {
 
 } // namespace
 
-int workerCommand(int argc, char** argv) {
-    int fd = -1;
-    JobLimits limits;
-    long cacheBytes = -1;
-    for (int i = 2; i < argc; ++i) {
-        if (!std::strcmp(argv[i], "--help")) {
-            std::puts("usage: trompe worker --fd N [--max-scene-memory BYTES] [--render-cache BYTES]\n"
-                      "A render worker: started by `trompe serve`, talks frames over the Unix socket N.");
-            return 0;
-        }
-        if (!std::strcmp(argv[i], "--fd") && i + 1 < argc) fd = std::atoi(argv[++i]);
-        if (!std::strcmp(argv[i], "--max-scene-memory") && i + 1 < argc) limits.maxSceneMemory = std::strtoull(argv[++i], nullptr, 10);
-        if (!std::strcmp(argv[i], "--render-cache") && i + 1 < argc) cacheBytes = long(std::strtoull(argv[++i], nullptr, 10));
-    }
-    if (fd < 0) return std::fprintf(stderr, "worker: --fd is required\n"), 2;
+int trompe::runWorker(int fd, const JobLimits& limits, long cacheBytes) {
     logFormatFromEnvironment(); // the server's --log-format
     std::signal(SIGPIPE, SIG_IGN);
     // For the crash-loop tests: a worker that can never start (as without EGL).

@@ -103,6 +103,9 @@ class ReadmeTest(unittest.TestCase):
         self.assertTrue(is_png(self.file("diff.png")))
         self.assertRegex(run.stdout, r"trompe \d+\.\d+\.\d+")
         self.assertIn('"psnr"', run.stdout)
+        self.assertIn("exit status 3: a verdict failed", run.stdout)
+        self.assertTrue(is_png(self.file("heat/modes.png")))
+        self.assertIn("Exit status: 0 done", run.stdout)
         examples = sorted(f for f in os.listdir(self.file("examples")) if f.endswith(".json"))
         self.assertEqual(sorted(os.listdir(self.file("shard"))), sorted(f[:-5] + ".png" for f in examples[1::4]))
 

@@ -884,7 +884,17 @@ TEST(CliIntegrationTest, StandardOutputFoldersVersionAndBadArguments) {
     };
     ASSERT_EQ(run("--version", dir + "version"), 0);
     EXPECT_EQ(readFile(dir + "version").rfind("trompe 0.1.0", 0), 0u) << readFile(dir + "version");
+    EXPECT_NE(readFile(dir + "version").find("\nGL_RENDERER llvmpipe"), std::string::npos) << readFile(dir + "version");
+    EXPECT_NE(readFile(dir + "version").find("\nGL_VERSION 4.5 (Core Profile) Mesa "), std::string::npos) << "the Mesa version";
+    EXPECT_EQ(run("", "/dev/null"), 2) << "no command";
+    EXPECT_EQ(run("render " + scene + " -o " + dir + "x.png --bogus", "/dev/null"), 2);
+    EXPECT_NE(readFile(dir + "stderr").find("--bogus"), std::string::npos) << readFile(dir + "stderr");
+    EXPECT_EQ(run("serve --port 70000", "/dev/null"), 2);
+    EXPECT_NE(readFile(dir + "stderr").find("--port"), std::string::npos) << readFile(dir + "stderr");
+    EXPECT_EQ(run("serve --max-scene-memory lots", "/dev/null"), 2);
+    EXPECT_NE(readFile(dir + "stderr").find("not a size in bytes"), std::string::npos) << readFile(dir + "stderr");
     ASSERT_EQ(run("render " + scene + " -o " + dir + "file.png", "/dev/null"), 0);
+    EXPECT_EQ(readFile(dir + "stderr"), "render: 1 rendered, 0 failed\n") << "the summary line, and no progress off a terminal";
     ASSERT_EQ(run("render " + scene + " -o -", dir + "stdout.png"), 0);
     EXPECT_EQ(readFile(dir + "stdout.png"), readFile(dir + "file.png")) << "-o - writes the PNG itself to standard output";
     EXPECT_FALSE(fs::exists(dir + "-"));
@@ -896,6 +906,22 @@ TEST(CliIntegrationTest, StandardOutputFoldersVersionAndBadArguments) {
     EXPECT_EQ(run("compare " + scene + " " + dir + "file.png --heatmap -", "/dev/null"), 2);
     ASSERT_EQ(run("compare " + scene + " " + dir + "file.png --threshold 0.02", dir + "scores.json"), 0);
     EXPECT_EQ(nlohmann::json::parse(readFile(dir + "scores.json"))["max_abs"], 0);
+    // A class from the command line: each ACTUAL named by its file, heatmaps into a folder, and a
+    // failed verdict is exit status 3. A render of another scene (another size) is that one's error.
+    std::string house = std::string(TROMPE_SOURCE_DIR) + "/examples/house.json";
+    ASSERT_EQ(run("render " + house + " -o " + dir + "house.png", "/dev/null"), 0);
+    EXPECT_EQ(run("compare " + scene + " " + dir + "file.png " + dir + "house.png --pass 'psnr>=30' --objects --heatmap " + dir + "heat/ --metrics psnr",
+                  dir + "class.json"),
+              3);
+    nlohmann::json c = nlohmann::json::parse(readFile(dir + "class.json"));
+    EXPECT_EQ(c["summary"], nlohmann::json::parse(R"({"submissions": 2, "errors": 1, "passed": 1, "failed": 1})")) << c.dump();
+    EXPECT_EQ(c["submissions"][0]["id"], "file");
+    EXPECT_EQ(c["submissions"][1]["error"]["pointer"], "/actual/1/png");
+    EXPECT_TRUE(fs::exists(dir + "heat/file.png"));
+    EXPECT_EQ(run("compare " + scene + " " + dir + "file.png --mask-objects 0 --metrics max_abs", dir + "one.json"), 0) << readFile(dir + "stderr");
+    EXPECT_GT(nlohmann::json::parse(readFile(dir + "one.json"))["pixels"].get<int>(), 0);
+    EXPECT_EQ(run("compare " + scene + " " + dir + "file.png --mask --mask-objects 0", "/dev/null"), 2) << "one mask at a time";
+    EXPECT_EQ(run("compare " + scene + " " + dir + "file.png --pass 'psnr>>3'", "/dev/null"), 2);
 
     // validate --format json: one line per file, the service's problem+json with the file added.
     {
