@@ -14,6 +14,7 @@ tests=(
   python3 python3-jsonschema curl nodejs
   clang libclang-rt-14-dev
   haproxy prometheus # the scale-out test (deploy/scale-out/) and `promtool check metrics`
+  chromium           # the page test (tests/page/, driven by playwright-core from npm)
 )
 packages=("${build[@]}")
 [ "${1:-all}" = build ] || packages+=("${tests[@]}")

@@ -585,7 +585,13 @@ std::variant<Response, RenderRequest> route(Request& request, Services& services
     if (get && path == "/v1/schema") return makeResponse(http::status::ok, "application/schema+json", schemaText);
     if (get && path == "/v1/openapi.json") return makeResponse(http::status::ok, "application/json", openapiDocument());
     if (get && path == "/v1/docs/scene-format") return makeResponse(http::status::ok, "text/markdown; charset=utf-8", sceneFormatText);
-    if (get && path == "/") return makeResponse(http::status::ok, "text/html; charset=utf-8", indexHtml);
+    if (get && path == "/") {
+        // The page talks to this service only: no script, style, font or image from elsewhere.
+        Response res = makeResponse(http::status::ok, "text/html; charset=utf-8", indexHtml);
+        res.set("Content-Security-Policy", "default-src 'none'; connect-src 'self'; img-src 'self' data: blob:; style-src 'unsafe-inline'; "
+                                           "script-src 'unsafe-inline'; base-uri 'none'; form-action 'none'; frame-ancestors 'none'");
+        return res;
+    }
     if (get && path == "/v1/examples") {
         json list = json::array();
         for (const Example& e : examples()) list.push_back({{"name", e.name}, {"href", "/v1/examples/" + e.name}});

@@ -67,9 +67,14 @@ add_test(NAME ScaleOutIntegrationTest
 # (tests/openapi: npm, pinned by package-lock.json; each remaining rule justified in lint-ignore.yaml).
 add_test(NAME OpenApiLintTest COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/openapi/run.sh ${PROJECT_BINARY_DIR}/trompe)
 
-# Every shell example of the README's "Using it" section, run as written against a real service.
+# The page at / in Debian's headless Chromium (playwright-core from npm): examples, errors at their
+# lines, the compare pane, the layout at 360 and 1280 pixels; screenshots in build/page-screenshots/.
+add_test(NAME PageBrowserTest COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/page/run.sh ${PROJECT_BINARY_DIR}/trompe ${PROJECT_BINARY_DIR}/page-screenshots)
+
 # clients/examples/grade.py on a generated class, against a real service.
 add_test(NAME GradeReportTest
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/clients/grade_test.py ${PROJECT_BINARY_DIR}/trompe ${PROJECT_SOURCE_DIR})
+
+# Every shell example of the README's "Using it" section, run as written against a real service.
 add_test(NAME ReadmeExamplesTest
          COMMAND /usr/bin/python3 -W ignore ${CMAKE_CURRENT_SOURCE_DIR}/clients/readme_test.py ${PROJECT_BINARY_DIR}/trompe ${PROJECT_SOURCE_DIR})
