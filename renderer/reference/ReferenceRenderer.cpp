@@ -1,4 +1,5 @@
 #include "ReferenceRenderer.h"
+#include "Primitives.h"
 
 #include "renderer/FramePlan.h"
 #include "renderer/Geometry.h"
@@ -430,6 +431,20 @@ Result render(const Scene& given, const Options& options) {
     FramePlan plan = planFrame(scene, meshes); // only for near/far, which the format defines from bounds
 
     std::map<std::string, TextureTexels> texels; // decoded once per texture
+    std::map<std::string, MeshData> own;         // the primitives, by mesh name, tessellated here
+    for (const auto& [name, mesh] : scene.meshes)
+        if (auto* prim = std::get_if<Primitive>(&mesh.source)) {
+            RefMesh ref = reference::tessellate(*prim);
+            MeshData& d = own[name];
+            for (size_t v = 0; v < ref.positions.size(); ++v) {
+                for (int k = 0; k < 3; ++k) d.positions.push_back(float(ref.positions[v][k])), d.normals.push_back(float(ref.normals[v][k]));
+                if (!ref.uvs.empty()) d.uvs.push_back(float(ref.uvs[v].x)), d.uvs.push_back(float(ref.uvs[v].y));
+            }
+            d.indices = std::move(ref.indices);
+            for (int k = 0; k < 3; ++k) d.boundsMin[k] = INFINITY, d.boundsMax[k] = -INFINITY;
+            for (const glm::dvec3& q : ref.positions)
+                for (int k = 0; k < 3; ++k) d.boundsMin[k] = std::min(d.boundsMin[k], double(float(q[k]))), d.boundsMax[k] = std::max(d.boundsMax[k], double(float(q[k])));
+        }
     std::vector<WorldMesh> world;
     world.reserve(plan.objects.size());
     for (const PlannedObject& o : plan.objects) {
@@ -445,7 +460,9 @@ Result render(const Scene& given, const Options& options) {
             m.analyticSphere = true;
             m.radius = prim->radius;
         }
-        const MeshData& data = *o.mesh;
+        // A primitive as the reference tessellates it from the format's text (Primitives.cpp), not as
+        // the product does; inline meshes and files as read (their arrays are the data).
+        const MeshData& data = own.count(scene.objects[o.index].mesh) ? own.at(scene.objects[o.index].mesh) : *o.mesh;
         for (size_t v = 0; v < data.vertexCount(); ++v) {
             dvec3 p(data.positions[3 * v], data.positions[3 * v + 1], data.positions[3 * v + 2]);
             dvec3 n(data.normals[3 * v], data.normals[3 * v + 1], data.normals[3 * v + 2]);

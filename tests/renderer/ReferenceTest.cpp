@@ -1,5 +1,7 @@
 // The CPU reference itself, against values worked out by hand from SCENE-FORMAT.md's formulas.
 #include "protocol/SceneParser.h"
+#include "renderer/Geometry.h"
+#include "renderer/reference/Primitives.h"
 #include "renderer/reference/ReferenceRenderer.h"
 
 #include <gtest/gtest.h>
@@ -72,4 +74,63 @@ TEST(ReferenceTest, AnalyticSphereCentrePixel) {
     EXPECT_EQ(c[3], 255);
     EXPECT_EQ(r.image.at(0, 0)[3], 255); // background alpha 1
     EXPECT_EQ(r.triangle[0], -1);
+}
+
+// The product's tessellator (renderer/Geometry.cpp) against the reference's, written from the
+// format's text alone: the same triangles, each with the same three corners (position, normal, uv)
+// in the same winding, whatever order either lists them in.
+TEST(ReferenceTessellationTest, EveryPrimitiveHasTheFormatsTrianglesInTheProductAndTheReference) {
+    std::vector<Primitive> cases;
+    for (PrimitiveKind kind : {PrimitiveKind::Sphere, PrimitiveKind::Cylinder, PrimitiveKind::Cone, PrimitiveKind::Cube, PrimitiveKind::Plane,
+                               PrimitiveKind::Torus, PrimitiveKind::House}) {
+        Primitive p;
+        p.kind = kind;
+        p.slices = 12, p.stacks = 7, p.subdivisions = 3;
+        cases.push_back(p);
+        p.radius = 0.7, p.height = 3, p.size = 1.5, p.tube = 0.4, p.slices = 5, p.stacks = 3, p.subdivisions = 1, p.caps = false;
+        cases.push_back(p);
+    }
+    for (const Primitive& p : cases) {
+        SCOPED_TRACE("kind " + std::to_string(int(p.kind)) + ", slices " + std::to_string(p.slices) + (p.caps ? "" : ", no caps"));
+        MeshData product = tessellate(p);
+        reference::RefMesh ref = reference::tessellate(p);
+        ASSERT_EQ(product.triangleCount(), ref.indices.size() / 3);
+        ASSERT_EQ(product.uvs.empty(), ref.uvs.empty());
+        // A corner as 8 numbers: position, normal, uv (the product's relative to its origin).
+        auto productCorner = [&](uint32_t v) {
+            std::array<double, 8> c{};
+            for (int k = 0; k < 3; ++k) c[k] = product.positions[3 * v + k] + product.origin[k], c[3 + k] = product.normals[3 * v + k];
+            if (!product.uvs.empty()) c[6] = product.uvs[2 * v], c[7] = product.uvs[2 * v + 1];
+            return c;
+        };
+        auto refCorner = [&](uint32_t v) {
+            std::array<double, 8> c{ref.positions[v].x, ref.positions[v].y, ref.positions[v].z, ref.normals[v].x, ref.normals[v].y, ref.normals[v].z, 0, 0};
+            if (!ref.uvs.empty()) c[6] = ref.uvs[v].x, c[7] = ref.uvs[v].y;
+            return c;
+        };
+        auto distance = [](const std::array<double, 8>& a, const std::array<double, 8>& b) {
+            double d = 0;
+            for (int k = 0; k < 8; ++k) d = std::max(d, std::fabs(a[k] - b[k]));
+            return d;
+        };
+        std::vector<bool> used(product.triangleCount(), false);
+        size_t unmatched = 0;
+        for (size_t t = 0; t < ref.indices.size() / 3; ++t) {
+            std::array<std::array<double, 8>, 3> r{refCorner(ref.indices[3 * t]), refCorner(ref.indices[3 * t + 1]), refCorner(ref.indices[3 * t + 2])};
+            bool found = false;
+            for (size_t u = 0; u < product.triangleCount() && !found; ++u) {
+                if (used[u]) continue;
+                std::array<std::array<double, 8>, 3> q{productCorner(product.indices[3 * u]), productCorner(product.indices[3 * u + 1]),
+                                                       productCorner(product.indices[3 * u + 2])};
+                for (int rot = 0; rot < 3 && !found; ++rot) // the same winding, any first corner
+                    if (distance(r[0], q[rot]) < 1e-5 && distance(r[1], q[(rot + 1) % 3]) < 1e-5 && distance(r[2], q[(rot + 2) % 3]) < 1e-5)
+                        found = used[u] = true;
+            }
+            if (!found && ++unmatched <= 3)
+                ADD_FAILURE() << "reference triangle " << t << " at (" << r[0][0] << ", " << r[0][1] << ", " << r[0][2] << "), (" << r[1][0] << ", " << r[1][1]
+                              << ", " << r[1][2] << "), (" << r[2][0] << ", " << r[2][1] << ", " << r[2][2] << ") uv (" << r[0][6] << ", " << r[0][7]
+                              << ") has no match in the product";
+        }
+        EXPECT_EQ(unmatched, 0u);
+    }
 }

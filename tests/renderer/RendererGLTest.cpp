@@ -4,6 +4,7 @@
 #include "renderer/GlRenderer.h"
 #include "renderer/MeshImport.h"
 #include "renderer/PngCodec.h"
+#include "renderer/reference/Primitives.h"
 #include "renderer/reference/ReferenceRenderer.h"
 #include "support/GLFixture.h"
 #include "support/ImageCompare.h"
@@ -482,7 +483,8 @@ TEST_F(RendererGLTest, GouraudIsExactAtVerticesAndWrongInside) {
     Image gl = render(scene);
     reference::Result exact = reference::render(scene, {.analyticSpheres = true});
     reference::Result tessellated = reference::render(scene);
-    MeshData mesh = tessellate(std::get<Primitive>(scene.meshes.at("ball").source));
+    // The reference's own triangles, whose ids its `triangle` buffer gives.
+    reference::RefMesh mesh = reference::tessellate(std::get<Primitive>(scene.meshes.at("ball").source));
     auto errorAt = [&](int x, int y) {
         int worst = 0;
         for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(int(gl.at(x, y)[c]) - int(exact.image.at(x, y)[c])));
@@ -496,11 +498,10 @@ TEST_F(RendererGLTest, GouraudIsExactAtVerticesAndWrongInside) {
         x = int(std::floor((p.x / (d * t * aspect) + 1) / 2 * W));
         y = int(std::floor((1 - p.y / (d * t)) / 2 * H));
     };
-    for (size_t tri = 0; tri < mesh.triangleCount(); ++tri) {
+    for (size_t tri = 0; tri < mesh.indices.size() / 3; ++tri) {
         glm::dvec3 c(0.0);
         for (int k = 0; k < 3; ++k) {
-            uint32_t v = mesh.indices[3 * tri + k];
-            glm::dvec3 p(mesh.positions[3 * v], mesh.positions[3 * v + 1], mesh.positions[3 * v + 2]);
+            glm::dvec3 p = mesh.positions[mesh.indices[3 * tri + k]];
             c += p / 3.0;
             if (p.z < 0.5) continue; // facing the eye, away from the silhouette
             int x, y;
