@@ -414,6 +414,43 @@ void paintOutlines(const Scene& scene, Result& r, const std::vector<bool>& uncer
 
 } // namespace
 
+namespace {
+
+// A texture's texels: the procedurals from the format's formulas (textures, "checker" and
+// "uv_grid"), here rather than by the product's generator; images and texel arrays as decoded.
+std::variant<TextureTexels, std::string> texelsOf(const Texture& texture) {
+    auto procedural = [](int width, int height, auto colour) {
+        TextureTexels t;
+        t.width = width, t.height = height;
+        t.rgba.resize(size_t(width) * height * 4);
+        for (int y = 0; y < height; ++y) // y counted from t = 0
+            for (int x = 0; x < width; ++x) {
+                std::array<double, 3> c = colour(x, y);
+                float* p = t.rgba.data() + (size_t(y) * width + x) * 4;
+                p[0] = float(c[0]), p[1] = float(c[1]), p[2] = float(c[2]), p[3] = 1;
+            }
+        return t;
+    };
+    if (auto* checker = std::get_if<CheckerSource>(&texture.source))
+        return procedural(checker->width, checker->height, [&](int x, int y) {
+            // colors[(⌊x·cx/W⌋ + ⌊y·cy/H⌋) mod 2]
+            long cell = long(std::floor(double(x) * checker->cellsX / checker->width)) + long(std::floor(double(y) * checker->cellsY / checker->height));
+            const Vec3& c = cell % 2 ? checker->color1 : checker->color0;
+            return std::array<double, 3>{c[0], c[1], c[2]};
+        });
+    if (auto* grid = std::get_if<UvGridSource>(&texture.source))
+        return procedural(grid->width, grid->height, [&](int x, int y) {
+            // (⌊8x/W⌋/7, ⌊8y/H⌋/7, 0.5), black where x mod (W/8) = 0 or y mod (H/8) = 0 (integer division)
+            int cellW = grid->width / 8, cellH = grid->height / 8;
+            bool line = (cellW == 0 || x % cellW == 0) || (cellH == 0 || y % cellH == 0);
+            if (line) return std::array<double, 3>{0, 0, 0};
+            return std::array<double, 3>{std::floor(8.0 * x / grid->width) / 7, std::floor(8.0 * y / grid->height) / 7, 0.5};
+        });
+    return decodeTexture(texture);
+}
+
+} // namespace
+
 Result render(const Scene& given, const Options& options) {
     // A view renders the scene as if its camera were the scene's (view-space lights included).
     if (options.camera || !given.views.empty()) {
@@ -478,7 +515,7 @@ Result render(const Scene& given, const Options& options) {
         if (material.texture && scene.shadingOf(object) != ShadingMode::Normals) {
             auto found = texels.find(*material.texture);
             if (found == texels.end()) {
-                auto decoded = decodeTexture(scene.textures.at(*material.texture));
+                auto decoded = texelsOf(scene.textures.at(*material.texture));
                 if (auto* t = std::get_if<TextureTexels>(&decoded)) found = texels.emplace(*material.texture, std::move(*t)).first;
             }
             if (found != texels.end()) {
