@@ -13,7 +13,7 @@ submission and its heatmap, verdict and failed conditions, metrics, the worst ob
 legend; a summary), REPORT/reference.png, REPORT/legend.png, REPORT/students/ and REPORT/heatmaps/.
 A file that is not a PNG or has another size is reported as an error and fails. Standard library
 only. Exit status: 0 when the report is written, 1 when the service refuses the request (its
-problem on stderr), 2 for bad arguments.
+problem on stderr) or cannot be reached, 2 for bad arguments.
 """
 import argparse
 import base64
@@ -123,8 +123,13 @@ def main():
         ap.error(str(e))
     if not 1 <= args.batch <= 256:
         ap.error("--batch must be in 1..256")
-    with open(args.reference, encoding="utf-8") as f:
-        scene = json.load(f)
+    if not os.path.isdir(args.students):
+        ap.error(f"{args.students} is not a folder")
+    try:
+        with open(args.reference, encoding="utf-8") as f:
+            scene = json.load(f)
+    except (OSError, ValueError) as e:
+        ap.error(f"cannot read the reference scene {args.reference}: {e}")
     files = sorted(f for f in os.listdir(args.students) if f.endswith(".png"))
     if not files:
         ap.error(f"no .png files in {args.students}")
@@ -165,6 +170,9 @@ def main():
                 report["submissions"].append(entry)
     except TrompeError as e:
         print(f"grade.py: the service refused: {e}", file=sys.stderr)
+        return 1
+    except OSError as e:  # no service there (connection refused, timeout)
+        print(f"grade.py: cannot reach the service at {args.url}: {e}", file=sys.stderr)
         return 1
     subs = report["submissions"]
     report["summary"] = {"submissions": len(subs), "errors": sum("error" in e for e in subs)}

@@ -78,6 +78,8 @@ def main():
     with open(args.scene, encoding="utf-8") as f:
         reference = json.load(f)
     trompe = Client(args.url)
+    if not trompe.ready():
+        sys.exit(f"make_class.py: no ready service at {args.url} (start one: build/trompe serve)")
     os.makedirs(args.out, exist_ok=True)
     mistakes = {}
     for k in range(args.n):
