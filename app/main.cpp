@@ -180,6 +180,8 @@ int main(int argc, char** argv) {
     auto* maskPng = compare->add_option("--mask-png", compareArgs.maskPng, "only where this PNG is white (red and alpha >= 128)")->type_name("MASK.png");
     auto* maskObjects = compare->add_option("--mask-objects", compareArgs.maskObjects, "only these objects' pixels, by index or name")
                             ->delimiter(',')
+                            ->allow_extra_args(false)
+                            ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
                             ->type_name("I,NAME,...");
     maskFlag->excludes(maskPng)->excludes(maskObjects);
     maskPng->excludes(maskObjects);
@@ -194,12 +196,16 @@ int main(int argc, char** argv) {
             "0..1"));
     compare->add_option("--metrics", compareArgs.metrics, "rmse, psnr, ssim, max_abs, mean_abs, tolerant_mean_abs, pixels_over (default: all)")
         ->delimiter(',')
+        ->allow_extra_args(false)
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
         ->check(CLI::IsMember({"rmse", "psnr", "ssim", "max_abs", "mean_abs", "tolerant_mean_abs", "pixels_over"}))
         ->type_name("M,...");
     compare->add_option("--heatmap", compareArgs.heatmap, "write the differences: a PNG file for one ACTUAL, a folder (DIR/<id>.png) for several")
         ->type_name("OUT");
     compare->add_flag("--objects", compareArgs.objects, "scores per object of a reference scene, keyed by name or index");
     compare->add_option("--pass", compareArgs.pass, "a pass condition, QUANTITY>=N or QUANTITY<=N (repeatable); a failed verdict exits 3")
+        ->allow_extra_args(false)
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
         ->type_name("COND");
 
     try {

@@ -910,7 +910,8 @@ TEST(CliIntegrationTest, StandardOutputFoldersVersionAndBadArguments) {
     // failed verdict is exit status 3. A render of another scene (another size) is that one's error.
     std::string house = std::string(TROMPE_SOURCE_DIR) + "/examples/house.json";
     ASSERT_EQ(run("render " + house + " -o " + dir + "house.png", "/dev/null"), 0);
-    EXPECT_EQ(run("compare " + scene + " " + dir + "file.png " + dir + "house.png --pass 'psnr>=30' --objects --heatmap " + dir + "heat/ --metrics psnr",
+    // (a repeatable option takes one value: the ACTUAL after it is an ACTUAL, not a second condition)
+    EXPECT_EQ(run("compare " + scene + " " + dir + "file.png --pass 'psnr>=30' " + dir + "house.png --objects --heatmap " + dir + "heat/ --metrics psnr",
                   dir + "class.json"),
               3);
     nlohmann::json c = nlohmann::json::parse(readFile(dir + "class.json"));
