@@ -30,7 +30,7 @@ target_include_directories(trompe_renderer PUBLIC ${PROJECT_SOURCE_DIR} PRIVATE 
 target_link_libraries(trompe_renderer PUBLIC trompe_geometry OpenGL::OpenGL OpenGL::EGL PRIVATE PkgConfig::DEFLATE)
 
 # The CPU reference (double precision, ray cast): what accuracy tests measure against.
-add_library(trompe_reference STATIC reference/ReferenceRenderer.cpp reference/Primitives.cpp)
+add_library(trompe_reference STATIC reference/ReferenceRenderer.cpp reference/Primitives.cpp reference/Mapping.cpp)
 target_link_libraries(trompe_reference PUBLIC trompe_geometry)
 
 # Differential testing against the reference: the Conformance rule, random scenes, shrinking.

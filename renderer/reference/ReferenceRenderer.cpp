@@ -1,10 +1,10 @@
 #include "ReferenceRenderer.h"
+#include "Mapping.h"
 #include "Primitives.h"
 
 #include "renderer/FramePlan.h"
 #include "renderer/Geometry.h"
 #include "renderer/TextureImage.h"
-#include "renderer/UvMapping.h"
 
 #include <glm/glm.hpp>
 
@@ -87,7 +87,7 @@ struct WorldMesh {
     const Texture* texture = nullptr;
     const TextureTexels* texels = nullptr;
     UvMapping mapping;
-    MappingFrame frame{};
+    UvFrame frame{};
     dvec3 origin{0.0};
     std::vector<dvec3> objectPositions; // relative to origin
     std::vector<double> cornerUvs;      // 6 per triangle: given uvs or the mapping per corner
@@ -523,10 +523,13 @@ Result render(const Scene& given, const Options& options) {
                 m.texels = &found->second;
                 if (object.uvMapping) m.mapping = *object.uvMapping;
                 if (!object.uvMapping || !object.uvMapping->typeGiven) m.mapping.type = data.uvs.empty() ? UvMappingType::Spherical : UvMappingType::Given;
-                m.frame = mappingFrameOf(m.mapping, data);
                 m.origin = dvec3(data.origin[0], data.origin[1], data.origin[2]);
-                for (size_t v = 0; v < data.vertexCount(); ++v)
+                std::vector<dvec3> objectSpace;
+                for (size_t v = 0; v < data.vertexCount(); ++v) {
                     m.objectPositions.push_back({data.positions[3 * v], data.positions[3 * v + 1], data.positions[3 * v + 2]});
+                    objectSpace.push_back(m.objectPositions.back() + m.origin);
+                }
+                m.frame = referenceFrame(m.mapping, objectSpace, data.indices); // Mapping.cpp, not the product's UvMapping
                 bool given = m.mapping.type == UvMappingType::Given;
                 // The per-triangle choices (box face, cylinder cap) by the geometric normal: ties.
                 if (m.mapping.type == UvMappingType::Box || m.mapping.type == UvMappingType::Cylindrical)
@@ -544,7 +547,8 @@ Result render(const Scene& given, const Options& options) {
                             if (given && !data.uvs.empty()) uv = {data.uvs[2 * idx[k]], data.uvs[2 * idx[k] + 1]};
                             if (!given) {
                                 dvec3 q = m.objectPositions[idx[k]] + m.origin;
-                                uv = mapUv(m.mapping, m.frame, {q.x, q.y, q.z}, {n.x, n.y, n.z});
+                                glm::dvec2 w = referenceUv(m.mapping, m.frame, q, n);
+                                uv = {w.x, w.y};
                             }
                             m.cornerUvs.insert(m.cornerUvs.end(), {uv[0], uv[1]});
                         }
@@ -695,7 +699,8 @@ Result render(const Scene& given, const Options& options) {
                             const dvec3 &o0 = m.objectPositions[idx[0]], &o1 = m.objectPositions[idx[1]], &o2 = m.objectPositions[idx[2]];
                             dvec3 q = hit.b[0] * o0 + hit.b[1] * o1 + hit.b[2] * o2;
                             dvec3 n = glm::cross(o1 - o0, o2 - o0);
-                            uv = mapUv(m.mapping, m.frame, {q.x + m.origin.x, q.y + m.origin.y, q.z + m.origin.z}, {n.x, n.y, n.z});
+                            glm::dvec2 w = referenceUv(m.mapping, m.frame, q + m.origin, n);
+                            uv = {w.x, w.y};
                         }
                         double u = uv[0] * m.mapping.scale[0] + m.mapping.offset[0], v = uv[1] * m.mapping.scale[1] + m.mapping.offset[1];
                         dvec4 T = sampleTexture(*m.texture, *m.texels, u, v, scene.output.colorSpace == ColorSpace::Srgb);
