@@ -416,6 +416,71 @@ void paintOutlines(const Scene& scene, Result& r, const std::vector<bool>& uncer
 
 namespace {
 
+struct FrameObject {
+    size_t index;
+    const MeshData* mesh;
+    glm::dmat4 model;
+    glm::dmat3 normalMatrix;
+    bool mirrored;
+};
+
+struct Frame {
+    std::vector<FrameObject> objects; // the visible ones, in order
+    double near = 0, far = 0;
+    bool drawNothing = false;
+};
+
+// SCENE-FORMAT.md, objects ("applied as T·R·S", the parser's matrix; "normals use the inverse
+// transpose; a negative determinant flips which side is front") and camera (near/far "auto": "over
+// the 8 transformed bounding-box corners of every visible object, with z = view depth, far = z_max +
+// 0.01·|z_max| and near = z_min − 0.01·|z_min| (perspective: at least far/10⁴); where near = far both
+// widen by 0.01·max(1, |z|); with nothing visible, or far ≤ 0 in perspective, only the background").
+template <typename MeshOf>
+Frame frameOf(const Scene& scene, const Camera& cam, MeshOf meshOf) {
+    Frame f;
+    for (size_t k = 0; k < scene.objects.size(); ++k) {
+        const Object& object = scene.objects[k];
+        if (!object.visible) continue;
+        const MeshData& mesh = meshOf(object.mesh);
+        glm::dmat4 transform;
+        for (int c = 0; c < 4; ++c)
+            for (int r = 0; r < 4; ++r) transform[c][r] = object.transform[size_t(c) * 4 + size_t(r)]; // column-major, as GL
+        glm::dmat4 local(1.0);
+        local[3] = glm::dvec4(mesh.origin[0], mesh.origin[1], mesh.origin[2], 1.0);
+        glm::dmat3 linear(transform);
+        f.objects.push_back({k, &mesh, transform * local, glm::transpose(glm::inverse(linear)), glm::determinant(linear) < 0});
+    }
+    const trompe::Camera& camera = scene.camera;
+    bool perspective = camera.type == CameraType::Perspective;
+    double zMin = INFINITY, zMax = -INFINITY;
+    for (const FrameObject& o : f.objects)
+        for (int corner = 0; corner < 8; ++corner) {
+            dvec3 q(corner & 1 ? o.mesh->boundsMax[0] : o.mesh->boundsMin[0], corner & 2 ? o.mesh->boundsMax[1] : o.mesh->boundsMin[1],
+                    corner & 4 ? o.mesh->boundsMax[2] : o.mesh->boundsMin[2]);
+            // The view depth, with the eye subtracted from the translation first (large offsets cancel).
+            dvec3 fromEye = glm::dmat3(o.model) * q + (dvec3(o.model[3]) - cam.eye);
+            double z = glm::dot(fromEye, cam.forward);
+            zMin = std::min(zMin, z), zMax = std::max(zMax, z);
+        }
+    bool haveAuto = !f.objects.empty();
+    double near = zMin - 0.01 * std::fabs(zMin), far = zMax + 0.01 * std::fabs(zMax);
+    if (haveAuto && perspective && far <= 0) haveAuto = false;
+    if (haveAuto && perspective) near = std::max(near, far / 1e4);
+    if (haveAuto && near >= far) {
+        double widen = 0.01 * std::max(1.0, std::fabs(near));
+        near -= widen, far += widen;
+        if (perspective) near = std::max(near, far / 1e4);
+    }
+    f.near = camera.near ? *camera.near : near;
+    f.far = camera.far ? *camera.far : far;
+    f.drawNothing = f.objects.empty() || ((!camera.near || !camera.far) && !haveAuto) || !(f.near < f.far) || (perspective && !(f.near > 0));
+    return f;
+}
+
+} // namespace
+
+namespace {
+
 // A texture's texels: the procedurals from the format's formulas (textures, "checker" and
 // "uv_grid"), here rather than by the product's generator; images and texel arrays as decoded.
 std::variant<TextureTexels, std::string> texelsOf(const Texture& texture) {
@@ -465,7 +530,6 @@ Result render(const Scene& given, const Options& options) {
     const int W = scene.output.width, H = scene.output.height;
     Camera cam = cameraOf(scene);
     MeshCache meshes = buildMeshes(scene);
-    FramePlan plan = planFrame(scene, meshes); // only for near/far, which the format defines from bounds
 
     std::map<std::string, TextureTexels> texels; // decoded once per texture
     std::map<std::string, MeshData> own;         // the primitives, by mesh name, tessellated here
@@ -483,8 +547,12 @@ Result render(const Scene& given, const Options& options) {
                 for (int k = 0; k < 3; ++k) d.boundsMin[k] = std::min(d.boundsMin[k], double(float(q[k]))), d.boundsMax[k] = std::max(d.boundsMax[k], double(float(q[k])));
         }
     std::vector<WorldMesh> world;
+    // The frame, from the scene and the format rather than the product's FramePlan: every visible
+    // object with its model matrix (the transform, then the mesh's local origin), normal matrix and
+    // mirroring, and near/far.
+    Frame plan = frameOf(scene, cam, [&](const std::string& name) -> const MeshData& { return own.count(name) ? own.at(name) : *meshes.at(name); });
     world.reserve(plan.objects.size());
-    for (const PlannedObject& o : plan.objects) {
+    for (const FrameObject& o : plan.objects) {
         WorldMesh m;
         m.object = o.index;
         m.model = o.model;
@@ -499,7 +567,7 @@ Result render(const Scene& given, const Options& options) {
         }
         // A primitive as the reference tessellates it from the format's text (Primitives.cpp), not as
         // the product does; inline meshes and files as read (their arrays are the data).
-        const MeshData& data = own.count(scene.objects[o.index].mesh) ? own.at(scene.objects[o.index].mesh) : *o.mesh;
+        const MeshData& data = *o.mesh;
         for (size_t v = 0; v < data.vertexCount(); ++v) {
             dvec3 p(data.positions[3 * v], data.positions[3 * v + 1], data.positions[3 * v + 2]);
             dvec3 n(data.normals[3 * v], data.normals[3 * v + 1], data.normals[3 * v + 2]);

@@ -1,12 +1,17 @@
 // The CPU reference itself, against values worked out by hand from SCENE-FORMAT.md's formulas.
 #include "protocol/SceneParser.h"
+#include "renderer/FramePlan.h"
 #include "renderer/Geometry.h"
+#include "renderer/MeshImport.h"
 #include "renderer/reference/Primitives.h"
 #include "renderer/reference/ReferenceRenderer.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
 using namespace trompe;
 
@@ -133,4 +138,42 @@ TEST(ReferenceTessellationTest, EveryPrimitiveHasTheFormatsTrianglesInTheProduct
         }
         EXPECT_EQ(unmatched, 0u);
     }
+}
+
+// The reference plans its frame itself (model matrices from the transforms and the meshes' local
+// origins, near/far "auto" from the format's rule) rather than taking the product's FramePlan:
+// both must find the same near and far for every example, seen from its own camera and from
+// cameras inside, behind and far from the scene.
+TEST(ReferenceFrameTest, NearAndFarAutoAreThoseOfTheProductsFramePlan) {
+    size_t compared = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(std::string(TROMPE_SOURCE_DIR) + "/examples")) {
+        if (entry.path().extension() != ".json") continue;
+        std::ifstream in(entry.path());
+        std::stringstream text;
+        text << in.rdbuf();
+        ParseResult parsed = parseScene(text.str());
+        ASSERT_TRUE(parsed.ok()) << entry.path();
+        Scene scene = std::move(*parsed.scene);
+        ASSERT_TRUE(importMeshFiles(scene).empty()) << entry.path();
+        if (!scene.views.empty()) scene.camera = scene.views.front().camera, scene.views.clear();
+        scene.output.width = 24, scene.output.height = 18, scene.output.samples = 1;
+        scene.output.buffers = {Buffer::Color};
+        Camera original = scene.camera;
+        for (int variant = 0; variant < 4; ++variant) {
+            scene.camera = original;
+            if (variant == 1) scene.camera.eye = {0.1, 0.2, 0.3};                                      // inside or among the objects
+            if (variant == 2) scene.camera.eye = {1e4, -3e3, 2e4};                                     // far away
+            if (variant == 3) scene.camera.eye = {original.target[0], original.target[1] + 7, original.target[2] + 0.5}; // above
+            SCOPED_TRACE(entry.path().filename().string() + " variant " + std::to_string(variant));
+            MeshCache meshes = buildMeshes(scene);
+            FramePlan plan = planFrame(scene, meshes);
+            reference::Result r = reference::render(scene);
+            if (plan.drawNothing) continue;
+            double scale = std::max({1.0, std::fabs(plan.near), std::fabs(plan.far)});
+            EXPECT_NEAR(r.near, plan.near, 1e-6 * scale);
+            EXPECT_NEAR(r.far, plan.far, 1e-6 * scale);
+            ++compared;
+        }
+    }
+    EXPECT_GE(compared, 30u);
 }
