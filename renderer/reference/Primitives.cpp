@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 namespace trompe::reference {
 
@@ -190,6 +191,60 @@ RefMesh tessellate(const Primitive& p) {
         return house();
     }
     return {};
+}
+
+} // namespace trompe::reference
+
+namespace trompe::reference {
+
+std::vector<glm::dvec3> cornerNormals(const std::vector<float>& positions, const std::vector<uint32_t>& indices, NormalWeighting weighting, double creaseDegrees) {
+    using glm::dvec3;
+    auto at = [&](uint32_t v) { return dvec3(positions[3 * size_t(v)], positions[3 * size_t(v) + 1], positions[3 * size_t(v) + 2]); };
+    // Welded: one id per distinct position (−0 and 0 alike).
+    std::map<std::array<double, 3>, uint32_t> ids;
+    std::vector<uint32_t> weld(positions.size() / 3);
+    for (size_t v = 0; v < weld.size(); ++v) {
+        dvec3 p = at(uint32_t(v)) + dvec3(0.0);
+        weld[v] = ids.emplace(std::array<double, 3>{p.x, p.y, p.z}, uint32_t(ids.size())).first->second;
+    }
+    const size_t triangles = indices.size() / 3;
+    std::vector<dvec3> face(triangles, dvec3(0.0));
+    std::vector<std::array<double, 3>> weight(triangles, {0, 0, 0});
+    std::vector<std::vector<size_t>> around(ids.size()); // triangles with a corner at each welded position, in order
+    for (size_t t = 0; t < triangles; ++t) {
+        dvec3 p[3] = {at(indices[3 * t]), at(indices[3 * t + 1]), at(indices[3 * t + 2])};
+        dvec3 n = glm::cross(p[1] - p[0], p[2] - p[0]);
+        double twiceArea = glm::length(n);
+        if (!(twiceArea > 0) || !std::isfinite(twiceArea)) continue; // zero area: no direction
+        face[t] = n / twiceArea;
+        for (int c = 0; c < 3; ++c) {
+            // uniform: 1; area: the triangle's area; angle: the corner's angle.
+            dvec3 e1 = p[(c + 1) % 3] - p[c], e2 = p[(c + 2) % 3] - p[c];
+            double angle = glm::length(e1) > 0 && glm::length(e2) > 0 ? std::acos(std::clamp(glm::dot(glm::normalize(e1), glm::normalize(e2)), -1.0, 1.0)) : 0;
+            weight[t][c] = weighting == NormalWeighting::Area ? twiceArea / 2 : weighting == NormalWeighting::Angle ? angle : 1;
+            std::vector<size_t>& list = around[weld[indices[3 * t + c]]];
+            if (list.empty() || list.back() != t) list.push_back(t);
+        }
+    }
+    const double cosCrease = std::cos(creaseDegrees * pi / 180);
+    std::vector<dvec3> out(indices.size(), dvec3(0, 0, 1));
+    for (size_t t = 0; t < triangles; ++t)
+        for (int c = 0; c < 3; ++c) {
+            uint32_t w = weld[indices[3 * t + c]];
+            bool flat = glm::length(face[t]) == 0; // a zero-area triangle's corner: every face around it
+            dvec3 sum(0.0);
+            for (size_t u : around[w]) {
+                if (creaseDegrees < 180 && !flat && glm::dot(face[t], face[u]) < cosCrease - 1e-12) continue;
+                for (int k = 0; k < 3; ++k)
+                    if (weld[indices[3 * u + size_t(k)]] == w) sum += weight[u][k] * face[u];
+            }
+            double l = glm::length(sum);
+            if (l > 1e-12 && std::isfinite(l))
+                out[3 * t + size_t(c)] = sum / l;
+            else if (!around[w].empty())
+                out[3 * t + size_t(c)] = face[around[w].front()];
+        }
+    return out;
 }
 
 } // namespace trompe::reference

@@ -532,7 +532,7 @@ Result render(const Scene& given, const Options& options) {
     MeshCache meshes = buildMeshes(scene);
 
     std::map<std::string, TextureTexels> texels; // decoded once per texture
-    std::map<std::string, MeshData> own;         // the primitives, by mesh name, tessellated here
+    std::map<std::string, MeshData> own;         // by mesh name: primitives tessellated here, inline meshes whose normals are computed here
     for (const auto& [name, mesh] : scene.meshes)
         if (auto* prim = std::get_if<Primitive>(&mesh.source)) {
             RefMesh ref = reference::tessellate(*prim);
@@ -545,6 +545,20 @@ Result render(const Scene& given, const Options& options) {
             for (int k = 0; k < 3; ++k) d.boundsMin[k] = INFINITY, d.boundsMax[k] = -INFINITY;
             for (const glm::dvec3& q : ref.positions)
                 for (int k = 0; k < 3; ++k) d.boundsMin[k] = std::min(d.boundsMin[k], double(float(q[k]))), d.boundsMax[k] = std::max(d.boundsMax[k], double(float(q[k])));
+        } else if (auto* in = std::get_if<InlineMesh>(&mesh.source); in && mesh.computeNormals.value_or(in->normals.empty()) && meshes.count(name)) {
+            // compute_normals by the reference's own rule (cornerNormals), a vertex per triangle corner.
+            const MeshData& given = *meshes.at(name);
+            std::vector<glm::dvec3> normals = cornerNormals(given.positions, given.indices, mesh.normalWeighting, mesh.creaseAngle);
+            MeshData& d = own[name];
+            d.origin = given.origin, d.boundsMin = given.boundsMin, d.boundsMax = given.boundsMax;
+            for (size_t corner = 0; corner < given.indices.size(); ++corner) {
+                uint32_t v = given.indices[corner];
+                d.positions.insert(d.positions.end(), given.positions.begin() + 3 * v, given.positions.begin() + 3 * v + 3);
+                for (int k = 0; k < 3; ++k) d.normals.push_back(float(normals[corner][k]));
+                if (!given.uvs.empty()) d.uvs.insert(d.uvs.end(), given.uvs.begin() + 2 * v, given.uvs.begin() + 2 * v + 2);
+                if (!given.colors.empty()) d.colors.insert(d.colors.end(), given.colors.begin() + 4 * v, given.colors.begin() + 4 * v + 4);
+                d.indices.push_back(uint32_t(corner));
+            }
         }
     std::vector<WorldMesh> world;
     // The frame, from the scene and the format rather than the product's FramePlan: every visible

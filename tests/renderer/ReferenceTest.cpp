@@ -177,3 +177,56 @@ TEST(ReferenceFrameTest, NearAndFarAutoAreThoseOfTheProductsFramePlan) {
     }
     EXPECT_GE(compared, 30u);
 }
+
+// compute_normals: the product's (Geometry.cpp, which splits vertices at creases) against the
+// reference's per-corner rule, corner by corner, on meshes with shared, welded, sharp and
+// degenerate corners, for every weighting and crease angles from 0 to 180.
+TEST(ReferenceNormalsTest, ComputedNormalsAgreeCornerByCornerForEveryWeightingAndCrease) {
+    std::vector<MeshData> meshes;
+    {
+        // A pyramid over a square, its apex off-centre, with its base split in two and a repeated
+        // (unwelded) copy of one corner: sharp edges, unequal areas and angles, a weld.
+        MeshData m;
+        m.positions = {0, 0, 0, 2, 0, 0, 2, 0, 2, 0, 0, 2, 0.5f, 1.5f, 0.8f, 2, 0, 0};
+        m.indices = {0, 4, 5, 1, 4, 2, 2, 4, 3, 3, 4, 0, 0, 2, 1, 0, 3, 2, 0, 0, 4};
+        meshes.push_back(m);
+    }
+    for (int seed = 1; seed <= 4; ++seed) {
+        // A bumpy grid: smooth enough that a crease of 30° splits some corners and not others.
+        MeshData m;
+        const int n = 6;
+        for (int j = 0; j <= n; ++j)
+            for (int i = 0; i <= n; ++i)
+                m.positions.insert(m.positions.end(), {float(i), float(0.4 * std::sin(seed * i * 1.3) * std::cos(seed * j * 0.7)), float(j)});
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i) {
+                uint32_t a = uint32_t(j * (n + 1) + i), b = a + 1, c = a + n + 2, d = a + n + 1;
+                m.indices.insert(m.indices.end(), {a, d, c, a, c, b});
+            }
+        meshes.push_back(m);
+    }
+    size_t corners = 0;
+    for (size_t k = 0; k < meshes.size(); ++k)
+        for (NormalWeighting weighting : {NormalWeighting::Uniform, NormalWeighting::Area, NormalWeighting::Angle})
+            for (double crease : {0.0, 10.0, 30.0, 60.0, 120.0, 179.0, 180.0}) {
+                SCOPED_TRACE("mesh " + std::to_string(k) + ", weighting " + std::to_string(int(weighting)) + ", crease " + std::to_string(crease));
+                MeshData product = meshes[k];
+                computeNormals(product, weighting, crease);
+                std::vector<glm::dvec3> ref = reference::cornerNormals(meshes[k].positions, meshes[k].indices, weighting, crease);
+                ASSERT_EQ(product.indices.size(), ref.size());
+                for (size_t corner = 0; corner < ref.size(); ++corner) {
+                    uint32_t t = uint32_t(corner / 3);
+                    const float* p = &meshes[k].positions[3 * meshes[k].indices[3 * t]];
+                    const float* q = &meshes[k].positions[3 * meshes[k].indices[3 * t + 1]];
+                    const float* r = &meshes[k].positions[3 * meshes[k].indices[3 * t + 2]];
+                    glm::dvec3 e1(q[0] - p[0], q[1] - p[1], q[2] - p[2]), e2(r[0] - p[0], r[1] - p[1], r[2] - p[2]);
+                    if (glm::length(glm::cross(e1, e2)) == 0) continue; // a zero-area triangle draws nothing
+                    const float* n = &product.normals[3 * product.indices[corner]];
+                    EXPECT_NEAR(n[0], ref[corner].x, 1e-6) << "corner " << corner;
+                    EXPECT_NEAR(n[1], ref[corner].y, 1e-6) << "corner " << corner;
+                    EXPECT_NEAR(n[2], ref[corner].z, 1e-6) << "corner " << corner;
+                    ++corners;
+                }
+            }
+    EXPECT_GT(corners, 2000u);
+}
