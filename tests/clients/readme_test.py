@@ -61,7 +61,7 @@ class ReadmeTest(unittest.TestCase):
         shutil.copytree(os.path.join(SOURCE, "examples"), os.path.join(cls.dir, "examples"))
         cls.outputs = []
         for block in blocks():
-            script = (block.replace("localhost:8080", f"localhost:{cls.port}").replace("build/trompe", TROMPE)
+            script = (block.replace("localhost:8080", f"localhost:{cls.port}").replace("127.0.0.1:8080", f"127.0.0.1:{cls.port}").replace("build/trompe", TROMPE)
                       .replace("clients/examples/", os.path.join(SOURCE, "clients", "examples") + "/"))
             run = subprocess.run(["bash", "-e", "-o", "pipefail", "-c", script], cwd=cls.dir, capture_output=True, text=True, timeout=300)
             cls.outputs.append((block, run))
