@@ -73,6 +73,9 @@ int main(int argc, char** argv) {
     CLI::App cli{"trompe: a headless render service for JSON scenes (OpenGL on Mesa's llvmpipe), and its commands in-process."};
     cli.footer(exitCodes);
     cli.require_subcommand(1);
+    // An option given twice takes its last value, as a wrapper's defaults before "$@" expect
+    // (scripts/serve.sh: --port 8080 "$@"); the repeatable ones (--pass, --metrics) say so below.
+    cli.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
     cli.set_version_flag("-V,--version", [] {
         trompe::app::version();
         return std::string();

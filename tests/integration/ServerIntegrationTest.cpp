@@ -889,6 +889,12 @@ TEST(CliIntegrationTest, StandardOutputFoldersVersionAndBadArguments) {
     EXPECT_EQ(run("", "/dev/null"), 2) << "no command";
     EXPECT_EQ(run("render " + scene + " -o " + dir + "x.png --bogus", "/dev/null"), 2);
     EXPECT_NE(readFile(dir + "stderr").find("--bogus"), std::string::npos) << readFile(dir + "stderr");
+    // A flag given twice takes its last value (scripts/serve.sh puts its defaults before "$@").
+    ASSERT_EQ(run("render " + scene + " -o " + dir + "first.png -o " + dir + "last.png", "/dev/null"), 0) << readFile(dir + "stderr");
+    EXPECT_TRUE(fs::exists(dir + "last.png"));
+    EXPECT_FALSE(fs::exists(dir + "first.png"));
+    EXPECT_EQ(run("serve --port 8080 --port 70000", "/dev/null"), 2) << "the last --port is the one checked";
+    EXPECT_NE(readFile(dir + "stderr").find("70000"), std::string::npos) << readFile(dir + "stderr");
     EXPECT_EQ(run("serve --port 70000", "/dev/null"), 2);
     EXPECT_NE(readFile(dir + "stderr").find("--port"), std::string::npos) << readFile(dir + "stderr");
     EXPECT_EQ(run("serve --max-scene-memory lots", "/dev/null"), 2);
