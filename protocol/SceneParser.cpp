@@ -535,11 +535,11 @@ bool readDirection(ObjectReader& r, const char* key, Vec3& out) {
 void readOutput(Problems& p, const json& v, Output& out) {
     ObjectReader r(p, v, "/output", {"width", "height", "samples", "background", "channels", "color_space", "png_compression", "buffers"});
     if (!r.ok()) return;
-    bool w = r.integer("width", out.width, 1, 8192);
-    bool h = r.integer("height", out.height, 1, 8192);
-    if ((w || h) && int64_t(out.width) * out.height > 16777216)
+    bool w = r.integer("width", out.width, 1, Limits::maxImageSide);
+    bool h = r.integer("height", out.height, 1, Limits::maxImageSide);
+    if ((w || h) && int64_t(out.width) * out.height > int64_t(Limits::maxImagePixels))
         p.add(r.at(h ? "height" : "width"),
-              "output: width × height is " + std::to_string(int64_t(out.width) * out.height) + " pixels, at most 16777216 allowed");
+              "output: width × height is " + std::to_string(int64_t(out.width) * out.height) + " pixels, at most " + std::to_string(Limits::maxImagePixels) + " allowed");
     if (r.has("samples")) {
         int s = 1;
         if (r.integer("samples", s, 1, 4)) {

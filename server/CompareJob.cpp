@@ -40,8 +40,8 @@ std::vector<uint8_t> maskFromAlpha(const Image& image) {
 }
 
 // Images as big as a render may be.
-constexpr int maxSide = 8192;
-constexpr size_t maxPixels = 16777216;
+constexpr int maxSide = Limits::maxImageSide;
+constexpr size_t maxPixels = Limits::maxImagePixels;
 
 // What a reference scene gives a comparison: its colour image and, when asked for once, its
 // coverage (alpha > 0 over a transparent background) and its single-sample object ids (0 for the
