@@ -1519,7 +1519,7 @@ CompareParseResult parseCompareRequest(std::string_view body, const ParseBudget&
     const json& doc = std::get<json>(parsed);
     Problems p;
     CompareRequest request;
-    ObjectReader r(p, doc, "", {"expected", "actual", "metrics", "heatmap", "legend", "threshold", "mask", "objects", "pass"});
+    ObjectReader r(p, doc, "", {"expected", "actual", "metrics", "heatmap", "legend", "threshold", "mask", "objects", "pass", "object_pass"});
     auto isPngUri = [](const json& v) { return v.is_string() && v.get_ref<const std::string&>().rfind("data:image/png;base64,", 0) == 0; };
     auto notPngUri = [&](const std::string& pointer) {
         p.add(pointer, place(pointer) + " must be a data:image/png;base64, URI (no paths or URLs are fetched)");
@@ -1647,11 +1647,13 @@ CompareParseResult parseCompareRequest(std::string_view body, const ParseBudget&
     }
     if (r.boolean("objects", request.perObject) && request.perObject && expectedPng)
         p.add("/objects", "objects: scores per object need the reference scene as expected (its object pass says which pixels are whose); a PNG cannot");
-    if (r.has("pass")) {
-        // {"psnr": {"min": 35}, "pixels_over_fraction": {"max": 0.01}}: every condition must hold.
-        ObjectReader pass(p, r.get("pass"), "/pass",
-                          {"rmse", "psnr", "ssim", "max_abs", "mean_abs", "tolerant_mean_abs", "pixels_over", "pixels_over_fraction"});
-        if (pass.ok() && r.get("pass").empty()) p.add("/pass", "pass must name at least one condition, e.g. {\"psnr\": {\"min\": 35}}");
+    // {"psnr": {"min": 35}, "pixels_over_fraction": {"max": 0.01}}: every condition must hold, of the
+    // scored pixels ("pass") or of each object's ("object_pass").
+    auto readPass = [&](const char* key, std::vector<PassCondition>& out) {
+        if (!r.has(key)) return;
+        const std::string at = join("", key);
+        ObjectReader pass(p, r.get(key), at, {"rmse", "psnr", "ssim", "max_abs", "mean_abs", "tolerant_mean_abs", "pixels_over", "pixels_over_fraction"});
+        if (pass.ok() && r.get(key).empty()) p.add(at, std::string(key) + " must name at least one condition, e.g. {\"psnr\": {\"min\": 35}}");
         for (const auto& [name, metric] : names) {
             if (!pass.has(name)) continue;
             ObjectReader bounds(p, pass.get(name), pass.at(name), {"min", "max"});
@@ -1661,16 +1663,23 @@ CompareParseResult parseCompareRequest(std::string_view body, const ParseBudget&
             if (bounds.number("min", v, -1e300, 1e300)) condition.min = v;
             if (bounds.number("max", v, -1e300, 1e300)) condition.max = v;
             if (!condition.min && !condition.max) {
-                if (!bounds.has("min") && !bounds.has("max")) p.add(pass.at(name), "pass/" + std::string(name) + " needs a min or a max");
+                if (!bounds.has("min") && !bounds.has("max")) p.add(pass.at(name), std::string(key) + "/" + name + " needs a min or a max");
                 continue; // else its bad bound is reported already
             }
             if (condition.min && condition.max && *condition.min > *condition.max) {
-                p.add(join(pass.at(name), "max"), "pass/" + std::string(name) + "/max is below its min: no value could pass");
+                p.add(join(pass.at(name), "max"), std::string(key) + "/" + name + "/max is below its min: no value could pass");
                 continue;
             }
             if (std::find(request.metrics.begin(), request.metrics.end(), metric) == request.metrics.end()) request.metrics.push_back(metric);
-            request.pass.push_back(std::move(condition));
+            out.push_back(std::move(condition));
         }
+    };
+    readPass("pass", request.pass);
+    readPass("object_pass", request.objectPass);
+    if (!request.objectPass.empty()) {
+        if (expectedPng)
+            p.add("/object_pass", "object_pass: conditions per object need the reference scene as expected (its object pass says which pixels are whose); a PNG cannot");
+        request.perObject = true; // the scores they are checked on
     }
     std::vector<Problem> all = std::move(p.list());
     all.insert(all.end(), sceneProblems.begin(), sceneProblems.end());

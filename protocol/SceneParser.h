@@ -85,6 +85,7 @@ struct CompareRequest {
     bool perObject = false;            // "objects": scores per object of the reference scene
     bool legend = false;               // the heatmap's legend
     std::vector<PassCondition> pass; // with any, the answer has a verdict; the metrics they name are computed
+    std::vector<PassCondition> objectPass; // conditions each visible object of the reference must meet (implies perObject)
 };
 
 struct CompareParseResult {

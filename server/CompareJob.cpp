@@ -184,23 +184,38 @@ void writeMetrics(json& out, const ImageComparison& c, const std::vector<Compare
         }
 }
 
-// The verdict: every condition on the answer's values. A psnr of null (identical images) is above
-// any min; a value that is null for want of pixels (an empty mask) fails its condition.
-json verdictOf(json& answer, const ImageComparison& c, const std::vector<PassCondition>& pass) {
+// The conditions that `entry` (an image's or an object's scores) fails, each with the value it met.
+// A psnr of null (identical images) is above any min; a value that is null for want of pixels (an
+// empty mask) fails its condition.
+json failedConditions(json& entry, const std::vector<PassCondition>& pass) {
+    size_t pixels = entry.at("pixels").get<size_t>();
     for (const PassCondition& condition : pass)
         if (condition.quantity == "pixels_over_fraction")
-            answer["pixels_over_fraction"] = c.pixels ? json(double(c.pixelsOver) / double(c.pixels)) : json(nullptr);
+            entry["pixels_over_fraction"] = pixels ? json(entry.at("pixels_over").get<double>() / double(pixels)) : json(nullptr);
     json failed = json::array();
     for (const PassCondition& condition : pass) {
-        const json& value = answer.at(condition.quantity);
+        const json& value = entry.at(condition.quantity);
         bool ok = value.is_number() ? (!condition.min || value.get<double>() >= *condition.min) && (!condition.max || value.get<double>() <= *condition.max)
-                                    : condition.quantity == "psnr" && c.pixels && !condition.max; // identical: rmse 0
+                                    : condition.quantity == "psnr" && pixels && !condition.max; // identical: rmse 0
         if (ok) continue;
         json f = {{"quantity", condition.quantity}, {"value", value}};
         if (condition.min) f["min"] = *condition.min;
         if (condition.max) f["max"] = *condition.max;
         failed.push_back(std::move(f));
     }
+    return failed;
+}
+
+// The verdict: `pass` on the scored pixels, and `object_pass` on each object's scores (a failure
+// there names its object).
+json verdictOf(json& entry, const CompareRequest& request) {
+    json failed = failedConditions(entry, request.pass);
+    if (!request.objectPass.empty())
+        for (auto& [key, object] : entry.at("objects").items())
+            for (json& f : failedConditions(object, request.objectPass)) {
+                f["object"] = key;
+                failed.push_back(std::move(f));
+            }
     bool passed = failed.empty();
     return {{"pass", passed}, {"failed", std::move(failed)}};
 }
@@ -361,6 +376,7 @@ JobResult runCompare(Renderer& renderer, std::string_view requestJson, const Job
     json answer = {{"width", expected.width}, {"height", expected.height}, {"threshold", request.threshold}};
     json submissions = json::array();
     size_t passed = 0, failed = 0, errors = 0;
+    const bool verdicts = !request.pass.empty() || !request.objectPass.empty();
     for (const Submission& submission : request.submissions) {
         json entry;
         std::optional<Problem> problem;
@@ -373,11 +389,11 @@ JobResult runCompare(Renderer& renderer, std::string_view requestJson, const Job
         } else {
             ImageComparison c = compareImages(expected, actual, options);
             writeMetrics(entry, c, request.metrics);
-            if (!request.pass.empty()) {
-                entry["verdict"] = verdictOf(entry, c, request.pass);
+            if (request.perObject) entry["objects"] = perObjectScores(expected, actual, *reference->ids, *request.expectedScene, options, request.metrics);
+            if (verdicts) {
+                entry["verdict"] = verdictOf(entry, request);
                 ++(entry["verdict"]["pass"].get<bool>() ? passed : failed);
             }
-            if (request.perObject) entry["objects"] = perObjectScores(expected, actual, *reference->ids, *request.expectedScene, options, request.metrics);
             if (request.heatmap) entry["heatmap"] = "data:image/png;base64," + base64Encode(encodePng(c.heatmap, PngCompression::Fast));
         }
         if (problem && !request.several) return invalid({*problem});
@@ -388,7 +404,7 @@ JobResult runCompare(Renderer& renderer, std::string_view requestJson, const Job
         if (problem) {
             ++errors;
             entry["error"] = {{"pointer", problem->pointer}, {"detail", problem->detail}};
-            if (!request.pass.empty()) entry["verdict"] = {{"pass", false}, {"failed", json::array()}};
+            if (verdicts) entry["verdict"] = {{"pass", false}, {"failed", json::array()}};
         }
         entry["id"] = submission.id;
         submissions.push_back(std::move(entry));
@@ -396,7 +412,7 @@ JobResult runCompare(Renderer& renderer, std::string_view requestJson, const Job
     if (request.several) {
         answer["submissions"] = std::move(submissions);
         answer["summary"] = {{"submissions", request.submissions.size()}, {"errors", errors}};
-        if (!request.pass.empty()) answer["summary"]["passed"] = passed, answer["summary"]["failed"] = failed + errors;
+        if (verdicts) answer["summary"]["passed"] = passed, answer["summary"]["failed"] = failed + errors;
     }
     if (request.legend) answer["legend"] = legendJson();
     job.width = expected.width;

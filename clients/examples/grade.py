@@ -2,7 +2,7 @@
 """Grades a folder of student PNGs against a reference scene: a JSON report and an HTML report.
 
     clients/examples/grade.py REFERENCE.json STUDENTS/ -o REPORT/ [--pass 'psnr>=35' --pass 'pixels_over_fraction<=0.01']
-                              [--metrics psnr,ssim,...] [--mask] [--url http://127.0.0.1:8080] [--batch 32]
+                              [--object-pass 'psnr>=30'] [--metrics psnr,ssim,...] [--mask] [--url http://127.0.0.1:8080] [--batch 32]
 
 Every STUDENTS/*.png (named by its file name without .png) is scored by POST /v1/compare against
 the one reference, a batch of submissions per request (the reference renders once; the worker
@@ -57,7 +57,8 @@ def fmt(value, digits=3):
 
 def condition_text(failed):
     bound = f"≥ {failed['min']:g}" if "min" in failed else f"≤ {failed['max']:g}"
-    return f"{failed['quantity']} {fmt(failed['value'])} (needs {bound})"
+    where = f"{failed['object']}: " if "object" in failed else ""
+    return f"{where}{failed['quantity']} {fmt(failed['value'])} (needs {bound})"
 
 
 def write_html(path, report):
@@ -77,6 +78,9 @@ def write_html(path, report):
                     f"<td>{student}</td><td>{heat}</td>{metrics}<td class='worst'>{worst}</td></tr>")
     conditions = ", ".join(html.escape(f"{q} {'≥ %g' % b['min'] if 'min' in b else ''}{' and ' if len(b) == 2 else ''}{'≤ %g' % b['max'] if 'max' in b else ''}")
                            for q, b in report["pass"].items()) or "none (metrics only)"
+    if report.get("object_pass"):
+        conditions += "; every object: " + ", ".join(html.escape(f"{q} {'≥ %g' % b['min'] if 'min' in b else ''}{' and ' if len(b) == 2 else ''}{'≤ %g' % b['max'] if 'max' in b else ''}")
+                                                  for q, b in report["object_pass"].items())
     scored = "the reference's object pixels" if report["mask"] else "every pixel"
     head = "".join(f"<th>{html.escape(m)}</th>" for m in report["columns"])
     page = f"""<!doctype html>
@@ -112,6 +116,8 @@ def main():
     ap.add_argument("-o", "--out", default="report", help="the report's folder (created)")
     ap.add_argument("--pass", dest="conditions", action="append", default=[], metavar="COND",
                     help="a pass condition, QUANTITY>=N or QUANTITY<=N (a metric or pixels_over_fraction); repeatable")
+    ap.add_argument("--object-pass", dest="object_conditions", action="append", default=[], metavar="COND",
+                    help="a condition every object of the reference must meet on its own scores, as --pass; repeatable")
     ap.add_argument("--metrics", default="rmse,psnr,ssim,max_abs,mean_abs,tolerant_mean_abs,pixels_over")
     ap.add_argument("--mask", action="store_true", help="score only the reference's object pixels")
     ap.add_argument("--url", default="http://127.0.0.1:8080")
@@ -119,6 +125,7 @@ def main():
     args = ap.parse_args()
     try:
         conditions = pass_conditions(args.conditions)
+        object_conditions = pass_conditions(args.object_conditions)
     except ValueError as e:
         ap.error(str(e))
     if not 1 <= args.batch <= 256:
@@ -137,7 +144,7 @@ def main():
     for sub in ("students", "heatmaps"):
         os.makedirs(os.path.join(args.out, sub), exist_ok=True)
     metrics = [m for m in args.metrics.split(",") if m]
-    report = {"reference": os.path.basename(args.reference), "service": args.url, "pass": conditions, "mask": args.mask,
+    report = {"reference": os.path.basename(args.reference), "service": args.url, "pass": conditions, "object_pass": object_conditions, "mask": args.mask,
               "columns": [m for m in SHOWN if m in metrics or m in conditions], "submissions": []}
     try:
         with open(os.path.join(args.out, "reference.png"), "wb") as f:
@@ -153,7 +160,7 @@ def main():
                     readable.add(name)
                 pngs[name[:-4]] = data if name in readable else "data:image/png;base64," + base64.b64encode(data).decode()
             answer = trompe.grade(scene, pngs, pass_conditions=conditions or None, metrics=metrics, mask=args.mask,
-                                  heatmap=True, objects=True, legend=start == 0)
+                                  heatmap=True, objects=True, legend=start == 0, object_pass_conditions=object_conditions or None)
             if start == 0:
                 report["threshold"], report["legend"] = answer["threshold"], answer["legend"]
                 with open(os.path.join(args.out, "legend.png"), "wb") as f:
@@ -176,7 +183,7 @@ def main():
         return 1
     subs = report["submissions"]
     report["summary"] = {"submissions": len(subs), "errors": sum("error" in e for e in subs)}
-    if conditions:
+    if conditions or object_conditions:
         report["summary"]["passed"] = sum(e["verdict"]["pass"] for e in subs)
         report["summary"]["failed"] = len(subs) - report["summary"]["passed"]
     with open(os.path.join(args.out, "report.json"), "w", encoding="utf-8") as f:

@@ -57,7 +57,7 @@ function sceneBody(scene) {
   });
 }
 
-function compareBody(expected, { metrics, mask = false, threshold, heatmap = false, pass, objects = false, legend = false } = {}) {
+function compareBody(expected, { metrics, mask = false, threshold, heatmap = false, pass, objectPass, objects = false, legend = false } = {}) {
   const isPng = (v) => typeof v === "string" || v instanceof Uint8Array || v instanceof ArrayBuffer;
   const body = { expected: isPng(expected) ? pngDataUri(expected) : expected };
   if (metrics !== undefined) body.metrics = [...metrics];
@@ -69,6 +69,7 @@ function compareBody(expected, { metrics, mask = false, threshold, heatmap = fal
   if (pass !== undefined) body.pass = pass;
   if (objects) body.objects = true;
   if (legend) body.legend = true;
+  if (objectPass !== undefined) body.object_pass = objectPass;
   return body;
 }
 
@@ -119,7 +120,8 @@ export class Client {
   // Scores `actual` (a PNG) against `expected`: a scene object (rendered by the service) or a PNG.
   // With `pass` ({psnr: {min: 35}, pixels_over_fraction: {max: 0.01}}) the answer has a verdict.
   // mask: true (the reference's object pixels), a mask PNG (white counts) or an array of object
-  // indices and names; objects: scores per object of a reference scene; legend: the heatmap's legend.
+  // indices and names; objects: scores per object of a reference scene; legend: the heatmap's legend;
+// objectPass: conditions on every object's own scores (failures name the object).
   async compare(expected, actual, options = {}) {
     const body = compareBody(expected, options);
     body.actual = pngDataUri(actual);

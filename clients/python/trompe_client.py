@@ -144,14 +144,16 @@ class Client:
         pass_conditions: Optional[dict] = None,
         objects: bool = False,
         legend: bool = False,
+        object_pass_conditions: Optional[dict] = None,
     ) -> dict:
         """Scores `actual` (a PNG) against `expected`: a scene (a dict, rendered by the service) or a
         PNG. The answer is the metrics JSON; with heatmap=True its "heatmap" is a PNG data URI. With
         pass_conditions, e.g. {"psnr": {"min": 35}, "pixels_over_fraction": {"max": 0.01}}, it has a
         "verdict": {"pass": bool, "failed": [{"quantity", "value", "min"/"max"}, ...]}. mask: True
         (the reference's object pixels), a mask PNG (white counts) or object indices and names;
-        objects=True adds scores per object of a reference scene; legend=True the heatmap's legend."""
-        body = self._compare_body(expected, metrics, mask, threshold, heatmap, pass_conditions, objects, legend)
+        objects=True adds scores per object of a reference scene; legend=True the heatmap's legend;
+        object_pass_conditions puts conditions on every object's own scores (failures name the object)."""
+        body = self._compare_body(expected, metrics, mask, threshold, heatmap, pass_conditions, objects, legend, object_pass_conditions)
         body["actual"] = png_data_uri(actual)
         return json.loads(self._call("POST", "/v1/compare", _scene_body(body), accept="application/json"))
 
@@ -166,13 +168,14 @@ class Client:
         heatmap: bool = False,
         objects: bool = False,
         legend: bool = False,
+        object_pass_conditions: Optional[dict] = None,
     ) -> dict:
         """Scores a class against one reference in one request (the reference renders once):
         `submissions` is {id: PNG} or a list of PNGs (ids "0", "1", ...), at most 256. The answer has
         "submissions" in that order, each with "id", its metrics, "verdict" (with pass_conditions),
         "objects" and "heatmap" when asked, or "error": {"pointer", "detail"} for one that cannot be
         read; and a "summary" {"submissions", "errors", "passed", "failed"}."""
-        body = self._compare_body(expected, metrics, mask, threshold, heatmap, pass_conditions, objects, legend)
+        body = self._compare_body(expected, metrics, mask, threshold, heatmap, pass_conditions, objects, legend, object_pass_conditions)
         if isinstance(submissions, dict):
             body["actual"] = [{"id": str(k), "png": png_data_uri(v)} for k, v in submissions.items()]
         else:
@@ -180,7 +183,7 @@ class Client:
         return json.loads(self._call("POST", "/v1/compare", _scene_body(body), accept="application/json"))
 
     @staticmethod
-    def _compare_body(expected, metrics, mask, threshold, heatmap, pass_conditions, objects, legend) -> dict:
+    def _compare_body(expected, metrics, mask, threshold, heatmap, pass_conditions, objects, legend, object_pass_conditions=None) -> dict:
         body: dict[str, Any] = {"expected": expected if isinstance(expected, dict) else png_data_uri(expected)}
         if metrics is not None:
             body["metrics"] = list(metrics)
@@ -200,6 +203,8 @@ class Client:
             body["objects"] = True
         if legend:
             body["legend"] = True
+        if object_pass_conditions is not None:
+            body["object_pass"] = object_pass_conditions
         return body
 
     def schema(self) -> dict:

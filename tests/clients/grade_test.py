@@ -115,6 +115,24 @@ class GradeReportTest(unittest.TestCase):
         self.assertIn('src="legend.png"', page)
         self.assertIn("psnr ≥ 40, pixels_over_fraction ≤ 0.01", page)
 
+    def test_conditions_per_object_fail_a_student_whose_frame_passes(self):
+        # The light moved 0.15: the frame scores over 45 dB, the Phong ball alone under it.
+        out = os.path.join(self.dir, "report-objects")
+        run = subprocess.run([sys.executable, os.path.join(EXAMPLES, "grade.py"), os.path.join(SOURCE, "examples", "shading-modes.json"),
+                              os.path.join(self.dir, "class"), "-o", out, "--url", self.url, "--pass", "psnr>=45", "--object-pass", "psnr>=45"],
+                             capture_output=True, text=True)
+        self.assertEqual(run.returncode, 0, run.stderr)
+        with open(os.path.join(out, "report.json"), encoding="utf-8") as f:
+            by_id = {e["id"]: e for e in json.load(f)["submissions"]}
+        moved = by_id["student-10"]
+        self.assertEqual(self.mistakes["student-10"], "the light moved 0.15 along x")
+        self.assertGreater(moved["psnr"], 45)
+        self.assertFalse(moved["verdict"]["pass"])
+        self.assertEqual([(f["object"], f["quantity"]) for f in moved["verdict"]["failed"]], [("phong", "psnr")])
+        self.assertTrue(by_id["student-01"]["verdict"]["pass"])
+        with open(os.path.join(out, "index.html"), encoding="utf-8") as f:
+            self.assertIn("phong: psnr", f.read())
+
     def test_bad_conditions_are_refused_before_any_request(self):
         bad = subprocess.run([sys.executable, os.path.join(EXAMPLES, "grade.py"), "x.json", ".", "--pass", "psnr>>40"],
                              capture_output=True, text=True)

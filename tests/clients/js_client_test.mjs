@@ -136,6 +136,8 @@ test("grade a class: verdicts, scores per object, masks", async () => {
   assert.deepEqual([byName.pixels, byName.psnr], [bo.objects.ball.pixels, bo.objects.ball.psnr]);
   const white = await trompe.render({ ...scene, materials: { blue: { diffuse: [1, 1, 1], ambient: [1, 1, 1] } }, lights: [{ type: "ambient", color: [1, 1, 1] }] });
   assert.equal((await trompe.compare(scene, gouraud, { mask: white, metrics: ["psnr"] })).pixels, byName.pixels, "a white sphere on black masks the sphere");
+  const strict = await trompe.grade(scene, { bo: gouraud }, { metrics: ["max_abs"], objectPass: { max_abs: { max: 0 } } });
+  assert.equal(strict.submissions[0].verdict.failed[0].object, "ball");
   assert.deepEqual((await trompe.grade(phong, [phong, gouraud], { metrics: ["max_abs"] })).submissions.map((e) => e.id), ["0", "1"]);
 });
 

@@ -171,6 +171,8 @@ class ClientTest(unittest.TestCase):
         everything = self.trompe.compare(scene, gouraud, mask=self.trompe.render(dict(scene, materials={"blue": {"diffuse": [1, 1, 1], "ambient": [1, 1, 1]}},
                                                                                    lights=[{"type": "ambient", "color": [1, 1, 1]}])), metrics=["psnr"])
         self.assertEqual(everything["pixels"], by_name["pixels"], "a white sphere on black masks the sphere")
+        strict = self.trompe.grade(scene, {"bo": gouraud}, metrics=["max_abs"], object_pass_conditions={"max_abs": {"max": 0}})
+        self.assertEqual(strict["submissions"][0]["verdict"]["failed"][0]["object"], "ball")
         listed = self.trompe.grade(phong, [phong, gouraud], metrics=["max_abs"])
         self.assertEqual([e["id"] for e in listed["submissions"]], ["0", "1"])
 

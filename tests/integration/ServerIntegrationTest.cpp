@@ -495,9 +495,30 @@ TEST_F(ServerIntegrationTest, CompareGradesAClassAgainstOneReferenceWithScoresPe
         Response again = compare(body);
         ASSERT_EQ(again.result_int(), 200);
         hit = again["X-Cache"] == "hit";
-        if (hit) EXPECT_EQ(again.body(), graded.body());
+        if (hit) {
+            EXPECT_EQ(again.body(), graded.body());
+        }
     }
     EXPECT_TRUE(hit) << "the reference is kept across requests";
+
+    // Conditions per object: the frame may pass while one object fails, and the failure names it.
+    Response perObject = compare({{"expected", reference}, {"actual", {exact, wrongPng}}, {"metrics", {"max_abs"}},
+                                  {"pass", {{"psnr", {{"min", 10}}}}}, {"object_pass", {{"max_abs", {{"max", 20}}}}}});
+    ASSERT_EQ(perObject.result_int(), 200) << perObject.body();
+    json po = json::parse(perObject.body());
+    EXPECT_EQ(po["submissions"][0]["verdict"], json::parse(R"({"pass": true, "failed": []})")) << "identical: every object passes";
+    const json& pv = po["submissions"][1]["verdict"];
+    EXPECT_EQ(pv["pass"], false) << pv.dump();
+    ASSERT_EQ(pv["failed"].size(), 1u) << pv.dump();
+    EXPECT_EQ(pv["failed"][0]["object"], "right");
+    EXPECT_EQ(pv["failed"][0]["quantity"], "max_abs");
+    EXPECT_EQ(pv["failed"][0]["value"], wrong["objects"]["right"]["max_abs"]);
+    EXPECT_TRUE(po["submissions"][1].contains("objects")) << "object_pass computes the scores it checks";
+    Response pngObjects = compare({{"expected", exact}, {"actual", exact}, {"object_pass", {{"psnr", {{"min", 30}}}}}});
+    EXPECT_EQ(pngObjects.result_int(), 422);
+    EXPECT_EQ(problemOf(pngObjects)["pointer"], "/object_pass");
+    Response emptyObjectPass = compare({{"expected", reference}, {"actual", exact}, {"object_pass", json::object()}});
+    EXPECT_EQ(problemOf(emptyObjectPass)["pointer"], "/object_pass");
 
     // A mask of one object gives, to the last digit, that object's per-object scores: both read
     // the same pixels, one on the whole frame and one on the object's rectangle.
