@@ -276,7 +276,7 @@ int compare(const CompareArgs& args) {
     for (const std::string& path : args.actual) {
         std::string actual;
         if (!readInput(path, actual)) return std::fprintf(stderr, "compare: cannot read %s\n", path.c_str()), usage;
-        std::string uri = actual.rfind("\x89PNG", 0) == 0 ? pngDataUri(actual) : "data:image/png;base64," + base64Encode(actual); // the service says why not
+        std::string uri = pngDataUri(actual); // whatever the bytes: runCompare says why they are not a PNG
         if (several)
             request["actual"].push_back({{"id", byStem ? std::filesystem::path(path).stem().string() : path}, {"png", uri}});
         else

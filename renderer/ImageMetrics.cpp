@@ -66,6 +66,11 @@ std::optional<double> ssim(const Image& a, const Image& b, const std::vector<uin
 
 } // namespace
 
+std::array<uint8_t, 3> heatmapColor(int levels) {
+    double s = std::min(1.0, 8.0 * levels / 255.0);
+    return {uint8_t(std::lround(255 * std::min(1.0, 2 * s))), uint8_t(std::lround(255 * std::max(0.0, 2 * s - 1))), 0};
+}
+
 ImageComparison compareImages(const Image& expected, const Image& actual, const CompareOptions& options) {
     ImageComparison out;
     const int width = expected.width, height = expected.height;
@@ -105,9 +110,8 @@ ImageComparison compareImages(const Image& expected, const Image& actual, const 
                 tolerant += best / 3.0;
             }
             if (heat) {
-                double s = std::min(1.0, 8.0 * worst / 255.0);
-                heat[0] = uint8_t(std::lround(255 * std::min(1.0, 2 * s)));
-                heat[1] = uint8_t(std::lround(255 * std::max(0.0, 2 * s - 1)));
+                std::array<uint8_t, 3> rgb = heatmapColor(worst);
+                std::copy(rgb.begin(), rgb.end(), heat);
             }
         }
     if (out.pixels > 0) {

@@ -3,6 +3,7 @@
 
 #include "Image.h"
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -29,6 +30,10 @@ struct ImageComparison {
     size_t pixelsOver = 0;
     Image heatmap; // RGB: max channel difference ×8 on black → red → yellow; dark blue outside the mask
 };
+
+// The heatmap's colour for a pixel whose largest channel difference is `levels` (0..255): black →
+// red (16 levels) → yellow (32 and more); what compareImages paints and a legend shows.
+std::array<uint8_t, 3> heatmapColor(int levels);
 
 // Both images the same size (the caller checks), 3 or 4 channels.
 ImageComparison compareImages(const Image& expected, const Image& actual, const CompareOptions& options);

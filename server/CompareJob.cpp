@@ -71,20 +71,24 @@ public:
     }
     void insert(const std::string& key, std::shared_ptr<const Reference> reference) {
         std::lock_guard lock(mutex_);
-        entries_.remove_if([&](const auto& e) { return e.first == key; });
+        for (auto it = entries_.begin(); it != entries_.end(); ++it)
+            if (it->first == key) {
+                bytes_ -= costOf(*it);
+                entries_.erase(it);
+                break;
+            }
         if (reference->bytes() + key.size() > budget) return;
         entries_.emplace_front(key, std::move(reference));
-        auto cost = [&] {
-            size_t total = 0;
-            for (const auto& [k, r] : entries_) total += k.size() + r->bytes();
-            return total;
-        };
-        while (cost() > budget) entries_.pop_back();
+        bytes_ += costOf(entries_.front());
+        while (bytes_ > budget) bytes_ -= costOf(entries_.back()), entries_.pop_back();
     }
 
 private:
+    using Entry = std::pair<std::string, std::shared_ptr<const Reference>>;
+    static size_t costOf(const Entry& e) { return e.first.size() + e.second->bytes(); }
     std::mutex mutex_;
-    std::list<std::pair<std::string, std::shared_ptr<const Reference>>> entries_;
+    size_t bytes_ = 0;
+    std::list<Entry> entries_;
 };
 
 ReferenceCache& referenceCache() {
@@ -259,7 +263,7 @@ json perObjectScores(const Image& expected, const Image& actual, const std::vect
     return out;
 }
 
-// The heatmap's legend: its ramp over 0..36 levels of difference, 8 pixels a level, with a tick and
+// The heatmap's legend: its colours over 0..36 levels of difference, 8 pixels a level, with a tick and
 // a label every 8 levels, drawn in a 3×5 pixel font at twice its size.
 Image legendImage() {
     constexpr int cell = 8, levels = 36, rampHeight = 14, margin = 6, width = cell * levels + 2 * margin, height = rampHeight + 18;
@@ -267,12 +271,8 @@ Image legendImage() {
     auto set = [&](int x, int y, std::array<uint8_t, 3> rgb) {
         if (x >= 0 && x < width && y >= 0 && y < height) std::copy(rgb.begin(), rgb.end(), out.pixels.begin() + (size_t(y) * width + x) * 3);
     };
-    for (int x = 0; x < cell * levels; ++x) {
-        double d = double(x) / cell; // levels
-        double s = std::min(1.0, 8.0 * d / 255.0);
-        std::array<uint8_t, 3> rgb{uint8_t(std::lround(255 * std::min(1.0, 2 * s))), uint8_t(std::lround(255 * std::max(0.0, 2 * s - 1))), 0};
-        for (int y = 0; y < rampHeight; ++y) set(x + margin, y, rgb);
-    }
+    for (int x = 0; x < cell * levels; ++x)
+        for (int y = 0; y < rampHeight; ++y) set(x + margin, y, heatmapColor(x / cell)); // the heatmap's own colours, a level per cell
     static const char* digits[10] = {"111101101101111", "010110010010111", "111001111100111", "111001111001111", "101101111001001",
                                      "111100111001111", "111100111101111", "111001001010010", "111101111101111", "111101111001111"};
     for (int level = 0; level <= 32; level += 8) {
@@ -309,7 +309,9 @@ JobResult runCompare(Renderer& renderer, std::string_view requestJson, const Job
     CompareParseResult parsed = parseCompareRequest(requestJson, limits.parseBudget());
     if (!parsed.ok()) return failureOf(parsed);
     CompareRequest& request = *parsed.request;
-    Image expected;
+    // The reference image: the cached render itself (not a copy of it), or the decoded PNG.
+    const Image* expectedImage = nullptr;
+    Image decodedPng;
     std::vector<uint8_t> mask;
     std::shared_ptr<const Reference> reference;
     JobResult job;
@@ -324,7 +326,7 @@ JobResult runCompare(Renderer& renderer, std::string_view requestJson, const Job
         if (auto* failure = std::get_if<JobResult>(&found)) return std::move(*failure);
         reference = std::get<std::shared_ptr<const Reference>>(found);
         job.referenceCache = hit ? "hit" : "miss";
-        expected = reference->color;
+        expectedImage = &reference->color;
         if (request.mask == MaskKind::Coverage) mask = *reference->coverage;
         if (request.mask == MaskKind::Objects) {
             mask.resize(reference->ids->size());
@@ -336,14 +338,15 @@ JobResult runCompare(Renderer& renderer, std::string_view requestJson, const Job
     } else {
         auto decoded = decodeUntrustedPng(request.expectedPng, maxSide, maxPixels);
         if (auto* error = std::get_if<std::string>(&decoded)) return invalid({{"/expected", "expected: " + *error}});
-        expected = std::move(std::get<Image>(decoded));
+        decodedPng = std::move(std::get<Image>(decoded));
+        expectedImage = &decodedPng;
         if (request.mask == MaskKind::Coverage) {
             // Object pixels of a PNG: those its alpha covers (a render over a transparent background).
             // An opaque PNG covers everything and a clear one nothing: neither says which pixels are
             // the objects, so the mask would silently be the whole frame or nothing.
-            mask = maskFromAlpha(expected);
+            mask = maskFromAlpha(decodedPng);
             bool opaque = true;
-            for (size_t i = 0; i < mask.size() && opaque; ++i) opaque = expected.pixels[i * 4 + 3] == 255;
+            for (size_t i = 0; i < mask.size() && opaque; ++i) opaque = decodedPng.pixels[i * 4 + 3] == 255;
             if (opaque || std::find(mask.begin(), mask.end(), 1) == mask.end())
                 return invalid({{"/mask", std::string("mask: the expected PNG is ") + (opaque ? "opaque (every pixel's alpha is 255" : "clear (every pixel's alpha is 0") +
                                               "), so its alpha cannot say which pixels are the objects'; give the reference scene as expected "
@@ -351,14 +354,19 @@ JobResult runCompare(Renderer& renderer, std::string_view requestJson, const Job
                                               "rendered with output.background alpha 0 and channels 4"}});
         }
     }
+    const Image& expected = *expectedImage;
+    // Another image of the wrong size: the one problem both the mask and a submission can have.
+    auto sizeMismatch = [&](const char* what, const Image& image) {
+        return std::string(what) + ": the image is " + std::to_string(image.width) + "×" + std::to_string(image.height) + ", expected is " +
+               std::to_string(expected.width) + "×" + std::to_string(expected.height);
+    };
     if (request.mask == MaskKind::Png) {
         // White (red ≥ 128 where alpha ≥ 128) is compared, black or clear is not.
         auto decoded = decodeUntrustedPng(request.maskPng, maxSide, maxPixels);
         if (auto* error = std::get_if<std::string>(&decoded)) return invalid({{"/mask", "mask: " + *error}});
         const Image& m = std::get<Image>(decoded);
         if (m.width != expected.width || m.height != expected.height)
-            return invalid({{"/mask", "mask: the image is " + std::to_string(m.width) + "×" + std::to_string(m.height) + ", expected is " +
-                                          std::to_string(expected.width) + "×" + std::to_string(expected.height)}});
+            return invalid({{"/mask", sizeMismatch("mask", m)}});
         mask.resize(size_t(m.width) * m.height);
         for (size_t i = 0; i < mask.size(); ++i) mask[i] = m.pixels[i * 4] >= 128 && m.pixels[i * 4 + 3] >= 128;
     }
@@ -384,8 +392,7 @@ JobResult runCompare(Renderer& renderer, std::string_view requestJson, const Job
         if (auto* error = std::get_if<std::string>(&decoded)) {
             problem = Problem{submission.pointer, "actual: " + *error};
         } else if (const Image& actual = std::get<Image>(decoded); actual.width != expected.width || actual.height != expected.height) {
-            problem = Problem{submission.pointer, "actual: the image is " + std::to_string(actual.width) + "×" + std::to_string(actual.height) + ", expected is " +
-                                                      std::to_string(expected.width) + "×" + std::to_string(expected.height)};
+            problem = Problem{submission.pointer, sizeMismatch("actual", actual)};
         } else {
             ImageComparison c = compareImages(expected, actual, options);
             writeMetrics(entry, c, request.metrics);
