@@ -3,8 +3,9 @@
 // normal test suite.
 #pragma once
 
+#include "protocol/CanonicalScene.h"
 #include "protocol/JsonText.h"
-#include "protocol/SceneParser.h"
+#include "protocol/CompareRequest.h"
 #include "renderer/MeshImport.h"
 #include "renderer/TextureImage.h"
 #include "server/Admission.h"

@@ -1,6 +1,6 @@
 // The scene with every default written out, as canonical JSON: what the ETag hashes, so that two
 // spellings of one scene (a default omitted or written, 512 or 512.0, any key order) agree.
-#include "SceneParser.h"
+#include "CanonicalScene.h"
 
 #include "Hash.h"
 #include "JsonText.h"

@@ -250,4 +250,8 @@ struct Limits {
     static constexpr double minLength = 1e-30, maxLength = 1e30;
 };
 
+// Triangles a mesh will have once built (SCENE-FORMAT.md's tessellations), without building it;
+// 0 for a mesh file, whose triangles are known once it is read.
+size_t triangleCountOf(const Mesh& mesh);
+
 } // namespace trompe

@@ -5,7 +5,7 @@
 #include "ShaderSources.h"
 #include "TextureImage.h"
 #include "UvMapping.h"
-#include "protocol/SceneParser.h"
+#include "protocol/Problem.h"
 
 #include <glm/gtc/type_ptr.hpp>
 

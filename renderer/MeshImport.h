@@ -2,7 +2,7 @@
 #pragma once
 
 #include "protocol/Scene.h"
-#include "protocol/SceneParser.h"
+#include "protocol/Problem.h"
 
 #include <string>
 #include <vector>

@@ -2,6 +2,7 @@
 #include "RenderJob.h"
 #include "Router.h"
 
+#include "protocol/CanonicalScene.h"
 #include "protocol/JsonText.h"
 #include "renderer/ImageMetrics.h"
 #include "renderer/MeshImport.h"

@@ -2,6 +2,7 @@
 
 #include "Admission.h"
 
+#include "protocol/CanonicalScene.h"
 #include "protocol/Hash.h"
 #include "protocol/JsonScan.h"
 #include "renderer/MeshImport.h"

@@ -1,7 +1,7 @@
 // One render from request body to PNG bytes: what a worker process runs and `trompe render` runs in-process.
 #pragma once
 
-#include "protocol/SceneParser.h"
+#include "protocol/CompareRequest.h"
 #include "renderer/Renderer.h"
 
 #include <string>

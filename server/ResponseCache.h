@@ -6,6 +6,7 @@
 // render). A budget in bytes, least recently used out first. The loop thread owns it.
 #pragma once
 
+#include "protocol/CanonicalScene.h"
 #include "RenderJob.h"
 
 #include <cstddef>

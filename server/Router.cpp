@@ -3,6 +3,7 @@
 #include "Admission.h"
 #include "Examples.h"
 #include "ProcessStats.h"
+#include "protocol/CanonicalScene.h"
 #include "protocol/Hash.h"
 #include "protocol/JsonText.h"
 #include "protocol/Schema.h"

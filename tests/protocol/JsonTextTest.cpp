@@ -2,7 +2,7 @@
 // (protocol/JsonScan.h), against nlohmann's own reading of the same documents.
 #include "protocol/JsonText.h"
 #include "protocol/JsonScan.h"
-#include "protocol/SceneParser.h"
+#include "protocol/CompareRequest.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

@@ -1,4 +1,5 @@
 // The parser: every default, and every kind of invalid value with its status and JSON Pointer.
+#include "protocol/CanonicalScene.h"
 #include "protocol/SceneParser.h"
 
 #include <gtest/gtest.h>

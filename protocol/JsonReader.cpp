@@ -1,0 +1,155 @@
+#include "JsonReader.h"
+
+#include <iterator>
+#include <set>
+#include <vector>
+
+namespace trompe::parsing {
+
+namespace {
+
+// A char iterator that publishes how far the lexer has read, so that errors found by the
+// parser callback (duplicate keys, depth) can name a byte offset too.
+class CountingIterator {
+public:
+    using iterator_category = std::forward_iterator_tag;
+    using value_type = char;
+    using difference_type = std::ptrdiff_t;
+    using pointer = const char*;
+    using reference = const char&;
+
+    CountingIterator(const char* p, const char* base, size_t* position) : p_(p), base_(base), position_(position) {}
+    reference operator*() const { return *p_; }
+    CountingIterator& operator++() {
+        ++p_;
+        *position_ = size_t(p_ - base_);
+        return *this;
+    }
+    CountingIterator operator++(int) {
+        auto copy = *this;
+        ++*this;
+        return copy;
+    }
+    bool operator==(const CountingIterator& other) const { return p_ == other.p_; }
+    bool operator!=(const CountingIterator& other) const { return p_ != other.p_; }
+
+private:
+    const char* p_;
+    const char* base_;
+    size_t* position_;
+};
+
+// The document, built from nlohmann's SAX events with a depth limit and duplicate-key detection.
+// Not its parser callback: in 3.11 the callback parser's end_object scans the parent container
+// each time (an array of 100,000 objects took ~6 s to parse). Nor its plain DOM builder: that
+// inserts each key with ordered_map's linear find (100,000 meshes took 8 s). Keys are checked
+// for duplicates here, in a set, and appended.
+class CheckedDomBuilder {
+public:
+    CheckedDomBuilder(json& root, const size_t& position) : root_(root), position_(position) {}
+
+    bool null() { return value(nullptr); }
+    bool boolean(bool v) { return value(v); }
+    bool number_integer(json::number_integer_t v) { return value(v); }
+    bool number_unsigned(json::number_unsigned_t v) { return value(v); }
+    bool number_float(json::number_float_t v, const std::string&) { return value(v); }
+    bool string(std::string& v) { return value(std::move(v)); }
+    bool binary(json::binary_t& v) { return value(std::move(v)); }
+
+    bool start_object(std::size_t) {
+        enter();
+        keys_.emplace_back();
+        open_.push_back(place(json::value_t::object));
+        return true;
+    }
+    bool key(std::string& k) {
+        if (!keys_.back().insert(k).second) fail("duplicate key \"" + k + "\"");
+        // ordered_map is a vector of pairs: append, since the key is known to be new.
+        auto& members = static_cast<std::vector<std::pair<const std::string, json>>&>(*open_.back()->get_ptr<json::object_t*>());
+        members.emplace_back(std::move(k), nullptr);
+        member_ = &members.back().second;
+        return true;
+    }
+    bool end_object() {
+        keys_.pop_back();
+        return close();
+    }
+    bool start_array(std::size_t) {
+        enter();
+        open_.push_back(place(json::value_t::array));
+        return true;
+    }
+    bool end_array() { return close(); }
+
+    template <class Exception> bool parse_error(std::size_t, const std::string&, const Exception& e) {
+        throw e; // the concrete parse_error or out_of_range, as json::parse throws them
+    }
+
+    std::optional<JsonSyntaxError> error;
+
+private:
+    // Where a new value goes: the root, the open array's end, or the member whose key came last.
+    template <class V> json* place(V&& v) {
+        if (open_.empty()) {
+            root_ = json(std::forward<V>(v));
+            return &root_;
+        }
+        json& container = *open_.back();
+        if (container.is_array()) {
+            auto& items = *container.get_ptr<json::array_t*>();
+            items.emplace_back(std::forward<V>(v));
+            return &items.back();
+        }
+        *member_ = json(std::forward<V>(v));
+        return member_;
+    }
+    template <class V> bool value(V&& v) {
+        place(std::forward<V>(v));
+        return true;
+    }
+    void enter() {
+        if (open_.size() >= size_t(maxDepth)) fail("nesting deeper than " + std::to_string(maxDepth) + " levels");
+    }
+    bool close() {
+        open_.pop_back();
+        return true;
+    }
+    [[noreturn]] void fail(std::string detail) {
+        error = JsonSyntaxError{std::move(detail), position_};
+        throw std::runtime_error("checked parse");
+    }
+
+    json& root_;
+    const size_t& position_;
+    std::vector<json*> open_; // the containers being filled, outermost first
+    json* member_ = nullptr;
+    std::vector<std::set<std::string>> keys_;
+};
+
+} // namespace
+
+std::variant<json, JsonSyntaxError> parseJson(std::string_view text) {
+    size_t position = 0;
+    json result;
+    CheckedDomBuilder handler(result, position);
+    const char* base = text.data();
+    CountingIterator first(base, base, &position), last(base + text.size(), base, &position);
+    try {
+        json::sax_parse(first, last, &handler, nlohmann::detail::input_format_t::json, /*strict=*/true, /*ignore_comments=*/false);
+        return result;
+    } catch (const json::parse_error& e) {
+        std::string what = e.what();
+        // nlohmann prefixes "[json.exception.parse_error.101] parse error at line 1, column 2: "
+        auto colon = what.find(": ");
+        std::string detail = colon == std::string::npos ? what : what.substr(colon + 2);
+        size_t offset = e.byte == 0 ? 0 : e.byte - 1;
+        return JsonSyntaxError{"not valid JSON: " + detail, offset};
+    } catch (const json::out_of_range& e) {
+        return JsonSyntaxError{"not valid JSON: a number is out of the range of a double", position};
+    } catch (const std::runtime_error&) {
+        if (handler.error) return *handler.error;
+        return JsonSyntaxError{"not valid JSON", position};
+    }
+}
+
+} // namespace trompe::parsing
