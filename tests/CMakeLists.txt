@@ -45,6 +45,8 @@ add_test(NAME JsClientTest
 
 # The Kubernetes manifests against the Kubernetes schemas, offline once the validator is installed
 # (deploy/kubernetes/validate: kubernetes-models from the npm registry, pinned by package-lock.json).
+# The mutation list still matches the sources (bench/mutation-score --check; the score itself is a benchmark).
+add_test(NAME MutationListTest COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/bench/mutation-score --check)
 add_test(NAME KubernetesManifestsTest COMMAND bash ${PROJECT_SOURCE_DIR}/deploy/kubernetes/validate/run.sh)
 
 # docs/scene-format.md is the contract's copy in the repository: it must equal the contract beside
