@@ -13,8 +13,20 @@ if(CCACHE)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE})
 endif()
 add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
+# CI builds with -Werror (scripts/test.sh): a warning is a failure there, not a line in a log.
+option(TROMPE_WERROR "Treat compiler warnings as errors" OFF)
+if(TROMPE_WERROR)
+  add_compile_options(-Werror)
+endif()
 
-# ASan + UBSan over everything (bench/sanitize.sh runs the whole suite so).
+# assert() in optimised builds too: the test command keeps them (RelWithDebInfo defines NDEBUG).
+option(TROMPE_ASSERTS "Keep assert() in optimised builds" OFF)
+if(TROMPE_ASSERTS OR TROMPE_SANITIZE)
+  foreach(flags CMAKE_CXX_FLAGS_RELWITHDEBINFO CMAKE_CXX_FLAGS_RELEASE CMAKE_CXX_FLAGS_MINSIZEREL)
+    string(REPLACE "-DNDEBUG" "" ${flags} "${${flags}}")
+  endforeach()
+endif()
+# ASan + UBSan over everything, assertions on (bench/sanitize.sh runs the whole suite so): one flag.
 option(TROMPE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 # Not vptr: its check of an object's memory needs a pipe, so with file descriptors exhausted (as the
 # hostile tests do on purpose) every fresh shared_ptr control block reports an "invalid vptr".

@@ -94,7 +94,8 @@ int render(const RenderArgs& args) {
         bool countOk = !count.empty() && *end == 0 && shardCount >= 1 && shardCount <= 100000;
         shardIndex = index.empty() ? -1 : std::strtol(index.c_str(), &end, 10);
         if (!countOk || index.empty() || *end != 0 || shardIndex < 0 || shardIndex >= shardCount)
-            return std::fprintf(stderr, "render: --shard takes INDEX/COUNT with 0 <= INDEX < COUNT (or COUNT with JOB_COMPLETION_INDEX set), not \"%s\"\n", spec.c_str()),
+            return std::fprintf(stderr, "render: --shard takes INDEX/COUNT with 0 <= INDEX < COUNT (or COUNT with JOB_COMPLETION_INDEX set), not \"%s\"\n",
+                                spec.c_str()),
                    usage;
     }
     // Where each scene goes: OUT itself for one scene, DIR/<stem>.png for several (names must differ).
@@ -112,7 +113,8 @@ int render(const RenderArgs& args) {
     // One scene and -o DIR/ (a trailing slash, or an existing folder): DIR/<name>.png.
     std::error_code isDir;
     bool intoFolder = !many && outPath != "-" && (outPath.back() == '/' || std::filesystem::is_directory(outPath, isDir));
-    if (intoFolder && scenePaths[0] == "-") return std::fprintf(stderr, "render: standard input (-) names no file in %s: give -o OUT.png\n", outPath.c_str()), usage;
+    if (intoFolder && scenePaths[0] == "-")
+        return std::fprintf(stderr, "render: standard input (-) names no file in %s: give -o OUT.png\n", outPath.c_str()), usage;
     if (many && outPath == "-") return std::fprintf(stderr, "render: several scenes cannot all go to standard output: give -o DIR\n"), usage;
     many = many || intoFolder;
     std::vector<std::string> outPaths;
@@ -240,7 +242,8 @@ int compare(const CompareArgs& args) {
     if (!args.maskObjects.empty()) {
         nlohmann::json list = nlohmann::json::array();
         for (const std::string& o : args.maskObjects)
-            list.push_back(!o.empty() && o.find_first_not_of("0123456789") == std::string::npos && o.size() < 10 ? nlohmann::json(std::stoul(o)) : nlohmann::json(o));
+            list.push_back(!o.empty() && o.find_first_not_of("0123456789") == std::string::npos && o.size() < 10 ? nlohmann::json(std::stoul(o))
+                                                                                                                 : nlohmann::json(o));
         request["mask"] = {{"objects", list}};
     }
     if (args.threshold) request["threshold"] = *args.threshold;

@@ -69,17 +69,20 @@ std::string parseCorsOrigins(const std::string& list, std::vector<std::string>& 
 
 } // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) { // NOLINT(bugprone-exception-escape): before the try, only CLI11's set-up
     CLI::App cli{"trompe: a headless render service for JSON scenes (OpenGL on Mesa's llvmpipe), and its commands in-process."};
     cli.footer(exitCodes);
     cli.require_subcommand(1);
     // An option given twice takes its last value, as a wrapper's defaults before "$@" expect
     // (scripts/serve.sh: --port 8080 "$@"); the repeatable ones (--pass, --metrics) say so below.
     cli.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-    cli.set_version_flag("-V,--version", [] {
-        trompe::app::version();
-        return std::string();
-    }, "Print the build, the GL renderer and GL version (Mesa's), and exit");
+    cli.set_version_flag(
+        "-V,--version",
+        [] {
+            trompe::app::version();
+            return std::string();
+        },
+        "Print the build, the GL renderer and GL version (Mesa's), and exit");
 
     // serve
     ServerConfig config;
@@ -88,20 +91,26 @@ int main(int argc, char** argv) {
     CLI::App* serve = cli.add_subcommand("serve", "Run the HTTP service (default 127.0.0.1:8080)");
     serve->add_option("--host", config.host, "address to listen on")->capture_default_str();
     serve->add_option("--port", config.port, "port")->check(CLI::Range(0, 65535))->capture_default_str();
-    serve->add_option("--workers", config.workers,
-                      "render worker processes (default: half the usable CPUs, at least 2; usable: the affinity mask and the cgroup CPU quota, printed at start)")
+    serve
+        ->add_option(
+            "--workers", config.workers,
+            "render worker processes (default: half the usable CPUs, at least 2; usable: the affinity mask and the cgroup CPU quota, printed at start)")
         ->check(CLI::Range(1, 256));
     serve->add_option("--lp-threads", config.lpNumThreads, "LP_NUM_THREADS per worker (default: cores / workers, at least 1)")->check(CLI::Range(0, 256));
     serve->add_option("--deadline-ms", config.deadlineMs, "a render past this is stopped with 504")->check(CLI::Range(1, 3600000))->capture_default_str();
     serve->add_option("--queue", config.queueLimit, "renders that may wait for a worker; beyond, 503")->check(CLI::Range(0, 100000))->capture_default_str();
-    serve->add_option("--max-body", config.maxBodyBytes, "request body limit in bytes; beyond, 413")->check(CLI::Range(size_t(1), size_t(LONG_MAX)))->capture_default_str();
-    serve->add_option("--max-scene-memory", maxSceneMemory,
-                      "each render's estimated peak memory (framebuffers, triangles, texels, the JSON document); beyond, 422 naming the biggest part "
-                      "(default: 2/3 of (memory - 512 MiB) / workers, 128 MiB..2 GiB, the memory being the cgroup's limit where it has one: 512 MiB for "
-                      "2 workers in 2 GiB); at least 16 MiB; K, M, G, KiB, MiB, GiB suffixes")
+    serve->add_option("--max-body", config.maxBodyBytes, "request body limit in bytes; beyond, 413")
+        ->check(CLI::Range(size_t(1), size_t(LONG_MAX)))
+        ->capture_default_str();
+    serve
+        ->add_option("--max-scene-memory", maxSceneMemory,
+                     "each render's estimated peak memory (framebuffers, triangles, texels, the JSON document); beyond, 422 naming the biggest part "
+                     "(default: 2/3 of (memory - 512 MiB) / workers, 128 MiB..2 GiB, the memory being the cgroup's limit where it has one: 512 MiB for "
+                     "2 workers in 2 GiB); at least 16 MiB; K, M, G, KiB, MiB, GiB suffixes")
         ->check(bytesValidator(false));
-    serve->add_option("--max-connections", config.maxConnections,
-                      "open connections; beyond, 503 and close (default: the file descriptor limit less a reserve for workers, at most 4096)")
+    serve
+        ->add_option("--max-connections", config.maxConnections,
+                     "open connections; beyond, 503 and close (default: the file descriptor limit less a reserve for workers, at most 4096)")
         ->check(CLI::Range(1, 1000000));
     serve->add_option("--header-timeout-ms", config.headerTimeoutMs, "a request's header, and a keep-alive connection's idle time")
         ->check(CLI::Range(1, 3600000))
@@ -109,26 +118,32 @@ int main(int argc, char** argv) {
     serve->add_option("--read-timeout-ms", config.readTimeoutMs, "a request's body, from the end of its header; beyond, 408")
         ->check(CLI::Range(1, 3600000))
         ->capture_default_str();
-    serve->add_option("--queue-deadline-ms", config.queueDeadlineMs, "a render no worker has taken by then gets 503 (default: twice --deadline-ms, at least 30000)")
+    serve
+        ->add_option("--queue-deadline-ms", config.queueDeadlineMs,
+                     "a render no worker has taken by then gets 503 (default: twice --deadline-ms, at least 30000)")
         ->check(CLI::Range(1, 3600000));
-    serve->add_option("--drain-grace-ms", config.drainGraceMs,
-                      "on SIGTERM/SIGHUP, /readyz is 503 \"draining\" and the listener stays open this long before in-flight work finishes and the "
-                      "server exits 0 (SIGINT, or a second signal, skips it)")
+    serve
+        ->add_option("--drain-grace-ms", config.drainGraceMs,
+                     "on SIGTERM/SIGHUP, /readyz is 503 \"draining\" and the listener stays open this long before in-flight work finishes and the "
+                     "server exits 0 (SIGINT, or a second signal, skips it)")
         ->check(CLI::Range(0, 3600000))
         ->capture_default_str();
-    serve->add_option("--response-cache", responseCache,
-                      "finished renders of bodies up to 64 KiB kept for repeats, answered without a worker and served at /v1/renders/<etag>.png "
-                      "(default 128 MiB; 0: none)")
+    serve
+        ->add_option("--response-cache", responseCache,
+                     "finished renders of bodies up to 64 KiB kept for repeats, answered without a worker and served at /v1/renders/<etag>.png "
+                     "(default 128 MiB; 0: none)")
         ->check(bytesValidator(true));
-    serve->add_option("--render-cache", renderCache,
-                      "each worker's meshes, textures and mesh files read, kept across renders and found by their full content (default: a quarter "
-                      "of --max-scene-memory, at most 256 MiB, of which mesh files a quarter, at most 64 MiB; 0: none)")
+    serve
+        ->add_option("--render-cache", renderCache,
+                     "each worker's meshes, textures and mesh files read, kept across renders and found by their full content (default: a quarter "
+                     "of --max-scene-memory, at most 256 MiB, of which mesh files a quarter, at most 64 MiB; 0: none)")
         ->check(bytesValidator(true));
     serve->add_option("--crash-dir", config.crashDir,
                       "a worker that dies by itself (SIGSEGV, SIGABRT...) leaves the bodies of its last 8 jobs there, for reproducing the crash");
-    serve->add_option("--log-format", logFormat,
-                      "text (one line per request) or json (one object per line: time, level, request_id, method, path, status, ms, stages_ms, "
-                      "worker_pid, trace_id from a W3C traceparent header; other events as time, level, msg)")
+    serve
+        ->add_option("--log-format", logFormat,
+                     "text (one line per request) or json (one object per line: time, level, request_id, method, path, status, ms, stages_ms, "
+                     "worker_pid, trace_id from a W3C traceparent header; other events as time, level, msg)")
         ->check(CLI::IsMember({"text", "json"}))
         ->capture_default_str();
     serve->add_option("--cors", cors, "let browser pages from these origins call the API: comma-separated, e.g. https://grader.example.edu, or * for any");
@@ -153,9 +168,10 @@ int main(int argc, char** argv) {
         ->required()
         ->type_name("OUT");
     render->add_flag("--timings", renderArgs.timings, "print each scene's stage timings (ms) to standard error");
-    render->add_option("--shard", renderArgs.shard,
-                       "render only this shard's share: the scenes at positions INDEX, INDEX + COUNT, ... of the list sorted by path, into DIR; "
-                       "COUNT alone takes INDEX from JOB_COMPLETION_INDEX (a Kubernetes Indexed Job)")
+    render
+        ->add_option("--shard", renderArgs.shard,
+                     "render only this shard's share: the scenes at positions INDEX, INDEX + COUNT, ... of the list sorted by path, into DIR; "
+                     "COUNT alone takes INDEX from JOB_COMPLETION_INDEX (a Kubernetes Indexed Job)")
         ->type_name("INDEX/COUNT");
     render->footer("A scene with several images (format 1.1 views or buffers) writes OUT.<view>.<buffer>.png (or DIR/<name>.<view>.<buffer>.png) each. "
                    "A scene with problems is reported with its file name and the others are still rendered (exit status 1). With several scenes on a "
@@ -166,10 +182,11 @@ int main(int argc, char** argv) {
     std::string validateFormat = "text";
     CLI::App* validate = cli.add_subcommand("validate", "Check scenes: every problem with its JSON Pointer");
     validate->add_option("scenes", validateArgs.scenes, "scene files (- for standard input)")->required()->type_name("SCENE.json");
-    validate->add_option("--format", validateFormat,
-                         "text: \"valid\" or the status and title on standard output, every problem on standard error (prefixed by the file name "
-                         "with several); json: one line per file on standard output, the service's problem+json with \"file\" added, or "
-                         "{\"file\", \"valid\": true}")
+    validate
+        ->add_option("--format", validateFormat,
+                     "text: \"valid\" or the status and title on standard output, every problem on standard error (prefixed by the file name "
+                     "with several); json: one line per file on standard output, the service's problem+json with \"file\" added, or "
+                     "{\"file\", \"valid\": true}")
         ->check(CLI::IsMember({"text", "json"}))
         ->capture_default_str();
 

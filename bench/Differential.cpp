@@ -3,10 +3,10 @@
 // reference and compared by the format's Conformance rule. Prints the pass rate overall and per
 // feature; with --out, each failing scene is shrunk to a minimal one and saved as DIR/seed-S.json
 // (--check compares one such file again).
+#include "renderer/reference/Differential.h"
 #include "protocol/SceneParser.h"
 #include "renderer/GlRenderer.h"
 #include "renderer/MeshImport.h"
-#include "renderer/reference/Differential.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -23,12 +23,18 @@ int main(int argc, char** argv) {
     int scenes = 1000, size = 96;
     std::string out, check; // --check FILE: compares one saved scene instead
     for (int i = 1; i + 1 < argc; i += 2) {
-        if (!std::strcmp(argv[i], "--scenes")) scenes = std::atoi(argv[i + 1]);
-        else if (!std::strcmp(argv[i], "--seed")) first = std::strtoull(argv[i + 1], nullptr, 10);
-        else if (!std::strcmp(argv[i], "--size")) size = std::atoi(argv[i + 1]);
-        else if (!std::strcmp(argv[i], "--out")) out = argv[i + 1];
-        else if (!std::strcmp(argv[i], "--check")) check = argv[i + 1];
-        else return std::fprintf(stderr, "usage: differential [--scenes N] [--seed S] [--size P] [--out DIR]\n"), 2;
+        if (!std::strcmp(argv[i], "--scenes"))
+            scenes = std::atoi(argv[i + 1]);
+        else if (!std::strcmp(argv[i], "--seed"))
+            first = std::strtoull(argv[i + 1], nullptr, 10);
+        else if (!std::strcmp(argv[i], "--size"))
+            size = std::atoi(argv[i + 1]);
+        else if (!std::strcmp(argv[i], "--out"))
+            out = argv[i + 1];
+        else if (!std::strcmp(argv[i], "--check"))
+            check = argv[i + 1];
+        else
+            return std::fprintf(stderr, "usage: differential [--scenes N] [--seed S] [--size P] [--out DIR]\n"), 2;
     }
     GlRenderer renderer;
     // Over > 0 under the Conformance rule, or a render error.
@@ -50,8 +56,8 @@ int main(int argc, char** argv) {
         std::ifstream in(check);
         reference::Conformance c;
         bool failed = fails(nlohmann::json::parse(in), c);
-        std::printf("%s: %s, %zu of %zu pixels off by more than 1 level (worst %d beyond, first at %d,%d)\n", check.c_str(), c.error.empty() ? "rendered" : c.error.c_str(),
-                    c.over, c.pixels, c.worst, c.firstX, c.firstY);
+        std::printf("%s: %s, %zu of %zu pixels off by more than 1 level (worst %d beyond, first at %d,%d)\n", check.c_str(),
+                    c.error.empty() ? "rendered" : c.error.c_str(), c.over, c.pixels, c.worst, c.firstX, c.firstY);
         return failed ? 1 : 0;
     }
     std::map<std::string, std::pair<int, int>> perFeature; // passed, seen

@@ -50,14 +50,14 @@ Stats stats(std::vector<double> v) {
     return {v[v.size() / 2], v[std::min(v.size() - 1, v.size() * 9 / 10)]};
 }
 
-int slices = 64;            // the sphere's; stacks = slices / 2
-bool minimalCulls = false;  // the minimal render culls back faces too (the same culling as Trompe's for a sphere)
+int slices = 64;           // the sphere's; stacks = slices / 2
+bool minimalCulls = false; // the minimal render culls back faces too (the same culling as Trompe's for a sphere)
 
 std::string sceneJson(int size) {
     return R"({"version": 1, "output": {"width": )" + std::to_string(size) + R"(, "height": )" + std::to_string(size) +
            R"(}, "materials": {"red": {"diffuse": [0.8, 0.3, 0.3], "specular": [1, 1, 1], "shininess": 32}},
-           "meshes": {"ball": {"primitive": "sphere", "radius": 1, "slices": )" + std::to_string(slices) +
-           R"(, "stacks": )" + std::to_string(slices / 2) + R"(}}, "objects": [{"mesh": "ball", "material": "red"}]})";
+           "meshes": {"ball": {"primitive": "sphere", "radius": 1, "slices": )" +
+           std::to_string(slices) + R"(, "stacks": )" + std::to_string(slices / 2) + R"(}}, "objects": [{"mesh": "ball", "material": "red"}]})";
 }
 
 gl::Shader compile(GLenum stage, const char* source) {

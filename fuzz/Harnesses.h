@@ -4,8 +4,8 @@
 #pragma once
 
 #include "protocol/CanonicalScene.h"
-#include "protocol/JsonText.h"
 #include "protocol/CompareRequest.h"
+#include "protocol/JsonText.h"
 #include "renderer/MeshImport.h"
 #include "renderer/TextureImage.h"
 #include "server/Admission.h"

@@ -71,8 +71,10 @@ CompareParseResult parseCompareRequest(std::string_view body, const ParseBudget&
                         p.add(entry.at("id"), place(entry.at("id")) + " must be 1..128 characters");
                     s.pointer = entry.at("png");
                     if (entry.require("png")) {
-                        if (!isPngUri(entry.get("png"))) notPngUri(s.pointer);
-                        else s.png = entry.get("png").get<std::string>();
+                        if (!isPngUri(entry.get("png")))
+                            notPngUri(s.pointer);
+                        else
+                            s.png = entry.get("png").get<std::string>();
                     }
                 } else if (isPngUri(actual[i])) {
                     s.png = actual[i].get<std::string>();
@@ -146,9 +148,10 @@ CompareParseResult parseCompareRequest(std::string_view body, const ParseBudget&
                         for (size_t k = 0; list[i].is_string() && k < scene->objects.size() && !found; ++k)
                             if (scene->objects[k].name == list[i].get<std::string>()) found = uint32_t(k);
                         if (!found)
-                            p.add(at, place(at) + " must be an index below " + std::to_string(scene->objects.size()) + " or the name of one of expected's objects, not " +
-                                          list[i].dump());
-                        else request.maskObjects.push_back(*found);
+                            p.add(at, place(at) + " must be an index below " + std::to_string(scene->objects.size()) +
+                                          " or the name of one of expected's objects, not " + list[i].dump());
+                        else
+                            request.maskObjects.push_back(*found);
                     }
                 std::sort(request.maskObjects.begin(), request.maskObjects.end());
                 request.maskObjects.erase(std::unique(request.maskObjects.begin(), request.maskObjects.end()), request.maskObjects.end());
@@ -191,7 +194,8 @@ CompareParseResult parseCompareRequest(std::string_view body, const ParseBudget&
     readPass("object_pass", request.objectPass);
     if (!request.objectPass.empty()) {
         if (expectedPng)
-            p.add("/object_pass", "object_pass: conditions per object need the reference scene as expected (its object pass says which pixels are whose); a PNG cannot");
+            p.add("/object_pass",
+                  "object_pass: conditions per object need the reference scene as expected (its object pass says which pixels are whose); a PNG cannot");
         request.perObject = true; // the scores they are checked on
     }
     std::vector<Problem> all = std::move(p.list());

@@ -46,13 +46,13 @@ struct CompareRequest {
                                        CompareMetric::MaxAbs,    CompareMetric::MeanAbs, CompareMetric::TolerantMeanAbs,
                                        CompareMetric::PixelsOver};
     bool heatmap = false;
-    double threshold = 8.0 / 255; // pixels_over: a pixel counts when a channel differs by more
-    MaskKind mask = MaskKind::None; // only some pixels (see protocol/README.md)
-    std::string maskPng;            // MaskKind::Png: a data:image/png;base64, URI, the reference's size
-    std::vector<uint32_t> maskObjects; // MaskKind::Objects: indices into expectedScene->objects, sorted, unique
-    bool perObject = false;            // "objects": scores per object of the reference scene
-    bool legend = false;               // the heatmap's legend
-    std::vector<PassCondition> pass; // with any, the answer has a verdict; the metrics they name are computed
+    double threshold = 8.0 / 255;          // pixels_over: a pixel counts when a channel differs by more
+    MaskKind mask = MaskKind::None;        // only some pixels (see protocol/README.md)
+    std::string maskPng;                   // MaskKind::Png: a data:image/png;base64, URI, the reference's size
+    std::vector<uint32_t> maskObjects;     // MaskKind::Objects: indices into expectedScene->objects, sorted, unique
+    bool perObject = false;                // "objects": scores per object of the reference scene
+    bool legend = false;                   // the heatmap's legend
+    std::vector<PassCondition> pass;       // with any, the answer has a verdict; the metrics they name are computed
     std::vector<PassCondition> objectPass; // conditions each visible object of the reference must meet (implies perObject)
 };
 

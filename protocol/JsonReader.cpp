@@ -44,6 +44,7 @@ private:
 // each time (an array of 100,000 objects took ~6 s to parse). Nor its plain DOM builder: that
 // inserts each key with ordered_map's linear find (100,000 meshes took 8 s). Keys are checked
 // for duplicates here, in a set, and appended.
+// NOLINTBEGIN(readability-identifier-naming): the member names are nlohmann's SAX interface.
 class CheckedDomBuilder {
 public:
     CheckedDomBuilder(json& root, const size_t& position) : root_(root), position_(position) {}
@@ -125,6 +126,7 @@ private:
     json* member_ = nullptr;
     std::vector<std::set<std::string>> keys_;
 };
+// NOLINTEND(readability-identifier-naming)
 
 } // namespace
 

@@ -33,9 +33,9 @@ private:
     bool expectKey_ = false;
     bool inString_ = false, escaped_ = false, stringIsKey_ = false;
     bool inScalar_ = false;
-    std::string key_;        // the current top-level key (complete once its string ends)
+    std::string key_; // the current top-level key (complete once its string ends)
     bool haveKey_ = false;
-    size_t keyStart_ = 0;    // total when it began
+    size_t keyStart_ = 0; // total when it began
 };
 
 ValueCount countJsonValues(std::string_view text);

@@ -172,7 +172,7 @@ void readPrimitive(Problems& p, const json& v, const std::string& ptr, Primitive
 
 void readMesh(Problems& p, const json& v, const std::string& ptr, Mesh& out) {
     if (!v.is_object()) {
-        ObjectReader(p, v, ptr, {});
+        ObjectReader notAnObject(p, v, ptr, {}); // reports what v is instead
         return;
     }
     if (v.contains("primitive")) {

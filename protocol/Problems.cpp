@@ -79,6 +79,7 @@ std::vector<size_t> documentPosition(const json& doc, const std::string& pointer
 
 std::vector<Problem> inDocumentOrder(const json& doc, std::vector<Problem> problems) {
     std::vector<std::pair<std::vector<size_t>, Problem>> ordered;
+    ordered.reserve(problems.size());
     for (Problem& problem : problems) ordered.emplace_back(documentPosition(doc, problem.pointer), std::move(problem));
     std::stable_sort(ordered.begin(), ordered.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     problems.clear();

@@ -228,8 +228,8 @@ struct Scene {
 // Limits the parser enforces beyond the format's own ranges; kept here so the
 // renderer, the server and the docs quote one source.
 struct Limits {
-    static constexpr int maxImageSide = 8192;             // output.width and height; PNGs a comparison reads
-    static constexpr size_t maxImagePixels = 16777216;    // width × height
+    static constexpr int maxImageSide = 8192;          // output.width and height; PNGs a comparison reads
+    static constexpr size_t maxImagePixels = 16777216; // width × height
     static constexpr int maxLights = 16;
     static constexpr size_t maxViews = 64;
     static constexpr size_t maxObjectIds = 65534; // object_id is 16 bits and 0 is the background

@@ -46,8 +46,8 @@ void readOutput(Problems& p, const json& v, Output& out) {
     bool w = r.integer("width", out.width, 1, Limits::maxImageSide);
     bool h = r.integer("height", out.height, 1, Limits::maxImageSide);
     if ((w || h) && int64_t(out.width) * out.height > int64_t(Limits::maxImagePixels))
-        p.add(r.at(h ? "height" : "width"),
-              "output: width × height is " + std::to_string(int64_t(out.width) * out.height) + " pixels, at most " + std::to_string(Limits::maxImagePixels) + " allowed");
+        p.add(r.at(h ? "height" : "width"), "output: width × height is " + std::to_string(int64_t(out.width) * out.height) + " pixels, at most " +
+                                                std::to_string(Limits::maxImagePixels) + " allowed");
     if (r.has("samples")) {
         int s = 1;
         if (r.integer("samples", s, 1, 4)) {
@@ -76,8 +76,9 @@ void readOutput(Problems& p, const json& v, Output& out) {
             std::vector<Buffer> buffers;
             for (size_t i = 0; i < list.size(); ++i) {
                 Buffer b = Buffer::Color;
-                if (!ObjectReader::readEnum<Buffer>(p, list[i], join(at, i), b,
-                                                    {{"color", Buffer::Color}, {"depth", Buffer::Depth}, {"normal", Buffer::Normal}, {"object_id", Buffer::ObjectId}}))
+                if (!ObjectReader::readEnum<Buffer>(
+                        p, list[i], join(at, i), b,
+                        {{"color", Buffer::Color}, {"depth", Buffer::Depth}, {"normal", Buffer::Normal}, {"object_id", Buffer::ObjectId}}))
                     continue;
                 if (std::find(buffers.begin(), buffers.end(), b) != buffers.end()) {
                     p.add(join(at, i), place(join(at, i)) + ": \"" + bufferName(b) + "\" is already listed (each buffer at most once)");
@@ -104,7 +105,7 @@ void readNearFar(ObjectReader& r, const char* key, std::optional<double>& out) {
 
 void readCamera(Problems& p, const json& v, const std::string& ptr, Camera& out) {
     if (!v.is_object()) {
-        ObjectReader(p, v, ptr, {});
+        ObjectReader notAnObject(p, v, ptr, {}); // reports what v is instead
         return;
     }
     // The type decides which keys are allowed, so read it first.
@@ -140,7 +141,7 @@ void readCamera(Problems& p, const json& v, const std::string& ptr, Camera& out)
 
 void readLight(Problems& p, const json& v, const std::string& ptr, Light& out) {
     if (!v.is_object()) {
-        ObjectReader(p, v, ptr, {});
+        ObjectReader notAnObject(p, v, ptr, {}); // reports what v is instead
         return;
     }
     if (!v.contains("type")) {
@@ -369,9 +370,9 @@ ParseResult parseSceneDocument(const json& doc) {
     ParseResult result;
     Problems p;
     Scene scene;
-    ObjectReader top(p, doc, "",
-                     {"version", "output", "camera", "views", "shading", "specular_model", "separate_specular", "lights", "materials", "textures", "meshes",
-                      "objects"});
+    ObjectReader top(
+        p, doc, "",
+        {"version", "output", "camera", "views", "shading", "specular_model", "separate_specular", "lights", "materials", "textures", "meshes", "objects"});
     if (top.ok()) {
         if (top.require("version")) {
             // 1.1 names the format with its additions (views, buffers); both read the same.

@@ -36,7 +36,7 @@ double determinant3(const Mat4& m) {
 
 std::string matrixProblem(const Mat4& m) {
     Mat4 unit = m;
-    for (int c = 0; c < 3; ++c) {
+    for (size_t c = 0; c < 3; ++c) {
         double l = std::hypot(m[c * 4], m[c * 4 + 1], m[c * 4 + 2]);
         if (l > 0 && (l < Limits::minLength || l > Limits::maxLength))
             return "column " + std::to_string(c) + " has length " + formatNumber(l) + ", beyond 1e-30..1e30 (the GPU renders in float)";

@@ -3,9 +3,9 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <tuple>
 #include <variant>
-#include <cmath>
 
 namespace trompe {
 
@@ -32,8 +32,18 @@ MeshCache buildMeshes(const Scene& scene, const MeshBuilder& build) {
         const Mesh& mesh = scene.meshes.at(object.mesh);
         std::shared_ptr<const MeshData>* shared = nullptr;
         if (auto* p = std::get_if<Primitive>(&mesh.source)) {
-            PrimitiveKey key{int(p->kind),   p->radius,     p->height, p->size, p->tube, p->slices, p->stacks, p->subdivisions, p->caps,
-                             mesh.computeNormals ? int(*mesh.computeNormals) : -1, int(mesh.normalWeighting), mesh.creaseAngle};
+            PrimitiveKey key{int(p->kind),
+                             p->radius,
+                             p->height,
+                             p->size,
+                             p->tube,
+                             p->slices,
+                             p->stacks,
+                             p->subdivisions,
+                             p->caps,
+                             mesh.computeNormals ? int(*mesh.computeNormals) : -1,
+                             int(mesh.normalWeighting),
+                             mesh.creaseAngle};
             shared = &primitives[key];
         }
         if (shared && *shared) {

@@ -59,7 +59,7 @@ public:
     }
 
 private:
-    D3 position(uint32_t i) const { return {mesh_.positions[3 * i], mesh_.positions[3 * i + 1], mesh_.positions[3 * i + 2]}; }
+    D3 position(size_t i) const { return {mesh_.positions[3 * i], mesh_.positions[3 * i + 1], mesh_.positions[3 * i + 2]}; }
     MeshData& mesh_;
 };
 
@@ -171,14 +171,15 @@ void torus(Builder& b, double R, double t, int slices, int stacks) {
 // each with its own vertices and its flat normal, each a fan from its first vertex (16 triangles,
 // already counter-clockwise seen from outside). The diagonals matter for flat and gouraud.
 void house(Builder& b) {
-    auto face = [&](std::vector<D3> corners, D3 n) {
+    auto face = [&](const std::vector<D3>& corners, D3 n) {
         std::vector<uint32_t> v;
+        v.reserve(corners.size());
         for (const D3& p : corners) v.push_back(b.vertex(p, n, 0, 0));
         for (size_t i = 1; i + 1 < v.size(); ++i) b.triangle(v[0], v[i], v[i + 1]);
     };
     const double s = 1 / std::sqrt(2.0);
     face({{-1, -1, 1}, {1, -1, 1}, {1, 1, 1}, {-1, 1, 1}}, {0, 0, 1});      // front wall
-    face({{-1, 1, 1}, {1, 1, 1}, {0, 2, 1}}, {0, 0, 1});                   // front gable
+    face({{-1, 1, 1}, {1, 1, 1}, {0, 2, 1}}, {0, 0, 1});                    // front gable
     face({{-1, -1, -1}, {-1, 1, -1}, {1, 1, -1}, {1, -1, -1}}, {0, 0, -1}); // back wall
     face({{-1, 1, -1}, {0, 2, -1}, {1, 1, -1}}, {0, 0, -1});                // back gable
     face({{1, -1, 1}, {1, -1, -1}, {1, 1, -1}, {1, 1, 1}}, {1, 0, 0});      // right wall
@@ -188,7 +189,7 @@ void house(Builder& b) {
     face({{-1, -1, -1}, {1, -1, -1}, {1, -1, 1}, {-1, -1, 1}}, {0, -1, 0}); // floor
 }
 
-D3 positionOf(const MeshData& m, uint32_t i) {
+D3 positionOf(const MeshData& m, size_t i) {
     return {m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]};
 }
 
@@ -351,7 +352,7 @@ void computeCreasedNormals(MeshData& mesh, NormalWeighting weighting, double cre
     std::map<std::tuple<uint32_t, float, float, float>, uint32_t> split; // (vertex, normal) → new vertex
     for (size_t corner = 0; corner < mesh.indices.size(); ++corner) {
         size_t t = corner / 3;
-        uint32_t v = mesh.indices[corner];
+        size_t v = mesh.indices[corner];
         D3 sum{0, 0, 0};
         const D3& own = faceNormal[t];
         bool degenerate = norm(own) == 0;
@@ -386,7 +387,8 @@ void computeNormals(MeshData& mesh, NormalWeighting weighting, double creaseDegr
     std::map<std::tuple<float, float, float>, uint32_t> firstAt;
     std::vector<uint32_t> weld(count);
     for (uint32_t i = 0; i < count; ++i) {
-        auto key = std::make_tuple(mesh.positions[3 * i] + 0.0f, mesh.positions[3 * i + 1] + 0.0f, mesh.positions[3 * i + 2] + 0.0f);
+        size_t at = 3 * size_t(i);
+        auto key = std::make_tuple(mesh.positions[at] + 0.0f, mesh.positions[at + 1] + 0.0f, mesh.positions[at + 2] + 0.0f);
         weld[i] = firstAt.emplace(key, i).first->second;
     }
     if (creaseDegrees < 180) return computeCreasedNormals(mesh, weighting, creaseDegrees, weld);

@@ -13,12 +13,12 @@
 #include <cassert>
 #include <chrono>
 #include <cmath>
-#include <stdexcept>
+#include <cstdint>
 #include <list>
 #include <optional>
-#include <unordered_map>
-#include <cstdint>
+#include <stdexcept>
 #include <string_view>
+#include <unordered_map>
 #include <vector>
 
 namespace trompe {
@@ -108,7 +108,7 @@ GpuMesh upload(const MeshData& mesh, const Texturing& texturing) {
     const bool cornerUvs = texturing.uvKey.rfind("vertex", 0) == 0;
     MappingFrame frame = mappingFrameOf(texturing.mapping, mesh);
     std::vector<float> data;
-    auto put = [&](uint32_t v) {
+    auto put = [&](size_t v) {
         data.insert(data.end(), mesh.positions.begin() + 3 * v, mesh.positions.begin() + 3 * v + 3);
         data.insert(data.end(), mesh.normals.begin() + 3 * v, mesh.normals.begin() + 3 * v + 3);
         if (gpu.hasColors)
@@ -116,7 +116,7 @@ GpuMesh upload(const MeshData& mesh, const Texturing& texturing) {
         else
             data.insert(data.end(), {1.0f, 1.0f, 1.0f, 1.0f});
     };
-    auto putUv = [&](uint32_t v, const glm::dvec3& n) {
+    auto putUv = [&](size_t v, const glm::dvec3& n) {
         if (givenUvs) {
             data.insert(data.end(), {mesh.uvs[2 * v], mesh.uvs[2 * v + 1]});
         } else if (cornerUvs) {
@@ -134,7 +134,7 @@ GpuMesh upload(const MeshData& mesh, const Texturing& texturing) {
         for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
             glm::dvec3 p[3];
             for (int c = 0; c < 3; ++c) {
-                uint32_t v = mesh.indices[t + c];
+                size_t v = mesh.indices[t + c];
                 p[c] = {mesh.positions[3 * v], mesh.positions[3 * v + 1], mesh.positions[3 * v + 2]};
             }
             glm::dvec3 n = glm::cross(p[1] - p[0], p[2] - p[0]);
@@ -194,7 +194,7 @@ bool isMinified(const Scene& scene, const FramePlan& plan, const std::string& na
             glm::dvec2 screen[3], uv[3];
             glm::dvec3 p[3];
             for (int c = 0; c < 3; ++c) {
-                uint32_t v = mesh.indices[3 * tri + c];
+                size_t v = mesh.indices[3 * tri + c];
                 p[c] = {mesh.positions[3 * v], mesh.positions[3 * v + 1], mesh.positions[3 * v + 2]};
             }
             glm::dvec3 n = glm::cross(p[1] - p[0], p[2] - p[0]);
@@ -202,7 +202,7 @@ bool isMinified(const Scene& scene, const FramePlan& plan, const std::string& na
                 glm::dvec4 clip = toClip * glm::dvec4(p[c], 1.0);
                 if (clip.w <= 1e-12) return true;
                 screen[c] = {(clip.x / clip.w + 1) * width / 2, (clip.y / clip.w + 1) * height / 2};
-                uint32_t v = mesh.indices[3 * tri + c];
+                size_t v = mesh.indices[3 * tri + c];
                 if (t.mapping.type == UvMappingType::Given) {
                     uv[c] = {mesh.uvs[2 * v], mesh.uvs[2 * v + 1]};
                 } else {
@@ -244,10 +244,7 @@ gl::Texture uploadTexture(const Texture& texture, const TextureTexels& texels, b
     // point, rounding the filtered value to 8 bits before it is lit, so filtered 8-bit texels are
     // stored as RGBA16 (v·257, exact) and filtered in float; nearest lookups stay RGBA8. sRGB
     // texels are decoded to float by GL before filtering, so SRGB8_ALPHA8 is already exact.
-    GLenum format = !texels.encoded()                   ? GL_RGBA16F
-                    : srgbOutput                        ? GL_SRGB8_ALPHA8
-                    : texture.filter == Filter::Nearest ? GL_RGBA8
-                                                        : GL_RGBA16;
+    GLenum format = !texels.encoded() ? GL_RGBA16F : srgbOutput ? GL_SRGB8_ALPHA8 : texture.filter == Filter::Nearest ? GL_RGBA8 : GL_RGBA16;
     glTextureStorage2D(name, levels, format, texels.width, texels.height);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
     // Row 0 is t = 0, as GL's first row.
@@ -365,9 +362,7 @@ uint8_t quantize(double c) {
 
 double halfToDouble(uint16_t h) {
     int exponent = (h >> 10) & 0x1f, mantissa = h & 0x3ff;
-    double magnitude = exponent == 0    ? std::ldexp(mantissa, -24)
-                       : exponent == 31 ? (mantissa ? NAN : HUGE_VAL)
-                                        : std::ldexp(1024 + mantissa, exponent - 25);
+    double magnitude = exponent == 0 ? std::ldexp(mantissa, -24) : exponent == 31 ? (mantissa ? NAN : HUGE_VAL) : std::ldexp(1024 + mantissa, exponent - 25);
     return h & 0x8000 ? -magnitude : magnitude;
 }
 
@@ -405,14 +400,14 @@ struct GlRenderer::Target {
 // definition (its primitive parameters, or its arrays' bytes), a texture's source and sampling.
 struct GlRenderer::Caches {
     struct Entry {
-        std::shared_ptr<const MeshData> mesh;       // mesh entries, and the mesh a GPU mesh was made from (kept alive: its address is in the key)
-        std::optional<GpuMesh> gpu;                 // GPU mesh entries
-        std::optional<gl::Texture> texture;         // texture entries
-        int width = 0, height = 0;                  // texture entries: the texels' size
+        std::shared_ptr<const MeshData> mesh; // mesh entries, and the mesh a GPU mesh was made from (kept alive: its address is in the key)
+        std::optional<GpuMesh> gpu;           // GPU mesh entries
+        std::optional<gl::Texture> texture;   // texture entries
+        int width = 0, height = 0;            // texture entries: the texels' size
         size_t bytes = 0;
     };
     size_t budget = size_t(128) << 20, bytes = 0;
-    std::list<std::pair<std::string, Entry>> lru; // most recent first
+    std::list<std::pair<std::string, Entry>> lru;                        // most recent first
     std::unordered_map<std::string_view, decltype(lru)::iterator> index; // views the keys in `lru`
     CacheStats stats;
 
@@ -948,7 +943,8 @@ void GlRenderer::drawColor(const Frame& f, const FramePlan& plan, IdTarget* extr
             glProgramUniform2f(id, p.uvOffset, float(t.mapping.offset[0]), float(t.mapping.offset[1]));
             setVec3(id, p.blendColor, material.blendColor);
             MappingFrame frame = mappingFrameOf(t.mapping, *o.mesh);
-            setVec3(id, p.mappingCenter, glm::dvec3(frame.center[0] - o.mesh->origin[0], frame.center[1] - o.mesh->origin[1], frame.center[2] - o.mesh->origin[2]));
+            setVec3(id, p.mappingCenter,
+                    glm::dvec3(frame.center[0] - o.mesh->origin[0], frame.center[1] - o.mesh->origin[1], frame.center[2] - o.mesh->origin[2]));
             setVec3(id, p.mappingSize, glm::dvec3(frame.size[0], frame.size[1], frame.size[2]));
         }
         draw(f.gpuOf(o), f.cullOf(o), o.mirrored);

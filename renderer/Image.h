@@ -19,7 +19,7 @@ struct Image {
     const uint8_t* at(int x, int y) const { return pixels.data() + (size_t(y) * width + x) * pixelBytes(); }
     // A 16-bit image's sample c at (x, y).
     uint16_t sample16(int x, int y, int c) const {
-        const uint8_t* p = at(x, y) + 2 * c;
+        const uint8_t* p = at(x, y) + 2 * size_t(c);
         return uint16_t(p[0] << 8 | p[1]);
     }
 };

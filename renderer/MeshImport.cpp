@@ -3,20 +3,19 @@
 #include "PlyReader.h"
 #include "codecs/Codecs.h"
 
-
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstring>
 #include <functional>
-#include <map>
-#include <unordered_map>
-#include <optional>
-#include <mutex>
 #include <list>
+#include <map>
+#include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string_view>
+#include <unordered_map>
 
 namespace trompe {
 

@@ -1,8 +1,8 @@
 // Mesh files (OBJ, glTF .glb, PLY, STL) read with Assimp into inline meshes, validated; no GL.
 #pragma once
 
-#include "protocol/Scene.h"
 #include "protocol/Problem.h"
+#include "protocol/Scene.h"
 
 #include <string>
 #include <vector>

@@ -80,8 +80,7 @@ std::string encodePng(const Image& image, PngCompression compression) {
     // (bench/stage-timings compares them with OpenImageIO's).
     int level = compression == PngCompression::Fast ? 1 : compression == PngCompression::Default ? 6 : 9;
     std::vector<uint8_t> raw = filtered(image, compression == PngCompression::Small);
-    std::unique_ptr<libdeflate_compressor, decltype(&libdeflate_free_compressor)> compressor(libdeflate_alloc_compressor(level),
-                                                                                           &libdeflate_free_compressor);
+    std::unique_ptr<libdeflate_compressor, decltype(&libdeflate_free_compressor)> compressor(libdeflate_alloc_compressor(level), &libdeflate_free_compressor);
     if (!compressor) return {};
     std::string idat(libdeflate_zlib_compress_bound(compressor.get(), raw.size()), '\0');
     size_t size = libdeflate_zlib_compress(compressor.get(), raw.data(), raw.size(), idat.data(), idat.size());
@@ -90,8 +89,8 @@ std::string encodePng(const Image& image, PngCompression compression) {
     out.reserve(8 + 25 + size + 12 + 12);
     uint8_t header[13] = {};
     for (int i = 0; i < 4; ++i) header[i] = uint8_t(uint32_t(image.width) >> (24 - 8 * i)), header[4 + i] = uint8_t(uint32_t(image.height) >> (24 - 8 * i));
-    header[8] = uint8_t(image.bitDepth);                                    // 8 or 16
-    header[9] = image.channels == 4 ? 6 : image.channels == 3 ? 2 : 0;      // RGBA, RGB or grey; compression, filter, interlace: 0
+    header[8] = uint8_t(image.bitDepth);                               // 8 or 16
+    header[9] = image.channels == 4 ? 6 : image.channels == 3 ? 2 : 0; // RGBA, RGB or grey; compression, filter, interlace: 0
     chunk(out, "IHDR", header, sizeof header);
     chunk(out, "IDAT", idat.data(), size);
     chunk(out, "IEND", "", 0);
@@ -116,7 +115,8 @@ std::optional<Image> decodePng(std::string_view bytes, std::string* error, bool 
     } else if (keepSixteenBits) {
         image.bitDepth = 16;
         image.pixels.resize(2 * stored.pixels16.size());
-        for (size_t i = 0; i < stored.pixels16.size(); ++i) image.pixels[2 * i] = uint8_t(stored.pixels16[i] >> 8), image.pixels[2 * i + 1] = uint8_t(stored.pixels16[i]);
+        for (size_t i = 0; i < stored.pixels16.size(); ++i)
+            image.pixels[2 * i] = uint8_t(stored.pixels16[i] >> 8), image.pixels[2 * i + 1] = uint8_t(stored.pixels16[i]);
     } else {
         image.pixels.resize(stored.pixels16.size());
         for (size_t i = 0; i < image.pixels.size(); ++i) image.pixels[i] = uint8_t((stored.pixels16[i] + 128) / 257);

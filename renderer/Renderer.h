@@ -34,9 +34,9 @@ struct RenderResult {
     std::optional<std::string> error;     // an expected failure (out of memory, size limits, a bad texture), for a 422
     std::string errorPointer = "/output"; // the JSON Pointer the failure is about
     int errorStatus = 422;                // 503 where the scene is valid but this worker lacks the capacity (memory)
-    Image image;                    // the colour image, when the scene asks for one image (Scene::severalImages false)
-    std::vector<RenderedView> views; // every view's images otherwise, in view order
-    StageTimings timings;            // summed over the views
+    Image image;                          // the colour image, when the scene asks for one image (Scene::severalImages false)
+    std::vector<RenderedView> views;      // every view's images otherwise, in view order
+    StageTimings timings;                 // summed over the views
     // Pixels whose resolved value was NaN or infinite (counted where colours are read back as
     // floats: sRGB output or a background alpha below 1). Tests assert it is 0.
     size_t nonFinitePixels = 0;

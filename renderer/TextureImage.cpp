@@ -138,8 +138,9 @@ std::variant<TextureTexels, std::string> decodeTexture(const Texture& texture) {
         for (int x = 0; x < t.width; ++x) {
             float* p = t.rgba.data() + (size_t(y) * t.width + x) * 4;
             bool line = x % stepX == 0 || y % stepY == 0;
-            p[0] = line ? 0 : float((8 * x / t.width) / 7.0);
-            p[1] = line ? 0 : float((8 * y / t.height) / 7.0);
+            int bandX = 8 * x / t.width, bandY = 8 * y / t.height; // eight bands a side
+            p[0] = line ? 0 : float(bandX / 7.0);
+            p[1] = line ? 0 : float(bandY / 7.0);
             p[2] = line ? 0 : 0.5f;
             p[3] = 1;
         }

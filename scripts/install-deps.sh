@@ -12,7 +12,7 @@ build=(
 tests=(
   libgtest-dev googletest
   python3 python3-jsonschema curl nodejs
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev clang-format clang-tidy # fuzzing; scripts/check.sh
   haproxy prometheus # the scale-out test (deploy/scale-out/) and `promtool check metrics`
   chromium           # the page test (tests/page/, driven by playwright-core from npm)
 )

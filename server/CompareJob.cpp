@@ -110,14 +110,17 @@ std::variant<std::shared_ptr<const Reference>, JobResult> referenceOf(Renderer& 
     needCoverage = needCoverage || (cached && cached->coverage);
     needIds = needIds || (cached && cached->ids);
     if (needIds && scene.objects.size() > 65534)
-        return invalid({{"/expected/objects", "expected: scores or masks by object need the object pass, which tells at most 65,534 objects apart; this scene has " +
-                                                  std::to_string(scene.objects.size())}});
+        return invalid(
+            {{"/expected/objects", "expected: scores or masks by object need the object pass, which tells at most 65,534 objects apart; this scene has " +
+                                       std::to_string(scene.objects.size())}});
     if (auto refused = admissionFailure(scene, limits, "/expected")) return *refused;
     std::vector<Problem> problems = importMeshFiles(scene);
     for (Problem& p : problems) p.pointer = "/expected" + p.pointer, p.detail = "expected: " + p.detail;
     if (!problems.empty()) return invalid(std::move(problems));
     if (auto refused = admissionFailure(scene, limits, "/expected")) return *refused;
-    auto failed = [](const RenderResult& r) { return invalid({{"/expected" + r.errorPointer, "expected: " + *r.error}}, "The expected scene cannot be rendered"); };
+    auto failed = [](const RenderResult& r) {
+        return invalid({{"/expected" + r.errorPointer, "expected: " + *r.error}}, "The expected scene cannot be rendered");
+    };
     auto reference = std::make_shared<Reference>();
     if (needIds) scene.output.buffers = {Buffer::Color, Buffer::ObjectId};
     RenderResult rendered = renderer.render(scene);
@@ -349,10 +352,11 @@ JobResult runCompare(Renderer& renderer, std::string_view requestJson, const Job
             bool opaque = true;
             for (size_t i = 0; i < mask.size() && opaque; ++i) opaque = decodedPng.pixels[i * 4 + 3] == 255;
             if (opaque || std::find(mask.begin(), mask.end(), 1) == mask.end())
-                return invalid({{"/mask", std::string("mask: the expected PNG is ") + (opaque ? "opaque (every pixel's alpha is 255" : "clear (every pixel's alpha is 0") +
-                                              "), so its alpha cannot say which pixels are the objects'; give the reference scene as expected "
-                                              "(its objects are found by rendering it over a transparent background), a mask PNG, or a PNG "
-                                              "rendered with output.background alpha 0 and channels 4"}});
+                return invalid(
+                    {{"/mask", std::string("mask: the expected PNG is ") + (opaque ? "opaque (every pixel's alpha is 255" : "clear (every pixel's alpha is 0") +
+                                   "), so its alpha cannot say which pixels are the objects'; give the reference scene as expected "
+                                   "(its objects are found by rendering it over a transparent background), a mask PNG, or a PNG "
+                                   "rendered with output.background alpha 0 and channels 4"}});
         }
     }
     const Image& expected = *expectedImage;
@@ -366,8 +370,7 @@ JobResult runCompare(Renderer& renderer, std::string_view requestJson, const Job
         auto decoded = decodeUntrustedPng(request.maskPng, maxSide, maxPixels);
         if (auto* error = std::get_if<std::string>(&decoded)) return invalid({{"/mask", "mask: " + *error}});
         const Image& m = std::get<Image>(decoded);
-        if (m.width != expected.width || m.height != expected.height)
-            return invalid({{"/mask", sizeMismatch("mask", m)}});
+        if (m.width != expected.width || m.height != expected.height) return invalid({{"/mask", sizeMismatch("mask", m)}});
         mask.resize(size_t(m.width) * m.height);
         for (size_t i = 0; i < mask.size(); ++i) mask[i] = m.pixels[i * 4] >= 128 && m.pixels[i * 4 + 3] >= 128;
     }

@@ -327,15 +327,15 @@ private:
     HttpServer& server_;
     std::string requestId_;
     std::string traceId_; // from a well-formed traceparent header, else empty
-    std::string origin_; // the request's Origin, for CORS
+    std::string origin_;  // the request's Origin, for CORS
     std::string method_, target_;
     Clock::time_point started_ = Clock::now();
     std::optional<Clock::time_point> lingerUntil_;
     std::array<char, 16384> discard_;
     bool closeAfterWrite_ = false;
-    bool counting_ = false;  // this body's JSON values are counted as it arrives
+    bool counting_ = false; // this body's JSON values are counted as it arrives
     JsonValueCounter counter_;
-    size_t counted_ = 0;     // bytes of the body counted so far
+    size_t counted_ = 0; // bytes of the body counted so far
     bool writing_ = false;
     bool faulted_ = false;
 };
@@ -365,9 +365,9 @@ size_t HttpServer::connectionCap(size_t configured, int workers) {
 }
 
 HttpServer::HttpServer(asio::io_context& io, const ServerConfig& config, WorkerPoolConfig poolConfig)
-    : io_(io), config_(config), cache_(config.responseCacheBytes), pool_(io, std::move(poolConfig)),
-      services_{config_, &pool_, metrics_, TROMPE_BUILD_ID, false, config.responseCacheBytes > 0 ? &cache_ : nullptr}, acceptor_(io),
-      signals_(io, SIGINT, SIGTERM, SIGHUP), drainTimer_(io), graceTimer_(io), acceptTimer_(io) {
+    : io_(io), config_(config), cache_(config.responseCacheBytes),
+      pool_(io, std::move(poolConfig)), services_{config_, &pool_, metrics_, TROMPE_BUILD_ID, false, config.responseCacheBytes > 0 ? &cache_ : nullptr},
+      acceptor_(io), signals_(io, SIGINT, SIGTERM, SIGHUP), drainTimer_(io), graceTimer_(io), acceptTimer_(io) {
     config_.maxConnections = connectionCap(config_.maxConnections, pool_.config().workers);
     beast::error_code ec;
     tcp::endpoint endpoint(asio::ip::make_address(config_.host, ec), config_.port);
@@ -470,10 +470,10 @@ void HttpServer::run() {
     });
     accept();
     logf("info",
-                 "trompe: listening on http://%s:%u (%d workers, LP_NUM_THREADS=%d, at most %zu connections, %zu MiB per render, "
-                 "drain grace %d ms)",
-                 config_.host.c_str(), unsigned(acceptor_.local_endpoint().port()), pool_.config().workers, pool_.config().lpNumThreads, config_.maxConnections,
-                 config_.maxSceneMemory >> 20, config_.drainGraceMs);
+         "trompe: listening on http://%s:%u (%d workers, LP_NUM_THREADS=%d, at most %zu connections, %zu MiB per render, "
+         "drain grace %d ms)",
+         config_.host.c_str(), unsigned(acceptor_.local_endpoint().port()), pool_.config().workers, pool_.config().lpNumThreads, config_.maxConnections,
+         config_.maxSceneMemory >> 20, config_.drainGraceMs);
     // The last resort: an exception that escapes a handler (from inside Beast or Asio, where no
     // session's guard reaches) is logged and counted, and the loop goes on.
     for (;;) {

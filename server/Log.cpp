@@ -17,9 +17,9 @@ namespace trompe {
 
 namespace {
 
-std::atomic<LogFormat> format_{LogFormat::Text};
+std::atomic<LogFormat> currentFormat{LogFormat::Text};
 
-void writeJson(nlohmann::json line) {
+void writeJson(const nlohmann::json& line) {
     std::string text = jsonText(line) + "\n";
     std::fwrite(text.data(), 1, text.size(), stderr);
 }
@@ -33,11 +33,11 @@ bool hex(const std::string& s) {
 } // namespace
 
 void setLogFormat(LogFormat format) {
-    format_ = format;
+    currentFormat = format;
 }
 
 LogFormat logFormat() {
-    return format_;
+    return currentFormat;
 }
 
 void logFormatFromEnvironment() {
@@ -63,7 +63,7 @@ void logf(const char* level, const char* format, ...) {
     va_start(args, format);
     std::vsnprintf(buffer, sizeof buffer, format, args);
     va_end(args);
-    if (format_ == LogFormat::Text) {
+    if (currentFormat == LogFormat::Text) {
         std::fprintf(stderr, "%s\n", buffer);
         return;
     }
@@ -71,7 +71,7 @@ void logf(const char* level, const char* format, ...) {
 }
 
 void logRequest(const RequestLog& r) {
-    if (format_ == LogFormat::Text) {
+    if (currentFormat == LogFormat::Text) {
         char worker[24] = "";
         if (r.workerPid > 0) std::snprintf(worker, sizeof worker, " worker=%d", r.workerPid);
         std::string trace = r.traceId.empty() ? "" : " trace=" + r.traceId;
@@ -79,7 +79,9 @@ void logRequest(const RequestLog& r) {
         return;
     }
     nlohmann::json line = {{"time", utcTimestamp()},
-                           {"level", r.status >= 500 ? "error" : r.status >= 400 ? "warn" : "info"},
+                           {"level", r.status >= 500   ? "error"
+                                     : r.status >= 400 ? "warn"
+                                                       : "info"},
                            {"request_id", r.requestId},
                            {"method", r.method},
                            {"path", r.path},

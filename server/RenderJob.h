@@ -22,14 +22,14 @@ struct JobResult {
     std::string title;             // failures: a short summary
     std::vector<Problem> problems; // failures: every problem, with pointers
     std::optional<size_t> byteOffset;
-    std::string png;                 // one colour image: its PNG
-    std::vector<EncodedView> views;  // several images (Scene::severalImages): every view's PNGs; png is then empty
+    std::string png;                // one colour image: its PNG
+    std::vector<EncodedView> views; // several images (Scene::severalImages): every view's PNGs; png is then empty
     int width = 0, height = 0;
     double parseMs = 0, encodeMs = 0;
     StageTimings stages;
-    std::string json;      // a comparison's answer (POST /v1/compare), instead of a PNG
+    std::string json;           // a comparison's answer (POST /v1/compare), instead of a PNG
     std::string referenceCache; // a comparison with a reference scene: "hit" when the worker had its render, else "miss"
-    std::string sceneHash; // renders: the digest of the scene with defaults applied (the ETag's)
+    std::string sceneHash;      // renders: the digest of the scene with defaults applied (the ETag's)
     // The worker's render caches (GlRenderer::cacheStats), cumulative, as of this job; for /metrics.
     struct CacheCounters {
         bool present = false;

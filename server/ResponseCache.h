@@ -6,8 +6,8 @@
 // render). A budget in bytes, least recently used out first. The loop thread owns it.
 #pragma once
 
-#include "protocol/CanonicalScene.h"
 #include "RenderJob.h"
+#include "protocol/CanonicalScene.h"
 
 #include <cstddef>
 #include <cstdint>

@@ -13,8 +13,8 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <charconv>
 #include <cctype>
+#include <charconv>
 #include <cstdio>
 #include <functional>
 #include <random>
@@ -30,9 +30,9 @@ using nlohmann::json;
 
 namespace {
 
-Response makeResponse(http::status status, std::string contentType, std::string body) {
+Response makeResponse(http::status status, std::string_view contentType, std::string body) {
     Response res{status, 11};
-    res.set(http::field::content_type, contentType);
+    res.set(http::field::content_type, boost::beast::string_view(contentType.data(), contentType.size()));
     res.body() = std::move(body);
     return res;
 }
@@ -155,9 +155,11 @@ Response cachedPng(const Request& request, const std::string& path, Services& se
                 if (image == view.name + "." + bufferName(buffer)) png = &bytes, etag = "\"" + hashHex(name.substr(0, 32) + "\n" + image) + "\"";
     }
     if (!png)
-        return problemResponse(404, "not-found", "No such render",
-                               {{"", wellFormed ? "the render " + path + " is not cached here (evicted, or never rendered by this instance): POST its scene to /v1/render again"
-                                                : "a render's address is /v1/renders/<32 hex digits of its PNG ETag>.png, or /v1/renders/<hex>/<view>.<buffer>.png for one of several images"}});
+        return problemResponse(
+            404, "not-found", "No such render",
+            {{"", wellFormed ? "the render " + path + " is not cached here (evicted, or never rendered by this instance): POST its scene to /v1/render again"
+                             : "a render's address is /v1/renders/<32 hex digits of its PNG ETag>.png, or /v1/renders/<hex>/<view>.<buffer>.png for one of "
+                               "several images"}});
     auto none = request.find(http::field::if_none_match);
     Response res = none != request.end() && ifNoneMatchMatches(std::string_view(none->value().data(), none->value().size()), etag)
                        ? Response{http::status::not_modified, 11}
@@ -188,7 +190,8 @@ Response metricsResponse(const Services& s) {
                 fds << "trompe_worker_open_fds" << labels << " " << w->openFds << "\n";
                 cpu << "trompe_worker_cpu_seconds_total" << labels << " " << w->cpuSeconds << "\n";
             }
-        out << "# HELP trompe_worker_resident_memory_bytes Each worker process's resident memory.\n# TYPE trompe_worker_resident_memory_bytes gauge\n" << rss.str();
+        out << "# HELP trompe_worker_resident_memory_bytes Each worker process's resident memory.\n# TYPE trompe_worker_resident_memory_bytes gauge\n"
+            << rss.str();
         // Each worker's mesh and texture caches (GlRenderer), as of its last job; workers gone are dropped.
         std::ostringstream hits, misses, evictions, bytes, budget;
         std::set<int> alive;
@@ -209,13 +212,17 @@ Response metricsResponse(const Services& s) {
         for (auto it = s.metrics.workerRenderCaches.begin(); it != s.metrics.workerRenderCaches.end();)
             it = alive.count(it->first) ? std::next(it) : s.metrics.workerRenderCaches.erase(it);
         out << "# HELP trompe_worker_render_cache_hits_total Meshes and textures a worker found in its caches.\n"
-               "# TYPE trompe_worker_render_cache_hits_total counter\n" << hits.str();
+               "# TYPE trompe_worker_render_cache_hits_total counter\n"
+            << hits.str();
         out << "# HELP trompe_worker_render_cache_misses_total Meshes and textures a worker built or decoded anew.\n"
-               "# TYPE trompe_worker_render_cache_misses_total counter\n" << misses.str();
+               "# TYPE trompe_worker_render_cache_misses_total counter\n"
+            << misses.str();
         out << "# HELP trompe_worker_render_cache_evictions_total Entries a worker's caches let go to stay in budget.\n"
-               "# TYPE trompe_worker_render_cache_evictions_total counter\n" << evictions.str();
+               "# TYPE trompe_worker_render_cache_evictions_total counter\n"
+            << evictions.str();
         out << "# HELP trompe_worker_render_cache_bytes What a worker's caches hold.\n# TYPE trompe_worker_render_cache_bytes gauge\n" << bytes.str();
-        out << "# HELP trompe_worker_render_cache_budget_bytes A worker's cache budget.\n# TYPE trompe_worker_render_cache_budget_bytes gauge\n" << budget.str();
+        out << "# HELP trompe_worker_render_cache_budget_bytes A worker's cache budget.\n# TYPE trompe_worker_render_cache_budget_bytes gauge\n"
+            << budget.str();
         out << "# HELP trompe_worker_open_fds Each worker process's open file descriptors.\n# TYPE trompe_worker_open_fds gauge\n" << fds.str();
         out << "# HELP trompe_worker_cpu_seconds_total Each worker process's user and system CPU time (from its start).\n"
                "# TYPE trompe_worker_cpu_seconds_total counter\n"
@@ -453,9 +460,9 @@ Response severalImagesResponse(const JobResult& job, Representation representati
     }
     std::string boundary = "trompe-" + etag.substr(1, 32);
     auto contains = [&](const std::string& png) { return png.find(boundary) != std::string::npos; };
-    for (int salt = 0; std::any_of(job.views.begin(), job.views.end(), [&](const EncodedView& v) {
-             return std::any_of(v.pngs.begin(), v.pngs.end(), [&](const auto& p) { return contains(p.second); });
-         });
+    for (int salt = 0;
+         std::any_of(job.views.begin(), job.views.end(),
+                     [&](const EncodedView& v) { return std::any_of(v.pngs.begin(), v.pngs.end(), [&](const auto& p) { return contains(p.second); }); });
          ++salt)
         boundary = "trompe-" + etag.substr(1, 32) + "-" + std::to_string(salt);
     std::string body;

@@ -38,7 +38,7 @@ struct ServerConfig {
     // SIGTERM/SIGHUP: /readyz says "draining" at once and renders get 503, while the listener
     // stays open this long for probes and balancers; then in-flight work finishes and it exits 0.
     int drainGraceMs = 5000;
-    std::string crashDir; // --crash-dir: a crashed worker's last jobs (WorkerPoolConfig::crashDir)
+    std::string crashDir;                      // --crash-dir: a crashed worker's last jobs (WorkerPoolConfig::crashDir)
     size_t maxSceneMemory = size_t(512) << 20; // per render (server/Admission.h); `trompe serve` derives it from the memory limit
     // Bodies up to this size are parsed on the server before they queue, so an invalid scene is
     // answered at once (not after a busy worker, nor 503 on a full queue); ≤ 2 ms at 64 KiB. Larger
@@ -79,7 +79,7 @@ struct Metrics {
     double renderSecondsTotal = 0;
     // From submission to the worker's answer (queue wait included), every outcome, by job kind.
     Histogram renderJobSeconds, compareJobSeconds;
-    uint64_t cacheHits = 0, cacheMisses = 0; // renders answered from the response cache, or not
+    uint64_t cacheHits = 0, cacheMisses = 0;                    // renders answered from the response cache, or not
     std::map<int, JobResult::CacheCounters> workerRenderCaches; // by worker pid, as of its last job
 };
 
@@ -110,7 +110,7 @@ struct RenderRequest {
     std::string body;
     Representation representation; // one image's; several images negotiate again from `accept` (renderResponse)
     JobKind kind = JobKind::Render;
-    std::string accept;            // the request's Accept
+    std::string accept;         // the request's Accept
     std::string canonicalScene; // when the server parsed it and the cache may keep the answer
     std::string ifNoneMatch;    // the request's If-None-Match, evaluated on the answer (412)
     bool cacheHit = false;      // answered from the response cache (X-Cache)

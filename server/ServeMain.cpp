@@ -2,8 +2,8 @@
 #include "ServeMain.h"
 
 #include "ContainerLimits.h"
-#include "Log.h"
 #include "HttpServer.h"
+#include "Log.h"
 
 #include <boost/asio/io_context.hpp>
 
@@ -67,7 +67,7 @@ int trompe::runServe(ServerConfig config, const ServeOptions& options) {
         size_t perWorker = limit > reserve ? (limit - reserve) / size_t(pool.workers) : 0;
         config.maxSceneMemory = std::clamp(perWorker / 3 * 2, size_t(128) << 20, size_t(2) << 30) >> 20 << 20;
         logf("info", "trompe: %zu MiB per render (--max-scene-memory) from %s, %zu MiB, and %d workers", config.maxSceneMemory >> 20, source.c_str(),
-                     limit >> 20, pool.workers);
+             limit >> 20, pool.workers);
     }
     pool.maxSceneMemory = config.maxSceneMemory;
     if (renderCache != SIZE_MAX) pool.renderCacheBytes = long(renderCache);

@@ -3,7 +3,7 @@
 #pragma once
 
 namespace trompe {
-extern const char* const openapiText; // GET /v1/openapi.json
-extern const char* const indexHtml;   // GET /
+extern const char* const openapiText;     // GET /v1/openapi.json
+extern const char* const indexHtml;       // GET /
 extern const char* const sceneFormatText; // GET /v1/docs/scene-format
 } // namespace trompe

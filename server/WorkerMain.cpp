@@ -1,6 +1,6 @@
 // `trompe worker --fd N`: one process, one EGL context for its life, one job at a time.
-#include "ServeMain.h"
 #include "Log.h"
+#include "ServeMain.h"
 #include "WorkerProtocol.h"
 
 #include "protocol/SceneParser.h"
@@ -74,7 +74,8 @@ int trompe::runWorker(int fd, const JobLimits& limits, long cacheBytes) {
     GlRenderer renderer; // eglInitialize is the slow part (~140 ms): paid once per worker
     // Meshes and textures kept across jobs (--render-cache): by default a quarter of the per-render
     // budget (inside the headroom the server leaves beside it, server/ServeMain.cpp), at most 256 MiB.
-    size_t cacheBudget = cacheBytes >= 0 ? size_t(cacheBytes) : std::min(limits.maxSceneMemory ? limits.maxSceneMemory / 4 : size_t(128) << 20, size_t(256) << 20);
+    size_t cacheBudget =
+        cacheBytes >= 0 ? size_t(cacheBytes) : std::min(limits.maxSceneMemory ? limits.maxSceneMemory / 4 : size_t(128) << 20, size_t(256) << 20);
     renderer.setCacheBudget(cacheBudget);
     setImportCacheBudget(std::min(cacheBudget / 4, size_t(64) << 20)); // mesh files read, beside it
 

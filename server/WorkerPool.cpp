@@ -50,7 +50,11 @@ WorkerPool::WorkerPool(asio::io_context& io, WorkerPoolConfig config) : io_(io),
 }
 
 WorkerPool::~WorkerPool() {
-    shutdown();
+    try {
+        shutdown();
+    } catch (const std::exception& e) { // a destructor must not throw: the jobs' handlers may
+        std::fprintf(stderr, "trompe: stopping the worker pool: %s\n", e.what());
+    }
 }
 
 void WorkerPool::spawn(size_t slot) {
@@ -79,13 +83,21 @@ void WorkerPool::spawn(size_t slot) {
         if (std::strncmp(*e, "LP_NUM_THREADS=", 15) != 0) env.emplace_back(*e);
     env.push_back("LP_NUM_THREADS=" + std::to_string(config_.lpNumThreads));
     std::vector<char*> envp;
+    envp.reserve(env.size() + 1);
     for (auto& e : env) envp.push_back(e.data());
     envp.push_back(nullptr);
     std::string exe = config_.executable, cmd = "worker", fdFlag = "--fd", fdValue = "3", budgetFlag = "--max-scene-memory",
                 budgetValue = std::to_string(config_.maxSceneMemory);
     std::string cacheFlag = "--render-cache", cacheValue = std::to_string(config_.renderCacheBytes);
-    char* argv[] = {exe.data(),         cmd.data(),        fdFlag.data(), fdValue.data(), budgetFlag.data(), budgetValue.data(),
-                    config_.renderCacheBytes >= 0 ? cacheFlag.data() : nullptr, cacheValue.data(), nullptr};
+    char* argv[] = {exe.data(),
+                    cmd.data(),
+                    fdFlag.data(),
+                    fdValue.data(),
+                    budgetFlag.data(),
+                    budgetValue.data(),
+                    config_.renderCacheBytes >= 0 ? cacheFlag.data() : nullptr,
+                    cacheValue.data(),
+                    nullptr};
     // A fresh exec, never a bare fork: the worker initialises EGL in a clean process.
     int rc = posix_spawn(&w->pid, exe.c_str(), &actions, nullptr, argv, envp.data());
     posix_spawn_file_actions_destroy(&actions);
@@ -136,7 +148,8 @@ void WorkerPool::readHeader(const std::shared_ptr<Worker>& w) {
         asio::async_read(w->socket, asio::buffer(w->payload), [this, w, kind = uint32_t(h->kind)](boost::system::error_code ec, size_t) {
             if (w->retired) return;
             if (ec) return ended(w);
-            onFrame(w, kind, std::move(w->payload));
+            onFrame(w, kind, w->payload);
+            std::string().swap(w->payload); // a PNG can be megabytes: not held until the next frame
         });
     });
 }
@@ -180,7 +193,7 @@ void WorkerPool::keepForensics(const Worker& w, int pid, int signal) {
     logf("error", "trompe: worker %d died by signal %d; its last %zu job(s) are in %s-*.json", pid, signal, w.recent.size(), prefix.c_str());
 }
 
-void WorkerPool::onFrame(const std::shared_ptr<Worker>& w, uint32_t kind, std::string payload) {
+void WorkerPool::onFrame(const std::shared_ptr<Worker>& w, uint32_t kind, const std::string& payload) {
     if (worker::Kind(kind) == worker::Kind::Ready) {
         w->ready = true;
         failures_[w->slot] = 0;

@@ -22,8 +22,8 @@ struct WorkerPoolConfig {
     int lpNumThreads = 1;   // LP_NUM_THREADS of each worker
     size_t queueLimit = 64; // jobs waiting beyond those in flight
     std::chrono::milliseconds deadline{30000};
-    std::string executable;    // the trompe binary, exec'd as `trompe worker --fd 3`
-    size_t maxSceneMemory = 0; // each worker's budget per render (server/Admission.h); 0: none
+    std::string executable;     // the trompe binary, exec'd as `trompe worker --fd 3`
+    size_t maxSceneMemory = 0;  // each worker's budget per render (server/Admission.h); 0: none
     long renderCacheBytes = -1; // each worker's mesh and texture caches; -1: the worker's default
     // Where a worker that dies by itself (a signal the pool did not send) leaves the bodies of its
     // last jobs (at most 8, each up to 1 MiB), newest last, for reproducing the crash; empty: off.
@@ -90,7 +90,7 @@ private:
     void keepForensics(const Worker& w, int pid, int signal);
     void readHeader(const std::shared_ptr<Worker>& w);
     void ended(const std::shared_ptr<Worker>& w, int polls = 0);
-    void onFrame(const std::shared_ptr<Worker>& w, uint32_t kind, std::string payload);
+    void onFrame(const std::shared_ptr<Worker>& w, uint32_t kind, const std::string& payload);
     void fail(const std::shared_ptr<Worker>& w, int status, const std::string& title, const std::string& detail, int pid = 0);
     void retire(const std::shared_ptr<Worker>& w);
     void dispatch();

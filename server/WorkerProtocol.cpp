@@ -76,15 +76,22 @@ std::string encodeResult(const JobResult& job, const std::string& sceneHash) {
     if (!job.json.empty()) j["json"] = job.json;
     if (!job.referenceCache.empty()) j["reference_cache"] = job.referenceCache;
     if (const auto& c = job.renderCache; c.present)
-        j["render_cache"] = {{"mesh_hits", c.meshHits},         {"mesh_misses", c.meshMisses}, {"texture_hits", c.textureHits},
-                             {"texture_misses", c.textureMisses}, {"evictions", c.evictions},  {"bytes", c.bytes}, {"budget", c.budget}};
+        j["render_cache"] = {{"mesh_hits", c.meshHits},
+                             {"mesh_misses", c.meshMisses},
+                             {"texture_hits", c.textureHits},
+                             {"texture_misses", c.textureMisses},
+                             {"evictions", c.evictions},
+                             {"bytes", c.bytes},
+                             {"budget", c.budget}};
     // Several images: their names and lengths here, their bytes after the colour PNG, in order.
     std::string images;
     if (!job.views.empty()) {
         j["views"] = nlohmann::json::array();
         for (const EncodedView& view : job.views) {
-            nlohmann::json v = {{"name", view.name}, {"near", view.near ? nlohmann::json(*view.near) : nlohmann::json()},
-                                {"far", view.far ? nlohmann::json(*view.far) : nlohmann::json()}, {"images", nlohmann::json::array()}};
+            nlohmann::json v = {{"name", view.name},
+                                {"near", view.near ? nlohmann::json(*view.near) : nlohmann::json()},
+                                {"far", view.far ? nlohmann::json(*view.far) : nlohmann::json()},
+                                {"images", nlohmann::json::array()}};
             for (const auto& [buffer, png] : view.pngs) {
                 v["images"].push_back({{"buffer", int(buffer)}, {"bytes", png.size()}});
                 images += png;

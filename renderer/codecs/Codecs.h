@@ -41,8 +41,8 @@ struct Module {
     // Assimp on files[mainName] (only the files given are ever opened), node transforms applied,
     // polygons fan-triangulated; `format` is the file's; materials only when asked. Errors name
     // the file "the file". An empty string: done.
-    std::string (*readMeshFile)(const std::map<std::string, std::string>& files, const std::string& mainName, MeshFileFormat format,
-                                bool wantMaterials, ImportedFile& out);
+    std::string (*readMeshFile)(const std::map<std::string, std::string>& files, const std::string& mainName, MeshFileFormat format, bool wantMaterials,
+                                ImportedFile& out);
 };
 
 // The module, opened on the first call (thread-safe): TROMPE_CODECS if set, else beside the

@@ -137,7 +137,8 @@ json texture(Random& r, std::set<std::string>& f) {
             f.insert("texture:texels");
         } else {
             Image img{w, h, 4, std::vector<uint8_t>(rgba.size())};
-            for (int y = 0; y < h; ++y) std::copy_n(rgba.begin() + 4 * w * y, 4 * w, img.pixels.begin() + 4 * w * (h - 1 - y)); // bottom row is t = 0
+            for (size_t y = 0, row = 4 * size_t(w); y < size_t(h); ++y)
+                std::copy_n(rgba.begin() + row * y, row, img.pixels.begin() + row * (h - 1 - y)); // bottom row is t = 0
             std::string bytes = encodePng(img, PngCompression::Fast), b64(boost::beast::detail::base64::encoded_size(bytes.size()), '\0');
             b64.resize(boost::beast::detail::base64::encode(b64.data(), bytes.data(), bytes.size()));
             t["source"] = {{"image", "data:image/png;base64," + b64}};
@@ -219,7 +220,8 @@ json light(Random& r, std::set<std::string>& f) {
     }
     if (type == "spot") {
         // Aimed near the origin (view space: down −z), so the cone shows.
-        l["direction"] = view ? json{r.round3(-0.3, 0.3), r.round3(-0.3, 0.3), -1} : json{-l["position"][0].get<double>(), -l["position"][1].get<double>(), -l["position"][2].get<double>()};
+        l["direction"] = view ? json{r.round3(-0.3, 0.3), r.round3(-0.3, 0.3), -1}
+                              : json{-l["position"][0].get<double>(), -l["position"][1].get<double>(), -l["position"][2].get<double>()};
         if (!view && l["direction"] == json{0, 0, 0}) l["direction"] = {0, -1, 0};
         l["cutoff"] = r.integer(10, 60);
         if (r.chance(0.5)) l["exponent"] = r.integer(0, 16);
@@ -234,7 +236,8 @@ json transform(Random& r, std::set<std::string>& f) {
     if (r.chance(0.15)) {
         // A general affine matrix: a rotation about z, a shear and a translation (column-major).
         double a = r.uniform(0, 2 * M_PI), s = r.round3(-0.4, 0.4), k = r.round3(0.6, 1.1);
-        t["matrix"] = {k * std::cos(a), k * std::sin(a), 0, 0, -std::sin(a) + s, std::cos(a), 0, 0, 0, 0, k, 0, r.round3(-1, 1), r.round3(-1, 1), r.round3(-1, 1), 1};
+        t["matrix"] = {k * std::cos(a), k * std::sin(a), 0, 0, -std::sin(a) + s, std::cos(a), 0, 0, 0, 0, k, 0, r.round3(-1, 1),
+                       r.round3(-1, 1), r.round3(-1, 1), 1};
         f.insert("transform:matrix");
         return t;
     }
@@ -360,7 +363,8 @@ bool withinConformance(const json& scene) {
     if (scene.contains("output") && scene["output"].value("samples", 1) != 1) return false;
     if (scene.contains("textures"))
         for (const auto& [name, t] : scene["textures"].items())
-            if (!t.is_object() || (t.value("filter", "trilinear") != "nearest" && t.value("filter", "trilinear") != "linear") || t.value("anisotropy", 1) != 1) return false;
+            if (!t.is_object() || (t.value("filter", "trilinear") != "nearest" && t.value("filter", "trilinear") != "linear") || t.value("anisotropy", 1) != 1)
+                return false;
     return true;
 }
 

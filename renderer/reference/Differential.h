@@ -25,7 +25,7 @@ std::function<bool(int, int)> interiorOf(const Result& ref, bool oneTriangle);
 // lies within `levels` of [low, high]; pixels with a tie are counted and not compared.
 struct Conformance {
     size_t pixels = 0, over = 0, ties = 0;
-    int worst = 0; // levels beyond the accepted range, over all compared pixels
+    int worst = 0;                // levels beyond the accepted range, over all compared pixels
     int firstX = -1, firstY = -1; // the first pixel over, row-major
     std::string error;            // set by callers whose render failed outright
 };
@@ -35,7 +35,7 @@ Conformance conformance(const Image& actual, const Result& ref, bool oneTriangle
 // A random valid scene (SCENE-FORMAT.md version 1), a pure function of the seed, and the features
 // it uses ("shading:toon", "texture:checker", "wrap:clamp_to_border", ...), for pass rates per feature.
 // Only what the Conformance rule covers: samples 1, nearest and linear filters.
-struct RandomScene {
+struct RandomScene { // NOLINT(bugprone-exception-escape): json's moves are noexcept in practice
     nlohmann::json scene;
     std::set<std::string> features;
 };

@@ -42,8 +42,7 @@ double phiAt(double i, int slices) {
 
 // A grid of (columns + 1) × (rows + 1) vertices given by `at`, quads split along a–c; `pole(j)`
 // says whether row j is a pole or apex row, whose vertex i serves slice i only.
-template <typename At>
-void grid(Builder& b, int columns, int rows, At at, bool topPole = false, bool bottomPole = false) {
+template <typename At> void grid(Builder& b, int columns, int rows, At at, bool topPole = false, bool bottomPole = false) {
     std::vector<std::vector<uint32_t>> v(size_t(columns) + 1, std::vector<uint32_t>(size_t(rows) + 1));
     for (int i = 0; i <= columns; ++i)
         for (int j = 0; j <= rows; ++j) v[size_t(i)][size_t(j)] = at(i, j);
@@ -126,8 +125,7 @@ RefMesh cube(const Primitive& p) {
     };
     const Face faces[] = {{{0, 0, 1}, {1, 0, 0}, {0, 1, 0}},  {{0, 0, -1}, {-1, 0, 0}, {0, 1, 0}}, {{1, 0, 0}, {0, 0, -1}, {0, 1, 0}},
                           {{-1, 0, 0}, {0, 0, 1}, {0, 1, 0}}, {{0, 1, 0}, {1, 0, 0}, {0, 0, -1}},  {{0, -1, 0}, {1, 0, 0}, {0, 0, 1}}};
-    for (const Face& f : faces)
-        grid(b, 1, 1, [&](int i, int j) { return b.vertex(s * (f.n + (2.0 * i - 1) * f.u + (2.0 * j - 1) * f.v), f.n, dvec2(i, j)); });
+    for (const Face& f : faces) grid(b, 1, 1, [&](int i, int j) { return b.vertex(s * (f.n + (2.0 * i - 1) * f.u + (2.0 * j - 1) * f.v), f.n, dvec2(i, j)); });
     return b.mesh;
 }
 
@@ -155,12 +153,11 @@ RefMesh torus(const Primitive& p) {
 
 // The lecture's house: 9 faces, each a fan from its first vertex, flat normals, no uvs.
 RefMesh house() {
-    const std::vector<std::vector<dvec3>> faces = {
-        {{-1, -1, 1}, {1, -1, 1}, {1, 1, 1}, {-1, 1, 1}},     {{-1, 1, 1}, {1, 1, 1}, {0, 2, 1}},
-        {{-1, -1, -1}, {-1, 1, -1}, {1, 1, -1}, {1, -1, -1}}, {{-1, 1, -1}, {0, 2, -1}, {1, 1, -1}},
-        {{1, -1, 1}, {1, -1, -1}, {1, 1, -1}, {1, 1, 1}},     {{1, 1, 1}, {1, 1, -1}, {0, 2, -1}, {0, 2, 1}},
-        {{-1, -1, 1}, {-1, 1, 1}, {-1, 1, -1}, {-1, -1, -1}}, {{-1, 1, 1}, {0, 2, 1}, {0, 2, -1}, {-1, 1, -1}},
-        {{-1, -1, -1}, {1, -1, -1}, {1, -1, 1}, {-1, -1, 1}}};
+    const std::vector<std::vector<dvec3>> faces = {{{-1, -1, 1}, {1, -1, 1}, {1, 1, 1}, {-1, 1, 1}},     {{-1, 1, 1}, {1, 1, 1}, {0, 2, 1}},
+                                                   {{-1, -1, -1}, {-1, 1, -1}, {1, 1, -1}, {1, -1, -1}}, {{-1, 1, -1}, {0, 2, -1}, {1, 1, -1}},
+                                                   {{1, -1, 1}, {1, -1, -1}, {1, 1, -1}, {1, 1, 1}},     {{1, 1, 1}, {1, 1, -1}, {0, 2, -1}, {0, 2, 1}},
+                                                   {{-1, -1, 1}, {-1, 1, 1}, {-1, 1, -1}, {-1, -1, -1}}, {{-1, 1, 1}, {0, 2, 1}, {0, 2, -1}, {-1, 1, -1}},
+                                                   {{-1, -1, -1}, {1, -1, -1}, {1, -1, 1}, {-1, -1, 1}}};
     RefMesh mesh;
     for (const auto& face : faces) {
         dvec3 n = glm::normalize(glm::cross(face[1] - face[0], face[2] - face[0]));
@@ -197,7 +194,8 @@ RefMesh tessellate(const Primitive& p) {
 
 namespace trompe::reference {
 
-std::vector<glm::dvec3> cornerNormals(const std::vector<float>& positions, const std::vector<uint32_t>& indices, NormalWeighting weighting, double creaseDegrees) {
+std::vector<glm::dvec3> cornerNormals(const std::vector<float>& positions, const std::vector<uint32_t>& indices, NormalWeighting weighting,
+                                      double creaseDegrees) {
     using glm::dvec3;
     auto at = [&](uint32_t v) { return dvec3(positions[3 * size_t(v)], positions[3 * size_t(v) + 1], positions[3 * size_t(v) + 2]); };
     // Welded: one id per distinct position (−0 and 0 alike).

@@ -29,6 +29,7 @@ namespace trompe::reference {
 // welded position that are within `creaseDegrees` of its own face's (all of them at 180), a
 // vanishing mean falling back to the first adjacent face's normal (in triangle order).
 // `positions` xyz per vertex; the answer has 3 normals per triangle, corner by corner.
-std::vector<glm::dvec3> cornerNormals(const std::vector<float>& positions, const std::vector<uint32_t>& indices, NormalWeighting weighting, double creaseDegrees);
+std::vector<glm::dvec3> cornerNormals(const std::vector<float>& positions, const std::vector<uint32_t>& indices, NormalWeighting weighting,
+                                      double creaseDegrees);
 
 } // namespace trompe::reference

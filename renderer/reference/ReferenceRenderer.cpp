@@ -435,8 +435,7 @@ struct Frame {
 // the 8 transformed bounding-box corners of every visible object, with z = view depth, far = z_max +
 // 0.01·|z_max| and near = z_min − 0.01·|z_min| (perspective: at least far/10⁴); where near = far both
 // widen by 0.01·max(1, |z|); with nothing visible, or far ≤ 0 in perspective, only the background").
-template <typename MeshOf>
-Frame frameOf(const Scene& scene, const Camera& cam, MeshOf meshOf) {
+template <typename MeshOf> Frame frameOf(const Scene& scene, const Camera& cam, MeshOf meshOf) {
     Frame f;
     for (size_t k = 0; k < scene.objects.size(); ++k) {
         const Object& object = scene.objects[k];
@@ -544,7 +543,8 @@ Result render(const Scene& given, const Options& options) {
             d.indices = std::move(ref.indices);
             for (int k = 0; k < 3; ++k) d.boundsMin[k] = INFINITY, d.boundsMax[k] = -INFINITY;
             for (const glm::dvec3& q : ref.positions)
-                for (int k = 0; k < 3; ++k) d.boundsMin[k] = std::min(d.boundsMin[k], double(float(q[k]))), d.boundsMax[k] = std::max(d.boundsMax[k], double(float(q[k])));
+                for (int k = 0; k < 3; ++k)
+                    d.boundsMin[k] = std::min(d.boundsMin[k], double(float(q[k]))), d.boundsMax[k] = std::max(d.boundsMax[k], double(float(q[k])));
         } else if (auto* in = std::get_if<InlineMesh>(&mesh.source); in && mesh.computeNormals.value_or(in->normals.empty()) && meshes.count(name)) {
             // compute_normals by the reference's own rule (cornerNormals), a vertex per triangle corner.
             const MeshData& given = *meshes.at(name);
@@ -552,7 +552,7 @@ Result render(const Scene& given, const Options& options) {
             MeshData& d = own[name];
             d.origin = given.origin, d.boundsMin = given.boundsMin, d.boundsMax = given.boundsMax;
             for (size_t corner = 0; corner < given.indices.size(); ++corner) {
-                uint32_t v = given.indices[corner];
+                size_t v = given.indices[corner];
                 d.positions.insert(d.positions.end(), given.positions.begin() + 3 * v, given.positions.begin() + 3 * v + 3);
                 for (int k = 0; k < 3; ++k) d.normals.push_back(float(normals[corner][k]));
                 if (!given.uvs.empty()) d.uvs.insert(d.uvs.end(), given.uvs.begin() + 2 * v, given.uvs.begin() + 2 * v + 2);
@@ -626,7 +626,7 @@ Result render(const Scene& given, const Options& options) {
                         dvec3 n = glm::cross(m.objectPositions[idx[1]] - m.objectPositions[idx[0]], m.objectPositions[idx[2]] - m.objectPositions[idx[0]]);
                         for (int k = 0; k < 3; ++k) {
                             std::array<double, 2> uv{0, 0};
-                            if (given && !data.uvs.empty()) uv = {data.uvs[2 * idx[k]], data.uvs[2 * idx[k] + 1]};
+                            if (given && !data.uvs.empty()) uv = {data.uvs[2 * size_t(idx[k])], data.uvs[2 * size_t(idx[k]) + 1]};
                             if (!given) {
                                 dvec3 q = m.objectPositions[idx[k]] + m.origin;
                                 glm::dvec2 w = referenceUv(m.mapping, m.frame, q, n);
@@ -662,153 +662,153 @@ Result render(const Scene& given, const Options& options) {
     // One exact evaluation at (i + ½ + dx, j + ½ + dy) in pixels; only the centre's (dx = dy = 0)
     // fills the per-pixel buffers. Returns the colour and whether it is written as is (normals).
     auto evaluate = [&](int i, int j, double dx, double dy) -> std::tuple<dvec4, bool, int, double> {
-            const bool centre = dx == 0 && dy == 0;
-            const size_t pixel = size_t(j) * W + i;
-            Ray ray = rayThrough(cam, (2.0 * (i + dx) + 1) / W - 1, 1 - (2.0 * (j + dy) + 1) / H);
-            Hit hit;
-            hit.eye = cam.eye, hit.forward = cam.forward, hit.near = plan.near, hit.far = plan.far;
-            if (!plan.drawNothing) {
-                for (const WorldMesh& m : world)
-                    if (m.analyticSphere) intersectSphere(ray, m, hit);
-                for (auto& [m, t] : grid.at(i, j)) intersectTriangle(ray, *m, t, hit);
-                for (auto& [m, t] : grid.everywhere()) intersectTriangle(ray, *m, t, hit);
-            }
-            dvec4 color(bg[0], bg[1], bg[2], bg[3]);
-            if (hit.mesh && centre) {
-                result.viewDepth[pixel] = glm::dot(hit.position - cam.eye, cam.forward);
-                result.object[pixel] = int(hit.mesh->object);
-            }
-            if (hit.mesh) {
-                const WorldMesh& m = *hit.mesh;
-                if (!m.mappingTie.empty() && !m.analyticSphere && m.mappingTie[hit.triangle]) tieSeen = true;
-                if (hit.coplanar) tieSeen = true;
-                const Object& object = scene.objects[m.object];
-                const Material& material = scene.materialOf(object);
-                ShadingMode mode = scene.shadingOf(object);
-                dvec3 P = hit.position;
-                dvec3 toEye = cam.orthographic ? -cam.forward : cam.eye - P;
-                dvec3 c(0.0);
-                auto toon = [&](const dvec3& point, const dvec3& normal, const dvec3& vc) {
-                    dvec3 v = cam.orthographic ? -cam.forward : glm::normalize(cam.eye - point);
-                    auto [dt, st] = toonTerms(scene, material.shininess, point, normal, v);
-                    const Toon& t = material.toon;
-                    noteTie(st, t.highlightThreshold);
-                    if (st <= t.highlightThreshold) noteTie(dt, t.threshold);
-                    if (st > t.highlightThreshold) return vec(t.highlight);
-                    if (dt > t.threshold) return vec(material.diffuse) * vc;
-                    dvec3 shadow = t.shadow ? vec(*t.shadow) : vec(material.diffuse) * 0.4;
-                    return shadow * vc;
+        const bool centre = dx == 0 && dy == 0;
+        const size_t pixel = size_t(j) * W + i;
+        Ray ray = rayThrough(cam, (2.0 * (i + dx) + 1) / W - 1, 1 - (2.0 * (j + dy) + 1) / H);
+        Hit hit;
+        hit.eye = cam.eye, hit.forward = cam.forward, hit.near = plan.near, hit.far = plan.far;
+        if (!plan.drawNothing) {
+            for (const WorldMesh& m : world)
+                if (m.analyticSphere) intersectSphere(ray, m, hit);
+            for (auto& [m, t] : grid.at(i, j)) intersectTriangle(ray, *m, t, hit);
+            for (auto& [m, t] : grid.everywhere()) intersectTriangle(ray, *m, t, hit);
+        }
+        dvec4 color(bg[0], bg[1], bg[2], bg[3]);
+        if (hit.mesh && centre) {
+            result.viewDepth[pixel] = glm::dot(hit.position - cam.eye, cam.forward);
+            result.object[pixel] = int(hit.mesh->object);
+        }
+        if (hit.mesh) {
+            const WorldMesh& m = *hit.mesh;
+            if (!m.mappingTie.empty() && !m.analyticSphere && m.mappingTie[hit.triangle]) tieSeen = true;
+            if (hit.coplanar) tieSeen = true;
+            const Object& object = scene.objects[m.object];
+            const Material& material = scene.materialOf(object);
+            ShadingMode mode = scene.shadingOf(object);
+            dvec3 P = hit.position;
+            dvec3 toEye = cam.orthographic ? -cam.forward : cam.eye - P;
+            dvec3 c(0.0);
+            auto toon = [&](const dvec3& point, const dvec3& normal, const dvec3& vc) {
+                dvec3 v = cam.orthographic ? -cam.forward : glm::normalize(cam.eye - point);
+                auto [dt, st] = toonTerms(scene, material.shininess, point, normal, v);
+                const Toon& t = material.toon;
+                noteTie(st, t.highlightThreshold);
+                if (st <= t.highlightThreshold) noteTie(dt, t.threshold);
+                if (st > t.highlightThreshold) return vec(t.highlight);
+                if (dt > t.threshold) return vec(material.diffuse) * vc;
+                dvec3 shadow = t.shadow ? vec(*t.shadow) : vec(material.diffuse) * 0.4;
+                return shadow * vc;
+            };
+            auto light = [&](const dvec3& point, const dvec3& normal) {
+                dvec3 v = cam.orthographic ? -cam.forward : glm::normalize(cam.eye - point);
+                return lightAt(scene, material.shininess, &point[0], &normal[0], &v[0]);
+            };
+            // The normal buffer's value: the shading normal in view space after the flip.
+            auto noteNormal = [&](const dvec3& N) {
+                if (!centre) return;
+                dvec3 view(glm::dot(N, cam.right), glm::dot(N, cam.up), -glm::dot(N, cam.forward));
+                std::copy_n(&glm::normalize(view)[0], 3, result.normal.data() + 3 * pixel);
+            };
+            if (m.analyticSphere) {
+                dvec3 N = hit.sphereNormal;
+                bool front = glm::dot(N, toEye) > 0;
+                if (!front) N = -N;
+                noteNormal(N);
+                if (centre) result.triangle[pixel] = int64_t(m.object) << 32;
+                if (mode == ShadingMode::Toon)
+                    c = toon(P, N, dvec3(1.0));
+                else if (mode == ShadingMode::Unlit)
+                    c = vec(material.diffuse);
+                else if (mode == ShadingMode::Normals)
+                    c = 0.5 + 0.5 * dvec3(glm::dot(N, cam.right), glm::dot(N, cam.up), -glm::dot(N, cam.forward));
+                else
+                    c = shadeSums(light(P, N), material, dvec3(1.0), true);
+            } else {
+                const uint32_t* idx = &m.indices[3 * hit.triangle];
+                const dvec3 &p0 = m.positions[idx[0]], &p1 = m.positions[idx[1]], &p2 = m.positions[idx[2]];
+                dvec3 geometric = glm::cross(p1 - p0, p2 - p0);
+                if (m.mirrored) geometric = -geometric;
+                bool front = glm::dot(geometric, toEye) > 0;
+                double sign = front ? 1 : -1;
+                if (centre) result.triangle[pixel] = (int64_t(m.object) << 32) | int64_t(hit.triangle);
+                dvec3 vc = hit.b[0] * m.colors[idx[0]] + hit.b[1] * m.colors[idx[1]] + hit.b[2] * m.colors[idx[2]];
+                dvec3 N = glm::normalize(hit.b[0] * m.normals[idx[0]] + hit.b[1] * m.normals[idx[1]] + hit.b[2] * m.normals[idx[2]]) * sign;
+                noteNormal(mode == ShadingMode::Flat ? glm::normalize(geometric) * sign : N);
+                // base and specular apart, so that a texture can combine with base alone.
+                dvec3 base(0.0), spec(0.0);
+                auto split = [&](const LightSums& s, const dvec3& vcolor, dvec3& b, dvec3& sp) {
+                    b = shadeSums(s, material, vcolor, false);
+                    sp = vec(material.specular) * dvec3(s.specular[0], s.specular[1], s.specular[2]);
                 };
-                auto light = [&](const dvec3& point, const dvec3& normal) {
-                    dvec3 v = cam.orthographic ? -cam.forward : glm::normalize(cam.eye - point);
-                    return lightAt(scene, material.shininess, &point[0], &normal[0], &v[0]);
-                };
-                // The normal buffer's value: the shading normal in view space after the flip.
-                auto noteNormal = [&](const dvec3& N) {
-                    if (!centre) return;
-                    dvec3 view(glm::dot(N, cam.right), glm::dot(N, cam.up), -glm::dot(N, cam.forward));
-                    std::copy_n(&glm::normalize(view)[0], 3, result.normal.data() + 3 * pixel);
-                };
-                if (m.analyticSphere) {
-                    dvec3 N = hit.sphereNormal;
-                    bool front = glm::dot(N, toEye) > 0;
-                    if (!front) N = -N;
-                    noteNormal(N);
-                    if (centre) result.triangle[pixel] = int64_t(m.object) << 32;
-                    if (mode == ShadingMode::Toon)
-                        c = toon(P, N, dvec3(1.0));
-                    else if (mode == ShadingMode::Unlit)
-                        c = vec(material.diffuse);
-                    else if (mode == ShadingMode::Normals)
-                        c = 0.5 + 0.5 * dvec3(glm::dot(N, cam.right), glm::dot(N, cam.up), -glm::dot(N, cam.forward));
-                    else
-                        c = shadeSums(light(P, N), material, dvec3(1.0), true);
-                } else {
-                    const uint32_t* idx = &m.indices[3 * hit.triangle];
-                    const dvec3 &p0 = m.positions[idx[0]], &p1 = m.positions[idx[1]], &p2 = m.positions[idx[2]];
-                    dvec3 geometric = glm::cross(p1 - p0, p2 - p0);
-                    if (m.mirrored) geometric = -geometric;
-                    bool front = glm::dot(geometric, toEye) > 0;
-                    double sign = front ? 1 : -1;
-                    if (centre) result.triangle[pixel] = (int64_t(m.object) << 32) | int64_t(hit.triangle);
-                    dvec3 vc = hit.b[0] * m.colors[idx[0]] + hit.b[1] * m.colors[idx[1]] + hit.b[2] * m.colors[idx[2]];
-                    dvec3 N = glm::normalize(hit.b[0] * m.normals[idx[0]] + hit.b[1] * m.normals[idx[1]] + hit.b[2] * m.normals[idx[2]]) * sign;
-                    noteNormal(mode == ShadingMode::Flat ? glm::normalize(geometric) * sign : N);
-                    // base and specular apart, so that a texture can combine with base alone.
-                    dvec3 base(0.0), spec(0.0);
-                    auto split = [&](const LightSums& s, const dvec3& vcolor, dvec3& b, dvec3& sp) {
-                        b = shadeSums(s, material, vcolor, false);
-                        sp = vec(material.specular) * dvec3(s.specular[0], s.specular[1], s.specular[2]);
-                    };
-                    switch (mode) {
-                    case ShadingMode::Unlit:
-                        base = vec(material.diffuse) * vc;
-                        break;
-                    case ShadingMode::Normals:
-                        base = 0.5 + 0.5 * dvec3(glm::dot(N, cam.right), glm::dot(N, cam.up), -glm::dot(N, cam.forward));
-                        break;
-                    case ShadingMode::Phong:
-                        split(light(P, N), vc, base, spec);
-                        break;
-                    case ShadingMode::Flat: {
-                        dvec3 faceNormal = glm::normalize(geometric) * sign;
-                        split(light((p0 + p1 + p2) / 3.0, faceNormal), vc, base, spec);
-                        break;
+                switch (mode) {
+                case ShadingMode::Unlit:
+                    base = vec(material.diffuse) * vc;
+                    break;
+                case ShadingMode::Normals:
+                    base = 0.5 + 0.5 * dvec3(glm::dot(N, cam.right), glm::dot(N, cam.up), -glm::dot(N, cam.forward));
+                    break;
+                case ShadingMode::Phong:
+                    split(light(P, N), vc, base, spec);
+                    break;
+                case ShadingMode::Flat: {
+                    dvec3 faceNormal = glm::normalize(geometric) * sign;
+                    split(light((p0 + p1 + p2) / 3.0, faceNormal), vc, base, spec);
+                    break;
+                }
+                case ShadingMode::Gouraud: {
+                    for (int k = 0; k < 3; ++k) {
+                        dvec3 b, sp;
+                        split(light(m.positions[idx[k]], m.normals[idx[k]] * sign), m.colors[idx[k]], b, sp);
+                        base += hit.b[k] * b;
+                        spec += hit.b[k] * sp;
                     }
-                    case ShadingMode::Gouraud: {
-                        for (int k = 0; k < 3; ++k) {
-                            dvec3 b, sp;
-                            split(light(m.positions[idx[k]], m.normals[idx[k]] * sign), m.colors[idx[k]], b, sp);
-                            base += hit.b[k] * b;
-                            spec += hit.b[k] * sp;
-                        }
-                        break;
+                    break;
+                }
+                case ShadingMode::Toon:
+                    base = toon(P, N, vc);
+                    break;
+                }
+                c = base + spec;
+                if (m.texture && mode != ShadingMode::Normals) {
+                    // (u, v): the mesh's, the mapping per corner interpolated, or the mapping at the point.
+                    std::array<double, 2> uv{0, 0};
+                    if (!m.cornerUvs.empty()) {
+                        for (int k = 0; k < 3; ++k)
+                            for (int a = 0; a < 2; ++a) uv[a] += hit.b[k] * m.cornerUvs[6 * hit.triangle + 2 * size_t(k) + size_t(a)];
+                    } else {
+                        // The object-space point by barycentrics (as the GL interpolates it), not by
+                        // inverting the model matrix, which would add rounding on faces like x = 1.
+                        const dvec3 &o0 = m.objectPositions[idx[0]], &o1 = m.objectPositions[idx[1]], &o2 = m.objectPositions[idx[2]];
+                        dvec3 q = hit.b[0] * o0 + hit.b[1] * o1 + hit.b[2] * o2;
+                        dvec3 n = glm::cross(o1 - o0, o2 - o0);
+                        glm::dvec2 w = referenceUv(m.mapping, m.frame, q + m.origin, n);
+                        uv = {w.x, w.y};
                     }
-                    case ShadingMode::Toon:
-                        base = toon(P, N, vc);
+                    double u = uv[0] * m.mapping.scale[0] + m.mapping.offset[0], v = uv[1] * m.mapping.scale[1] + m.mapping.offset[1];
+                    dvec4 T = sampleTexture(*m.texture, *m.texels, u, v, scene.output.colorSpace == ColorSpace::Srgb);
+                    dvec3 t3(T);
+                    if (!scene.separateSpecular) base += spec, spec = dvec3(0.0);
+                    switch (material.combine) {
+                    case Combine::Modulate:
+                        c = base * t3 + spec;
                         break;
-                    }
-                    c = base + spec;
-                    if (m.texture && mode != ShadingMode::Normals) {
-                        // (u, v): the mesh's, the mapping per corner interpolated, or the mapping at the point.
-                        std::array<double, 2> uv{0, 0};
-                        if (!m.cornerUvs.empty()) {
-                            for (int k = 0; k < 3; ++k)
-                                for (int a = 0; a < 2; ++a) uv[a] += hit.b[k] * m.cornerUvs[6 * hit.triangle + 2 * size_t(k) + size_t(a)];
-                        } else {
-                            // The object-space point by barycentrics (as the GL interpolates it), not by
-                            // inverting the model matrix, which would add rounding on faces like x = 1.
-                            const dvec3 &o0 = m.objectPositions[idx[0]], &o1 = m.objectPositions[idx[1]], &o2 = m.objectPositions[idx[2]];
-                            dvec3 q = hit.b[0] * o0 + hit.b[1] * o1 + hit.b[2] * o2;
-                            dvec3 n = glm::cross(o1 - o0, o2 - o0);
-                            glm::dvec2 w = referenceUv(m.mapping, m.frame, q + m.origin, n);
-                            uv = {w.x, w.y};
-                        }
-                        double u = uv[0] * m.mapping.scale[0] + m.mapping.offset[0], v = uv[1] * m.mapping.scale[1] + m.mapping.offset[1];
-                        dvec4 T = sampleTexture(*m.texture, *m.texels, u, v, scene.output.colorSpace == ColorSpace::Srgb);
-                        dvec3 t3(T);
-                        if (!scene.separateSpecular) base += spec, spec = dvec3(0.0);
-                        switch (material.combine) {
-                        case Combine::Modulate:
-                            c = base * t3 + spec;
-                            break;
-                        case Combine::Replace:
-                            c = t3;
-                            break;
-                        case Combine::Blend:
-                            c = base * (1.0 - t3) + vec(material.blendColor) * t3 + spec;
-                            break;
-                        case Combine::Decal:
-                            c = base * (1.0 - T.a) + t3 * T.a + spec;
-                            break;
-                        }
+                    case Combine::Replace:
+                        c = t3;
+                        break;
+                    case Combine::Blend:
+                        c = base * (1.0 - t3) + vec(material.blendColor) * t3 + spec;
+                        break;
+                    case Combine::Decal:
+                        c = base * (1.0 - T.a) + t3 * T.a + spec;
+                        break;
                     }
                 }
-                c = glm::clamp(c, 0.0, 1.0);
-                color = dvec4(c, 1.0);
             }
-            bool normalsMode = hit.mesh && scene.shadingOf(scene.objects[hit.mesh->object]) == ShadingMode::Normals;
-            return {color, normalsMode, hit.mesh ? int(hit.mesh->object) : -1, hit.mesh ? glm::dot(hit.position - cam.eye, cam.forward) : 0.0};
+            c = glm::clamp(c, 0.0, 1.0);
+            color = dvec4(c, 1.0);
+        }
+        bool normalsMode = hit.mesh && scene.shadingOf(scene.objects[hit.mesh->object]) == ShadingMode::Normals;
+        return {color, normalsMode, hit.mesh ? int(hit.mesh->object) : -1, hit.mesh ? glm::dot(hit.position - cam.eye, cam.forward) : 0.0};
     };
     // The output rule's quantisation: clamp, encode, ⌊255·c + ½⌋.
     auto quantise = [&](const dvec4& color, bool normalsMode, uint8_t* out) {

@@ -30,8 +30,8 @@ struct Result {
     // per pixel: the shading normal in view space after the two-sided flip (flat objects: the face
     // normal), unit, xyz; 0 on the background (format 1.1's normal buffer before quantisation)
     std::vector<double> normal;
-    double near = 0, far = 0;      // the near and far used (auto or given)
-    std::vector<bool> outline;     // per pixel: painted by a toon outline
+    double near = 0, far = 0;  // the near and far used (auto or given)
+    std::vector<bool> outline; // per pixel: painted by a toon outline
     // What the Conformance rule accepts, per pixel and channel (as `image`): the range of the
     // quantised exact values over the centre and the points `jitter` from it (outlines: the
     // outline colour); a conforming render lies within [low − 1, high + 1] ...

@@ -234,7 +234,9 @@ TEST(HostileBudgetIntegrationTest, ADocumentOverTheBudgetIsRefusedWhileItIsStill
         values.reserve(2 << 20);
         while (values.size() < (size_t(2) << 20)) values += ",0";
         asio::write(socket, asio::buffer(header + start + values));
-        struct timeval patience {10, 0}; // the test fails, not hangs, if the server waits for the rest
+        struct timeval patience {
+            10, 0
+        }; // the test fails, not hangs, if the server waits for the rest
         setsockopt(socket.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &patience, sizeof patience);
         std::string answer;
         char buffer[4096];

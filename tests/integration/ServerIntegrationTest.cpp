@@ -22,8 +22,8 @@
 #include <filesystem>
 #include <fstream>
 #include <future>
-#include <spawn.h>
 #include <set>
+#include <spawn.h>
 #include <sstream>
 #include <sys/wait.h>
 #include <thread>
@@ -38,14 +38,14 @@ namespace beast = boost::beast;
 using tcp = asio::ip::tcp;
 using Clock = std::chrono::steady_clock;
 
-
 class ServerIntegrationTest : public ::testing::Test {
 protected:
     static void SetUpTestSuite() {
         // No response cache: these tests send the same scenes again to see what the workers do. The
         // deadline leaves a worker's first comparison room to load the codec module on a loaded
         // 2-core machine (4.6 s seen with a build running beside the suite).
-        server = std::make_unique<Server>(std::vector<std::string>{"--workers", "2", "--deadline-ms", "6000", "--max-body", "1000000", "--response-cache", "0"});
+        server =
+            std::make_unique<Server>(std::vector<std::string>{"--workers", "2", "--deadline-ms", "6000", "--max-body", "1000000", "--response-cache", "0"});
     }
     static void TearDownTestSuite() { server.reset(); }
     static std::unique_ptr<Server> server;
@@ -299,7 +299,8 @@ TEST(ServerCorsIntegrationTest, AllowedOriginsCanReadRendersAndProblems) {
     EXPECT_EQ(problem[http::field::access_control_allow_origin], "https://grader.example.edu") << "errors too, or the page cannot read why";
     EXPECT_EQ(post(s.port(), smallScene(8), {{"Origin", "https://evil.example"}}).count(http::field::access_control_allow_origin), 0u);
     Client c(s.port());
-    Response preflight = c.request(http::verb::options, "/v1/render", "", {{"Origin", "https://grader.example.edu"}, {"Access-Control-Request-Method", "POST"}});
+    Response preflight =
+        c.request(http::verb::options, "/v1/render", "", {{"Origin", "https://grader.example.edu"}, {"Access-Control-Request-Method", "POST"}});
     EXPECT_EQ(preflight.result_int(), 204);
     EXPECT_EQ(preflight[http::field::access_control_allow_origin], "https://grader.example.edu");
     EXPECT_EQ(preflight[http::field::access_control_allow_methods], "POST, OPTIONS");
@@ -381,12 +382,14 @@ TEST_F(ServerIntegrationTest, CompareScoresAnImageAgainstAReferenceSceneOrPng) {
     clearScene["output"]["channels"] = 4;
     Response clear = post(port, clearScene.dump());
     ASSERT_EQ(clear.result_int(), 200) << clear.body();
-    Response byAlpha = compare({{"expected", "data:image/png;base64," + trompe::testing::base64(clear.body())}, {"actual", studentPng}, {"mask", true},
-                                {"metrics", {"max_abs"}}});
+    Response byAlpha = compare(
+        {{"expected", "data:image/png;base64," + trompe::testing::base64(clear.body())}, {"actual", studentPng}, {"mask", true}, {"metrics", {"max_abs"}}});
     ASSERT_EQ(byAlpha.result_int(), 200) << byAlpha.body();
     EXPECT_EQ(json::parse(byAlpha.body())["pixels"], k["pixels"]);
     // A verdict: every pass condition on the answer's values, the failed ones listed with their values.
-    Response strict = compare({{"expected", referencePng}, {"actual", studentPng}, {"metrics", {"rmse"}},
+    Response strict = compare({{"expected", referencePng},
+                               {"actual", studentPng},
+                               {"metrics", {"rmse"}},
                                {"pass", {{"psnr", {{"min", 100}}}, {"pixels_over_fraction", {{"max", 1}}}}}});
     ASSERT_EQ(strict.result_int(), 200) << strict.body();
     json sv = json::parse(strict.body());
@@ -401,9 +404,10 @@ TEST_F(ServerIntegrationTest, CompareScoresAnImageAgainstAReferenceSceneOrPng) {
     EXPECT_EQ(json::parse(lenient.body())["verdict"], json::parse(R"({"pass": true, "failed": []})"));
     Response identical = compare({{"expected", referencePng}, {"actual", referencePng}, {"pass", {{"psnr", {{"min", 35}}}}}});
     EXPECT_EQ(json::parse(identical.body())["verdict"]["pass"], true) << "identical images: psnr null, above any min";
-    for (auto [pass, pointer] : {std::pair{json::parse(R"({"psnr": {}})"), "/pass/psnr"}, std::pair{json::parse(R"({"psnr": {"min": 5, "max": 1}})"), "/pass/psnr/max"},
-                                 std::pair{json::parse(R"({"bogus": {"min": 1}})"), "/pass/bogus"}, std::pair{json::parse(R"({})"), "/pass"},
-                                 std::pair{json::parse(R"({"ssim": {"min": "high"}})"), "/pass/ssim/min"}}) {
+    for (auto [pass, pointer] :
+         {std::pair{json::parse(R"({"psnr": {}})"), "/pass/psnr"}, std::pair{json::parse(R"({"psnr": {"min": 5, "max": 1}})"), "/pass/psnr/max"},
+          std::pair{json::parse(R"({"bogus": {"min": 1}})"), "/pass/bogus"}, std::pair{json::parse(R"({})"), "/pass"},
+          std::pair{json::parse(R"({"ssim": {"min": "high"}})"), "/pass/ssim/min"}}) {
         Response bad = compare({{"expected", referencePng}, {"actual", studentPng}, {"pass", pass}});
         ASSERT_EQ(bad.result_int(), 422) << pass.dump() << " " << bad.body();
         EXPECT_EQ(json::parse(bad.body())["pointer"], pointer) << bad.body();
@@ -502,8 +506,11 @@ TEST_F(ServerIntegrationTest, CompareGradesAClassAgainstOneReferenceWithScoresPe
     EXPECT_TRUE(hit) << "the reference is kept across requests";
 
     // Conditions per object: the frame may pass while one object fails, and the failure names it.
-    Response perObject = compare({{"expected", reference}, {"actual", {exact, wrongPng}}, {"metrics", {"max_abs"}},
-                                  {"pass", {{"psnr", {{"min", 10}}}}}, {"object_pass", {{"max_abs", {{"max", 20}}}}}});
+    Response perObject = compare({{"expected", reference},
+                                  {"actual", {exact, wrongPng}},
+                                  {"metrics", {"max_abs"}},
+                                  {"pass", {{"psnr", {{"min", 10}}}}},
+                                  {"object_pass", {{"max_abs", {{"max", 20}}}}}});
     ASSERT_EQ(perObject.result_int(), 200) << perObject.body();
     json po = json::parse(perObject.body());
     EXPECT_EQ(po["submissions"][0]["verdict"], json::parse(R"({"pass": true, "failed": []})")) << "identical: every object passes";
@@ -725,9 +732,11 @@ TEST(ServerLogIntegrationTest, JsonLogLinesCarryTheRequestAndItsTrace) {
     std::string log = ::testing::TempDir() + "trompe-json-log.txt";
     {
         Server s({"--workers", "1", "--log-format", "json"}, {.stderrPath = log});
-        Response ok = post(s.port(), smallScene(16), {{"X-Request-Id", "req-json-1"}, {"traceparent", "00-4bf92f3577b34da6a3ce929d0e0e4736-00f067aa0ba902b7-01"}});
+        Response ok =
+            post(s.port(), smallScene(16), {{"X-Request-Id", "req-json-1"}, {"traceparent", "00-4bf92f3577b34da6a3ce929d0e0e4736-00f067aa0ba902b7-01"}});
         ASSERT_EQ(ok.result_int(), 200);
-        Response bad = post(s.port(), "{\"version\": 1}", {{"X-Request-Id", "req-json-2"}, {"traceparent", "00-00000000000000000000000000000000-00f067aa0ba902b7-01"}});
+        Response bad =
+            post(s.port(), "{\"version\": 1}", {{"X-Request-Id", "req-json-2"}, {"traceparent", "00-00000000000000000000000000000000-00f067aa0ba902b7-01"}});
         ASSERT_EQ(bad.result_int(), 422);
     }
     std::ifstream in(log);

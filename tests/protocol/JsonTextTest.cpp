@@ -1,8 +1,8 @@
 // JSON text that never throws (protocol/JsonText.h) and the value count that guards the DOM
 // (protocol/JsonScan.h), against nlohmann's own reading of the same documents.
 #include "protocol/JsonText.h"
-#include "protocol/JsonScan.h"
 #include "protocol/CompareRequest.h"
+#include "protocol/JsonScan.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

@@ -1,6 +1,6 @@
 // The parser: every default, and every kind of invalid value with its status and JSON Pointer.
-#include "protocol/CanonicalScene.h"
 #include "protocol/SceneParser.h"
+#include "protocol/CanonicalScene.h"
 
 #include <gtest/gtest.h>
 
@@ -159,7 +159,8 @@ TEST(SceneParserTest, ReservedNamesSayWhyNotJustUnknown) {
     EXPECT_NE(detail(with(R"("output": {"bit_depth": 16})"), "/output/bit_depth").find("reserved for a later version"), std::string::npos);
     EXPECT_NE(detail(with(R"("lights": [{"type": "ambient", "shadows": true}])"), "/lights/0/shadows").find("reserved"), std::string::npos);
     EXPECT_NE(detail(with(R"("materials": {"m": {"alpha_mode": "blend"}})"), "/materials/m/alpha_mode").find("reserved"), std::string::npos);
-    EXPECT_NE(detail(R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", "instances": []}]})", "/objects/0/instances").find("reserved"),
+    EXPECT_NE(detail(R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", "instances": []}]})", "/objects/0/instances")
+                  .find("reserved"),
               std::string::npos);
     EXPECT_NE(detail(with(R"("output": {"buffers": ["uv"]})"), "/output/buffers/0").find("\"color\""), std::string::npos);
     // Elsewhere the same names are plain unknown keys, with the choices.
@@ -169,7 +170,8 @@ TEST(SceneParserTest, ReservedNamesSayWhyNotJustUnknown) {
 }
 
 TEST(SceneParserTest, ViewsAndBuffersOfFormatOneOne) {
-    ParseResult r = parse(R"({"version": 1.1, "meshes": {"ball": {"primitive": "sphere"}}, "objects": [{"mesh": "ball"}], "output": {"buffers": ["depth", "color", "object_id"]},
+    ParseResult r = parse(
+        R"({"version": 1.1, "meshes": {"ball": {"primitive": "sphere"}}, "objects": [{"mesh": "ball"}], "output": {"buffers": ["depth", "color", "object_id"]},
         "views": [{"name": "front", "camera": {"eye": [0, 0, 4]}}, {"name": "top", "camera": {"type": "orthographic", "eye": [0, 5, 0], "up": [0, 0, -1], "height": 3}}]})");
     ASSERT_TRUE(r.ok());
     const Scene& s = *r.scene;
@@ -482,9 +484,7 @@ TEST(SceneParserTest, TinyAndHugeValuesAreNormalisedExactlyOrRefusedClearly) {
 }
 
 TEST(SceneParserTest, ObjectNamesAreCheckedUniqueAndCanonical) {
-    auto objects = [](const std::string& list) {
-        return R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": )" + list + "}";
-    };
+    auto objects = [](const std::string& list) { return R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": )" + list + "}"; };
     ParseResult ok = parse(objects(R"([{"name": "left-wall_1.v2", "mesh": "b"}, {"mesh": "b"}, {"name": ")" + std::string(64, 'z') + R"(", "mesh": "b"}])"));
     ASSERT_TRUE(ok.ok()) << ok.problems.front().detail;
     EXPECT_EQ(ok.scene->objects[0].name, "left-wall_1.v2");

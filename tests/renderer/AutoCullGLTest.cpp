@@ -38,7 +38,8 @@ std::string primitiveScene(const std::string& mesh, const std::string& camera, c
         "lights": [{"type": "ambient", "color": [0.2, 0.2, 0.2]}, {"type": "point", "position": [2, 3, 4]}],
         "materials": {"m": {"diffuse": [0.8, 0.4, 0.2], "specular": [0.5, 0.5, 0.5], "shininess": 20,
                             "toon": {"outline_width": 2}}},
-        "meshes": {"a": )" + mesh + R"(}, "objects": [{"mesh": "a", "material": "m")" + transform + "}]}";
+        "meshes": {"a": )" +
+           mesh + R"(}, "objects": [{"mesh": "a", "material": "m")" + transform + "}]}";
 }
 
 std::vector<Case> corpus() {

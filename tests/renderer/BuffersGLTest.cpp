@@ -109,8 +109,7 @@ INSTANTIATE_TEST_SUITE_P(EveryPrimitive, BuffersGLTest,
                                            Case{"cylinder_open", R"({"primitive": "cylinder", "caps": false, "slices": 24})"},
                                            Case{"cone", R"({"primitive": "cone", "slices": 24})"}, Case{"cube", R"({"primitive": "cube", "size": 1.6})"},
                                            Case{"plane", R"({"primitive": "plane", "size": 2.5, "subdivisions": 3})"},
-                                           Case{"torus", R"({"primitive": "torus", "radius": 0.9, "tube": 0.35})"},
-                                           Case{"house", R"({"primitive": "house"})"}),
+                                           Case{"torus", R"({"primitive": "torus", "radius": 0.9, "tube": 0.35})"}, Case{"house", R"({"primitive": "house"})"}),
                          [](const auto& info) { return info.param.name; });
 
 // Views share the preparation but not the camera: a view's images are those of the scene with that

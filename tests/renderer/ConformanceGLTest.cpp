@@ -36,8 +36,8 @@ std::string colouredSphere() {
     }
     std::string indices;
     for (size_t i = 0; i < m.indices.size(); ++i) indices += (i ? "," : "") + std::to_string(m.indices[i]);
-    return R"({"positions": [)" + numbers(m.positions) + R"(], "normals": [)" + numbers(m.normals) + R"(], "indices": [)" + indices +
-           R"(], "colors": [)" + numbers(colours) + "]}";
+    return R"({"positions": [)" + numbers(m.positions) + R"(], "normals": [)" + numbers(m.normals) + R"(], "indices": [)" + indices + R"(], "colors": [)" +
+           numbers(colours) + "]}";
 }
 
 struct Case {
@@ -65,20 +65,24 @@ std::vector<Case> namedCases() {
         {"toon_vertex_colours: vertex colours multiply the diffuse and the default shadow band, not the highlight",
          scene(R"("shading": "toon", "lights": [{"type": "directional", "direction": [-1, -1, -1]}],
              "materials": {"m": {"diffuse": [0.9, 0.8, 0.7], "toon": {"highlight_threshold": 0.95, "outline_width": 0}}},
-             "meshes": {"s": )" + sphere + R"(}, "objects": [{"mesh": "s", "material": "m"}])"),
+             "meshes": {"s": )" +
+               sphere + R"(}, "objects": [{"mesh": "s", "material": "m"}])"),
          4000},
         {"toon_vertex_colours_explicit_shadow: and an explicit shadow",
          scene(R"("shading": "toon", "lights": [{"type": "spot", "position": [0, 0, 4], "direction": [0, 0, -1], "cutoff": 14, "exponent": 2}],
              "materials": {"m": {"diffuse": [0.9, 0.8, 0.7], "toon": {"shadow": [0.3, 0.1, 0.5], "threshold": 0.2, "outline_width": 0}}},
-             "meshes": {"s": )" + sphere + R"(}, "objects": [{"mesh": "s", "material": "m"}])"),
+             "meshes": {"s": )" +
+               sphere + R"(}, "objects": [{"mesh": "s", "material": "m"}])"),
          4000},
         {"normals_in_srgb: the normals mode is never sRGB-encoded",
          scene(R"("shading": "normals",
              "camera": {"eye": [2, 3, 4], "target": [0, 0, 0]}, "meshes": {"t": {"primitive": "torus", "tube": 0.4}, "c": {"primitive": "cube", "size": 0.8}},
-             "objects": [{"mesh": "t"}, {"mesh": "c", "transform": {"rotate": {"axis": [1, 1, 0], "angle": 30}}}])", R"(, "color_space": "srgb")"),
+             "objects": [{"mesh": "t"}, {"mesh": "c", "transform": {"rotate": {"axis": [1, 1, 0], "angle": 30}}}])",
+               R"(, "color_space": "srgb")"),
          4500},
         {"light_colour_defaults: every light's colour is [1,1,1], ambient included",
-         scene(R"("lights": [{"type": "ambient"}, {"type": "directional", "direction": [1, -1, -1]}, {"type": "point", "position": [-3, 1, 2], "attenuation": [1, 0.3, 0]},
+         scene(
+             R"("lights": [{"type": "ambient"}, {"type": "directional", "direction": [1, -1, -1]}, {"type": "point", "position": [-3, 1, 2], "attenuation": [1, 0.3, 0]},
              {"type": "spot", "position": [0, 3, 3], "direction": [0, -1, -1], "cutoff": 20}],
              "materials": {"m": {"diffuse": [0.3, 0.25, 0.2], "ambient": [0.08, 0.05, 0.1], "specular": [0.3, 0.3, 0.3], "shininess": 20}},
              "meshes": {"s": {"primitive": "sphere"}}, "objects": [{"mesh": "s", "material": "m"}])"),
@@ -86,11 +90,13 @@ std::vector<Case> namedCases() {
         {"flat_vertex_colours: light sums per triangle, Kd and Ka per pixel",
          scene(R"("shading": "flat", "lights": [{"type": "ambient", "color": [0.3, 0.3, 0.3]}, {"type": "point", "position": [2, 2, 4]}],
              "materials": {"m": {"diffuse": [0.7, 0.7, 0.7], "specular": [0.5, 0.5, 0.5]}},
-             "meshes": {"s": )" + sphere + R"(}, "objects": [{"mesh": "s", "material": "m"}])"),
+             "meshes": {"s": )" +
+               sphere + R"(}, "objects": [{"mesh": "s", "material": "m"}])"),
          1000, true},
         {"gouraud_vertex_colours: per-vertex colours lit per vertex",
          scene(R"("shading": "gouraud", "materials": {"m": {"specular": [0.6, 0.6, 0.6], "shininess": 8}},
-             "meshes": {"s": )" + sphere + R"(}, "objects": [{"mesh": "s", "material": "m"}])"),
+             "meshes": {"s": )" +
+               sphere + R"(}, "objects": [{"mesh": "s", "material": "m"}])"),
          4000},
         {"back_faces_flat_and_gouraud: the inside of an open cylinder is lit two-sided",
          scene(R"("camera": {"eye": [0, 2.2, 1.2], "target": [0, 0, 0]}, "lights": [{"type": "point", "position": [0, 0.5, 0]}],
@@ -99,13 +105,15 @@ std::vector<Case> namedCases() {
              "objects": [{"mesh": "c", "material": "m", "shading": "flat"}, {"mesh": "c", "material": "m", "shading": "gouraud", "transform": {"translate": [0, 0, -3]}}])"),
          1000, true},
         {"emission_small: an emission of 0.02 shows",
-         scene(R"("lights": [], "materials": {"m": {"emission": [0.02, 0.012, 0.03]}}, "meshes": {"s": {"primitive": "sphere"}}, "objects": [{"mesh": "s", "material": "m"}])"),
+         scene(
+             R"("lights": [], "materials": {"m": {"emission": [0.02, 0.012, 0.03]}}, "meshes": {"s": {"primitive": "sphere"}}, "objects": [{"mesh": "s", "material": "m"}])"),
          4000},
         {"srgb_texture: texels decoded from sRGB, the output encoded",
          scene(R"("camera": {"eye": [0, 0, 3.2]},
              "textures": {"t": {"source": {"texels": {"width": 2, "height": 2, "rgba8": [250, 20, 20, 255, 20, 200, 20, 255, 30, 30, 230, 255, 128, 128, 128, 255]}}, "filter": "nearest"}},
              "materials": {"m": {"texture": "t", "specular": [0.3, 0.3, 0.3]}}, "meshes": {"p": {"primitive": "cube"}},
-             "objects": [{"mesh": "p", "material": "m", "transform": {"rotate": {"axis": [1, 1, 0], "angle": 35}}}])", R"(, "color_space": "srgb")"),
+             "objects": [{"mesh": "p", "material": "m", "transform": {"rotate": {"axis": [1, 1, 0], "angle": 35}}}])",
+               R"(, "color_space": "srgb")"),
          6000},
         {"clipping_auto_near_far: a sphere cut by a given near plane, the rest auto",
          scene(R"("camera": {"eye": [0, 0, 2.2], "near": 1.4}, "materials": {"m": {"specular": [0.5, 0.5, 0.5]}},
@@ -141,7 +149,8 @@ std::vector<Case> sweepCases() {
                                    (k == 2 ? "false" : "true") + R"(, "camera": {"eye": [1.5, 1.8, 3.6], "target": [0, 0.2, 0]},
                                    "lights": [{"type": "ambient", "color": [0.15, 0.15, 0.15]}, )" +
                                    lights[l] + R"(], "textures": {"g": {"source": {"uv_grid": {"size": [64, 64]}}, "filter": "nearest"}},
-                                   "materials": {"m": )" + material +
+                                   "materials": {"m": )" +
+                                   material +
                                    R"(}, "meshes": {"t": {"primitive": "torus", "slices": 32, "stacks": 16, "tube": 0.35}, "h": {"primitive": "house"}},
                                    "objects": [{"mesh": "t", "material": "m", "transform": {"rotate": {"axis": [1, 0, 0], "angle": 60}}},
                                                {"mesh": "h", "material": "m", "transform": {"translate": [0, -0.6, -2.5], "scale": 0.8}}])"),
@@ -167,5 +176,6 @@ TEST_P(ConformanceGLTest, MatchesTheReferenceWithinOneLevel) {
     EXPECT_LE(m.ties, m.pixels / 40) << c.name << ": ties are rare";
 }
 
-INSTANTIATE_TEST_SUITE_P(Named, ConformanceGLTest, ::testing::ValuesIn(namedCases()), [](const auto& info) { return info.param.name.substr(0, info.param.name.find(':')); });
+INSTANTIATE_TEST_SUITE_P(Named, ConformanceGLTest, ::testing::ValuesIn(namedCases()),
+                         [](const auto& info) { return info.param.name.substr(0, info.param.name.find(':')); });
 INSTANTIATE_TEST_SUITE_P(Sweep, ConformanceGLTest, ::testing::ValuesIn(sweepCases()), [](const auto& info) { return info.param.name; });

@@ -1,7 +1,7 @@
 // Tessellations exactly as SCENE-FORMAT.md says, and computed normals that are never NaN.
+#include "renderer/Geometry.h"
 #include "protocol/SceneParser.h"
 #include "renderer/FramePlan.h"
-#include "renderer/Geometry.h"
 
 #include <glm/glm.hpp>
 #include <gtest/gtest.h>
@@ -229,12 +229,11 @@ TEST(GeometryTest, MeshesWithOneDefinitionShareTheirData) {
 // triangles, in order and with their vertex order, are pinned here from that list, typed anew.
 TEST(GeometryTest, HouseIsTheFormatsSixteenTrianglesInOrder) {
     using P = glm::dvec3;
-    const std::vector<std::vector<P>> faces = {
-        {{-1, -1, 1}, {1, -1, 1}, {1, 1, 1}, {-1, 1, 1}},      {{-1, 1, 1}, {1, 1, 1}, {0, 2, 1}},
-        {{-1, -1, -1}, {-1, 1, -1}, {1, 1, -1}, {1, -1, -1}}, {{-1, 1, -1}, {0, 2, -1}, {1, 1, -1}},
-        {{1, -1, 1}, {1, -1, -1}, {1, 1, -1}, {1, 1, 1}},     {{1, 1, 1}, {1, 1, -1}, {0, 2, -1}, {0, 2, 1}},
-        {{-1, -1, 1}, {-1, 1, 1}, {-1, 1, -1}, {-1, -1, -1}}, {{-1, 1, 1}, {0, 2, 1}, {0, 2, -1}, {-1, 1, -1}},
-        {{-1, -1, -1}, {1, -1, -1}, {1, -1, 1}, {-1, -1, 1}}};
+    const std::vector<std::vector<P>> faces = {{{-1, -1, 1}, {1, -1, 1}, {1, 1, 1}, {-1, 1, 1}},     {{-1, 1, 1}, {1, 1, 1}, {0, 2, 1}},
+                                               {{-1, -1, -1}, {-1, 1, -1}, {1, 1, -1}, {1, -1, -1}}, {{-1, 1, -1}, {0, 2, -1}, {1, 1, -1}},
+                                               {{1, -1, 1}, {1, -1, -1}, {1, 1, -1}, {1, 1, 1}},     {{1, 1, 1}, {1, 1, -1}, {0, 2, -1}, {0, 2, 1}},
+                                               {{-1, -1, 1}, {-1, 1, 1}, {-1, 1, -1}, {-1, -1, -1}}, {{-1, 1, 1}, {0, 2, 1}, {0, 2, -1}, {-1, 1, -1}},
+                                               {{-1, -1, -1}, {1, -1, -1}, {1, -1, 1}, {-1, -1, 1}}};
     std::vector<std::array<P, 3>> expected;
     for (const auto& f : faces)
         for (size_t i = 1; i + 1 < f.size(); ++i) expected.push_back({f[0], f[i], f[i + 1]});

@@ -158,8 +158,9 @@ TEST(HandComputedTest, UniformAreaAndAngleWeightsAndCreases) {
 
 TEST(HandComputedTest, CheckerAndUvGridTexels) {
     auto texels = [](const std::string& source) {
-        ParseResult r = parseScene(R"({"version": 1, "textures": {"t": {"source": )" + source +
-                                   R"(}}, "materials": {"m": {"texture": "t"}}, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", "material": "m"}]})");
+        ParseResult r =
+            parseScene(R"({"version": 1, "textures": {"t": {"source": )" + source +
+                       R"(}}, "materials": {"m": {"texture": "t"}}, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", "material": "m"}]})");
         EXPECT_TRUE(r.ok()) << (r.problems.empty() ? "" : r.problems[0].detail);
         auto decoded = decodeTexture(r.scene->textures.at("t"));
         return std::get<TextureTexels>(decoded);

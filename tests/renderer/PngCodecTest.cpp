@@ -23,8 +23,7 @@ Image testImage(int width, int height, int channels, unsigned seed) {
     // Half noise, half smooth ramps: each filter type wins on some rows.
     for (int y = 0; y < height; ++y)
         for (int x = 0; x < width; ++x)
-            for (int c = 0; c < channels; ++c)
-                image.pixels[(size_t(y) * width + x) * channels + c] = uint8_t(y % 2 ? random() : (x * 3 + y * 5 + c * 40));
+            for (int c = 0; c < channels; ++c) image.pixels[(size_t(y) * width + x) * channels + c] = uint8_t(y % 2 ? random() : (x * 3 + y * 5 + c * 40));
     return image;
 }
 
@@ -48,8 +47,7 @@ TEST(PngCodecTest, EveryCompressionDecodesToTheSamePixelsWithAnIndependentDecode
     for (int channels : {3, 4})
         for (auto [w, h] : {std::pair{1, 1}, std::pair{3, 5}, std::pair{17, 2}, std::pair{64, 33}})
             for (PngCompression compression : {PngCompression::Fast, PngCompression::Default, PngCompression::Small}) {
-                SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h) + "x" + std::to_string(channels) + " compression " +
-                             std::to_string(int(compression)));
+                SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h) + "x" + std::to_string(channels) + " compression " + std::to_string(int(compression)));
                 Image image = testImage(w, h, channels, unsigned(w * 131 + h * 7 + channels));
                 std::string png = encodePng(image, compression);
                 ASSERT_EQ(png.compare(0, 8, "\x89PNG\r\n\x1a\n"), 0);

@@ -161,8 +161,8 @@ TEST(ReferenceFrameTest, NearAndFarAutoAreThoseOfTheProductsFramePlan) {
         Camera original = scene.camera;
         for (int variant = 0; variant < 4; ++variant) {
             scene.camera = original;
-            if (variant == 1) scene.camera.eye = {0.1, 0.2, 0.3};                                      // inside or among the objects
-            if (variant == 2) scene.camera.eye = {1e4, -3e3, 2e4};                                     // far away
+            if (variant == 1) scene.camera.eye = {0.1, 0.2, 0.3};                                                        // inside or among the objects
+            if (variant == 2) scene.camera.eye = {1e4, -3e3, 2e4};                                                       // far away
             if (variant == 3) scene.camera.eye = {original.target[0], original.target[1] + 7, original.target[2] + 0.5}; // above
             SCOPED_TRACE(entry.path().filename().string() + " variant " + std::to_string(variant));
             MeshCache meshes = buildMeshes(scene);

@@ -12,9 +12,11 @@ namespace {
 
 std::string scene(const std::string& mesh, const std::string& texture, const std::string& wrap = "repeat") {
     return R"({"version": 1, "output": {"width": 64, "height": 48},
-        "textures": {"t": {"source": )" + texture + R"(, "filter": "nearest", "wrap": ")" + wrap + R"("}},
+        "textures": {"t": {"source": )" +
+           texture + R"(, "filter": "nearest", "wrap": ")" + wrap + R"("}},
         "materials": {"m": {"diffuse": [0.9, 0.8, 0.7], "texture": "t"}},
-        "meshes": {"a": )" + mesh + R"(, "b": {"primitive": "torus", "slices": 24, "stacks": 12}},
+        "meshes": {"a": )" +
+           mesh + R"(, "b": {"primitive": "torus", "slices": 24, "stacks": 12}},
         "objects": [{"mesh": "a", "material": "m", "uv_mapping": {"type": "planar", "scale": [3, 3]}},
                     {"mesh": "b", "transform": {"translate": [1.5, 0, -1]}}]})";
 }

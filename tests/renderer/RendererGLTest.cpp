@@ -148,7 +148,7 @@ TEST_F(RendererGLTest, FileMeshesRenderLikeTheSameInlineMesh) {
     const char* corners[4] = {"0 1 0", "-0.9 -0.5 0.5", "0.9 -0.5 0.5", "0 -0.5 -1"};
     const int faces[4][3] = {{0, 1, 2}, {0, 2, 3}, {0, 3, 1}, {1, 3, 2}};
     std::string stl = "solid t\\n", ply = "ply\\nformat ascii 1.0\\nelement vertex 4\\nproperty float x\\nproperty float y\\nproperty float z\\n"
-                                        "element face 4\\nproperty list uchar int vertex_indices\\nend_header\\n";
+                                          "element face 4\\nproperty list uchar int vertex_indices\\nend_header\\n";
     for (const char* c : corners) ply += std::string(c) + "\\n";
     for (const auto& f : faces) {
         stl += "facet normal 0 0 0\\nouter loop\\n";
@@ -245,9 +245,11 @@ TEST_F(RendererGLTest, SrgbLevelsAreExactAtTheirBoundaries) {
             std::snprintf(m, sizeof m, R"(%s{"mesh": "q", "material": "m%d", "transform": {"translate": [%d, 0, %d]}})", k ? ", " : "", k, k % 8, k / 8);
             objects += m;
         }
-        Scene scene = sceneFrom(std::string(R"({"version": 1, "output": {"width": 64, "height": 64, "color_space": "srgb", "background": )") + background +
-                                R"(}, "shading": "unlit", "camera": {"type": "orthographic", "eye": [3.5, 10, 3.5], "target": [3.5, 0, 3.5], "up": [0, 0, -1], "height": 8},
-            "materials": {)" + materials + R"(}, "meshes": {"q": {"primitive": "plane", "size": 1}}, "objects": [)" + objects + "]}");
+        Scene scene = sceneFrom(
+            std::string(R"({"version": 1, "output": {"width": 64, "height": 64, "color_space": "srgb", "background": )") + background +
+            R"(}, "shading": "unlit", "camera": {"type": "orthographic", "eye": [3.5, 10, 3.5], "target": [3.5, 0, 3.5], "up": [0, 0, -1], "height": 8},
+            "materials": {)" +
+            materials + R"(}, "meshes": {"q": {"primitive": "plane", "size": 1}}, "objects": [)" + objects + "]}");
         Image gl = render(scene);
         for (int k = 0; k < 64; ++k) {
             // Square k's centre: column k % 8, row k / 8, 8 pixels each.
@@ -337,7 +339,8 @@ TEST_P(ExampleGoldenGLTest, MatchesGolden) {
     size_t pixels = size_t(actual.width) * actual.height;
     bool ok = worst <= 1 && differing * 2000 <= pixels;
     if (!ok) trompe::testing::writeFailureImages(goldenPath, actual, golden);
-    EXPECT_TRUE(ok) << name << ": " << differing << " of " << pixels << " pixels differ, by up to " << worst << " levels; see " << name << ".actual.png / .diff.png";
+    EXPECT_TRUE(ok) << name << ": " << differing << " of " << pixels << " pixels differ, by up to " << worst << " levels; see " << name
+                    << ".actual.png / .diff.png";
 }
 
 INSTANTIATE_TEST_SUITE_P(Examples, ExampleGoldenGLTest, ::testing::ValuesIn([] {

@@ -307,10 +307,10 @@ TEST_F(TextureGLTest, TexturesEmbeddedInObjAndGlbFilesMapThroughTheSamePath) {
 TEST_F(TextureGLTest, LinearFilteringOfEightBitTexturesIsExactUnderABrightLight) {
     for (std::string space : {"linear", "srgb"})
         for (std::string source : {"texels", "image", "checker"}) {
-            const uint8_t rgba[64] = {0, 10, 80, 255, 70, 3, 33, 200, 17, 60, 5, 255, 44, 44, 1, 90,   //
-                                      9, 80, 27, 255, 61, 12, 70, 255, 2, 31, 77, 128, 80, 0, 40, 255, //
-                                      33, 66, 11, 255, 5, 5, 79, 255, 71, 20, 2, 255, 13, 50, 63, 255, //
-                                      80, 80, 0, 255, 1, 2, 3, 255, 40, 72, 19, 255, 25, 9, 66, 255};
+            const uint8_t rgba[64] = {0,  10, 80, 255, 70, 3,  33, 200, 17, 60, 5,  255, 44, 44, 1,  90,  //
+                                      9,  80, 27, 255, 61, 12, 70, 255, 2,  31, 77, 128, 80, 0,  40, 255, //
+                                      33, 66, 11, 255, 5,  5,  79, 255, 71, 20, 2,  255, 13, 50, 63, 255, //
+                                      80, 80, 0,  255, 1,  2,  3,  255, 40, 72, 19, 255, 25, 9,  66, 255};
             std::string json;
             for (int i = 0; i < 64; ++i) json += (i ? "," : "") + std::to_string(rgba[i]);
             std::string src;
@@ -327,7 +327,8 @@ TEST_F(TextureGLTest, LinearFilteringOfEightBitTexturesIsExactUnderABrightLight)
             Scene scene = sceneFrom(R"({"version": 1, "output": {"width": 200, "height": 200, "color_space": ")" + space + R"("},
                 "camera": {"eye": [0, 2.5, 0], "target": [0, 0, 0], "up": [0, 0, -1]},
                 "lights": [{"type": "directional", "direction": [0, -1, 0], "color": [3, 3, 3]}],
-                "textures": {"t": {"source": )" + src + R"(, "filter": "linear", "wrap": "clamp"}},
+                "textures": {"t": {"source": )" +
+                                    src + R"(, "filter": "linear", "wrap": "clamp"}},
                 "materials": {"m": {"diffuse": [0.9, 0.9, 0.9], "texture": "t"}},
                 "meshes": {"p": {"primitive": "plane"}}, "objects": [{"mesh": "p", "material": "m"}]})");
             Image gl = render(scene);

@@ -86,7 +86,8 @@ TEST(AdmissionTest, ViewsAndBuffersCountEveryImageTheyHold) {
     std::string views;
     for (int i = 0; i < 64; ++i) views += std::string(i ? "," : "") + R"({"name": "v)" + std::to_string(i) + R"(", "camera": {"eye": [0, 0, 5]}})";
     Scene scene = sceneOf(R"({"version": 1.1, "output": {"width": 2048, "height": 1024, "buffers": ["color", "depth", "normal", "object_id"]},
-        "views": [)" + views + R"(], "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b"}]})");
+        "views": [)" + views +
+                          R"(], "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b"}]})");
     SceneCost cost = estimateCost(scene);
     const double pixels = 2048.0 * 1024;
     EXPECT_DOUBLE_EQ(itemBytes(cost, "/views"), 64 * pixels * (4 + 2 + 6 + 2) * CostModel::perImageSampleByte);

@@ -133,9 +133,8 @@ TEST(RouterTest, OpenApiDescribesEveryRouteAndTheScenePageRenders) {
     ASSERT_EQ(api.result_int(), 200);
     auto doc = nlohmann::json::parse(api.body());
     EXPECT_EQ(doc["openapi"], "3.1.0");
-    for (const char* path :
-         {"/v1/render", "/v1/compare", "/v1/schema", "/v1/openapi.json", "/v1/docs/scene-format", "/v1/examples", "/v1/examples/{name}", "/healthz", "/readyz",
-          "/metrics", "/"})
+    for (const char* path : {"/v1/render", "/v1/compare", "/v1/schema", "/v1/openapi.json", "/v1/docs/scene-format", "/v1/examples", "/v1/examples/{name}",
+                             "/healthz", "/readyz", "/metrics", "/"})
         EXPECT_TRUE(doc["paths"].contains(path)) << path;
     // Every metric the compare parser knows is in the document's enum, and no other.
     auto names = doc["components"]["schemas"]["CompareRequest"]["properties"]["metrics"]["items"]["enum"];

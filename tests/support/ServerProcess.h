@@ -13,9 +13,9 @@
 
 #include <chrono>
 #include <csignal>
+#include <fcntl.h>
 #include <fstream>
 #include <map>
-#include <fcntl.h>
 #include <spawn.h>
 #include <sstream>
 #include <string>
