@@ -56,8 +56,10 @@ find_package(Threads REQUIRED)
 option(TROMPE_TESTS "Build the tests and the benchmarks" ON)
 enable_testing()
 
-# Each top-level folder is one target, layered one way: protocol ← renderer ← server; clients use them.
+# Each top-level folder is a library, layered one way: protocol ← assets ← renderer ← server ← app
+# (docs/architecture.md maps folders to targets); clients/ are the client libraries.
 add_subdirectory(protocol)
+add_subdirectory(assets)
 add_subdirectory(renderer)
 add_subdirectory(server)
 add_subdirectory(app)

@@ -1,10 +1,11 @@
 // The in-process commands: render, validate, compare and --version (app/Commands.h).
 #include "Commands.h"
 
+#include "assets/Base64.h"
+#include "assets/MeshImport.h"
 #include "protocol/JsonText.h"
 #include "protocol/SceneParser.h"
 #include "renderer/GlRenderer.h"
-#include "renderer/MeshImport.h"
 #include "server/RenderJob.h"
 #include "server/Router.h"
 

@@ -1,6 +1,6 @@
 # Benchmarks and measuring tools; figures in notes and docs come from these.
 add_executable(reference-render ReferenceRender.cpp)
-target_link_libraries(reference-render PRIVATE trompe_reference trompe_renderer)
+target_link_libraries(reference-render PRIVATE trompe::reference trompe::renderer)
 
 set(MINIMAL_CPP ${CMAKE_CURRENT_BINARY_DIR}/MinimalShaders.cpp)
 add_custom_command(
@@ -10,23 +10,23 @@ add_custom_command(
           -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
   DEPENDS minimal/minimal.vert minimal/minimal.frag ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake)
 add_executable(stage-timings StageTimings.cpp ${MINIMAL_CPP})
-target_link_libraries(stage-timings PRIVATE trompe_renderer PkgConfig::OIIO)
+target_link_libraries(stage-timings PRIVATE trompe::renderer PkgConfig::OIIO)
 
 add_executable(accuracy Accuracy.cpp)
-target_link_libraries(accuracy PRIVATE trompe_reference trompe_renderer)
+target_link_libraries(accuracy PRIVATE trompe::reference trompe::renderer)
 
 add_executable(mesh-fuzz MeshFuzz.cpp)
-target_link_libraries(mesh-fuzz PRIVATE trompe_geometry)
+target_link_libraries(mesh-fuzz PRIVATE trompe::assets)
 
 add_executable(differential Differential.cpp)
-target_link_libraries(differential PRIVATE trompe_differential)
+target_link_libraries(differential PRIVATE trompe::differential)
 
 # The raw EGL floor of S1 with libspng (bench/s1.sh); built where libspng-dev is installed.
 pkg_check_modules(SPNG QUIET IMPORTED_TARGET spng)
 if(SPNG_FOUND)
   add_executable(floor Floor.cpp ${MINIMAL_CPP})
-  target_link_libraries(floor PRIVATE trompe_renderer PkgConfig::SPNG)
+  target_link_libraries(floor PRIVATE trompe::renderer PkgConfig::SPNG)
 endif()
 
 add_executable(error-vs-time ErrorVsTime.cpp)
-target_link_libraries(error-vs-time PRIVATE trompe_reference trompe_renderer)
+target_link_libraries(error-vs-time PRIVATE trompe::reference trompe::renderer)

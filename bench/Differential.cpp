@@ -4,9 +4,9 @@
 // feature; with --out, each failing scene is shrunk to a minimal one and saved as DIR/seed-S.json
 // (--check compares one such file again).
 #include "renderer/reference/Differential.h"
+#include "assets/MeshImport.h"
 #include "protocol/SceneParser.h"
 #include "renderer/GlRenderer.h"
-#include "renderer/MeshImport.h"
 
 #include <cstdio>
 #include <cstdlib>

@@ -4,8 +4,9 @@
 // DIR/current.<format>: if the process hangs (alarm after 10 s) or crashes, that file is the case.
 //   mesh-fuzz SCENE.json [--mutants N] [--seed S] [--body] [--dir DIR]
 // --body mutates only what follows a PLY's end_header line.
+#include "assets/Base64.h"
+#include "assets/MeshImport.h"
 #include "protocol/SceneParser.h"
-#include "renderer/MeshImport.h"
 
 #include <chrono>
 #include <cstdio>

@@ -3,11 +3,11 @@
 // normal test suite.
 #pragma once
 
+#include "assets/MeshImport.h"
+#include "assets/TextureImage.h"
 #include "protocol/CanonicalScene.h"
 #include "protocol/CompareRequest.h"
 #include "protocol/JsonText.h"
-#include "renderer/MeshImport.h"
-#include "renderer/TextureImage.h"
 #include "server/Admission.h"
 #include "server/Router.h"
 #include <boost/beast/_experimental/test/stream.hpp>

@@ -182,7 +182,7 @@ void readMesh(Problems& p, const json& v, const std::string& ptr, Mesh& out) {
     } else if (v.contains("format") || v.contains("data")) {
         ObjectReader r(p, v, ptr, {"format", "data", "files", "compute_normals", "normal_weighting", "crease_angle"});
         MeshFile file;
-        // The file's content is read and checked when the scene is rendered (renderer/MeshImport).
+        // The file's content is read and checked when the scene is rendered (assets/MeshImport).
         if (r.require("format"))
             r.enumeration<MeshFileFormat>(
                 "format", file.format,

@@ -89,7 +89,7 @@ enum class Filter { Nearest, Linear, Trilinear };
 // A texture's texels before decoding: exactly one source.
 struct ImageSource {
     std::string dataUri; // data:image/png|jpeg;base64,...
-    std::string bytes;   // or the file's bytes, when an embedded source was resolved (renderer/MeshImport)
+    std::string bytes;   // or the file's bytes, when an embedded source was resolved (assets/MeshImport)
 };
 // The base-colour texture a mesh file carries (glTF baseColorTexture, OBJ/MTL map_Kd). Resolved
 // into an ImageSource when the mesh file is read; decoded by the same path as any image.

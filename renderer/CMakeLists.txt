@@ -12,27 +12,29 @@ add_custom_command(
 # GL-free: used by the reference renderer and tests without a context.
 # OpenImageIO and Assimp are reached only through the codec module, opened on first use
 # (codecs/Codecs.h): it is written beside build/trompe, which finds it there.
-add_library(trompe_codecs MODULE codecs/Module.cpp)
-set_target_properties(trompe_codecs PROPERTIES OUTPUT_NAME trompe-codecs LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}
-                      CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
-target_include_directories(trompe_codecs PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(trompe_codecs PRIVATE assimp::assimp PkgConfig::OIIO)
-
-add_library(trompe_geometry STATIC Geometry.cpp FramePlan.cpp Outline.cpp MeshImport.cpp PlyReader.cpp ImageMetrics.cpp UvMapping.cpp TextureImage.cpp
-                                   codecs/Loader.cpp)
+# GL-free: the format's geometry (tessellation, normals, uv mapping), the frame plan, outlines.
+add_library(trompe_geometry STATIC Geometry.cpp FramePlan.cpp Outline.cpp UvMapping.cpp)
+add_library(trompe::geometry ALIAS trompe_geometry)
 target_include_directories(trompe_geometry PUBLIC ${PROJECT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(trompe_geometry PUBLIC trompe_protocol glm::glm PRIVATE ${CMAKE_DL_LIBS})
-target_compile_definitions(trompe_geometry PRIVATE TROMPE_CODECS_BUILD_PATH="$<TARGET_FILE:trompe_codecs>")
-add_dependencies(trompe_geometry trompe_codecs)
+target_link_libraries(trompe_geometry PUBLIC trompe::assets glm::glm)
+
+# Image comparison (PSNR, SSIM, heatmaps): for /v1/compare and the tests.
+add_library(trompe_metrics STATIC ImageMetrics.cpp)
+add_library(trompe::metrics ALIAS trompe_metrics)
+target_include_directories(trompe_metrics PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(trompe_metrics PUBLIC trompe::assets)
 
 add_library(trompe_renderer STATIC GlRenderer.cpp EglContext.cpp PngCodec.cpp ${SHADER_CPP})
 target_include_directories(trompe_renderer PUBLIC ${PROJECT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(trompe_renderer PUBLIC trompe_geometry OpenGL::OpenGL OpenGL::EGL PRIVATE PkgConfig::DEFLATE)
+add_library(trompe::renderer ALIAS trompe_renderer)
+target_link_libraries(trompe_renderer PUBLIC trompe::geometry trompe::metrics OpenGL::OpenGL OpenGL::EGL PRIVATE PkgConfig::DEFLATE)
 
 # The CPU reference (double precision, ray cast): what accuracy tests measure against.
 add_library(trompe_reference STATIC reference/ReferenceRenderer.cpp reference/Primitives.cpp reference/Mapping.cpp)
-target_link_libraries(trompe_reference PUBLIC trompe_geometry)
+add_library(trompe::reference ALIAS trompe_reference)
+target_link_libraries(trompe_reference PUBLIC trompe::geometry trompe::metrics)
 
 # Differential testing against the reference: the Conformance rule, random scenes, shrinking.
 add_library(trompe_differential STATIC reference/Differential.cpp)
-target_link_libraries(trompe_differential PUBLIC trompe_reference trompe_renderer nlohmann_json::nlohmann_json PRIVATE Boost::headers)
+add_library(trompe::differential ALIAS trompe_differential)
+target_link_libraries(trompe_differential PUBLIC trompe::reference trompe::renderer nlohmann_json::nlohmann_json PRIVATE Boost::headers)

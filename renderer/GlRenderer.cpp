@@ -3,8 +3,8 @@
 #include "FramePlan.h"
 #include "Outline.h"
 #include "ShaderSources.h"
-#include "TextureImage.h"
 #include "UvMapping.h"
+#include "assets/TextureImage.h"
 #include "protocol/Problem.h"
 
 #include <glm/gtc/type_ptr.hpp>

@@ -1,7 +1,7 @@
 // Image differences for POST /v1/compare, on RGB in [0, 1] (alpha ignored); no GL, no JSON.
 #pragma once
 
-#include "Image.h"
+#include "assets/Image.h"
 
 #include <array>
 #include <cstdint>

@@ -1,6 +1,6 @@
 #include "PngCodec.h"
 
-#include "codecs/Codecs.h"
+#include "assets/codecs/Codecs.h"
 
 #include <libdeflate.h>
 

@@ -1,7 +1,7 @@
 // PNG encoding (libdeflate) and decoding (OpenImageIO), in memory.
 #pragma once
 
-#include "Image.h"
+#include "assets/Image.h"
 #include "protocol/Scene.h"
 
 #include <optional>

@@ -1,7 +1,7 @@
 // The seam between the service and a rendering backend: a scene in, pixels and stage timings out.
 #pragma once
 
-#include "Image.h"
+#include "assets/Image.h"
 #include "protocol/Scene.h"
 
 #include <optional>

@@ -1,7 +1,8 @@
 #include "Admission.h"
 
-#include "renderer/MeshImport.h"
-#include "renderer/TextureImage.h"
+#include "assets/Base64.h"
+#include "assets/MeshImport.h"
+#include "assets/TextureImage.h"
 
 #include <algorithm>
 #include <cstdio>

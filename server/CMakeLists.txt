@@ -33,8 +33,10 @@ set(TROMPE_BUILD_ID "${TROMPE_BUILD_ID}" PARENT_SCOPE) # `trompe --version` (app
 add_library(trompe_server STATIC Admission.cpp ContainerLimits.cpp Log.cpp ProcessStats.cpp RenderJob.cpp CompareJob.cpp WorkerProtocol.cpp WorkerPool.cpp ResponseCache.cpp Router.cpp HttpServer.cpp ${EXAMPLES_CPP} ${STATIC_CPP})
 target_include_directories(trompe_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(trompe_server PRIVATE TROMPE_BUILD_ID="${TROMPE_BUILD_ID}")
-target_link_libraries(trompe_server PUBLIC trompe_protocol trompe_renderer Boost::headers Threads::Threads)
+add_library(trompe::server ALIAS trompe_server)
+target_link_libraries(trompe_server PUBLIC trompe::protocol trompe::renderer Boost::headers Threads::Threads)
 
 # The command implementations linked into build/trompe.
 add_library(trompe_commands STATIC ServeMain.cpp WorkerMain.cpp)
-target_link_libraries(trompe_commands PUBLIC trompe_server)
+add_library(trompe::commands ALIAS trompe_commands)
+target_link_libraries(trompe_commands PUBLIC trompe::server)

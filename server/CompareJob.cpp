@@ -2,12 +2,13 @@
 #include "RenderJob.h"
 #include "Router.h"
 
+#include "assets/Base64.h"
+#include "assets/MeshImport.h"
+#include "assets/TextureImage.h"
 #include "protocol/CanonicalScene.h"
 #include "protocol/JsonText.h"
 #include "renderer/ImageMetrics.h"
-#include "renderer/MeshImport.h"
 #include "renderer/PngCodec.h"
-#include "renderer/TextureImage.h"
 
 #include <nlohmann/json.hpp>
 

@@ -2,10 +2,10 @@
 
 #include "Admission.h"
 
+#include "assets/MeshImport.h"
 #include "protocol/CanonicalScene.h"
 #include "protocol/Hash.h"
 #include "protocol/JsonScan.h"
-#include "renderer/MeshImport.h"
 #include "renderer/PngCodec.h"
 
 #include <chrono>

@@ -3,13 +3,13 @@
 #include "Admission.h"
 #include "Examples.h"
 #include "ProcessStats.h"
+#include "assets/Base64.h"
 #include "protocol/CanonicalScene.h"
 #include "protocol/Hash.h"
 #include "protocol/JsonText.h"
 #include "protocol/Schema.h"
 #include "server/StaticText.h"
 
-#include <boost/beast/core/detail/base64.hpp>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -299,13 +299,6 @@ Response metricsResponse(const Services& s) {
 }
 
 } // namespace
-
-std::string base64Encode(std::string_view data) {
-    namespace b64 = boost::beast::detail::base64;
-    std::string out(b64::encoded_size(data.size()), '\0');
-    out.resize(b64::encode(out.data(), data.data(), data.size()));
-    return out;
-}
 
 Response problemResponse(int status, const std::string& slug, const std::string& title, const std::vector<Problem>& problems,
                          std::optional<size_t> byteOffset) {

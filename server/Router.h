@@ -144,6 +144,4 @@ void addCorsHeaders(std::string_view origin, const ServerConfig& config, Respons
 std::string requestIdFor(const Request& request);
 std::string newRequestId(); // 16 hex digits
 
-std::string base64Encode(std::string_view data);
-
 } // namespace trompe

@@ -3,9 +3,9 @@
 #include "ServeMain.h"
 #include "WorkerProtocol.h"
 
+#include "assets/MeshImport.h"
 #include "protocol/SceneParser.h"
 #include "renderer/GlRenderer.h"
-#include "renderer/MeshImport.h"
 #include "renderer/PngCodec.h"
 
 #include <chrono>

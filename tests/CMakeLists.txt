@@ -5,29 +5,40 @@ include(GoogleTest)
 
 add_library(trompe_test_support STATIC support/ImageCompare.cpp)
 target_include_directories(trompe_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(trompe_test_support PUBLIC trompe_renderer)
+target_link_libraries(trompe_test_support PUBLIC trompe::renderer)
 
+# trompe_test(NAME LINKS libraries... SOURCES files...): a test executable that links only the tier
+# it tests (a protocol test cannot reach the renderer), its tests registered one by one.
 function(trompe_test name)
-  add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE trompe_test_support trompe_differential trompe_server GTest::gtest_main)
+  cmake_parse_arguments(PARSE_ARGV 1 T "" "" "LINKS;SOURCES")
+  add_executable(${name} ${T_SOURCES})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE ${T_LINKS} GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE TROMPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" TROMPE_BINARY="${PROJECT_BINARY_DIR}/trompe")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
-trompe_test(protocol_tests protocol/SceneParserTest.cpp protocol/JsonTextTest.cpp)
-trompe_test(renderer_tests renderer/GeometryTest.cpp renderer/HandComputedTest.cpp renderer/ReferenceTest.cpp renderer/OutlineTest.cpp renderer/MeshImportTest.cpp renderer/ImageMetricsTest.cpp renderer/PngCodecTest.cpp)
-trompe_test(renderer_gl_tests renderer/RendererGLTest.cpp renderer/AutoCullGLTest.cpp renderer/RenderCacheGLTest.cpp)
-trompe_test(stress_gl_tests renderer/StressGLTest.cpp)
-trompe_test(texture_gl_tests renderer/TextureGLTest.cpp)
-target_link_libraries(texture_gl_tests PRIVATE PkgConfig::OIIO) # writes test images with it
-trompe_test(conformance_gl_tests renderer/ConformanceGLTest.cpp renderer/DifferentialGLTest.cpp renderer/BuffersGLTest.cpp)
-trompe_test(server_tests server/RouterTest.cpp server/WorkerProtocolTest.cpp server/AdmissionTest.cpp server/ContainerLimitsTest.cpp server/LogTest.cpp server/ResponseCacheTest.cpp)
-trompe_test(integration_tests integration/ServerIntegrationTest.cpp)
+# The folders mirror the sources: tests/protocol → protocol/, tests/assets → assets/, ...
+trompe_test(protocol_tests LINKS trompe::protocol SOURCES protocol/SceneParserTest.cpp protocol/JsonTextTest.cpp)
+trompe_test(assets_tests LINKS trompe::assets SOURCES assets/MeshImportTest.cpp)
+trompe_test(geometry_tests LINKS trompe::geometry SOURCES renderer/GeometryTest.cpp renderer/HandComputedTest.cpp renderer/OutlineTest.cpp)
+trompe_test(renderer_tests LINKS trompe_test_support trompe::reference
+            SOURCES renderer/ReferenceTest.cpp renderer/ImageMetricsTest.cpp renderer/PngCodecTest.cpp)
+trompe_test(renderer_gl_tests LINKS trompe_test_support trompe::differential
+            SOURCES renderer/RendererGLTest.cpp renderer/AutoCullGLTest.cpp renderer/RenderCacheGLTest.cpp)
+trompe_test(stress_gl_tests LINKS trompe_test_support trompe::differential SOURCES renderer/StressGLTest.cpp)
+trompe_test(texture_gl_tests LINKS trompe_test_support trompe::differential PkgConfig::OIIO SOURCES renderer/TextureGLTest.cpp) # OIIO writes its test images
+trompe_test(conformance_gl_tests LINKS trompe_test_support trompe::differential
+            SOURCES renderer/ConformanceGLTest.cpp renderer/DifferentialGLTest.cpp renderer/BuffersGLTest.cpp)
+trompe_test(server_tests LINKS trompe::server
+            SOURCES server/RouterTest.cpp server/WorkerProtocolTest.cpp server/AdmissionTest.cpp server/ContainerLimitsTest.cpp server/LogTest.cpp
+                    server/ResponseCacheTest.cpp)
+trompe_test(integration_tests LINKS trompe_test_support trompe::differential trompe::server SOURCES integration/ServerIntegrationTest.cpp)
 add_dependencies(integration_tests trompe)
-trompe_test(hostile_tests integration/HostileIntegrationTest.cpp)
-trompe_test(fuzz_regression_tests fuzz/FuzzRegressionTest.cpp)
-target_include_directories(fuzz_regression_tests PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
+trompe_test(hostile_tests LINKS trompe_test_support trompe::server SOURCES integration/HostileIntegrationTest.cpp)
 add_dependencies(hostile_tests trompe)
+trompe_test(fuzz_regression_tests LINKS trompe::server SOURCES fuzz/FuzzRegressionTest.cpp)
+target_include_directories(fuzz_regression_tests PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
 
 # The JSON Schema and the parser must agree (python3-jsonschema, Draft 2020-12).
 add_test(NAME SchemaAgreementTest

@@ -4,7 +4,7 @@
 // bench/Differential.cpp (thousands, with a pass rate per feature).
 #pragma once
 
-#include "renderer/Image.h"
+#include "assets/Image.h"
 #include "renderer/reference/ReferenceRenderer.h"
 
 #include <nlohmann/json.hpp>

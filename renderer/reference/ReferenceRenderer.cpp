@@ -2,9 +2,9 @@
 #include "Mapping.h"
 #include "Primitives.h"
 
+#include "assets/TextureImage.h"
 #include "renderer/FramePlan.h"
 #include "renderer/Geometry.h"
-#include "renderer/TextureImage.h"
 
 #include <glm/glm.hpp>
 

@@ -3,8 +3,8 @@
 // It exists to measure the GL renderer's error; it is slow and has no MSAA.
 #pragma once
 
+#include "assets/Image.h"
 #include "protocol/Scene.h"
-#include "renderer/Image.h"
 
 #include <cstdint>
 #include <vector>

@@ -2,7 +2,8 @@
 // the server, a worker, or the service (the hardening issue's list): invalid UTF-8 everywhere,
 // oversized trailers, smuggling shapes, slow clients, costly scenes, exhausted file descriptors,
 // workers that cannot start, and signals. Every test also checks that the next request is served.
-#include "renderer/MeshImport.h"
+#include "assets/Base64.h"
+#include "assets/MeshImport.h"
 #include "server/Router.h"
 #include "support/ServerProcess.h"
 

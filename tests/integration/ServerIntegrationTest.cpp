@@ -1,8 +1,9 @@
 // The real build/trompe serve on a free loopback port: renders, keep-alive, error statuses,
 // crashing and overrunning workers, a full queue, concurrent clients, and the drain on SIGTERM.
+#include "assets/Base64.h"
+#include "assets/MeshImport.h"
 #include "protocol/SceneParser.h"
 #include "renderer/GlRenderer.h"
-#include "renderer/MeshImport.h"
 #include "renderer/PngCodec.h"
 #include "server/Router.h"
 #include "support/SceneSupport.h"

@@ -9,8 +9,8 @@
 // primitive from outside, from inside and cut by the near plane, mirrored, under MSAA, toon
 // outlines, open and closed inline meshes and mesh files; and the test checks that culling was
 // applied where it should be and refused where it must be, so that it cannot pass by never culling.
+#include "assets/MeshImport.h"
 #include "renderer/FramePlan.h"
-#include "renderer/MeshImport.h"
 #include "renderer/reference/Differential.h"
 #include "support/GLFixture.h"
 #include "support/SceneSupport.h"

@@ -1,10 +1,10 @@
 // The parts the CPU reference shares with the product (tessellation, normals, procedural texels,
 // mapping functions, auto near/far), pinned by values computed by hand from SCENE-FORMAT.md: a bug
 // there would pass every reference comparison, since both sides would be wrong together.
+#include "assets/TextureImage.h"
 #include "protocol/SceneParser.h"
 #include "renderer/FramePlan.h"
 #include "renderer/Geometry.h"
-#include "renderer/TextureImage.h"
 #include "renderer/UvMapping.h"
 
 #include <gtest/gtest.h>

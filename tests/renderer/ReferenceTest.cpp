@@ -1,8 +1,8 @@
 // The CPU reference itself, against values worked out by hand from SCENE-FORMAT.md's formulas.
+#include "assets/MeshImport.h"
 #include "protocol/SceneParser.h"
 #include "renderer/FramePlan.h"
 #include "renderer/Geometry.h"
-#include "renderer/MeshImport.h"
 #include "renderer/reference/Primitives.h"
 #include "renderer/reference/ReferenceRenderer.h"
 

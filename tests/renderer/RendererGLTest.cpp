@@ -1,8 +1,8 @@
 // The GL renderer on llvmpipe: against the CPU reference (is it right?) and against goldens (did it change?).
+#include "assets/MeshImport.h"
 #include "protocol/SceneParser.h"
 #include "renderer/Geometry.h"
 #include "renderer/GlRenderer.h"
-#include "renderer/MeshImport.h"
 #include "renderer/PngCodec.h"
 #include "renderer/reference/Primitives.h"
 #include "renderer/reference/ReferenceRenderer.h"

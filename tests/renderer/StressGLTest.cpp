@@ -1,8 +1,8 @@
 // Numerical stability under stress. Each case says what "right" means and checks it; every render
 // here reads back as floats (background alpha < 1) so that a NaN or infinity would be counted.
+#include "assets/MeshImport.h"
 #include "protocol/SceneParser.h"
 #include "renderer/GlRenderer.h"
-#include "renderer/MeshImport.h"
 #include "renderer/reference/ReferenceRenderer.h"
 #include "support/GLFixture.h"
 #include "support/ImageCompare.h"

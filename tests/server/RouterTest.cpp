@@ -1,5 +1,6 @@
 // Routing without sockets or workers: statuses, problem+json shape, negotiation, request ids.
 #include "server/Router.h"
+#include "assets/Base64.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // Image comparison for tests: errors over a mask, PSNR, and writing actual/diff images on failure.
 #pragma once
 
-#include "renderer/Image.h"
+#include "assets/Image.h"
 
 #include <cmath>
 #include <cstdint>

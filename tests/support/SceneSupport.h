@@ -2,8 +2,8 @@
 // pixels, base64 for data URIs.
 #pragma once
 
+#include "assets/MeshImport.h"
 #include "protocol/SceneParser.h"
-#include "renderer/MeshImport.h"
 #include "renderer/reference/Differential.h"
 #include "renderer/reference/ReferenceRenderer.h"
 

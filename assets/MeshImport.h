@@ -14,10 +14,6 @@ namespace trompe {
 // problems at /meshes/<name>/data with the reason; the scene is then not to be rendered.
 [[nodiscard]] std::vector<Problem> importMeshFiles(Scene& scene);
 
-// Decodes a `data:...;base64,` URI's payload, or returns the text itself when it is no data URI.
-// Returns false on a malformed data URI.
-bool decodeDataUri(const std::string& data, std::string& bytes);
-
 // importMeshFiles keeps what it read, by the files' full content, for the next scene that gives
 // the same file (least recently used out; default 64 MiB per process; 0 keeps nothing).
 void setImportCacheBudget(size_t bytes);

@@ -1,5 +1,7 @@
 #include "MeshImport.h"
 
+#include "Base64.h"
+
 #include "PlyReader.h"
 #include "codecs/Codecs.h"
 
@@ -20,15 +22,6 @@
 namespace trompe {
 
 namespace {
-
-int base64Value(unsigned char c) {
-    if (c >= 'A' && c <= 'Z') return c - 'A';
-    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
-    if (c >= '0' && c <= '9') return c - '0' + 52;
-    if (c == '+' || c == '-') return 62;
-    if (c == '/' || c == '_') return 63;
-    return -1;
-}
 
 const char* extensionOf(MeshFileFormat format) {
     switch (format) {
@@ -167,33 +160,6 @@ std::optional<Problem> resolve(const std::string& textureName, const EmbeddedSou
 }
 
 } // namespace
-
-bool decodeDataUri(const std::string& data, std::string& bytes) {
-    if (data.rfind("data:", 0) != 0) {
-        bytes = data;
-        return true;
-    }
-    size_t comma = data.find(',');
-    if (comma == std::string::npos || data.substr(0, comma).find(";base64") == std::string::npos) return false;
-    bytes.clear();
-    bytes.reserve((data.size() - comma) * 3 / 4);
-    uint32_t buffer = 0;
-    int bits = 0;
-    for (size_t i = comma + 1; i < data.size(); ++i) {
-        unsigned char c = static_cast<unsigned char>(data[i]);
-        if (c == '=') break;
-        if (c == '\n' || c == '\r' || c == ' ') continue;
-        int v = base64Value(c);
-        if (v < 0) return false;
-        buffer = (buffer << 6) | uint32_t(v);
-        bits += 6;
-        if (bits >= 8) {
-            bits -= 8;
-            bytes += char((buffer >> bits) & 0xff);
-        }
-    }
-    return true;
-}
 
 namespace {
 

@@ -1,5 +1,6 @@
 #include "TextureImage.h"
 
+#include "Base64.h"
 #include "MeshImport.h"
 
 #include "codecs/Codecs.h"

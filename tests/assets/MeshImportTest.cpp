@@ -1,5 +1,6 @@
 // Mesh files through Assimp: each format, node transforms, fan triangulation, and refusals.
-#include "renderer/MeshImport.h"
+#include "assets/MeshImport.h"
+#include "assets/Base64.h"
 #include "protocol/SceneParser.h"
 #include "support/Glb.h"
 #include "support/SceneSupport.h"
@@ -286,7 +287,7 @@ TEST(MeshImportTest, EmbeddedSourcesThatCannotResolveSayWhy) {
     }
 }
 
-// PLY is read by renderer/PlyReader (Assimp's reader hangs on inputs below).
+// PLY is read by assets/PlyReader (Assimp's reader hangs on inputs below).
 namespace {
 
 std::string plyHeader(const char* format, int faces = 2) {
