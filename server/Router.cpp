@@ -91,24 +91,6 @@ std::string mediaType(std::string_view contentType) {
     return lower(trim(contentType.substr(0, contentType.find(';'))));
 }
 
-struct RouteInfo {
-    const char* path;
-    const char* allow;
-};
-
-// Known paths and their methods, for 405 answers.
-const RouteInfo knownRoutes[] = {{"/v1/render", "POST"},
-                                 {"/v1/compare", "POST"},
-                                 {"/v1/schema", "GET, HEAD"},
-                                 {"/v1/openapi.json", "GET, HEAD"},
-                                 {"/v1/docs/scene-format", "GET, HEAD"},
-                                 {"/v1/examples", "GET, HEAD"},
-                                 {"/v1/renders/", "GET, HEAD"},
-                                 {"/healthz", "GET, HEAD"},
-                                 {"/readyz", "GET, HEAD"},
-                                 {"/metrics", "GET, HEAD"},
-                                 {"/", "GET, HEAD"}};
-
 // A POST whose If-None-Match matches the render it would get: RFC 9110 §13.1.2 says 412.
 Response preconditionFailed(const std::string& etag) {
     Response res = problemResponse(412, "precondition-failed", "Precondition failed",
@@ -473,163 +455,192 @@ Response severalImagesResponse(const JobResult& job, Representation representati
     return makeResponse(http::status::ok, "multipart/mixed; boundary=\"" + boundary + "\"", std::move(body));
 }
 
+using Routed = std::variant<Response, RenderRequest>;
+
+// POST /v1/render and /v1/compare: checked here as far as the body allows without a worker.
+Routed postRender(Request& request, Services& services, const std::string& path, bool bodyCounted) {
+    bool compare = path == "/v1/compare";
+    if (services.draining) {
+        Response res = problemResponse(503, "draining", "The service is shutting down",
+                                       {{"", "the service is draining and takes no new renders; retry on another instance"}});
+        res.set(http::field::retry_after, "1");
+        return res;
+    }
+    auto type = request.find(http::field::content_type);
+    std::string media = type == request.end() ? "" : mediaType(std::string_view(type->value().data(), type->value().size()));
+    if (media != "application/json")
+        return problemResponse(
+            415, "unsupported-media-type", "The body must be application/json",
+            {{"", "Content-Type is \"" + (type == request.end() ? std::string() : std::string(type->value())) + "\", expected application/json"}});
+    auto accept = request.find(http::field::accept);
+    std::string acceptText = accept == request.end() ? "" : std::string(accept->value());
+    // A comparison answers JSON only.
+    // A render's answer depends on the scene too (several images are never image/png), so
+    // only an Accept that allows none of the three is refused before the scene is read.
+    std::optional<Representation> representation;
+    if (!compare) {
+        representation = negotiate(acceptText);
+        if (!representation && negotiateSeveral(acceptText)) representation = Representation::Json; // decided once the scene is known
+    } else if (trim(acceptText).empty() || qualityOf(acceptText, "application", "json") > 0) {
+        representation = Representation::Json;
+    }
+    if (!representation)
+        return problemResponse(406, "not-acceptable", "No acceptable representation",
+                               {{"", compare ? "Accept does not allow application/json, the only answer of /v1/compare"
+                                             : "Accept allows none of image/png, application/json and multipart/mixed"}});
+    RenderRequest render{std::move(request.body()), *representation, compare ? JobKind::Compare : JobKind::Render};
+    render.accept = acceptText;
+    if (services.config.testHooks) {
+        auto hook = request.find("X-Trompe-Test");
+        if (hook != request.end() && hook->value() == "throw") throw std::runtime_error("X-Trompe-Test: throw");
+        if (hook != request.end() && hook->value() == "crash") render.kind = JobKind::TestCrash;
+        if (hook != request.end() && hook->value() == "hang") render.kind = JobKind::TestHang;
+    }
+    if (auto none = request.find(http::field::if_none_match); none != request.end()) render.ifNoneMatch = std::string(none->value());
+    // A body seen before is answered from the cache, unparsed: the same bytes give the same image.
+    bool small = render.body.size() <= services.config.preParseBytes;
+    bool cacheable = services.cache && render.kind == JobKind::Render && small;
+    if (cacheable)
+        if (auto hit = services.cache->findBody(render.body)) return cachedAnswer(render, *hit, services);
+    // The worker parses again (and reads mesh files and textures, which only it may do).
+    // A large body is not parsed here (that is a worker's), but its values are counted: a
+    // document over the budget is refused at once (60 MB of "0," in ~70 ms of scanning)
+    // instead of being copied to a worker first.
+    if (!bodyCounted && (render.kind == JobKind::Render || render.kind == JobKind::Compare) && render.body.size() > services.config.preParseBytes) {
+        if (auto problem = overParseBudget(render.body, JobLimits{services.config.maxSceneMemory}.parseBudget()))
+            return renderResponse(render, JobOutcome{overBudgetFailure(std::move(*problem)), "", ""}, services);
+    }
+    if (render.kind == JobKind::Render && render.body.size() <= services.config.preParseBytes) {
+        ParseResult parsed = parseScene(render.body);
+        if (!parsed.ok()) return renderResponse(render, JobOutcome{failureOf(parsed), "", ""}, services);
+        auto chosen = parsed.scene->severalImages() ? negotiateSeveral(render.accept) : negotiate(render.accept);
+        if (!chosen) return notAcceptable(*parsed.scene);
+        render.representation = *chosen;
+        // A small body can still ask for GiBs (16 checker textures of 4096²): refused here, at once.
+        if (auto refused = admissionFailure(*parsed.scene, JobLimits{services.config.maxSceneMemory}))
+            return renderResponse(render, JobOutcome{*refused, "", ""}, services);
+        // The same scene spelled otherwise is in the cache; a client that has it gets 412.
+        if (cacheable || !render.ifNoneMatch.empty()) {
+            std::string canonical = canonicalSceneJson(*parsed.scene);
+            if (cacheable) {
+                if (auto hit = services.cache->findScene(canonical)) {
+                    services.cache->addBody(render.body, canonical);
+                    return cachedAnswer(render, *hit, services);
+                }
+                ++services.metrics.cacheMisses;
+                render.canonicalScene = canonical;
+            }
+            std::string etag = renderEtag(services.buildId, hashHex(canonical), render.representation);
+            if (!render.ifNoneMatch.empty() && ifNoneMatchMatches(render.ifNoneMatch, etag)) return preconditionFailed(etag);
+        }
+    }
+    if (render.kind == JobKind::Compare && render.body.size() <= services.config.preParseBytes) {
+        CompareParseResult parsed = parseCompareRequest(render.body);
+        if (!parsed.ok()) return renderResponse(render, JobOutcome{failureOf(parsed), "", ""}, services);
+        if (parsed.request->expectedScene)
+            if (auto refused = admissionFailure(*parsed.request->expectedScene, JobLimits{services.config.maxSceneMemory}, "/expected"))
+                return renderResponse(render, JobOutcome{*refused, "", ""}, services);
+    }
+    return render;
+    return render;
+}
+
+Routed getReadyz(Request&, Services& services, const std::string&, bool) {
+    // Ready means a render sent now would be taken: not draining, a worker up, room in the queue.
+    const WorkerPool* pool = services.pool;
+    const char* status = services.draining              ? "draining"
+                         : !pool || pool->unavailable() ? "unavailable"
+                         : !pool->ready()               ? "starting"
+                         : pool->queueFull()            ? "saturated"
+                                                        : "ready";
+    bool ready = std::string_view(status) == "ready";
+    json body = {{"status", status}};
+    if (pool) body["workers_ready"] = pool->readyWorkers(), body["queued"] = pool->queued();
+    Response res = jsonResponse(ready ? http::status::ok : http::status::service_unavailable, body);
+    if (!ready) res.set(http::field::retry_after, "1");
+    return res;
+}
+
+Routed getPage(Request&, Services&, const std::string&, bool) {
+    // The page talks to this service only: no script, style, font or image from elsewhere.
+    Response res = makeResponse(http::status::ok, "text/html; charset=utf-8", indexHtml);
+    res.set("Content-Security-Policy", "default-src 'none'; connect-src 'self'; img-src 'self' data: blob:; style-src 'unsafe-inline'; "
+                                       "script-src 'unsafe-inline'; base-uri 'none'; form-action 'none'; frame-ancestors 'none'");
+    return res;
+}
+
+Routed getExamples(Request&, Services&, const std::string&, bool) {
+    json list = json::array();
+    for (const Example& e : examples()) list.push_back({{"name", e.name}, {"href", "/v1/examples/" + e.name}});
+    return jsonResponse(http::status::ok, list);
+}
+
+Routed getExample(Request&, Services&, const std::string& path, bool) {
+    std::string name = path.substr(std::string_view("/v1/examples/").size());
+    for (const Example& e : examples())
+        if (e.name == name) return makeResponse(http::status::ok, "application/json", e.json);
+    return problemResponse(404, "not-found", "No such example", {{"", "there is no example named \"" + name + "\"; GET /v1/examples lists them"}});
+}
+
+// Every resource: its path (or, ending in '/', the prefix of its paths), the methods it answers
+// and its handler. GET routes answer HEAD too; every route answers OPTIONS, and 405 otherwise.
+struct Route {
+    std::string_view path;
+    bool prefix;
+    http::verb method; // post, or get (GET and HEAD)
+    Routed (*handler)(Request&, Services&, const std::string& path, bool bodyCounted);
+};
+
+const Route routes[] = {
+    {"/v1/render", false, http::verb::post, postRender},
+    {"/v1/compare", false, http::verb::post, postRender},
+    {"/v1/schema", false, http::verb::get,
+     [](Request&, Services&, const std::string&, bool) -> Routed { return makeResponse(http::status::ok, "application/schema+json", schemaText); }},
+    {"/v1/openapi.json", false, http::verb::get,
+     [](Request&, Services&, const std::string&, bool) -> Routed { return makeResponse(http::status::ok, "application/json", openapiDocument()); }},
+    {"/v1/docs/scene-format", false, http::verb::get,
+     [](Request&, Services&, const std::string&, bool) -> Routed { return makeResponse(http::status::ok, "text/markdown; charset=utf-8", sceneFormatText); }},
+    {"/v1/examples", false, http::verb::get, getExamples},
+    {"/v1/examples/", true, http::verb::get, getExample},
+    {"/v1/renders/", true, http::verb::get,
+     [](Request& request, Services& services, const std::string& path, bool) -> Routed { return cachedPng(request, path, services); }},
+    {"/healthz", false, http::verb::get,
+     [](Request&, Services&, const std::string&, bool) -> Routed {
+         return jsonResponse(http::status::ok, {{"status", "ok"}});
+     }},
+    {"/readyz", false, http::verb::get, getReadyz},
+    {"/metrics", false, http::verb::get, [](Request&, Services& services, const std::string&, bool) -> Routed { return metricsResponse(services); }},
+    {"/", false, http::verb::get, getPage},
+};
+
 } // namespace
 
-std::variant<Response, RenderRequest> route(Request& request, Services& services, bool bodyCounted) {
+Routed route(Request& request, Services& services, bool bodyCounted) {
     std::string target(request.target());
     std::string path = target.substr(0, target.find('?'));
     http::verb method = request.method();
+    auto found = std::find_if(std::begin(routes), std::end(routes), [&](const Route& r) { return r.prefix ? path.rfind(r.path, 0) == 0 : path == r.path; });
+    if (found == std::end(routes)) return problemResponse(404, "not-found", "Not found", {{"", "no resource at " + path}});
+    const Route& r = *found;
     bool get = method == http::verb::get || method == http::verb::head;
-
-    bool compare = path == "/v1/compare";
-    if ((path == "/v1/render" || compare) && method == http::verb::post) {
-        if (services.draining) {
-            Response res = problemResponse(503, "draining", "The service is shutting down",
-                                           {{"", "the service is draining and takes no new renders; retry on another instance"}});
-            res.set(http::field::retry_after, "1");
-            return res;
-        }
-        auto type = request.find(http::field::content_type);
-        std::string media = type == request.end() ? "" : mediaType(std::string_view(type->value().data(), type->value().size()));
-        if (media != "application/json")
-            return problemResponse(
-                415, "unsupported-media-type", "The body must be application/json",
-                {{"", "Content-Type is \"" + (type == request.end() ? std::string() : std::string(type->value())) + "\", expected application/json"}});
-        auto accept = request.find(http::field::accept);
-        std::string acceptText = accept == request.end() ? "" : std::string(accept->value());
-        // A comparison answers JSON only.
-        // A render's answer depends on the scene too (several images are never image/png), so
-        // only an Accept that allows none of the three is refused before the scene is read.
-        std::optional<Representation> representation;
-        if (!compare) {
-            representation = negotiate(acceptText);
-            if (!representation && negotiateSeveral(acceptText)) representation = Representation::Json; // decided once the scene is known
-        } else if (trim(acceptText).empty() || qualityOf(acceptText, "application", "json") > 0) {
-            representation = Representation::Json;
-        }
-        if (!representation)
-            return problemResponse(406, "not-acceptable", "No acceptable representation",
-                                   {{"", compare ? "Accept does not allow application/json, the only answer of /v1/compare"
-                                                 : "Accept allows none of image/png, application/json and multipart/mixed"}});
-        RenderRequest render{std::move(request.body()), *representation, compare ? JobKind::Compare : JobKind::Render};
-        render.accept = acceptText;
-        if (services.config.testHooks) {
-            auto hook = request.find("X-Trompe-Test");
-            if (hook != request.end() && hook->value() == "throw") throw std::runtime_error("X-Trompe-Test: throw");
-            if (hook != request.end() && hook->value() == "crash") render.kind = JobKind::TestCrash;
-            if (hook != request.end() && hook->value() == "hang") render.kind = JobKind::TestHang;
-        }
-        if (auto none = request.find(http::field::if_none_match); none != request.end()) render.ifNoneMatch = std::string(none->value());
-        // A body seen before is answered from the cache, unparsed: the same bytes give the same image.
-        bool small = render.body.size() <= services.config.preParseBytes;
-        bool cacheable = services.cache && render.kind == JobKind::Render && small;
-        if (cacheable)
-            if (auto hit = services.cache->findBody(render.body)) return cachedAnswer(render, *hit, services);
-        // The worker parses again (and reads mesh files and textures, which only it may do).
-        // A large body is not parsed here (that is a worker's), but its values are counted: a
-        // document over the budget is refused at once (60 MB of "0," in ~70 ms of scanning)
-        // instead of being copied to a worker first.
-        if (!bodyCounted && (render.kind == JobKind::Render || render.kind == JobKind::Compare) && render.body.size() > services.config.preParseBytes) {
-            if (auto problem = overParseBudget(render.body, JobLimits{services.config.maxSceneMemory}.parseBudget()))
-                return renderResponse(render, JobOutcome{overBudgetFailure(std::move(*problem)), "", ""}, services);
-        }
-        if (render.kind == JobKind::Render && render.body.size() <= services.config.preParseBytes) {
-            ParseResult parsed = parseScene(render.body);
-            if (!parsed.ok()) return renderResponse(render, JobOutcome{failureOf(parsed), "", ""}, services);
-            auto chosen = parsed.scene->severalImages() ? negotiateSeveral(render.accept) : negotiate(render.accept);
-            if (!chosen) return notAcceptable(*parsed.scene);
-            render.representation = *chosen;
-            // A small body can still ask for GiBs (16 checker textures of 4096²): refused here, at once.
-            if (auto refused = admissionFailure(*parsed.scene, JobLimits{services.config.maxSceneMemory}))
-                return renderResponse(render, JobOutcome{*refused, "", ""}, services);
-            // The same scene spelled otherwise is in the cache; a client that has it gets 412.
-            if (cacheable || !render.ifNoneMatch.empty()) {
-                std::string canonical = canonicalSceneJson(*parsed.scene);
-                if (cacheable) {
-                    if (auto hit = services.cache->findScene(canonical)) {
-                        services.cache->addBody(render.body, canonical);
-                        return cachedAnswer(render, *hit, services);
-                    }
-                    ++services.metrics.cacheMisses;
-                    render.canonicalScene = canonical;
-                }
-                std::string etag = renderEtag(services.buildId, hashHex(canonical), render.representation);
-                if (!render.ifNoneMatch.empty() && ifNoneMatchMatches(render.ifNoneMatch, etag)) return preconditionFailed(etag);
-            }
-        }
-        if (render.kind == JobKind::Compare && render.body.size() <= services.config.preParseBytes) {
-            CompareParseResult parsed = parseCompareRequest(render.body);
-            if (!parsed.ok()) return renderResponse(render, JobOutcome{failureOf(parsed), "", ""}, services);
-            if (parsed.request->expectedScene)
-                if (auto refused = admissionFailure(*parsed.request->expectedScene, JobLimits{services.config.maxSceneMemory}, "/expected"))
-                    return renderResponse(render, JobOutcome{*refused, "", ""}, services);
-        }
-        return render;
-    }
-    if (get && path == "/healthz") return jsonResponse(http::status::ok, {{"status", "ok"}});
-    if (get && path == "/readyz") {
-        // Ready means a render sent now would be taken: not draining, a worker up, room in the queue.
-        const WorkerPool* pool = services.pool;
-        const char* status = services.draining              ? "draining"
-                             : !pool || pool->unavailable() ? "unavailable"
-                             : !pool->ready()               ? "starting"
-                             : pool->queueFull()            ? "saturated"
-                                                            : "ready";
-        bool ready = std::string_view(status) == "ready";
-        json body = {{"status", status}};
-        if (pool) body["workers_ready"] = pool->readyWorkers(), body["queued"] = pool->queued();
-        Response res = jsonResponse(ready ? http::status::ok : http::status::service_unavailable, body);
-        if (!ready) res.set(http::field::retry_after, "1");
-        return res;
-    }
-    if (get && path == "/metrics") return metricsResponse(services);
-    if (get && path == "/v1/schema") return makeResponse(http::status::ok, "application/schema+json", schemaText);
-    if (get && path == "/v1/openapi.json") return makeResponse(http::status::ok, "application/json", openapiDocument());
-    if (get && path == "/v1/docs/scene-format") return makeResponse(http::status::ok, "text/markdown; charset=utf-8", sceneFormatText);
-    if (get && path == "/") {
-        // The page talks to this service only: no script, style, font or image from elsewhere.
-        Response res = makeResponse(http::status::ok, "text/html; charset=utf-8", indexHtml);
-        res.set("Content-Security-Policy", "default-src 'none'; connect-src 'self'; img-src 'self' data: blob:; style-src 'unsafe-inline'; "
-                                           "script-src 'unsafe-inline'; base-uri 'none'; form-action 'none'; frame-ancestors 'none'");
-        return res;
-    }
-    if (get && path == "/v1/examples") {
-        json list = json::array();
-        for (const Example& e : examples()) list.push_back({{"name", e.name}, {"href", "/v1/examples/" + e.name}});
-        return jsonResponse(http::status::ok, list);
-    }
-    if (get && path.rfind("/v1/renders/", 0) == 0) return cachedPng(request, path, services);
-    const std::string examplesPrefix = "/v1/examples/";
-    if (get && path.rfind(examplesPrefix, 0) == 0) {
-        std::string name = path.substr(examplesPrefix.size());
-        for (const Example& e : examples())
-            if (e.name == name) return makeResponse(http::status::ok, "application/json", e.json);
-        return problemResponse(404, "not-found", "No such example", {{"", "there is no example named \"" + name + "\"; GET /v1/examples lists them"}});
-    }
-    // Every allowed method of a known route was answered above, but OPTIONS (RFC 9110 §9.3.7, and
-    // the CORS preflight when the origin is allowed): what is left is not allowed.
-    for (const RouteInfo& r : knownRoutes) {
-        if (path != r.path && !(std::string_view(r.path) == "/v1/examples" && path.rfind(examplesPrefix, 0) == 0) &&
-            !(std::string_view(r.path) == "/v1/renders/" && path.rfind(r.path, 0) == 0))
-            continue;
-        const std::string allow = std::string(r.allow) + ", OPTIONS";
-        if (method != http::verb::options) {
-            Response res = problemResponse(405, "method-not-allowed", "Method not allowed",
-                                           {{"", std::string(http::to_string(method)) + " is not allowed on " + path + " (allowed: " + allow + ")"}});
-            res.set(http::field::allow, allow);
-            return res;
-        }
-        Response res{http::status::no_content, 11};
+    if (r.method == http::verb::get ? get : method == r.method) return r.handler(request, services, path, bodyCounted);
+    // OPTIONS (RFC 9110 §9.3.7, and the CORS preflight when the origin is allowed), else 405.
+    const std::string allow = r.method == http::verb::get ? "GET, HEAD, OPTIONS" : "POST, OPTIONS";
+    if (method != http::verb::options) {
+        Response res = problemResponse(405, "method-not-allowed", "Method not allowed",
+                                       {{"", std::string(http::to_string(method)) + " is not allowed on " + path + " (allowed: " + allow + ")"}});
         res.set(http::field::allow, allow);
-        auto origin = request.find(http::field::origin);
-        if (origin != request.end() && corsAllows(std::string_view(origin->value().data(), origin->value().size()), services.config)) {
-            res.set(http::field::access_control_allow_methods, allow);
-            res.set(http::field::access_control_allow_headers, "Content-Type, Accept, X-Request-Id, X-Trompe-Scene-Hash, traceparent");
-            res.set(http::field::access_control_max_age, "600");
-        }
         return res;
     }
-    return problemResponse(404, "not-found", "Not found", {{"", "no resource at " + path}});
+    Response res{http::status::no_content, 11};
+    res.set(http::field::allow, allow);
+    auto origin = request.find(http::field::origin);
+    if (origin != request.end() && corsAllows(std::string_view(origin->value().data(), origin->value().size()), services.config)) {
+        res.set(http::field::access_control_allow_methods, allow);
+        res.set(http::field::access_control_allow_headers, "Content-Type, Accept, X-Request-Id, X-Trompe-Scene-Hash, traceparent");
+        res.set(http::field::access_control_max_age, "600");
+    }
+    return res;
 }
 
 Response renderResponse(const RenderRequest& request, const JobOutcome& outcome, const Services& services) {
