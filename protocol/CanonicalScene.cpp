@@ -32,7 +32,6 @@ json lightJson(const Light& l) {
 }
 
 json materialJson(const Material& m) {
-    Vec3 shadow = m.toon.shadow.value_or(Vec3{m.diffuse[0] * 0.4, m.diffuse[1] * 0.4, m.diffuse[2] * 0.4});
     return {{"diffuse", m.diffuse},
             {"ambient", m.ambientColor()},
             {"specular", m.specular},
@@ -43,7 +42,7 @@ json materialJson(const Material& m) {
             {"blend_color", m.blendColor},
             {"vertex_colors", code(m.vertexColors)},
             {"toon",
-             {{"shadow", shadow},
+             {{"shadow", m.toonShadow()},
               {"threshold", m.toon.threshold},
               {"highlight", m.toon.highlight},
               {"highlight_threshold", m.toon.highlightThreshold},

@@ -130,7 +130,9 @@ struct Material {
     VertexColors vertexColors = VertexColors::Multiply;
     Toon toon;
 
+    // The defaults that depend on other fields, each written here once (SCENE-FORMAT.md, materials).
     Vec3 ambientColor() const { return ambient.value_or(diffuse); }
+    Vec3 toonShadow() const { return toon.shadow.value_or(Vec3{diffuse[0] * 0.4, diffuse[1] * 0.4, diffuse[2] * 0.4}); }
 };
 
 enum class PrimitiveKind { Sphere, Cylinder, Cone, Cube, Plane, Torus, House };
@@ -187,6 +189,10 @@ struct UvMapping {
     bool perVertex = false; // evaluate: "vertex"
     Vec2 scale{1, 1};
     Vec2 offset{0, 0};
+
+    // The type in effect on a mesh (SCENE-FORMAT.md, uv_mapping): as given, else "given" when the
+    // mesh has uvs and "spherical" when it has none.
+    UvMappingType typeFor(bool meshHasUvs) const { return typeGiven ? type : meshHasUvs ? UvMappingType::Given : UvMappingType::Spherical; }
 };
 
 enum class Cull { None, Back, Front };

@@ -81,7 +81,7 @@ Texturing texturingOf(const Scene& scene, const PlannedObject& o) {
     ShadingMode mode = scene.shadingOf(object);
     t.textured = material.texture.has_value() && mode != ShadingMode::Normals;
     if (object.uvMapping) t.mapping = *object.uvMapping;
-    if (!object.uvMapping || !object.uvMapping->typeGiven) t.mapping.type = o.mesh->uvs.empty() ? UvMappingType::Spherical : UvMappingType::Given;
+    t.mapping.type = t.mapping.typeFor(!o.mesh->uvs.empty());
     bool given = t.mapping.type == UvMappingType::Given;
     bool needsFace = t.mapping.type == UvMappingType::Box || t.mapping.type == UvMappingType::Cylindrical;
     if (t.textured) {
@@ -918,7 +918,7 @@ void GlRenderer::drawColor(const Frame& f, const FramePlan& plan, IdTarget* extr
         setVec3(id, p.emission, material.emission);
         if (mode == ShadingMode::Toon) {
             const Toon& toon = material.toon;
-            Vec3 shadow = toon.shadow.value_or(Vec3{material.diffuse[0] * 0.4, material.diffuse[1] * 0.4, material.diffuse[2] * 0.4});
+            Vec3 shadow = material.toonShadow();
             glProgramUniform1f(id, p.toonThreshold, float(toon.threshold));
             glProgramUniform1f(id, p.toonHighlightThreshold, float(toon.highlightThreshold));
             setVec3(id, p.toonHighlight, toon.highlight);
