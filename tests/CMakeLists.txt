@@ -32,7 +32,7 @@ trompe_test(conformance_gl_tests LINKS trompe_test_support trompe::differential
             SOURCES renderer/ConformanceGLTest.cpp renderer/DifferentialGLTest.cpp renderer/BuffersGLTest.cpp)
 trompe_test(server_tests LINKS trompe::server
             SOURCES server/RouterTest.cpp server/WorkerProtocolTest.cpp server/AdmissionTest.cpp server/ContainerLimitsTest.cpp server/LogTest.cpp
-                    server/ResponseCacheTest.cpp)
+                    server/ResponseCacheTest.cpp server/RenderJobTest.cpp)
 trompe_test(integration_tests LINKS trompe_test_support trompe::differential trompe::server SOURCES integration/ServerIntegrationTest.cpp)
 add_dependencies(integration_tests trompe)
 trompe_test(hostile_tests LINKS trompe_test_support trompe::server SOURCES integration/HostileIntegrationTest.cpp)
