@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The style tools, run by the README's test command (scripts/test.sh) after the build:
 #   clang-format  every C++ file git tracks must be formatted as .clang-format says;
-#   clang-tidy    the product's sources (protocol, renderer, server, app) with .clang-tidy,
+#   clang-tidy    the product's sources (protocol, assets, renderer, server, app) with .clang-tidy,
 #                 warnings as errors, on the build's compile_commands.json;
 #   duplicates    where the tool is installed: what the uncommitted change repeats (a report,
 #                 never a failure).
@@ -26,7 +26,7 @@ if ! clang-format --dry-run --Werror "${sources[@]}" 2> "$build/clang-format.log
 fi
 if [ "${CHECK_TIDY:-1}" != 0 ]; then
   [ -f "$build/compile_commands.json" ] || { echo "check: no $build/compile_commands.json (build first)"; exit 1; }
-  mapfile -t product < <(git ls-files 'protocol/*.cpp' 'renderer/*.cpp' 'server/*.cpp' 'app/*.cpp')
+  mapfile -t product < <(git ls-files 'protocol/*.cpp' 'assets/*.cpp' 'renderer/*.cpp' 'server/*.cpp' 'app/*.cpp')
   echo "check: clang-tidy on ${#product[@]} files ($(nproc) at a time)"
   start=$(date +%s)
   if ! printf '%s\n' "${product[@]}" | xargs -P "$(nproc)" -n 1 clang-tidy -p "$build" --quiet > "$build/clang-tidy.log" 2>&1; then
