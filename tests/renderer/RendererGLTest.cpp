@@ -42,15 +42,17 @@ std::string sphereScene(int width, int height, int slices, int stacks, const std
 class RendererGLTest : public trompe::testing::GLFixture {};
 
 TEST_F(RendererGLTest, PhongSphereMatchesTheAnalyticReference) {
-    // The bar: a Phong-shaded 128×64 sphere at ≥ 40 dB PSNR on interior pixels against an
-    // exact sphere (the tessellation's own error included).
+    // A Phong-shaded 128×64 sphere (64×32) against an exact sphere on interior pixels, the
+    // tessellation's own error included. Measured 58.4 dB (max 1 level); the same sphere in
+    // Gouraud measures 41.7 dB, so the bar sits between, just under what Phong gives.
     Scene scene = sceneFrom(sphereScene(128, 64, 64, 32, "phong"));
     Image gl = render(scene);
     reference::Result ref = reference::render(scene, {.analyticSpheres = true});
     ImageError e = compareRgb(gl, ref.image, interiorOf(ref, false));
     ASSERT_GT(e.pixels, 1500u);
     std::printf("phong 64x32 vs analytic sphere: PSNR %.2f dB, max %d, mean %.3f levels over %zu pixels\n", e.psnr(), e.maxAbs, e.meanAbs, e.pixels);
-    EXPECT_GE(e.psnr(), 40.0);
+    EXPECT_GE(e.psnr(), 56.0);
+    EXPECT_LE(e.maxAbs, 1);
 }
 
 TEST_F(RendererGLTest, GouraudErrsMoreThanPhongOnACoarseSphere) {
@@ -398,9 +400,9 @@ TEST_F(RendererGLTest, ToonMatchesTheReferenceBandsAndOutlines) {
     std::printf("toon vs reference: %zu of %zu covered pixels differ by > 1 level; outline masks differ at %zu of %zu; %zu colours\n", differing, covered,
                 outlineMismatch, outlinePixels, colours.size());
     // Rasterisation and ray casting may disagree on a pixel whose centre lies on an edge or a band
-    // boundary; those are few.
-    EXPECT_LT(double(differing), 0.01 * covered);
-    EXPECT_LT(double(outlineMismatch), 0.02 * outlinePixels);
+    // boundary; those are few. Measured 2 of 20,983 and 2 of 4,008 outline pixels.
+    EXPECT_LE(differing, 8u);
+    EXPECT_LE(outlineMismatch, 8u);
     EXPECT_GT(outlinePixels, 1000u);
     EXPECT_EQ(colours.size(), 4u) << "shadow, diffuse, highlight and outline, nothing else at 1 sample";
 }

@@ -81,8 +81,9 @@ TEST_F(StressGLTest, FarFromTheOriginAndTinyScalesMatchTheSceneAtTheOrigin) {
         ImageError e = compareRgb(moved, atOrigin, [](int, int) { return true; });
         std::printf("offset %g scale %g vs origin: max %d, mean %.4f, %zu px > 1 level\n", c, scale, e.maxAbs, e.meanAbs, e.over1);
         // Edges may move by a fraction of a pixel: few pixels differ, and only there.
-        EXPECT_LT(e.over1, 40u) << "offset " << c << " scale " << scale;
-        EXPECT_LT(e.meanAbs, 0.3) << "offset " << c << " scale " << scale;
+        // Measured: max 1 level, 0 pixels over 1, mean under 0.0001, for every case.
+        EXPECT_LE(e.maxAbs, 1) << "offset " << c << " scale " << scale;
+        EXPECT_LE(e.over1, 2u) << "offset " << c << " scale " << scale;
     }
 }
 
@@ -96,8 +97,9 @@ TEST_F(StressGLTest, ASceneDrawnAt1eMinus29To1e29UnitsShadesAsAtOne) {
         Image scaled = render(sceneFrom(offsetScene(0, 0, 0, scale)));
         ImageError e = compareRgb(scaled, unit, [](int, int) { return true; });
         std::printf("scale %g vs 1: max %d, mean %.4f, %zu px > 1 level\n", scale, e.maxAbs, e.meanAbs, e.over1);
-        EXPECT_LT(e.over1, 40u) << "scale " << scale;
-        EXPECT_LT(e.meanAbs, 0.3) << "scale " << scale;
+        // Measured: max 1 level, 0 pixels over 1, mean under 0.0001, for every scale.
+        EXPECT_LE(e.maxAbs, 1) << "scale " << scale;
+        EXPECT_LE(e.over1, 2u) << "scale " << scale;
     }
 }
 
@@ -171,8 +173,9 @@ TEST_F(StressGLTest, AMillionTriangles) {
     reference::Result ref = reference::render(scene, {.analyticSpheres = true});
     ImageError e = compareRgb(gl, ref.image, interiorOf(ref, false));
     std::printf("1M-triangle sphere vs analytic: PSNR %.1f dB, max %d\n", e.psnr(), e.maxAbs);
-    EXPECT_GE(e.psnr(), 50);
-    EXPECT_LE(e.maxAbs, 2);
+    // Measured 64.2 dB, max 1 level.
+    EXPECT_GE(e.psnr(), 62);
+    EXPECT_LE(e.maxAbs, 1);
 }
 
 TEST_F(StressGLTest, SliversAndZeroAreaTrianglesShadeWithoutNaN) {

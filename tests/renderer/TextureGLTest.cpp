@@ -85,8 +85,9 @@ TEST_F(TextureGLTest, WrapModesAreTexelExactWithNearest) {
         Mismatch m = mismatch(gl, ref, 1);
         std::printf("wrap %-16s: %zu of %zu pixels differ\n", wrap.c_str(), m.over, m.pixels);
         EXPECT_GT(m.pixels, 15000u);
-        // Only pixel centres on a texel boundary may round the other way.
-        EXPECT_LT(double(m.over), 0.005 * m.pixels) << wrap;
+        // Only pixel centres on a texel boundary may round the other way: measured 0 of 20,736 for
+        // every mode.
+        EXPECT_LE(m.over, 4u) << wrap;
     }
 }
 
@@ -117,12 +118,13 @@ TEST_F(TextureGLTest, SphericalCheckerSphereMatchesTheReferenceSeamAndPolesInclu
     Mismatch pole = mismatch(gl, ref, 8, [&](int x, int y) { return hitAt(x, y).y > 0.85 && hitAt(x, y).y < 2; });
     std::printf("spherical checker: %zu of %zu interior pixels off by > 8/255; seam %zu of %zu; pole %zu of %zu\n", all.over, all.pixels, seam.over,
                 seam.pixels, pole.over, pole.pixels);
-    EXPECT_LT(double(all.over), 0.01 * all.pixels);
-    EXPECT_GT(all.pixels, 10000u);
-    EXPECT_GT(seam.pixels, 500u);
-    EXPECT_GT(pole.pixels, 500u);
-    EXPECT_LE(double(seam.over) / seam.pixels, std::max(0.01, 2.0 * all.over / all.pixels)) << "the seam is no worse than the rest";
-    EXPECT_LE(double(pole.over) / pole.pixels, std::max(0.01, 2.0 * all.over / all.pixels)) << "the poles are no worse than the rest";
+    // Measured 4 of 13,564 interior pixels (cell edges), 0 of 3,036 at the seam, 0 of 1,752 at the pole.
+    EXPECT_LE(all.over, 16u);
+    EXPECT_GT(all.pixels, 12000u);
+    EXPECT_GT(seam.pixels, 2700u);
+    EXPECT_GT(pole.pixels, 1500u);
+    EXPECT_LE(seam.over, 4u) << "the seam is no worse than the rest";
+    EXPECT_LE(pole.over, 4u) << "the poles are no worse than the rest";
 }
 
 TEST_F(TextureGLTest, EveryMappingAndCombineModeMatchesTheReference) {
