@@ -63,8 +63,9 @@ TEST_F(RendererGLTest, GouraudErrsMoreThanPhongOnACoarseSphere) {
     ImageError ep = compareRgb(render(phong), ref.image, interiorOf(ref, false));
     ImageError eg = compareRgb(render(gouraud), ref.image, interiorOf(ref, false));
     std::printf("16x8 sphere vs analytic: phong %.2f dB (max %d), gouraud %.2f dB (max %d)\n", ep.psnr(), ep.maxAbs, eg.psnr(), eg.maxAbs);
-    EXPECT_GT(eg.rmse, 1.5 * ep.rmse);
-    EXPECT_GT(eg.maxAbs, ep.maxAbs);
+    // Measured: Phong 39.5 dB (max 17 levels), Gouraud 22.9 dB (max 151): 6.8× the RMS error.
+    EXPECT_GT(eg.rmse, 6 * ep.rmse);
+    EXPECT_GT(eg.maxAbs, 8 * ep.maxAbs);
 }
 
 TEST_F(RendererGLTest, FlatGivesOneLitColourPerTriangle) {
@@ -524,8 +525,9 @@ TEST_F(RendererGLTest, GouraudIsExactAtVerticesAndWrongInside) {
     std::printf("gouraud 16x8 vs exact sphere: mean error %.2f levels at vertices, %.2f at triangle centres\n", atVertices, atCentroids);
     EXPECT_GT(vertices, 30);
     EXPECT_GT(centroids, 20);
-    EXPECT_LT(atVertices, 6.0) << "right at the vertices (up to the pixel's offset from the vertex)";
-    EXPECT_GT(atCentroids, 2 * atVertices) << "wrong inside";
+    // Measured 0.72 levels at the vertices, 11.16 at the centres.
+    EXPECT_LT(atVertices, 1.0) << "right at the vertices (up to the pixel's offset from the vertex)";
+    EXPECT_GT(atCentroids, 10 * atVertices) << "wrong inside";
 }
 
 TEST_F(RendererGLTest, CullVisibleAndDisabledLights) {
