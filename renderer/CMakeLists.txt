@@ -24,7 +24,12 @@ add_library(trompe::metrics ALIAS trompe_metrics)
 target_include_directories(trompe_metrics PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trompe_metrics PUBLIC trompe::assets)
 
-add_library(trompe_renderer STATIC GlRenderer.cpp EglContext.cpp PngCodec.cpp ${SHADER_CPP})
+# The frame's stages are in gl/ (GlRenderer.h lists them); ColorConversion, ShaderFeatures,
+# Texturing and MeshUpload's interleave are GL-free and tested without a context.
+add_library(trompe_renderer STATIC GlRenderer.cpp EglContext.cpp PngCodec.cpp
+  gl/ColorConversion.cpp gl/Frame.cpp gl/IdPass.cpp gl/MeshUpload.cpp gl/ProgramCache.cpp gl/Readback.cpp
+  gl/RenderCache.cpp gl/RenderTargets.cpp gl/ScenePass.cpp gl/ShaderFeatures.cpp gl/Texturing.cpp gl/TextureUpload.cpp
+  ${SHADER_CPP})
 target_include_directories(trompe_renderer PUBLIC ${PROJECT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_library(trompe::renderer ALIAS trompe_renderer)
 target_link_libraries(trompe_renderer PUBLIC trompe::geometry trompe::metrics OpenGL::OpenGL OpenGL::EGL PRIVATE PkgConfig::DEFLATE)

@@ -23,7 +23,7 @@ trompe_test(protocol_tests LINKS trompe::protocol SOURCES protocol/SceneParserTe
 trompe_test(assets_tests LINKS trompe::assets SOURCES assets/MeshImportTest.cpp)
 trompe_test(geometry_tests LINKS trompe::geometry SOURCES renderer/GeometryTest.cpp renderer/HandComputedTest.cpp renderer/OutlineTest.cpp)
 trompe_test(renderer_tests LINKS trompe_test_support trompe::reference
-            SOURCES renderer/ReferenceTest.cpp renderer/ImageMetricsTest.cpp renderer/PngCodecTest.cpp)
+            SOURCES renderer/ReferenceTest.cpp renderer/ImageMetricsTest.cpp renderer/PngCodecTest.cpp renderer/FrameStagesTest.cpp)
 trompe_test(renderer_gl_tests LINKS trompe_test_support trompe::differential
             SOURCES renderer/RendererGLTest.cpp renderer/AutoCullGLTest.cpp renderer/RenderCacheGLTest.cpp)
 trompe_test(stress_gl_tests LINKS trompe_test_support trompe::differential SOURCES renderer/StressGLTest.cpp)

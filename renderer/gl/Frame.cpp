@@ -1,0 +1,106 @@
+#include "Frame.h"
+
+#include "TextureUpload.h"
+#include "protocol/Problem.h"
+
+#include <algorithm>
+
+namespace trompe::gl {
+
+namespace {
+
+// The texture `name` of the objects, from the cache or decoded and uploaded; a problem if its source does not decode.
+std::optional<FrameProblem> prepareTexture(Frame& f, const std::vector<FramePlan>& plans, RenderCache& cache, const std::string& name) {
+    const Scene& scene = f.scene;
+    const Output& output = scene.output;
+    const trompe::Texture& texture = scene.textures.at(name);
+    const bool srgbOutput = output.colorSpace == ColorSpace::Srgb;
+    // Cached by source and sampling; the mip decision needs only the texels' size, which the
+    // cache keeps beside them. Mipmaps where any view minifies the texture.
+    std::string key = cache.budget ? textureKey(texture, srgbOutput) : std::string();
+    auto minifiedAt = [&](int w, int h) {
+        TextureTexels size;
+        size.width = w, size.height = h;
+        return texture.filter == Filter::Trilinear && std::any_of(plans.begin(), plans.end(), [&](const FramePlan& plan) {
+                   return !plan.drawNothing && isMinified(scene, plan, name, size, output.width, output.height);
+               });
+    };
+    if (!key.empty())
+        if (RenderCache::Entry* size = cache.find("size " + key)) {
+            bool minified = minifiedAt(size->width, size->height);
+            if (RenderCache::Entry* hit = cache.find(std::string("texture ") + (minified ? "mipmapped " : "single ") + key)) {
+                ++cache.stats.textureHits;
+                f.mipmappedTextures += minified;
+                f.textures.emplace(name, hit->texture->get());
+                return std::nullopt;
+            }
+        }
+    if (!key.empty()) ++cache.stats.textureMisses;
+    auto decoded = decodeTexture(texture);
+    if (auto* problem = std::get_if<std::string>(&decoded))
+        return FrameProblem{"textures/" + name + ": " + *problem, "/textures/" + escapePointerToken(name) + "/source"};
+    const TextureTexels& texels = std::get<TextureTexels>(decoded);
+    bool minified = minifiedAt(texels.width, texels.height);
+    f.mipmappedTextures += minified;
+    gl::Texture uploaded = uploadTexture(texture, texels, srgbOutput, minified);
+    if (key.empty()) {
+        f.textures.emplace(name, uploaded.get());
+        f.uncachedTextures.push_back(std::move(uploaded));
+        return std::nullopt;
+    }
+    RenderCache::Entry size;
+    size.width = texels.width, size.height = texels.height;
+    cache.insert("size " + key, std::move(size));
+    RenderCache::Entry entry;
+    size_t texel = texels.encoded() && (srgbOutput || texture.filter == Filter::Nearest) ? 4 : 8;
+    entry.bytes = size_t(texels.width) * texels.height * texel * (minified ? 4 : 3) / 3;
+    entry.texture = std::move(uploaded);
+    f.textures.emplace(name, entry.texture->get());
+    cache.insert(std::string("texture ") + (minified ? "mipmapped " : "single ") + key, std::move(entry));
+    return std::nullopt;
+}
+
+// The object's GPU mesh in the layout its texturing needs.
+void prepareMesh(Frame& f, const PlannedObject& o, const Texturing& t, const MeshOwners& owners, RenderCache& cache) {
+    Frame::MeshKey key{o.mesh, t.faceAttributes, t.uvKey};
+    if (f.gpuMeshes.count(key)) return;
+    if (cache.budget == 0) {
+        f.uncachedMeshes.push_back(upload(*o.mesh, t));
+        f.gpuMeshes.emplace(key, &f.uncachedMeshes.back());
+        return;
+    }
+    // The mesh's address is part of the key: the entry keeps the mesh alive, so no other can take it.
+    std::string gpuKey = "gpu " + std::to_string(reinterpret_cast<uintptr_t>(o.mesh)) + " " + std::to_string(t.faceAttributes) + " " + t.uvKey;
+    RenderCache::Entry* entry = cache.find(gpuKey);
+    if (!entry) {
+        RenderCache::Entry fresh;
+        fresh.mesh = owners.at(o.mesh);
+        fresh.gpu = upload(*o.mesh, t);
+        fresh.bytes = meshBytes(*o.mesh) * (t.faceAttributes ? 3 : 1);
+        entry = &cache.insert(std::move(gpuKey), std::move(fresh));
+    }
+    f.gpuMeshes.emplace(key, &*entry->gpu);
+}
+
+} // namespace
+
+std::optional<FrameProblem> prepareFrame(Frame& f, const std::vector<FramePlan>& plans, const MeshOwners& owners, RenderCache& cache, bool wantColor) {
+    const Scene& scene = f.scene;
+    const bool drawAny = std::any_of(plans.begin(), plans.end(), [](const FramePlan& p) { return !p.drawNothing; });
+    if (!drawAny) return std::nullopt;
+    // The visible objects are the same in every view; only the camera differs.
+    for (const PlannedObject& o : plans.front().objects) {
+        const Object& object = scene.objects[o.index];
+        Texturing t = texturingOf(scene, o);
+        if (t.textured && t.mapping.type == UvMappingType::Given && o.mesh->uvs.empty())
+            return FrameProblem{"objects/" + std::to_string(o.index) + ": uv_mapping \"given\", but mesh \"" + object.mesh + "\" has no uvs",
+                                "/objects/" + std::to_string(o.index) + (object.uvMapping ? "/uv_mapping/type" : "/mesh")};
+        const std::optional<std::string>& name = scene.materialOf(object).texture;
+        if (wantColor && t.textured && !f.textures.count(*name))
+            if (auto problem = prepareTexture(f, plans, cache, *name)) return problem;
+        prepareMesh(f, o, t, owners, cache);
+    }
+    return std::nullopt;
+}
+
+} // namespace trompe::gl

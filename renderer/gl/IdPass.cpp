@@ -1,0 +1,132 @@
+#include "IdPass.h"
+
+#include <glm/gtc/type_ptr.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace trompe::gl {
+
+PixelIds readPixelIds(GLuint fbo, GLenum first, bool normals, int width, int height) {
+    const size_t pixels = size_t(width) * height;
+    PixelIds ids;
+    ids.viewDepth.resize(pixels);
+    ids.object.resize(pixels);
+    if (normals) ids.normal.resize(4 * pixels);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
+    // As glReadPixels gives them, bottom row first: bufferImage reads the rows in the PNG's order,
+    // and only outlines flip them (PixelIds::flip).
+    auto read = [&](GLenum attachment, GLenum format, GLenum type, auto& out) {
+        glNamedFramebufferReadBuffer(fbo, attachment);
+        glReadPixels(0, 0, width, height, format, type, out.data());
+    };
+    read(first, GL_RED, GL_FLOAT, ids.viewDepth);
+    read(first + 1, GL_RED_INTEGER, GL_INT, ids.object);
+    if (normals) read(first + 2, GL_RGBA, GL_UNSIGNED_SHORT, ids.normal);
+    ids.bottomFirst = true;
+    return ids;
+}
+
+void PixelIds::flip(int width, int height) {
+    if (!bottomFirst) return;
+    auto flipRows = [&](auto& v, size_t perPixel) {
+        if (v.empty()) return;
+        const std::ptrdiff_t row = std::ptrdiff_t(size_t(width) * perPixel);
+        for (int y = 0; y < height / 2; ++y) std::swap_ranges(v.begin() + y * row, v.begin() + (y + 1) * row, v.begin() + (height - 1 - y) * row);
+    };
+    flipRows(viewDepth, 1), flipRows(object, 1), flipRows(normal, 4);
+    bottomFirst = false;
+}
+
+PixelIds drawPixelIds(const Frame& f, const FramePlan& plan, ProgramCache& programs, RenderTargets& targets, bool normals) {
+    const int width = f.scene.output.width, height = f.scene.output.height;
+    if (plan.drawNothing) {
+        const size_t pixels = size_t(width) * height;
+        PixelIds ids;
+        ids.viewDepth.assign(pixels, 0.0f);
+        ids.object.assign(pixels, 0);
+        if (normals) ids.normal.assign(4 * pixels, 0);
+        return ids;
+    }
+    const Framebuffer& idFbo = targets.ids(width, height, normals).fbo;
+    const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
+    glNamedFramebufferDrawBuffers(idFbo.get(), normals ? 3 : 2, buffers);
+    glBindFramebuffer(GL_FRAMEBUFFER, idFbo.get());
+    glViewport(0, 0, width, height);
+    const GLint background[] = {0, 0, 0, 0};
+    glClearBufferiv(GL_COLOR, 1, background);
+    glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
+    glClearBufferfi(GL_DEPTH_STENCIL, 0, 0.0f, 0);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_GREATER);
+    glDisable(GL_MULTISAMPLE);
+    glm::mat4 viewProjectionF(plan.projection * plan.viewRotation);
+    glm::mat3 viewRotationF(glm::dmat3(plan.viewRotation));
+    for (size_t k = 0; k < plan.objects.size(); ++k) {
+        const PlannedObject& o = plan.objects[k];
+        // Flat objects give their face normal; the de-indexed layout they are uploaded in carries it.
+        bool face = normals && f.scene.shadingOf(f.scene.objects[o.index]) == ShadingMode::Flat;
+        const ShaderProgram& p = programs.get(objectDepthFeatures(normals, face));
+        GLuint id = p.program.get();
+        glUseProgram(id);
+        glProgramUniformMatrix4fv(id, p.viewProjection, 1, GL_FALSE, glm::value_ptr(viewProjectionF));
+        if (p.viewDirection >= 0)
+            glProgramUniform3f(id, p.viewDirection, float(plan.viewDirection.x), float(plan.viewDirection.y), float(plan.viewDirection.z));
+        if (normals) {
+            glm::mat3 normalMatrix(o.normalMatrix);
+            glProgramUniformMatrix3fv(id, p.normalMatrix, 1, GL_FALSE, glm::value_ptr(normalMatrix));
+            glProgramUniformMatrix3fv(id, p.viewRotation, 1, GL_FALSE, glm::value_ptr(viewRotationF));
+        }
+        glm::mat4 modelFromEye(o.modelFromEye);
+        glProgramUniformMatrix4fv(id, p.modelFromEye, 1, GL_FALSE, glm::value_ptr(modelFromEye));
+        glProgramUniform1i(id, p.object, GLint(k + 1));
+        draw(f.gpuOf(o), f.cullOf(o), o.mirrored);
+    }
+    glBindVertexArray(0);
+    PixelIds ids = readPixelIds(idFbo.get(), GL_COLOR_ATTACHMENT0, normals, width, height);
+    glBindFramebuffer(GL_FRAMEBUFFER, f.fbo);
+    targets.releaseLargeIds();
+    return ids;
+}
+
+Image bufferImage(trompe::Buffer buffer, const FramePlan& plan, const PixelIds& ids, int width, int height) {
+    Image image;
+    image.width = width;
+    image.height = height;
+    image.bitDepth = 16;
+    image.channels = buffer == trompe::Buffer::Normal ? 3 : 1;
+    const size_t pixels = size_t(width) * height;
+    image.pixels.resize(pixels * image.pixelBytes());
+    auto level = [](double x) { return uint16_t(std::clamp(std::floor(65535.0 * x + 0.5), 0.0, 65535.0)); };
+    uint8_t* out = image.pixels.data();
+    auto put = [&out](uint16_t v) { *out++ = uint8_t(v >> 8), *out++ = uint8_t(v); };
+    // The output is top row first; the ids may be bottom first.
+    for (int y = 0; y < height; ++y) {
+        const size_t row = size_t(ids.bottomFirst ? height - 1 - y : y) * size_t(width);
+        for (size_t i = row; i < row + size_t(width); ++i) {
+            const int32_t k = ids.object[i];
+            switch (buffer) {
+            case trompe::Buffer::Depth:
+                put(k == 0 ? 65535 : level((double(ids.viewDepth[i]) - plan.near) / (plan.far - plan.near)));
+                break;
+            case trompe::Buffer::ObjectId:
+                put(k == 0 ? 0 : uint16_t(plan.objects[size_t(k - 1)].index + 1));
+                break;
+            case trompe::Buffer::Normal: {
+                if (k == 0) {
+                    put(0), put(0), put(0);
+                    break;
+                }
+                for (int c = 0; c < 3; ++c) put(ids.normal[4 * i + size_t(c)]);
+                break;
+            }
+            case trompe::Buffer::Color:
+                break;
+            }
+        }
+    }
+    return image;
+}
+
+} // namespace trompe::gl

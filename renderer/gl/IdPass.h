@@ -1,0 +1,32 @@
+// The single-sample pass of view depth, object and normal per pixel (toon outlines and the extra
+// buffers of format 1.1), its readback, and the 16-bit buffer images made from it.
+#pragma once
+
+#include "Frame.h"
+#include "ProgramCache.h"
+#include "assets/Image.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace trompe::gl {
+
+// Per pixel: view depth and object number (plan index + 1), and the normal buffer's levels
+// (RGBA16) when asked. Depth and normal hold something only where the object is not 0 (they are
+// not cleared: nothing reads them elsewhere).
+struct PixelIds {
+    std::vector<float> viewDepth;
+    std::vector<int32_t> object;
+    std::vector<uint16_t> normal;
+    bool bottomFirst = false;         // rows as glReadPixels gives them (bufferImage reads them so); outlines flip them
+    void flip(int width, int height); // top row first, in place
+};
+
+// Draws the pass into the id target (when the colour pass did not write the ids itself).
+PixelIds drawPixelIds(const Frame& frame, const FramePlan& plan, ProgramCache& programs, RenderTargets& targets, bool normals);
+// Reads the ids from `fbo`'s attachments from `firstAttachment` on (depth, object, normal), bottom row first.
+PixelIds readPixelIds(GLuint fbo, GLenum firstAttachment, bool normals, int width, int height);
+// A 16-bit buffer image (SCENE-FORMAT.md, output.buffers), top row first.
+Image bufferImage(trompe::Buffer buffer, const FramePlan& plan, const PixelIds& ids, int width, int height);
+
+} // namespace trompe::gl

@@ -1,0 +1,114 @@
+#include "MeshUpload.h"
+
+#include "renderer/UvMapping.h"
+
+#include <glm/glm.hpp>
+
+namespace trompe::gl {
+
+VertexData interleave(const MeshData& mesh, const Texturing& texturing) {
+    VertexData out;
+    const bool face = texturing.faceAttributes;
+    out.hasColors = !mesh.colors.empty(); // read by the shaders only under HAS_VERTEX_COLORS
+    out.stride = face ? 18 : 12;
+    out.indexed = !face;
+    const bool givenUvs = texturing.uvKey == "given" && !mesh.uvs.empty();
+    const bool cornerUvs = texturing.uvKey.rfind("vertex", 0) == 0;
+    MappingFrame frame = mappingFrameOf(texturing.mapping, mesh);
+    std::vector<float>& data = out.floats;
+    auto put = [&](size_t v) {
+        data.insert(data.end(), mesh.positions.begin() + 3 * v, mesh.positions.begin() + 3 * v + 3);
+        data.insert(data.end(), mesh.normals.begin() + 3 * v, mesh.normals.begin() + 3 * v + 3);
+        if (out.hasColors)
+            data.insert(data.end(), mesh.colors.begin() + 4 * v, mesh.colors.begin() + 4 * v + 4);
+        else
+            data.insert(data.end(), {1.0f, 1.0f, 1.0f, 1.0f});
+    };
+    auto putUv = [&](size_t v, const glm::dvec3& n) {
+        if (givenUvs) {
+            data.insert(data.end(), {mesh.uvs[2 * v], mesh.uvs[2 * v + 1]});
+        } else if (cornerUvs) {
+            // The mapping at this corner, computed here in double: the classic per-vertex result.
+            std::array<double, 3> p{mesh.positions[3 * v] + mesh.origin[0], mesh.positions[3 * v + 1] + mesh.origin[1],
+                                    mesh.positions[3 * v + 2] + mesh.origin[2]};
+            auto uv = mapUv(texturing.mapping, frame, p, {n.x, n.y, n.z});
+            data.insert(data.end(), {float(uv[0]), float(uv[1])});
+        } else {
+            data.insert(data.end(), {0.0f, 0.0f});
+        }
+    };
+    if (face) {
+        data.reserve(mesh.indices.size() * size_t(out.stride));
+        for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+            glm::dvec3 p[3];
+            for (int c = 0; c < 3; ++c) {
+                size_t v = mesh.indices[t + size_t(c)];
+                p[c] = {mesh.positions[3 * v], mesh.positions[3 * v + 1], mesh.positions[3 * v + 2]};
+            }
+            glm::dvec3 n = glm::cross(p[1] - p[0], p[2] - p[0]);
+            double l = glm::length(n);
+            n = l > 0 ? n / l : glm::dvec3(0, 0, 1); // zero-area triangles cover no pixel
+            glm::dvec3 centroid = (p[0] + p[1] + p[2]) / 3.0;
+            for (int c = 0; c < 3; ++c) {
+                put(mesh.indices[t + size_t(c)]);
+                data.insert(data.end(), {float(n.x), float(n.y), float(n.z), float(centroid.x), float(centroid.y), float(centroid.z)});
+                putUv(mesh.indices[t + size_t(c)], n);
+            }
+        }
+    } else {
+        data.reserve(size_t(mesh.vertexCount()) * size_t(out.stride));
+        for (uint32_t v = 0; v < mesh.vertexCount(); ++v) put(v), putUv(v, glm::dvec3(0.0));
+    }
+    return out;
+}
+
+GpuMesh upload(const MeshData& mesh, const Texturing& texturing) {
+    VertexData vertices = interleave(mesh, texturing);
+    GpuMesh gpu;
+    gpu.vao = createVertexArray();
+    gpu.vertices = createBuffer();
+    gpu.hasColors = vertices.hasColors;
+    gpu.count = GLsizei(mesh.indices.size());
+    gpu.indexed = vertices.indexed;
+    if (vertices.indexed) {
+        gpu.indices = createBuffer();
+        glNamedBufferStorage(gpu.indices.get(), GLsizeiptr(mesh.indices.size() * sizeof(uint32_t)), mesh.indices.data(), 0);
+        glVertexArrayElementBuffer(gpu.vao.get(), gpu.indices.get());
+    }
+    glNamedBufferStorage(gpu.vertices.get(), GLsizeiptr(vertices.floats.size() * sizeof(float)), vertices.floats.data(), 0);
+    GLuint vao = gpu.vao.get();
+    glVertexArrayVertexBuffer(vao, 0, gpu.vertices.get(), 0, GLsizei(size_t(vertices.stride) * sizeof(float)));
+    struct Attribute {
+        GLuint location;
+        GLint size;
+    };
+    std::vector<Attribute> attributes = {{0, 3}, {1, 3}, {2, 4}};
+    if (!vertices.indexed) attributes.insert(attributes.end(), {{3, 3}, {4, 3}});
+    attributes.push_back({5, 2});
+    GLuint offset = 0;
+    for (const Attribute& a : attributes) {
+        glEnableVertexArrayAttrib(vao, a.location);
+        glVertexArrayAttribFormat(vao, a.location, a.size, GL_FLOAT, GL_FALSE, offset * sizeof(float));
+        glVertexArrayAttribBinding(vao, a.location, 0);
+        offset += GLuint(a.size);
+    }
+    return gpu;
+}
+
+void draw(const GpuMesh& gpu, Cull cull, bool mirrored) {
+    // A mirroring transform turns the outside's counter-clockwise into clockwise.
+    glFrontFace(mirrored ? GL_CW : GL_CCW);
+    if (cull == Cull::None) {
+        glDisable(GL_CULL_FACE);
+    } else {
+        glEnable(GL_CULL_FACE);
+        glCullFace(cull == Cull::Back ? GL_BACK : GL_FRONT);
+    }
+    glBindVertexArray(gpu.vao.get());
+    if (gpu.indexed)
+        glDrawElements(GL_TRIANGLES, gpu.count, GL_UNSIGNED_INT, nullptr);
+    else
+        glDrawArrays(GL_TRIANGLES, 0, gpu.count);
+}
+
+} // namespace trompe::gl

@@ -1,0 +1,81 @@
+#include "ProgramCache.h"
+
+#include "renderer/ShaderSources.h"
+
+#include <stdexcept>
+#include <string>
+
+namespace trompe::gl {
+
+namespace {
+
+Shader compile(GLenum stage, const std::string& source) {
+    Shader shader(glCreateShader(stage));
+    const char* text = source.c_str();
+    glShaderSource(shader.get(), 1, &text, nullptr);
+    glCompileShader(shader.get());
+    GLint ok = 0;
+    glGetShaderiv(shader.get(), GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+        char log[4096];
+        glGetShaderInfoLog(shader.get(), sizeof log, nullptr, log);
+        throw std::logic_error(std::string("shader compile failed: ") + log);
+    }
+    return shader;
+}
+
+} // namespace
+
+const ShaderProgram& ProgramCache::get(const ShaderFeatures& features) {
+    auto it = programs_.find(features);
+    if (it != programs_.end()) return *it->second;
+    const bool objectDepth = features.pass == Pass::ObjectDepth;
+    std::string header = "#version 450 core\n" + features.defines() + "#line 1\n";
+    Shader vs = compile(GL_VERTEX_SHADER, objectDepth ? header + shaders::objectDepthVert : header + shaders::lighting + shaders::sceneVert);
+    Shader fs =
+        compile(GL_FRAGMENT_SHADER, objectDepth ? header + shaders::objectDepthFrag : header + shaders::lighting + shaders::mapping + shaders::sceneFrag);
+    auto p = std::make_unique<ShaderProgram>();
+    p->program = Program(glCreateProgram());
+    GLuint id = p->program.get();
+    glAttachShader(id, vs.get());
+    glAttachShader(id, fs.get());
+    glLinkProgram(id);
+    GLint ok = 0;
+    glGetProgramiv(id, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        char log[4096];
+        glGetProgramInfoLog(id, sizeof log, nullptr, log);
+        throw std::logic_error(std::string("program link failed: ") + log);
+    }
+    auto loc = [&](const char* name) { return glGetUniformLocation(id, name); };
+    p->modelFromEye = loc("uModelFromEye");
+    p->normalMatrix = loc("uNormalMatrix");
+    p->viewProjection = loc("uViewProjection");
+    p->viewRotation = loc("uViewRotation");
+    p->viewDirection = loc("uViewDirection");
+    p->ambientLight = loc("uAmbientLight");
+    p->shininess = loc("uShininess");
+    p->kd = loc("uKd");
+    p->ka = loc("uKa");
+    p->ks = loc("uKs");
+    p->emission = loc("uEmission");
+    p->lightPosition = loc("uLightPosition");
+    p->lightDirection = loc("uLightDirection");
+    p->lightColor = loc("uLightColor");
+    p->lightAmbient = loc("uLightAmbient");
+    p->lightAttenuation = loc("uLightAttenuation");
+    p->lightSpot = loc("uLightSpot");
+    p->toonThreshold = loc("uToonThreshold");
+    p->toonHighlightThreshold = loc("uToonHighlightThreshold");
+    p->toonHighlight = loc("uToonHighlight");
+    p->toonShadow = loc("uToonShadow");
+    p->object = loc("uObject");
+    p->uvScale = loc("uUvScale");
+    p->uvOffset = loc("uUvOffset");
+    p->blendColor = loc("uBlendColor");
+    p->mappingCenter = loc("uMappingCenter");
+    p->mappingSize = loc("uMappingSize");
+    return *programs_.emplace(features, std::move(p)).first->second;
+}
+
+} // namespace trompe::gl

@@ -1,0 +1,33 @@
+// Linked programs, one per feature set, kept for the context's life.
+#pragma once
+
+#include "ShaderFeatures.h"
+#include "renderer/Gl.h"
+
+#include <map>
+#include <memory>
+
+namespace trompe::gl {
+
+// A linked program and its uniform locations (−1 where the features compiled a uniform out).
+struct ShaderProgram {
+    Program program;
+    GLint modelFromEye, normalMatrix, viewProjection, viewRotation, viewDirection;
+    GLint ambientLight, shininess, kd, ka, ks, emission;
+    GLint lightPosition, lightDirection, lightColor, lightAmbient, lightAttenuation, lightSpot;
+    GLint toonThreshold, toonHighlightThreshold, toonHighlight, toonShadow, object;
+    GLint uvScale, uvOffset, blendColor, mappingCenter, mappingSize;
+};
+
+class ProgramCache {
+public:
+    // Compiles and links on first use (llvmpipe compiles its draw-time variant on the first draw).
+    // Throws std::logic_error if the shaders do not compile: a bug, never the scene's fault.
+    const ShaderProgram& get(const ShaderFeatures& features);
+    size_t size() const { return programs_.size(); }
+
+private:
+    std::map<ShaderFeatures, std::unique_ptr<ShaderProgram>> programs_;
+};
+
+} // namespace trompe::gl

@@ -1,0 +1,20 @@
+// The colour stage after drawing: MSAA resolve, readback in strips, conversion to the output's
+// 8-bit levels (ColorConversion.h), top row first; toon outlines painted over it.
+#pragma once
+
+#include "Frame.h"
+#include "IdPass.h"
+#include "assets/Image.h"
+
+#include <vector>
+
+namespace trompe::gl {
+
+// `nonFinitePixels` counts the pixels whose resolved value was NaN or infinite.
+Image readColor(const Frame& frame, size_t& nonFinitePixels);
+
+// Outlines (Outline.h) replace the colour, covered (alpha 1), in the output colour space.
+// `outlineWidthOf[k]` is the outline width of the plan's object k − 1 (0: none).
+void paintOutlines(const Scene& scene, const FramePlan& plan, const PixelIds& ids, const std::vector<int>& outlineWidthOf, Image& image);
+
+} // namespace trompe::gl

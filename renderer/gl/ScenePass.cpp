@@ -1,0 +1,115 @@
+#include "ScenePass.h"
+
+#include "renderer/UvMapping.h"
+
+#include <glm/gtc/type_ptr.hpp>
+
+namespace trompe::gl {
+
+namespace {
+
+void setVec3(GLuint program, GLint location, const glm::dvec3& v) {
+    if (location >= 0) glProgramUniform3f(program, location, float(v.x), float(v.y), float(v.z));
+}
+
+void setVec3(GLuint program, GLint location, const Vec3& v) {
+    setVec3(program, location, glm::dvec3(v[0], v[1], v[2]));
+}
+
+} // namespace
+
+void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, IdTarget* extras, bool extraNormals) {
+    const Scene& scene = f.scene;
+    const Vec4& bg = scene.output.background;
+    glBindFramebuffer(GL_FRAMEBUFFER, f.fbo);
+    glViewport(0, 0, scene.output.width, scene.output.height);
+    // Premultiplied, so that the MSAA resolve averages coverage as the format says.
+    glClearColor(float(bg[0] * bg[3]), float(bg[1] * bg[3]), float(bg[2] * bg[3]), float(bg[3]));
+    // Reversed depth (see FramePlan): clear to 0, nearer is greater. GREATER rejects ties as LESS
+    // does, so the format's "depth test LESS, objects in array order" holds.
+    glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
+    glClearDepth(0.0);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    if (extras) {
+        // The single-sample pass's attachments beside the colour; only the object is cleared
+        // (0: the background), as that pass does. glClear left them alone: it ran first.
+        glNamedFramebufferRenderbuffer(f.fbo, GL_COLOR_ATTACHMENT1, GL_RENDERBUFFER, extras->depthColor.get());
+        glNamedFramebufferRenderbuffer(f.fbo, GL_COLOR_ATTACHMENT2, GL_RENDERBUFFER, extras->idColor.get());
+        if (extraNormals) glNamedFramebufferRenderbuffer(f.fbo, GL_COLOR_ATTACHMENT3, GL_RENDERBUFFER, extras->normalColor.get());
+        const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2, GL_COLOR_ATTACHMENT3};
+        glNamedFramebufferDrawBuffers(f.fbo, extraNormals ? 4 : 3, buffers);
+        const GLint background[] = {0, 0, 0, 0};
+        glClearBufferiv(GL_COLOR, 2, background);
+    }
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_GREATER);
+    if (f.msaa)
+        glEnable(GL_MULTISAMPLE);
+    else
+        glDisable(GL_MULTISAMPLE);
+    if (plan.drawNothing) return;
+
+    glm::dmat4 viewProjection = plan.projection * plan.viewRotation;
+    glm::mat4 viewProjectionF(viewProjection);
+    glm::mat3 viewRotationF(glm::dmat3(plan.viewRotation));
+    for (const PlannedObject& o : plan.objects) {
+        const Object& object = scene.objects[o.index];
+        const Material& material = scene.materialOf(object);
+        ShadingMode mode = scene.shadingOf(object);
+        ShaderFeatures features = colorFeatures(scene, plan, o);
+        features.extraBuffers = extras != nullptr;
+        features.writeNormal = extras && extraNormals;
+        const ShaderProgram& p = programs.get(features);
+        GLuint id = p.program.get();
+        glUseProgram(id);
+        if (extras) glProgramUniform1i(id, p.object, GLint(&o - plan.objects.data() + 1));
+        glm::mat4 modelFromEye(o.modelFromEye);
+        glm::mat3 normalMatrix(o.normalMatrix);
+        glProgramUniformMatrix4fv(id, p.modelFromEye, 1, GL_FALSE, glm::value_ptr(modelFromEye));
+        glProgramUniformMatrix3fv(id, p.normalMatrix, 1, GL_FALSE, glm::value_ptr(normalMatrix));
+        glProgramUniformMatrix4fv(id, p.viewProjection, 1, GL_FALSE, glm::value_ptr(viewProjectionF));
+        if (p.viewRotation >= 0) glProgramUniformMatrix3fv(id, p.viewRotation, 1, GL_FALSE, glm::value_ptr(viewRotationF));
+        setVec3(id, p.viewDirection, plan.viewDirection);
+        setVec3(id, p.ambientLight, plan.ambientLight);
+        if (p.shininess >= 0) glProgramUniform1f(id, p.shininess, float(material.shininess));
+        setVec3(id, p.kd, material.diffuse);
+        setVec3(id, p.ka, material.ambientColor());
+        setVec3(id, p.ks, material.specular);
+        setVec3(id, p.emission, material.emission);
+        if (mode == ShadingMode::Toon) {
+            const Toon& toon = material.toon;
+            Vec3 shadow = material.toonShadow();
+            glProgramUniform1f(id, p.toonThreshold, float(toon.threshold));
+            glProgramUniform1f(id, p.toonHighlightThreshold, float(toon.highlightThreshold));
+            setVec3(id, p.toonHighlight, toon.highlight);
+            setVec3(id, p.toonShadow, shadow);
+        }
+        for (size_t i = 0; i < plan.lights.size(); ++i) {
+            const PlannedLight& l = plan.lights[i];
+            // Element i of a uniform array; an array the shader does not use stays at −1.
+            auto element = [i](GLint location) { return location < 0 ? -1 : location + GLint(i); };
+            bool directional = l.type == LightType::Directional;
+            glProgramUniform4f(id, element(p.lightPosition), float(l.position.x), float(l.position.y), float(l.position.z), directional ? 0.0f : 1.0f);
+            setVec3(id, element(p.lightDirection), l.direction);
+            setVec3(id, element(p.lightColor), l.color);
+            setVec3(id, element(p.lightAmbient), l.ambient);
+            setVec3(id, element(p.lightAttenuation), l.attenuation);
+            glProgramUniform2f(id, element(p.lightSpot), float(l.cosCutoff), float(l.exponent));
+        }
+        if (material.texture && f.textures.count(*material.texture)) {
+            Texturing t = texturingOf(scene, o);
+            glBindTextureUnit(0, f.textures.at(*material.texture));
+            glProgramUniform2f(id, p.uvScale, float(t.mapping.scale[0]), float(t.mapping.scale[1]));
+            glProgramUniform2f(id, p.uvOffset, float(t.mapping.offset[0]), float(t.mapping.offset[1]));
+            setVec3(id, p.blendColor, material.blendColor);
+            MappingFrame frame = mappingFrameOf(t.mapping, *o.mesh);
+            setVec3(id, p.mappingCenter,
+                    glm::dvec3(frame.center[0] - o.mesh->origin[0], frame.center[1] - o.mesh->origin[1], frame.center[2] - o.mesh->origin[2]));
+            setVec3(id, p.mappingSize, glm::dvec3(frame.size[0], frame.size[1], frame.size[2]));
+        }
+        draw(f.gpuOf(o), f.cullOf(o), o.mirrored);
+    }
+    glBindVertexArray(0);
+}
+
+} // namespace trompe::gl

@@ -1,0 +1,13 @@
+// The colour pass: clear, depth state, one draw per visible object with its program and uniforms.
+#pragma once
+
+#include "Frame.h"
+#include "ProgramCache.h"
+
+namespace trompe::gl {
+
+// With `extras`, the pass also writes the pixel ids (view depth, object, and the normal with
+// `extraNormals`) into the single-sample pass's attachments (single-sample frames only).
+void drawColor(const Frame& frame, const FramePlan& plan, ProgramCache& programs, IdTarget* extras = nullptr, bool extraNormals = false);
+
+} // namespace trompe::gl

@@ -1,0 +1,230 @@
+// The GL renderer's stages that need no context (renderer/gl/): colour conversion, the shader
+// feature set that keys the program cache, the vertex layout, the render cache's LRU rule.
+#include "protocol/SceneParser.h"
+#include "renderer/FramePlan.h"
+#include "renderer/gl/ColorConversion.h"
+#include "renderer/gl/MeshUpload.h"
+#include "renderer/gl/RenderCache.h"
+#include "renderer/gl/ShaderFeatures.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+using namespace trompe;
+
+namespace {
+
+constexpr uint16_t halfZero = 0x0000, halfQuarter = 0x3400, halfHalf = 0x3800, halfOne = 0x3c00, halfNan = 0x7e00;
+
+std::vector<uint8_t> convert(std::vector<uint16_t> rgba, int channels, ColorSpace space, Vec4 background, size_t* nonFinite = nullptr) {
+    std::vector<uint8_t> out(rgba.size() / 4 * size_t(channels));
+    size_t n = gl::HalfRowConverter(channels, space, background)(rgba.data(), rgba.size() / 4, out.data());
+    if (nonFinite) *nonFinite = n;
+    return out;
+}
+
+std::optional<Scene> parsed(const std::string& json) {
+    ParseResult r = parseScene(json);
+    EXPECT_TRUE(r.ok()) << json;
+    return r.scene;
+}
+
+} // namespace
+
+TEST(ColorConversionTest, QuantiseRoundsHalfUpAndSrgbHasItsLinearSegment) {
+    EXPECT_EQ(gl::quantize(0.5 / 255), 1);
+    EXPECT_EQ(gl::quantize(0.4999 / 255), 0);
+    EXPECT_EQ(gl::quantize(0.5), 128);
+    EXPECT_EQ(gl::quantize(-1), 0);
+    EXPECT_EQ(gl::quantize(2), 255);
+    EXPECT_DOUBLE_EQ(gl::srgbEncode(0.002), 12.92 * 0.002);
+    EXPECT_NEAR(gl::srgbEncode(0.5), 0.735356983, 1e-9); // 1.055·0.5^(1/2.4) − 0.055
+    EXPECT_NEAR(gl::srgbEncode(1.0), 1.0, 1e-12);
+    EXPECT_EQ(gl::halfToDouble(halfHalf), 0.5);
+    EXPECT_EQ(gl::halfToDouble(0x0001), std::ldexp(1.0, -24)); // the smallest subnormal
+    EXPECT_TRUE(std::isnan(gl::halfToDouble(halfNan)));
+    EXPECT_EQ(gl::outputLevel(0.5, ColorSpace::Linear), 128);
+    EXPECT_EQ(gl::outputLevel(0.5, ColorSpace::Srgb), 188);
+}
+
+TEST(ColorConversionTest, OpaquePartlyCoveredAndUncoveredPixelsFollowTheOutputRule) {
+    const Vec4 background{0.5, 0.25, 1.0, 0.0};
+    // Opaque 0.5 grey; premultiplied (0.25, 0.25, 0, 0.5): 0.5 grey at alpha 0.5; uncovered.
+    std::vector<uint16_t> row = {halfHalf, halfHalf, halfHalf, halfOne, halfQuarter, halfQuarter, halfZero, halfHalf, 0, 0, 0, 0};
+    EXPECT_EQ(convert(row, 4, ColorSpace::Linear, background), (std::vector<uint8_t>{128, 128, 128, 255, 128, 128, 0, 128, 128, 64, 255, 0}));
+    EXPECT_EQ(convert(row, 4, ColorSpace::Srgb, background), (std::vector<uint8_t>{188, 188, 188, 255, 188, 188, 0, 128, 188, 137, 255, 0}));
+    EXPECT_EQ(convert(row, 3, ColorSpace::Linear, background), (std::vector<uint8_t>{128, 128, 128, 128, 128, 0, 128, 64, 255}));
+}
+
+TEST(ColorConversionTest, TheOpaqueTableIsThePerPixelFormulaForEveryHalfValue) {
+    // Every finite half value as an opaque pixel's red, against quantize(srgbEncode(clamp(c))).
+    for (ColorSpace space : {ColorSpace::Linear, ColorSpace::Srgb}) {
+        std::vector<uint16_t> row;
+        std::vector<uint8_t> expected;
+        for (uint32_t h = 0; h < 65536; ++h) {
+            double c = gl::halfToDouble(uint16_t(h));
+            if (!std::isfinite(c)) continue;
+            row.insert(row.end(), {uint16_t(h), halfZero, halfZero, halfOne});
+            expected.push_back(gl::outputLevel(std::clamp(c, 0.0, 1.0), space));
+        }
+        size_t nonFinite = 0;
+        std::vector<uint8_t> out = convert(row, 3, space, {0, 0, 0, 1}, &nonFinite);
+        EXPECT_EQ(nonFinite, 0u);
+        for (size_t i = 0; i < expected.size(); ++i)
+            if (out[3 * i] != expected[i]) {
+                ADD_FAILURE() << "half 0x" << std::hex << row[4 * i] << std::dec << ": level " << int(out[3 * i]) << ", the formula gives " << int(expected[i]);
+                break;
+            }
+    }
+}
+
+TEST(ColorConversionTest, NonFinitePixelsAreCountedAndByteRowsKeepTheirBytes) {
+    size_t nonFinite = 0;
+    std::vector<uint8_t> out = convert({halfNan, halfZero, halfZero, halfOne, halfHalf, halfHalf, halfHalf, halfOne, halfNan, 0, 0, halfHalf}, 4,
+                                       ColorSpace::Linear, {0, 0, 0, 1}, &nonFinite);
+    EXPECT_EQ(nonFinite, 2u);
+    EXPECT_EQ(out[0], 0); // a NaN channel is 0
+    EXPECT_EQ(out[4], 128);
+    const uint8_t rgba[] = {1, 2, 3, 4, 5, 6, 7, 8};
+    uint8_t rgb[6];
+    gl::convertByteRow(rgba, 2, 3, rgb);
+    EXPECT_EQ(std::vector<uint8_t>(rgb, rgb + 6), (std::vector<uint8_t>{1, 2, 3, 5, 6, 7}));
+}
+
+// The features of the first object of a scene, as the colour pass computes them.
+gl::ShaderFeatures featuresOf(const std::string& json) {
+    auto scene = parsed(json);
+    if (!scene) return {};
+    MeshCache meshes = buildMeshes(*scene);
+    FramePlan plan = planFrame(*scene, meshes);
+    if (plan.objects.empty()) return ADD_FAILURE() << "nothing visible: " << json, gl::ShaderFeatures{};
+    return gl::colorFeatures(*scene, plan, plan.objects.front());
+}
+
+TEST(ShaderFeaturesTest, ShadersCompileOnlyWhatTheSceneUses) {
+    // S1: one unattenuated point light, a specular Phong material: no attenuation, spot or directional code.
+    gl::ShaderFeatures s1 = featuresOf(R"({"version": 1, "lights": [{"type": "point", "position": [3, 3, 5]}],
+        "materials": {"m": {"specular": [1, 1, 1], "shininess": 32}}, "meshes": {"s": {"primitive": "sphere"}}, "objects": [{"mesh": "s", "material": "m"}]})");
+    EXPECT_EQ(s1.defines(), "#define SHADING_PHONG\n#define NUM_LIGHTS 1\n#define HAS_SPECULAR\n#define ALL_POSITIONAL\n");
+    // Toon ignores the specular term; a directional light is neither attenuated nor positional.
+    gl::ShaderFeatures toon = featuresOf(R"({"version": 1, "shading": "toon", "lights": [{"type": "directional", "direction": [0, 0, -1]}],
+        "materials": {"m": {"specular": [1, 1, 1]}}, "meshes": {"s": {"primitive": "sphere"}}, "objects": [{"mesh": "s", "material": "m"}]})");
+    EXPECT_EQ(toon.defines(), "#define SHADING_TOON\n#define NUM_LIGHTS 1\n#define ALL_DIRECTIONAL\n");
+    // Unlit runs no light code at all; a texture mapped per fragment names its mapping and axis.
+    gl::ShaderFeatures unlit =
+        featuresOf(R"({"version": 1, "shading": "unlit", "lights": [{"type": "spot", "position": [0, 0, 5], "direction": [0, 0, -1], "cutoff": 30}],
+        "textures": {"t": {"source": {"checker": {}}}}, "materials": {"m": {"texture": "t", "combine": "decal"}},
+        "meshes": {"s": {"primitive": "cube"}}, "objects": [{"mesh": "s", "material": "m", "uv_mapping": {"type": "cylindrical", "axis": "z"}}]})");
+    EXPECT_EQ(unlit.lights, 0);
+    EXPECT_TRUE(unlit.spotLights) << "the light code's flags describe the scene's lights; NUM_LIGHTS 0 compiles them out";
+    EXPECT_TRUE(unlit.faceAttributes) << "cylindrical mapping needs the face normal";
+    EXPECT_EQ(unlit.mapping, UvMappingType::Cylindrical);
+    EXPECT_EQ(unlit.axis, Axis::Z);
+    EXPECT_NE(unlit.defines().find("#define COMBINE_DECAL\n"), std::string::npos);
+    EXPECT_NE(unlit.defines().find("#define MAPPING_FRAGMENT\n#define MAPPING_CYLINDRICAL\n#define MAPPING_AXIS 2\n"), std::string::npos);
+    // The object-depth pass is its own program, whatever its text.
+    EXPECT_EQ(gl::objectDepthFeatures(false, true).defines(), "");
+    EXPECT_EQ(gl::objectDepthFeatures(true, true).defines(), "#define WRITE_NORMAL\n#define FACE_NORMAL\n");
+    EXPECT_NE(gl::objectDepthFeatures(false, false), gl::ShaderFeatures{}) << "the colour pass with no features and the object-depth pass share no program";
+}
+
+TEST(ShaderFeaturesTest, TwoFeatureSetsAreEqualExactlyWhenTheirShaderTextIs) {
+    // The cache's key is the typed set; two sets that compile the same text must be one program,
+    // and two different texts never one. Over shading modes × textures × mappings × lights.
+    std::vector<gl::ShaderFeatures> corpus;
+    const char* lights[] = {R"([])", R"([{"type": "point", "position": [3, 3, 5], "attenuation": [1, 0.1, 0]}])",
+                            R"([{"type": "directional", "direction": [0, -1, -1], "ambient": [0.1, 0.1, 0.1]}])"};
+    const char* shadings[] = {"flat", "gouraud", "phong", "toon", "unlit", "normals"};
+    const char* mappings[] = {"", R"(, "uv_mapping": {"type": "planar"})", R"(, "uv_mapping": {"type": "spherical", "evaluate": "vertex"})",
+                              R"(, "uv_mapping": {"type": "box", "axis": "y"})"};
+    for (const char* light : lights)
+        for (const char* shading : shadings)
+            for (const char* mapping : mappings)
+                for (bool textured : {false, true}) {
+                    std::string material = textured ? R"({"texture": "t", "combine": "blend"})" : R"({"specular": [0.5, 0.5, 0.5]})";
+                    corpus.push_back(featuresOf(std::string(R"({"version": 1, "shading": ")") + shading + R"(", "lights": )" + light +
+                                                R"(, "textures": {"t": {"source": {"uv_grid": {}}}}, "materials": {"m": )" + material +
+                                                R"(}, "meshes": {"s": {"primitive": "torus"}}, "objects": [{"mesh": "s", "material": "m")" + mapping + "}]}"));
+                }
+    for (bool normals : {false, true})
+        for (bool flat : {false, true}) corpus.push_back(gl::objectDepthFeatures(normals, flat));
+    std::set<std::string> texts;
+    for (const gl::ShaderFeatures& a : corpus) {
+        texts.insert((a.pass == gl::Pass::ObjectDepth ? "depth pass\n" : "") + a.defines());
+        for (const gl::ShaderFeatures& b : corpus)
+            if (a.pass == b.pass) {
+                EXPECT_EQ(a == b, a.defines() == b.defines()) << a.defines() << "against\n" << b.defines();
+            }
+    }
+    EXPECT_GT(texts.size(), 40u) << "the corpus covers many programs";
+}
+
+TEST(MeshUploadTest, VerticesAreInterleavedIndexedOrPerFaceWithFaceNormalAndCentroid) {
+    auto scene = parsed(R"({"version": 1, "meshes": {"t": {"positions": [0, 0, 0, 2, 0, 0, 0, 2, 0], "indices": [0, 1, 2],
+        "uvs": [0, 0, 1, 0, 0, 1], "colors": [1, 0, 0, 1, 0, 1, 0, 1, 0, 0, 1, 0.5]}}, "objects": [{"mesh": "t"}]})");
+    ASSERT_TRUE(scene);
+    auto mesh = buildMeshData(scene->meshes.at("t"));
+    ASSERT_EQ(mesh->vertexCount(), 3u);
+    gl::Texturing given;
+    given.uvKey = "given";
+    gl::VertexData indexed = gl::interleave(*mesh, given);
+    EXPECT_TRUE(indexed.indexed);
+    ASSERT_EQ(indexed.stride, 12);
+    ASSERT_EQ(indexed.floats.size(), 36u);
+    // Vertex 1: position (2, 0, 0) less the mesh's origin, normal +z, colour green, uv (1, 0).
+    const float* v1 = indexed.floats.data() + 12;
+    EXPECT_FLOAT_EQ(v1[0] + float(mesh->origin[0]), 2.0f);
+    EXPECT_FLOAT_EQ(v1[5], 1.0f);
+    EXPECT_EQ(std::vector<float>(v1 + 6, v1 + 10), (std::vector<float>{0, 1, 0, 1}));
+    EXPECT_EQ(std::vector<float>(v1 + 10, v1 + 12), (std::vector<float>{1, 0}));
+
+    gl::Texturing face;
+    face.faceAttributes = true;
+    gl::VertexData flat = gl::interleave(*mesh, face);
+    EXPECT_FALSE(flat.indexed);
+    ASSERT_EQ(flat.stride, 18);
+    ASSERT_EQ(flat.floats.size(), 54u);
+    for (int c = 0; c < 3; ++c) {
+        const float* v = flat.floats.data() + 18 * c;
+        EXPECT_EQ(std::vector<float>(v + 10, v + 13), (std::vector<float>{0, 0, 1})) << "corner " << c << ": the face normal";
+        EXPECT_NEAR(v[13] + mesh->origin[0], 2.0 / 3, 1e-6) << "corner " << c << ": the centroid";
+        EXPECT_NEAR(v[14] + mesh->origin[1], 2.0 / 3, 1e-6);
+        EXPECT_EQ(std::vector<float>(v + 16, v + 18), (std::vector<float>{0, 0})) << "no uvs asked for";
+    }
+    EXPECT_EQ(std::vector<float>(flat.floats.begin() + 36 + 6, flat.floats.begin() + 36 + 10), (std::vector<float>{0, 0, 1, 0.5f})) << "corner 2's colour";
+}
+
+TEST(RenderCacheTest, TheLeastRecentlyUsedGoFirstAndAKeyHasOneEntry) {
+    gl::RenderCache cache;
+    auto entry = [](size_t bytes) {
+        gl::RenderCache::Entry e;
+        e.bytes = bytes;
+        return e;
+    };
+    cache.budget = 3 * (1000 + 1 + 128);
+    cache.insert("a", entry(1000));
+    cache.insert("b", entry(1000));
+    cache.insert("c", entry(1000));
+    EXPECT_EQ(cache.bytes(), 3u * 1129) << "an entry counts its key and 128 bytes of bookkeeping";
+    cache.trim();
+    EXPECT_EQ(cache.size(), 3u) << "at the budget, nothing goes";
+    ASSERT_NE(cache.find("a"), nullptr); // a is now the most recent
+    cache.insert("d", entry(1000));
+    cache.trim();
+    EXPECT_EQ(cache.find("b"), nullptr) << "b was the least recently used";
+    EXPECT_NE(cache.find("a"), nullptr);
+    EXPECT_EQ(cache.statsNow().evictions, 1u);
+    cache.insert("a", entry(10)); // replaced, not added
+    EXPECT_EQ(cache.size(), 3u);
+    EXPECT_EQ(cache.bytes(), 2u * 1129 + 10 + 1 + 128);
+    cache.budget = 0;
+    cache.trim();
+    EXPECT_EQ(cache.size(), 0u);
+    EXPECT_EQ(cache.bytes(), 0u);
+    EXPECT_EQ(cache.statsNow().evictions, 4u);
+}
