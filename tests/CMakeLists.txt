@@ -19,13 +19,13 @@ function(trompe_test name)
 endfunction()
 
 # The folders mirror the sources: tests/protocol → protocol/, tests/assets → assets/, ...
-trompe_test(protocol_tests LINKS trompe::protocol SOURCES protocol/SceneParserTest.cpp protocol/JsonTextTest.cpp)
-trompe_test(assets_tests LINKS trompe::assets SOURCES assets/MeshImportTest.cpp)
-trompe_test(geometry_tests LINKS trompe::geometry SOURCES renderer/GeometryTest.cpp renderer/HandComputedTest.cpp renderer/OutlineTest.cpp)
+trompe_test(protocol_tests LINKS trompe::protocol SOURCES protocol/SceneParserTest.cpp protocol/JsonTextTest.cpp protocol/CanonicalSceneTest.cpp)
+trompe_test(assets_tests LINKS trompe::assets SOURCES assets/MeshImportTest.cpp assets/PlyReaderTest.cpp)
+trompe_test(geometry_tests LINKS trompe::geometry SOURCES renderer/GeometryTest.cpp renderer/HandComputedTest.cpp renderer/OutlineTest.cpp renderer/FramePlanTest.cpp)
 trompe_test(renderer_tests LINKS trompe_test_support trompe::reference
             SOURCES renderer/ReferenceTest.cpp renderer/ImageMetricsTest.cpp renderer/PngCodecTest.cpp renderer/FrameStagesTest.cpp)
 trompe_test(renderer_gl_tests LINKS trompe_test_support trompe::differential
-            SOURCES renderer/RendererGLTest.cpp renderer/AutoCullGLTest.cpp renderer/RenderCacheGLTest.cpp)
+            SOURCES renderer/RendererGLTest.cpp renderer/AutoCullGLTest.cpp renderer/RenderCacheGLTest.cpp renderer/GlStagesGLTest.cpp)
 trompe_test(stress_gl_tests LINKS trompe_test_support trompe::differential SOURCES renderer/StressGLTest.cpp)
 trompe_test(texture_gl_tests LINKS trompe_test_support trompe::differential PkgConfig::OIIO SOURCES renderer/TextureGLTest.cpp) # OIIO writes its test images
 trompe_test(conformance_gl_tests LINKS trompe_test_support trompe::differential

@@ -1,6 +1,5 @@
 // The parser: every default, and every kind of invalid value with its status and JSON Pointer.
 #include "protocol/SceneParser.h"
-#include "protocol/CanonicalScene.h"
 
 #include <gtest/gtest.h>
 
@@ -437,25 +436,6 @@ TEST(SceneParserTest, EmbeddedTextureSourcesAndMeshFilesAreChecked) {
     expectProblem(scene(R"({"format": "obj", "data": "x", "files": []})", R"({"mesh": "m"})"), 422, "/meshes/m/files");
 }
 
-TEST(SceneParserTest, CanonicalJsonWritesEveryDefaultOut) {
-    auto canonical = [](const std::string& text) {
-        ParseResult r = parse(text);
-        EXPECT_TRUE(r.ok()) << (r.problems.empty() ? "" : r.problems[0].detail);
-        return r.ok() ? canonicalSceneJson(*r.scene) : std::string();
-    };
-    std::string a = canonical(minimal);
-    EXPECT_EQ(a, canonical(R"({"objects": [{"mesh": "ball", "cull": "none"}], "meshes": {"ball": {"primitive": "sphere", "slices": 64.0}},
-                              "version": 1, "output": {"width": 512}, "lights": [{"type": "ambient", "color": [0.1, 0.1, 0.1]},
-                              {"type": "point", "position": [3, 3, 5]}], "materials": {}})"));
-    EXPECT_NE(a, canonical(with(R"("output": {"width": 511})")));
-    EXPECT_NE(a, canonical(R"({"version": 1, "meshes": {"ball": {"primitive": "sphere"}}, "objects": [{"mesh": "ball"}], "lights": []})"));
-    // Large contents count by digest: one changed position changes the text.
-    std::string t0 = canonical(R"({"version": 1, "meshes": {"t": {"positions": [0,0,0, 1,0,0, 0,1,0]}}, "objects": [{"mesh": "t"}]})");
-    std::string t1 = canonical(R"({"version": 1, "meshes": {"t": {"positions": [0,0,0, 1,0,0, 0,1,0.5]}}, "objects": [{"mesh": "t"}]})");
-    EXPECT_NE(t0, t1);
-    EXPECT_LT(t0.size(), 2000u) << "arrays by digest";
-}
-
 TEST(SceneParserTest, TinyAndHugeValuesAreNormalisedExactlyOrRefusedClearly) {
     auto object = [](const std::string& transform) {
         return R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", "transform": )" + transform + "}]}";
@@ -501,8 +481,5 @@ TEST(SceneParserTest, ObjectNamesAreCheckedUniqueAndCanonical) {
     ASSERT_EQ(dup.problems.size(), 1u);
     EXPECT_EQ(dup.problems[0].pointer, "/objects/2/name");
     EXPECT_NE(dup.problems[0].detail.find("objects/0"), std::string::npos) << dup.problems[0].detail;
-    // No pixel changes, but the name is part of the scene: the canonical text (and so the ETag) differs.
-    std::string named = canonicalSceneJson(*parse(objects(R"([{"name": "a", "mesh": "b"}])")).scene);
-    EXPECT_NE(named, canonicalSceneJson(*parse(objects(R"([{"mesh": "b"}])")).scene));
-    EXPECT_NE(named, canonicalSceneJson(*parse(objects(R"([{"name": "c", "mesh": "b"}])")).scene));
+    // The name is part of the scene's canonical text too (CanonicalSceneTest).
 }
