@@ -296,8 +296,7 @@ int compare(const CompareArgs& args) {
     // Heatmaps: one to its file; a class's to DIR/<id>.png each.
     auto writeHeatmap = [&](nlohmann::json& entry, const std::string& path) {
         if (!entry.contains("heatmap")) return true;
-        std::string png;
-        decodeDataUri(entry["heatmap"].get<std::string>(), png);
+        std::string png = decodeDataUri(entry["heatmap"].get<std::string>()).value_or(std::string());
         entry["heatmap"] = path;
         return writeFile(path, png);
     };

@@ -1,5 +1,6 @@
 // The `trompe` command: every subcommand's arguments, read and checked by CLI11, then run.
 #include "Commands.h"
+#include "protocol/Expected.h"
 
 #include "server/Log.h"
 #include "server/ServeMain.h"
@@ -51,7 +52,8 @@ CLI::Validator bytesValidator(bool zero) {
 
 // "https://a.example, http://localhost:3000" or "*": each an origin as browsers send it
 // (scheme://host[:port], no path), so that the match is a plain comparison.
-std::string parseCorsOrigins(const std::string& list, std::vector<std::string>& out) {
+Expected<std::vector<std::string>> parseCorsOrigins(const std::string& list) {
+    std::vector<std::string> out;
     for (size_t start = 0; start <= list.size();) {
         size_t end = std::min(list.find(',', start), list.size());
         std::string origin = list.substr(start, end - start);
@@ -60,11 +62,11 @@ std::string parseCorsOrigins(const std::string& list, std::vector<std::string>& 
         size_t scheme = origin.find("://");
         bool wellFormed =
             origin == "*" || (scheme != std::string::npos && scheme > 0 && origin.size() > scheme + 3 && origin.find('/', scheme + 3) == std::string::npos);
-        if (!wellFormed) return "\"" + origin + "\" is not an origin (scheme://host[:port]) or *";
+        if (!wellFormed) return unexpected("\"" + origin + "\" is not an origin (scheme://host[:port]) or *");
         out.push_back(origin);
         start = end + 1;
     }
-    return "";
+    return out;
 }
 
 } // namespace
@@ -250,8 +252,11 @@ int main(int argc, char** argv) { // NOLINT(bugprone-exception-escape): before t
             }
             if (!renderCache.empty()) serveOptions.renderCacheBytes = renderCache == "0" ? 0 : *parseBytes(renderCache);
             if (!responseCache.empty()) config.responseCacheBytes = responseCache == "0" ? 0 : *parseBytes(responseCache);
-            if (!cors.empty())
-                if (std::string why = parseCorsOrigins(cors, config.corsOrigins); !why.empty()) return std::fprintf(stderr, "--cors: %s\n", why.c_str()), 2;
+            if (!cors.empty()) {
+                Expected<std::vector<std::string>> origins = parseCorsOrigins(cors);
+                if (!origins) return std::fprintf(stderr, "--cors: %s\n", origins.error().c_str()), 2;
+                config.corsOrigins = std::move(origins).value();
+            }
             setLogFormat(logFormat == "json" ? LogFormat::Json : LogFormat::Text);
             return runServe(config, serveOptions);
         }

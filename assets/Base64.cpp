@@ -19,14 +19,11 @@ int base64Value(unsigned char c) {
 
 } // namespace
 
-bool decodeDataUri(const std::string& data, std::string& bytes) {
-    if (data.rfind("data:", 0) != 0) {
-        bytes = data;
-        return true;
-    }
+Expected<std::string> decodeDataUri(const std::string& data) {
+    if (data.rfind("data:", 0) != 0) return data;
     size_t comma = data.find(',');
-    if (comma == std::string::npos || data.substr(0, comma).find(";base64") == std::string::npos) return false;
-    bytes.clear();
+    if (comma == std::string::npos || data.substr(0, comma).find(";base64") == std::string::npos) return unexpected("a data URI without \";base64,\"");
+    std::string bytes;
     bytes.reserve((data.size() - comma) * 3 / 4);
     uint32_t buffer = 0;
     int bits = 0;
@@ -35,7 +32,7 @@ bool decodeDataUri(const std::string& data, std::string& bytes) {
         if (c == '=') break;
         if (c == '\n' || c == '\r' || c == ' ') continue;
         int v = base64Value(c);
-        if (v < 0) return false;
+        if (v < 0) return unexpected("byte " + std::to_string(i) + " of the data URI is not base64");
         buffer = (buffer << 6) | uint32_t(v);
         bits += 6;
         if (bits >= 8) {
@@ -43,7 +40,7 @@ bool decodeDataUri(const std::string& data, std::string& bytes) {
             bytes += char((buffer >> bits) & 0xff);
         }
     }
-    return true;
+    return bytes;
 }
 
 std::string base64Encode(std::string_view data) {

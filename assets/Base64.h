@@ -2,6 +2,8 @@
 // text (mesh files, images) and for the PNGs the service answers in JSON.
 #pragma once
 
+#include "protocol/Expected.h"
+
 #include <string>
 #include <string_view>
 
@@ -9,8 +11,8 @@ namespace trompe {
 
 // Decodes a `data:...;base64,` URI's payload (the standard and the URL-safe alphabets, line breaks
 // and spaces skipped, padding optional), or returns the text itself when it is no data URI.
-// Returns false on a malformed data URI.
-bool decodeDataUri(const std::string& data, std::string& bytes);
+// A malformed data URI is an error saying what is wrong.
+Expected<std::string> decodeDataUri(const std::string& data);
 
 // Standard base64 with padding (RFC 4648 §4).
 std::string base64Encode(std::string_view data);

@@ -39,80 +39,80 @@ const char* extensionOf(MeshFileFormat format) {
 
 // A .glb's header and chunk lengths must fit in the file: Assimp 5.2.5 allocates what a chunk
 // header declares (3.9 GB for a mutated 23-byte file) and can spend minutes on it.
-std::string glbProblem(std::string_view b) {
+Expected<void> glbChecked(std::string_view b) {
     auto u32 = [&](size_t at) {
         uint32_t v = 0;
         std::memcpy(&v, b.data() + at, 4);
         return v;
     };
-    if (b.size() < 20) return "the .glb is shorter than its 12-byte header and a chunk header";
-    if (u32(4) != 2) return "the .glb is glTF version " + std::to_string(u32(4)) + "; only 2 is read";
-    if (u32(8) > b.size()) return "the .glb declares " + std::to_string(u32(8)) + " bytes but has " + std::to_string(b.size());
+    if (b.size() < 20) return unexpected("the .glb is shorter than its 12-byte header and a chunk header");
+    if (u32(4) != 2) return unexpected("the .glb is glTF version " + std::to_string(u32(4)) + "; only 2 is read");
+    if (u32(8) > b.size()) return unexpected("the .glb declares " + std::to_string(u32(8)) + " bytes but has " + std::to_string(b.size()));
     size_t end = u32(8);
     for (size_t at = 12; at + 8 <= end;) {
         uint64_t length = u32(at);
-        if (at + 8 + length > end) return "a .glb chunk at byte " + std::to_string(at) + " declares " + std::to_string(length) + " bytes, past the file's end";
+        if (at + 8 + length > end)
+            return unexpected("a .glb chunk at byte " + std::to_string(at) + " declares " + std::to_string(length) + " bytes, past the file's end");
         at += 8 + length;
     }
     return {};
 }
 
-struct ImportError {
-    std::string reason;
-};
-
 using codecs::FileMaterial;
 using codecs::ImportedFile;
 
-std::variant<ImportedFile, ImportError> checked(ImportedFile imported);
+Expected<ImportedFile> checked(ImportedFile imported);
 
 // Flattens the file's node hierarchy into one triangle list (polygons fan-triangulated), in the
 // file's object space with node transforms applied.
-std::variant<ImportedFile, ImportError> import(const MeshFile& file, bool wantMaterials) {
+Expected<ImportedFile> import(const MeshFile& file, bool wantMaterials) {
     // The file itself and the files beside it, decoded, under the names the file uses.
     std::map<std::string, std::string> files;
-    for (const auto& [name, data] : file.files)
-        if (!decodeDataUri(data, files[name])) return ImportError{"files/" + name + " is not a valid base64 data URI"};
-    std::string bytes;
-    if (!decodeDataUri(file.data, bytes)) return ImportError{"data is not a valid base64 data URI"};
-    if (bytes.empty()) return ImportError{"the file is empty"};
+    for (const auto& [name, data] : file.files) {
+        Expected<std::string> decoded = decodeDataUri(data);
+        if (!decoded) return unexpected("files/" + name + " is not a valid base64 data URI");
+        files[name] = std::move(decoded).value();
+    }
+    Expected<std::string> data = decodeDataUri(file.data);
+    if (!data) return unexpected("data is not a valid base64 data URI");
+    std::string bytes = std::move(data).value();
+    if (bytes.empty()) return unexpected("the file is empty");
     // A glTF given as its JSON text (buffers as data URIs) is read as .gltf, a binary one as .glb.
     size_t first = bytes.find_first_not_of(" \t\r\n");
     bool gltfText = file.format == MeshFileFormat::Gltf && first != std::string::npos && bytes[first] == '{';
     const std::string mainName = std::string("<trompe mesh>.") + (gltfText ? "gltf" : extensionOf(file.format));
     if (file.format == MeshFileFormat::Gltf && bytes.rfind("glTF", 0) == 0)
-        if (std::string problem = glbProblem(bytes); !problem.empty()) return ImportError{problem};
+        if (Expected<void> glb = glbChecked(bytes); !glb) return unexpected(glb.error());
     ImportedFile imported;
     if (file.format == MeshFileFormat::Ply) {
         // Ours, not Assimp's: see PlyReader.h.
-        auto ply = readPly(bytes);
-        if (auto* error = std::get_if<std::string>(&ply)) return ImportError{*error};
-        imported.mesh = std::move(std::get<InlineMesh>(ply));
+        Expected<InlineMesh> ply = readPly(bytes);
+        if (!ply) return unexpected(ply.error());
+        imported.mesh = std::move(ply).value();
         return checked(std::move(imported));
     }
     files[mainName] = std::move(bytes);
-    std::string error;
-    const codecs::Module* codecs = codecs::module(&error);
-    if (!codecs) return ImportError{error};
-    error = codecs->readMeshFile(files, mainName, file.format, wantMaterials, imported);
-    if (!error.empty()) return ImportError{error};
-    return checked(std::move(imported));
+    Expected<const codecs::Module*> codecs = codecs::module();
+    if (!codecs) return unexpected(codecs.error());
+    Expected<ImportedFile> read = (*codecs)->readMeshFile(files, mainName, file.format, wantMaterials);
+    if (!read) return unexpected(read.error());
+    return checked(std::move(read).value());
 }
 
 // What every file's mesh must be: triangles, finite positions and uvs, indices in range; unusable
 // normals are dropped (computed later), colours clamped.
-std::variant<ImportedFile, ImportError> checked(ImportedFile imported) {
+Expected<ImportedFile> checked(ImportedFile imported) {
     InlineMesh& out = imported.mesh;
-    if (out.indices.empty()) return ImportError{"the file has no triangles"};
+    if (out.indices.empty()) return unexpected("the file has no triangles");
     if (out.positions.size() / 3 > Limits::maxVertices || out.indices.size() > Limits::maxIndices)
-        return ImportError{"the file has " + std::to_string(out.positions.size() / 3) + " vertices and " + std::to_string(out.indices.size() / 3) +
-                           " triangles, more than a mesh may have"};
+        return unexpected(std::string("the file has " + std::to_string(out.positions.size() / 3) + " vertices and " + std::to_string(out.indices.size() / 3) +
+                                      " triangles, more than a mesh may have"));
     size_t count = out.positions.size() / 3;
     for (size_t i = 0; i < out.positions.size(); ++i)
-        if (!std::isfinite(out.positions[i])) return ImportError{"vertex " + std::to_string(i / 3) + " has a non-finite position"};
+        if (!std::isfinite(out.positions[i])) return unexpected("vertex " + std::to_string(i / 3) + " has a non-finite position");
     for (size_t i = 0; i < out.indices.size(); ++i)
         if (out.indices[i] >= count)
-            return ImportError{"index " + std::to_string(out.indices[i]) + " out of range (vertex count " + std::to_string(count) + ")"};
+            return unexpected("index " + std::to_string(out.indices[i]) + " out of range (vertex count " + std::to_string(count) + ")");
     // Normals the file gives must be usable; if any is not, compute all (compute_normals' default).
     for (size_t i = 0; i < out.normals.size(); i += 3) {
         float l = std::sqrt(out.normals[i] * out.normals[i] + out.normals[i + 1] * out.normals[i + 1] + out.normals[i + 2] * out.normals[i + 2]);
@@ -123,13 +123,13 @@ std::variant<ImportedFile, ImportError> checked(ImportedFile imported) {
         for (int k = 0; k < 3; ++k) out.normals[i + k] /= l;
     }
     for (float& u : out.uvs)
-        if (!std::isfinite(u)) return ImportError{"the file has a non-finite texture coordinate"};
+        if (!std::isfinite(u)) return unexpected("the file has a non-finite texture coordinate");
     for (float& c : out.colors) c = std::isfinite(c) ? std::clamp(c, 0.0f, 1.0f) : 1.0f;
     return imported;
 }
 
 // The embedded source's image, chosen among the file's materials, or a problem.
-std::optional<Problem> resolve(const std::string& textureName, const EmbeddedSource& source, const std::vector<FileMaterial>& materials, ImageSource& image) {
+Expected<ImageSource, Problem> resolve(const std::string& textureName, const EmbeddedSource& source, const std::vector<FileMaterial>& materials) {
     std::string at = "/textures/" + escapePointerToken(textureName) + "/source/embedded";
     std::string where = "textures/" + textureName + ": meshes/" + source.mesh;
     std::vector<const FileMaterial*> textured;
@@ -142,21 +142,21 @@ std::optional<Problem> resolve(const std::string& textureName, const EmbeddedSou
     if (source.material) {
         for (const FileMaterial& m : materials)
             if (m.name == *source.material) chosen = &m;
-        if (!chosen) return Problem{at + "/material", where + " has no material named \"" + *source.material + "\" (it has " + names + ")"};
+        if (!chosen) return unexpected(Problem{at + "/material", where + " has no material named \"" + *source.material + "\" (it has " + names + ")"});
         if (!chosen->textured)
-            return Problem{at + "/material", where + ": material \"" + chosen->name + "\" has no base-colour texture (glTF baseColorTexture, MTL map_Kd)"};
+            return unexpected(
+                Problem{at + "/material", where + ": material \"" + chosen->name + "\" has no base-colour texture (glTF baseColorTexture, MTL map_Kd)"});
     } else if (textured.empty()) {
-        return Problem{at + "/mesh", where + " has no material with a base-colour texture (glTF baseColorTexture, MTL map_Kd)"};
+        return unexpected(Problem{at + "/mesh", where + " has no material with a base-colour texture (glTF baseColorTexture, MTL map_Kd)"});
     } else if (textured.size() > 1) {
         std::string list;
         for (const FileMaterial* m : textured) list += (list.empty() ? "\"" : ", \"") + m->name + "\"";
-        return Problem{at, where + " has " + std::to_string(textured.size()) + " textured materials (" + list + "): name one in \"material\""};
+        return unexpected(Problem{at, where + " has " + std::to_string(textured.size()) + " textured materials (" + list + "): name one in \"material\""});
     } else {
         chosen = textured.front();
     }
-    if (!chosen->problem.empty()) return Problem{at, where + ": material \"" + chosen->name + "\": " + chosen->problem};
-    image = ImageSource{"", chosen->image};
-    return std::nullopt;
+    if (!chosen->problem.empty()) return unexpected(Problem{at, where + ": material \"" + chosen->name + "\": " + chosen->problem});
+    return ImageSource{"", chosen->image};
 }
 
 } // namespace
@@ -256,26 +256,22 @@ std::vector<Problem> importMeshFiles(Scene& scene) {
         if (!file) continue;
         bool wantMaterials = texturing.count(name) > 0;
         std::string key = importKey(*file, wantMaterials);
-        std::variant<ImportedFile, ImportError> result;
-        if (auto cached = ImportCache::instance().find(key)) {
-            result = std::move(*cached);
-        } else {
-            result = import(*file, wantMaterials);
-            if (auto* imported = std::get_if<ImportedFile>(&result)) ImportCache::instance().insert(std::move(key), *imported);
-        }
-        if (auto* error = std::get_if<ImportError>(&result)) {
-            problems.push_back({"/meshes/" + escapePointerToken(name) + "/data", "meshes/" + name + ": " + error->reason});
+        std::optional<ImportedFile> cached = ImportCache::instance().find(key);
+        Expected<ImportedFile> result = cached ? Expected<ImportedFile>(std::move(*cached)) : import(*file, wantMaterials);
+        if (!result) {
+            problems.push_back({"/meshes/" + escapePointerToken(name) + "/data", "meshes/" + name + ": " + result.error()});
             continue;
         }
-        auto& imported = std::get<ImportedFile>(result);
+        if (!cached) ImportCache::instance().insert(std::move(key), *result);
+        ImportedFile& imported = *result;
         for (auto& [textureName, texture] : scene.textures) {
             auto* embedded = std::get_if<EmbeddedSource>(&texture.source);
             if (!embedded || embedded->mesh != name) continue;
-            ImageSource image;
-            if (auto problem = resolve(textureName, *embedded, imported.materials, image))
-                problems.push_back(std::move(*problem));
+            Expected<ImageSource, Problem> image = resolve(textureName, *embedded, imported.materials);
+            if (image)
+                texture.source = std::move(image).value();
             else
-                texture.source = std::move(image);
+                problems.push_back(image.error());
         }
         mesh.source = std::move(imported.mesh);
     }

@@ -155,7 +155,7 @@ std::vector<std::string> words(std::string_view line) {
 
 } // namespace
 
-std::variant<InlineMesh, std::string> readPly(std::string_view bytes) {
+Expected<InlineMesh> readPly(std::string_view bytes) {
     // The header: lines up to "end_header".
     std::optional<Format> format;
     std::vector<Element> elements;
@@ -167,7 +167,7 @@ std::variant<InlineMesh, std::string> readPly(std::string_view bytes) {
         std::string where = "header line " + std::to_string(lineNumber);
         std::vector<std::string> w = words(line);
         if (lineNumber == 1) {
-            if (w.size() != 1 || w[0] != "ply") return std::string("not a PLY file: it does not start with a \"ply\" line");
+            if (w.size() != 1 || w[0] != "ply") return unexpected(std::string("not a PLY file: it does not start with a \"ply\" line"));
             continue;
         }
         if (w.empty() || w[0] == "comment" || w[0] == "obj_info") continue;
@@ -176,7 +176,7 @@ std::variant<InlineMesh, std::string> readPly(std::string_view bytes) {
             break;
         }
         if (w[0] == "format") {
-            if (w.size() != 3 || w[2] != "1.0") return where + ": expected \"format <ascii|binary_little_endian|binary_big_endian> 1.0\"";
+            if (w.size() != 3 || w[2] != "1.0") return unexpected(where + ": expected \"format <ascii|binary_little_endian|binary_big_endian> 1.0\"");
             if (w[1] == "ascii")
                 format = Format::Ascii;
             else if (w[1] == "binary_little_endian")
@@ -184,13 +184,13 @@ std::variant<InlineMesh, std::string> readPly(std::string_view bytes) {
             else if (w[1] == "binary_big_endian")
                 format = Format::BigEndian;
             else
-                return where + ": unknown format \"" + w[1] + "\"";
+                return unexpected(where + ": unknown format \"" + w[1] + "\"");
         } else if (w[0] == "element") {
             if (w.size() != 3 || w[2].size() > 12 || w[2].find_first_not_of("0123456789") != std::string::npos)
-                return where + ": expected \"element <name> <count>\"";
+                return unexpected(where + ": expected \"element <name> <count>\"");
             elements.push_back({w[1], std::stoull(w[2]), {}});
         } else if (w[0] == "property") {
-            if (elements.empty()) return where + ": a property before any element";
+            if (elements.empty()) return unexpected(where + ": a property before any element");
             Property p;
             std::optional<Type> type, count;
             if (w.size() == 5 && w[1] == "list" && (count = typeNamed(w[2])) && (type = typeNamed(w[3])) && isInteger(*count))
@@ -198,14 +198,14 @@ std::variant<InlineMesh, std::string> readPly(std::string_view bytes) {
             else if (w.size() == 3 && (type = typeNamed(w[1])))
                 p = {w[2], *type};
             else
-                return where + ": expected \"property <type> <name>\" or \"property list <integer type> <type> <name>\"";
+                return unexpected(where + ": expected \"property <type> <name>\" or \"property list <integer type> <type> <name>\"");
             elements.back().properties.push_back(p);
         } else {
-            return where + ": unknown keyword \"" + trimmed(w[0]).substr(0, 32) + "\"";
+            return unexpected(where + ": unknown keyword \"" + trimmed(w[0]).substr(0, 32) + "\"");
         }
     }
-    if (bodyStart == std::string_view::npos) return std::string("the PLY header has no end_header line");
-    if (!format) return std::string("the PLY header has no format line");
+    if (bodyStart == std::string_view::npos) return unexpected(std::string("the PLY header has no end_header line"));
+    if (!format) return unexpected(std::string("the PLY header has no format line"));
 
     // Each instance of an element with properties takes at least a byte: counts beyond that are
     // refused before any work is done.
@@ -214,8 +214,8 @@ std::variant<InlineMesh, std::string> readPly(std::string_view bytes) {
     for (const Element& e : elements)
         if (!e.properties.empty()) instances += e.count;
     if (instances > body.remaining())
-        return "the PLY header declares " + std::to_string(instances) + " element instances, more than its " + std::to_string(body.remaining()) +
-               " bytes of data can hold";
+        return unexpected("the PLY header declares " + std::to_string(instances) + " element instances, more than its " + std::to_string(body.remaining()) +
+                          " bytes of data can hold");
 
     InlineMesh mesh;
     bool sawVertex = false;
@@ -232,7 +232,7 @@ std::variant<InlineMesh, std::string> readPly(std::string_view bytes) {
         if (isVertex) {
             sawVertex = true;
             x = find({"x"}), y = find({"y"}), z = find({"z"});
-            if (x < 0 || y < 0 || z < 0) return std::string("the PLY vertex element has no x, y and z");
+            if (x < 0 || y < 0 || z < 0) return unexpected(std::string("the PLY vertex element has no x, y and z"));
             nx = find({"nx"}), ny = find({"ny"}), nz = find({"nz"});
             u = find({"s", "u", "texture_u", "texture_s", "tx"}), v = find({"t", "v", "texture_v", "texture_t", "ty"});
             r = find({"red", "diffuse_red", "r"}), g = find({"green", "diffuse_green", "g"}), b = find({"blue", "diffuse_blue", "b"});
@@ -250,26 +250,26 @@ std::variant<InlineMesh, std::string> readPly(std::string_view bytes) {
             for (size_t i = 0; i < e.properties.size(); ++i) {
                 const Property& p = e.properties[i];
                 if (!p.list) {
-                    if (!body.read(p.type, values[i], error)) return "element " + e.name + " " + std::to_string(instance) + ": " + error;
+                    if (!body.read(p.type, values[i], error)) return unexpected("element " + e.name + " " + std::to_string(instance) + ": " + error);
                     continue;
                 }
                 double n = 0;
-                if (!body.read(p.countType, n, error)) return "element " + e.name + " " + std::to_string(instance) + ": " + error;
+                if (!body.read(p.countType, n, error)) return unexpected("element " + e.name + " " + std::to_string(instance) + ": " + error);
                 // Each item takes a byte or more (its size in binary): a longer list cannot be there.
                 if (n < 0 || n * double(body.binary() ? sizeOf(p.type) : 1) > double(body.remaining()))
-                    return "element " + e.name + " " + std::to_string(instance) + ": a list of " + std::to_string(int64_t(n)) +
-                           " items, more than the data can hold";
+                    return unexpected("element " + e.name + " " + std::to_string(instance) + ": a list of " + std::to_string(int64_t(n)) +
+                                      " items, more than the data can hold");
                 bool keep = int(i) == indices;
                 list.clear();
                 for (int64_t k = 0; k < int64_t(n); ++k) {
                     double item = 0;
-                    if (!body.read(p.type, item, error)) return "element " + e.name + " " + std::to_string(instance) + ": " + error;
+                    if (!body.read(p.type, item, error)) return unexpected("element " + e.name + " " + std::to_string(instance) + ": " + error);
                     if (keep) list.push_back(item);
                 }
                 if (keep) {
                     for (double index : list)
                         if (index < 0 || index >= 4294967295.0 || index != std::floor(index))
-                            return "face " + std::to_string(instance) + ": " + std::to_string(index) + " is not a vertex index";
+                            return unexpected("face " + std::to_string(instance) + ": " + std::to_string(index) + " is not a vertex index");
                     for (size_t k = 1; k + 1 < list.size(); ++k)
                         mesh.indices.insert(mesh.indices.end(), {uint32_t(list[0]), uint32_t(list[k]), uint32_t(list[k + 1])});
                 }
@@ -284,7 +284,7 @@ std::variant<InlineMesh, std::string> readPly(std::string_view bytes) {
             }
         }
     }
-    if (!sawVertex) return std::string("the PLY file has no vertex element");
+    if (!sawVertex) return unexpected(std::string("the PLY file has no vertex element"));
     return mesh;
 }
 

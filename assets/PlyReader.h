@@ -3,11 +3,11 @@
 // malformed headers and list counts (found by fuzzing; MeshImportTest.PlyInputsAssimpHangsOn).
 #pragma once
 
+#include "protocol/Expected.h"
 #include "protocol/Scene.h"
 
 #include <string>
 #include <string_view>
-#include <variant>
 
 namespace trompe {
 
@@ -16,6 +16,6 @@ namespace trompe {
 // diffuse_red..., or r, g, b, a; integer types divided by their maximum), the face element's vertex_indices (or vertex_index) lists,
 // fan-triangulated. Other elements and properties are read past. Every count is checked against
 // the bytes that remain, so work is linear in the file's size. The error says what and where.
-std::variant<InlineMesh, std::string> readPly(std::string_view bytes);
+Expected<InlineMesh> readPly(std::string_view bytes);
 
 } // namespace trompe

@@ -16,19 +16,17 @@ std::array<double, 4> TextureTexels::at(int x, int y) const {
     return {rgba[i], rgba[i + 1], rgba[i + 2], rgba[i + 3]};
 }
 
-bool declaredImageSize(const std::string& b, int& width, int& height, bool& png) {
+std::optional<DeclaredImage> declaredImage(const std::string& b) {
     auto u8 = [&](size_t i) { return i < b.size() ? uint32_t(uint8_t(b[i])) : 0u; };
     if (b.size() >= 24 && std::memcmp(b.data(), "\x89PNG\r\n\x1a\n", 8) == 0 && std::memcmp(b.data() + 12, "IHDR", 4) == 0) {
-        width = int((u8(16) << 24) | (u8(17) << 16) | (u8(18) << 8) | u8(19));
-        height = int((u8(20) << 24) | (u8(21) << 16) | (u8(22) << 8) | u8(23));
-        png = true;
-        return true;
+        return DeclaredImage{int((u8(16) << 24) | (u8(17) << 16) | (u8(18) << 8) | u8(19)), int((u8(20) << 24) | (u8(21) << 16) | (u8(22) << 8) | u8(23)),
+                             true};
     }
     if (b.size() >= 4 && u8(0) == 0xFF && u8(1) == 0xD8 && u8(2) == 0xFF) {
         // Walk the markers to the first start-of-frame (SOF0..SOF15 but DHT, JPG, DAC).
         size_t i = 2;
         while (i + 9 < b.size()) {
-            if (u8(i) != 0xFF) return false;
+            if (u8(i) != 0xFF) return std::nullopt;
             uint32_t marker = u8(i + 1);
             if (marker == 0xFF) {
                 ++i;
@@ -36,38 +34,39 @@ bool declaredImageSize(const std::string& b, int& width, int& height, bool& png)
             }
             size_t length = (u8(i + 2) << 8) | u8(i + 3);
             if (marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC) {
-                height = int((u8(i + 5) << 8) | u8(i + 6));
-                width = int((u8(i + 7) << 8) | u8(i + 8));
-                png = false;
-                return true;
+                return DeclaredImage{int((u8(i + 7) << 8) | u8(i + 8)), int((u8(i + 5) << 8) | u8(i + 6)), false};
             }
-            if (length < 2) return false;
+            if (length < 2) return std::nullopt;
             i += 2 + length;
         }
     }
-    return false;
+    return std::nullopt;
 }
 
 namespace {
 
 // PNG or JPEG bytes to RGBA8 after checking the magic bytes and declared size; only the reader
-// the magic names is used. An empty result: done.
-std::string decodeRgba8(const std::string& bytes, int maxSide, size_t maxBytes, bool pngOnly, bool bottomFirst, int& width, int& height,
-                        std::vector<uint8_t>& rgba8) {
-    bool png = false;
-    if (!declaredImageSize(bytes, width, height, png) || (pngOnly && !png))
-        return pngOnly ? "the image is not a PNG (by its magic bytes and header)" : "the image is neither a PNG nor a JPEG (by its magic bytes and header)";
+// the magic names is used.
+Expected<Image> decodeRgba8(const std::string& bytes, int maxSide, size_t maxBytes, bool pngOnly, bool bottomFirst) {
+    std::optional<DeclaredImage> declared = declaredImage(bytes);
+    if (!declared || (pngOnly && !declared->png))
+        return unexpected(pngOnly ? "the image is not a PNG (by its magic bytes and header)"
+                                  : "the image is neither a PNG nor a JPEG (by its magic bytes and header)");
+    const int width = declared->width, height = declared->height;
     if (width < 1 || height < 1 || width > maxSide || height > maxSide || size_t(width) * size_t(height) * 4 > maxBytes)
-        return "the image declares " + std::to_string(width) + "×" + std::to_string(height) + " pixels; at most " + std::to_string(maxSide) + " per side and " +
-               std::to_string(maxBytes >> 20) + " MiB decoded are allowed";
-    std::string error;
-    const codecs::Module* codecs = codecs::module(&error);
-    if (!codecs) return error;
-    codecs::StoredImage stored;
-    if (error = codecs->readImage(bytes, png, stored); !error.empty()) return error;
+        return unexpected("the image declares " + std::to_string(width) + "×" + std::to_string(height) + " pixels; at most " + std::to_string(maxSide) +
+                          " per side and " + std::to_string(maxBytes >> 20) + " MiB decoded are allowed");
+    Expected<const codecs::Module*> codecs = codecs::module();
+    if (!codecs) return unexpected(codecs.error());
+    Expected<codecs::StoredImage> read = (*codecs)->readImage(bytes, declared->png);
+    if (!read) return unexpected(read.error());
+    const codecs::StoredImage& stored = *read;
     if (stored.width != width || stored.height != height)
-        return "the image's header and contents disagree (" + std::to_string(stored.width) + "×" + std::to_string(stored.height) + ")";
+        return unexpected("the image's header and contents disagree (" + std::to_string(stored.width) + "×" + std::to_string(stored.height) + ")");
     int channels = stored.channels;
+    Image image;
+    image.width = width, image.height = height, image.channels = 4;
+    std::vector<uint8_t>& rgba8 = image.pixels;
     rgba8.resize(size_t(width) * height * 4);
     // To RGBA8, rows flipped when asked: grey replicated, alpha 255 when absent.
     auto expand = [&](const auto* pixels, auto to8) {
@@ -90,26 +89,31 @@ std::string decodeRgba8(const std::string& bytes, int maxSide, size_t maxBytes, 
         expand(stored.pixels8.data(), [](uint8_t v) { return v; });
     else // 16-bit channels: round(v/257), as the format says.
         expand(stored.pixels16.data(), [](uint16_t v) { return uint8_t((v + 128) / 257); });
-    return {};
+    return image;
 }
 
-std::variant<TextureTexels, std::string> decodeImage(const ImageSource& source) {
+Expected<TextureTexels> decodeImage(const ImageSource& source) {
     std::string decoded;
-    if (source.bytes.empty() && !decodeDataUri(source.dataUri, decoded)) return std::string("the image is not valid base64");
-    TextureTexels t;
+    if (source.bytes.empty()) {
+        Expected<std::string> bytes = decodeDataUri(source.dataUri);
+        if (!bytes) return unexpected("the image is not valid base64");
+        decoded = std::move(bytes).value();
+    }
     // The bottom row is t = 0.
-    std::string error =
-        decodeRgba8(source.bytes.empty() ? decoded : source.bytes, Limits::maxTextureSide, Limits::maxTextureBytes, false, true, t.width, t.height, t.rgba8);
-    if (!error.empty()) return error;
+    Expected<Image> image = decodeRgba8(source.bytes.empty() ? decoded : source.bytes, Limits::maxTextureSide, Limits::maxTextureBytes, false, true);
+    if (!image) return unexpected(image.error());
+    TextureTexels t;
+    t.width = image->width, t.height = image->height;
+    t.rgba8 = std::move(image->pixels);
     return t;
 }
 
 } // namespace
 
-std::variant<TextureTexels, std::string> decodeTexture(const Texture& texture) {
+Expected<TextureTexels> decodeTexture(const Texture& texture) {
     if (auto* image = std::get_if<ImageSource>(&texture.source)) return decodeImage(*image);
     if (std::holds_alternative<EmbeddedSource>(texture.source))
-        return std::string("the mesh file's texture was not read (importMeshFiles resolves embedded sources)");
+        return unexpected("the mesh file's texture was not read (importMeshFiles resolves embedded sources)");
     TextureTexels t;
     if (auto* texels = std::get_if<TexelSource>(&texture.source)) {
         t.width = texels->width;
@@ -148,14 +152,10 @@ std::variant<TextureTexels, std::string> decodeTexture(const Texture& texture) {
     return t;
 }
 
-std::variant<Image, std::string> decodeUntrustedPng(const std::string& dataUri, int maxSide, size_t maxPixels) {
-    std::string bytes;
-    if (!decodeDataUri(dataUri, bytes)) return std::string("the PNG is not valid base64");
-    Image image;
-    image.channels = 4;
-    std::string error = decodeRgba8(bytes, maxSide, maxPixels * 4, true, false, image.width, image.height, image.pixels);
-    if (!error.empty()) return error;
-    return image;
+Expected<Image> decodeUntrustedPng(const std::string& dataUri, int maxSide, size_t maxPixels) {
+    Expected<std::string> bytes = decodeDataUri(dataUri);
+    if (!bytes) return unexpected("the PNG is not valid base64");
+    return decodeRgba8(*bytes, maxSide, maxPixels * 4, true, false);
 }
 
 } // namespace trompe

@@ -2,11 +2,12 @@
 #pragma once
 
 #include "Image.h"
+#include "protocol/Expected.h"
 #include "protocol/Scene.h"
 
 #include <cstdint>
+#include <optional>
 #include <string>
-#include <variant>
 #include <vector>
 
 namespace trompe {
@@ -23,14 +24,18 @@ struct TextureTexels {
 
 // Checks a PNG's or JPEG's magic bytes and declared size before decoding it (a 1 KB file that
 // declares 65535² is refused without allocating it); only those two readers are ever used.
-std::variant<TextureTexels, std::string> decodeTexture(const Texture& texture);
+Expected<TextureTexels> decodeTexture(const Texture& texture);
 
 // A PNG data URI from a client (POST /v1/compare) as RGBA8, top row first, decoded with the same
 // checks: PNG magic and declared size before any allocation (at most maxSide per side and
 // maxPixels in all), the PNG reader only.
-std::variant<Image, std::string> decodeUntrustedPng(const std::string& dataUri, int maxSide, size_t maxPixels);
+Expected<Image> decodeUntrustedPng(const std::string& dataUri, int maxSide, size_t maxPixels);
 
-// The declared width and height of a PNG or JPEG, from its header; false if it is neither.
-bool declaredImageSize(const std::string& bytes, int& width, int& height, bool& png);
+// The declared width and height of a PNG or JPEG, from its header; nullopt if it is neither.
+struct DeclaredImage {
+    int width = 0, height = 0;
+    bool png = false; // else JPEG
+};
+std::optional<DeclaredImage> declaredImage(const std::string& bytes);
 
 } // namespace trompe

@@ -98,7 +98,7 @@ int main(int argc, char** argv) {
         const auto* file = std::get_if<MeshFile>(&mesh.source);
         if (!file) continue;
         std::string bytes;
-        decodeDataUri(file->data, bytes);
+        bytes = decodeDataUri(file->data).value_or(std::string());
         int refused = 0;
         double slowest = 0;
         std::string format = nameOf(file->format);

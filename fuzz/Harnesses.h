@@ -116,9 +116,7 @@ inline int fuzzImageDecode(const uint8_t* data, size_t size) {
     source.bytes = bytes;
     texture.source = source;
     (void)decodeTexture(texture);
-    int width = 0, height = 0;
-    bool png = false;
-    (void)declaredImageSize(bytes, width, height, png);
+    (void)declaredImage(bytes);
     return 0;
 }
 

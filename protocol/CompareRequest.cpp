@@ -15,10 +15,10 @@ using namespace parsing;
 
 CompareParseResult parseCompareRequest(std::string_view body, const ParseBudget& budget) {
     CompareParseResult result;
-    if (auto problem = overParseBudget(body, budget)) {
+    if (Expected<void, Problem> within = checkParseBudget(body, budget); !within) {
         result.status = 422;
         result.overBudget = true;
-        result.problems.push_back(std::move(*problem));
+        result.problems.push_back(within.error());
         return result;
     }
     auto parsed = parseJson(body);

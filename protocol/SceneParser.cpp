@@ -197,8 +197,8 @@ void readTransform(Problems& p, const json& v, const std::string& ptr, Mat4& out
             p.add(r.at("matrix"), place(r.at("matrix")) + ": the last row (entries 3, 7, 11, 15) must be 0, 0, 0, 1");
             return;
         }
-        if (std::string problem = matrixProblem(m); !problem.empty()) {
-            p.add(r.at("matrix"), place(r.at("matrix")) + ": " + problem);
+        if (Expected<void> usable = checkMatrix(m); !usable) {
+            p.add(r.at("matrix"), place(r.at("matrix")) + ": " + usable.error());
             return;
         }
         out = m;
@@ -489,26 +489,27 @@ ParseResult syntaxFailure(const JsonSyntaxError& syntax) {
 
 using namespace parsing;
 
-std::optional<Problem> overParseBudget(std::string_view body, const ParseBudget& budget) {
-    if (budget.maxValues == SIZE_MAX) return std::nullopt;
-    return overParseBudget(countJsonValues(body), budget, false);
+Expected<void, Problem> checkParseBudget(std::string_view body, const ParseBudget& budget) {
+    if (budget.maxValues == SIZE_MAX) return {};
+    return checkParseBudget(countJsonValues(body), budget, false);
 }
 
-std::optional<Problem> overParseBudget(const ValueCount& count, const ParseBudget& budget, bool partial) {
-    if (count.total <= budget.maxValues) return std::nullopt;
+Expected<void, Problem> checkParseBudget(const ValueCount& count, const ParseBudget& budget, bool partial) {
+    if (count.total <= budget.maxValues) return {};
     std::string pointer = count.biggest > 0 ? "/" + escapePointerToken(count.biggestKey) : "";
     std::string where = count.biggest > 0 ? " (" + std::to_string(count.biggest) + " of them under " + pointer + ")" : "";
-    return Problem{pointer, std::string(partial ? "the document holds at least " : "the document holds ") + std::to_string(count.total) + " JSON values" +
-                                where + (partial ? ", counted as it arrived" : "") + "; a request may hold at most " + std::to_string(budget.maxValues) +
-                                " (the memory budget per render, --max-scene-memory, at " + std::to_string(bytesPerJsonValue) + " bytes a value)"};
+    return unexpected(Problem{pointer, std::string(partial ? "the document holds at least " : "the document holds ") + std::to_string(count.total) +
+                                           " JSON values" + where + (partial ? ", counted as it arrived" : "") + "; a request may hold at most " +
+                                           std::to_string(budget.maxValues) + " (the memory budget per render, --max-scene-memory, at " +
+                                           std::to_string(bytesPerJsonValue) + " bytes a value)"});
 }
 
 ParseResult parseScene(std::string_view body, const ParseBudget& budget) {
-    if (auto problem = overParseBudget(body, budget)) {
+    if (Expected<void, Problem> within = checkParseBudget(body, budget); !within) {
         ParseResult result;
         result.status = 422;
         result.overBudget = true;
-        result.problems.push_back(std::move(*problem));
+        result.problems.push_back(within.error());
         return result;
     }
     auto parsed = parseJson(body);

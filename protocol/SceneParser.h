@@ -1,6 +1,7 @@
 // Turns a request body into a validated Scene, or into every problem found, each with its JSON Pointer.
 #pragma once
 
+#include "Expected.h"
 #include "JsonScan.h"
 #include "Problem.h"
 #include "Scene.h"
@@ -33,10 +34,10 @@ struct ParseBudget {
 
 [[nodiscard]] ParseResult parseScene(std::string_view body, const ParseBudget& budget = {});
 
-// The budget's problem alone (one scan of the bytes, no parse): what parseScene and
-// parseCompareRequest check first, for a caller that must refuse a large body cheaply.
-[[nodiscard]] std::optional<Problem> overParseBudget(std::string_view body, const ParseBudget& budget);
+// Whether a body is within the budget, or its problem (one scan of the bytes, no parse): what
+// parseScene and parseCompareRequest check first, for a caller that must refuse a large body cheaply.
+Expected<void, Problem> checkParseBudget(std::string_view body, const ParseBudget& budget);
 // The same for a count already made (JsonScan.h); `partial`: made on the part of the body read so far.
-[[nodiscard]] std::optional<Problem> overParseBudget(const ValueCount& count, const ParseBudget& budget, bool partial);
+Expected<void, Problem> checkParseBudget(const ValueCount& count, const ParseBudget& budget, bool partial);
 
 } // namespace trompe

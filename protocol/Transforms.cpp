@@ -34,17 +34,17 @@ double determinant3(const Mat4& m) {
     return m[0] * (m[5] * m[10] - m[9] * m[6]) - m[4] * (m[1] * m[10] - m[9] * m[2]) + m[8] * (m[1] * m[6] - m[5] * m[2]);
 }
 
-std::string matrixProblem(const Mat4& m) {
+Expected<void> checkMatrix(const Mat4& m) {
     Mat4 unit = m;
     for (size_t c = 0; c < 3; ++c) {
         double l = std::hypot(m[c * 4], m[c * 4 + 1], m[c * 4 + 2]);
         if (l > 0 && (l < Limits::minLength || l > Limits::maxLength))
-            return "column " + std::to_string(c) + " has length " + formatNumber(l) + ", beyond 1e-30..1e30 (the GPU renders in float)";
+            return unexpected("column " + std::to_string(c) + " has length " + formatNumber(l) + ", beyond 1e-30..1e30 (the GPU renders in float)");
         for (int k = 0; k < 3; ++k) unit[c * 4 + k] = l > 0 ? m[c * 4 + k] / l : 0;
     }
-    if (std::hypot(m[12], m[13], m[14]) > Limits::maxLength) return "its translation is beyond 1e30 (the GPU renders in float)";
-    if (!(std::fabs(determinant3(unit)) > 0)) return "the matrix is singular (determinant " + formatNumber(determinant3(m)) + ")";
-    return "";
+    if (std::hypot(m[12], m[13], m[14]) > Limits::maxLength) return unexpected("its translation is beyond 1e30 (the GPU renders in float)");
+    if (!(std::fabs(determinant3(unit)) > 0)) return unexpected("the matrix is singular (determinant " + formatNumber(determinant3(m)) + ")");
+    return {};
 }
 
 Mat4 rotation(const Vec3& axis, double degrees) {

@@ -2,6 +2,7 @@
 // double precision, column-major as GL's.
 #pragma once
 
+#include "Expected.h"
 #include "Scene.h"
 
 #include <string>
@@ -15,10 +16,10 @@ Vec3 cross(const Vec3& a, const Vec3& b);
 
 Mat4 multiply(const Mat4& a, const Mat4& b);
 double determinant3(const Mat4& m);
-// The problem with a matrix's 3×3 part, if any (else ""): a column outside the float range, or
+// Whether a matrix's 3×3 part is usable, or its problem: a column outside the float range, or
 // singular, judged on unit columns (diag(1e-20) has determinant 1e-60 and is fine; dependent
 // columns are not).
-std::string matrixProblem(const Mat4& m);
+Expected<void> checkMatrix(const Mat4& m);
 // glRotate's matrix: `degrees` about the unit `axis`.
 Mat4 rotation(const Vec3& axis, double degrees);
 // The rotation of a unit quaternion (x, y, z, w).

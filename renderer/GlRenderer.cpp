@@ -116,11 +116,11 @@ RenderResult GlRenderer::render(const Scene& scene) {
     }
 
     // Upload: GPU meshes and textures of the visible objects.
-    std::optional<gl::FrameProblem> problem = gl::prepareFrame(f, plans, owners, cache_, wantColor);
+    Expected<void, gl::FrameProblem> prepared = gl::prepareFrame(f, plans, owners, cache_, wantColor);
     result.mipmappedTextures = f.mipmappedTextures;
-    if (problem) {
-        result.error = problem->error;
-        result.errorPointer = problem->pointer;
+    if (!prepared) {
+        result.error = prepared.error().error;
+        result.errorPointer = prepared.error().pointer;
         return result;
     }
     glFinish();

@@ -97,15 +97,12 @@ std::string encodePng(const Image& image, PngCompression compression) {
     return out;
 }
 
-std::optional<Image> decodePng(std::string_view bytes, std::string* error, bool keepSixteenBits) {
-    std::string why;
-    const codecs::Module* codecs = codecs::module(&why);
-    codecs::StoredImage stored;
-    if (codecs) why = codecs->readImage(std::string(bytes), true, stored);
-    if (!why.empty()) {
-        if (error) *error = why;
-        return std::nullopt;
-    }
+Expected<Image> decodePng(std::string_view bytes, bool keepSixteenBits) {
+    Expected<const codecs::Module*> codecs = codecs::module();
+    if (!codecs) return unexpected(codecs.error());
+    Expected<codecs::StoredImage> read = (*codecs)->readImage(std::string(bytes), true);
+    if (!read) return unexpected(read.error());
+    codecs::StoredImage& stored = *read;
     Image image;
     image.width = stored.width;
     image.height = stored.height;

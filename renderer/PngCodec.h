@@ -2,6 +2,7 @@
 #pragma once
 
 #include "assets/Image.h"
+#include "protocol/Expected.h"
 #include "protocol/Scene.h"
 
 #include <optional>
@@ -13,8 +14,8 @@ namespace trompe {
 // Encodes with no colour chunks (gAMA, sRGB, iCCP); `compression` trades speed for size only.
 std::string encodePng(const Image& image, PngCompression compression);
 
-// Decodes a PNG (tests and the CLI use it to read goldens); nullopt with `error` set on failure.
+// Decodes a PNG (tests and the CLI use it to read goldens), or says why it cannot.
 // A 16-bit file becomes 8 bits, or stays 16 with `keepSixteenBits` (Image::bitDepth says which).
-std::optional<Image> decodePng(std::string_view bytes, std::string* error = nullptr, bool keepSixteenBits = false);
+Expected<Image> decodePng(std::string_view bytes, bool keepSixteenBits = false);
 
 } // namespace trompe

@@ -16,15 +16,17 @@ std::string meshPointer(const std::string& name) {
     return "/meshes/" + escapePointerToken(name);
 }
 
-// The decoded size an image source declares in its header (PNG IHDR, JPEG SOF), without decoding.
-bool imageTexels(const ImageSource& image, double& texels) {
+// The decoded size an image source declares in its header (PNG IHDR, JPEG SOF), without
+// decoding; 0 where it declares none (the decoder then refuses it).
+double imageTexels(const ImageSource& image) {
     std::string bytes = image.bytes;
-    if (bytes.empty() && !decodeDataUri(image.dataUri, bytes)) return false;
-    int width = 0, height = 0;
-    bool png = false;
-    if (!declaredImageSize(bytes, width, height, png)) return false;
-    texels = double(width) * double(height);
-    return true;
+    if (bytes.empty()) {
+        Expected<std::string> decoded = decodeDataUri(image.dataUri);
+        if (!decoded) return 0;
+        bytes = std::move(decoded).value();
+    }
+    std::optional<DeclaredImage> declared = declaredImage(bytes);
+    return declared ? double(declared->width) * double(declared->height) : 0;
 }
 
 } // namespace
@@ -80,7 +82,7 @@ SceneCost estimateCost(const Scene& scene) {
             texels = double(x->width) * x->height;
         } else if (auto* image = std::get_if<ImageSource>(&t.source)) {
             // An image that is not readable is refused when decoded, with its own problem.
-            if (!imageTexels(*image, texels)) texels = 0;
+            texels = imageTexels(*image);
         } else {
             // An embedded source is resolved when its mesh file is read; the decoder's own limit
             // (Limits::maxTextureBytes) bounds it.

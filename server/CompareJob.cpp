@@ -342,8 +342,8 @@ JobResult runCompare(Renderer& renderer, std::string_view requestJson, const Job
         }
     } else {
         auto decoded = decodeUntrustedPng(request.expectedPng, maxSide, maxPixels);
-        if (auto* error = std::get_if<std::string>(&decoded)) return invalid({{"/expected", "expected: " + *error}});
-        decodedPng = std::move(std::get<Image>(decoded));
+        if (!decoded) return invalid({{"/expected", "expected: " + decoded.error()}});
+        decodedPng = std::move(decoded).value();
         expectedImage = &decodedPng;
         if (request.mask == MaskKind::Coverage) {
             // Object pixels of a PNG: those its alpha covers (a render over a transparent background).
@@ -369,8 +369,8 @@ JobResult runCompare(Renderer& renderer, std::string_view requestJson, const Job
     if (request.mask == MaskKind::Png) {
         // White (red ≥ 128 where alpha ≥ 128) is compared, black or clear is not.
         auto decoded = decodeUntrustedPng(request.maskPng, maxSide, maxPixels);
-        if (auto* error = std::get_if<std::string>(&decoded)) return invalid({{"/mask", "mask: " + *error}});
-        const Image& m = std::get<Image>(decoded);
+        if (!decoded) return invalid({{"/mask", "mask: " + decoded.error()}});
+        const Image& m = *decoded;
         if (m.width != expected.width || m.height != expected.height) return invalid({{"/mask", sizeMismatch("mask", m)}});
         mask.resize(size_t(m.width) * m.height);
         for (size_t i = 0; i < mask.size(); ++i) mask[i] = m.pixels[i * 4] >= 128 && m.pixels[i * 4 + 3] >= 128;
@@ -394,9 +394,9 @@ JobResult runCompare(Renderer& renderer, std::string_view requestJson, const Job
         json entry;
         std::optional<Problem> problem;
         auto decoded = decodeUntrustedPng(submission.png, maxSide, maxPixels);
-        if (auto* error = std::get_if<std::string>(&decoded)) {
-            problem = Problem{submission.pointer, "actual: " + *error};
-        } else if (const Image& actual = std::get<Image>(decoded); actual.width != expected.width || actual.height != expected.height) {
+        if (!decoded) {
+            problem = Problem{submission.pointer, "actual: " + decoded.error()};
+        } else if (const Image& actual = *decoded; actual.width != expected.width || actual.height != expected.height) {
             problem = Problem{submission.pointer, sizeMismatch("actual", actual)};
         } else {
             ImageComparison c = compareImages(expected, actual, options);

@@ -187,9 +187,9 @@ private:
             ParseBudget budget = JobLimits{server_.config().maxSceneMemory}.parseBudget();
             if (counter_.total() > budget.maxValues) {
                 timer_.cancel();
-                auto problem = overParseBudget(counter_.count(), budget, !parser_->is_done());
+                Expected<void, Problem> within = checkParseBudget(counter_.count(), budget, !parser_->is_done());
                 closeAfterWrite_ = true; // the rest of the body is not read: the connection lingers, then closes
-                return send(problemResponse(422, "over-budget", overBudgetTitle, {*problem}), false);
+                return send(problemResponse(422, "over-budget", overBudgetTitle, {within.error()}), false);
             }
             if (!parser_->is_done()) return readSomeBody();
         }

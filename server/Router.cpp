@@ -507,8 +507,8 @@ Routed postRender(Request& request, Services& services, const std::string& path,
     // document over the budget is refused at once (60 MB of "0," in ~70 ms of scanning)
     // instead of being copied to a worker first.
     if (!bodyCounted && (render.kind == JobKind::Render || render.kind == JobKind::Compare) && render.body.size() > services.config.preParseBytes) {
-        if (auto problem = overParseBudget(render.body, JobLimits{services.config.maxSceneMemory}.parseBudget()))
-            return renderResponse(render, JobOutcome{overBudgetFailure(std::move(*problem)), "", ""}, services);
+        if (Expected<void, Problem> within = checkParseBudget(render.body, JobLimits{services.config.maxSceneMemory}.parseBudget()); !within)
+            return renderResponse(render, JobOutcome{overBudgetFailure(within.error()), "", ""}, services);
     }
     if (render.kind == JobKind::Render && render.body.size() <= services.config.preParseBytes) {
         ParseResult parsed = parseScene(render.body);

@@ -5,6 +5,7 @@
 // and conversion stays on this side.
 #pragma once
 
+#include "protocol/Expected.h"
 #include "protocol/Scene.h"
 
 #include <cstdint>
@@ -36,18 +37,18 @@ struct ImportedFile {
 
 struct Module {
     // OpenImageIO's PNG reader (png) or JPEG reader, and no other; values as stored, alpha not
-    // multiplied in. An empty string: done.
-    std::string (*readImage)(const std::string& bytes, bool png, StoredImage& out);
+    // multiplied in.
+    Expected<StoredImage> (*readImage)(const std::string& bytes, bool png);
     // Assimp on files[mainName] (only the files given are ever opened), node transforms applied,
     // polygons fan-triangulated; `format` is the file's; materials only when asked. Errors name
-    // the file "the file". An empty string: done.
-    std::string (*readMeshFile)(const std::map<std::string, std::string>& files, const std::string& mainName, MeshFileFormat format, bool wantMaterials,
-                                ImportedFile& out);
+    // the file "the file".
+    Expected<ImportedFile> (*readMeshFile)(const std::map<std::string, std::string>& files, const std::string& mainName, MeshFileFormat format,
+                                           bool wantMaterials);
 };
 
 // The module, opened on the first call (thread-safe): TROMPE_CODECS if set, else beside the
-// executable, else where the build wrote it. nullptr when it cannot be opened, `error` saying why.
-const Module* module(std::string* error = nullptr);
+// executable, else where the build wrote it; why not, when it cannot be opened.
+Expected<const Module*> module();
 
 // Whether this process has opened the module yet (tests, /metrics).
 bool loaded();

@@ -58,9 +58,9 @@ Loaded load() {
 
 } // namespace
 
-const Module* module(std::string* error) {
+Expected<const Module*> module() {
     static const Loaded loaded = load();
-    if (!loaded.module && error) *error = loaded.error;
+    if (!loaded.module) return unexpected(loaded.error);
     return loaded.module;
 }
 

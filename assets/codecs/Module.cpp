@@ -24,19 +24,20 @@ namespace {
 
 namespace OIIO = OIIO_NAMESPACE;
 
-std::string readImage(const std::string& bytes, bool png, StoredImage& out) {
+Expected<StoredImage> readImage(const std::string& bytes, bool png) {
+    StoredImage out;
     OIIO::Filesystem::IOMemReader proxy(const_cast<char*>(bytes.data()), bytes.size());
     // Only the reader the caller named: no fall-through to other formats.
     auto in = OIIO::ImageInput::create(png ? "png" : "jpeg", false, nullptr, &proxy);
-    if (!in) return "cannot create the " + std::string(png ? "PNG" : "JPEG") + " reader: " + OIIO::geterror();
+    if (!in) return unexpected("cannot create the " + std::string(png ? "PNG" : "JPEG") + " reader: " + OIIO::geterror());
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1); // the values as stored, alpha not multiplied in
     void* proxyPointer = &proxy;                   // a PTR attribute holds the pointer's value
     config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxyPointer);
     OIIO::ImageSpec spec;
-    if (!in->open("image", spec, config)) return "the image could not be decoded: " + in->geterror();
+    if (!in->open("image", spec, config)) return unexpected("the image could not be decoded: " + in->geterror());
     if (spec.width < 1 || spec.height < 1 || spec.nchannels < 1 || spec.nchannels > 4)
-        return "the image has " + std::to_string(spec.nchannels) + " channels of " + std::to_string(spec.width) + "×" + std::to_string(spec.height);
+        return unexpected("the image has " + std::to_string(spec.nchannels) + " channels of " + std::to_string(spec.width) + "×" + std::to_string(spec.height));
     out.width = spec.width;
     out.height = spec.height;
     out.channels = spec.nchannels;
@@ -44,12 +45,14 @@ std::string readImage(const std::string& bytes, bool png, StoredImage& out) {
     if (spec.format.size() == 1) {
         // 8-bit files read as they are (OIIO's conversion to 16 bits costs more than the decode).
         out.pixels8.resize(values);
-        if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, out.pixels8.data())) return "the image could not be decoded: " + in->geterror();
+        if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, out.pixels8.data()))
+            return unexpected("the image could not be decoded: " + in->geterror());
     } else {
         out.pixels16.resize(values);
-        if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT16, out.pixels16.data())) return "the image could not be decoded: " + in->geterror();
+        if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT16, out.pixels16.data()))
+            return unexpected("the image could not be decoded: " + in->geterror());
     }
-    return {};
+    return out;
 }
 
 // Serves Assimp the mesh file itself and the files the scene gives beside it, nothing else: no
@@ -147,8 +150,8 @@ std::vector<FileMaterial> materialsOf(const aiScene& s, MeshFileFormat format, c
     return out;
 }
 
-std::string readMeshFile(const std::map<std::string, std::string>& files, const std::string& mainName, MeshFileFormat format, bool wantMaterials,
-                         ImportedFile& out) {
+Expected<ImportedFile> readMeshFile(const std::map<std::string, std::string>& files, const std::string& mainName, MeshFileFormat format, bool wantMaterials) {
+    ImportedFile out;
     // Assimp's messages name the file by our name for it: say "the file".
     auto reason = [&](const char* what, std::string message) {
         for (size_t at; (at = message.find(mainName)) != std::string::npos;) message.replace(at, mainName.size(), "the file");
@@ -160,8 +163,8 @@ std::string readMeshFile(const std::map<std::string, std::string>& files, const 
     // Only what the format page asks for; no triangulation (we fan ourselves, as the page says),
     // no vertex joining (indices stay the file's), no normal generation (ours never gives NaN).
     const aiScene* s = importer.ReadFile(mainName, aiProcess_ValidateDataStructure);
-    if (!s || !s->mRootNode) return reason("the file could not be read: ", importer.GetErrorString());
-    if (s->mFlags & AI_SCENE_FLAGS_INCOMPLETE) return reason("the file is incomplete: ", importer.GetErrorString());
+    if (!s || !s->mRootNode) return unexpected(reason("the file could not be read: ", importer.GetErrorString()));
+    if (s->mFlags & AI_SCENE_FLAGS_INCOMPLETE) return unexpected(reason("the file is incomplete: ", importer.GetErrorString()));
 
     if (wantMaterials) out.materials = materialsOf(*s, format, *io);
     InlineMesh& target = out.mesh;
@@ -211,7 +214,7 @@ std::string readMeshFile(const std::map<std::string, std::string>& files, const 
         for (unsigned c = 0; c < node->mNumChildren; ++c) visit(node->mChildren[c], transform);
     };
     visit(s->mRootNode, aiMatrix4x4());
-    return {};
+    return out;
 }
 
 const Module theModule{readImage, readMeshFile};

@@ -10,7 +10,7 @@ namespace trompe::gl {
 namespace {
 
 // The texture `name` of the objects, from the cache or decoded and uploaded; a problem if its source does not decode.
-std::optional<FrameProblem> prepareTexture(Frame& f, const std::vector<FramePlan>& plans, RenderCache& cache, const std::string& name) {
+Expected<void, FrameProblem> prepareTexture(Frame& f, const std::vector<FramePlan>& plans, RenderCache& cache, const std::string& name) {
     const Scene& scene = f.scene;
     const Output& output = scene.output;
     const trompe::Texture& texture = scene.textures.at(name);
@@ -32,21 +32,20 @@ std::optional<FrameProblem> prepareTexture(Frame& f, const std::vector<FramePlan
                 ++cache.stats.textureHits;
                 f.mipmappedTextures += minified;
                 f.textures.emplace(name, hit->texture->get());
-                return std::nullopt;
+                return {};
             }
         }
     if (!key.empty()) ++cache.stats.textureMisses;
-    auto decoded = decodeTexture(texture);
-    if (auto* problem = std::get_if<std::string>(&decoded))
-        return FrameProblem{"textures/" + name + ": " + *problem, "/textures/" + escapePointerToken(name) + "/source"};
-    const TextureTexels& texels = std::get<TextureTexels>(decoded);
+    Expected<TextureTexels> decoded = decodeTexture(texture);
+    if (!decoded) return unexpected(FrameProblem{"textures/" + name + ": " + decoded.error(), "/textures/" + escapePointerToken(name) + "/source"});
+    const TextureTexels& texels = *decoded;
     bool minified = minifiedAt(texels.width, texels.height);
     f.mipmappedTextures += minified;
     gl::Texture uploaded = uploadTexture(texture, texels, srgbOutput, minified);
     if (key.empty()) {
         f.textures.emplace(name, uploaded.get());
         f.uncachedTextures.push_back(std::move(uploaded));
-        return std::nullopt;
+        return {};
     }
     RenderCache::Entry size;
     size.width = texels.width, size.height = texels.height;
@@ -57,7 +56,7 @@ std::optional<FrameProblem> prepareTexture(Frame& f, const std::vector<FramePlan
     entry.texture = std::move(uploaded);
     f.textures.emplace(name, entry.texture->get());
     cache.insert(std::string("texture ") + (minified ? "mipmapped " : "single ") + key, std::move(entry));
-    return std::nullopt;
+    return {};
 }
 
 // The object's GPU mesh in the layout its texturing needs.
@@ -84,23 +83,23 @@ void prepareMesh(Frame& f, const PlannedObject& o, const Texturing& t, const Mes
 
 } // namespace
 
-std::optional<FrameProblem> prepareFrame(Frame& f, const std::vector<FramePlan>& plans, const MeshOwners& owners, RenderCache& cache, bool wantColor) {
+Expected<void, FrameProblem> prepareFrame(Frame& f, const std::vector<FramePlan>& plans, const MeshOwners& owners, RenderCache& cache, bool wantColor) {
     const Scene& scene = f.scene;
     const bool drawAny = std::any_of(plans.begin(), plans.end(), [](const FramePlan& p) { return !p.drawNothing; });
-    if (!drawAny) return std::nullopt;
+    if (!drawAny) return {};
     // The visible objects are the same in every view; only the camera differs.
     for (const PlannedObject& o : plans.front().objects) {
         const Object& object = scene.objects[o.index];
         Texturing t = texturingOf(scene, o);
         if (t.textured && t.mapping.type == UvMappingType::Given && o.mesh->uvs.empty())
-            return FrameProblem{"objects/" + std::to_string(o.index) + ": uv_mapping \"given\", but mesh \"" + object.mesh + "\" has no uvs",
-                                "/objects/" + std::to_string(o.index) + (object.uvMapping ? "/uv_mapping/type" : "/mesh")};
+            return unexpected(FrameProblem{"objects/" + std::to_string(o.index) + ": uv_mapping \"given\", but mesh \"" + object.mesh + "\" has no uvs",
+                                           "/objects/" + std::to_string(o.index) + (object.uvMapping ? "/uv_mapping/type" : "/mesh")});
         const std::optional<std::string>& name = scene.materialOf(object).texture;
         if (wantColor && t.textured && !f.textures.count(*name))
-            if (auto problem = prepareTexture(f, plans, cache, *name)) return problem;
+            if (Expected<void, FrameProblem> texture = prepareTexture(f, plans, cache, *name); !texture) return texture;
         prepareMesh(f, o, t, owners, cache);
     }
-    return std::nullopt;
+    return {};
 }
 
 } // namespace trompe::gl

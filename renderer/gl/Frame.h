@@ -4,6 +4,7 @@
 
 #include "RenderCache.h"
 #include "RenderTargets.h"
+#include "protocol/Expected.h"
 
 #include <deque>
 #include <map>
@@ -45,6 +46,6 @@ using MeshOwners = std::map<const MeshData*, std::shared_ptr<const MeshData>>;
 
 // Uploads (or finds in `cache`) the GPU mesh of every visible object and, when colour is drawn,
 // every texture they use, mipmapped where any view minifies it.
-std::optional<FrameProblem> prepareFrame(Frame& frame, const std::vector<FramePlan>& plans, const MeshOwners& owners, RenderCache& cache, bool wantColor);
+Expected<void, FrameProblem> prepareFrame(Frame& frame, const std::vector<FramePlan>& plans, const MeshOwners& owners, RenderCache& cache, bool wantColor);
 
 } // namespace trompe::gl

@@ -482,7 +482,7 @@ namespace {
 
 // A texture's texels: the procedurals from the format's formulas (textures, "checker" and
 // "uv_grid"), here rather than by the product's generator; images and texel arrays as decoded.
-std::variant<TextureTexels, std::string> texelsOf(const Texture& texture) {
+Expected<TextureTexels> texelsOf(const Texture& texture) {
     auto procedural = [](int width, int height, auto colour) {
         TextureTexels t;
         t.width = width, t.height = height;
@@ -598,7 +598,7 @@ Result render(const Scene& given, const Options& options) {
             auto found = texels.find(*material.texture);
             if (found == texels.end()) {
                 auto decoded = texelsOf(scene.textures.at(*material.texture));
-                if (auto* t = std::get_if<TextureTexels>(&decoded)) found = texels.emplace(*material.texture, std::move(*t)).first;
+                if (decoded) found = texels.emplace(*material.texture, std::move(decoded).value()).first;
             }
             if (found != texels.end()) {
                 m.texture = &scene.textures.at(*material.texture);

@@ -119,13 +119,18 @@ TEST(MeshImportTest, BadFilesAre422WithTheReasonAtTheData) {
 }
 
 TEST(MeshImportTest, DataUris) {
-    std::string bytes;
-    ASSERT_TRUE(decodeDataUri("data:text/plain;base64,aGVsbG8=", bytes));
-    EXPECT_EQ(bytes, "hello");
-    ASSERT_TRUE(decodeDataUri("v 0 0 0", bytes));
-    EXPECT_EQ(bytes, "v 0 0 0") << "not a data URI: the file's text";
-    EXPECT_FALSE(decodeDataUri("data:text/plain,hello", bytes)) << "only base64 data URIs";
-    EXPECT_FALSE(decodeDataUri("data:text/plain;base64,a$b", bytes));
+    Expected<std::string> hello = decodeDataUri("data:text/plain;base64,aGVsbG8=");
+    ASSERT_TRUE(hello);
+    EXPECT_EQ(*hello, "hello");
+    Expected<std::string> text = decodeDataUri("v 0 0 0");
+    ASSERT_TRUE(text);
+    EXPECT_EQ(*text, "v 0 0 0") << "not a data URI: the file's text";
+    Expected<std::string> plain = decodeDataUri("data:text/plain,hello");
+    ASSERT_FALSE(plain) << "only base64 data URIs";
+    EXPECT_NE(plain.error().find(";base64,"), std::string::npos) << plain.error();
+    Expected<std::string> bad = decodeDataUri("data:text/plain;base64,a$b");
+    ASSERT_FALSE(bad);
+    EXPECT_NE(bad.error().find("byte 24"), std::string::npos) << bad.error();
 }
 
 TEST(MeshImportTest, PlyHeaderWithoutEndIsRefused) {

@@ -13,17 +13,17 @@ using namespace trompe;
 namespace {
 
 InlineMesh read(const std::string& bytes) {
-    auto r = readPly(bytes);
-    if (auto* error = std::get_if<std::string>(&r)) {
-        ADD_FAILURE() << *error;
+    Expected<InlineMesh> r = readPly(bytes);
+    if (!r) {
+        ADD_FAILURE() << r.error();
         return {};
     }
-    return std::get<InlineMesh>(r);
+    return std::move(r).value();
 }
 
 std::string errorOf(const std::string& bytes) {
-    auto r = readPly(bytes);
-    return std::holds_alternative<std::string>(r) ? std::get<std::string>(r) : std::string("(read)");
+    Expected<InlineMesh> r = readPly(bytes);
+    return r ? std::string("(read)") : r.error();
 }
 
 const char* header = "ply\nformat ascii 1.0\n";

@@ -363,9 +363,9 @@ TEST_F(ServerIntegrationTest, CompareScoresAnImageAgainstAReferenceSceneOrPng) {
     EXPECT_LT(d["ssim"].get<double>(), 1.0);
     EXPECT_GT(d["pixels_over"].get<int>(), 0);
     std::string heatmap = d["heatmap"].get<std::string>();
-    std::string bytes;
-    ASSERT_TRUE(decodeDataUri(heatmap, bytes));
-    auto heat = decodePng(bytes);
+    Expected<std::string> bytes = decodeDataUri(heatmap);
+    ASSERT_TRUE(bytes);
+    auto heat = decodePng(*bytes);
     ASSERT_TRUE(heat.has_value());
     EXPECT_EQ(heat->width, 32);
     Response masked = compare({{"expected", json::parse(reference)}, {"actual", studentPng}, {"mask", true}, {"metrics", {"max_abs", "pixels_over"}}});
@@ -549,16 +549,16 @@ TEST_F(ServerIntegrationTest, CompareGradesAClassAgainstOneReferenceWithScoresPe
     json l = json::parse(left.body());
     EXPECT_EQ(l["pixels"], 48 * 48);
     EXPECT_EQ(l["max_abs"], 0);
-    std::string heat;
-    ASSERT_TRUE(decodeDataUri(l["heatmap"].get<std::string>(), heat));
-    auto heatImage = decodePng(heat);
+    Expected<std::string> heat = decodeDataUri(l["heatmap"].get<std::string>());
+    ASSERT_TRUE(heat);
+    auto heatImage = decodePng(*heat);
     ASSERT_TRUE(heatImage.has_value());
     EXPECT_EQ(heatImage->at(90, 24)[2], 64) << "dark blue outside the mask";
     EXPECT_EQ(l["legend"]["scale"], 8);
     EXPECT_EQ(l["legend"]["outside_mask"], json({0, 0, 64}));
-    std::string legendBytes;
-    ASSERT_TRUE(decodeDataUri(l["legend"]["png"].get<std::string>(), legendBytes));
-    auto legend = decodePng(legendBytes);
+    Expected<std::string> legendBytes = decodeDataUri(l["legend"]["png"].get<std::string>());
+    ASSERT_TRUE(legendBytes);
+    auto legend = decodePng(*legendBytes);
     ASSERT_TRUE(legend.has_value());
     // The ramp, 8 pixels a level from x = 6: black at 0, red at 16 levels, yellow past 32.
     EXPECT_EQ(legend->at(6, 2)[0], 0);

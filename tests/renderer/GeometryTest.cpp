@@ -257,3 +257,30 @@ TEST(GeometryTest, HouseIsTheFormatsSixteenTrianglesInOrder) {
         EXPECT_GT(glm::dot(n, centroid - glm::dvec3(0, 0.5, 0)), 0) << "triangle " << t;
     }
 }
+
+// The parser's triangle budget (triangleCountOf, protocol/Scene.cpp) and the tessellator must count
+// alike: a budget that undercounts admits more than it says (the house once counted as 0).
+TEST(GeometryTest, TheBudgetsTriangleCountIsTheTessellations) {
+    const char* meshes[] = {
+        R"({"primitive": "sphere"})",
+        R"({"primitive": "sphere", "slices": 3, "stacks": 2})",
+        R"({"primitive": "sphere", "slices": 17, "stacks": 9})",
+        R"({"primitive": "cylinder", "slices": 5})",
+        R"({"primitive": "cylinder", "slices": 5, "caps": false})",
+        R"({"primitive": "cone", "slices": 7})",
+        R"({"primitive": "cone", "slices": 7, "caps": false})",
+        R"({"primitive": "cube"})",
+        R"({"primitive": "plane"})",
+        R"({"primitive": "plane", "subdivisions": 5})",
+        R"({"primitive": "torus", "slices": 6, "stacks": 4})",
+        R"({"primitive": "house"})",
+        R"({"positions": [0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0], "indices": [0, 1, 2, 2, 1, 3]})",
+        R"({"positions": [0, 0, 0, 1, 0, 0, 0, 1, 0]})",
+    };
+    for (const char* mesh : meshes) {
+        ParseResult r = parseScene(std::string(R"({"version": 1, "meshes": {"m": )") + mesh + R"(}, "objects": [{"mesh": "m"}]})");
+        ASSERT_TRUE(r.ok()) << mesh;
+        const Mesh& m = r.scene->meshes.at("m");
+        EXPECT_EQ(triangleCountOf(m), buildMesh(m).triangleCount()) << mesh;
+    }
+}

@@ -162,8 +162,9 @@ TEST(HandComputedTest, CheckerAndUvGridTexels) {
             parseScene(R"({"version": 1, "textures": {"t": {"source": )" + source +
                        R"(}}, "materials": {"m": {"texture": "t"}}, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", "material": "m"}]})");
         EXPECT_TRUE(r.ok()) << (r.problems.empty() ? "" : r.problems[0].detail);
-        auto decoded = decodeTexture(r.scene->textures.at("t"));
-        return std::get<TextureTexels>(decoded);
+        Expected<TextureTexels> decoded = decodeTexture(r.scene->textures.at("t"));
+        EXPECT_TRUE(decoded) << (decoded ? "" : decoded.error());
+        return decoded.value_or(TextureTexels{});
     };
     // texel (x, y) = colors[(⌊x·cx/W⌋ + ⌊y·cy/H⌋) mod 2], y from t = 0.
     TextureTexels c = texels(R"({"checker": {"size": [6, 4], "cells": [3, 2], "colors": [[1, 0, 0], [0, 0, 1]]}})");

@@ -51,9 +51,8 @@ TEST(PngCodecTest, EveryCompressionDecodesToTheSamePixelsWithAnIndependentDecode
                 Image image = testImage(w, h, channels, unsigned(w * 131 + h * 7 + channels));
                 std::string png = encodePng(image, compression);
                 ASSERT_EQ(png.compare(0, 8, "\x89PNG\r\n\x1a\n"), 0);
-                std::string error;
-                auto decoded = decodePng(png, &error);
-                ASSERT_TRUE(decoded) << error;
+                auto decoded = decodePng(png);
+                ASSERT_TRUE(decoded) << decoded.error();
                 EXPECT_EQ(decoded->width, w);
                 EXPECT_EQ(decoded->height, h);
                 EXPECT_EQ(decoded->channels, channels);

@@ -155,10 +155,10 @@ TEST(TextureImageTest, AnImageDeclaringAHugeSizeIsRefusedBeforeDecoding) {
     Texture t;
     t.source = ImageSource{"data:image/png;base64," + base64(png)};
     auto decoded = decodeTexture(t);
-    ASSERT_TRUE(std::holds_alternative<std::string>(decoded));
-    EXPECT_NE(std::get<std::string>(decoded).find("65535"), std::string::npos);
+    ASSERT_FALSE(decoded);
+    EXPECT_NE(decoded.error().find("65535"), std::string::npos);
     t.source = ImageSource{"data:image/png;base64," + base64("GIF89a not a png")};
-    EXPECT_TRUE(std::holds_alternative<std::string>(decodeTexture(t))) << "only PNG and JPEG, by magic bytes";
+    EXPECT_FALSE(decodeTexture(t)) << "only PNG and JPEG, by magic bytes";
 }
 
 TEST_F(TextureGLTest, TheSeamColumnLooksLikeAnyOtherWithMipmaps) {
@@ -203,8 +203,8 @@ TEST(TextureImageTest, JpegAnd16BitPngDecodeToTheStoredValues) {
     Texture t;
     t.source = ImageSource{"data:image/png;base64," + base64(encode("x.png", OIIO::TypeDesc::UINT16, sixteen, 4, 2))};
     auto png = decodeTexture(t);
-    ASSERT_TRUE(std::holds_alternative<TextureTexels>(png)) << std::get<std::string>(png);
-    const auto& p = std::get<TextureTexels>(png);
+    ASSERT_TRUE(png) << png.error();
+    const TextureTexels& p = *png;
     EXPECT_EQ(p.rgba8[0], 255);
     EXPECT_EQ(p.rgba8[2], 128) << "round(32896/257)";
     EXPECT_EQ(p.rgba8[4], 1);
@@ -213,8 +213,8 @@ TEST(TextureImageTest, JpegAnd16BitPngDecodeToTheStoredValues) {
     for (int i = 0; i < 16; ++i) rgb[3 * i] = 200, rgb[3 * i + 1] = 30, rgb[3 * i + 2] = 30;
     t.source = ImageSource{"data:image/jpeg;base64," + base64(encode("x.jpg", OIIO::TypeDesc::UINT8, rgb, 3, 16))};
     auto jpg = decodeTexture(t);
-    ASSERT_TRUE(std::holds_alternative<TextureTexels>(jpg)) << std::get<std::string>(jpg);
-    const auto& j = std::get<TextureTexels>(jpg);
+    ASSERT_TRUE(jpg) << jpg.error();
+    const TextureTexels& j = *jpg;
     EXPECT_EQ(j.width, 16);
     EXPECT_EQ(j.rgba8[3], 255) << "opaque";
     EXPECT_GT(j.rgba8[0], j.rgba8[2]) << "lossy, but red stays red";

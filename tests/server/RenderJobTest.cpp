@@ -55,7 +55,7 @@ TEST(RenderJobTest, AValidSceneGivesTheRenderersPixelsAsAPngWithTheScenesHash) {
     EXPECT_EQ(job.width, 32);
     EXPECT_EQ(job.height, 16);
     EXPECT_DOUBLE_EQ(job.stages.drawMs, 1.5) << "the renderer's timings are passed on";
-    std::optional<Image> png = decodePng(job.png);
+    Expected<Image> png = decodePng(job.png);
     ASSERT_TRUE(png);
     ASSERT_EQ(png->width, 32);
     ASSERT_EQ(png->height, 16);
