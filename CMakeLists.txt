@@ -46,8 +46,10 @@ find_package(glm REQUIRED)
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 # OpenImageIO's CMake package in Debian 12 references its tools (openimageio-tools); pkg-config does not.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+pkg_check_modules(SPNG REQUIRED IMPORTED_TARGET spng)
+find_package(JPEG REQUIRED)
+find_package(ZLIB REQUIRED) # the tests build PNGs byte by byte
 find_package(Boost 1.74 REQUIRED)
 find_package(assimp 5.2 REQUIRED)
 find_package(Threads REQUIRED)
@@ -64,6 +66,9 @@ add_subdirectory(renderer)
 add_subdirectory(server)
 add_subdirectory(app)
 if(TROMPE_TESTS)
+  # OpenImageIO writes the tests' images and is the encoder stage-timings compares against; the
+  # product reads images with libspng and libjpeg-turbo (assets/ImageDecode.h).
+  pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
   add_subdirectory(tests)
   add_subdirectory(bench)
 endif()

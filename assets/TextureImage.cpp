@@ -3,7 +3,7 @@
 #include "Base64.h"
 #include "MeshImport.h"
 
-#include "codecs/Codecs.h"
+#include "ImageDecode.h"
 
 #include <cmath>
 #include <cstring>
@@ -56,11 +56,9 @@ Expected<Image> decodeRgba8(const std::string& bytes, int maxSide, size_t maxByt
     if (width < 1 || height < 1 || width > maxSide || height > maxSide || size_t(width) * size_t(height) * 4 > maxBytes)
         return unexpected("the image declares " + std::to_string(width) + "×" + std::to_string(height) + " pixels; at most " + std::to_string(maxSide) +
                           " per side and " + std::to_string(maxBytes >> 20) + " MiB decoded are allowed");
-    Expected<const codecs::Module*> codecs = codecs::module();
-    if (!codecs) return unexpected(codecs.error());
-    Expected<codecs::StoredImage> read = (*codecs)->readImage(bytes, declared->png);
+    Expected<StoredImage> read = declared->png ? readPngFile(bytes) : readJpegFile(bytes);
     if (!read) return unexpected(read.error());
-    const codecs::StoredImage& stored = *read;
+    const StoredImage& stored = *read;
     if (stored.width != width || stored.height != height)
         return unexpected("the image's header and contents disagree (" + std::to_string(stored.width) + "×" + std::to_string(stored.height) + ")");
     int channels = stored.channels;

@@ -4,7 +4,8 @@
 #   docker run --rm -p 8080:8080 trompe                             (the service)
 #   docker run --rm --user "$(id -u):$(id -g)" -v "$PWD:/work" trompe render scene.json -o out/
 # Two images: the default (last stage, `full`) and `--target slim`, without the codec module
-# (OpenImageIO and Assimp): PNG/JPEG textures and mesh files then answer 422 saying so.
+# (Assimp): mesh files then answer 422 saying so. PNG and JPEG are read by libspng and
+# libjpeg-turbo in both.
 # Everything comes from Debian 12 packages; nothing is fetched at run time. Mesa's llvmpipe renders
 # on the CPU: no GPU or /dev/dri is needed. Sizes and what each dependency costs: docs/deployment.md.
 ARG BASE=debian:12
@@ -18,11 +19,11 @@ RUN TROMPE_PRODUCT_ONLY=1 BUILD_TYPE=Release TROMPE_COMMIT="${TROMPE_COMMIT}" ba
  && strip --strip-unneeded build/trompe build/libtrompe-codecs.so \
  && build/trompe --version
 
-# What both images run on: EGL with Mesa's llvmpipe, libdeflate, a user, the examples.
+# What both images run on: EGL with Mesa's llvmpipe, libdeflate, libspng, libjpeg-turbo, a user, the examples.
 FROM ${BASE} AS runtime
 RUN apt-get update -qq \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
-      libegl1 libegl-mesa0 libgl1-mesa-dri libopengl0 libdeflate0 \
+      libegl1 libegl-mesa0 libgl1-mesa-dri libopengl0 libdeflate0 libspng0 libjpeg62-turbo \
  && rm -rf /var/lib/apt/lists/* /var/cache/apt/*.bin /var/log/apt /var/log/dpkg.log \
  && groupadd --system --gid 10001 trompe \
  && useradd --system --uid 10001 --gid 10001 --home-dir /work --no-create-home --shell /usr/sbin/nologin trompe \
@@ -44,18 +45,18 @@ CMD ["serve", "--host", "0.0.0.0", "--port", "8080"]
 FROM runtime AS slim
 ARG TROMPE_COMMIT=
 LABEL org.opencontainers.image.title="trompe-slim" \
-      org.opencontainers.image.description="Trompe, a headless render service (OpenGL on Mesa llvmpipe); without OpenImageIO and Assimp" \
+      org.opencontainers.image.description="Trompe, a headless render service (OpenGL on Mesa llvmpipe); without Assimp" \
       org.opencontainers.image.revision="${TROMPE_COMMIT}" \
       org.opencontainers.image.version="0.1.0" \
       org.opencontainers.image.base.name="debian:12"
 COPY --from=build /src/build/trompe /usr/local/lib/trompe/trompe
 
-# The default: with the codec module (PNG/JPEG textures, OBJ/PLY/glTF/STL meshes, compare's PNGs).
+# The default: with the codec module (OBJ/glTF/STL meshes; PLY is read by the binary).
 FROM runtime AS full
 ARG TROMPE_COMMIT=
 USER root
 RUN apt-get update -qq \
- && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends libopenimageio2.4 libassimp5 \
+ && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends libassimp5 \
  && rm -rf /var/lib/apt/lists/* /var/cache/apt/*.bin /var/log/apt /var/log/dpkg.log
 USER 10001:10001
 LABEL org.opencontainers.image.title="trompe" \

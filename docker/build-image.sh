@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds both images with buildah (Debian's package; chroot isolation, vfs storage: what works
 # in this project's sandbox), in Docker format so that the HEALTHCHECK is kept (OCI has none):
-#   localhost/trompe:latest   the default (`full`: with OpenImageIO and Assimp)
+#   localhost/trompe:latest   the default (`full`: with Assimp)
 #   localhost/trompe:slim     without the codec module
 # The base is debian:12 where a registry is reachable, else localhost/debian:12 made by
 # docker/debian12-base.sh (BASE=... picks another). Prints each image's size.

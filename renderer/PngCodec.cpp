@@ -1,6 +1,6 @@
 #include "PngCodec.h"
 
-#include "assets/codecs/Codecs.h"
+#include "assets/ImageDecode.h"
 
 #include <libdeflate.h>
 
@@ -98,11 +98,9 @@ std::string encodePng(const Image& image, PngCompression compression) {
 }
 
 Expected<Image> decodePng(std::string_view bytes, bool keepSixteenBits) {
-    Expected<const codecs::Module*> codecs = codecs::module();
-    if (!codecs) return unexpected(codecs.error());
-    Expected<codecs::StoredImage> read = (*codecs)->readImage(std::string(bytes), true);
+    Expected<StoredImage> read = readPngFile(bytes);
     if (!read) return unexpected(read.error());
-    codecs::StoredImage& stored = *read;
+    StoredImage& stored = *read;
     Image image;
     image.width = stored.width;
     image.height = stored.height;

@@ -6,11 +6,11 @@
 set -euo pipefail
 build=(
   build-essential cmake ninja-build ccache pkg-config git
-  libboost-dev libboost-system-dev nlohmann-json3-dev libglm-dev libopenimageio-dev libassimp-dev zlib1g-dev libdeflate-dev libspng-dev libcli11-dev
+  libboost-dev libboost-system-dev nlohmann-json3-dev libglm-dev libassimp-dev zlib1g-dev libdeflate-dev libspng-dev libjpeg62-turbo-dev libcli11-dev
   libegl-dev libegl-mesa0 libgl1-mesa-dri libopengl-dev libgl-dev
 )
 tests=(
-  libgtest-dev googletest
+  libgtest-dev googletest libopenimageio-dev # OpenImageIO writes the tests' images
   python3 python3-jsonschema curl nodejs
   clang libclang-rt-14-dev clang-format clang-tidy # fuzzing; scripts/check.sh
   haproxy prometheus # the scale-out test (deploy/scale-out/) and `promtool check metrics`

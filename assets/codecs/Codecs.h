@@ -1,8 +1,9 @@
-// The heavy codecs, OpenImageIO (image textures, PNG decoding) and Assimp (mesh files), live in a
-// module of their own, libtrompe-codecs.so, that a process opens on its first use: a scene that
-// uses neither, and every process that only serves or validates, never loads their ~250 shared
-// libraries (300 ms and ~80 MB). The module holds only the calls into those libraries; every check
-// and conversion stays on this side.
+// Assimp (mesh files other than PLY) lives in a module of its own, libtrompe-codecs.so, that a
+// process opens on its first use: a scene without mesh files, and every process that only serves
+// or validates, never loads it. The module holds only the calls into Assimp; every check and
+// conversion stays on this side. (Images are read by libspng and libjpeg-turbo in the binary
+// itself, ImageDecode.h; until 2026-12-17 OpenImageIO read them here, with its ~250 shared
+// libraries: 300 ms and ~80 MB per process.)
 #pragma once
 
 #include "protocol/Expected.h"
@@ -14,13 +15,6 @@
 #include <vector>
 
 namespace trompe::codecs {
-
-// An image as its file stores it: 1 to 4 channels of 8 or 16 bits, top row first.
-struct StoredImage {
-    int width = 0, height = 0, channels = 0;
-    std::vector<uint8_t> pixels8;   // 8-bit files
-    std::vector<uint16_t> pixels16; // deeper files, read as 16 bits
-};
 
 // A material of a mesh file and its base-colour texture's bytes, or why there are none.
 struct FileMaterial {
@@ -36,9 +30,6 @@ struct ImportedFile {
 };
 
 struct Module {
-    // OpenImageIO's PNG reader (png) or JPEG reader, and no other; values as stored, alpha not
-    // multiplied in.
-    Expected<StoredImage> (*readImage)(const std::string& bytes, bool png);
     // Assimp on files[mainName] (only the files given are ever opened), node transforms applied,
     // polygons fan-triangulated; `format` is the file's; materials only when asked. Errors name
     // the file "the file".

@@ -52,7 +52,7 @@ Loaded load() {
         opened = true;
         return result; // never closed: its libraries stay for the process's life
     }
-    result.error = "the codec module libtrompe-codecs.so (OpenImageIO, Assimp) could not be opened: " + result.error;
+    result.error = "the codec module libtrompe-codecs.so (Assimp) could not be opened: " + result.error;
     return result;
 }
 

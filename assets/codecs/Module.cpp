@@ -1,8 +1,6 @@
-// libtrompe-codecs.so: the calls into OpenImageIO and Assimp, opened by Loader.cpp on first use.
+// libtrompe-codecs.so: the calls into Assimp, opened by Loader.cpp on first use.
 #include "Codecs.h"
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
 #include <assimp/IOSystem.hpp>
 #include <assimp/Importer.hpp>
 #include <assimp/MemoryIOWrapper.h>
@@ -21,39 +19,6 @@
 namespace trompe::codecs {
 
 namespace {
-
-namespace OIIO = OIIO_NAMESPACE;
-
-Expected<StoredImage> readImage(const std::string& bytes, bool png) {
-    StoredImage out;
-    OIIO::Filesystem::IOMemReader proxy(const_cast<char*>(bytes.data()), bytes.size());
-    // Only the reader the caller named: no fall-through to other formats.
-    auto in = OIIO::ImageInput::create(png ? "png" : "jpeg", false, nullptr, &proxy);
-    if (!in) return unexpected("cannot create the " + std::string(png ? "PNG" : "JPEG") + " reader: " + OIIO::geterror());
-    OIIO::ImageSpec config;
-    config.attribute("oiio:UnassociatedAlpha", 1); // the values as stored, alpha not multiplied in
-    void* proxyPointer = &proxy;                   // a PTR attribute holds the pointer's value
-    config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxyPointer);
-    OIIO::ImageSpec spec;
-    if (!in->open("image", spec, config)) return unexpected("the image could not be decoded: " + in->geterror());
-    if (spec.width < 1 || spec.height < 1 || spec.nchannels < 1 || spec.nchannels > 4)
-        return unexpected("the image has " + std::to_string(spec.nchannels) + " channels of " + std::to_string(spec.width) + "×" + std::to_string(spec.height));
-    out.width = spec.width;
-    out.height = spec.height;
-    out.channels = spec.nchannels;
-    size_t values = size_t(spec.width) * spec.height * spec.nchannels;
-    if (spec.format.size() == 1) {
-        // 8-bit files read as they are (OIIO's conversion to 16 bits costs more than the decode).
-        out.pixels8.resize(values);
-        if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, out.pixels8.data()))
-            return unexpected("the image could not be decoded: " + in->geterror());
-    } else {
-        out.pixels16.resize(values);
-        if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT16, out.pixels16.data()))
-            return unexpected("the image could not be decoded: " + in->geterror());
-    }
-    return out;
-}
 
 // Serves Assimp the mesh file itself and the files the scene gives beside it, nothing else: no
 // path on this machine is ever opened (Assimp's own memory reader falls back to the file system,
@@ -217,7 +182,7 @@ Expected<ImportedFile> readMeshFile(const std::map<std::string, std::string>& fi
     return out;
 }
 
-const Module theModule{readImage, readMeshFile};
+const Module theModule{readMeshFile};
 
 } // namespace
 

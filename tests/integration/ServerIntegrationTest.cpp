@@ -642,28 +642,43 @@ TEST(CliIntegrationTest, CompareScoresLikeTheService) {
 
 // OpenImageIO and Assimp (~250 libraries) are opened only by a scene with image textures or mesh
 // files; without the module such a scene fails clearly and every other scene renders the same.
-TEST(CliIntegrationTest, OpensTheCodecModuleOnlyForImagesAndMeshFiles) {
+TEST(CliIntegrationTest, OpensTheCodecModuleOnlyForMeshFilesAndNeverOpenImageIO) {
     std::string dir = ::testing::TempDir(), examples = std::string(TROMPE_SOURCE_DIR) + "/examples/";
-    auto run = [&](const std::string& environment, const std::string& example, const std::string& png) {
+    // A PNG texture on a cube: read by libspng in the binary, no module.
+    trompe::Image texels;
+    texels.width = 2, texels.height = 2, texels.channels = 4;
+    texels.pixels = {255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 255, 255, 255, 255, 255, 255};
+    std::ofstream(dir + "trompe-codecs-image.json")
+        << R"({"version": 1, "output": {"width": 64, "height": 64}, "textures": {"t": {"source": {"image": "data:image/png;base64,)" +
+               trompe::testing::base64(encodePng(texels, PngCompression::Fast)) +
+               R"("}, "filter": "nearest"}}, "materials": {"m": {"texture": "t"}}, "meshes": {"c": {"primitive": "cube"}}, "objects": [{"mesh": "c", "material": "m"}]})";
+    auto run = [&](const std::string& environment, const std::string& scene, const std::string& png) {
         std::string log = dir + "trompe-cli-codecs.log";
-        int status = std::system((environment + " " + TROMPE_BINARY + " render " + examples + example + " -o " + png + " 2> " + log).c_str());
+        int status = std::system((environment + " " + TROMPE_BINARY + " render " + scene + " -o " + png + " 2> " + log).c_str());
         return std::pair{WEXITSTATUS(status), readFile(log)};
     };
-    auto [plainStatus, plainLog] = run("LD_DEBUG=libs", "phong-sphere.json", dir + "trompe-codecs-a.png");
+    auto [plainStatus, plainLog] = run("LD_DEBUG=libs", examples + "phong-sphere.json", dir + "trompe-codecs-a.png");
     ASSERT_EQ(plainStatus, 0) << plainLog;
-    EXPECT_EQ(plainLog.find("libOpenImageIO"), std::string::npos) << "a scene without images never loads OpenImageIO";
-    EXPECT_EQ(plainLog.find("libassimp"), std::string::npos);
-    auto [texturedStatus, texturedLog] = run("LD_DEBUG=libs", "mesh-textures.json", dir + "trompe-codecs-b.png");
+    EXPECT_EQ(plainLog.find("libassimp"), std::string::npos) << "a scene without mesh files never loads Assimp";
+    auto [imageStatus, imageLog] = run("LD_DEBUG=libs", dir + "trompe-codecs-image.json", dir + "trompe-codecs-e.png");
+    ASSERT_EQ(imageStatus, 0) << imageLog;
+    EXPECT_EQ(imageLog.find("libtrompe-codecs"), std::string::npos) << "images need no module";
+    EXPECT_NE(imageLog.find("libspng"), std::string::npos) << "the check above can fail: LD_DEBUG lists the libraries";
+    auto [texturedStatus, texturedLog] = run("LD_DEBUG=libs", examples + "mesh-textures.json", dir + "trompe-codecs-b.png");
     ASSERT_EQ(texturedStatus, 0);
-    EXPECT_NE(texturedLog.find("libOpenImageIO"), std::string::npos) << "the check above can fail";
-    EXPECT_NE(texturedLog.find("libassimp"), std::string::npos);
+    EXPECT_NE(texturedLog.find("libassimp"), std::string::npos) << "the checks above can fail";
+    for (const std::string* log : {&plainLog, &imageLog, &texturedLog})
+        EXPECT_EQ(log->find("libOpenImageIO"), std::string::npos) << "the product never loads OpenImageIO";
 
-    auto [withoutStatus, withoutLog] = run("TROMPE_CODECS=/nonexistent/libtrompe-codecs.so", "phong-sphere.json", dir + "trompe-codecs-c.png");
+    auto [withoutStatus, withoutLog] = run("TROMPE_CODECS=/nonexistent/libtrompe-codecs.so", examples + "phong-sphere.json", dir + "trompe-codecs-c.png");
     EXPECT_EQ(withoutStatus, 0) << withoutLog;
     EXPECT_EQ(readFile(dir + "trompe-codecs-c.png"), readFile(dir + "trompe-codecs-a.png"));
-    auto [missingStatus, missingLog] = run("TROMPE_CODECS=/nonexistent/libtrompe-codecs.so", "mesh-textures.json", dir + "trompe-codecs-d.png");
+    auto [imageWithout, imageWithoutLog] = run("TROMPE_CODECS=/nonexistent/libtrompe-codecs.so", dir + "trompe-codecs-image.json", dir + "trompe-codecs-f.png");
+    EXPECT_EQ(imageWithout, 0) << imageWithoutLog;
+    EXPECT_EQ(readFile(dir + "trompe-codecs-f.png"), readFile(dir + "trompe-codecs-e.png"));
+    auto [missingStatus, missingLog] = run("TROMPE_CODECS=/nonexistent/libtrompe-codecs.so", examples + "mesh-textures.json", dir + "trompe-codecs-d.png");
     EXPECT_NE(missingStatus, 0);
-    EXPECT_NE(missingLog.find("the codec module libtrompe-codecs.so (OpenImageIO, Assimp) could not be opened"), std::string::npos) << missingLog;
+    EXPECT_NE(missingLog.find("the codec module libtrompe-codecs.so (Assimp) could not be opened"), std::string::npos) << missingLog;
 }
 
 TEST(CliIntegrationTest, ManyScenesRenderInOneContextAsEachAlone) {
