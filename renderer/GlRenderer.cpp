@@ -52,6 +52,52 @@ std::vector<int> outlineWidths(const Scene& scene, const FramePlan& plan, bool& 
     return widthOf;
 }
 
+// The scene pass, then the object-id pass when `idsWanted` (toon outlines, extra buffers): they need
+// the single-sample view depth and object of every pixel. A single-sample colour pass writes them
+// itself, beside the colour (the same triangles, positions and depth test: the same pixels); with
+// MSAA, or without colour, one more pass writes all of them at once.
+gl::PixelIds drawView(const gl::Frame& f, const FramePlan& plan, gl::ProgramCache& programs, gl::RenderTargets& targets, bool idsWanted) {
+    const Output& output = f.scene.output;
+    const int width = output.width, height = output.height;
+    const bool wantColor = output.wants(Buffer::Color), normals = output.wants(Buffer::Normal);
+    const bool idsInColourPass = wantColor && !f.msaa && !plan.drawNothing && idsWanted;
+    gl::PixelIds ids;
+    if (wantColor) gl::drawColor(f, plan, programs, idsInColourPass ? &targets.ids(width, height, normals) : nullptr, normals);
+    if (idsInColourPass) {
+        ids = gl::readPixelIds(f.fbo, GL_COLOR_ATTACHMENT1, normals, width, height);
+        // Back to the colour alone, for readColor and the next frame.
+        for (GLenum a : {GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2, GL_COLOR_ATTACHMENT3}) glNamedFramebufferRenderbuffer(f.fbo, a, GL_RENDERBUFFER, 0);
+        glNamedFramebufferDrawBuffer(f.fbo, GL_COLOR_ATTACHMENT0);
+        glNamedFramebufferReadBuffer(f.fbo, GL_COLOR_ATTACHMENT0);
+        targets.releaseLargeIds();
+    } else if (idsWanted) {
+        ids = gl::drawPixelIds(f, plan, programs, targets, normals);
+    }
+    return ids;
+}
+
+// Readback and colour conversion with the outlines painted over, and the extra buffers, in the
+// order of output.buffers.
+RenderedView readView(const gl::Frame& f, const FramePlan& plan, const View& view, gl::PixelIds& ids, const std::vector<int>& outlineWidthOf, bool outlines,
+                      size_t& nonFinitePixels) {
+    const Output& output = f.scene.output;
+    RenderedView rendered;
+    rendered.name = view.name;
+    if (!plan.drawNothing || view.camera.near) rendered.near = plan.near;
+    if (!plan.drawNothing || view.camera.far) rendered.far = plan.far;
+    for (Buffer buffer : output.buffers) {
+        RenderedImage out{buffer, {}};
+        if (buffer == Buffer::Color) {
+            out.image = gl::readColor(f, nonFinitePixels);
+            if (outlines) ids.flip(output.width, output.height), gl::paintOutlines(f.scene, plan, ids, outlineWidthOf, out.image);
+        } else {
+            out.image = gl::bufferImage(buffer, plan, ids, output.width, output.height);
+        }
+        rendered.images.push_back(std::move(out));
+    }
+    return rendered;
+}
+
 } // namespace
 
 GlRenderer::GlRenderer() = default;
@@ -115,7 +161,7 @@ RenderResult GlRenderer::render(const Scene& scene) {
         f.fbo = f.target->fbo.get();
     }
 
-    // Upload: GPU meshes and textures of the visible objects.
+    // The upload: GPU meshes and textures of the visible objects.
     Expected<void, gl::FrameProblem> prepared = gl::prepareFrame(f, plans, owners, cache_, wantColor);
     result.mipmappedTextures = f.mipmappedTextures;
     if (!prepared) {
@@ -126,52 +172,20 @@ RenderResult GlRenderer::render(const Scene& scene) {
     glFinish();
     result.timings.uploadMs = msSince(start);
 
+    // Per view: the scene pass and the object-id pass, then readback and colour conversion.
     const bool extraBuffers = output.wants(Buffer::Depth) || output.wants(Buffer::Normal) || output.wants(Buffer::ObjectId);
-    const bool normals = output.wants(Buffer::Normal);
     for (size_t v = 0; v < views.size(); ++v) {
         const FramePlan& plan = plans[v];
         start = Clock::now();
-        // Scene pass, then the object-id pass. Toon outlines need the single-sample view depth and
-        // object of every pixel, as the extra buffers do. A single-sample colour pass writes them
-        // itself, beside the colour (the same triangles, positions and depth test: the same
-        // pixels); with MSAA, or without colour, one more pass writes all of them at once.
-        // Either only when asked for.
         bool outlines = false;
         std::vector<int> outlineWidthOf = outlineWidths(scene, plan, outlines);
-        const bool idsInColourPass = wantColor && !f.msaa && !plan.drawNothing && (outlines || extraBuffers);
-        gl::PixelIds ids;
-        if (wantColor) gl::drawColor(f, plan, programs_, idsInColourPass ? &targets_.ids(width, height, normals) : nullptr, normals);
-        if (idsInColourPass) {
-            ids = gl::readPixelIds(f.fbo, GL_COLOR_ATTACHMENT1, normals, width, height);
-            // Back to the colour alone, for readColor and the next frame.
-            for (GLenum a : {GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2, GL_COLOR_ATTACHMENT3}) glNamedFramebufferRenderbuffer(f.fbo, a, GL_RENDERBUFFER, 0);
-            glNamedFramebufferDrawBuffer(f.fbo, GL_COLOR_ATTACHMENT0);
-            glNamedFramebufferReadBuffer(f.fbo, GL_COLOR_ATTACHMENT0);
-            targets_.releaseLargeIds();
-        } else if (outlines || extraBuffers) {
-            ids = gl::drawPixelIds(f, plan, programs_, targets_, normals);
-        }
+        gl::PixelIds ids = drawView(f, plan, programs_, targets_, outlines || extraBuffers);
         glFinish();
         result.timings.drawMs += msSince(start);
 
-        // Readback and colour conversion, outlines, the extra buffers.
         start = Clock::now();
-        RenderedView rendered;
-        rendered.name = views[v].name;
-        if (!plan.drawNothing || views[v].camera.near) rendered.near = plan.near;
-        if (!plan.drawNothing || views[v].camera.far) rendered.far = plan.far;
-        for (Buffer buffer : output.buffers) {
-            RenderedImage out{buffer, {}};
-            if (buffer == Buffer::Color) {
-                out.image = gl::readColor(f, result.nonFinitePixels);
-                if (outlines) ids.flip(width, height), gl::paintOutlines(scene, plan, ids, outlineWidthOf, out.image);
-            } else {
-                out.image = gl::bufferImage(buffer, plan, ids, width, height);
-            }
-            rendered.images.push_back(std::move(out));
-        }
+        result.views.push_back(readView(f, plan, views[v], ids, outlineWidthOf, outlines, result.nonFinitePixels));
         result.timings.readbackMs += msSince(start);
-        result.views.push_back(std::move(rendered));
     }
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     if (glGetError() == GL_OUT_OF_MEMORY) result.error = "the GL ran out of memory during the render";

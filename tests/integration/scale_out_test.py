@@ -223,7 +223,12 @@ class ScaleOutTest(unittest.TestCase):
 
         # Round robin (no hash header): a third of the load goes to t2 until it dies.
         results = self.load(2000, 90, during=kill, size=256, scene_hash=False)
+        # HAProxy marks t2 DOWN at its next failed check (inter 200ms fall 1); the load may end first.
+        deadline = time.time() + 3
         after = self.balancer.stats(self.sock)
+        while "DOWN" not in after["t2"]["status"] and time.time() < deadline:
+            time.sleep(0.05)
+            after = self.balancer.stats(self.sock)
         failed = [r for r in results if r[0] != 200]
         retried = sum(int(after[f"t{k}"]["wretr"] or 0) - int(before[f"t{k}"]["wretr"] or 0) for k in (1, 2, 3))
         redispatched = sum(int(after[f"t{k}"]["wredis"] or 0) - int(before[f"t{k}"]["wredis"] or 0) for k in (1, 2, 3))
