@@ -8,7 +8,7 @@ set_target_properties(trompe_codecs PROPERTIES OUTPUT_NAME trompe-codecs LIBRARY
 target_include_directories(trompe_codecs PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(trompe_codecs PRIVATE assimp::assimp)
 
-add_library(trompe_assets STATIC Base64.cpp ImageDecode.cpp MeshImport.cpp PlyReader.cpp TextureImage.cpp codecs/Loader.cpp)
+add_library(trompe_assets STATIC Base64.cpp ImageDecode.cpp MeshImport.cpp PlyReader.cpp TextureImage.cpp codecs/Isolated.cpp codecs/Loader.cpp)
 add_library(trompe::assets ALIAS trompe_assets)
 target_include_directories(trompe_assets PUBLIC ${PROJECT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(trompe_assets PUBLIC trompe::protocol PRIVATE Boost::headers PkgConfig::SPNG JPEG::JPEG ${CMAKE_DL_LIBS})

@@ -4,6 +4,7 @@
 
 #include "PlyReader.h"
 #include "codecs/Codecs.h"
+#include "codecs/Isolated.h"
 
 #include <algorithm>
 #include <cctype>
@@ -94,7 +95,8 @@ Expected<ImportedFile> import(const MeshFile& file, bool wantMaterials) {
     files[mainName] = std::move(bytes);
     Expected<const codecs::Module*> codecs = codecs::module();
     if (!codecs) return unexpected(codecs.error());
-    Expected<ImportedFile> read = (*codecs)->readMeshFile(files, mainName, file.format, wantMaterials);
+    // In a child process: what Assimp does on a hostile file stays there (codecs/Isolated.h).
+    Expected<ImportedFile> read = codecs::readMeshFileIsolated(**codecs, files, mainName, file.format, wantMaterials);
     if (!read) return unexpected(read.error());
     return checked(std::move(read).value());
 }

@@ -30,3 +30,6 @@ endif()
 
 add_executable(error-vs-time ErrorVsTime.cpp)
 target_link_libraries(error-vs-time PRIVATE trompe::reference trompe::renderer)
+
+add_executable(import-isolation ImportIsolation.cpp)
+target_link_libraries(import-isolation PRIVATE trompe::assets)

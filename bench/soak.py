@@ -89,7 +89,7 @@ class Soak:
         crash = ["--crash-dir", os.path.abspath(self.args.cores)] if self.args.cores else []
         # No response cache unless asked: the valid scenes repeat, and every answer should be a worker's.
         cache = ["--response-cache", self.args.response_cache]
-        self.server = subprocess.Popen([os.path.abspath(self.args.binary), "serve", "--port", str(self.port), "--workers", str(self.args.workers), *crash, *cache],
+        self.server = subprocess.Popen([os.path.abspath(self.args.binary), "serve", "--port", str(self.port), "--workers", str(self.args.workers), *crash, *cache, *self.args.serve_arg],
                                        stderr=self.log, stdout=self.log, env=env, cwd=cwd, preexec_fn=preexec)
         deadline = time.time() + 60
         while time.time() < deadline:
@@ -138,7 +138,8 @@ class Soak:
             s.sendall(data)
             s.shutdown(socket.SHUT_WR)
             out = b""
-            while len(out) < 64:
+            # The status line; a 500's whole answer (it names the signal that ended the worker).
+            while len(out) < 64 or out[9:12] == b"500" and len(out) < 8192:
                 chunk = s.recv(4096)
                 if not chunk:
                     break
@@ -179,8 +180,9 @@ class Soak:
         self.count("hostile")
         status = int(answer[9:12]) if answer.startswith(b"HTTP/1.1 ") and answer[9:12].isdigit() else 0
         # Garbage may be closed without an answer; a mutated scene may still be valid (200), or
-        # be shed (503) or meet a killed worker (500) like any render.
-        if status == 0 and kind == 3 or 400 <= status < 500 or status in (200, 503) or status == 500 and kind == 1:
+        # be shed (503) or meet a worker the killer ended (500 naming SIGKILL) like any render. A
+        # worker that a mutated scene ends by itself (500 naming SIGSEGV...) is a finding.
+        if status == 0 and kind == 3 or 400 <= status < 500 or status in (200, 503) or status == 500 and kind == 1 and b"SIGKILL" in answer:
             self.count("hostile_ok")
         else:
             self.count("hostile_bad", f"hostile kind {kind}: {answer[:120]!r}")
@@ -268,6 +270,7 @@ def main():
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--response-cache", default="0", help="the server's --response-cache (default 0: every render by a worker)")
     p.add_argument("--sample-every", type=float, default=30)
+    p.add_argument("--serve-arg", action="append", default=[], help="one more argument for trompe serve (repeatable), e.g. --serve-arg=--lp-threads=0")
     p.add_argument("--binary", default=os.path.join(ROOT, "build", "trompe"))
     p.add_argument("--cores", help="run the server in this folder with core dumps on, and print their stacks")
     sys.exit(Soak(p.parse_args()).run())

@@ -416,3 +416,22 @@ TEST(MeshImportTest, TheSameFileIsReadOnceAndAChangedOneAnew) {
     EXPECT_EQ(importCacheStats().hits - start.hits, 1u) << "nothing kept without a budget";
     setImportCacheBudget(size_t(64) << 20);
 }
+
+// Hardening: a file that crashes Assimp is that file's 422, not the end of the process that read
+// it. Assimp 5.2 dereferences null on an MTL statement before any `newmtl` (here 12 bytes);
+// before the importer ran in a child process of its own (codecs/Isolated.h) this test's process
+// died by SIGSEGV, as a worker did. The next file is read as before.
+TEST(MeshImportTest, AFileThatCrashesTheImporterIsItsProblemAndTheProcessCarriesOn) {
+    nlohmann::json files = {{"crate.mtl", "map_Kd t.png"}, {"t.png", "data:image/png;base64," + base64(fakePng)}};
+    Resolved crashing = resolveScene({{"m", {{"format", "obj"}, {"data", quadObj}, {"files", files}}}}, embedded());
+    ASSERT_EQ(crashing.problems.size(), 1u);
+    EXPECT_EQ(crashing.problems[0].pointer, "/meshes/m/data");
+    EXPECT_NE(crashing.problems[0].detail.find("the importer (Assimp) crashed on it (SIGSEGV)"), std::string::npos) << crashing.problems[0].detail;
+
+    files["crate.mtl"] = "newmtl wood\nmap_Kd t.png\n";
+    Resolved next = resolveScene({{"m", {{"format", "obj"}, {"data", quadObj}, {"files", files}}}}, embedded());
+    ASSERT_TRUE(next.problems.empty()) << next.problems[0].detail;
+    ASSERT_NE(next.image("t"), nullptr);
+    EXPECT_EQ(next.image("t")->bytes, fakePng);
+    EXPECT_EQ(std::get<InlineMesh>(next.scene.meshes.at("m").source).indices.size(), 6u) << "the quad, fanned, as read in this process";
+}

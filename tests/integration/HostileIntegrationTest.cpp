@@ -100,6 +100,25 @@ TEST_F(HostileIntegrationTest, AMeshFileProblemQuotingARawByteIs422AsTheCliSaysN
     expectServed(*server);
 }
 
+// Found by the soak once it counted a worker that a mutated scene ends as a finding: a 12-byte MTL
+// (`map_Kd` before any `newmtl`) made Assimp dereference null, and the worker died by SIGSEGV (a
+// 500, a respawn, its warm context lost). Assimp now runs in a child of the worker.
+TEST_F(HostileIntegrationTest, AMeshFileThatCrashesTheImporterIs422AndTheWorkerLives) {
+    nlohmann::json scene = {
+        {"version", 1},
+        {"meshes", {{"m", {{"format", "obj"}, {"data", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"}, {"files", {{"m.mtl", "map_Kd t.png"}}}}}}},
+        {"objects", {{{"mesh", "m"}}}}};
+    double started = metric(server->port(), "trompe_workers_started_total");
+    Response r = post(server->port(), scene.dump());
+    EXPECT_EQ(r.result_int(), 422) << r.body();
+    auto problem = nlohmann::json::parse(r.body(), nullptr, false);
+    ASSERT_FALSE(problem.is_discarded());
+    EXPECT_EQ(problem["pointer"], "/meshes/m/data");
+    EXPECT_NE(r.body().find("crashed on it (SIGSEGV)"), std::string::npos) << r.body();
+    EXPECT_EQ(metric(server->port(), "trompe_workers_started_total"), started) << "the worker that read it is still the same";
+    expectServed(*server);
+}
+
 TEST_F(HostileIntegrationTest, AChunkedTrailerOf64KiBIs431NotAnExit) {
     std::string body = R"({"version":1,"meshes":{},"objects":[]})";
     char size[16];

@@ -1,0 +1,17 @@
+// Assimp runs in a child process of its own, forked for each file it reads: a file that makes
+// it crash or write out of bounds (Assimp 5.2's OBJ reader dereferences null on an MTL statement
+// before any `newmtl`; memory safety on hostile input is not among its promises) ends that child
+// alone, never the worker with its GL context and caches, and leaves no corrupted heap behind.
+// The answer comes back on a pipe; a crash is the file's problem ("the importer crashed on it").
+// Costs one fork of the calling process per file read (the import cache spares repeats).
+#pragma once
+
+#include "Codecs.h"
+
+namespace trompe::codecs {
+
+// module.readMeshFile(files, mainName, format, wantMaterials), in a child process.
+Expected<ImportedFile> readMeshFileIsolated(const Module& module, const std::map<std::string, std::string>& files, const std::string& mainName,
+                                            MeshFileFormat format, bool wantMaterials);
+
+} // namespace trompe::codecs
