@@ -64,15 +64,15 @@ using codecs::ImportedFile;
 
 Expected<ImportedFile> checked(ImportedFile imported);
 
-// Flattens the file's node hierarchy into one triangle list (polygons fan-triangulated), in the
-// file's object space with node transforms applied.
-Expected<ImportedFile> import(const MeshFile& file, bool wantMaterials) {
+} // namespace
+
+Expected<MeshFileBytes> meshFileBytes(const MeshFile& file) {
     // The file itself and the files beside it, decoded, under the names the file uses.
-    std::map<std::string, std::string> files;
+    MeshFileBytes out;
     for (const auto& [name, data] : file.files) {
         Expected<std::string> decoded = decodeDataUri(data);
         if (!decoded) return unexpected("files/" + name + " is not a valid base64 data URI");
-        files[name] = std::move(decoded).value();
+        out.files[name] = std::move(decoded).value();
     }
     Expected<std::string> data = decodeDataUri(file.data);
     if (!data) return unexpected("data is not a valid base64 data URI");
@@ -81,18 +81,29 @@ Expected<ImportedFile> import(const MeshFile& file, bool wantMaterials) {
     // A glTF given as its JSON text (buffers as data URIs) is read as .gltf, a binary one as .glb.
     size_t first = bytes.find_first_not_of(" \t\r\n");
     bool gltfText = file.format == MeshFileFormat::Gltf && first != std::string::npos && bytes[first] == '{';
-    const std::string mainName = std::string("<trompe mesh>.") + (gltfText ? "gltf" : extensionOf(file.format));
+    out.mainName = std::string("<trompe mesh>.") + (gltfText ? "gltf" : extensionOf(file.format));
     if (file.format == MeshFileFormat::Gltf && bytes.rfind("glTF", 0) == 0)
         if (Expected<void> glb = glbChecked(bytes); !glb) return unexpected(glb.error());
+    out.files[out.mainName] = std::move(bytes);
+    return out;
+}
+
+namespace {
+
+// Flattens the file's node hierarchy into one triangle list (polygons fan-triangulated), in the
+// file's object space with node transforms applied.
+Expected<ImportedFile> import(const MeshFile& file, bool wantMaterials) {
+    Expected<MeshFileBytes> bytes = meshFileBytes(file);
+    if (!bytes) return unexpected(bytes.error());
+    const auto& [files, mainName] = *bytes;
     ImportedFile imported;
     if (file.format == MeshFileFormat::Ply) {
         // Ours, not Assimp's: see PlyReader.h.
-        Expected<InlineMesh> ply = readPly(bytes);
+        Expected<InlineMesh> ply = readPly(files.at(mainName));
         if (!ply) return unexpected(ply.error());
         imported.mesh = std::move(ply).value();
         return checked(std::move(imported));
     }
-    files[mainName] = std::move(bytes);
     Expected<const codecs::Module*> codecs = codecs::module();
     if (!codecs) return unexpected(codecs.error());
     // In a child process: what Assimp does on a hostile file stays there (codecs/Isolated.h).

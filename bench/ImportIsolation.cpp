@@ -2,7 +2,7 @@
 // mesh file of the scenes given, read N times in-process and N times in a forked child,
 // alternating, in a process holding --resident MiB (a warm worker holds ~160), by wall time.
 //   import-isolation SCENE.json... [--runs N] [--resident MiB]
-#include "assets/Base64.h"
+#include "assets/MeshImport.h"
 #include "assets/codecs/Isolated.h"
 #include "protocol/SceneParser.h"
 
@@ -50,11 +50,9 @@ int main(int argc, char** argv) {
         for (const auto& [name, mesh] : parsed.scene->meshes) {
             const auto* file = std::get_if<MeshFile>(&mesh.source);
             if (!file || file->format == MeshFileFormat::Ply) continue;
-            std::map<std::string, std::string> files;
-            for (const auto& [n, data] : file->files) files[n] = decodeDataUri(data).value_or("");
-            const char* extension = file->format == MeshFileFormat::Obj ? "obj" : file->format == MeshFileFormat::Stl ? "stl" : "glb";
-            const std::string mainName = std::string("<trompe mesh>.") + extension;
-            files[mainName] = decodeDataUri(file->data).value_or("");
+            Expected<MeshFileBytes> bytes = meshFileBytes(*file);
+            if (!bytes) return std::fprintf(stderr, "%s: %s\n", name.c_str(), bytes.error().c_str()), 1;
+            const auto& [files, mainName] = *bytes;
             std::vector<double> direct, isolated;
             for (int r = 0; r < runs; ++r) {
                 for (bool child : {false, true}) {
@@ -67,7 +65,7 @@ int main(int argc, char** argv) {
                 }
             }
             double a = medianOf(direct), b = medianOf(isolated);
-            std::printf("%-28s %6d %9.3f ms %9.3f ms %7.2fx\n", (name + " (" + extension + ")").c_str(), runs, a, b, b / a);
+            std::printf("%-28s %6d %9.3f ms %9.3f ms %7.2fx\n", (name + " (" + mainName.substr(mainName.rfind('.') + 1) + ")").c_str(), runs, a, b, b / a);
         }
     }
     std::printf("medians; the process holds %zu MiB besides\n", residentMiB);
