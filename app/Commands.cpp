@@ -136,6 +136,10 @@ int render(const RenderArgs& args) {
     // Frame buffers reused from the heap across a batch, not faulted in afresh (see WorkerMain.cpp).
     mallopt(M_MMAP_THRESHOLD, 32 << 20);
     mallopt(M_TRIM_THRESHOLD, 128 << 20);
+    // A batch rasterises on this thread unless LP_NUM_THREADS says otherwise: with rasteriser
+    // threads, Mesa 22.3's llvmpipe corrupts the heap about once in a million frames under load
+    // (server/ContainerLimits.h, workerShape). --shard runs batches side by side instead.
+    if (many) setenv("LP_NUM_THREADS", "0", 0);
     GlRenderer renderer; // eglInitialize, once for every scene
     int status = ok;
     size_t rendered = 0, failed = 0;

@@ -94,11 +94,16 @@ int main(int argc, char** argv) { // NOLINT(bugprone-exception-escape): before t
     serve->add_option("--host", config.host, "address to listen on")->capture_default_str();
     serve->add_option("--port", config.port, "port")->check(CLI::Range(0, 65535))->capture_default_str();
     serve
-        ->add_option(
-            "--workers", config.workers,
-            "render worker processes (default: half the usable CPUs, at least 2; usable: the affinity mask and the cgroup CPU quota, printed at start)")
+        ->add_option("--workers", config.workers,
+                     "render worker processes (default: one per usable CPU, at least 2, or CPUs / --lp-threads; usable: the affinity mask and the cgroup CPU "
+                     "quota, printed at start)")
         ->check(CLI::Range(1, 256));
-    serve->add_option("--lp-threads", config.lpNumThreads, "LP_NUM_THREADS per worker (default: cores / workers, at least 1)")->check(CLI::Range(0, 256));
+    serve
+        ->add_option("--lp-threads", config.lpNumThreads,
+                     "llvmpipe rasteriser threads per worker, LP_NUM_THREADS (default 0: each worker rasterises on its own thread; more exposes "
+                     "Mesa 22.3's fence race, which corrupts a worker's heap about once in a million frames)")
+        ->check(CLI::Range(0, 256))
+        ->capture_default_str();
     serve->add_option("--deadline-ms", config.deadlineMs, "a render past this is stopped with 504")->check(CLI::Range(1, 3600000))->capture_default_str();
     serve->add_option("--queue", config.queueLimit, "renders that may wait for a worker; beyond, 503")->check(CLI::Range(0, 100000))->capture_default_str();
     serve->add_option("--max-body", config.maxBodyBytes, "request body limit in bytes; beyond, 413")

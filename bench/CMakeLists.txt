@@ -33,3 +33,7 @@ target_link_libraries(error-vs-time PRIVATE trompe::reference trompe::renderer)
 
 add_executable(import-isolation ImportIsolation.cpp)
 target_link_libraries(import-isolation PRIVATE trompe::assets)
+
+# Mesa 22.3 llvmpipe's fence race with rasteriser threads, against LP_NUM_THREADS=0 (docs/hardening.md).
+add_executable(fence-race FenceRace.cpp)
+target_link_libraries(fence-race PRIVATE trompe::renderer)

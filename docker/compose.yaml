@@ -11,7 +11,7 @@ services:
     image: trompe:latest
     command: ["serve", "--host", "0.0.0.0", "--port", "8080", "--drain-grace-ms", "5000"]
     ports: ["127.0.0.1:8080:8080"]
-    # Workers and llvmpipe threads follow the CPU limit, the render budget the memory limit
+    # Workers follow the CPU limit, the render budget the memory limit
     # (the service reads its cgroup and prints both at start).
     cpus: 2
     mem_limit: 2g

@@ -104,4 +104,11 @@ MemoryLimit processMemoryLimit() {
     return memoryLimit(readText("/proc/self/cgroup"), "/sys/fs/cgroup", size_t(sysconf(_SC_PHYS_PAGES)) * size_t(sysconf(_SC_PAGESIZE)));
 }
 
+WorkerShape workerShape(int cpus, int workersGiven, int lpThreadsGiven) {
+    WorkerShape shape;
+    shape.lpNumThreads = std::max(0, lpThreadsGiven);
+    shape.workers = workersGiven > 0 ? workersGiven : std::max(2, std::max(1, cpus) / std::max(1, shape.lpNumThreads));
+    return shape;
+}
+
 } // namespace trompe

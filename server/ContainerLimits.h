@@ -27,6 +27,18 @@ struct MemoryLimit {
 CpuLimit cpuLimit(const std::string& cgroupFile, const std::string& root, int affinity);
 MemoryLimit memoryLimit(const std::string& cgroupFile, const std::string& root, size_t physical);
 
+// How `trompe serve` splits the usable CPUs: worker processes, and llvmpipe's rasteriser threads
+// in each (LP_NUM_THREADS). 0 for either given means the default. By default every worker
+// rasterises on its own thread (LP_NUM_THREADS=0) and there is a worker per CPU, at least 2:
+// with rasteriser threads, Mesa 22.3's llvmpipe frees a fence that one of them is still
+// unlocking, about once in a million frames under load, and corrupts the worker's heap
+// (bench/fence-race, docs/hardening.md). Asked-for threads get CPUs / threads workers.
+struct WorkerShape {
+    int workers = 2;
+    int lpNumThreads = 0;
+};
+WorkerShape workerShape(int cpus, int workersGiven, int lpThreadsGiven);
+
 // The same for this process.
 CpuLimit processCpuLimit();
 MemoryLimit processMemoryLimit();

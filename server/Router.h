@@ -24,8 +24,8 @@ using Response = http::response<http::string_body>;
 struct ServerConfig {
     std::string host = "127.0.0.1";
     unsigned short port = 8080;
-    int workers = 0;      // 0: fit the machine (see defaultWorkers)
-    int lpNumThreads = 0; // 0: fit the machine
+    int workers = 0;      // 0: one per usable CPU, at least 2 (workerShape)
+    int lpNumThreads = 0; // LP_NUM_THREADS of each worker: 0 rasterises on the worker's own thread
     size_t maxBodyBytes = 64u << 20;
     size_t queueLimit = 64;
     int deadlineMs = 30000;

@@ -42,15 +42,21 @@ int trompe::runServe(ServerConfig config, const ServeOptions& options) {
     const char* hooks = std::getenv("TROMPE_TEST_HOOKS");
     config.testHooks = hooks && std::string(hooks) == "1";
 
-    // llvmpipe renders one job per process at a time; processes in parallel use the cores, and
-    // LP_NUM_THREADS splits each render over what is left. The cores are those this process may
-    // use (affinity mask, cgroup CPU quota), not the machine's.
+    // llvmpipe renders one job per process at a time; processes in parallel use the cores, each
+    // rasterising on its own thread unless --lp-threads asks for more (workerShape says why). The
+    // cores are those this process may use (affinity mask, cgroup CPU quota), not the machine's.
     CpuLimit cpu = processCpuLimit();
     int cores = cpu.cpus;
     WorkerPoolConfig pool;
-    pool.workers = config.workers > 0 ? config.workers : std::max(2, cores / 2);
-    pool.lpNumThreads = config.lpNumThreads > 0 ? config.lpNumThreads : std::max(1, cores / pool.workers);
-    logf("info", "trompe: %d usable CPUs (%s): %d workers × %d llvmpipe threads", cores, cpu.source.c_str(), pool.workers, pool.lpNumThreads);
+    const WorkerShape shape = workerShape(cores, config.workers, config.lpNumThreads);
+    pool.workers = shape.workers;
+    pool.lpNumThreads = shape.lpNumThreads;
+    logf("info", "trompe: %d usable CPUs (%s): %d workers, LP_NUM_THREADS=%d", cores, cpu.source.c_str(), pool.workers, pool.lpNumThreads);
+    if (pool.lpNumThreads > 0)
+        logf("warn",
+             "trompe: --lp-threads %d: Mesa 22.3's llvmpipe can corrupt a worker's heap with rasteriser threads (about once in a million frames under "
+             "load; the worker dies, its request gets 500, a new one starts); the default, 0, cannot",
+             pool.lpNumThreads);
     pool.queueLimit = config.queueLimit;
     pool.deadline = std::chrono::milliseconds(config.deadlineMs);
     pool.queueDeadline = std::chrono::milliseconds(config.queueDeadlineMs);

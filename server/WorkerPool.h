@@ -19,7 +19,7 @@ namespace trompe {
 
 struct WorkerPoolConfig {
     int workers = 2;
-    int lpNumThreads = 1;   // LP_NUM_THREADS of each worker
+    int lpNumThreads = 0;   // LP_NUM_THREADS of each worker (0: no rasteriser threads; workerShape)
     size_t queueLimit = 64; // jobs waiting beyond those in flight
     std::chrono::milliseconds deadline{30000};
     std::string executable;     // the trompe binary, exec'd as `trompe worker --fd 3`

@@ -1,5 +1,5 @@
 # The render service: each pod one `trompe serve` with workers sized from its CPU limit (the
-# process reads the cgroup's quota and prints "N usable CPUs ... workers x llvmpipe threads").
+# process reads the cgroup's quota and prints "N usable CPUs ... N workers, LP_NUM_THREADS=0").
 apiVersion: apps/v1
 kind: Deployment
 metadata:

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -73,4 +74,25 @@ TEST(ContainerLimitsTest, MemoryMaxBelowThePhysicalMemoryOnly) {
     t.write("a/memory.max", "536870912\n");
     EXPECT_EQ(memoryLimit("0::/a\n", t.root(), size_t(8) << 30).bytes, size_t(512) << 20);
     EXPECT_EQ(memoryLimit("garbage\n", t.root(), 1000).bytes, 1000u) << "an unreadable cgroup file changes nothing";
+}
+
+// bench/fence-race: with rasteriser threads Mesa 22.3's llvmpipe corrupts the heap about once in a
+// million frames under load (the workers' SIGSEGVs of the soaks); with LP_NUM_THREADS=0, never.
+TEST(ContainerLimitsTest, WorkersRasteriseOnTheirOwnThreadByDefaultSoMesasFenceRaceCannotCorruptThem) {
+    for (int cpus : {1, 2, 3, 16}) {
+        WorkerShape shape = workerShape(cpus, 0, 0);
+        EXPECT_EQ(shape.lpNumThreads, 0) << cpus << " CPUs";
+        EXPECT_EQ(shape.workers, std::max(2, cpus)) << cpus << " CPUs: a worker per CPU, at least 2";
+    }
+    WorkerShape given = workerShape(16, 3, 0);
+    EXPECT_EQ(given.workers, 3);
+    EXPECT_EQ(given.lpNumThreads, 0);
+}
+
+TEST(ContainerLimitsTest, AskedForRasteriserThreadsShareTheCpusWithTheWorkers) {
+    WorkerShape shape = workerShape(16, 0, 4);
+    EXPECT_EQ(shape.lpNumThreads, 4);
+    EXPECT_EQ(shape.workers, 4);
+    EXPECT_EQ(workerShape(2, 0, 4).workers, 2) << "at least 2, so one crash never leaves the service without a worker";
+    EXPECT_EQ(workerShape(16, 5, 2).workers, 5);
 }
