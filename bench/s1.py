@@ -10,13 +10,17 @@ beside its baseline from the same run (this machine is shared and noisy: only ra
 - cold start: `trompe render S1 -o x.png` and `trompe --help`, against the floor's whole process;
   a fresh worker's first S1 against its warm renders;
 - an idle worker's resident memory.
-The floor runs before and after the service, and the figures use the mean of the two."""
+The floor runs before and after the service, and the figures use the mean of the two; it rasterises
+on its own thread (LP_NUM_THREADS=0), as the service's workers do."""
 import argparse, http.client, json, os, re, statistics, subprocess, sys, tempfile, threading, time
 
 from benchlib import ROOT, TROMPE, Server
 
 SHARED = os.path.join(os.path.dirname(ROOT), "shared", "bench")
 FLOOR = os.path.join(ROOT, "build", "bench", "floor")
+# The floor rasterises as the service's workers do by default: on the rendering thread
+# (LP_NUM_THREADS=0; server/ContainerLimits.h, workerShape).
+FLOOR_ENV = {**os.environ, "LP_NUM_THREADS": "0"}
 
 
 def worker_ms(response):
@@ -68,13 +72,13 @@ def throughput(port, body, connections, per_connection):
 
 
 def floor(frames):
-    return json.loads(subprocess.run([FLOOR, "--frames", str(frames)], capture_output=True, text=True, check=True).stdout)
+    return json.loads(subprocess.run([FLOOR, "--frames", str(frames)], capture_output=True, text=True, check=True, env=FLOOR_ENV).stdout)
 
 
 def floor_throughput(frames):
     cores = os.cpu_count()
     t = time.perf_counter()
-    procs = [subprocess.Popen([FLOOR, "--frames", str(frames)], stdout=subprocess.DEVNULL, env={**os.environ, "LP_NUM_THREADS": "1"}) for _ in range(cores)]
+    procs = [subprocess.Popen([FLOOR, "--frames", str(frames)], stdout=subprocess.DEVNULL, env=FLOOR_ENV) for _ in range(cores)]
     for p in procs:
         p.wait()
     return cores * (frames + 1) / (time.perf_counter() - t), cores
@@ -144,7 +148,7 @@ def main():
         print(f"  {name:50} {ms:8.2f} {ratio:8.2f}   {note}")
     if peer:
         print(f"  trompe / three.js: {trompe_ms / peer['warm_median_ms']:.2f}")
-    print(f"\nthroughput: trompe, 8 connections: {busy:.0f} images/s; floor, {cores} processes (1 llvmpipe thread each): {floor_images:.0f} images/s; ratio {busy / floor_images:.2f}")
+    print(f"\nthroughput: trompe, 8 connections: {busy:.0f} images/s; floor, {cores} processes (LP_NUM_THREADS=0, as the workers): {floor_images:.0f} images/s; ratio {busy / floor_images:.2f}")
     handoff = [a - b for a, b in zip(render_ms, stages)]
     print(f"HTTP and worker hand-off (request time less the worker's Server-Timing stages, this Python client included): "
           f"median {statistics.median(handoff):.2f} ms")

@@ -13,6 +13,7 @@ add_library(trompe_protocol STATIC
   Transforms.cpp                            # vector and matrix arithmetic
   SceneParser.cpp MaterialReader.cpp MeshReader.cpp  # the scene's readers
   CompareRequest.cpp                        # POST /v1/compare's body
+  Resolve.cpp                               # the defaults that depend on other data
   CanonicalScene.cpp                        # the ETag's text
   ${TROMPE_SCHEMA_CPP})
 add_library(trompe::protocol ALIAS trompe_protocol)

@@ -4,6 +4,7 @@
 
 #include "Hash.h"
 #include "JsonText.h"
+#include "Resolve.h"
 
 #include <nlohmann/json.hpp>
 
@@ -32,8 +33,9 @@ json lightJson(const Light& l) {
 }
 
 json materialJson(const Material& m) {
+    const ResolvedMaterial r = resolveMaterial(m);
     return {{"diffuse", m.diffuse},
-            {"ambient", m.ambientColor()},
+            {"ambient", r.ambient},
             {"specular", m.specular},
             {"shininess", m.shininess},
             {"emission", m.emission},
@@ -42,7 +44,7 @@ json materialJson(const Material& m) {
             {"blend_color", m.blendColor},
             {"vertex_colors", code(m.vertexColors)},
             {"toon",
-             {{"shadow", m.toonShadow()},
+             {{"shadow", r.toonShadow},
               {"threshold", m.toon.threshold},
               {"highlight", m.toon.highlight},
               {"highlight_threshold", m.toon.highlightThreshold},
@@ -75,14 +77,14 @@ json meshJson(const Mesh& m) {
         out["primitive"] = {{"kind", code(p->kind)}, {"radius", p->radius}, {"height", p->height}, {"size", p->size},
                             {"tube", p->tube},       {"slices", p->slices}, {"stacks", p->stacks}, {"subdivisions", p->subdivisions},
                             {"caps", p->caps}};
-        out["compute_normals"] = m.computeNormals.value_or(false); // primitives have normals
+        out["compute_normals"] = resolveMesh(m).computeNormals;
     } else if (auto* in = std::get_if<InlineMesh>(&m.source)) {
         out["inline"] = {{"positions", digest(in->positions)},
                          {"indices", digest(in->indices)},
                          {"normals", digest(in->normals)},
                          {"uvs", digest(in->uvs)},
                          {"colors", digest(in->colors)}};
-        out["compute_normals"] = m.computeNormals.value_or(in->normals.empty());
+        out["compute_normals"] = resolveMesh(m).computeNormals;
     } else {
         const auto& file = std::get<MeshFile>(m.source);
         json files = json::object();
@@ -119,7 +121,7 @@ void appendObject(std::string& out, const Scene& scene, const Object& o) {
     out += ",\"material\":" + (o.material ? jsonText(json(*o.material)) : std::string("null"));
     out += ",\"mesh\":" + jsonText(json(o.mesh));
     out += ",\"name\":" + (o.name ? jsonText(json(*o.name)) : std::string("null"));
-    out += ",\"shading\":" + std::to_string(code(scene.shadingOf(o)));
+    out += ",\"shading\":" + std::to_string(code(resolveShading(scene, o)));
     out += ",\"transform\":";
     appendNumbers(out, o.transform);
     out += ",\"uv_mapping\":{\"axis\":" + std::to_string(code(u.axis)) + ",\"center\":";

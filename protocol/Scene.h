@@ -129,10 +129,7 @@ struct Material {
     Vec3 blendColor{1, 1, 1};
     VertexColors vertexColors = VertexColors::Multiply;
     Toon toon;
-
-    // The defaults that depend on other fields, each written here once (SCENE-FORMAT.md, materials).
-    Vec3 ambientColor() const { return ambient.value_or(diffuse); }
-    Vec3 toonShadow() const { return toon.shadow.value_or(Vec3{diffuse[0] * 0.4, diffuse[1] * 0.4, diffuse[2] * 0.4}); }
+    // ambient and toon.shadow, when omitted, follow diffuse: resolveMaterial (Resolve.h) says how.
 };
 
 enum class PrimitiveKind { Sphere, Cylinder, Cone, Cube, Plane, Torus, House };
@@ -171,7 +168,7 @@ enum class NormalWeighting { Uniform, Area, Angle };
 
 struct Mesh {
     std::variant<Primitive, InlineMesh, MeshFile> source;
-    std::optional<bool> computeNormals; // nullopt: true exactly when the mesh has no normals
+    std::optional<bool> computeNormals; // nullopt: true exactly when the mesh has no normals (resolveMesh)
     NormalWeighting normalWeighting = NormalWeighting::Uniform;
     double creaseAngle = 180;
 };
@@ -182,17 +179,13 @@ enum class MappingCenter { Bbox, Centroid, Point };
 
 struct UvMapping {
     UvMappingType type = UvMappingType::Given;
-    bool typeGiven = false; // "type" omitted: given when the mesh has uvs, else spherical
+    bool typeGiven = false; // "type" omitted: the type in effect depends on the mesh (resolve, Resolve.h)
     Axis axis = Axis::Y;
     MappingCenter center = MappingCenter::Bbox;
     Vec3 centerPoint{0, 0, 0};
     bool perVertex = false; // evaluate: "vertex"
     Vec2 scale{1, 1};
     Vec2 offset{0, 0};
-
-    // The type in effect on a mesh (SCENE-FORMAT.md, uv_mapping): as given, else "given" when the
-    // mesh has uvs and "spherical" when it has none.
-    UvMappingType typeFor(bool meshHasUvs) const { return typeGiven ? type : meshHasUvs ? UvMappingType::Given : UvMappingType::Spherical; }
 };
 
 enum class Cull { None, Back, Front };
@@ -228,7 +221,6 @@ struct Scene {
     // More than one image: several views, or buffers other than ["color"] (no image/png answer).
     bool severalImages() const;
     const Material& materialOf(const Object& object) const;
-    ShadingMode shadingOf(const Object& object) const { return object.shading.value_or(shading); }
 };
 
 // Limits the parser enforces beyond the format's own ranges; kept here so the
@@ -255,9 +247,5 @@ struct Limits {
     // must lie in [minLength, maxLength], coordinates within ±maxLength.
     static constexpr double minLength = 1e-30, maxLength = 1e30;
 };
-
-// Triangles a mesh will have once built (SCENE-FORMAT.md's tessellations), without building it;
-// 0 for a mesh file, whose triangles are known once it is read.
-size_t triangleCountOf(const Mesh& mesh);
 
 } // namespace trompe

@@ -4,6 +4,7 @@
 
 #include "JsonScan.h"
 #include "Readers.h"
+#include "Resolve.h"
 #include "Transforms.h"
 
 #include <algorithm>
@@ -458,12 +459,7 @@ ParseResult parseSceneDocument(const json& doc) {
     // The meshes the objects use must fit in memory: a budget on their triangles, summed once
     // per mesh (objects share a mesh's buffers).
     if (p.empty()) {
-        size_t triangles = 0;
-        std::set<std::string> counted;
-        for (const Object& object : scene.objects) {
-            if (!object.visible || !counted.insert(object.mesh).second) continue;
-            triangles += triangleCountOf(scene.meshes.at(object.mesh));
-        }
+        const size_t triangles = visibleTriangles(scene); // mesh files count once read (Admission)
         if (triangles > Limits::maxSceneTriangles)
             p.add("/meshes", "meshes: the visible objects use " + std::to_string(triangles) + " triangles, at most " +
                                  std::to_string(Limits::maxSceneTriangles) + " allowed");

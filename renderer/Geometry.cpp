@@ -1,5 +1,7 @@
 #include "Geometry.h"
 
+#include "protocol/Resolve.h"
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -422,7 +424,6 @@ void computeNormals(MeshData& mesh, NormalWeighting weighting, double creaseDegr
 
 MeshData buildMesh(const Mesh& mesh) {
     MeshData data;
-    bool hasNormals = true;
     if (auto* prim = std::get_if<Primitive>(&mesh.source)) {
         data = tessellate(*prim);
     } else if (auto* in = std::get_if<InlineMesh>(&mesh.source)) {
@@ -441,12 +442,11 @@ MeshData buildMesh(const Mesh& mesh) {
             data.indices.resize(data.vertexCount());
             for (size_t i = 0; i < data.indices.size(); ++i) data.indices[i] = uint32_t(i);
         }
-        hasNormals = !in->normals.empty();
         data.computeBounds();
     } else {
         assert(!"mesh files are refused by the parser");
     }
-    if (mesh.computeNormals.value_or(!hasNormals)) computeNormals(data, mesh.normalWeighting, mesh.creaseAngle);
+    if (resolveMesh(mesh).computeNormals) computeNormals(data, mesh.normalWeighting, mesh.creaseAngle);
     return data;
 }
 

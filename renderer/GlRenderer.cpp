@@ -40,13 +40,13 @@ MeshCache meshesOf(const Scene& scene, gl::RenderCache& cache) {
 }
 
 // The outline width of each planned object (index k + 1; 0: none) where toon objects outline.
-std::vector<int> outlineWidths(const Scene& scene, const FramePlan& plan, bool& any) {
+std::vector<int> outlineWidths(const Scene& scene, const ResolvedScene& resolved, const FramePlan& plan, bool& any) {
     std::vector<int> widthOf(plan.objects.size() + 1, 0);
     any = false;
     for (size_t k = 0; k < plan.objects.size() && !plan.drawNothing && scene.output.wants(Buffer::Color); ++k) {
-        const Object& object = scene.objects[plan.objects[k].index];
-        if (scene.shadingOf(object) != ShadingMode::Toon) continue;
-        widthOf[k + 1] = scene.materialOf(object).toon.outlineWidth;
+        const ResolvedObject& object = resolved.objects[plan.objects[k].index];
+        if (object.shading != ShadingMode::Toon) continue;
+        widthOf[k + 1] = object.material->toon.outlineWidth;
         any |= widthOf[k + 1] > 0;
     }
     return widthOf;
@@ -147,7 +147,8 @@ RenderResult GlRenderer::render(const Scene& scene) {
 
     // The colour target. 8-bit colour is exact where no unpremultiply or colour-space encode
     // follows the resolve; otherwise half floats keep the precision for them (SCENE-FORMAT.md, Output).
-    gl::Frame f{scene, autoCull_};
+    const ResolvedScene resolved = resolve(scene);
+    gl::Frame f{scene, resolved, autoCull_};
     f.eightBit = output.colorSpace == ColorSpace::Linear && output.background[3] == 1.0;
     f.msaa = output.samples > 1;
     const bool wantColor = output.wants(Buffer::Color);
@@ -178,7 +179,7 @@ RenderResult GlRenderer::render(const Scene& scene) {
         const FramePlan& plan = plans[v];
         start = Clock::now();
         bool outlines = false;
-        std::vector<int> outlineWidthOf = outlineWidths(scene, plan, outlines);
+        std::vector<int> outlineWidthOf = outlineWidths(scene, resolved, plan, outlines);
         gl::PixelIds ids = drawView(f, plan, programs_, targets_, outlines || extraBuffers);
         glFinish();
         result.timings.drawMs += msSince(start);

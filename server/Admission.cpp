@@ -3,6 +3,7 @@
 #include "assets/Base64.h"
 #include "assets/MeshImport.h"
 #include "assets/TextureImage.h"
+#include "protocol/Resolve.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -38,7 +39,7 @@ SceneCost estimateCost(const Scene& scene) {
     const bool eightBit = out.colorSpace == ColorSpace::Linear && out.background[3] == 1.0;
     double frame = pixels * (CostModel::perPixelBase + out.samples * (eightBit ? CostModel::perSample8Bit : CostModel::perSampleHalfFloat));
     bool toon = false;
-    for (const Object& o : scene.objects) toon = toon || (o.visible && scene.shadingOf(o) == ShadingMode::Toon);
+    for (const Object& o : scene.objects) toon = toon || (o.visible && resolveShading(scene, o) == ShadingMode::Toon);
     const bool extra = out.wants(Buffer::Depth) || out.wants(Buffer::Normal) || out.wants(Buffer::ObjectId);
     if (toon || extra) frame += pixels * CostModel::perPixelOutline;
     if (out.wants(Buffer::Normal)) frame += pixels * CostModel::perPixelNormalPass;
@@ -61,7 +62,7 @@ SceneCost estimateCost(const Scene& scene) {
     for (const std::string& name : meshes) {
         auto it = scene.meshes.find(name);
         if (it == scene.meshes.end()) continue;
-        double bytes = double(triangleCountOf(it->second)) * CostModel::perTriangle;
+        double bytes = double(resolveMesh(it->second).triangles) * CostModel::perTriangle;
         if (auto* in = std::get_if<InlineMesh>(&it->second.source))
             bytes += CostModel::perInlineVertexByte * double(in->positions.size() * sizeof(double) + in->indices.size() * sizeof(uint32_t) +
                                                              (in->normals.size() + in->uvs.size() + in->colors.size()) * sizeof(float));

@@ -19,7 +19,8 @@ function(trompe_test name)
 endfunction()
 
 # The folders mirror the sources: tests/protocol → protocol/, tests/assets → assets/, ...
-trompe_test(protocol_tests LINKS trompe::protocol SOURCES protocol/SceneParserTest.cpp protocol/JsonTextTest.cpp protocol/CanonicalSceneTest.cpp protocol/ExpectedTest.cpp)
+trompe_test(protocol_tests LINKS trompe::protocol SOURCES protocol/SceneParserTest.cpp protocol/JsonTextTest.cpp protocol/CanonicalSceneTest.cpp protocol/ExpectedTest.cpp
+  protocol/ResolveTest.cpp)
 trompe_test(assets_tests LINKS trompe::assets ZLIB::ZLIB SOURCES assets/MeshImportTest.cpp assets/PlyReaderTest.cpp assets/ImageDecodeTest.cpp)
 trompe_test(geometry_tests LINKS trompe::geometry SOURCES renderer/GeometryTest.cpp renderer/HandComputedTest.cpp renderer/OutlineTest.cpp renderer/FramePlanTest.cpp)
 trompe_test(renderer_tests LINKS trompe_test_support trompe::reference

@@ -22,7 +22,7 @@ Expected<void, FrameProblem> prepareTexture(Frame& f, const std::vector<FramePla
         TextureTexels size;
         size.width = w, size.height = h;
         return texture.filter == Filter::Trilinear && std::any_of(plans.begin(), plans.end(), [&](const FramePlan& plan) {
-                   return !plan.drawNothing && isMinified(scene, plan, name, size, output.width, output.height);
+                   return !plan.drawNothing && isMinified(f.resolved, plan, name, size, output.width, output.height);
                });
     };
     if (!key.empty())
@@ -90,7 +90,7 @@ Expected<void, FrameProblem> prepareFrame(Frame& f, const std::vector<FramePlan>
     // The visible objects are the same in every view; only the camera differs.
     for (const PlannedObject& o : plans.front().objects) {
         const Object& object = scene.objects[o.index];
-        Texturing t = texturingOf(scene, o);
+        Texturing t = texturingOf(f.resolved, o);
         if (t.textured && t.mapping.type == UvMappingType::Given && o.mesh->uvs.empty())
             return unexpected(FrameProblem{"objects/" + std::to_string(o.index) + ": uv_mapping \"given\", but mesh \"" + object.mesh + "\" has no uvs",
                                            "/objects/" + std::to_string(o.index) + (object.uvMapping ? "/uv_mapping/type" : "/mesh")});

@@ -17,6 +17,7 @@ namespace trompe::gl {
 
 struct Frame {
     const Scene& scene;
+    const ResolvedScene& resolved; // resolve(scene): what the format's defaults make of it
     bool autoCull = true;
     GLuint fbo = 0; // the colour target's, when colour is asked for
     ColorTarget* target = nullptr;
@@ -31,7 +32,7 @@ struct Frame {
     // The object's own culling, or back faces where that provably changes no pixel (FramePlan.h).
     Cull cullOf(const PlannedObject& o) const { return autoCull && o.autoCull ? Cull::Back : scene.objects[o.index].cull; }
     const GpuMesh& gpuOf(const PlannedObject& o) const {
-        Texturing t = texturingOf(scene, o);
+        Texturing t = texturingOf(resolved, o);
         return *gpuMeshes.at(MeshKey{o.mesh, t.faceAttributes, t.uvKey});
     }
 };

@@ -66,7 +66,7 @@ PixelIds drawPixelIds(const Frame& f, const FramePlan& plan, ProgramCache& progr
     for (size_t k = 0; k < plan.objects.size(); ++k) {
         const PlannedObject& o = plan.objects[k];
         // Flat objects give their face normal; the de-indexed layout they are uploaded in carries it.
-        bool face = normals && f.scene.shadingOf(f.scene.objects[o.index]) == ShadingMode::Flat;
+        bool face = normals && f.resolved.objects[o.index].shading == ShadingMode::Flat;
         const ShaderProgram& p = programs.get(objectDepthFeatures(normals, face));
         GLuint id = p.program.get();
         glUseProgram(id);

@@ -53,10 +53,10 @@ void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, Id
     glm::mat4 viewProjectionF(viewProjection);
     glm::mat3 viewRotationF(glm::dmat3(plan.viewRotation));
     for (const PlannedObject& o : plan.objects) {
-        const Object& object = scene.objects[o.index];
-        const Material& material = scene.materialOf(object);
-        ShadingMode mode = scene.shadingOf(object);
-        ShaderFeatures features = colorFeatures(scene, plan, o);
+        const ResolvedObject& object = f.resolved.objects[o.index];
+        const Material& material = *object.material;
+        ShadingMode mode = object.shading;
+        ShaderFeatures features = colorFeatures(scene, f.resolved, plan, o);
         features.extraBuffers = extras != nullptr;
         features.writeNormal = extras && extraNormals;
         const ShaderProgram& p = programs.get(features);
@@ -73,12 +73,12 @@ void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, Id
         setVec3(id, p.ambientLight, plan.ambientLight);
         if (p.shininess >= 0) glProgramUniform1f(id, p.shininess, float(material.shininess));
         setVec3(id, p.kd, material.diffuse);
-        setVec3(id, p.ka, material.ambientColor());
+        setVec3(id, p.ka, object.materialDefaults.ambient);
         setVec3(id, p.ks, material.specular);
         setVec3(id, p.emission, material.emission);
         if (mode == ShadingMode::Toon) {
             const Toon& toon = material.toon;
-            Vec3 shadow = material.toonShadow();
+            Vec3 shadow = object.materialDefaults.toonShadow;
             glProgramUniform1f(id, p.toonThreshold, float(toon.threshold));
             glProgramUniform1f(id, p.toonHighlightThreshold, float(toon.highlightThreshold));
             setVec3(id, p.toonHighlight, toon.highlight);
@@ -97,7 +97,7 @@ void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, Id
             glProgramUniform2f(id, element(p.lightSpot), float(l.cosCutoff), float(l.exponent));
         }
         if (material.texture && f.textures.count(*material.texture)) {
-            Texturing t = texturingOf(scene, o);
+            Texturing t = texturingOf(f.resolved, o);
             glBindTextureUnit(0, f.textures.at(*material.texture));
             glProgramUniform2f(id, p.uvScale, float(t.mapping.scale[0]), float(t.mapping.scale[1]));
             glProgramUniform2f(id, p.uvOffset, float(t.mapping.offset[0]), float(t.mapping.offset[1]));

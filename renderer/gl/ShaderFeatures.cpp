@@ -30,11 +30,11 @@ bool isZero(const Vec3& v) {
 
 } // namespace
 
-ShaderFeatures colorFeatures(const Scene& scene, const FramePlan& plan, const PlannedObject& planned) {
-    const Object& object = scene.objects[planned.index];
-    const Material& material = scene.materialOf(object);
+ShaderFeatures colorFeatures(const Scene& scene, const ResolvedScene& resolved, const FramePlan& plan, const PlannedObject& planned) {
+    const ResolvedObject& object = resolved.objects[planned.index];
+    const Material& material = *object.material;
     ShaderFeatures f;
-    f.shading = scene.shadingOf(object);
+    f.shading = object.shading;
     ShadingMode mode = f.shading;
     bool lit = mode == ShadingMode::Flat || mode == ShadingMode::Gouraud || mode == ShadingMode::Phong || mode == ShadingMode::Toon;
     f.lights = lit ? int(plan.lights.size()) : 0;
@@ -53,7 +53,7 @@ ShaderFeatures colorFeatures(const Scene& scene, const FramePlan& plan, const Pl
     f.allPositional = all([&](const PlannedLight& l) { return !directional(l); });
     f.srgbOutput = scene.output.colorSpace == ColorSpace::Srgb;
     f.vertexColors = !planned.mesh->colors.empty() && material.vertexColors == VertexColors::Multiply;
-    Texturing t = texturingOf(scene, planned);
+    Texturing t = texturingOf(resolved, planned);
     f.faceAttributes = t.faceAttributes;
     f.textured = t.textured;
     if (t.textured) {

@@ -39,7 +39,7 @@ struct ShaderFeatures {
 };
 
 // The colour pass's features of one object in a view.
-ShaderFeatures colorFeatures(const Scene& scene, const FramePlan& plan, const PlannedObject& planned);
+ShaderFeatures colorFeatures(const Scene& scene, const ResolvedScene& resolved, const FramePlan& plan, const PlannedObject& planned);
 // The object-depth pass's: the normal asked for, flat objects' faces.
 ShaderFeatures objectDepthFeatures(bool normals, bool flat);
 

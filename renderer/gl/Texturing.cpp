@@ -6,14 +6,12 @@
 
 namespace trompe::gl {
 
-Texturing texturingOf(const Scene& scene, const PlannedObject& o) {
-    const Object& object = scene.objects[o.index];
-    const Material& material = scene.materialOf(object);
+Texturing texturingOf(const ResolvedScene& resolved, const PlannedObject& o) {
+    const ResolvedObject& object = resolved.objects[o.index];
     Texturing t;
-    ShadingMode mode = scene.shadingOf(object);
-    t.textured = material.texture.has_value() && mode != ShadingMode::Normals;
-    if (object.uvMapping) t.mapping = *object.uvMapping;
-    t.mapping.type = t.mapping.typeFor(!o.mesh->uvs.empty());
+    ShadingMode mode = object.shading;
+    t.textured = object.textured;
+    t.mapping = object.uvMapping;
     bool given = t.mapping.type == UvMappingType::Given;
     bool needsFace = t.mapping.type == UvMappingType::Box || t.mapping.type == UvMappingType::Cylindrical;
     if (t.textured) {
@@ -28,12 +26,11 @@ Texturing texturingOf(const Scene& scene, const PlannedObject& o) {
     return t;
 }
 
-bool isMinified(const Scene& scene, const FramePlan& plan, const std::string& name, const TextureTexels& texels, int width, int height) {
+bool isMinified(const ResolvedScene& resolved, const FramePlan& plan, const std::string& name, const TextureTexels& texels, int width, int height) {
     glm::dmat4 viewProjection = plan.projection * plan.viewRotation;
     for (const PlannedObject& o : plan.objects) {
-        const Object& object = scene.objects[o.index];
-        if (scene.materialOf(object).texture != name) continue;
-        Texturing t = texturingOf(scene, o);
+        if (resolved.objects[o.index].material->texture != name) continue;
+        Texturing t = texturingOf(resolved, o);
         if (!t.textured) continue;
         const MeshData& mesh = *o.mesh;
         MappingFrame frame = mappingFrameOf(t.mapping, mesh);

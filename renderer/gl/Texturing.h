@@ -2,6 +2,7 @@
 #pragma once
 
 #include "assets/TextureImage.h"
+#include "protocol/Resolve.h"
 #include "renderer/FramePlan.h"
 
 #include <string>
@@ -16,10 +17,10 @@ struct Texturing {
     std::string uvKey = "none";  // which uvs the GPU mesh carries
 };
 
-Texturing texturingOf(const Scene& scene, const PlannedObject& o);
+Texturing texturingOf(const ResolvedScene& resolved, const PlannedObject& o);
 
 // Whether any triangle of an object textured with `name` covers more texels than pixels, i.e. the
 // texture is minified there (conservative: triangles crossing the eye plane count as minified).
-bool isMinified(const Scene& scene, const FramePlan& plan, const std::string& name, const TextureTexels& texels, int width, int height);
+bool isMinified(const ResolvedScene& resolved, const FramePlan& plan, const std::string& name, const TextureTexels& texels, int width, int height);
 
 } // namespace trompe::gl

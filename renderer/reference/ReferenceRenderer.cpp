@@ -3,6 +3,7 @@
 #include "Primitives.h"
 
 #include "assets/TextureImage.h"
+#include "protocol/Resolve.h"
 #include "renderer/FramePlan.h"
 #include "renderer/Geometry.h"
 
@@ -256,10 +257,11 @@ dvec4 sampleTexture(const Texture& tex, const TextureTexels& t, double u, double
     return (1 - ax) * (1 - ay) * texel(x0, y0) + ax * (1 - ay) * texel(x0 + 1, y0) + (1 - ax) * ay * texel(x0, y0 + 1) + ax * ay * texel(x0 + 1, y0 + 1);
 }
 
-dvec3 shadeSums(const LightSums& s, const Material& m, const dvec3& vc, bool withSpecular) {
+dvec3 shadeSums(const LightSums& s, const ResolvedObject& object, const dvec3& vc, bool withSpecular) {
+    const Material& m = *object.material;
     dvec3 c = vec(m.emission);
     for (int k = 0; k < 3; ++k) {
-        c[k] += m.ambientColor()[k] * vc[k] * s.ambient[k] + m.diffuse[k] * vc[k] * s.diffuse[k];
+        c[k] += object.materialDefaults.ambient[k] * vc[k] * s.ambient[k] + m.diffuse[k] * vc[k] * s.diffuse[k];
         if (withSpecular) c[k] += m.specular[k] * s.specular[k];
     }
     return c;
@@ -353,12 +355,12 @@ namespace {
 // Where an edge decision is uncertain (a pixel of the 3×3 whose coverage changes within the jitter,
 // or a depth ratio within 10⁻⁵ of 1.1), every pixel of the object that the decision could paint
 // is a tie: the outline follows coverage, which the Conformance rule leaves to either side.
-void paintOutlines(const Scene& scene, Result& r, const std::vector<bool>& uncertainCover) {
+void paintOutlines(const Scene& scene, const ResolvedScene& resolved, Result& r, const std::vector<bool>& uncertainCover) {
     const int W = r.image.width, H = r.image.height;
     auto widthOf = [&](int object) {
         if (object < 0) return 0;
-        const Object& o = scene.objects[size_t(object)];
-        return scene.shadingOf(o) == ShadingMode::Toon ? scene.materialOf(o).toon.outlineWidth : 0;
+        const ResolvedObject& o = resolved.objects[size_t(object)];
+        return o.shading == ShadingMode::Toon ? o.material->toon.outlineWidth : 0;
     };
     std::vector<char> uncertain(size_t(W) * H, 0);
     auto isEdge = [&](int x, int y) {
@@ -526,16 +528,33 @@ Result render(const Scene& given, const Options& options) {
         return render(scene, rest);
     }
     const Scene& scene = given;
+    const ResolvedScene resolved = resolve(scene);
     const int W = scene.output.width, H = scene.output.height;
     Camera cam = cameraOf(scene);
     MeshCache meshes = buildMeshes(scene);
 
     std::map<std::string, TextureTexels> texels; // decoded once per texture
-    std::map<std::string, MeshData> own;         // by mesh name: primitives tessellated here, inline meshes whose normals are computed here
-    for (const auto& [name, mesh] : scene.meshes)
+    std::map<std::string, MeshData> own;         // by mesh name: primitives tessellated here, meshes whose normals are computed here
+    // compute_normals by the reference's own rule (cornerNormals), a vertex per triangle corner.
+    auto withCornerNormals = [](const MeshData& in, const Mesh& mesh) {
+        std::vector<glm::dvec3> normals = cornerNormals(in.positions, in.indices, mesh.normalWeighting, mesh.creaseAngle);
+        MeshData d;
+        d.origin = in.origin, d.boundsMin = in.boundsMin, d.boundsMax = in.boundsMax;
+        for (size_t corner = 0; corner < in.indices.size(); ++corner) {
+            size_t v = in.indices[corner];
+            d.positions.insert(d.positions.end(), in.positions.begin() + 3 * v, in.positions.begin() + 3 * v + 3);
+            for (int k = 0; k < 3; ++k) d.normals.push_back(float(normals[corner][k]));
+            if (!in.uvs.empty()) d.uvs.insert(d.uvs.end(), in.uvs.begin() + 2 * v, in.uvs.begin() + 2 * v + 2);
+            if (!in.colors.empty()) d.colors.insert(d.colors.end(), in.colors.begin() + 4 * v, in.colors.begin() + 4 * v + 4);
+            d.indices.push_back(uint32_t(corner));
+        }
+        return d;
+    };
+    for (const auto& [name, mesh] : scene.meshes) {
+        const bool computed = resolved.meshes.at(name).computeNormals;
         if (auto* prim = std::get_if<Primitive>(&mesh.source)) {
             RefMesh ref = reference::tessellate(*prim);
-            MeshData& d = own[name];
+            MeshData d;
             for (size_t v = 0; v < ref.positions.size(); ++v) {
                 for (int k = 0; k < 3; ++k) d.positions.push_back(float(ref.positions[v][k])), d.normals.push_back(float(ref.normals[v][k]));
                 if (!ref.uvs.empty()) d.uvs.push_back(float(ref.uvs[v].x)), d.uvs.push_back(float(ref.uvs[v].y));
@@ -545,21 +564,11 @@ Result render(const Scene& given, const Options& options) {
             for (const glm::dvec3& q : ref.positions)
                 for (int k = 0; k < 3; ++k)
                     d.boundsMin[k] = std::min(d.boundsMin[k], double(float(q[k]))), d.boundsMax[k] = std::max(d.boundsMax[k], double(float(q[k])));
-        } else if (auto* in = std::get_if<InlineMesh>(&mesh.source); in && mesh.computeNormals.value_or(in->normals.empty()) && meshes.count(name)) {
-            // compute_normals by the reference's own rule (cornerNormals), a vertex per triangle corner.
-            const MeshData& given = *meshes.at(name);
-            std::vector<glm::dvec3> normals = cornerNormals(given.positions, given.indices, mesh.normalWeighting, mesh.creaseAngle);
-            MeshData& d = own[name];
-            d.origin = given.origin, d.boundsMin = given.boundsMin, d.boundsMax = given.boundsMax;
-            for (size_t corner = 0; corner < given.indices.size(); ++corner) {
-                size_t v = given.indices[corner];
-                d.positions.insert(d.positions.end(), given.positions.begin() + 3 * v, given.positions.begin() + 3 * v + 3);
-                for (int k = 0; k < 3; ++k) d.normals.push_back(float(normals[corner][k]));
-                if (!given.uvs.empty()) d.uvs.insert(d.uvs.end(), given.uvs.begin() + 2 * v, given.uvs.begin() + 2 * v + 2);
-                if (!given.colors.empty()) d.colors.insert(d.colors.end(), given.colors.begin() + 4 * v, given.colors.begin() + 4 * v + 4);
-                d.indices.push_back(uint32_t(corner));
-            }
+            own[name] = computed ? withCornerNormals(d, mesh) : std::move(d);
+        } else if (std::holds_alternative<InlineMesh>(mesh.source) && computed && meshes.count(name)) {
+            own[name] = withCornerNormals(*meshes.at(name), mesh);
         }
+    }
     std::vector<WorldMesh> world;
     // The frame, from the scene and the format rather than the product's FramePlan: every visible
     // object with its model matrix (the transform, then the mesh's local origin), normal matrix and
@@ -592,9 +601,9 @@ Result render(const Scene& given, const Options& options) {
             m.colors.push_back(useColors ? dvec3(data.colors[4 * v], data.colors[4 * v + 1], data.colors[4 * v + 2]) : dvec3(1.0));
         }
         m.indices = data.indices;
-        const Object& object = scene.objects[o.index];
-        const Material& material = scene.materialOf(object);
-        if (material.texture && scene.shadingOf(object) != ShadingMode::Normals) {
+        const ResolvedObject& object = resolved.objects[o.index];
+        const Material& material = *object.material;
+        if (object.textured) {
             auto found = texels.find(*material.texture);
             if (found == texels.end()) {
                 auto decoded = texelsOf(scene.textures.at(*material.texture));
@@ -603,8 +612,7 @@ Result render(const Scene& given, const Options& options) {
             if (found != texels.end()) {
                 m.texture = &scene.textures.at(*material.texture);
                 m.texels = &found->second;
-                if (object.uvMapping) m.mapping = *object.uvMapping;
-                if (!object.uvMapping || !object.uvMapping->typeGiven) m.mapping.type = data.uvs.empty() ? UvMappingType::Spherical : UvMappingType::Given;
+                m.mapping = object.uvMapping;
                 m.origin = dvec3(data.origin[0], data.origin[1], data.origin[2]);
                 std::vector<dvec3> objectSpace;
                 for (size_t v = 0; v < data.vertexCount(); ++v) {
@@ -682,9 +690,9 @@ Result render(const Scene& given, const Options& options) {
             const WorldMesh& m = *hit.mesh;
             if (!m.mappingTie.empty() && !m.analyticSphere && m.mappingTie[hit.triangle]) tieSeen = true;
             if (hit.coplanar) tieSeen = true;
-            const Object& object = scene.objects[m.object];
-            const Material& material = scene.materialOf(object);
-            ShadingMode mode = scene.shadingOf(object);
+            const ResolvedObject& resolvedObject = resolved.objects[m.object];
+            const Material& material = *resolvedObject.material;
+            ShadingMode mode = resolvedObject.shading;
             dvec3 P = hit.position;
             dvec3 toEye = cam.orthographic ? -cam.forward : cam.eye - P;
             dvec3 c(0.0);
@@ -696,8 +704,7 @@ Result render(const Scene& given, const Options& options) {
                 if (st <= t.highlightThreshold) noteTie(dt, t.threshold);
                 if (st > t.highlightThreshold) return vec(t.highlight);
                 if (dt > t.threshold) return vec(material.diffuse) * vc;
-                dvec3 shadow = t.shadow ? vec(*t.shadow) : vec(material.diffuse) * 0.4;
-                return shadow * vc;
+                return vec(resolvedObject.materialDefaults.toonShadow) * vc;
             };
             auto light = [&](const dvec3& point, const dvec3& normal) {
                 dvec3 v = cam.orthographic ? -cam.forward : glm::normalize(cam.eye - point);
@@ -722,7 +729,7 @@ Result render(const Scene& given, const Options& options) {
                 else if (mode == ShadingMode::Normals)
                     c = 0.5 + 0.5 * dvec3(glm::dot(N, cam.right), glm::dot(N, cam.up), -glm::dot(N, cam.forward));
                 else
-                    c = shadeSums(light(P, N), material, dvec3(1.0), true);
+                    c = shadeSums(light(P, N), resolvedObject, dvec3(1.0), true);
             } else {
                 const uint32_t* idx = &m.indices[3 * hit.triangle];
                 const dvec3 &p0 = m.positions[idx[0]], &p1 = m.positions[idx[1]], &p2 = m.positions[idx[2]];
@@ -737,7 +744,7 @@ Result render(const Scene& given, const Options& options) {
                 // base and specular apart, so that a texture can combine with base alone.
                 dvec3 base(0.0), spec(0.0);
                 auto split = [&](const LightSums& s, const dvec3& vcolor, dvec3& b, dvec3& sp) {
-                    b = shadeSums(s, material, vcolor, false);
+                    b = shadeSums(s, resolvedObject, vcolor, false);
                     sp = vec(material.specular) * dvec3(s.specular[0], s.specular[1], s.specular[2]);
                 };
                 switch (mode) {
@@ -807,7 +814,7 @@ Result render(const Scene& given, const Options& options) {
             c = glm::clamp(c, 0.0, 1.0);
             color = dvec4(c, 1.0);
         }
-        bool normalsMode = hit.mesh && scene.shadingOf(scene.objects[hit.mesh->object]) == ShadingMode::Normals;
+        bool normalsMode = hit.mesh && resolved.objects[hit.mesh->object].shading == ShadingMode::Normals;
         return {color, normalsMode, hit.mesh ? int(hit.mesh->object) : -1, hit.mesh ? glm::dot(hit.position - cam.eye, cam.forward) : 0.0};
     };
     // The output rule's quantisation: clamp, encode, ⌊255·c + ½⌋.
@@ -848,7 +855,7 @@ Result render(const Scene& given, const Options& options) {
                 }
             result.tie[pixel] = tieSeen;
         }
-    paintOutlines(scene, result, uncertainCover);
+    paintOutlines(scene, resolved, result, uncertainCover);
     return result;
 }
 

@@ -69,7 +69,7 @@ TEST(SceneParserTest, MinimalSceneTakesEveryDefault) {
     EXPECT_EQ(o.transform, (Mat4{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}));
     const Material& m = s.materialOf(o);
     EXPECT_EQ(m.diffuse, (Vec3{0.8, 0.8, 0.8}));
-    EXPECT_EQ(m.ambientColor(), m.diffuse);
+    EXPECT_FALSE(m.ambient.has_value()) << "omitted: resolveMaterial makes it the diffuse (ResolveTest)";
     EXPECT_EQ(m.specular, (Vec3{0, 0, 0}));
     EXPECT_EQ(m.shininess, 32);
     EXPECT_EQ(m.emission, (Vec3{0, 0, 0}));

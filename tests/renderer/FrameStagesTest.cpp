@@ -103,7 +103,7 @@ gl::ShaderFeatures featuresOf(const std::string& json) {
     MeshCache meshes = buildMeshes(*scene);
     FramePlan plan = planFrame(*scene, meshes);
     if (plan.objects.empty()) return ADD_FAILURE() << "nothing visible: " << json, gl::ShaderFeatures{};
-    return gl::colorFeatures(*scene, plan, plan.objects.front());
+    return gl::colorFeatures(*scene, resolve(*scene), plan, plan.objects.front());
 }
 
 TEST(ShaderFeaturesTest, ShadersCompileOnlyWhatTheSceneUses) {

@@ -1,5 +1,6 @@
 // Tessellations exactly as SCENE-FORMAT.md says, and computed normals that are never NaN.
 #include "renderer/Geometry.h"
+#include "protocol/Resolve.h"
 #include "protocol/SceneParser.h"
 #include "renderer/FramePlan.h"
 
@@ -258,9 +259,11 @@ TEST(GeometryTest, HouseIsTheFormatsSixteenTrianglesInOrder) {
     }
 }
 
-// The parser's triangle budget (triangleCountOf, protocol/Scene.cpp) and the tessellator must count
-// alike: a budget that undercounts admits more than it says (the house once counted as 0).
-TEST(GeometryTest, TheBudgetsTriangleCountIsTheTessellations) {
+// What the resolve step says of a mesh without building it (protocol/Resolve.cpp) must be what
+// building it gives: the budget's triangle count (a budget that undercounts admits more than it
+// says; the house once counted as 0), and whether it has uvs, on which the uv mapping's default
+// depends.
+TEST(GeometryTest, TheResolvedTrianglesAndUvsAreTheTessellations) {
     const char* meshes[] = {
         R"({"primitive": "sphere"})",
         R"({"primitive": "sphere", "slices": 3, "stacks": 2})",
@@ -276,11 +279,18 @@ TEST(GeometryTest, TheBudgetsTriangleCountIsTheTessellations) {
         R"({"primitive": "house"})",
         R"({"positions": [0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0], "indices": [0, 1, 2, 2, 1, 3]})",
         R"({"positions": [0, 0, 0, 1, 0, 0, 0, 1, 0]})",
+        R"({"positions": [0, 0, 0, 1, 0, 0, 0, 1, 0], "uvs": [0, 0, 1, 0, 0, 1]})",
+        R"({"positions": [0, 0, 0, 1, 0, 0, 0, 1, 0], "normals": [0, 0, 1, 0, 0, 1, 0, 0, 1], "compute_normals": true})",
+        R"({"primitive": "sphere", "compute_normals": true, "crease_angle": 30})",
     };
     for (const char* mesh : meshes) {
         ParseResult r = parseScene(std::string(R"({"version": 1, "meshes": {"m": )") + mesh + R"(}, "objects": [{"mesh": "m"}]})");
         ASSERT_TRUE(r.ok()) << mesh;
         const Mesh& m = r.scene->meshes.at("m");
-        EXPECT_EQ(triangleCountOf(m), buildMesh(m).triangleCount()) << mesh;
+        const ResolvedMesh resolved = resolveMesh(m);
+        const MeshData built = buildMesh(m);
+        EXPECT_EQ(resolved.triangles, built.triangleCount()) << mesh;
+        EXPECT_EQ(resolved.hasUvs, !built.uvs.empty()) << mesh;
+        EXPECT_FALSE(built.normals.empty()) << mesh << ": every built mesh has normals, given or computed";
     }
 }

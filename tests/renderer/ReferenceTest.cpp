@@ -1,5 +1,6 @@
 // The CPU reference itself, against values worked out by hand from SCENE-FORMAT.md's formulas.
 #include "assets/MeshImport.h"
+#include "protocol/Resolve.h"
 #include "protocol/SceneParser.h"
 #include "renderer/FramePlan.h"
 #include "renderer/Geometry.h"
@@ -101,6 +102,10 @@ TEST(ReferenceTessellationTest, EveryPrimitiveHasTheFormatsTrianglesInTheProduct
         reference::RefMesh ref = reference::tessellate(p);
         ASSERT_EQ(product.triangleCount(), ref.indices.size() / 3);
         ASSERT_EQ(product.uvs.empty(), ref.uvs.empty());
+        Mesh mesh;
+        mesh.source = p;
+        ASSERT_EQ(resolveMesh(mesh).hasUvs, !ref.uvs.empty()) << "the uv mapping's default follows it (protocol/Resolve.h)";
+        ASSERT_EQ(resolveMesh(mesh).triangles, ref.indices.size() / 3);
         // A corner as 8 numbers: position, normal, uv (the product's relative to its origin).
         auto productCorner = [&](uint32_t v) {
             std::array<double, 8> c{};
