@@ -6,7 +6,8 @@ beside its baseline from the same run (this machine is shared and noisy: only ra
   cache (every request rendered by a worker), the repeat with the cache, the raw EGL floor in process
   (bench/floor: minimal EGL render + readback + libspng, no culling), three.js r187 in headless
   Chromium (../shared/bench/three_bench.js, when chromium and three are installed: see its README);
-- throughput: 8 concurrent connections against the server, and one floor process per core;
+- throughput: 8 concurrent connections against the server, and one floor process per core (the
+  better of LP_NUM_THREADS=0 and 1);
 - cold start: `trompe render S1 -o x.png` and `trompe --help`, against the floor's whole process;
   a fresh worker's first S1 against its warm renders;
 - an idle worker's resident memory.
@@ -75,10 +76,11 @@ def floor(frames):
     return json.loads(subprocess.run([FLOOR, "--frames", str(frames)], capture_output=True, text=True, check=True, env=FLOOR_ENV).stdout)
 
 
-def floor_throughput(frames):
+def floor_throughput(frames, lp_threads):
     cores = os.cpu_count()
     t = time.perf_counter()
-    procs = [subprocess.Popen([FLOOR, "--frames", str(frames)], stdout=subprocess.DEVNULL, env=FLOOR_ENV) for _ in range(cores)]
+    env = {**os.environ, "LP_NUM_THREADS": str(lp_threads)}
+    procs = [subprocess.Popen([FLOOR, "--frames", str(frames)], stdout=subprocess.DEVNULL, env=env) for _ in range(cores)]
     for p in procs:
         p.wait()
     return cores * (frames + 1) / (time.perf_counter() - t), cores
@@ -125,7 +127,9 @@ def main():
     repeat_ms = latencies(cached.port, body, args.n)
     cached.stop()
     floor_after = floor(args.n)
-    floor_images, cores = floor_throughput(max(50, args.n))
+    # The floor's best: one process per core, rasterising on its own thread or with one rasteriser thread.
+    floor_by_threads = {lp: floor_throughput(max(50, args.n), lp)[0] for lp in (0, 1)}
+    floor_images, cores = max(floor_by_threads.values()), os.cpu_count()
     peer = three(21)
     with tempfile.TemporaryDirectory() as d:
         scene = os.path.join(d, "s1.json")
@@ -148,7 +152,8 @@ def main():
         print(f"  {name:50} {ms:8.2f} {ratio:8.2f}   {note}")
     if peer:
         print(f"  trompe / three.js: {trompe_ms / peer['warm_median_ms']:.2f}")
-    print(f"\nthroughput: trompe, 8 connections: {busy:.0f} images/s; floor, {cores} processes (LP_NUM_THREADS=0, as the workers): {floor_images:.0f} images/s; ratio {busy / floor_images:.2f}")
+    print(f"\nthroughput: trompe, 8 connections: {busy:.0f} images/s; floor, {cores} processes: {floor_by_threads[0]:.0f} images/s with LP_NUM_THREADS=0, "
+          f"{floor_by_threads[1]:.0f} with 1; ratio to the better {busy / floor_images:.2f}")
     handoff = [a - b for a, b in zip(render_ms, stages)]
     print(f"HTTP and worker hand-off (request time less the worker's Server-Timing stages, this Python client included): "
           f"median {statistics.median(handoff):.2f} ms")
