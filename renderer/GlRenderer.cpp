@@ -149,7 +149,11 @@ RenderResult GlRenderer::render(const Scene& scene) {
     // follows the resolve; otherwise half floats keep the precision for them (SCENE-FORMAT.md, Output).
     const ResolvedScene resolved = resolve(scene);
     gl::Frame f{scene, resolved, autoCull_};
-    f.eightBit = output.colorSpace == ColorSpace::Linear && output.background[3] == 1.0;
+    // With one sample and opaque objects, a pixel is covered or not: nothing to unpremultiply, so
+    // a transparent background needs no half floats either (cleared to 0, painted on readback).
+    const bool opaqueBackground = output.background[3] == 1.0;
+    f.eightBit = output.colorSpace == ColorSpace::Linear && (opaqueBackground || output.samples == 1);
+    f.coverageAlpha = f.eightBit && !opaqueBackground;
     f.msaa = output.samples > 1;
     const bool wantColor = output.wants(Buffer::Color);
     if (wantColor) {

@@ -98,4 +98,12 @@ void convertByteRow(const uint8_t* src, size_t pixels, int channels, uint8_t* ds
     for (size_t x = 0; x < pixels; ++x) dst[3 * x] = src[4 * x], dst[3 * x + 1] = src[4 * x + 1], dst[3 * x + 2] = src[4 * x + 2];
 }
 
+void convertCoverageByteRow(const uint8_t* src, size_t pixels, int channels, const uint8_t background[4], uint8_t* dst) {
+    for (size_t x = 0; x < pixels; ++x, src += 4, dst += channels) {
+        const uint8_t* from = src[3] ? src : background;
+        dst[0] = from[0], dst[1] = from[1], dst[2] = from[2];
+        if (channels == 4) dst[3] = from[3];
+    }
+}
+
 } // namespace trompe::gl

@@ -35,4 +35,9 @@ private:
 // One row of an 8-bit RGBA frame to `channels` (3 or 4) levels: the bytes as they are.
 void convertByteRow(const uint8_t* rgba, size_t pixels, int channels, uint8_t* out);
 
+// One row of an 8-bit frame of one sample cleared to 0 where the background is not opaque: every
+// object is opaque, so a pixel is covered (alpha 255: its bytes) or not (alpha 0: `background`,
+// the background's RGB levels and its alpha's), nothing in between to unpremultiply.
+void convertCoverageByteRow(const uint8_t* rgba, size_t pixels, int channels, const uint8_t background[4], uint8_t* out);
+
 } // namespace trompe::gl

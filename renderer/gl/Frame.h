@@ -22,6 +22,7 @@ struct Frame {
     GLuint fbo = 0; // the colour target's, when colour is asked for
     ColorTarget* target = nullptr;
     bool eightBit = true, msaa = false;
+    bool coverageAlpha = false; // 8-bit, one sample, a background not opaque: cleared to 0 (convertCoverageByteRow)
     using MeshKey = std::tuple<const MeshData*, bool, std::string>;
     std::map<MeshKey, const GpuMesh*> gpuMeshes; // one per (mesh, layout, uvs) the visible objects use
     std::map<std::string, GLuint> textures;      // the visible objects' textures, uploaded

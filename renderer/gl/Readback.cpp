@@ -32,12 +32,16 @@ Image readColor(const Frame& f, size_t& nonFinitePixels) {
     std::vector<uint8_t> strip(size_t(stripRows) * rowPixels * texelBytes);
     // Half floats are read as stored (no conversion in the driver), then converted by table.
     const HalfRowConverter convertHalfRow(output.channels, output.colorSpace, output.background);
+    uint8_t background[4];
+    for (int c = 0; c < 4; ++c) background[c] = outputLevel(std::clamp(output.background[c], 0.0, 1.0), ColorSpace::Linear);
     for (int y0 = 0; y0 < height; y0 += stripRows) {
         const int rows = std::min(stripRows, height - y0);
         glReadPixels(0, y0, width, rows, GL_RGBA, eightBit ? GL_UNSIGNED_BYTE : GL_HALF_FLOAT, strip.data());
         for (int r = 0; r < rows; ++r) {
             uint8_t* dst = image.pixels.data() + size_t(height - 1 - (y0 + r)) * rowPixels * output.channels;
-            if (eightBit)
+            if (eightBit && f.coverageAlpha)
+                convertCoverageByteRow(strip.data() + size_t(r) * rowPixels * 4, rowPixels, output.channels, background, dst);
+            else if (eightBit)
                 convertByteRow(strip.data() + size_t(r) * rowPixels * 4, rowPixels, output.channels, dst);
             else
                 nonFinitePixels += convertHalfRow(reinterpret_cast<const uint16_t*>(strip.data()) + size_t(r) * rowPixels * 4, rowPixels, dst);

@@ -23,8 +23,12 @@ void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, Id
     const Vec4& bg = scene.output.background;
     glBindFramebuffer(GL_FRAMEBUFFER, f.fbo);
     glViewport(0, 0, scene.output.width, scene.output.height);
-    // Premultiplied, so that the MSAA resolve averages coverage as the format says.
-    glClearColor(float(bg[0] * bg[3]), float(bg[1] * bg[3]), float(bg[2] * bg[3]), float(bg[3]));
+    // Premultiplied, so that the MSAA resolve averages coverage as the format says; 0 where
+    // readback paints the uncovered pixels (Frame::coverageAlpha).
+    if (f.coverageAlpha)
+        glClearColor(0, 0, 0, 0);
+    else
+        glClearColor(float(bg[0] * bg[3]), float(bg[1] * bg[3]), float(bg[2] * bg[3]), float(bg[3]));
     // Reversed depth (see FramePlan): clear to 0, nearer is greater. GREATER rejects ties as LESS
     // does, so the format's "depth test LESS, objects in array order" holds.
     glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);

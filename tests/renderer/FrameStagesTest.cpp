@@ -96,6 +96,16 @@ TEST(ColorConversionTest, NonFinitePixelsAreCountedAndByteRowsKeepTheirBytes) {
     EXPECT_EQ(std::vector<uint8_t>(rgb, rgb + 6), (std::vector<uint8_t>{1, 2, 3, 5, 6, 7}));
 }
 
+TEST(ColorConversionTest, ACoverageByteRowPaintsTheBackgroundWhereNothingCovers) {
+    const uint8_t rgba[] = {10, 20, 30, 255, 0, 0, 0, 0, 200, 100, 50, 255};
+    const uint8_t background[] = {26, 230, 77, 128};
+    uint8_t out4[12], out3[9];
+    gl::convertCoverageByteRow(rgba, 3, 4, background, out4);
+    EXPECT_EQ(std::vector<uint8_t>(out4, out4 + 12), (std::vector<uint8_t>{10, 20, 30, 255, 26, 230, 77, 128, 200, 100, 50, 255}));
+    gl::convertCoverageByteRow(rgba, 3, 3, background, out3);
+    EXPECT_EQ(std::vector<uint8_t>(out3, out3 + 9), (std::vector<uint8_t>{10, 20, 30, 26, 230, 77, 200, 100, 50}));
+}
+
 // The features of the first object of a scene, as the colour pass computes them.
 gl::ShaderFeatures featuresOf(const std::string& json) {
     auto scene = parsed(json);

@@ -264,6 +264,47 @@ TEST_F(RendererGLTest, SrgbLevelsAreExactAtTheirBoundaries) {
     }
 }
 
+// One sample and a background that is not opaque: the frame is 8-bit (a pixel is covered or not,
+// nothing to unpremultiply), cleared to 0 and painted with the background on readback. Exact to
+// the Output rule on both sides: 64 unlit squares just below or above a level's boundary, and the
+// background where nothing covers, its alpha included.
+TEST_F(RendererGLTest, ATransparentBackgroundOfOneSampleIsExactOnBothSidesOfTheEdge) {
+    for (int channels : {4, 3}) {
+        std::string materials, objects;
+        std::vector<double> values;
+        for (int k = 0; k < 64; ++k) {
+            int level = 1 + 4 * k;
+            double value = (level + 0.5) / 255 * (k % 2 ? 1.0005 : 0.9995);
+            values.push_back(value);
+            char m[160];
+            std::snprintf(m, sizeof m, R"(%s"m%d": {"diffuse": [%.17g, %.17g, %.17g]})", k ? ", " : "", k, value, 1 - value, value);
+            materials += m;
+            std::snprintf(m, sizeof m, R"(%s{"mesh": "q", "material": "m%d", "transform": {"translate": [%d, 0, %d], "scale": 0.7}})", k ? ", " : "", k, k % 8,
+                          k / 8);
+            objects += m;
+        }
+        Scene scene = sceneFrom(std::string(R"({"version": 1, "output": {"width": 64, "height": 64, "channels": )") + std::to_string(channels) +
+                                R"(, "background": [0.1, 0.9, 0.3, 0.5]}, "shading": "unlit",
+            "camera": {"type": "orthographic", "eye": [3.5, 10, 3.5], "target": [3.5, 0, 3.5], "up": [0, 0, -1], "height": 8},
+            "materials": {)" + materials +
+                                R"(}, "meshes": {"q": {"primitive": "plane", "size": 1}}, "objects": [)" + objects + "]}");
+        Image gl = render(scene);
+        ASSERT_EQ(gl.channels, channels);
+        for (int k = 0; k < 64; ++k) {
+            const uint8_t* p = gl.at(8 * (k % 8) + 4, 8 * (k / 8) + 4);
+            EXPECT_EQ(int(p[0]), int(std::floor(255 * values[k] + 0.5))) << "value " << values[k];
+            EXPECT_EQ(int(p[1]), int(std::floor(255 * (1 - values[k]) + 0.5))) << "value " << 1 - values[k];
+            if (channels == 4) EXPECT_EQ(int(p[3]), 255);
+        }
+        // Between the squares (scaled 0.7: a gap of two pixels), nothing covers: the background.
+        const uint8_t* gap = gl.at(0, 0);
+        EXPECT_EQ(int(gap[0]), 26);
+        EXPECT_EQ(int(gap[1]), 230);
+        EXPECT_EQ(int(gap[2]), 77);
+        if (channels == 4) EXPECT_EQ(int(gap[3]), 128);
+    }
+}
+
 TEST_F(RendererGLTest, TransparentBackgroundWithMsaaIsUnpremultiplied) {
     Scene scene = sceneFrom(R"({"version": 1, "output": {"width": 64, "height": 64, "samples": 4, "background": [0.1, 0.9, 0.3, 0]}, "shading": "unlit",
         "materials": {"w": {"diffuse": [1, 0.5, 0]}}, "meshes": {"b": {"primitive": "sphere", "slices": 16, "stacks": 8}},
