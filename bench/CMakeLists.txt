@@ -37,3 +37,6 @@ target_link_libraries(import-isolation PRIVATE trompe::assets)
 # Mesa 22.3 llvmpipe's fence race with rasteriser threads, against LP_NUM_THREADS=0 (docs/hardening.md).
 add_executable(fence-race FenceRace.cpp)
 target_link_libraries(fence-race PRIVATE trompe::renderer)
+
+add_executable(output-kinds OutputKinds.cpp)
+target_link_libraries(output-kinds PRIVATE trompe::renderer)

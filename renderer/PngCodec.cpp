@@ -73,6 +73,19 @@ std::vector<uint8_t> filtered(const Image& image, bool adaptive) {
     return out;
 }
 
+// Whether an eighth or more of `raw` lies in aligned 8-byte words of zeros (a transparent black
+// background, say): libdeflate's level 1 takes 4–5× an opaque frame's time on such runs, its
+// level 2 no longer than on any frame, and is smaller (bench/output-kinds).
+bool mostlyZeroRuns(const std::vector<uint8_t>& raw) {
+    size_t zeroWords = 0;
+    for (size_t i = 0; i + 8 <= raw.size(); i += 8) {
+        uint64_t word;
+        std::memcpy(&word, raw.data() + i, 8);
+        zeroWords += word == 0;
+    }
+    return zeroWords * 8 * 8 >= raw.size();
+}
+
 } // namespace
 
 std::string encodePng(const Image& image, PngCompression compression) {
@@ -80,6 +93,7 @@ std::string encodePng(const Image& image, PngCompression compression) {
     // (bench/stage-timings compares them with OpenImageIO's).
     int level = compression == PngCompression::Fast ? 1 : compression == PngCompression::Default ? 6 : 9;
     std::vector<uint8_t> raw = filtered(image, compression == PngCompression::Small);
+    if (compression == PngCompression::Fast && mostlyZeroRuns(raw)) level = 2;
     std::unique_ptr<libdeflate_compressor, decltype(&libdeflate_free_compressor)> compressor(libdeflate_alloc_compressor(level), &libdeflate_free_compressor);
     if (!compressor) return {};
     std::string idat(libdeflate_zlib_compress_bound(compressor.get(), raw.size()), '\0');

@@ -79,3 +79,20 @@ TEST(PngCodecTest, SmallerSettingsGiveSmallerFilesOfTheSameImage) {
     EXPECT_LE(normal, fast);
     EXPECT_LT(small, normal / 2) << "the adaptive filters should halve a smooth ramp";
 }
+
+// libdeflate's level 1 is slow on long runs of zero bytes (a transparent black background), so
+// "fast" takes level 2 for a frame that is mostly such runs (bench/output-kinds). The zlib header
+// says which: FLEVEL (the top two bits of its second byte) is 0 for level 1 and 1 for levels 2-5.
+TEST(PngCodecTest, AFastFrameOfMostlyZeroRunsTakesTheLevelThatIsFastOnThemAndDecodesTheSame) {
+    Image sparse = testImage(64, 64, 4, 3);
+    for (size_t i = 0; i < sparse.pixels.size(); ++i)
+        if ((i / 4) % 64 > 8) sparse.pixels[i] = 0; // all but 9 columns transparent black
+    auto flevelOf = [](const std::string& png) { return (uint8_t(png[8 + 25 + 8 + 1]) >> 6) & 3; };
+    std::string png = encodePng(sparse, PngCompression::Fast);
+    ASSERT_EQ(png.substr(8 + 25 + 4, 4), "IDAT");
+    EXPECT_EQ(flevelOf(png), 1);
+    auto decoded = decodePng(png);
+    ASSERT_TRUE(decoded) << decoded.error();
+    EXPECT_EQ(decoded->pixels, sparse.pixels);
+    EXPECT_EQ(flevelOf(encodePng(testImage(64, 64, 4, 3), PngCompression::Fast)), 0) << "any other frame: level 1";
+}
