@@ -24,7 +24,7 @@ public:
     void put(const std::string& s) { put(uint64_t(s.size())), bytes += s; }
     template <class T> void put(const std::vector<T>& v) {
         put(uint64_t(v.size()));
-        bytes.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+        if (!v.empty()) bytes.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
     }
 };
 
@@ -34,7 +34,7 @@ public:
     bool ok() const { return ok_; }
     bool take(void* out, size_t n) {
         if (!ok_ || rest_.size() < n) return ok_ = false;
-        std::memcpy(out, rest_.data(), n);
+        if (n) std::memcpy(out, rest_.data(), n); // an empty vector's data() may be null
         rest_.remove_prefix(n);
         return true;
     }
@@ -132,6 +132,9 @@ Expected<ImportedFile> readMeshFileIsolated(const Module& module, const std::map
         close(pipeFds[0]);
         prctl(PR_SET_PDEATHSIG, SIGKILL);
         if (getppid() != parent) _exit(3);
+        // A crash is the kernel's to report, as a signal: no handler inherited from the parent (a
+        // sanitizer's, say, which would turn Assimp's fault into an exit status) runs here.
+        for (int signal : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) std::signal(signal, SIG_DFL);
         bool written = writeAll(pipeFds[1], encode(module.readMeshFile(files, mainName, format, wantMaterials)));
         _exit(written ? 0 : 2);
     }
