@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace trompe::gl {
 
@@ -99,6 +100,17 @@ void convertByteRow(const uint8_t* src, size_t pixels, int channels, uint8_t* ds
 }
 
 void convertCoverageByteRow(const uint8_t* src, size_t pixels, int channels, const uint8_t background[4], uint8_t* dst) {
+    if (channels == 4) { // whole pixels as words: a select the compiler vectorises
+        uint32_t bg;
+        std::memcpy(&bg, background, 4);
+        for (size_t x = 0; x < pixels; ++x) {
+            uint32_t p;
+            std::memcpy(&p, src + 4 * x, 4);
+            p = src[4 * x + 3] ? p : bg;
+            std::memcpy(dst + 4 * x, &p, 4);
+        }
+        return;
+    }
     for (size_t x = 0; x < pixels; ++x, src += 4, dst += channels) {
         const uint8_t* from = src[3] ? src : background;
         dst[0] = from[0], dst[1] = from[1], dst[2] = from[2];
