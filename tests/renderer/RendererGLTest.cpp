@@ -294,14 +294,18 @@ TEST_F(RendererGLTest, ATransparentBackgroundOfOneSampleIsExactOnBothSidesOfTheE
             const uint8_t* p = gl.at(8 * (k % 8) + 4, 8 * (k / 8) + 4);
             EXPECT_EQ(int(p[0]), int(std::floor(255 * values[k] + 0.5))) << "value " << values[k];
             EXPECT_EQ(int(p[1]), int(std::floor(255 * (1 - values[k]) + 0.5))) << "value " << 1 - values[k];
-            if (channels == 4) EXPECT_EQ(int(p[3]), 255);
+            if (channels == 4) {
+                EXPECT_EQ(int(p[3]), 255);
+            }
         }
         // Between the squares (scaled 0.7: a gap of two pixels), nothing covers: the background.
         const uint8_t* gap = gl.at(0, 0);
         EXPECT_EQ(int(gap[0]), 26);
         EXPECT_EQ(int(gap[1]), 230);
         EXPECT_EQ(int(gap[2]), 77);
-        if (channels == 4) EXPECT_EQ(int(gap[3]), 128);
+        if (channels == 4) {
+            EXPECT_EQ(int(gap[3]), 128);
+        }
     }
 }
 
