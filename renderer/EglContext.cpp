@@ -87,6 +87,12 @@ EglContext::EglContext() : owner_(std::this_thread::get_id()) {
     renderer_ = r ? r : "unknown";
     const char* v = reinterpret_cast<const char*>(glGetString(GL_VERSION));
     version_ = v ? v : "unknown";
+    GLint extensions = 0;
+    glGetIntegerv(GL_NUM_EXTENSIONS, &extensions);
+    for (GLint i = 0; i < extensions; ++i) {
+        const char* e = reinterpret_cast<const char*>(glGetStringi(GL_EXTENSIONS, GLuint(i)));
+        packInvert_ = packInvert_ || (e && std::strcmp(e, "GL_MESA_pack_invert") == 0);
+    }
 }
 
 EglContext::~EglContext() {

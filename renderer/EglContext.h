@@ -20,6 +20,8 @@ public:
     const std::string& renderer() const { return renderer_; }
     const std::string& version() const { return version_; } // GL_VERSION
     const std::string& platform() const { return platform_; }
+    // GL_MESA_pack_invert: glReadPixels can give the top row first (llvmpipe has it).
+    bool packInvert() const { return packInvert_; }
     // GL is only ever called on the thread that owns the context.
     bool onOwningThread() const { return std::this_thread::get_id() == owner_; }
 
@@ -29,6 +31,7 @@ private:
     std::string renderer_;
     std::string version_;
     std::string platform_;
+    bool packInvert_ = false;
     std::thread::id owner_;
 };
 

@@ -4,6 +4,10 @@
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/glcorearb.h>
 
+#ifndef GL_PACK_INVERT_MESA // GL_MESA_pack_invert, not in the core profile's header
+#define GL_PACK_INVERT_MESA 0x8758
+#endif
+
 #include <utility>
 
 namespace trompe::gl {

@@ -154,6 +154,7 @@ RenderResult GlRenderer::render(const Scene& scene) {
     const bool opaqueBackground = output.background[3] == 1.0;
     f.eightBit = output.colorSpace == ColorSpace::Linear && (opaqueBackground || output.samples == 1);
     f.coverageAlpha = f.eightBit && !opaqueBackground;
+    f.packInvert = context_.packInvert();
     f.msaa = output.samples > 1;
     const bool wantColor = output.wants(Buffer::Color);
     if (wantColor) {

@@ -22,6 +22,7 @@ struct Frame {
     GLuint fbo = 0; // the colour target's, when colour is asked for
     ColorTarget* target = nullptr;
     bool eightBit = true, msaa = false;
+    bool packInvert = false;    // GL_MESA_pack_invert: 8-bit RGBA read top row first, straight into the image
     bool coverageAlpha = false; // 8-bit, one sample, a background not opaque: cleared to 0 (convertCoverageByteRow)
     using MeshKey = std::tuple<const MeshData*, bool, std::string>;
     std::map<MeshKey, const GpuMesh*> gpuMeshes; // one per (mesh, layout, uvs) the visible objects use

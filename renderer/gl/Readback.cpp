@@ -24,6 +24,18 @@ Image readColor(const Frame& f, size_t& nonFinitePixels) {
     image.channels = output.channels;
     image.pixels.resize(size_t(width) * height * output.channels);
     const size_t rowPixels = size_t(width);
+    if (eightBit && output.channels == 4 && f.packInvert) {
+        // The driver writes the rows top first, straight into the image: no strip, no copy.
+        glPixelStorei(GL_PACK_INVERT_MESA, GL_TRUE);
+        glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, image.pixels.data());
+        glPixelStorei(GL_PACK_INVERT_MESA, GL_FALSE);
+        if (f.coverageAlpha) {
+            uint8_t background[4];
+            for (int c = 0; c < 4; ++c) background[c] = outputLevel(std::clamp(output.background[c], 0.0, 1.0), ColorSpace::Linear);
+            convertCoverageByteRow(image.pixels.data(), rowPixels * size_t(height), 4, background, image.pixels.data()); // in place
+        }
+        return image;
+    }
     // glReadPixels gives the bottom row first; PNG row 0 is the top. Read in strips of about
     // 1 MiB: one buffer that big stays in the heap, where a whole frame's would be fresh pages
     // (mmap) to fault in on every render.
