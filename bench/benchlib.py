@@ -1,6 +1,6 @@
-"""What the Python benchmarks share: a free loopback port, and a `trompe serve` started and waited
-for until /readyz answers 200."""
-import http.client, os, socket, subprocess, time
+"""What the Python benchmarks share: a free loopback port, a `trompe serve` started and waited
+for until /readyz answers 200, and renders per second over concurrent connections."""
+import http.client, os, socket, subprocess, threading, time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TROMPE = os.path.join(ROOT, "build", "trompe")
@@ -35,3 +35,26 @@ class Server:
     def stop(self):
         self.proc.terminate()
         self.proc.wait()
+
+
+def throughput(port, body, connections, per_connection):
+    """POST /v1/render of `body` from `connections` keep-alive clients at once, `per_connection` each:
+    the 200 answers per second of wall time."""
+    done = []
+
+    def client():
+        c = http.client.HTTPConnection("127.0.0.1", port)
+        for _ in range(per_connection):
+            c.request("POST", "/v1/render", body, {"Content-Type": "application/json"})
+            r = c.getresponse()
+            r.read()
+            done.append(r.status)
+
+    threads = [threading.Thread(target=client) for _ in range(connections)]
+    t = time.perf_counter()
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    wall = time.perf_counter() - t
+    return sum(1 for s in done if s == 200) / wall

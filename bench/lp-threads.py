@@ -5,9 +5,9 @@ thread per worker (--lp-threads 1, the default until 2026-12-17), two servers si
 run. Each round sends N renders over one keep-alive connection to each server in turn, then 8
 concurrent connections; medians over the rounds. Response cache off: every request is rendered.
 Default scene: S1 (../shared/bench/s1.json)."""
-import argparse, http.client, os, statistics, threading, time
+import argparse, http.client, os, statistics, time
 
-from benchlib import ROOT, Server
+from benchlib import ROOT, Server, throughput
 
 SHARED = os.path.join(os.path.dirname(ROOT), "shared", "bench")
 
@@ -26,26 +26,6 @@ def latency(port, body, n):
     return statistics.median(out)
 
 
-def throughput(port, body, per_connection):
-    done = []
-
-    def client():
-        c = http.client.HTTPConnection("127.0.0.1", port)
-        for _ in range(per_connection):
-            c.request("POST", "/v1/render", body, {"Content-Type": "application/json"})
-            r = c.getresponse()
-            r.read()
-            done.append(r.status == 200)
-
-    threads = [threading.Thread(target=client) for _ in range(8)]
-    t = time.perf_counter()
-    for th in threads:
-        th.start()
-    for th in threads:
-        th.join()
-    return sum(done) / (time.perf_counter() - t)
-
-
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--rounds", type=int, default=5)
@@ -61,7 +41,7 @@ def main():
         for _ in range(args.rounds):
             for name, s in servers.items():
                 results[name][0].append(latency(s.port, body, args.n))
-                results[name][1].append(throughput(s.port, body, max(4, args.n // 4)))
+                results[name][1].append(throughput(s.port, body, 8, max(4, args.n // 4)))
     finally:
         for s in servers.values():
             s.stop()

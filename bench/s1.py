@@ -13,9 +13,9 @@ beside its baseline from the same run (this machine is shared and noisy: only ra
 - an idle worker's resident memory.
 The floor runs before and after the service, and the figures use the mean of the two; it rasterises
 on its own thread (LP_NUM_THREADS=0), as the service's workers do."""
-import argparse, http.client, json, os, re, statistics, subprocess, sys, tempfile, threading, time
+import argparse, http.client, json, os, re, statistics, subprocess, sys, tempfile, time
 
-from benchlib import ROOT, TROMPE, Server
+from benchlib import ROOT, TROMPE, Server, throughput
 
 SHARED = os.path.join(os.path.dirname(ROOT), "shared", "bench")
 FLOOR = os.path.join(ROOT, "build", "bench", "floor")
@@ -49,27 +49,6 @@ def latencies(port, body, n, first=None, stages=None):
             if stages is not None:
                 stages.append(worker_ms(r))
     return out
-
-
-def throughput(port, body, connections, per_connection):
-    done = []
-
-    def client():
-        c = http.client.HTTPConnection("127.0.0.1", port)
-        for _ in range(per_connection):
-            c.request("POST", "/v1/render", body, {"Content-Type": "application/json"})
-            r = c.getresponse()
-            r.read()
-            done.append(r.status)
-
-    threads = [threading.Thread(target=client) for _ in range(connections)]
-    t = time.perf_counter()
-    for th in threads:
-        th.start()
-    for th in threads:
-        th.join()
-    wall = time.perf_counter() - t
-    return sum(1 for s in done if s == 200) / wall
 
 
 def floor(frames):

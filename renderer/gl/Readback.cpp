@@ -24,16 +24,15 @@ Image readColor(const Frame& f, size_t& nonFinitePixels) {
     image.channels = output.channels;
     image.pixels.resize(size_t(width) * height * output.channels);
     const size_t rowPixels = size_t(width);
+    // Where nothing covers a transparent one-sample frame (Frame::coverageAlpha): the background.
+    uint8_t background[4];
+    for (int c = 0; c < 4; ++c) background[c] = outputLevel(std::clamp(output.background[c], 0.0, 1.0), ColorSpace::Linear);
     if (eightBit && output.channels == 4 && f.packInvert) {
         // The driver writes the rows top first, straight into the image: no strip, no copy.
         glPixelStorei(GL_PACK_INVERT_MESA, GL_TRUE);
         glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, image.pixels.data());
         glPixelStorei(GL_PACK_INVERT_MESA, GL_FALSE);
-        if (f.coverageAlpha) {
-            uint8_t background[4];
-            for (int c = 0; c < 4; ++c) background[c] = outputLevel(std::clamp(output.background[c], 0.0, 1.0), ColorSpace::Linear);
-            convertCoverageByteRow(image.pixels.data(), rowPixels * size_t(height), 4, background, image.pixels.data()); // in place
-        }
+        if (f.coverageAlpha) convertCoverageByteRow(image.pixels.data(), rowPixels * size_t(height), 4, background, image.pixels.data()); // in place
         return image;
     }
     // glReadPixels gives the bottom row first; PNG row 0 is the top. Read in strips of about
@@ -44,8 +43,6 @@ Image readColor(const Frame& f, size_t& nonFinitePixels) {
     std::vector<uint8_t> strip(size_t(stripRows) * rowPixels * texelBytes);
     // Half floats are read as stored (no conversion in the driver), then converted by table.
     const HalfRowConverter convertHalfRow(output.channels, output.colorSpace, output.background);
-    uint8_t background[4];
-    for (int c = 0; c < 4; ++c) background[c] = outputLevel(std::clamp(output.background[c], 0.0, 1.0), ColorSpace::Linear);
     for (int y0 = 0; y0 < height; y0 += stripRows) {
         const int rows = std::min(stripRows, height - y0);
         glReadPixels(0, y0, width, rows, GL_RGBA, eightBit ? GL_UNSIGNED_BYTE : GL_HALF_FLOAT, strip.data());
