@@ -291,4 +291,8 @@ std::vector<Problem> importMeshFiles(Scene& scene) {
     return problems;
 }
 
+void setImportCpuSeconds(int seconds) {
+    codecs::setImportCpuSeconds(seconds);
+}
+
 } // namespace trompe

@@ -34,4 +34,7 @@ struct ImportCacheStats {
 };
 ImportCacheStats importCacheStats();
 
+// The CPU seconds the importer's child process may spend on one file (codecs/Isolated.h; default 20).
+void setImportCpuSeconds(int seconds);
+
 } // namespace trompe

@@ -94,6 +94,8 @@ inline int fuzzHttp(const uint8_t* data, size_t size) {
 // ply, stl), the rest is the file, read by the same importers and checks as a worker's.
 inline int fuzzMeshImport(const uint8_t* data, size_t size) {
     if (size < 1) return 0;
+    static const bool budget = (setImportCpuSeconds(2), true); // an endless loop in Assimp: refused in 2 s, under libFuzzer's timeout
+    (void)budget;
     static const MeshFileFormat formats[] = {MeshFileFormat::Obj, MeshFileFormat::Gltf, MeshFileFormat::Ply, MeshFileFormat::Stl};
     Scene scene;
     MeshFile file;

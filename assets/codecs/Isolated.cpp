@@ -2,9 +2,11 @@
 
 #include <fcntl.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <csignal>
 #include <cstring>
@@ -113,6 +115,14 @@ bool writeAll(int fd, std::string_view bytes) {
 
 } // namespace
 
+namespace {
+int cpuSeconds = 20;
+} // namespace
+
+void setImportCpuSeconds(int seconds) {
+    cpuSeconds = std::max(1, seconds);
+}
+
 Expected<ImportedFile> readMeshFileIsolated(const Module& module, const std::map<std::string, std::string>& files, const std::string& mainName,
                                             MeshFileFormat format, bool wantMaterials) {
     int pipeFds[2];
@@ -134,7 +144,9 @@ Expected<ImportedFile> readMeshFileIsolated(const Module& module, const std::map
         if (getppid() != parent) _exit(3);
         // A crash is the kernel's to report, as a signal: no handler inherited from the parent (a
         // sanitizer's, say, which would turn Assimp's fault into an exit status) runs here.
-        for (int signal : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) std::signal(signal, SIG_DFL);
+        for (int signal : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT, SIGXCPU}) std::signal(signal, SIG_DFL);
+        const rlimit cpu{rlim_t(cpuSeconds), rlim_t(cpuSeconds) + 1}; // SIGXCPU at the soft limit, SIGKILL at the hard one
+        setrlimit(RLIMIT_CPU, &cpu);
         bool written = writeAll(pipeFds[1], encode(module.readMeshFile(files, mainName, format, wantMaterials)));
         _exit(written ? 0 : 2);
     }
@@ -151,6 +163,8 @@ Expected<ImportedFile> readMeshFileIsolated(const Module& module, const std::map
     int status = 0;
     while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
     }
+    if (WIFSIGNALED(status) && WTERMSIG(status) == SIGXCPU)
+        return unexpected("the file could not be read: the importer (Assimp) did not finish it within " + std::to_string(cpuSeconds) + " s of CPU");
     if (WIFSIGNALED(status)) {
         const char* abbreviation = sigabbrev_np(WTERMSIG(status));
         std::string signal = abbreviation ? std::string("SIG") + abbreviation : "signal " + std::to_string(WTERMSIG(status));

@@ -435,3 +435,24 @@ TEST(MeshImportTest, AFileThatCrashesTheImporterIsItsProblemAndTheProcessCarries
     EXPECT_EQ(next.image("t")->bytes, fakePng);
     EXPECT_EQ(std::get<InlineMesh>(next.scene.meshes.at("m").source).indices.size(), 6u) << "the quad, fanned, as read in this process";
 }
+
+// Found by fuzz_mesh_import: 123 bytes of PLY text given as glTF send Assimp 5.2 into an endless
+// loop. The child's CPU budget (codecs/Isolated.h) ends it; the file gets its problem and the
+// process carries on (without the budget this test never returns).
+TEST(MeshImportTest, AFileThatLoopsTheImporterForeverIsRefusedWhenItsCpuBudgetIsSpent) {
+    setImportCpuSeconds(1);
+    Scene scene;
+    MeshFile file;
+    file.format = MeshFileFormat::Gltf;
+    file.data = std::string("\x70\x6c\x79\x0a\x66\x6f\x72\x6d\x61\x74\x20\x61\x73\x63\x69\x69\x20\x31\x2e\x30\x0a\x65\x6d\x65\x6e\x65\x6c\x70\x65\x72\x74\x79"
+                            "\x20\x66\x6c\x6f\x61\x74\x20\x79\x0a\x70\x72\x6f\x70\x65\x72\x74\x79\x20\x66\x6c\x6f\x61\x74\x73\x74\x20\x75\x63\x68\x61\x72\x20"
+                            "\x69\x6e\x74\x20\x76\x65\x72\x74\x65\x78\x5f\x69\x6e\x64\x69\x69\x63\x65\x73\x0a\x65\x6e\x64\x5f\x68\x65\x61\x64\x5c\x00\x65\x72"
+                            "\x0a\x30\x20\x30\x20\x30\x0a\x31\x20\x30\x20\x30\xf6\x30\x20\x31\x20\x30\x0a\x33\x20\x30\x20\x31\x20\x32\x0a",
+                            123);
+    scene.meshes["m"].source = std::move(file);
+    std::vector<Problem> problems = importMeshFiles(scene);
+    setImportCpuSeconds(20);
+    ASSERT_EQ(problems.size(), 1u);
+    EXPECT_EQ(problems[0].pointer, "/meshes/m/data");
+    EXPECT_NE(problems[0].detail.find("did not finish it within 1 s of CPU"), std::string::npos) << problems[0].detail;
+}
