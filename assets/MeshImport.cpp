@@ -291,8 +291,8 @@ std::vector<Problem> importMeshFiles(Scene& scene) {
     return problems;
 }
 
-void setImportCpuSeconds(int seconds) {
-    codecs::setImportCpuSeconds(seconds);
+void setImportCpuBudget(std::chrono::milliseconds budget) {
+    codecs::setImportCpuBudget(budget);
 }
 
 } // namespace trompe

@@ -5,6 +5,7 @@
 #include "protocol/Problem.h"
 #include "protocol/Scene.h"
 
+#include <chrono>
 #include <map>
 #include <string>
 #include <vector>
@@ -34,7 +35,7 @@ struct ImportCacheStats {
 };
 ImportCacheStats importCacheStats();
 
-// The CPU seconds the importer's child process may spend on one file (codecs/Isolated.h; default 20).
-void setImportCpuSeconds(int seconds);
+// The CPU time the importer's child process may spend on one file (codecs/Isolated.h; default 20 s).
+void setImportCpuBudget(std::chrono::milliseconds budget);
 
 } // namespace trompe

@@ -94,7 +94,9 @@ inline int fuzzHttp(const uint8_t* data, size_t size) {
 // ply, stl), the rest is the file, read by the same importers and checks as a worker's.
 inline int fuzzMeshImport(const uint8_t* data, size_t size) {
     if (size < 1) return 0;
-    static const bool budget = (setImportCpuSeconds(2), true); // an endless loop in Assimp: refused in 2 s, under libFuzzer's timeout
+    // An endless loop in Assimp is refused in 0.2 s of CPU: its relatives in the corpus must not
+    // each spend seconds of a short fuzz run (at 2 s, CI's 8 s ran 63 inputs).
+    static const bool budget = (setImportCpuBudget(std::chrono::milliseconds(200)), true);
     (void)budget;
     static const MeshFileFormat formats[] = {MeshFileFormat::Obj, MeshFileFormat::Gltf, MeshFileFormat::Ply, MeshFileFormat::Stl};
     Scene scene;

@@ -1,5 +1,6 @@
 #include "Isolated.h"
 
+#include <ctime>
 #include <fcntl.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
@@ -116,11 +117,39 @@ bool writeAll(int fd, std::string_view bytes) {
 } // namespace
 
 namespace {
-int cpuSeconds = 20;
+std::chrono::milliseconds cpuBudget{20000};
+
+// "20 s", "0.2 s": the budget as the problem names it.
+std::string seconds(std::chrono::milliseconds budget) {
+    std::string text = std::to_string(budget.count() / 1000);
+    if (long rest = long(budget.count() % 1000); rest != 0) {
+        std::string fraction = std::to_string(1000 + rest).substr(1);
+        fraction.erase(fraction.find_last_not_of('0') + 1);
+        text += "." + fraction;
+    }
+    return text + " s";
+}
+
+// In the child: SIGXCPU once the process has spent `budget` of CPU (a CPU-time timer, to the
+// millisecond), and RLIMIT_CPU's SIGKILL a second or two later should the signal not end it.
+void limitCpu(std::chrono::milliseconds budget) {
+    timer_t timer;
+    sigevent event{};
+    event.sigev_notify = SIGEV_SIGNAL;
+    event.sigev_signo = SIGXCPU;
+    const long ms = long(budget.count());
+    itimerspec when{};
+    when.it_value.tv_sec = ms / 1000;
+    when.it_value.tv_nsec = (ms % 1000) * 1000000;
+    if (timer_create(CLOCK_PROCESS_CPUTIME_ID, &event, &timer) == 0) timer_settime(timer, 0, &when, nullptr);
+    const rlim_t limit = rlim_t(ms / 1000 + 1);
+    const rlimit cpu{limit, limit + 1}; // SIGXCPU at the soft limit, SIGKILL at the hard one
+    setrlimit(RLIMIT_CPU, &cpu);
+}
 } // namespace
 
-void setImportCpuSeconds(int seconds) {
-    cpuSeconds = std::max(1, seconds);
+void setImportCpuBudget(std::chrono::milliseconds budget) {
+    cpuBudget = std::max(budget, std::chrono::milliseconds(1));
 }
 
 Expected<ImportedFile> readMeshFileIsolated(const Module& module, const std::map<std::string, std::string>& files, const std::string& mainName,
@@ -145,8 +174,7 @@ Expected<ImportedFile> readMeshFileIsolated(const Module& module, const std::map
         // A crash is the kernel's to report, as a signal: no handler inherited from the parent (a
         // sanitizer's, say, which would turn Assimp's fault into an exit status) runs here.
         for (int signal : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT, SIGXCPU}) std::signal(signal, SIG_DFL);
-        const rlimit cpu{rlim_t(cpuSeconds), rlim_t(cpuSeconds) + 1}; // SIGXCPU at the soft limit, SIGKILL at the hard one
-        setrlimit(RLIMIT_CPU, &cpu);
+        limitCpu(cpuBudget);
         bool written = writeAll(pipeFds[1], encode(module.readMeshFile(files, mainName, format, wantMaterials)));
         _exit(written ? 0 : 2);
     }
@@ -164,7 +192,7 @@ Expected<ImportedFile> readMeshFileIsolated(const Module& module, const std::map
     while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
     }
     if (WIFSIGNALED(status) && WTERMSIG(status) == SIGXCPU)
-        return unexpected("the file could not be read: the importer (Assimp) did not finish it within " + std::to_string(cpuSeconds) + " s of CPU");
+        return unexpected("the file could not be read: the importer (Assimp) did not finish it within " + seconds(cpuBudget) + " of CPU");
     if (WIFSIGNALED(status)) {
         const char* abbreviation = sigabbrev_np(WTERMSIG(status));
         std::string signal = abbreviation ? std::string("SIG") + abbreviation : "signal " + std::to_string(WTERMSIG(status));

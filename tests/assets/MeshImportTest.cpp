@@ -440,7 +440,7 @@ TEST(MeshImportTest, AFileThatCrashesTheImporterIsItsProblemAndTheProcessCarries
 // loop. The child's CPU budget (codecs/Isolated.h) ends it; the file gets its problem and the
 // process carries on (without the budget this test never returns).
 TEST(MeshImportTest, AFileThatLoopsTheImporterForeverIsRefusedWhenItsCpuBudgetIsSpent) {
-    setImportCpuSeconds(1);
+    setImportCpuBudget(std::chrono::milliseconds(250));
     Scene scene;
     MeshFile file;
     file.format = MeshFileFormat::Gltf;
@@ -451,8 +451,8 @@ TEST(MeshImportTest, AFileThatLoopsTheImporterForeverIsRefusedWhenItsCpuBudgetIs
                             123);
     scene.meshes["m"].source = std::move(file);
     std::vector<Problem> problems = importMeshFiles(scene);
-    setImportCpuSeconds(20);
+    setImportCpuBudget(std::chrono::seconds(20));
     ASSERT_EQ(problems.size(), 1u);
     EXPECT_EQ(problems[0].pointer, "/meshes/m/data");
-    EXPECT_NE(problems[0].detail.find("did not finish it within 1 s of CPU"), std::string::npos) << problems[0].detail;
+    EXPECT_NE(problems[0].detail.find("did not finish it within 0.25 s of CPU"), std::string::npos) << problems[0].detail;
 }
