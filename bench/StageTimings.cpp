@@ -1,7 +1,7 @@
-// stage-timings [--runs N] [--size S] [--slices N] [--minimal-culls]: per-stage timings of a Phong
-// sphere (64×32, or N×N/2) through Trompe's
-// renderer, beside a minimal direct EGL/GL render of the same scene in the same process, and the
-// PNG encode under each setting. Medians and 90th percentiles over N warm runs.
+// stage-timings [--runs N] [--size S] [--slices N] [--minimal-culls] [--fresh-targets]: per-stage
+// timings of a Phong sphere (64×32, or N×N/2) through Trompe's renderer (with --fresh-targets,
+// keeping no framebuffer or readback buffer from frame to frame, as before they were kept), beside a minimal direct EGL/GL render of the same scene in the same
+// process, and the PNG encode under each setting. Medians and 90th percentiles over N warm runs.
 #include "protocol/SceneParser.h"
 #include "renderer/EglContext.h"
 #include "renderer/Geometry.h"
@@ -186,8 +186,12 @@ int main(int argc, char** argv) {
     }
     for (int i = 1; i < argc; ++i)
         if (!std::strcmp(argv[i], "--minimal-culls")) minimalCulls = true;
+    bool freshTargets = false;
+    for (int i = 1; i < argc; ++i)
+        if (!std::strcmp(argv[i], "--fresh-targets")) freshTargets = true;
     const char* lp = std::getenv("LP_NUM_THREADS");
     GlRenderer renderer;
+    if (freshTargets) renderer.setTargetBudget(0);
     std::printf("renderer: %s; LP_NUM_THREADS=%s; %u hardware threads; %d×%d Phong sphere %d×%d, %d warm runs; the minimal render %s\n",
                 renderer.description().c_str(), lp ? lp : "(unset)", std::thread::hardware_concurrency(), size, size, slices, slices / 2, runs,
                 minimalCulls ? "culls back faces" : "draws every face");
@@ -217,7 +221,11 @@ int main(int argc, char** argv) {
         readback.push_back(r.timings.readbackMs);
         encode.push_back(e);
         total.push_back(ourTotal);
-        image = r.image;
+        // As a worker does: the encoded image's buffer is the next readback's (GlRenderer::recycle).
+        if (i == runs + 1)
+            image = std::move(r.image);
+        else if (!freshTargets)
+            renderer.recycle(std::move(r.image));
         mUpload.push_back(t.upload);
         mDraw.push_back(t.draw);
         mReadback.push_back(t.readback);

@@ -79,7 +79,7 @@ gl::PixelIds drawView(const gl::Frame& f, const FramePlan& plan, gl::ProgramCach
 // Readback and colour conversion with the outlines painted over, and the extra buffers, in the
 // order of output.buffers.
 RenderedView readView(const gl::Frame& f, const FramePlan& plan, const View& view, gl::PixelIds& ids, const std::vector<int>& outlineWidthOf, bool outlines,
-                      size_t& nonFinitePixels) {
+                      gl::RenderTargets& targets, size_t& nonFinitePixels) {
     const Output& output = f.scene.output;
     RenderedView rendered;
     rendered.name = view.name;
@@ -88,7 +88,7 @@ RenderedView readView(const gl::Frame& f, const FramePlan& plan, const View& vie
     for (Buffer buffer : output.buffers) {
         RenderedImage out{buffer, {}};
         if (buffer == Buffer::Color) {
-            out.image = gl::readColor(f, nonFinitePixels);
+            out.image = gl::readColor(f, nonFinitePixels, targets.takePixels(size_t(output.width) * output.height * output.channels));
             if (outlines) ids.flip(output.width, output.height), gl::paintOutlines(f.scene, plan, ids, outlineWidthOf, out.image);
         } else {
             out.image = gl::bufferImage(buffer, plan, ids, output.width, output.height);
@@ -102,6 +102,29 @@ RenderedView readView(const gl::Frame& f, const FramePlan& plan, const View& vie
 
 GlRenderer::GlRenderer() = default;
 GlRenderer::~GlRenderer() = default;
+
+bool GlRenderer::releaseIdle() {
+    if (!targets_.releaseIdle()) return false;
+    // Mesa frees a renderbuffer's memory once no framebuffer state refers to it: the last frame's
+    // stays bound in the driver until another is drawn to. A clear of a 1×1 one lets it go.
+    if (!idleTarget_) {
+        idleTarget_ = std::make_unique<gl::ColorTarget>();
+        idleTarget_->fbo = gl::createFramebuffer();
+        idleTarget_->color = gl::createRenderbuffer();
+        glNamedRenderbufferStorage(idleTarget_->color.get(), GL_RGBA8, 1, 1);
+        glNamedFramebufferRenderbuffer(idleTarget_->fbo.get(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, idleTarget_->color.get());
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, idleTarget_->fbo.get());
+    glViewport(0, 0, 1, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glFinish();
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    return true;
+}
+
+void GlRenderer::recycle(Image&& image) {
+    targets_.recycle(std::move(image.pixels));
+}
 
 void GlRenderer::setCacheBudget(size_t bytes) {
     cache_.budget = bytes;
@@ -130,23 +153,15 @@ RenderResult GlRenderer::render(const Scene& scene) {
         gl::RenderCache& cache;
         ~TrimAfter() { cache.trim(); }
     } trimAfter{cache_};
-    // A large target is not kept for the next frame: the worker would hold its memory while idle.
+    // Targets beyond their budget are not kept for the next frame.
     struct ReleaseAfter {
         gl::RenderTargets& targets;
-        ~ReleaseAfter() { targets.releaseLargeColor(); }
+        ~ReleaseAfter() { targets.releaseOverBudget(); }
     } releaseAfter{targets_};
 
-    // Meshes and one plan per view (format 1.1); everything below the plans is prepared once for all views.
-    MeshCache meshes = meshesOf(scene, cache_);
-    gl::MeshOwners owners;
-    for (const auto& [name, data] : meshes) owners[data.get()] = data;
-    const std::vector<View> views = scene.renderedViews();
-    std::vector<FramePlan> plans;
-    plans.reserve(views.size());
-    for (const View& view : views) plans.push_back(planFrame(scene, meshes, view.camera));
-
-    // The colour target. 8-bit colour is exact where no unpremultiply or colour-space encode
-    // follows the resolve; otherwise half floats keep the precision for them (SCENE-FORMAT.md, Output).
+    // The colour target, first: a kept one of another size is freed before this frame's meshes
+    // are built. 8-bit colour is exact where no unpremultiply or colour-space encode follows the
+    // resolve; otherwise half floats keep the precision for them (SCENE-FORMAT.md, Output).
     const ResolvedScene resolved = resolve(scene);
     gl::Frame f{scene, resolved, autoCull_};
     // With one sample and opaque objects, a pixel is covered or not: nothing to unpremultiply, so
@@ -166,6 +181,15 @@ RenderResult GlRenderer::render(const Scene& scene) {
         }
         f.fbo = f.target->fbo.get();
     }
+
+    // Meshes and one plan per view (format 1.1); everything below the plans is prepared once for all views.
+    MeshCache meshes = meshesOf(scene, cache_);
+    gl::MeshOwners owners;
+    for (const auto& [name, data] : meshes) owners[data.get()] = data;
+    const std::vector<View> views = scene.renderedViews();
+    std::vector<FramePlan> plans;
+    plans.reserve(views.size());
+    for (const View& view : views) plans.push_back(planFrame(scene, meshes, view.camera));
 
     // The upload: GPU meshes and textures of the visible objects.
     Expected<void, gl::FrameProblem> prepared = gl::prepareFrame(f, plans, owners, cache_, wantColor);
@@ -190,7 +214,7 @@ RenderResult GlRenderer::render(const Scene& scene) {
         result.timings.drawMs += msSince(start);
 
         start = Clock::now();
-        result.views.push_back(readView(f, plan, views[v], ids, outlineWidthOf, outlines, result.nonFinitePixels));
+        result.views.push_back(readView(f, plan, views[v], ids, outlineWidthOf, outlines, targets_, result.nonFinitePixels));
         result.timings.readbackMs += msSince(start);
     }
     glBindFramebuffer(GL_FRAMEBUFFER, 0);

@@ -34,6 +34,14 @@ public:
     // budget in bytes, least recently used out after each frame. 0 keeps nothing.
     void setCacheBudget(size_t bytes);
     using CacheStats = gl::CacheStats;
+    // The framebuffers and the readback buffer of the last frame, kept for the next of the same
+    // size within a budget (default 1 GiB; gl/RenderTargets.h). An image given back by recycle,
+    // once encoded, is the next frame's readback buffer: a large frame's pages are not faulted in
+    // anew. releaseIdle frees what is above 32 MiB (the worker calls it after 1 s idle).
+    void setTargetBudget(size_t bytes) { targets_.setBudget(bytes); }
+    void recycle(Image&& image) override;
+    bool releaseIdle();
+    gl::TargetStats targetStats() const { return targets_.stats(); }
     CacheStats cacheStats() const { return cache_.statsNow(); }
     size_t programCount() const { return programs_.size(); } // programs compiled so far
 
@@ -41,6 +49,7 @@ private:
     EglContext context_; // first: the GL objects below are deleted while it is current
     gl::ProgramCache programs_;
     gl::RenderTargets targets_;
+    std::unique_ptr<gl::ColorTarget> idleTarget_; // releaseIdle's 1×1 framebuffer
     gl::RenderCache cache_;
     bool autoCull_ = true;
 };

@@ -49,6 +49,9 @@ public:
     // Precondition: `scene` passed parseScene (no unsupported features).
     [[nodiscard]] virtual RenderResult render(const Scene& scene) = 0;
     virtual std::string description() const = 0;
+    // An image of a render, once its bytes are used (encoded): its buffer may serve the next
+    // render's readback. Renderers that keep nothing ignore it.
+    virtual void recycle(Image&& image) { (void)image; }
 };
 
 } // namespace trompe

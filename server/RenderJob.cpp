@@ -104,6 +104,7 @@ JobResult runJob(Renderer& renderer, std::string_view sceneJson, const JobLimits
     if (rendered.views.empty()) {
         job.png = encodePng(rendered.image, compression);
         encoded = !job.png.empty();
+        renderer.recycle(std::move(rendered.image)); // the next render's readback buffer
     }
     for (const RenderedView& view : rendered.views) {
         EncodedView out{view.name, view.near, view.far, {}};

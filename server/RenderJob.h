@@ -35,6 +35,8 @@ struct JobResult {
         bool present = false;
         uint64_t meshHits = 0, meshMisses = 0, textureHits = 0, textureMisses = 0, evictions = 0;
         uint64_t bytes = 0, budget = 0;
+        // The framebuffers and readback buffer kept from frame to frame (gl::TargetStats).
+        uint64_t framebufferHits = 0, framebufferAllocations = 0, framebufferBytes = 0, framebufferBudget = 0;
     } renderCache;
 };
 

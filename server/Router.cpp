@@ -175,7 +175,7 @@ Response metricsResponse(const Services& s) {
         out << "# HELP trompe_worker_resident_memory_bytes Each worker process's resident memory.\n# TYPE trompe_worker_resident_memory_bytes gauge\n"
             << rss.str();
         // Each worker's mesh and texture caches (GlRenderer), as of its last job; workers gone are dropped.
-        std::ostringstream hits, misses, evictions, bytes, budget;
+        std::ostringstream hits, misses, evictions, bytes, budget, fbBytes, fbBudget;
         std::set<int> alive;
         for (auto [slot, pid] : s.pool->workerPids()) {
             alive.insert(pid);
@@ -187,16 +187,20 @@ Response metricsResponse(const Services& s) {
             hits << "trompe_worker_render_cache_hits_total{" << labels << ",kind=\"texture\"} " << c.textureHits << "\n";
             misses << "trompe_worker_render_cache_misses_total{" << labels << ",kind=\"mesh\"} " << c.meshMisses << "\n";
             misses << "trompe_worker_render_cache_misses_total{" << labels << ",kind=\"texture\"} " << c.textureMisses << "\n";
+            hits << "trompe_worker_render_cache_hits_total{" << labels << ",kind=\"framebuffer\"} " << c.framebufferHits << "\n";
+            misses << "trompe_worker_render_cache_misses_total{" << labels << ",kind=\"framebuffer\"} " << c.framebufferAllocations << "\n";
+            fbBytes << "trompe_worker_framebuffer_bytes{" << labels << "} " << c.framebufferBytes << "\n";
+            fbBudget << "trompe_worker_framebuffer_budget_bytes{" << labels << "} " << c.framebufferBudget << "\n";
             evictions << "trompe_worker_render_cache_evictions_total{" << labels << "} " << c.evictions << "\n";
             bytes << "trompe_worker_render_cache_bytes{" << labels << "} " << c.bytes << "\n";
             budget << "trompe_worker_render_cache_budget_bytes{" << labels << "} " << c.budget << "\n";
         }
         for (auto it = s.metrics.workerRenderCaches.begin(); it != s.metrics.workerRenderCaches.end();)
             it = alive.count(it->first) ? std::next(it) : s.metrics.workerRenderCaches.erase(it);
-        out << "# HELP trompe_worker_render_cache_hits_total Meshes and textures a worker found in its caches.\n"
+        out << "# HELP trompe_worker_render_cache_hits_total Meshes, textures and framebuffers a worker found in its caches.\n"
                "# TYPE trompe_worker_render_cache_hits_total counter\n"
             << hits.str();
-        out << "# HELP trompe_worker_render_cache_misses_total Meshes and textures a worker built or decoded anew.\n"
+        out << "# HELP trompe_worker_render_cache_misses_total Meshes, textures and framebuffers a worker built, decoded or allocated anew.\n"
                "# TYPE trompe_worker_render_cache_misses_total counter\n"
             << misses.str();
         out << "# HELP trompe_worker_render_cache_evictions_total Entries a worker's caches let go to stay in budget.\n"
@@ -205,6 +209,11 @@ Response metricsResponse(const Services& s) {
         out << "# HELP trompe_worker_render_cache_bytes What a worker's caches hold.\n# TYPE trompe_worker_render_cache_bytes gauge\n" << bytes.str();
         out << "# HELP trompe_worker_render_cache_budget_bytes A worker's cache budget.\n# TYPE trompe_worker_render_cache_budget_bytes gauge\n"
             << budget.str();
+        out << "# HELP trompe_worker_framebuffer_bytes The framebuffers and readback buffer a worker keeps for its next frame (as of its last "
+               "job; above 32 MiB they go after 1 s idle).\n# TYPE trompe_worker_framebuffer_bytes gauge\n"
+            << fbBytes.str();
+        out << "# HELP trompe_worker_framebuffer_budget_bytes What a worker may keep of framebuffers.\n# TYPE trompe_worker_framebuffer_budget_bytes gauge\n"
+            << fbBudget.str();
         out << "# HELP trompe_worker_open_fds Each worker process's open file descriptors.\n# TYPE trompe_worker_open_fds gauge\n" << fds.str();
         out << "# HELP trompe_worker_cpu_seconds_total Each worker process's user and system CPU time (from its start).\n"
                "# TYPE trompe_worker_cpu_seconds_total counter\n"

@@ -8,6 +8,8 @@
 #include "renderer/GlRenderer.h"
 #include "renderer/PngCodec.h"
 
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -16,6 +18,7 @@
 #include <exception>
 #include <malloc.h>
 #include <new>
+#include <poll.h>
 #include <string>
 #include <unistd.h>
 
@@ -90,7 +93,23 @@ int trompe::runWorker(int fd, const JobLimits& limits, long cacheBytes) {
     worker::Kind kind{};
     std::string payload;
     const uint64_t maxPayload = uint64_t(1) << 32;
-    while (worker::readFrame(fd, kind, payload, maxPayload)) {
+    // The framebuffers and readback buffer of the last frame are kept for the next of its size,
+    // within the per-render budget (an admitted frame fits it); what is above 32 MiB goes once the
+    // worker has been idle for a second, so that back-to-back large renders reuse it and an idle
+    // worker holds little.
+    if (limits.maxSceneMemory) renderer.setTargetBudget(std::min(limits.maxSceneMemory, size_t(1) << 30));
+    for (;;) {
+        if (renderer.targetStats().bytes > gl::RenderTargets::idleKeptBytes) {
+            pollfd ready{fd, POLLIN, 0};
+            int n = 0;
+            while ((n = poll(&ready, 1, 1000)) < 0 && errno == EINTR) {
+            }
+            if (n == 0 && renderer.releaseIdle()) {
+                malloc_trim(0);
+                steadyBytes = residentBytes();
+            }
+        }
+        if (!worker::readFrame(fd, kind, payload, maxPayload)) break;
         if (kind == worker::Kind::Crash) std::abort();
         if (kind == worker::Kind::Hang) {
             for (;;) pause();
@@ -114,7 +133,9 @@ int trompe::runWorker(int fd, const JobLimits& limits, long cacheBytes) {
         }
         std::string sceneHash = job.status == 200 && render ? job.sceneHash : "";
         GlRenderer::CacheStats cache = renderer.cacheStats();
-        job.renderCache = {true, cache.meshHits, cache.meshMisses, cache.textureHits, cache.textureMisses, cache.evictions, cache.bytes, cache.budget};
+        gl::TargetStats targets = renderer.targetStats();
+        job.renderCache = {true,        cache.meshHits, cache.meshMisses, cache.textureHits,   cache.textureMisses, cache.evictions,
+                           cache.bytes, cache.budget,   targets.hits,     targets.allocations, targets.bytes,       targets.budget};
         // A big render's memory goes back to the system, not to malloc's free lists: an idle
         // worker that kept it would leave the next big render less than its budget
         // (bench/container-memory.sh: the third 8192×2048 4× MSAA render in a 2 GiB cgroup was

@@ -82,7 +82,11 @@ std::string encodeResult(const JobResult& job, const std::string& sceneHash) {
                              {"texture_misses", c.textureMisses},
                              {"evictions", c.evictions},
                              {"bytes", c.bytes},
-                             {"budget", c.budget}};
+                             {"budget", c.budget},
+                             {"framebuffer_hits", c.framebufferHits},
+                             {"framebuffer_allocations", c.framebufferAllocations},
+                             {"framebuffer_bytes", c.framebufferBytes},
+                             {"framebuffer_budget", c.framebufferBudget}};
     // Several images: their names and lengths here, their bytes after the colour PNG, in order.
     std::string images;
     if (!job.views.empty()) {
@@ -130,6 +134,8 @@ bool decodeResult(const std::string& payload, JobResult& job, std::string& scene
             out.meshHits = c.at("mesh_hits").get<uint64_t>(), out.meshMisses = c.at("mesh_misses").get<uint64_t>();
             out.textureHits = c.at("texture_hits").get<uint64_t>(), out.textureMisses = c.at("texture_misses").get<uint64_t>();
             out.evictions = c.at("evictions").get<uint64_t>(), out.bytes = c.at("bytes").get<uint64_t>(), out.budget = c.at("budget").get<uint64_t>();
+            out.framebufferHits = c.at("framebuffer_hits").get<uint64_t>(), out.framebufferAllocations = c.at("framebuffer_allocations").get<uint64_t>();
+            out.framebufferBytes = c.at("framebuffer_bytes").get<uint64_t>(), out.framebufferBudget = c.at("framebuffer_budget").get<uint64_t>();
         }
         size_t imageBytes = 0;
         if (j.contains("views"))

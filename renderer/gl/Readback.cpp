@@ -7,7 +7,7 @@
 
 namespace trompe::gl {
 
-Image readColor(const Frame& f, size_t& nonFinitePixels) {
+Image readColor(const Frame& f, size_t& nonFinitePixels, std::vector<uint8_t> storage) {
     const Output& output = f.scene.output;
     const int width = output.width, height = output.height;
     const bool eightBit = f.eightBit;
@@ -22,6 +22,7 @@ Image readColor(const Frame& f, size_t& nonFinitePixels) {
     image.width = width;
     image.height = height;
     image.channels = output.channels;
+    image.pixels = std::move(storage);
     image.pixels.resize(size_t(width) * height * output.channels);
     const size_t rowPixels = size_t(width);
     // Where nothing covers a transparent one-sample frame (Frame::coverageAlpha): the background.

@@ -1,10 +1,16 @@
 #include "RenderTargets.h"
 
+#include <algorithm>
+
 namespace trompe::gl {
 
 ColorTarget* RenderTargets::color(int width, int height, int samples, GLenum format) {
-    if (color_ && color_->width == width && color_->height == height && color_->samples == samples && color_->format == format) return color_.get();
+    if (color_ && color_->width == width && color_->height == height && color_->samples == samples && color_->format == format) {
+        ++hits_;
+        return color_.get();
+    }
     color_.reset(); // free the old one first: both at once may not fit
+    ++allocations_;
     auto t = std::make_unique<ColorTarget>();
     t->width = width, t->height = height, t->samples = samples, t->format = format;
     const bool msaa = samples > 1;
@@ -28,8 +34,11 @@ ColorTarget* RenderTargets::color(int width, int height, int samples, GLenum for
 }
 
 IdTarget& RenderTargets::ids(int width, int height, bool normals) {
-    if (!ids_ || ids_->width != width || ids_->height != height || (normals && !ids_->normals)) {
+    if (ids_ && ids_->width == width && ids_->height == height && (ids_->normals || !normals)) {
+        ++hits_;
+    } else {
         ids_.reset();
+        ++allocations_;
         auto t = std::make_unique<IdTarget>();
         t->width = width, t->height = height, t->normals = normals;
         t->fbo = createFramebuffer();
@@ -50,12 +59,47 @@ IdTarget& RenderTargets::ids(int width, int height, bool normals) {
     return *ids_;
 }
 
-void RenderTargets::releaseLargeColor() {
-    if (color_ && color_->bytes() > keptBytes) color_.reset();
+void RenderTargets::releaseLargeIds() {
+    if (ids_ && ids_->bytes() > std::min(largeIdBytes, budget_)) ids_.reset();
 }
 
-void RenderTargets::releaseLargeIds() {
-    if (ids_ && ids_->bytes() > keptBytes) ids_.reset();
+std::vector<uint8_t> RenderTargets::takePixels(size_t bytes) {
+    std::vector<uint8_t> pixels;
+    if (spare_.capacity() >= bytes && spare_.capacity() <= 2 * bytes + (size_t(1) << 20))
+        pixels = std::move(spare_); // not a far bigger one held for a small frame
+    std::vector<uint8_t>().swap(spare_);
+    // Of the same size, it is given as it is: readColor writes every byte (zeroing 64 MiB first
+    // cost a 4096² readback 5-7 ms); of another, its contents go.
+    if (pixels.size() != bytes) pixels.clear();
+    return pixels;
+}
+
+void RenderTargets::recycle(std::vector<uint8_t>&& pixels) {
+    if (pixels.capacity() > spare_.capacity()) spare_ = std::move(pixels);
+    std::vector<uint8_t>().swap(pixels);
+}
+
+void RenderTargets::releaseOverBudget() {
+    // The spare buffer goes first, then the id target, then the colour target.
+    if (bytes() > budget_) std::vector<uint8_t>().swap(spare_);
+    if (bytes() > budget_) ids_.reset();
+    if (bytes() > budget_) color_.reset();
+}
+
+bool RenderTargets::releaseIdle() {
+    bool released = false;
+    if (spare_.capacity() > idleKeptBytes) std::vector<uint8_t>().swap(spare_), released = true;
+    if (ids_ && ids_->bytes() > idleKeptBytes) ids_.reset(), released = true;
+    if (color_ && color_->bytes() > idleKeptBytes) color_.reset(), released = true;
+    return released;
+}
+
+size_t RenderTargets::bytes() const {
+    return (color_ ? color_->bytes() : 0) + (ids_ ? ids_->bytes() : 0) + spare_.capacity();
+}
+
+TargetStats RenderTargets::stats() const {
+    return {hits_, allocations_, bytes(), budget_};
 }
 
 } // namespace trompe::gl

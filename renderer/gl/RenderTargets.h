@@ -1,12 +1,15 @@
-// The frame's framebuffers, kept for the next frame of the same size and format (a worker's frames
-// mostly are: allocating and zeroing renderbuffers costs more than drawing small scenes), except
-// large ones, which an idle worker would hold.
+// The frame's framebuffers and its readback buffer, kept for the next frame of the same size and
+// format (a worker's frames mostly are: allocating renderbuffers and faulting in their pages costs
+// more than drawing small scenes, and ~110 ms at 4096²), within a budget; what is above 32 MiB goes
+// when the worker idles (releaseIdle), so that an idle worker holds little.
 #pragma once
 
 #include "renderer/Gl.h"
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
+#include <vector>
 
 namespace trompe::gl {
 
@@ -35,19 +38,44 @@ struct IdTarget {
     size_t bytes() const { return size_t(width) * height * (normals ? 28 : 12); }
 };
 
+struct TargetStats {
+    uint64_t hits = 0, allocations = 0; // colour and id targets asked for: found kept, or allocated
+    size_t bytes = 0, budget = 0;       // kept now (targets and the spare readback buffer); the budget
+};
+
+// One colour target, one id target and one readback buffer are kept: the last frame's. A frame of
+// another size, sample count or format gets new ones (the old freed first: both at once may not
+// fit); after each frame whatever is beyond the budget goes.
 class RenderTargets {
 public:
-    static constexpr size_t keptBytes = size_t(64) << 20; // larger targets go after their frame
+    static constexpr size_t idleKeptBytes = size_t(32) << 20; // what releaseIdle leaves
+    // Id targets above this go once their frame has read them (the colour readback after them then
+    // peaks lower); so do colour targets when the budget is below it.
+    static constexpr size_t largeIdBytes = size_t(64) << 20;
+
+    void setBudget(size_t bytes) { budget_ = bytes; }
+    size_t budget() const { return budget_; }
 
     // The colour target; nullptr when GL cannot allocate it (a capacity problem, not the scene's).
     ColorTarget* color(int width, int height, int samples, GLenum format);
     IdTarget& ids(int width, int height, bool normals);
-    void releaseLargeColor();
     void releaseLargeIds();
+    // A buffer for `bytes` of readback (the last frame's image, given back by recycle), or an empty
+    // one; when it has that size already it keeps it, and the last frame's bytes: the caller
+    // overwrites every one.
+    std::vector<uint8_t> takePixels(size_t bytes);
+    void recycle(std::vector<uint8_t>&& pixels);
+    void releaseOverBudget(); // after each frame
+    bool releaseIdle();       // everything above idleKeptBytes; whether anything went
+    size_t bytes() const;
+    TargetStats stats() const;
 
 private:
+    size_t budget_ = size_t(1) << 30;
     std::unique_ptr<ColorTarget> color_;
     std::unique_ptr<IdTarget> ids_;
+    std::vector<uint8_t> spare_;
+    uint64_t hits_ = 0, allocations_ = 0;
 };
 
 } // namespace trompe::gl

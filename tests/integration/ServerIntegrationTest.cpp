@@ -887,25 +887,33 @@ TEST(ResponseCacheIntegrationTest, PastItsBudgetTheOldestIsEvictedAndIsThenA404)
 }
 
 // The workers' mesh and texture caches, seen from /metrics: a second render of the same textured
-// mesh (another camera, so no response-cache hit) finds both; --render-cache 0 keeps nothing.
+// mesh (another camera, so no response-cache hit) finds both; --render-cache 0 keeps nothing. The
+// framebuffers are kept either way (a frame of the same size: a hit).
 TEST(RenderCacheIntegrationTest, WorkersReportTheirMeshAndTextureCachesInMetrics) {
     std::string scene = readFile(std::string(TROMPE_SOURCE_DIR) + "/examples/texture-mapping.json");
-    auto counter = [](unsigned short port, const std::string& series) {
+    // The sum of a series over its labelled lines that contain `having` (and not `without`).
+    auto counter = [](unsigned short port, const std::string& series, const std::string& having = "", const std::string& without = "") {
         std::string body = Client(port).request(http::verb::get, "/metrics").body();
         double sum = 0;
-        for (size_t at = body.find("\n" + series + "{"); at != std::string::npos; at = body.find("\n" + series + "{", at + 1))
+        for (size_t at = body.find("\n" + series + "{"); at != std::string::npos; at = body.find("\n" + series + "{", at + 1)) {
+            std::string labels = body.substr(at, body.find("} ", at) - at);
+            if (labels.find(having) == std::string::npos || (!without.empty() && labels.find(without) != std::string::npos)) continue;
             sum += std::stod(body.substr(body.find("} ", at) + 2));
+        }
         return sum;
     };
+    const std::string framebuffer = "kind=\"framebuffer\"";
     for (bool cached : {true, false}) {
         std::vector<std::string> flags = {"--workers", "1", "--response-cache", "0"};
         if (!cached) flags.insert(flags.end(), {"--render-cache", "0"});
         Server s(flags);
         nlohmann::json moved = nlohmann::json::parse(scene);
         ASSERT_EQ(post(s.port(), scene).result_int(), 200);
+        const double framebufferHits = counter(s.port(), "trompe_worker_render_cache_hits_total", framebuffer);
         moved["camera"]["eye"] = {0.5, 2.5, 6};
         ASSERT_EQ(post(s.port(), moved.dump()).result_int(), 200);
-        double hits = counter(s.port(), "trompe_worker_render_cache_hits_total"), bytes = counter(s.port(), "trompe_worker_render_cache_bytes");
+        double hits = counter(s.port(), "trompe_worker_render_cache_hits_total", "", framebuffer);
+        double bytes = counter(s.port(), "trompe_worker_render_cache_bytes");
         if (cached) {
             EXPECT_GE(hits, 2) << "the second render found its meshes and textures";
             EXPECT_GT(bytes, 0);
@@ -914,6 +922,9 @@ TEST(RenderCacheIntegrationTest, WorkersReportTheirMeshAndTextureCachesInMetrics
             EXPECT_EQ(hits, 0);
             EXPECT_EQ(bytes, 0);
         }
+        EXPECT_EQ(counter(s.port(), "trompe_worker_render_cache_hits_total", framebuffer), framebufferHits + 1) << "the same size: its framebuffer";
+        EXPECT_GT(counter(s.port(), "trompe_worker_framebuffer_bytes"), 0);
+        EXPECT_GT(counter(s.port(), "trompe_worker_framebuffer_budget_bytes"), 0);
     }
 }
 

@@ -65,7 +65,7 @@ TEST_F(GlStagesGLTest, TheProgramCacheCompilesEachFeatureSetOnce) {
     EXPECT_EQ(programs.size(), 3u);
 }
 
-TEST_F(GlStagesGLTest, TargetsAreKeptForTheSameFrameAndLargeOnesAreReleased) {
+TEST_F(GlStagesGLTest, TargetsAreKeptForTheSameFrameWithinTheirBudgetAndLargeOnesGoWhenIdle) {
     gl::RenderTargets targets;
     gl::ColorTarget* a = targets.color(64, 32, 1, GL_RGBA8);
     ASSERT_NE(a, nullptr);
@@ -73,19 +73,57 @@ TEST_F(GlStagesGLTest, TargetsAreKeptForTheSameFrameAndLargeOnesAreReleased) {
     EXPECT_EQ(glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER), GLenum(GL_FRAMEBUFFER_COMPLETE));
     EXPECT_EQ(targets.color(64, 32, 1, GL_RGBA8), a) << "the same size and format: the same target";
     EXPECT_EQ(targets.color(64, 32, 1, GL_RGBA8)->fbo.get(), fbo);
+    EXPECT_EQ(targets.stats().hits, 2u);
+    EXPECT_EQ(targets.stats().allocations, 1u);
+    EXPECT_NE(targets.color(32, 64, 1, GL_RGBA8), nullptr);
+    EXPECT_FALSE(glIsFramebuffer(fbo)) << "another size: the old target is freed, not served";
     gl::ColorTarget* msaa = targets.color(64, 32, 4, GL_RGBA16F);
     ASSERT_NE(msaa, nullptr);
     EXPECT_EQ(msaa->samples, 4);
     EXPECT_TRUE(msaa->resolved) << "an MSAA target has a single-sample one to resolve into";
-    targets.releaseLargeColor();
-    EXPECT_EQ(targets.color(64, 32, 4, GL_RGBA16F), msaa) << "a small target stays";
-    // 4096² RGBA8 at one sample: 4096²·8 bytes = 128 MiB, over the 64 MiB kept.
+    EXPECT_EQ(targets.stats().allocations, 3u);
+    targets.releaseOverBudget();
+    EXPECT_FALSE(targets.releaseIdle()) << "a small target stays, idle or not";
+    EXPECT_EQ(targets.color(64, 32, 4, GL_RGBA16F), msaa);
+
+    // 4096² RGBA8 at one sample: 4096²·8 bytes = 128 MiB, within the 1 GiB budget: kept for the
+    // next frame of its size, and released once the worker idles.
     gl::ColorTarget* large = targets.color(4096, 4096, 1, GL_RGBA8);
     ASSERT_NE(large, nullptr);
-    EXPECT_GT(large->bytes(), gl::RenderTargets::keptBytes);
+    EXPECT_GT(large->bytes(), gl::RenderTargets::idleKeptBytes);
     GLuint largeFbo = large->fbo.get();
-    targets.releaseLargeColor();
+    targets.releaseOverBudget();
+    EXPECT_EQ(targets.color(4096, 4096, 1, GL_RGBA8), large) << "within the budget: kept";
+    EXPECT_TRUE(targets.releaseIdle());
     EXPECT_FALSE(glIsFramebuffer(largeFbo)) << "a large target is not held while idle";
+    EXPECT_EQ(targets.stats().bytes, 0u);
+    // Over the budget: it goes after its frame.
+    targets.setBudget(size_t(32) << 20);
+    large = targets.color(4096, 4096, 1, GL_RGBA8);
+    ASSERT_NE(large, nullptr);
+    largeFbo = large->fbo.get();
+    targets.releaseOverBudget();
+    EXPECT_FALSE(glIsFramebuffer(largeFbo)) << "over the budget: not kept";
+    targets.setBudget(size_t(1) << 30);
+
+    // The readback buffer: a recycled image's, for a frame of about its size only.
+    std::vector<uint8_t> pixels(size_t(8) << 20, 7);
+    const uint8_t* data = pixels.data();
+    targets.recycle(std::move(pixels));
+    EXPECT_EQ(targets.stats().bytes, size_t(8) << 20);
+    std::vector<uint8_t> small = targets.takePixels(size_t(1) << 20);
+    EXPECT_EQ(small.capacity(), 0u) << "8 MiB, far bigger than 1 MiB: not given to a small frame";
+    EXPECT_EQ(targets.stats().bytes, 0u) << "and dropped: one spare is kept, the last frame's";
+    pixels.assign(1000, 7);
+    data = pixels.data();
+    targets.recycle(std::move(pixels));
+    std::vector<uint8_t> same = targets.takePixels(1000);
+    EXPECT_EQ(same.data(), data) << "the same size: the same buffer";
+    EXPECT_EQ(same.size(), 1000u) << "as it is: readColor overwrites every byte (RendererGLTest.AKeptTarget...)";
+    targets.recycle(std::move(same));
+    std::vector<uint8_t> smaller = targets.takePixels(600);
+    EXPECT_EQ(smaller.capacity(), 1000u) << "about the size: the same buffer";
+    EXPECT_TRUE(smaller.empty()) << "of another size, its contents go";
 
     gl::IdTarget& ids = targets.ids(64, 32, false);
     EXPECT_FALSE(ids.normalColor);

@@ -348,6 +348,39 @@ TEST_F(RendererGLTest, IdenticalScenesGiveIdenticalBytes) {
     EXPECT_EQ(encodePng(render(scene), PngCompression::Fast), encodePng(render(scene), PngCompression::Fast));
 }
 
+// The last frame's target and readback buffer are kept (gl/RenderTargets.h) and its image given
+// back (recycle): the next frame, of the same size or not, opaque or transparent, is what a fresh
+// renderer draws, byte for byte: no pixel of the last one shows through.
+TEST_F(RendererGLTest, AKeptTargetAndARecycledImageNeverCarryAFrameIntoTheNext) {
+    const std::string transparent = R"(, "output": {"width": 96, "height": 96, "background": [0, 0, 0, 0]})";
+    std::vector<Scene> scenes = {sceneFrom(sphereScene(96, 96, 32, 16, "phong")),
+                                 sceneFrom(R"({"version": 1, "output": {"width": 96, "height": 96, "background": [0.2, 0.4, 0.6, 1]},
+                                     "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", "transform": {"scale": [0.3, 0.3, 0.3]}}]})"),
+                                 sceneFrom(sphereScene(96, 96, 32, 16, "toon")),
+                                 sceneFrom(sphereScene(64, 128, 16, 8, "flat")),
+                                 sceneFrom(R"({"version": 1, "output": {"width": 96, "height": 96, "background": [1, 1, 1, 0]},
+                                     "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", "transform": {"scale": [0.2, 0.2, 0.2]}}]})"),
+                                 sceneFrom(sphereScene(96, 96, 32, 16, "gouraud"))};
+    std::vector<std::string> fresh;
+    for (const Scene& scene : scenes) {
+        GlRenderer own;
+        fresh.push_back(encodePng(own.render(scene).image, PngCompression::Fast));
+    }
+    GlRenderer kept;
+    const uint64_t allocationsBefore = kept.targetStats().allocations;
+    for (int round = 0; round < 2; ++round)
+        for (size_t k = 0; k < scenes.size(); ++k) {
+            RenderResult r = kept.render(scenes[k]);
+            ASSERT_FALSE(r.error) << *r.error;
+            EXPECT_EQ(encodePng(r.image, PngCompression::Fast), fresh[k]) << "scene " << k << ", round " << round;
+            kept.recycle(std::move(r.image));
+        }
+    const gl::TargetStats stats = kept.targetStats();
+    EXPECT_GT(stats.hits, 0u) << "frames of one size after another reuse the target";
+    EXPECT_GT(stats.allocations - allocationsBefore, 3u) << "sizes and formats change: each change allocates";
+    EXPECT_GT(stats.bytes, 0u);
+}
+
 TEST_F(RendererGLTest, PngCompressionChangesSizeNotPixels) {
     Scene scene = sceneFrom(sphereScene(96, 96, 32, 16, "phong"));
     Image image = render(scene);
