@@ -79,7 +79,7 @@ gl::PixelIds drawView(const gl::Frame& f, const FramePlan& plan, gl::ProgramCach
 // Readback and colour conversion with the outlines painted over, and the extra buffers, in the
 // order of output.buffers.
 RenderedView readView(const gl::Frame& f, const FramePlan& plan, const View& view, gl::PixelIds& ids, const std::vector<int>& outlineWidthOf, bool outlines,
-                      gl::RenderTargets& targets, size_t& nonFinitePixels) {
+                      gl::ProgramCache& programs, gl::RenderTargets& targets) {
     const Output& output = f.scene.output;
     RenderedView rendered;
     rendered.name = view.name;
@@ -88,7 +88,7 @@ RenderedView readView(const gl::Frame& f, const FramePlan& plan, const View& vie
     for (Buffer buffer : output.buffers) {
         RenderedImage out{buffer, {}};
         if (buffer == Buffer::Color) {
-            out.image = gl::readColor(f, nonFinitePixels, targets.takePixels(size_t(output.width) * output.height * output.channels));
+            out.image = gl::readColor(f, programs, targets.takePixels(size_t(output.width) * output.height * output.channels));
             if (outlines) ids.flip(output.width, output.height), gl::paintOutlines(f.scene, plan, ids, outlineWidthOf, out.image);
         } else {
             out.image = gl::bufferImage(buffer, plan, ids, output.width, output.height);
@@ -160,20 +160,21 @@ RenderResult GlRenderer::render(const Scene& scene) {
     } releaseAfter{targets_};
 
     // The colour target, first: a kept one of another size is freed before this frame's meshes
-    // are built. 8-bit colour is exact where no unpremultiply or colour-space encode follows the
-    // resolve; otherwise half floats keep the precision for them (SCENE-FORMAT.md, Output).
+    // are built. It is 8-bit whatever the output (SCENE-FORMAT.md, Output): sRGB is encoded per
+    // sample by the colour pass, and every object is opaque, so with one sample a pixel is covered
+    // or not, nothing to unpremultiply (a background that is not opaque is cleared to 0 and
+    // painted on readback); with MSAA, a shader resolves the samples where a blit's mean cannot
+    // (the mean of linear values before the encode; unpremultiplied).
     const ResolvedScene resolved = resolve(scene);
     gl::Frame f{scene, resolved, autoCull_};
-    // With one sample and opaque objects, a pixel is covered or not: nothing to unpremultiply, so
-    // a transparent background needs no half floats either (cleared to 0, painted on readback).
     const bool opaqueBackground = output.background[3] == 1.0;
-    f.eightBit = output.colorSpace == ColorSpace::Linear && (opaqueBackground || output.samples == 1);
-    f.coverageAlpha = f.eightBit && !opaqueBackground;
-    f.packInvert = context_.packInvert();
     f.msaa = output.samples > 1;
+    f.coverageAlpha = !f.msaa && !opaqueBackground;
+    f.shaderResolve = f.msaa && (!opaqueBackground || output.colorSpace == ColorSpace::Srgb);
+    f.packInvert = context_.packInvert();
     const bool wantColor = output.wants(Buffer::Color);
     if (wantColor) {
-        f.target = targets_.color(width, height, output.samples, f.eightBit ? GL_RGBA8 : GL_RGBA16F);
+        f.target = targets_.color(width, height, output.samples, f.shaderResolve);
         if (!f.target) {
             result.error = "could not allocate a " + std::to_string(width) + "×" + std::to_string(height) + " framebuffer; the scene is valid, retry later";
             result.errorStatus = 503;
@@ -214,7 +215,7 @@ RenderResult GlRenderer::render(const Scene& scene) {
         result.timings.drawMs += msSince(start);
 
         start = Clock::now();
-        result.views.push_back(readView(f, plan, views[v], ids, outlineWidthOf, outlines, targets_, result.nonFinitePixels));
+        result.views.push_back(readView(f, plan, views[v], ids, outlineWidthOf, outlines, programs_, targets_));
         result.timings.readbackMs += msSince(start);
     }
     glBindFramebuffer(GL_FRAMEBUFFER, 0);

@@ -37,10 +37,7 @@ struct RenderResult {
     Image image;                          // the colour image, when the scene asks for one image (Scene::severalImages false)
     std::vector<RenderedView> views;      // every view's images otherwise, in view order
     StageTimings timings;                 // summed over the views
-    // Pixels whose resolved value was NaN or infinite (counted where colours are read back as
-    // floats: sRGB output or a background alpha below 1). Tests assert it is 0.
-    size_t nonFinitePixels = 0;
-    size_t mipmappedTextures = 0; // trilinear textures minified somewhere, which got mipmaps
+    size_t mipmappedTextures = 0;         // trilinear textures minified somewhere, which got mipmaps
 };
 
 class Renderer {

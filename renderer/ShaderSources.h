@@ -8,4 +8,7 @@ extern const char* const sceneFrag;
 extern const char* const objectDepthVert;
 extern const char* const objectDepthFrag;
 extern const char* const mapping;
+extern const char* const color;
+extern const char* const resolveVert;
+extern const char* const resolveFrag;
 } // namespace trompe::shaders

@@ -36,8 +36,7 @@ SceneCost estimateCost(const Scene& scene) {
     SceneCost cost;
     const Output& out = scene.output;
     const double pixels = double(out.width) * double(out.height);
-    const bool eightBit = out.colorSpace == ColorSpace::Linear && out.background[3] == 1.0;
-    double frame = pixels * (CostModel::perPixelBase + out.samples * (eightBit ? CostModel::perSample8Bit : CostModel::perSampleHalfFloat));
+    double frame = pixels * (CostModel::perPixelBase + out.samples * CostModel::perSample8Bit);
     bool toon = false;
     for (const Object& o : scene.objects) toon = toon || (o.visible && resolveShading(scene, o) == ShadingMode::Toon);
     const bool extra = out.wants(Buffer::Depth) || out.wants(Buffer::Normal) || out.wants(Buffer::ObjectId);

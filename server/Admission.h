@@ -22,7 +22,6 @@ struct CostModel {
     static constexpr double mipFactor = 1.2;         // trilinear: checker 4096² 25.7 B against 22 B
     static constexpr double perPixelBase = 8;        // resolve, readback, PNG rows
     static constexpr double perSample8Bit = 9;       // 8192×2048 at 1 and 4 samples: 12 and 39.5 B/pixel
-    static constexpr double perSampleHalfFloat = 13; // RGBA16F colour (sRGB or transparent output)
     static constexpr double perPixelOutline = 24;    // toon's id pass: 4096² ×4 toon 63 B against 40 B
     static constexpr double perInlineVertexByte = 2; // the Scene's arrays and the GPU copy
     // Format 1.1: the normal buffer's pass (RGBA32F on the GPU, read back and flipped), and every

@@ -21,9 +21,10 @@ struct Frame {
     bool autoCull = true;
     GLuint fbo = 0; // the colour target's, when colour is asked for
     ColorTarget* target = nullptr;
-    bool eightBit = true, msaa = false;
-    bool packInvert = false;    // GL_MESA_pack_invert: 8-bit RGBA read top row first, straight into the image
-    bool coverageAlpha = false; // 8-bit, one sample, a background not opaque: cleared to 0 (convertCoverageByteRow)
+    bool msaa = false;
+    bool packInvert = false;    // GL_MESA_pack_invert: RGBA read top row first, straight into the image
+    bool coverageAlpha = false; // one sample, a background not opaque: cleared to 0, painted on readback (convertCoverageByteRow)
+    bool shaderResolve = false; // MSAA with sRGB output or a background not opaque: cleared to 0, resolved by resolve.frag
     using MeshKey = std::tuple<const MeshData*, bool, std::string>;
     std::map<MeshKey, const GpuMesh*> gpuMeshes; // one per (mesh, layout, uvs) the visible objects use
     std::map<std::string, GLuint> textures;      // the visible objects' textures, uploaded

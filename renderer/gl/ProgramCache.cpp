@@ -29,11 +29,24 @@ Shader compile(GLenum stage, const std::string& source) {
 const ShaderProgram& ProgramCache::get(const ShaderFeatures& features) {
     auto it = programs_.find(features);
     if (it != programs_.end()) return *it->second;
-    const bool objectDepth = features.pass == Pass::ObjectDepth;
     std::string header = "#version 450 core\n" + features.defines() + "#line 1\n";
-    Shader vs = compile(GL_VERTEX_SHADER, objectDepth ? header + shaders::objectDepthVert : header + shaders::lighting + shaders::sceneVert);
-    Shader fs =
-        compile(GL_FRAGMENT_SHADER, objectDepth ? header + shaders::objectDepthFrag : header + shaders::lighting + shaders::mapping + shaders::sceneFrag);
+    std::string vertex, fragment;
+    switch (features.pass) {
+    case Pass::Color:
+        vertex = header + shaders::lighting + shaders::sceneVert;
+        fragment = header + shaders::lighting + shaders::mapping + shaders::color + shaders::sceneFrag;
+        break;
+    case Pass::ObjectDepth:
+        vertex = header + shaders::objectDepthVert;
+        fragment = header + shaders::objectDepthFrag;
+        break;
+    case Pass::Resolve:
+        vertex = header + shaders::resolveVert;
+        fragment = header + shaders::color + shaders::resolveFrag;
+        break;
+    }
+    Shader vs = compile(GL_VERTEX_SHADER, vertex);
+    Shader fs = compile(GL_FRAGMENT_SHADER, fragment);
     auto p = std::make_unique<ShaderProgram>();
     p->program = Program(glCreateProgram());
     GLuint id = p->program.get();
@@ -75,6 +88,10 @@ const ShaderProgram& ProgramCache::get(const ShaderFeatures& features) {
     p->blendColor = loc("uBlendColor");
     p->mappingCenter = loc("uMappingCenter");
     p->mappingSize = loc("uMappingSize");
+    p->samples = loc("uSamples");
+    p->background = loc("uBackground");
+    p->backgroundOut = loc("uBackgroundOut");
+    p->decode = loc("uDecode");
     return *programs_.emplace(features, std::move(p)).first->second;
 }
 

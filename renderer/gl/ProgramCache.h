@@ -17,6 +17,7 @@ struct ShaderProgram {
     GLint lightPosition, lightDirection, lightColor, lightAmbient, lightAttenuation, lightSpot;
     GLint toonThreshold, toonHighlightThreshold, toonHighlight, toonShadow, object;
     GLint uvScale, uvOffset, blendColor, mappingCenter, mappingSize;
+    GLint samples, background, backgroundOut, decode; // the resolve pass's
 };
 
 class ProgramCache {

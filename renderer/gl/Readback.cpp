@@ -4,15 +4,62 @@
 #include "renderer/Outline.h"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 
 namespace trompe::gl {
 
-Image readColor(const Frame& f, size_t& nonFinitePixels, std::vector<uint8_t> storage) {
+namespace {
+
+// Frame::shaderResolve: resolve.frag reads the samples of the multisample texture and writes each
+// pixel's output colour into the single-sample target.
+void resolveSamples(const Frame& f, ProgramCache& programs) {
+    const Output& output = f.scene.output;
+    const ShaderProgram& p = programs.get(resolveFeatures(output.colorSpace == ColorSpace::Srgb));
+    // (The uniforms are set per frame: the program is shared by every frame of its kind.)
+    GLuint id = p.program.get();
+    glUseProgram(id);
+    float bg[4];
+    for (int c = 0; c < 4; ++c) bg[c] = float(std::clamp(output.background[c], 0.0, 1.0));
+    glProgramUniform4fv(id, p.background, 1, bg);
+    const bool srgb = output.colorSpace == ColorSpace::Srgb;
+    float bgOut[3];
+    for (int c = 0; c < 3; ++c) bgOut[c] = float(srgb ? srgbEncode(bg[c]) : bg[c]);
+    glProgramUniform3fv(id, p.backgroundOut, 1, bgOut);
+    if (srgb) {
+        static const std::array<float, 256> decoded = [] {
+            std::array<float, 256> d{};
+            for (int k = 0; k < 256; ++k) {
+                double e = k / 255.0;
+                d[size_t(k)] = float(e <= 0.04045 ? e / 12.92 : std::pow((e + 0.055) / 1.055, 2.4));
+            }
+            return d;
+        }();
+        glProgramUniform1fv(id, p.decode, 256, decoded.data());
+    }
+    glProgramUniform1i(id, p.samples, 0);
+    glBindTextureUnit(0, f.target->sampledColor.get());
+    glBindFramebuffer(GL_FRAMEBUFFER, f.target->resolved.get());
+    glViewport(0, 0, output.width, output.height);
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_CULL_FACE);
+    glDisable(GL_MULTISAMPLE);
+    glBindVertexArray(f.target->noVertices.get());
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glBindVertexArray(0);
+    glBindTextureUnit(0, 0);
+}
+
+} // namespace
+
+Image readColor(const Frame& f, ProgramCache& programs, std::vector<uint8_t> storage) {
     const Output& output = f.scene.output;
     const int width = output.width, height = output.height;
-    const bool eightBit = f.eightBit;
     GLuint readFrom = f.fbo;
-    if (f.msaa) {
+    if (f.shaderResolve) {
+        resolveSamples(f, programs);
+        readFrom = f.target->resolved.get();
+    } else if (f.msaa) {
         glBlitNamedFramebuffer(f.fbo, f.target->resolved.get(), 0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
         readFrom = f.target->resolved.get();
     }
@@ -25,10 +72,11 @@ Image readColor(const Frame& f, size_t& nonFinitePixels, std::vector<uint8_t> st
     image.pixels = std::move(storage);
     image.pixels.resize(size_t(width) * height * output.channels);
     const size_t rowPixels = size_t(width);
-    // Where nothing covers a transparent one-sample frame (Frame::coverageAlpha): the background.
+    // Where nothing covers a transparent one-sample frame (Frame::coverageAlpha): the background,
+    // its colour in the output's colour space, its alpha as it is.
     uint8_t background[4];
-    for (int c = 0; c < 4; ++c) background[c] = outputLevel(std::clamp(output.background[c], 0.0, 1.0), ColorSpace::Linear);
-    if (eightBit && output.channels == 4 && f.packInvert) {
+    for (int c = 0; c < 4; ++c) background[c] = outputLevel(std::clamp(output.background[c], 0.0, 1.0), c < 3 ? output.colorSpace : ColorSpace::Linear);
+    if (output.channels == 4 && f.packInvert) {
         // The driver writes the rows top first, straight into the image: no strip, no copy.
         glPixelStorei(GL_PACK_INVERT_MESA, GL_TRUE);
         glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, image.pixels.data());
@@ -39,22 +87,17 @@ Image readColor(const Frame& f, size_t& nonFinitePixels, std::vector<uint8_t> st
     // glReadPixels gives the bottom row first; PNG row 0 is the top. Read in strips of about
     // 1 MiB: one buffer that big stays in the heap, where a whole frame's would be fresh pages
     // (mmap) to fault in on every render.
-    const size_t texelBytes = eightBit ? 4 : 4 * sizeof(uint16_t);
-    const int stripRows = int(std::clamp<size_t>((size_t(1) << 20) / (rowPixels * texelBytes), 1, size_t(height)));
-    std::vector<uint8_t> strip(size_t(stripRows) * rowPixels * texelBytes);
-    // Half floats are read as stored (no conversion in the driver), then converted by table.
-    const HalfRowConverter convertHalfRow(output.channels, output.colorSpace, output.background);
+    const int stripRows = int(std::clamp<size_t>((size_t(1) << 20) / (rowPixels * 4), 1, size_t(height)));
+    std::vector<uint8_t> strip(size_t(stripRows) * rowPixels * 4);
     for (int y0 = 0; y0 < height; y0 += stripRows) {
         const int rows = std::min(stripRows, height - y0);
-        glReadPixels(0, y0, width, rows, GL_RGBA, eightBit ? GL_UNSIGNED_BYTE : GL_HALF_FLOAT, strip.data());
+        glReadPixels(0, y0, width, rows, GL_RGBA, GL_UNSIGNED_BYTE, strip.data());
         for (int r = 0; r < rows; ++r) {
             uint8_t* dst = image.pixels.data() + size_t(height - 1 - (y0 + r)) * rowPixels * output.channels;
-            if (eightBit && f.coverageAlpha)
+            if (f.coverageAlpha)
                 convertCoverageByteRow(strip.data() + size_t(r) * rowPixels * 4, rowPixels, output.channels, background, dst);
-            else if (eightBit)
-                convertByteRow(strip.data() + size_t(r) * rowPixels * 4, rowPixels, output.channels, dst);
             else
-                nonFinitePixels += convertHalfRow(reinterpret_cast<const uint16_t*>(strip.data()) + size_t(r) * rowPixels * 4, rowPixels, dst);
+                convertByteRow(strip.data() + size_t(r) * rowPixels * 4, rowPixels, output.channels, dst);
         }
     }
     return image;

@@ -4,26 +4,38 @@
 
 namespace trompe::gl {
 
-ColorTarget* RenderTargets::color(int width, int height, int samples, GLenum format) {
-    if (color_ && color_->width == width && color_->height == height && color_->samples == samples && color_->format == format) {
+ColorTarget* RenderTargets::color(int width, int height, int samples, bool sampled) {
+    sampled = sampled && samples > 1;
+    if (color_ && color_->width == width && color_->height == height && color_->samples == samples && color_->sampled == sampled) {
         ++hits_;
         return color_.get();
     }
     color_.reset(); // free the old one first: both at once may not fit
     ++allocations_;
     auto t = std::make_unique<ColorTarget>();
-    t->width = width, t->height = height, t->samples = samples, t->format = format;
+    t->width = width, t->height = height, t->samples = samples, t->sampled = sampled;
     const bool msaa = samples > 1;
     t->fbo = createFramebuffer();
-    t->color = createRenderbuffer(), t->depth = createRenderbuffer();
-    glNamedRenderbufferStorageMultisample(t->color.get(), msaa ? samples : 0, format, width, height);
+    t->depth = createRenderbuffer();
+    if (sampled) {
+        GLuint texture = 0;
+        glCreateTextures(GL_TEXTURE_2D_MULTISAMPLE, 1, &texture);
+        t->sampledColor = Texture(texture);
+        // Fixed sample locations: the depth renderbuffer beside it has them.
+        glTextureStorage2DMultisample(texture, samples, GL_RGBA8, width, height, GL_TRUE);
+        glNamedFramebufferTexture(t->fbo.get(), GL_COLOR_ATTACHMENT0, texture, 0);
+        t->noVertices = createVertexArray();
+    } else {
+        t->color = createRenderbuffer();
+        glNamedRenderbufferStorageMultisample(t->color.get(), msaa ? samples : 0, GL_RGBA8, width, height);
+        glNamedFramebufferRenderbuffer(t->fbo.get(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, t->color.get());
+    }
     glNamedRenderbufferStorageMultisample(t->depth.get(), msaa ? samples : 0, GL_DEPTH_COMPONENT32F, width, height);
-    glNamedFramebufferRenderbuffer(t->fbo.get(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, t->color.get());
     glNamedFramebufferRenderbuffer(t->fbo.get(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, t->depth.get());
     if (msaa) {
         t->resolved = createFramebuffer();
         t->resolvedColor = createRenderbuffer();
-        glNamedRenderbufferStorage(t->resolvedColor.get(), format, width, height);
+        glNamedRenderbufferStorage(t->resolvedColor.get(), GL_RGBA8, width, height);
         glNamedFramebufferRenderbuffer(t->resolved.get(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, t->resolvedColor.get());
     }
     if (glGetError() == GL_OUT_OF_MEMORY || glCheckNamedFramebufferStatus(t->fbo.get(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE ||

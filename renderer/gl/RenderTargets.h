@@ -13,16 +13,20 @@
 
 namespace trompe::gl {
 
-// Colour and depth, at the frame's sample count, and the single-sample colour an MSAA frame resolves to.
+// 8-bit colour and depth, at the frame's sample count, and the single-sample colour an MSAA frame
+// resolves to. A `sampled` MSAA target's colour is a multisample texture, resolved by a shader
+// (ResolvePass.h) instead of a blit.
 struct ColorTarget {
     int width = 0, height = 0, samples = 1;
-    GLenum format = 0;
+    bool sampled = false;
     Framebuffer fbo, resolved;
     Renderbuffer color, depth, resolvedColor;
+    Texture sampledColor;
+    VertexArray noVertices; // the resolve pass's draw reads no attribute, but core GL wants a VAO bound
 
     size_t bytes() const {
-        size_t pixels = size_t(width) * height, texel = format == GL_RGBA8 ? 4 : 8;
-        return pixels * samples * (texel + 4) + (samples > 1 ? pixels * texel : 0);
+        size_t pixels = size_t(width) * height;
+        return pixels * samples * 8 + (samples > 1 ? pixels * 4 : 0);
     }
 };
 
@@ -57,7 +61,7 @@ public:
     size_t budget() const { return budget_; }
 
     // The colour target; nullptr when GL cannot allocate it (a capacity problem, not the scene's).
-    ColorTarget* color(int width, int height, int samples, GLenum format);
+    ColorTarget* color(int width, int height, int samples, bool sampled = false);
     IdTarget& ids(int width, int height, bool normals);
     void releaseLargeIds();
     // A buffer for `bytes` of readback (the last frame's image, given back by recycle), or an empty

@@ -1,6 +1,9 @@
 #include "ScenePass.h"
 
+#include "ColorConversion.h"
 #include "renderer/UvMapping.h"
+
+#include <algorithm>
 
 #include <glm/gtc/type_ptr.hpp>
 
@@ -23,12 +26,19 @@ void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, Id
     const Vec4& bg = scene.output.background;
     glBindFramebuffer(GL_FRAMEBUFFER, f.fbo);
     glViewport(0, 0, scene.output.width, scene.output.height);
-    // Premultiplied, so that the MSAA resolve averages coverage as the format says; 0 where
-    // readback paints the uncovered pixels (Frame::coverageAlpha).
-    if (f.coverageAlpha)
+    // The background in the output's colour space (it is opaque here: a blit's mean or a single
+    // sample shows it as it is); 0 where readback paints the uncovered pixels
+    // (Frame::coverageAlpha) or the resolve pass weighs them (Frame::shaderResolve).
+    if (f.coverageAlpha || f.shaderResolve) {
         glClearColor(0, 0, 0, 0);
-    else
-        glClearColor(float(bg[0] * bg[3]), float(bg[1] * bg[3]), float(bg[2] * bg[3]), float(bg[3]));
+    } else {
+        float level[3];
+        for (int c = 0; c < 3; ++c) {
+            double v = std::clamp(bg[c], 0.0, 1.0);
+            level[c] = float(scene.output.colorSpace == ColorSpace::Srgb ? srgbEncode(v) : v);
+        }
+        glClearColor(level[0], level[1], level[2], 1.0f);
+    }
     // Reversed depth (see FramePlan): clear to 0, nearer is greater. GREATER rejects ties as LESS
     // does, so the format's "depth test LESS, objects in array order" holds.
     glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);

@@ -51,7 +51,7 @@ ShaderFeatures colorFeatures(const Scene& scene, const ResolvedScene& resolved, 
     f.attenuation = any([](const PlannedLight& l) { return l.type != LightType::Directional && l.attenuation != glm::dvec3(1, 0, 0); });
     f.allDirectional = all(directional);
     f.allPositional = all([&](const PlannedLight& l) { return !directional(l); });
-    f.srgbOutput = scene.output.colorSpace == ColorSpace::Srgb;
+    f.srgbOutput = scene.output.colorSpace == ColorSpace::Srgb && f.shading != ShadingMode::Normals;
     f.vertexColors = !planned.mesh->colors.empty() && material.vertexColors == VertexColors::Multiply;
     Texturing t = texturingOf(resolved, planned);
     f.faceAttributes = t.faceAttributes;
@@ -73,9 +73,17 @@ ShaderFeatures objectDepthFeatures(bool normals, bool flat) {
     return f;
 }
 
+ShaderFeatures resolveFeatures(bool srgb) {
+    ShaderFeatures f;
+    f.pass = Pass::Resolve;
+    f.srgbOutput = srgb;
+    return f;
+}
+
 std::string ShaderFeatures::defines() const {
     auto line = [](const char* name) { return std::string("#define ") + name + "\n"; };
     if (pass == Pass::ObjectDepth) return writeNormal ? line("WRITE_NORMAL") + (faceNormal ? line("FACE_NORMAL") : "") : "";
+    if (pass == Pass::Resolve) return "#define SAMPLES 4\n" + (srgbOutput ? line("SRGB_OUTPUT") : "");
     std::string d = line(shadingDefine(shading));
     d += "#define NUM_LIGHTS " + std::to_string(lights) + "\n";
     if (specular) d += line("HAS_SPECULAR");

@@ -12,6 +12,7 @@ namespace trompe::gl {
 enum class Pass {
     Color,       // the colour pass
     ObjectDepth, // the single-sample pass of view depth, object and normal (objectDepth.*)
+    Resolve,     // the MSAA resolve that unpremultiplies or averages sRGB samples in linear (resolve.*)
 };
 
 struct ShaderFeatures {
@@ -21,7 +22,8 @@ struct ShaderFeatures {
     int lights = 0; // lit modes only
     bool specular = false, blinn = false, orthographic = false;
     bool lightAmbient = false, spotLights = false, attenuation = false, allDirectional = false, allPositional = false;
-    bool srgbOutput = false, vertexColors = false, faceAttributes = false;
+    bool srgbOutput = false; // the colour pass encodes (not in the normals mode); the resolve pass decodes and encodes
+    bool vertexColors = false, faceAttributes = false;
     bool textured = false;
     Combine combine = Combine::Modulate;          // textured only
     bool separateSpecular = false;                // textured only
@@ -42,5 +44,7 @@ struct ShaderFeatures {
 ShaderFeatures colorFeatures(const Scene& scene, const ResolvedScene& resolved, const FramePlan& plan, const PlannedObject& planned);
 // The object-depth pass's: the normal asked for, flat objects' faces.
 ShaderFeatures objectDepthFeatures(bool normals, bool flat);
+// The resolve pass's: sRGB output or not.
+ShaderFeatures resolveFeatures(bool srgb);
 
 } // namespace trompe::gl

@@ -100,13 +100,6 @@ vec3 finish(vec3 base, vec3 specular) {
 #endif
 }
 
-#ifdef SRGB_OUTPUT
-// The normals mode shows 0.5 + 0.5·N whatever the colour space: undo the encode applied later.
-vec3 srgbDecode(vec3 c) {
-    return mix(c / 12.92, pow((c + 0.055) / 1.055, vec3(2.4)), step(vec3(0.04045), c));
-}
-#endif
-
 void main() {
     vec3 color;
 #if defined(SHADING_PHONG) || defined(SHADING_NORMALS) || defined(SHADING_TOON)
@@ -129,13 +122,16 @@ void main() {
     color = finish(t.y > uToonHighlightThreshold ? uToonHighlight : t.x > uToonThreshold ? uKd * vColor : uToonShadow * vColor, vec3(0.0));
 #elif defined(SHADING_NORMALS)
     color = 0.5 + 0.5 * normalize(uViewRotation * N);
-#ifdef SRGB_OUTPUT
-    color = srgbDecode(color);
-#endif
 #else // SHADING_UNLIT
     color = finish(uKd * vColor, vec3(0.0));
 #endif
-    fragColor = vec4(clamp(color, 0.0, 1.0), 1.0);
+    color = clamp(color, 0.0, 1.0);
+#if defined(SRGB_OUTPUT) && !defined(SHADING_NORMALS)
+    // Each sample encoded for the 8-bit frame (GL's conversion is then ⌊255·c + ½⌋); an MSAA
+    // resolve (resolve.frag) decodes them to average. The normals mode's value is never encoded.
+    color = srgbEncode(color);
+#endif
+    fragColor = vec4(color, 1.0);
 #ifdef EXTRA_BUFFERS
     outViewDepth = vViewDepth;
     outObject = uObject;

@@ -19,15 +19,6 @@ using namespace trompe;
 
 namespace {
 
-constexpr uint16_t halfZero = 0x0000, halfQuarter = 0x3400, halfHalf = 0x3800, halfOne = 0x3c00, halfNan = 0x7e00;
-
-std::vector<uint8_t> convert(std::vector<uint16_t> rgba, int channels, ColorSpace space, Vec4 background, size_t* nonFinite = nullptr) {
-    std::vector<uint8_t> out(rgba.size() / 4 * size_t(channels));
-    size_t n = gl::HalfRowConverter(channels, space, background)(rgba.data(), rgba.size() / 4, out.data());
-    if (nonFinite) *nonFinite = n;
-    return out;
-}
-
 std::optional<Scene> parsed(const std::string& json) {
     ParseResult r = parseScene(json);
     EXPECT_TRUE(r.ok()) << json;
@@ -45,55 +36,17 @@ TEST(ColorConversionTest, QuantiseRoundsHalfUpAndSrgbHasItsLinearSegment) {
     EXPECT_DOUBLE_EQ(gl::srgbEncode(0.002), 12.92 * 0.002);
     EXPECT_NEAR(gl::srgbEncode(0.5), 0.735356983, 1e-9); // 1.055·0.5^(1/2.4) − 0.055
     EXPECT_NEAR(gl::srgbEncode(1.0), 1.0, 1e-12);
-    EXPECT_EQ(gl::halfToDouble(halfHalf), 0.5);
-    EXPECT_EQ(gl::halfToDouble(0x0001), std::ldexp(1.0, -24)); // the smallest subnormal
-    EXPECT_TRUE(std::isnan(gl::halfToDouble(halfNan)));
     EXPECT_EQ(gl::outputLevel(0.5, ColorSpace::Linear), 128);
     EXPECT_EQ(gl::outputLevel(0.5, ColorSpace::Srgb), 188);
 }
 
-TEST(ColorConversionTest, OpaquePartlyCoveredAndUncoveredPixelsFollowTheOutputRule) {
-    const Vec4 background{0.5, 0.25, 1.0, 0.0};
-    // Opaque 0.5 grey; premultiplied (0.25, 0.25, 0, 0.5): 0.5 grey at alpha 0.5; uncovered.
-    std::vector<uint16_t> row = {halfHalf, halfHalf, halfHalf, halfOne, halfQuarter, halfQuarter, halfZero, halfHalf, 0, 0, 0, 0};
-    EXPECT_EQ(convert(row, 4, ColorSpace::Linear, background), (std::vector<uint8_t>{128, 128, 128, 255, 128, 128, 0, 128, 128, 64, 255, 0}));
-    EXPECT_EQ(convert(row, 4, ColorSpace::Srgb, background), (std::vector<uint8_t>{188, 188, 188, 255, 188, 188, 0, 128, 188, 137, 255, 0}));
-    EXPECT_EQ(convert(row, 3, ColorSpace::Linear, background), (std::vector<uint8_t>{128, 128, 128, 128, 128, 0, 128, 64, 255}));
-}
-
-TEST(ColorConversionTest, TheOpaqueTableIsThePerPixelFormulaForEveryHalfValue) {
-    // Every finite half value as an opaque pixel's red, against quantize(srgbEncode(clamp(c))).
-    for (ColorSpace space : {ColorSpace::Linear, ColorSpace::Srgb}) {
-        std::vector<uint16_t> row;
-        std::vector<uint8_t> expected;
-        for (uint32_t h = 0; h < 65536; ++h) {
-            double c = gl::halfToDouble(uint16_t(h));
-            if (!std::isfinite(c)) continue;
-            row.insert(row.end(), {uint16_t(h), halfZero, halfZero, halfOne});
-            expected.push_back(gl::outputLevel(std::clamp(c, 0.0, 1.0), space));
-        }
-        size_t nonFinite = 0;
-        std::vector<uint8_t> out = convert(row, 3, space, {0, 0, 0, 1}, &nonFinite);
-        EXPECT_EQ(nonFinite, 0u);
-        for (size_t i = 0; i < expected.size(); ++i)
-            if (out[3 * i] != expected[i]) {
-                ADD_FAILURE() << "half 0x" << std::hex << row[4 * i] << std::dec << ": level " << int(out[3 * i]) << ", the formula gives " << int(expected[i]);
-                break;
-            }
-    }
-}
-
-TEST(ColorConversionTest, NonFinitePixelsAreCountedAndByteRowsKeepTheirBytes) {
-    size_t nonFinite = 0;
-    std::vector<uint8_t> out = convert({halfNan, halfZero, halfZero, halfOne, halfHalf, halfHalf, halfHalf, halfOne, halfNan, 0, 0, halfHalf}, 4,
-                                       ColorSpace::Linear, {0, 0, 0, 1}, &nonFinite);
-    EXPECT_EQ(nonFinite, 2u);
-    EXPECT_EQ(out[0], 0); // a NaN channel is 0
-    EXPECT_EQ(out[4], 128);
+TEST(ColorConversionTest, ByteRowsKeepTheirBytes) {
     const uint8_t rgba[] = {1, 2, 3, 4, 5, 6, 7, 8};
-    uint8_t rgb[6];
+    uint8_t rgb[6], out[8];
     gl::convertByteRow(rgba, 2, 3, rgb);
     EXPECT_EQ(std::vector<uint8_t>(rgb, rgb + 6), (std::vector<uint8_t>{1, 2, 3, 5, 6, 7}));
+    gl::convertByteRow(rgba, 2, 4, out);
+    EXPECT_EQ(std::vector<uint8_t>(out, out + 8), std::vector<uint8_t>(rgba, rgba + 8));
 }
 
 TEST(ColorConversionTest, ACoverageByteRowPaintsTheBackgroundWhereNothingCovers) {

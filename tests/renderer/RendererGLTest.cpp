@@ -4,6 +4,7 @@
 #include "renderer/Geometry.h"
 #include "renderer/GlRenderer.h"
 #include "renderer/PngCodec.h"
+#include "renderer/gl/ColorConversion.h"
 #include "renderer/reference/Primitives.h"
 #include "renderer/reference/ReferenceRenderer.h"
 #include "support/GLFixture.h"
@@ -223,18 +224,14 @@ TEST_F(RendererGLTest, SrgbOutputEncodesWithTheIecCurve) {
     for (int k = 0; k < 3; ++k) EXPECT_EQ(gl.at(5, 5)[k], uint8_t(std::floor(255 * encode(scene.output.background[k]) + 0.5))) << "channel " << k;
 }
 
-// sRGB and transparent output go through a half-float frame whose levels are looked up: exact
-// at the level boundaries, where a rounding slip would show. 64 unlit squares, each one value
-// just below or above the linear value where the sRGB level changes; each expected level is the
-// IEC curve's, computed here in double from the half float the frame stores.
+// sRGB output is encoded per sample in the colour pass, into the 8-bit frame: exact at the
+// level boundaries, where a rounding slip would show. 64 unlit squares, each one value 0.05 %
+// below or above the linear value where the sRGB level changes; each expected level is the IEC
+// curve's of that value, computed here in double (the half-float frame this replaced was one
+// level off at 6 of the 64).
 TEST_F(RendererGLTest, SrgbLevelsAreExactAtTheirBoundaries) {
     auto encode = [](double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055; };
     auto decode = [](double e) { return e <= 0.04045 ? e / 12.92 : std::pow((e + 0.055) / 1.055, 2.4); };
-    auto toHalf = [](double v) { // float → half, rounded toward zero, as llvmpipe stores it
-        v = double(float(v));
-        int e = std::ilogb(v);
-        return e < -14 ? std::ldexp(std::trunc(std::ldexp(v, 24)), -24) : std::ldexp(std::trunc(std::ldexp(v, 10 - e)), e - 10);
-    };
     for (const char* background : {"[0, 0, 0, 1]", "[0, 0, 0, 0]"}) {
         std::string materials, objects;
         std::vector<double> values;
@@ -257,7 +254,7 @@ TEST_F(RendererGLTest, SrgbLevelsAreExactAtTheirBoundaries) {
         for (int k = 0; k < 64; ++k) {
             // Square k's centre: column k % 8, row k / 8, 8 pixels each.
             const uint8_t* p = gl.at(8 * (k % 8) + 4, 8 * (k / 8) + 4);
-            int expected = int(std::floor(255 * encode(toHalf(values[k])) + 0.5));
+            int expected = int(std::floor(255 * encode(values[k]) + 0.5));
             EXPECT_EQ(int(p[0]), expected) << "value " << values[k] << " on background " << background;
             EXPECT_EQ(int(p[3]), 255);
         }
@@ -321,18 +318,58 @@ TEST_F(RendererGLTest, TransparentBackgroundWithMsaaIsUnpremultiplied) {
     EXPECT_EQ(gl.at(32, 32)[0], 255);
     EXPECT_EQ(gl.at(32, 32)[1], 128);
     EXPECT_EQ(gl.at(32, 32)[3], 255);
-    // Edge pixels are partially covered, and their colour is still the sphere's (unpremultiplied).
+    // Edge pixels are partially covered: alpha is the covered fraction of the 4 samples, and their
+    // colour is still the sphere's, exactly (unpremultiplied).
     int partial = 0;
     for (int y = 0; y < 64; ++y)
         for (int x = 0; x < 64; ++x) {
             const uint8_t* p = gl.at(x, y);
             if (p[3] > 0 && p[3] < 255) {
                 ++partial;
-                EXPECT_NEAR(p[0], 255, 1);
-                EXPECT_NEAR(p[1], 128, 2);
+                EXPECT_TRUE(p[3] == 64 || p[3] == 128 || p[3] == 191) << "alpha " << int(p[3]) << " at " << x << ", " << y;
+                EXPECT_EQ(p[0], 255);
+                EXPECT_EQ(p[1], 128);
+                EXPECT_EQ(p[2], 0);
             }
         }
     EXPECT_GT(partial, 20);
+}
+
+// sRGB with MSAA: the mean is of linear values, the encode after it (SCENE-FORMAT.md, Output). A
+// white sphere on black: a pixel half covered is encode(0.5) = level 188, where a mean of the
+// encoded samples would give 128. Every edge pixel is one of encode(k/4) for k = 1, 2, 3 covered
+// samples; the inside and the background are exact.
+TEST_F(RendererGLTest, SrgbWithMsaaAveragesLinearValuesBeforeTheEncode) {
+    for (const char* background : {"[0, 0, 0, 1]", "[0, 0, 0, 0.5]"}) {
+        Scene scene = sceneFrom(std::string(R"({"version": 1, "output": {"width": 64, "height": 64, "samples": 4, "color_space": "srgb", "background": )") +
+                                background + R"(}, "shading": "unlit", "materials": {"w": {"diffuse": [1, 1, 1]}},
+            "meshes": {"b": {"primitive": "sphere", "slices": 16, "stacks": 8}}, "objects": [{"mesh": "b", "material": "w"}]})");
+        const double bgAlpha = scene.output.background[3];
+        Image gl = render(scene);
+        EXPECT_EQ(gl.at(0, 0)[0], 0);
+        EXPECT_EQ(gl.at(0, 0)[3], int(std::floor(255 * bgAlpha + 0.5)));
+        EXPECT_EQ(gl.at(32, 32)[0], 255);
+        EXPECT_EQ(gl.at(32, 32)[3], 255);
+        std::set<int> levels;
+        int partial = 0;
+        for (int y = 0; y < 64; ++y)
+            for (int x = 0; x < 64; ++x) {
+                const uint8_t* p = gl.at(x, y);
+                if (p[0] == 0 || p[0] == 255) continue;
+                ++partial;
+                levels.insert(p[0]);
+                bool matched = false;
+                for (int k = 1; k <= 3; ++k) {
+                    // k covered samples of white, 4 − k of the background (black, its alpha): the
+                    // premultiplied mean, unpremultiplied, then encoded.
+                    double weight = k + (4 - k) * bgAlpha, c = k / weight;
+                    matched |= p[0] == gl::outputLevel(c, ColorSpace::Srgb) && p[3] == int(std::floor(255 * weight / 4 + 0.5));
+                }
+                EXPECT_TRUE(matched) << "level " << int(p[0]) << ", alpha " << int(p[3]) << " at " << x << ", " << y << " on " << background;
+            }
+        EXPECT_GT(partial, 20);
+        EXPECT_EQ(levels.size(), 3u) << "1, 2 and 3 covered samples";
+    }
 }
 
 TEST_F(RendererGLTest, AutoNearFarWithNothingVisibleDrawsOnlyTheBackground) {
@@ -361,12 +398,16 @@ TEST_F(RendererGLTest, AKeptTargetAndARecycledImageNeverCarryAFrameIntoTheNext) 
                                  sceneFrom(R"({"version": 1, "output": {"width": 96, "height": 96, "background": [1, 1, 1, 0]},
                                      "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", "transform": {"scale": [0.2, 0.2, 0.2]}}]})"),
                                  sceneFrom(sphereScene(96, 96, 32, 16, "gouraud"))};
+    // With a budget of 0 nothing is kept: every frame's targets and buffer are new.
+    GlRenderer& kept = *renderer;
+    const size_t budget = kept.targetStats().budget;
+    kept.setTargetBudget(0);
     std::vector<std::string> fresh;
     for (const Scene& scene : scenes) {
-        GlRenderer own;
-        fresh.push_back(encodePng(own.render(scene).image, PngCompression::Fast));
+        fresh.push_back(encodePng(kept.render(scene).image, PngCompression::Fast));
+        ASSERT_EQ(kept.targetStats().bytes, 0u);
     }
-    GlRenderer kept;
+    kept.setTargetBudget(budget);
     const uint64_t allocationsBefore = kept.targetStats().allocations;
     for (int round = 0; round < 2; ++round)
         for (size_t k = 0; k < scenes.size(); ++k) {

@@ -46,7 +46,9 @@ TEST(AdmissionTest, EachContributorFollowsTheCostModel) {
     for (size_t i = 1; i < cost.items.size(); ++i) EXPECT_GE(cost.items[i - 1].bytes, cost.items[i].bytes) << "biggest first";
 }
 
-TEST(AdmissionTest, HalfFloatTargetsAndToonsOutlinePassCostMore) {
+// Every frame is 8-bit (sRGB is encoded per sample, transparency resolved by a shader): sRGB costs
+// what linear does; the toon outline pass costs more.
+TEST(AdmissionTest, SrgbCostsWhatLinearDoesAndToonsOutlinePassCostsMore) {
     double linear = estimateCost(sceneOf(R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b"}]})")).items.front().bytes;
     double srgb = itemBytes(
         estimateCost(sceneOf(R"({"version": 1, "output": {"color_space": "srgb"}, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b"}]})")),
@@ -55,7 +57,7 @@ TEST(AdmissionTest, HalfFloatTargetsAndToonsOutlinePassCostMore) {
         itemBytes(estimateCost(sceneOf(R"({"version": 1, "shading": "toon", "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b"}]})")), "/output");
     const double pixels = 512 * 512;
     EXPECT_DOUBLE_EQ(linear, pixels * (CostModel::perPixelBase + CostModel::perSample8Bit));
-    EXPECT_DOUBLE_EQ(srgb, pixels * (CostModel::perPixelBase + CostModel::perSampleHalfFloat));
+    EXPECT_DOUBLE_EQ(srgb, linear);
     EXPECT_DOUBLE_EQ(toon, linear + pixels * CostModel::perPixelOutline);
 }
 

@@ -1,0 +1,51 @@
+// The Output rule's MSAA resolve (SCENE-FORMAT.md) where a blit cannot do it: a background that is
+// not opaque (unpremultiply) or sRGB output (the mean is of linear values, the encode after it).
+// The samples are 8-bit, cleared to 0: alpha 1 where an (opaque) object covers the sample, its
+// colour clamped and, with SRGB_OUTPUT, already encoded by scene.frag; alpha 0 where nothing does,
+// and such a sample is the background's exact value here. Writes the pixel's encoded colour and
+// its mean alpha, straight (not premultiplied), for GL's ⌊255·c + ½⌋.
+
+uniform sampler2DMS uSamples;
+uniform vec4 uBackground;    // linear, clamped to [0, 1]
+uniform vec3 uBackgroundOut; // its colour in the output's colour space (encoded in double)
+#ifdef SRGB_OUTPUT
+uniform float uDecode[256]; // the linear value of each 8-bit sRGB level, computed in double
+#endif
+
+layout(location = 0) out vec4 fragColor;
+
+void main() {
+    ivec2 p = ivec2(gl_FragCoord.xy);
+    vec4 v[SAMPLES];
+    bool same = true;
+    for (int s = 0; s < SAMPLES; ++s) {
+        v[s] = texelFetch(uSamples, p, s);
+        same = same && v[s] == v[0];
+    }
+    // Inside an object or the background (most pixels): its value as it is, nothing to average.
+    if (same) {
+        fragColor = v[0].a > 0.5 ? vec4(v[0].rgb, 1.0) : vec4(uBackgroundOut, uBackground.a);
+        return;
+    }
+    vec3 covered = vec3(0.0); // the sum of the covered samples' linear colours
+    float n = 0.0;            // how many are covered
+    for (int s = 0; s < SAMPLES; ++s) {
+        if (v[s].a > 0.5) {
+#ifdef SRGB_OUTPUT
+            ivec3 level = ivec3(v[s].rgb * 255.0 + 0.5);
+            covered += vec3(uDecode[level.r], uDecode[level.g], uDecode[level.b]);
+#else
+            covered += v[s].rgb;
+#endif
+            n += 1.0;
+        }
+    }
+    // The premultiplied mean, unpremultiplied: the uncovered samples weigh the background's alpha.
+    float background = (float(SAMPLES) - n) * uBackground.a;
+    float weight = n + background;
+    vec3 c = weight > 0.0 ? (covered + background * uBackground.rgb) / weight : uBackground.rgb;
+#ifdef SRGB_OUTPUT
+    c = srgbEncode(c);
+#endif
+    fragColor = vec4(c, weight / float(SAMPLES));
+}
