@@ -33,12 +33,18 @@ float safeLength(vec3 v) {
     return m > 0.0 ? m * length(v / m) : 0.0;
 }
 
+// v/|v| without overflow or underflow, by the same scaling; `fallback` where v = 0.
+vec3 safeNormalize(vec3 v, vec3 fallback) {
+    float m = max(max(abs(v.x), abs(v.y)), abs(v.z));
+    vec3 w = v * (1.0 / m);
+    return m > 0.0 ? w * inversesqrt(dot(w, w)) : fallback;
+}
+
 vec3 viewVector(vec3 P) {
 #ifdef ORTHOGRAPHIC
     return -uViewDirection;
 #else
-    float d = safeLength(P);
-    return d > 0.0 ? -P / d : vec3(0.0, 0.0, 1.0);
+    return safeNormalize(-P, vec3(0.0, 0.0, 1.0));
 #endif
 }
 
@@ -54,10 +60,10 @@ float lightTerm(int i, vec3 P, vec3 N, out vec3 L) {
 #endif
 #if !defined(ALL_DIRECTIONAL)
     vec3 toLight = uLightPosition[i].xyz - P;
-    float d = safeLength(toLight);
     // A light exactly on the surface has no direction: treat it as straight above.
-    L = d > 0.0 ? toLight / d : N;
+    L = safeNormalize(toLight, N);
 #ifdef HAS_ATTENUATION
+    float d = safeLength(toLight);
     vec3 k = uLightAttenuation[i];
     weight = 1.0 / (k.x + d * (k.y + k.z * d)); // no 0·∞ when kq = 0 and d² would overflow
 #endif
