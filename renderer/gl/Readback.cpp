@@ -15,37 +15,48 @@ namespace {
 // pixel's output colour into the single-sample target.
 void resolveSamples(const Frame& f, ProgramCache& programs) {
     const Output& output = f.scene.output;
-    const ShaderProgram& p = programs.get(resolveFeatures(output.colorSpace == ColorSpace::Srgb));
-    // (The uniforms are set per frame: the program is shared by every frame of its kind.)
-    GLuint id = p.program.get();
-    glUseProgram(id);
-    float bg[4];
-    for (int c = 0; c < 4; ++c) bg[c] = float(std::clamp(output.background[c], 0.0, 1.0));
-    glProgramUniform4fv(id, p.background, 1, bg);
     const bool srgb = output.colorSpace == ColorSpace::Srgb;
-    float bgOut[3];
-    for (int c = 0; c < 3; ++c) bgOut[c] = float(srgb ? srgbEncode(bg[c]) : bg[c]);
-    glProgramUniform3fv(id, p.backgroundOut, 1, bgOut);
-    if (srgb) {
-        static const std::array<float, 256> decoded = [] {
-            std::array<float, 256> d{};
-            for (int k = 0; k < 256; ++k) {
-                double e = k / 255.0;
-                d[size_t(k)] = float(e <= 0.04045 ? e / 12.92 : std::pow((e + 0.055) / 1.055, 2.4));
-            }
-            return d;
-        }();
-        glProgramUniform1fv(id, p.decode, 256, decoded.data());
-    }
-    glProgramUniform1i(id, p.samples, 0);
+    float bg[4], bgOut[3];
+    for (int c = 0; c < 4; ++c) bg[c] = float(std::clamp(output.background[c], 0.0, 1.0));
+    for (int c = 0; c < 3; ++c) bgOut[c] = float(srgb ? srgbEncode(std::clamp(output.background[c], 0.0, 1.0)) : bg[c]);
+    static const std::array<float, 256> decoded = [] { // the linear value of each 8-bit sRGB level
+        std::array<float, 256> d{};
+        for (int k = 0; k < 256; ++k) {
+            double e = k / 255.0;
+            d[size_t(k)] = float(e <= 0.04045 ? e / 12.92 : std::pow((e + 0.055) / 1.055, 2.4));
+        }
+        return d;
+    }();
     glBindTextureUnit(0, f.target->sampledColor.get());
     glBindFramebuffer(GL_FRAMEBUFFER, f.target->resolved.get());
     glViewport(0, 0, output.width, output.height);
-    glDisable(GL_DEPTH_TEST);
     glDisable(GL_CULL_FACE);
     glDisable(GL_MULTISAMPLE);
     glBindVertexArray(f.target->noVertices.get());
-    glDrawArrays(GL_TRIANGLES, 0, 3);
+    // sRGB in two steps: every pixel, the edges marked (depth 1, written for every pixel: no
+    // clear); then the edges alone, behind the depth test (the triangle at depth 0 passes LESS
+    // where the mark is 1).
+    const std::vector<int> steps = srgb ? std::vector<int>{1, 2} : std::vector<int>{0};
+    for (int step : steps) {
+        // (The uniforms are set per frame: a program serves every frame of its kind.)
+        const ShaderProgram& p = programs.get(resolveFeatures(srgb, step));
+        GLuint id = p.program.get();
+        glUseProgram(id);
+        glProgramUniform4fv(id, p.background, 1, bg);
+        glProgramUniform3fv(id, p.backgroundOut, 1, bgOut);
+        if (p.decode >= 0) glProgramUniform1fv(id, p.decode, 256, decoded.data());
+        glProgramUniform1i(id, p.samples, 0);
+        if (step == 0) {
+            glDisable(GL_DEPTH_TEST);
+        } else {
+            glEnable(GL_DEPTH_TEST);
+            glDepthFunc(step == 1 ? GL_ALWAYS : GL_LESS);
+            glDepthMask(step == 1 ? GL_TRUE : GL_FALSE);
+        }
+        glDrawArrays(GL_TRIANGLES, 0, 3);
+    }
+    glDepthMask(GL_TRUE);
+    glDisable(GL_DEPTH_TEST);
     glBindVertexArray(0);
     glBindTextureUnit(0, 0);
 }

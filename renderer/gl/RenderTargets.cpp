@@ -37,6 +37,11 @@ ColorTarget* RenderTargets::color(int width, int height, int samples, bool sampl
         t->resolvedColor = createRenderbuffer();
         glNamedRenderbufferStorage(t->resolvedColor.get(), GL_RGBA8, width, height);
         glNamedFramebufferRenderbuffer(t->resolved.get(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, t->resolvedColor.get());
+        if (sampled) {
+            t->resolvedDepth = createRenderbuffer();
+            glNamedRenderbufferStorage(t->resolvedDepth.get(), GL_DEPTH_COMPONENT32F, width, height);
+            glNamedFramebufferRenderbuffer(t->resolved.get(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, t->resolvedDepth.get());
+        }
     }
     if (glGetError() == GL_OUT_OF_MEMORY || glCheckNamedFramebufferStatus(t->fbo.get(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE ||
         (msaa && glCheckNamedFramebufferStatus(t->resolved.get(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE))

@@ -21,12 +21,13 @@ struct ColorTarget {
     bool sampled = false;
     Framebuffer fbo, resolved;
     Renderbuffer color, depth, resolvedColor;
+    Renderbuffer resolvedDepth; // sampled: the resolve's mark of the pixels whose samples differ
     Texture sampledColor;
     VertexArray noVertices; // the resolve pass's draw reads no attribute, but core GL wants a VAO bound
 
     size_t bytes() const {
         size_t pixels = size_t(width) * height;
-        return pixels * samples * 8 + (samples > 1 ? pixels * 4 : 0);
+        return pixels * samples * 8 + (samples > 1 ? pixels * 4 : 0) + (sampled ? pixels * 4 : 0);
     }
 };
 

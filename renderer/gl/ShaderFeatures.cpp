@@ -73,17 +73,20 @@ ShaderFeatures objectDepthFeatures(bool normals, bool flat) {
     return f;
 }
 
-ShaderFeatures resolveFeatures(bool srgb) {
+ShaderFeatures resolveFeatures(bool srgb, int step) {
     ShaderFeatures f;
     f.pass = Pass::Resolve;
     f.srgbOutput = srgb;
+    f.resolveStep = step;
     return f;
 }
 
 std::string ShaderFeatures::defines() const {
     auto line = [](const char* name) { return std::string("#define ") + name + "\n"; };
     if (pass == Pass::ObjectDepth) return writeNormal ? line("WRITE_NORMAL") + (faceNormal ? line("FACE_NORMAL") : "") : "";
-    if (pass == Pass::Resolve) return "#define SAMPLES 4\n" + (srgbOutput ? line("SRGB_OUTPUT") : "");
+    if (pass == Pass::Resolve)
+        return "#define SAMPLES 4\n" + (srgbOutput ? line("SRGB_OUTPUT") : "") + (resolveStep == 1 ? line("RESOLVE_MARK") : "") +
+               (resolveStep == 2 ? line("RESOLVE_EDGES") : "");
     std::string d = line(shadingDefine(shading));
     d += "#define NUM_LIGHTS " + std::to_string(lights) + "\n";
     if (specular) d += line("HAS_SPECULAR");

@@ -34,6 +34,9 @@ struct ShaderFeatures {
     bool extraBuffers = false; // the colour pass writes the pixel ids too (single-sample frames)
     bool writeNormal = false;  // ...and the normal buffer
     bool faceNormal = false;   // the object-depth pass writes a flat object's face normal
+    // The resolve pass: 0 in one pass; 1 writes the pixels of equal samples and marks the others
+    // (depth 1); 2 resolves the marked ones. sRGB output takes two.
+    int resolveStep = 0;
 
     // Features that give the same text are equal: a field is left at its default where it changes nothing.
     auto operator<=>(const ShaderFeatures&) const = default; // NOLINT(modernize-use-nullptr): clang-tidy 14 reads the 0 of the defaulted <=> as a null pointer
@@ -44,7 +47,7 @@ struct ShaderFeatures {
 ShaderFeatures colorFeatures(const Scene& scene, const ResolvedScene& resolved, const FramePlan& plan, const PlannedObject& planned);
 // The object-depth pass's: the normal asked for, flat objects' faces.
 ShaderFeatures objectDepthFeatures(bool normals, bool flat);
-// The resolve pass's: sRGB output or not.
-ShaderFeatures resolveFeatures(bool srgb);
+// The resolve pass's: sRGB output or not, and its step (ShaderFeatures::resolveStep).
+ShaderFeatures resolveFeatures(bool srgb, int step);
 
 } // namespace trompe::gl

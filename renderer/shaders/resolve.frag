@@ -3,7 +3,9 @@
 // The samples are 8-bit, cleared to 0: alpha 1 where an (opaque) object covers the sample, its
 // colour clamped and, with SRGB_OUTPUT, already encoded by scene.frag; alpha 0 where nothing does,
 // and such a sample is the background's exact value here. Writes the pixel's encoded colour and
-// its mean alpha, straight (not premultiplied), for GL's ⌊255·c + ½⌋.
+// its mean alpha, straight (not premultiplied), for GL's ⌊255·c + ½⌋. With sRGB, in two passes:
+// RESOLVE_MARK writes the pixels whose samples are equal and marks the others in the depth buffer,
+// RESOLVE_EDGES resolves the marked ones.
 
 uniform sampler2DMS uSamples;
 uniform vec4 uBackground;    // linear, clamped to [0, 1]
@@ -22,11 +24,24 @@ void main() {
         v[s] = texelFetch(uSamples, p, s);
         same = same && v[s] == v[0];
     }
+#ifndef RESOLVE_EDGES
     // Inside an object or the background (most pixels): its value as it is, nothing to average.
     if (same) {
         fragColor = v[0].a > 0.5 ? vec4(v[0].rgb, 1.0) : vec4(uBackgroundOut, uBackground.a);
+#ifdef RESOLVE_MARK
+        gl_FragDepth = 0.0;
+#endif
         return;
     }
+#ifdef RESOLVE_MARK
+    // An edge, marked for the pass behind the depth test (RESOLVE_EDGES), which resolves the edges
+    // alone: llvmpipe skips the blocks the test rejects whole, where the sRGB decode below would
+    // otherwise run for every pixel (SIMD lanes run both sides of a branch).
+    fragColor = vec4(0.0);
+    gl_FragDepth = 1.0;
+    return;
+#endif
+#endif
     vec3 covered = vec3(0.0); // the sum of the covered samples' linear colours
     float n = 0.0;            // how many are covered
     for (int s = 0; s < SAMPLES; ++s) {
