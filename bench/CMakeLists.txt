@@ -40,3 +40,5 @@ target_link_libraries(fence-race PRIVATE trompe::renderer)
 
 add_executable(output-kinds OutputKinds.cpp)
 target_link_libraries(output-kinds PRIVATE trompe::renderer)
+
+add_executable(round-trip RoundTrip.cpp)

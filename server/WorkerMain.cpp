@@ -143,11 +143,13 @@ int trompe::runWorker(int fd, const JobLimits& limits, long cacheBytes) {
         // Only a job that grew the worker past what it holds trims: trimming after every job, once
         // the caches held 64 MiB, gave the next frame's buffers back too, and S1 paid 6 ms of
         // readback and 5 ms of encoding in page faults after one 65k-triangle mesh file (bench/views.py).
+        // After the answer is on its way, so that it waits for neither (and the job's PNG is freed first).
+        if (!worker::writeFrame(fd, worker::Kind::Result, worker::encodeResult(job, sceneHash))) return 1;
+        job = JobResult{};
         if (residentBytes() > steadyBytes + (size_t(64) << 20)) {
             malloc_trim(0);
             steadyBytes = residentBytes();
         }
-        if (!worker::writeFrame(fd, worker::Kind::Result, worker::encodeResult(job, sceneHash))) return 1;
     }
     return 0; // the server closed the socket
 }
