@@ -126,9 +126,10 @@ void main() {
     color = finish(uKd * vColor, vec3(0.0));
 #endif
     color = clamp(color, 0.0, 1.0);
-#if defined(SRGB_OUTPUT) && !defined(SHADING_NORMALS)
+#ifdef SRGB_OUTPUT
     // Each sample encoded for the 8-bit frame (GL's conversion is then ⌊255·c + ½⌋); an MSAA
-    // resolve (resolve.frag) decodes them to average. The normals mode's value is never encoded.
+    // resolve (resolve.frag) decodes them to average. The normals mode's value is never encoded:
+    // colorFeatures leaves SRGB_OUTPUT out there.
     color = srgbEncode(color);
 #endif
     fragColor = vec4(color, 1.0);
