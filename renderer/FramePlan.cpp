@@ -127,6 +127,31 @@ bool mayCullBackFaces(const Object& object, const PlannedObject& o, const FrameP
     return true;
 }
 
+// FramePlan::plainDirections, once near is known.
+bool plainDirectionsFor(const FramePlan& plan, bool perspective) {
+    const double high = std::ldexp(1.0, 60), low = std::ldexp(1.0, -40);
+    if (perspective && !(plan.near >= low)) return false;
+    for (const PlannedLight& l : plan.lights)
+        if (l.type != LightType::Directional && !(std::max({std::fabs(l.position.x), std::fabs(l.position.y), std::fabs(l.position.z)}) <= high)) return false;
+    for (const PlannedObject& o : plan.objects) {
+        glm::dvec3 lo(HUGE_VAL), hi(-HUGE_VAL);
+        for (int corner = 0; corner < 8; ++corner) {
+            glm::dvec4 p{corner & 1 ? o.mesh->boundsMax[0] : o.mesh->boundsMin[0], corner & 2 ? o.mesh->boundsMax[1] : o.mesh->boundsMin[1],
+                         corner & 4 ? o.mesh->boundsMax[2] : o.mesh->boundsMin[2], 1.0};
+            glm::dvec3 q(o.modelFromEye * p);
+            lo = glm::min(lo, q), hi = glm::max(hi, q);
+        }
+        if (!(std::max({std::fabs(lo.x), std::fabs(lo.y), std::fabs(lo.z), std::fabs(hi.x), std::fabs(hi.y), std::fabs(hi.z)}) <= high)) return false;
+        if (!(hypot3(hi - lo) >= low)) return false;
+        for (const PlannedLight& l : plan.lights) {
+            if (l.type == LightType::Directional) continue;
+            double gap = hypot3(glm::max(glm::max(lo - l.position, l.position - hi), glm::dvec3(0.0)));
+            if (gap > 0 && gap < low) return false;
+        }
+    }
+    return true;
+}
+
 } // namespace
 
 FramePlan planFrame(const Scene& scene, const MeshCache& meshes) {
@@ -194,6 +219,7 @@ FramePlan planFrame(const Scene& scene, const MeshCache& meshes, const Camera& c
     plan.near = near;
     plan.far = far;
     for (PlannedObject& o : plan.objects) o.autoCull = !plan.drawNothing && mayCullBackFaces(scene.objects[o.index], o, plan);
+    plan.plainDirections = plainDirectionsFor(plan, camera.type == CameraType::Perspective);
     if (camera.type == CameraType::Perspective) {
         plan.projection = glm::perspective(glm::radians(camera.fovY), aspect, near, far);
         // Reversed depth, [0, 1] from far to near: with a float depth buffer the precision is then

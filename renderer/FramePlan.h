@@ -50,7 +50,12 @@ struct FramePlan {
     glm::dvec3 viewDirection{0, 0, -1}; // world, unit
     double near = 0.1, far = 100;
     bool orthographic = false;
-    glm::dvec3 ambientLight{0.0};       // Σ colours of enabled ambient lights
+    glm::dvec3 ambientLight{0.0}; // Σ colours of enabled ambient lights
+    // The frame's magnitudes let the shaders normalise a light or view vector plainly (v·v in float
+    // neither overflows nor underflows): every eye-relative bounding-box corner and light within
+    // 2^60 of the eye, a perspective near of at least 2^-40, no object smaller than 2^-40 across, no
+    // light outside an object nearer to it than 2^-40. Otherwise they scale first (SAFE_DIRECTIONS).
+    bool plainDirections = true;
     std::vector<PlannedLight> lights;   // enabled lights other than ambient ones
     std::vector<PlannedObject> objects; // visible objects, in array order
 };

@@ -13,8 +13,8 @@ namespace trompe::gl {
 struct ShaderProgram {
     Program program;
     GLint modelFromEye, normalMatrix, viewProjection, viewRotation, viewDirection;
-    GLint ambientLight, shininess, kd, ka, ks, emission;
-    GLint lightPosition, lightDirection, lightColor, lightAmbient, lightAttenuation, lightSpot;
+    GLint kaAmbient, shininess, kd, emission;
+    GLint lightPosition, lightDirection, lightDiffuse, lightSpecular, lightAmbient, lightAttenuation, lightSpot;
     GLint toonThreshold, toonHighlightThreshold, toonHighlight, toonShadow, object;
     GLint uvScale, uvOffset, blendColor, mappingCenter, mappingSize;
     GLint samples, background, backgroundOut, decode; // the resolve pass's

@@ -15,8 +15,12 @@ void setVec3(GLuint program, GLint location, const glm::dvec3& v) {
     if (location >= 0) glProgramUniform3f(program, location, float(v.x), float(v.y), float(v.z));
 }
 
+glm::dvec3 toDvec3(const Vec3& v) {
+    return {v[0], v[1], v[2]};
+}
+
 void setVec3(GLuint program, GLint location, const Vec3& v) {
-    setVec3(program, location, glm::dvec3(v[0], v[1], v[2]));
+    setVec3(program, location, toDvec3(v));
 }
 
 } // namespace
@@ -84,11 +88,11 @@ void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, Id
         glProgramUniformMatrix4fv(id, p.viewProjection, 1, GL_FALSE, glm::value_ptr(viewProjectionF));
         if (p.viewRotation >= 0) glProgramUniformMatrix3fv(id, p.viewRotation, 1, GL_FALSE, glm::value_ptr(viewRotationF));
         setVec3(id, p.viewDirection, plan.viewDirection);
-        setVec3(id, p.ambientLight, plan.ambientLight);
+        // The material's colours times the lights' (lighting.glsl's LightSums), in double.
+        const glm::dvec3 kd = toDvec3(material.diffuse), ka = toDvec3(object.materialDefaults.ambient), ks = toDvec3(material.specular);
+        setVec3(id, p.kaAmbient, ka * plan.ambientLight);
         if (p.shininess >= 0) glProgramUniform1f(id, p.shininess, float(material.shininess));
         setVec3(id, p.kd, material.diffuse);
-        setVec3(id, p.ka, object.materialDefaults.ambient);
-        setVec3(id, p.ks, material.specular);
         setVec3(id, p.emission, material.emission);
         if (mode == ShadingMode::Toon) {
             const Toon& toon = material.toon;
@@ -105,8 +109,9 @@ void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, Id
             bool directional = l.type == LightType::Directional;
             glProgramUniform4f(id, element(p.lightPosition), float(l.position.x), float(l.position.y), float(l.position.z), directional ? 0.0f : 1.0f);
             setVec3(id, element(p.lightDirection), l.direction);
-            setVec3(id, element(p.lightColor), l.color);
-            setVec3(id, element(p.lightAmbient), l.ambient);
+            setVec3(id, element(p.lightDiffuse), kd * l.color);
+            setVec3(id, element(p.lightSpecular), ks * l.color);
+            setVec3(id, element(p.lightAmbient), ka * l.ambient);
             setVec3(id, element(p.lightAttenuation), l.attenuation);
             glProgramUniform2f(id, element(p.lightSpot), float(l.cosCutoff), float(l.exponent));
         }

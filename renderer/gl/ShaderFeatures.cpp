@@ -51,6 +51,7 @@ ShaderFeatures colorFeatures(const Scene& scene, const ResolvedScene& resolved, 
     f.attenuation = any([](const PlannedLight& l) { return l.type != LightType::Directional && l.attenuation != glm::dvec3(1, 0, 0); });
     f.allDirectional = all(directional);
     f.allPositional = all([&](const PlannedLight& l) { return !directional(l); });
+    f.safeDirections = lit && !plan.plainDirections;
     f.srgbOutput = scene.output.colorSpace == ColorSpace::Srgb && f.shading != ShadingMode::Normals;
     f.vertexColors = !planned.mesh->colors.empty() && material.vertexColors == VertexColors::Multiply;
     Texturing t = texturingOf(resolved, planned);
@@ -97,6 +98,7 @@ std::string ShaderFeatures::defines() const {
     if (attenuation) d += line("HAS_ATTENUATION");
     if (allDirectional) d += line("ALL_DIRECTIONAL");
     if (allPositional) d += line("ALL_POSITIONAL");
+    if (safeDirections) d += line("SAFE_DIRECTIONS");
     if (srgbOutput) d += line("SRGB_OUTPUT");
     if (vertexColors) d += line("HAS_VERTEX_COLORS");
     if (faceAttributes) d += line("FACE_ATTRIBUTES");

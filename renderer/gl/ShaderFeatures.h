@@ -22,7 +22,8 @@ struct ShaderFeatures {
     int lights = 0; // lit modes only
     bool specular = false, blinn = false, orthographic = false;
     bool lightAmbient = false, spotLights = false, attenuation = false, allDirectional = false, allPositional = false;
-    bool srgbOutput = false; // the colour pass encodes (not in the normals mode); the resolve pass decodes and encodes
+    bool safeDirections = false; // lit modes at extreme magnitudes (!FramePlan::plainDirections)
+    bool srgbOutput = false;     // the colour pass encodes (not in the normals mode); the resolve pass decodes and encodes
     bool vertexColors = false, faceAttributes = false;
     bool textured = false;
     Combine combine = Combine::Modulate;          // textured only

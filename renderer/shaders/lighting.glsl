@@ -1,21 +1,24 @@
 // The format's lighting (SCENE-FORMAT.md, "Shading, normative"), shared by both stages.
 // Positions are eye-relative world coordinates; N is unit and already two-sided.
 
+// The sums with the material's colours in them: each product of a material colour and a light's
+// is one uniform, computed once per draw in double (ScenePass), so a fragment adds terms only.
 struct LightSums {
-    vec3 ambient;  // Σ ambient-light colours + Σ att·spot·light.ambient
-    vec3 diffuse;  // Σ att·spot·C·max(N·L, 0)
-    vec3 specular; // Σ att·spot·C·max(R·V, 0)^shininess, only where N·L > 0
+    vec3 ambient;  // Ka·(Σ ambient-light colours + Σ att·spot·light.ambient)
+    vec3 diffuse;  // Σ att·spot·max(N·L, 0)·Kd·C
+    vec3 specular; // Σ att·spot·max(R·V, 0)^shininess·Ks·C, only where N·L > 0
 };
 
-uniform vec3 uAmbientLight;
+uniform vec3 uKaAmbient; // Ka·Σ ambient-light colours
 uniform float uShininess;
 uniform vec3 uViewDirection; // orthographic: V = −uViewDirection
 
 #if NUM_LIGHTS > 0
 uniform vec4 uLightPosition[NUM_LIGHTS];    // xyz; w = 0: directional
 uniform vec3 uLightDirection[NUM_LIGHTS];   // the way the light travels
-uniform vec3 uLightColor[NUM_LIGHTS];
-uniform vec3 uLightAmbient[NUM_LIGHTS];
+uniform vec3 uLightDiffuse[NUM_LIGHTS];  // Kd·C
+uniform vec3 uLightSpecular[NUM_LIGHTS]; // Ks·C
+uniform vec3 uLightAmbient[NUM_LIGHTS];  // Ka·light.ambient
 uniform vec3 uLightAttenuation[NUM_LIGHTS]; // constant, linear, quadratic
 uniform vec2 uLightSpot[NUM_LIGHTS];        // cos(cutoff) (−2: not a spot), exponent
 #endif
@@ -33,11 +36,18 @@ float safeLength(vec3 v) {
     return m > 0.0 ? m * length(v / m) : 0.0;
 }
 
-// v/|v| without overflow or underflow, by the same scaling; `fallback` where v = 0.
+// v/|v|, `fallback` where v = 0. With SAFE_DIRECTIONS (a frame at extreme magnitudes), without
+// overflow or underflow, by the same scaling; otherwise v·v stays within float's range
+// (FramePlan::plainDirections) except within ~1e-19 of a light, which is then "on the surface".
 vec3 safeNormalize(vec3 v, vec3 fallback) {
+#ifdef SAFE_DIRECTIONS
     float m = max(max(abs(v.x), abs(v.y)), abs(v.z));
     vec3 w = v * (1.0 / m);
     return m > 0.0 ? w * inversesqrt(dot(w, w)) : fallback;
+#else
+    float q = dot(v, v);
+    return q > 0.0 ? v * inversesqrt(q) : fallback;
+#endif
 }
 
 vec3 viewVector(vec3 P) {
@@ -92,7 +102,7 @@ float specularBase(vec3 N, vec3 L, vec3 V, float nDotL) {
 
 LightSums lightAt(vec3 P, vec3 N) {
     LightSums s;
-    s.ambient = uAmbientLight;
+    s.ambient = uKaAmbient;
     s.diffuse = vec3(0.0);
     s.specular = vec3(0.0);
 #if NUM_LIGHTS > 0
@@ -107,9 +117,9 @@ LightSums lightAt(vec3 P, vec3 N) {
 #endif
         float nDotL = dot(N, L);
         if (nDotL > 0.0) {
-            s.diffuse += weight * uLightColor[i] * nDotL;
+            s.diffuse += (weight * nDotL) * uLightDiffuse[i];
 #ifdef HAS_SPECULAR
-            s.specular += weight * uLightColor[i] * powZero(specularBase(N, L, V, nDotL), uShininess);
+            s.specular += (weight * powZero(specularBase(N, L, V, nDotL), uShininess)) * uLightSpecular[i];
 #endif
         }
     }
@@ -135,18 +145,16 @@ vec2 toonTerms(vec3 P, vec3 N) {
     return t;
 }
 
-uniform vec3 uKd;
-uniform vec3 uKa;
-uniform vec3 uKs;
+uniform vec3 uKd; // unlit and toon
 uniform vec3 uEmission;
 
 vec3 baseColor(LightSums s, vec3 vertexColor) {
-    return uEmission + uKa * vertexColor * s.ambient + uKd * vertexColor * s.diffuse;
+    return uEmission + vertexColor * (s.ambient + s.diffuse);
 }
 
 vec3 specularColor(LightSums s) {
 #ifdef HAS_SPECULAR
-    return uKs * s.specular;
+    return s.specular;
 #else
     return vec3(0.0);
 #endif

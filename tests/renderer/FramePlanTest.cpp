@@ -151,3 +151,28 @@ TEST(FramePlanTest, BackFacesAreCulledAutomaticallyOnlyOnClosedSolidsWhollyBeyon
     EXPECT_TRUE(p.plan.objects[4].autoCull) << "mirroring keeps a solid closed (its winding flips with it)";
     EXPECT_FALSE(p.plan.objects[5].autoCull) << "the near plane cuts it open: its corners reach depth 5.5 < 6";
 }
+
+// FramePlan::plainDirections: the shaders normalise plainly only where v·v stays within float's
+// range; a scene at 1e25 or 1e-25 units, a light 1e30 away, a microscopic object or a light just
+// outside an object take the scaled path (SAFE_DIRECTIONS). A light inside an object does not.
+TEST(FramePlanTest, DirectionsAreNormalisedPlainlyOnlyWhereTheFramesMagnitudesAllowIt) {
+    auto plainFor = [](const std::string& camera, const std::string& lights, const std::string& transform) {
+        Planned p = plan(R"({"version": 1, "camera": )" + camera + R"(, "lights": [)" + lights +
+                         R"(], "meshes": {"c": {"primitive": "cube"}}, "objects": [{"mesh": "c", "transform": )" + transform + "}]}");
+        return p.plan.plainDirections;
+    };
+    const std::string unitCamera = R"({"eye": [0, 0, 5], "target": [0, 0, 0], "up": [0, 1, 0]})";
+    const std::string light = R"({"type": "point", "position": [3, 3, 5]})";
+    EXPECT_TRUE(plainFor(unitCamera, light, "{}"));
+    EXPECT_TRUE(plainFor(unitCamera, R"({"type": "point", "position": [0.1, 0.2, 0.3]})", "{}")) << "a light inside the cube (size 2)";
+    EXPECT_TRUE(plainFor(unitCamera, R"({"type": "directional", "direction": [0, 0, -1]})", "{}"));
+    EXPECT_FALSE(plainFor(R"({"eye": [0, 0, 5e25], "target": [0, 0, 0], "up": [0, 1, 0]})", R"({"type": "point", "position": [3e25, 3e25, 5e25]})",
+                          R"({"scale": [1e25, 1e25, 1e25]})"))
+        << "at 1e25 units";
+    EXPECT_FALSE(plainFor(R"({"eye": [0, 0, 5e-25], "target": [0, 0, 0], "up": [0, 1, 0]})", R"({"type": "point", "position": [3e-25, 3e-25, 5e-25]})",
+                          R"({"scale": [1e-25, 1e-25, 1e-25]})"))
+        << "at 1e-25 units";
+    EXPECT_FALSE(plainFor(unitCamera, R"({"type": "point", "position": [1e30, 0, 0]})", "{}")) << "a light 1e30 away";
+    EXPECT_FALSE(plainFor(unitCamera, light, R"({"scale": [1e-15, 1e-15, 1e-15]})")) << "a microscopic object";
+    EXPECT_FALSE(plainFor(unitCamera, R"({"type": "point", "position": [1.0000000000001, 0, 0]})", "{}")) << "a light 1e-13 outside the cube (size 2)";
+}

@@ -74,6 +74,11 @@ TEST(ShaderFeaturesTest, ShadersCompileOnlyWhatTheSceneUses) {
     gl::ShaderFeatures s1 = featuresOf(R"({"version": 1, "lights": [{"type": "point", "position": [3, 3, 5]}],
         "materials": {"m": {"specular": [1, 1, 1], "shininess": 32}}, "meshes": {"s": {"primitive": "sphere"}}, "objects": [{"mesh": "s", "material": "m"}]})");
     EXPECT_EQ(s1.defines(), "#define SHADING_PHONG\n#define NUM_LIGHTS 1\n#define HAS_SPECULAR\n#define ALL_POSITIONAL\n");
+    // The same at 1e25 units: directions are normalised with scaling (FramePlan::plainDirections).
+    gl::ShaderFeatures huge = featuresOf(R"({"version": 1, "camera": {"eye": [0, 0, 5e25], "target": [0, 0, 0], "up": [0, 1, 0]},
+        "lights": [{"type": "point", "position": [3e25, 3e25, 5e25]}], "materials": {"m": {"specular": [1, 1, 1], "shininess": 32}},
+        "meshes": {"s": {"primitive": "sphere"}}, "objects": [{"mesh": "s", "material": "m", "transform": {"scale": [1e25, 1e25, 1e25]}}]})");
+    EXPECT_EQ(huge.defines(), "#define SHADING_PHONG\n#define NUM_LIGHTS 1\n#define HAS_SPECULAR\n#define ALL_POSITIONAL\n#define SAFE_DIRECTIONS\n");
     // Toon ignores the specular term; a directional light is neither attenuated nor positional.
     gl::ShaderFeatures toon = featuresOf(R"({"version": 1, "shading": "toon", "lights": [{"type": "directional", "direction": [0, 0, -1]}],
         "materials": {"m": {"specular": [1, 1, 1]}}, "meshes": {"s": {"primitive": "sphere"}}, "objects": [{"mesh": "s", "material": "m"}]})");

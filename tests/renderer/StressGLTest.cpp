@@ -93,7 +93,8 @@ TEST_F(StressGLTest, ASceneDrawnAt1eMinus29To1e29UnitsShadesAsAtOne) {
     // and view vectors overflowed or vanished (at 1e20 no diffuse light, at 1e-20 every pixel lit
     // as if the light sat on the surface). Lengths outside 1e-30..1e30 are refused (ParserTest).
     Image unit = render(sceneFrom(offsetScene(0, 0, 0, 1)));
-    for (double scale : {1e-29, 1e-20, 1e20, 1e29}) { // its tube is 0.2 and its eye 5: inside the limits
+    // 1e-11 and 1e17: near the edges of the plain path (FramePlan::plainDirections); the others scale.
+    for (double scale : {1e-29, 1e-20, 1e-11, 1e17, 1e20, 1e29}) { // its tube is 0.2 and its eye 5: inside the limits
         Image scaled = render(sceneFrom(offsetScene(0, 0, 0, scale)));
         ImageError e = compareRgb(scaled, unit, [](int, int) { return true; });
         std::printf("scale %g vs 1: max %d, mean %.4f, %zu px > 1 level\n", scale, e.maxAbs, e.meanAbs, e.over1);
