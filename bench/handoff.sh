@@ -35,6 +35,8 @@ for i in range(1, n + 1):
 total, stages = total[5:], stages[5:]
 print(f"S1 over one keep-alive connection, curl, {len(total)} requests: request {statistics.median(total):.2f} ms, "
       f"the worker's stages {statistics.median(stages):.2f} ms, hand-off {statistics.median([a - b for a, b in zip(total, stages)]):.2f} ms (median)")
+print(f"  from curl's pretransfer (its own setup of the request left out) to the last byte, less the stages: "
+      f"{statistics.median([t - p - s for t, p, s in zip(total, pre, stages)]):.2f} ms (median)")
 print(f"  curl's timestamps (median): pretransfer {statistics.median(pre):.2f} ms, first byte less the stages "
       f"{statistics.median([f - s for f, s in zip(first, stages)]):.2f} ms, last byte less first {statistics.median([t - f for t, f in zip(total, first)]):.2f} ms")
 PY
