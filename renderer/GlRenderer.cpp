@@ -173,6 +173,7 @@ RenderResult GlRenderer::render(const Scene& scene) {
     f.shaderResolve = f.msaa && (!opaqueBackground || output.colorSpace == ColorSpace::Srgb);
     f.packInvert = context_.packInvert();
     const bool wantColor = output.wants(Buffer::Color);
+    targets_.dropPixelsUnlike(wantColor ? size_t(width) * height * output.channels : 0);
     if (wantColor) {
         f.target = targets_.color(width, height, output.samples, f.shaderResolve);
         if (!f.target) {

@@ -81,14 +81,17 @@ void RenderTargets::releaseLargeIds() {
 }
 
 std::vector<uint8_t> RenderTargets::takePixels(size_t bytes) {
-    std::vector<uint8_t> pixels;
-    if (spare_.capacity() >= bytes && spare_.capacity() <= 2 * bytes + (size_t(1) << 20))
-        pixels = std::move(spare_); // not a far bigger one held for a small frame
+    dropPixelsUnlike(bytes); // not a far bigger one held for a small frame
+    std::vector<uint8_t> pixels = std::move(spare_);
     std::vector<uint8_t>().swap(spare_);
     // Of the same size, it is given as it is: readColor writes every byte (zeroing 64 MiB first
     // cost a 4096² readback 5-7 ms); of another, its contents go.
     if (pixels.size() != bytes) pixels.clear();
     return pixels;
+}
+
+void RenderTargets::dropPixelsUnlike(size_t bytes) {
+    if (!(spare_.capacity() >= bytes && spare_.capacity() <= 2 * bytes + (size_t(1) << 20))) std::vector<uint8_t>().swap(spare_);
 }
 
 void RenderTargets::recycle(std::vector<uint8_t>&& pixels) {

@@ -70,8 +70,9 @@ public:
     // overwrites every one.
     std::vector<uint8_t> takePixels(size_t bytes);
     void recycle(std::vector<uint8_t>&& pixels);
-    void releaseOverBudget(); // after each frame
-    bool releaseIdle();       // everything above idleKeptBytes; whether anything went
+    void dropPixelsUnlike(size_t bytes); // at a frame's start: a spare buffer it will not take goes before its meshes are built
+    void releaseOverBudget();            // after each frame
+    bool releaseIdle();                  // everything above idleKeptBytes; whether anything went
     size_t bytes() const;
     TargetStats stats() const;
 

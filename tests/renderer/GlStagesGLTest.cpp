@@ -114,6 +114,11 @@ TEST_F(GlStagesGLTest, TargetsAreKeptForTheSameFrameWithinTheirBudgetAndLargeOne
     std::vector<uint8_t> small = targets.takePixels(size_t(1) << 20);
     EXPECT_EQ(small.capacity(), 0u) << "8 MiB, far bigger than 1 MiB: not given to a small frame";
     EXPECT_EQ(targets.stats().bytes, 0u) << "and dropped: one spare is kept, the last frame's";
+    targets.recycle(std::vector<uint8_t>(size_t(8) << 20));
+    targets.dropPixelsUnlike(size_t(8) << 20);
+    EXPECT_EQ(targets.stats().bytes, size_t(8) << 20) << "a frame of its size keeps it";
+    targets.dropPixelsUnlike(size_t(1) << 20);
+    EXPECT_EQ(targets.stats().bytes, 0u) << "a frame of another size lets it go before it builds its meshes";
     pixels.assign(1000, 7);
     data = pixels.data();
     targets.recycle(std::move(pixels));
