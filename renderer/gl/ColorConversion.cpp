@@ -14,8 +14,17 @@ uint8_t quantize(double c) {
     return uint8_t(std::floor(255.0 * std::clamp(c, 0.0, 1.0) + 0.5));
 }
 
+double srgbDecode(double e) {
+    return e <= 0.04045 ? e / 12.92 : std::pow((e + 0.055) / 1.055, 2.4);
+}
+
+double outputValue(double c, ColorSpace space) {
+    c = std::clamp(c, 0.0, 1.0);
+    return space == ColorSpace::Srgb ? srgbEncode(c) : c;
+}
+
 uint8_t outputLevel(double c, ColorSpace space) {
-    return quantize(space == ColorSpace::Srgb ? srgbEncode(c) : c);
+    return quantize(outputValue(c, space));
 }
 
 void convertByteRow(const uint8_t* src, size_t pixels, int channels, uint8_t* dst) {

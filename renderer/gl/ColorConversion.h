@@ -11,9 +11,13 @@
 namespace trompe::gl {
 
 double srgbEncode(double c); // IEC 61966-2-1, of a linear value in [0, 1]
+double srgbDecode(double e); // its inverse
 uint8_t quantize(double c);  // ⌊255·clamp(c, 0, 1) + 0.5⌋
 
-// The level of `c` (a linear value) in the output's colour space: an outline's colour, the background's.
+// `c` (a linear value) clamped to [0, 1] and in the output's colour space, before quantising: the
+// background as the GL clears to it or the resolve pass writes it.
+double outputValue(double c, ColorSpace space);
+// Its level: an outline's colour, the background's.
 uint8_t outputLevel(double c, ColorSpace space);
 
 // One row of an 8-bit RGBA frame to `channels` (3 or 4) levels: the bytes as they are.

@@ -17,14 +17,11 @@ void resolveSamples(const Frame& f, ProgramCache& programs) {
     const Output& output = f.scene.output;
     const bool srgb = output.colorSpace == ColorSpace::Srgb;
     float bg[4], bgOut[3];
-    for (int c = 0; c < 4; ++c) bg[c] = float(std::clamp(output.background[c], 0.0, 1.0));
-    for (int c = 0; c < 3; ++c) bgOut[c] = float(srgb ? srgbEncode(std::clamp(output.background[c], 0.0, 1.0)) : bg[c]);
+    for (int c = 0; c < 4; ++c) bg[c] = float(outputValue(output.background[c], ColorSpace::Linear));
+    for (int c = 0; c < 3; ++c) bgOut[c] = float(outputValue(output.background[c], output.colorSpace));
     static const std::array<float, 256> decoded = [] { // the linear value of each 8-bit sRGB level
         std::array<float, 256> d{};
-        for (int k = 0; k < 256; ++k) {
-            double e = k / 255.0;
-            d[size_t(k)] = float(e <= 0.04045 ? e / 12.92 : std::pow((e + 0.055) / 1.055, 2.4));
-        }
+        for (int k = 0; k < 256; ++k) d[size_t(k)] = float(srgbDecode(k / 255.0));
         return d;
     }();
     glBindTextureUnit(0, f.target->sampledColor.get());
@@ -86,7 +83,7 @@ Image readColor(const Frame& f, ProgramCache& programs, std::vector<uint8_t> sto
     // Where nothing covers a transparent one-sample frame (Frame::coverageAlpha): the background,
     // its colour in the output's colour space, its alpha as it is.
     uint8_t background[4];
-    for (int c = 0; c < 4; ++c) background[c] = outputLevel(std::clamp(output.background[c], 0.0, 1.0), c < 3 ? output.colorSpace : ColorSpace::Linear);
+    for (int c = 0; c < 4; ++c) background[c] = outputLevel(output.background[c], c < 3 ? output.colorSpace : ColorSpace::Linear);
     if (output.channels == 4 && f.packInvert) {
         // The driver writes the rows top first, straight into the image: no strip, no copy.
         glPixelStorei(GL_PACK_INVERT_MESA, GL_TRUE);

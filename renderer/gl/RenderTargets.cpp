@@ -107,10 +107,18 @@ void RenderTargets::releaseOverBudget() {
 }
 
 bool RenderTargets::releaseIdle() {
+    // The largest first, until what is kept is within idleKeptBytes.
     bool released = false;
-    if (spare_.capacity() > idleKeptBytes) std::vector<uint8_t>().swap(spare_), released = true;
-    if (ids_ && ids_->bytes() > idleKeptBytes) ids_.reset(), released = true;
-    if (color_ && color_->bytes() > idleKeptBytes) color_.reset(), released = true;
+    while (bytes() > idleKeptBytes) {
+        size_t spare = spare_.capacity(), ids = ids_ ? ids_->bytes() : 0, color = color_ ? color_->bytes() : 0;
+        if (spare >= ids && spare >= color)
+            std::vector<uint8_t>().swap(spare_);
+        else if (ids >= color)
+            ids_.reset();
+        else
+            color_.reset();
+        released = true;
+    }
     return released;
 }
 

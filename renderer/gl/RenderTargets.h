@@ -1,6 +1,6 @@
 // The frame's framebuffers and its readback buffer, kept for the next frame of the same size and
 // format (a worker's frames mostly are: allocating renderbuffers and faulting in their pages costs
-// more than drawing small scenes, and ~110 ms at 4096²), within a budget; what is above 32 MiB goes
+// more than drawing small scenes, and ~110 ms at 4096²), within a budget; beyond 32 MiB of them, the largest go
 // when the worker idles (releaseIdle), so that an idle worker holds little.
 #pragma once
 
@@ -72,7 +72,7 @@ public:
     void recycle(std::vector<uint8_t>&& pixels);
     void dropPixelsUnlike(size_t bytes); // at a frame's start: a spare buffer it will not take goes before its meshes are built
     void releaseOverBudget();            // after each frame
-    bool releaseIdle();                  // everything above idleKeptBytes; whether anything went
+    bool releaseIdle();                  // the largest first, until within idleKeptBytes; whether anything went
     size_t bytes() const;
     TargetStats stats() const;
 

@@ -3,8 +3,6 @@
 #include "ColorConversion.h"
 #include "renderer/UvMapping.h"
 
-#include <algorithm>
-
 #include <glm/gtc/type_ptr.hpp>
 
 namespace trompe::gl {
@@ -36,12 +34,8 @@ void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, Id
     if (f.coverageAlpha || f.shaderResolve) {
         glClearColor(0, 0, 0, 0);
     } else {
-        float level[3];
-        for (int c = 0; c < 3; ++c) {
-            double v = std::clamp(bg[c], 0.0, 1.0);
-            level[c] = float(scene.output.colorSpace == ColorSpace::Srgb ? srgbEncode(v) : v);
-        }
-        glClearColor(level[0], level[1], level[2], 1.0f);
+        const ColorSpace space = scene.output.colorSpace;
+        glClearColor(float(outputValue(bg[0], space)), float(outputValue(bg[1], space)), float(outputValue(bg[2], space)), 1.0f);
     }
     // Reversed depth (see FramePlan): clear to 0, nearer is greater. GREATER rejects ties as LESS
     // does, so the format's "depth test LESS, objects in array order" holds.
