@@ -47,6 +47,7 @@ find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 # OpenImageIO's CMake package in Debian 12 references its tools (openimageio-tools); pkg-config does not.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+pkg_check_modules(ISAL REQUIRED IMPORTED_TARGET libisal) # igzip, the fast setting's deflate
 pkg_check_modules(SPNG REQUIRED IMPORTED_TARGET spng)
 find_package(JPEG REQUIRED)
 find_package(ZLIB REQUIRED) # the tests build PNGs byte by byte

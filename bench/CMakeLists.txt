@@ -10,7 +10,7 @@ add_custom_command(
           -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
   DEPENDS minimal/minimal.vert minimal/minimal.frag ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake)
 add_executable(stage-timings StageTimings.cpp ${MINIMAL_CPP})
-target_link_libraries(stage-timings PRIVATE trompe::renderer PkgConfig::OIIO)
+target_link_libraries(stage-timings PRIVATE trompe::renderer PkgConfig::OIIO PkgConfig::DEFLATE PkgConfig::ISAL ZLIB::ZLIB)
 
 add_executable(accuracy Accuracy.cpp)
 target_link_libraries(accuracy PRIVATE trompe::reference trompe::renderer)

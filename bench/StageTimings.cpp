@@ -1,7 +1,8 @@
 // stage-timings [--runs N] [--size S] [--slices N] [--minimal-culls] [--fresh-targets]: per-stage
 // timings of a Phong sphere (64×32, or N×N/2) through Trompe's renderer (with --fresh-targets,
 // keeping no framebuffer or readback buffer from frame to frame, as before they were kept), beside a minimal direct EGL/GL render of the same scene in the same
-// process, and the PNG encode under each setting. Medians and 90th percentiles over N warm runs.
+// process, the PNG encode under each setting, and the deflate libraries Debian packages on the same
+// scanlines (is each setting's as fast as the best?). Medians and 90th percentiles over N warm runs.
 #include "protocol/SceneParser.h"
 #include "renderer/EglContext.h"
 #include "renderer/Geometry.h"
@@ -10,6 +11,10 @@
 #include "renderer/PngCodec.h"
 
 #include <OpenImageIO/filesystem.h>
+#include <isa-l/igzip_lib.h>
+#include <libdeflate.h>
+#include <zlib.h>
+
 #include <OpenImageIO/imageio.h>
 #include <glm/glm.hpp>
 #include <glm/gtc/matrix_transform.hpp>
@@ -172,6 +177,48 @@ double encodeWithOiio(const Image& image, int filter, int level, size_t& size) {
     return msSince(start);
 }
 
+// The scanlines as a setting filters them: filter 2 (up) after the first row, or none.
+std::vector<uint8_t> scanlines(const Image& image, bool up) {
+    size_t stride = size_t(image.width) * image.pixelBytes();
+    std::vector<uint8_t> raw((stride + 1) * image.height);
+    for (int y = 0; y < image.height; ++y) {
+        const uint8_t* row = image.pixels.data() + y * stride;
+        uint8_t* dst = raw.data() + y * (stride + 1);
+        dst[0] = up && y ? 2 : 0;
+        for (size_t i = 0; i < stride; ++i) dst[1 + i] = uint8_t(row[i] - (up && y ? row[i - stride] : 0));
+    }
+    return raw;
+}
+
+// One library's zlib stream of `raw` at `level`; returns the bytes (0 where it failed).
+size_t deflateWith(const std::string& library, int level, const std::vector<uint8_t>& raw, std::vector<uint8_t>& out) {
+    out.resize(raw.size() + raw.size() / 8 + 4096);
+    if (library == "libdeflate") {
+        libdeflate_compressor* c = libdeflate_alloc_compressor(level);
+        size_t size = libdeflate_zlib_compress(c, raw.data(), raw.size(), out.data(), out.size());
+        libdeflate_free_compressor(c);
+        return size;
+    }
+    if (library == "igzip") {
+        static const uint32_t levelBytes[] = {ISAL_DEF_LVL0_DEFAULT, ISAL_DEF_LVL1_DEFAULT, ISAL_DEF_LVL2_DEFAULT, ISAL_DEF_LVL3_DEFAULT};
+        std::vector<uint8_t> levelBuffer(levelBytes[level]);
+        isal_zstream stream;
+        isal_deflate_stateless_init(&stream);
+        stream.level = uint32_t(level);
+        stream.level_buf = levelBuffer.data();
+        stream.level_buf_size = levelBytes[level];
+        stream.gzip_flag = IGZIP_ZLIB;
+        stream.next_in = const_cast<uint8_t*>(raw.data());
+        stream.avail_in = uint32_t(raw.size());
+        stream.next_out = out.data();
+        stream.avail_out = uint32_t(out.size());
+        stream.end_of_stream = 1;
+        return isal_deflate_stateless(&stream) == COMP_OK ? stream.total_out : 0;
+    }
+    uLongf size = out.size(); // zlib, as libpng and libspng use it
+    return compress2(out.data(), &size, raw.data(), raw.size(), level) == Z_OK ? size : 0;
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -257,14 +304,14 @@ int main(int argc, char** argv) {
     std::printf("\nlargest difference between the two images: %d levels\n", maxDiff);
 
     std::printf("\nPNG encode of the %d² image (ms, median of %d):\n", size, runs);
-    // Trompe's encoder (libdeflate) beside OpenImageIO's with the settings the previous build used.
+    // Trompe's encoder (igzip, libdeflate) beside OpenImageIO's with the settings the previous build used.
     std::printf("  %-30s %10s %10s   %12s %10s %8s\n", "setting", "trompe ms", "bytes", "OpenImageIO", "bytes", "ratio");
     struct Setting {
         const char* name;
         PngCompression ours;
         int oiioFilter, oiioLevel;
     };
-    for (Setting s : {Setting{"fast (none, level 1)", PngCompression::Fast, 8, 1}, Setting{"default (none, level 6)", PngCompression::Default, 8, 6},
+    for (Setting s : {Setting{"fast (up, igzip 1)", PngCompression::Fast, 8, 1}, Setting{"default (none, level 6)", PngCompression::Default, 8, 6},
                       Setting{"small (adaptive, level 9)", PngCompression::Small, -1, 9}}) {
         std::vector<double> ours, theirs;
         size_t bytes = 0, oiioBytes = 0;
@@ -281,5 +328,39 @@ int main(int argc, char** argv) {
     std::vector<double> defaults;
     for (int i = 0; i < runs; ++i) defaults.push_back(encodeWithOiio(image, -1, -1, defaultBytes));
     std::printf("  %-30s %10s %10s   %12.2f %10zu\n", "OpenImageIO's own defaults", "", "", stats(defaults).median, defaultBytes);
+
+    // Each setting's deflate beside the others Debian packages, on the scanlines it compresses
+    // (the filters' time excluded, which all would pay): the setting's own library and level first.
+    std::printf("\nDeflate alone (ms, median of %d; x: against the setting's own), on fast's scanlines (filter up) and on filter none's for\n"
+                "default and small (small's own filters are per row):\n",
+                runs);
+    std::printf("  %-10s %-12s %6s %10s %10s %8s\n", "setting", "library", "level", "ms", "bytes", "x");
+    struct Candidate {
+        const char* library;
+        int level;
+    };
+    struct Row {
+        const char* setting;
+        bool up;
+        std::vector<Candidate> candidates;
+    };
+    for (const Row& row :
+         {Row{"fast", true, {{"igzip", 1}, {"igzip", 0}, {"igzip", 2}, {"libdeflate", 1}, {"libdeflate", 2}, {"zlib", 1}}},
+          Row{"default", false, {{"libdeflate", 6}, {"igzip", 3}, {"zlib", 6}}}, Row{"small", false, {{"libdeflate", 9}, {"libdeflate", 12}, {"zlib", 9}}}}) {
+        std::vector<uint8_t> raw = scanlines(image, row.up), out;
+        double own = 0;
+        for (const Candidate& c : row.candidates) {
+            std::vector<double> ms;
+            size_t bytes = 0;
+            for (int i = 0; i < runs; ++i) {
+                auto start = Clock::now();
+                bytes = deflateWith(c.library, c.level, raw, out);
+                ms.push_back(msSince(start));
+            }
+            double median = stats(ms).median;
+            if (own == 0) own = median;
+            std::printf("  %-10s %-12s %6d %10.2f %10zu %7.2fx\n", row.setting, c.library, c.level, median, bytes, median / own);
+        }
+    }
     return 0;
 }

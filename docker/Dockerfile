@@ -19,11 +19,11 @@ RUN TROMPE_PRODUCT_ONLY=1 BUILD_TYPE=Release TROMPE_COMMIT="${TROMPE_COMMIT}" ba
  && strip --strip-unneeded build/trompe build/libtrompe-codecs.so \
  && build/trompe --version
 
-# What both images run on: EGL with Mesa's llvmpipe, libdeflate, libspng, libjpeg-turbo, a user, the examples.
+# What both images run on: EGL with Mesa's llvmpipe, libdeflate and ISA-L (igzip), libspng, libjpeg-turbo, a user, the examples.
 FROM ${BASE} AS runtime
 RUN apt-get update -qq \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
-      libegl1 libegl-mesa0 libgl1-mesa-dri libopengl0 libdeflate0 libspng0 libjpeg62-turbo \
+      libegl1 libegl-mesa0 libgl1-mesa-dri libopengl0 libdeflate0 libisal2 libspng0 libjpeg62-turbo \
  && rm -rf /var/lib/apt/lists/* /var/cache/apt/*.bin /var/log/apt /var/log/dpkg.log \
  && groupadd --system --gid 10001 trompe \
  && useradd --system --uid 10001 --gid 10001 --home-dir /work --no-create-home --shell /usr/sbin/nologin trompe \

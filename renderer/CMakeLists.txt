@@ -32,7 +32,7 @@ add_library(trompe_renderer STATIC GlRenderer.cpp EglContext.cpp PngCodec.cpp
   ${SHADER_CPP})
 target_include_directories(trompe_renderer PUBLIC ${PROJECT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_library(trompe::renderer ALIAS trompe_renderer)
-target_link_libraries(trompe_renderer PUBLIC trompe::geometry trompe::metrics OpenGL::OpenGL OpenGL::EGL PRIVATE PkgConfig::DEFLATE)
+target_link_libraries(trompe_renderer PUBLIC trompe::geometry trompe::metrics OpenGL::OpenGL OpenGL::EGL PRIVATE PkgConfig::DEFLATE PkgConfig::ISAL)
 
 # The CPU reference (double precision, ray cast): what accuracy tests measure against.
 add_library(trompe_reference STATIC reference/ReferenceRenderer.cpp reference/Primitives.cpp reference/Mapping.cpp)

@@ -2,8 +2,10 @@
 
 #include "assets/ImageDecode.h"
 
+#include <isa-l/igzip_lib.h>
 #include <libdeflate.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <memory>
@@ -42,63 +44,106 @@ void filterRow(const uint8_t* row, const uint8_t* above, size_t stride, int bpp,
     }
 }
 
-// The filtered scanlines: filter "none" for the fast settings (compression then costs least), or
-// per row the filter whose bytes, read as signed, have the least sum of magnitudes (libpng's heuristic) for small.
-std::vector<uint8_t> filtered(const Image& image, bool adaptive) {
+// Filter 2 (up) of a row: 16 bytes at a time (GCC's vectors, any target), the tail byte by byte.
+void subtractRow(uint8_t* __restrict out, const uint8_t* __restrict row, const uint8_t* __restrict above, size_t n) {
+    using Bytes = uint8_t __attribute__((vector_size(16)));
+    size_t i = 0;
+    for (; i + 16 <= n; i += 16) {
+        Bytes r, a;
+        std::memcpy(&r, row + i, 16);
+        std::memcpy(&a, above + i, 16);
+        r -= a;
+        std::memcpy(out + i, &r, 16);
+    }
+    for (; i < n; ++i) out[i] = uint8_t(row[i] - above[i]);
+}
+
+// An uninitialised byte buffer: the filtered scanlines and the compressed stream are written
+// whole before they are read, so zeroing them first (a vector's resize) only costs time.
+struct Bytes {
+    std::unique_ptr<uint8_t[]> data;
+    size_t size = 0;
+    explicit Bytes(size_t n) : data(new uint8_t[n]), size(n) {}
+};
+
+// The filtered scanlines, by setting: for fast, filter 2 (up) on every row after the first (igzip's
+// matcher then finds a smooth surface's repeats: S1 32 KB against filter none's 38 KB, in the
+// time a copy takes); for default, filter none; for small, per row the filter whose bytes, read as
+// signed, have the least sum of magnitudes (libpng's heuristic).
+Bytes filtered(const Image& image, PngCompression compression) {
     size_t stride = size_t(image.width) * image.pixelBytes();
     const int bpp = int(image.pixelBytes());
-    std::vector<uint8_t> out((stride + 1) * image.height);
-    std::vector<uint8_t> trial(stride);
+    Bytes out((stride + 1) * image.height);
+    std::vector<uint8_t> trial(compression == PngCompression::Small ? stride : 0);
     for (int y = 0; y < image.height; ++y) {
         const uint8_t* row = image.pixels.data() + y * stride;
         const uint8_t* above = y > 0 ? row - stride : nullptr;
-        uint8_t* dst = out.data() + y * (stride + 1);
-        if (!adaptive) {
+        uint8_t* dst = out.data.get() + y * (stride + 1);
+        if (compression == PngCompression::Fast && above) {
+            dst[0] = 2;
+            subtractRow(dst + 1, row, above, stride);
+        } else if (compression != PngCompression::Small) {
             dst[0] = 0;
             std::memcpy(dst + 1, row, stride);
-            continue;
-        }
-        uint64_t best = UINT64_MAX;
-        for (int type = 0; type <= 4; ++type) {
-            filterRow(row, above, stride, bpp, type, trial.data());
-            uint64_t cost = 0;
-            for (uint8_t v : trial) cost += v < 128 ? v : 256 - v;
-            if (cost < best) {
-                best = cost;
-                dst[0] = uint8_t(type);
-                std::memcpy(dst + 1, trial.data(), stride);
+        } else {
+            uint64_t best = UINT64_MAX;
+            for (int type = 0; type <= 4; ++type) {
+                filterRow(row, above, stride, bpp, type, trial.data());
+                uint64_t cost = 0;
+                for (uint8_t v : trial) cost += v < 128 ? v : 256 - v;
+                if (cost < best) {
+                    best = cost;
+                    dst[0] = uint8_t(type);
+                    std::memcpy(dst + 1, trial.data(), stride);
+                }
             }
         }
     }
     return out;
 }
 
-// Whether an eighth or more of `raw` lies in aligned 8-byte words of zeros (a transparent black
-// background, say): libdeflate's level 1 takes 4–5× an opaque frame's time on such runs, its
-// level 2 no longer than on any frame, and is smaller (bench/output-kinds).
-bool mostlyZeroRuns(const std::vector<uint8_t>& raw) {
-    size_t zeroWords = 0;
-    for (size_t i = 0; i + 8 <= raw.size(); i += 8) {
-        uint64_t word;
-        std::memcpy(&word, raw.data() + i, 8);
-        zeroWords += word == 0;
-    }
-    return zeroWords * 8 * 8 >= raw.size();
+// `raw` as a zlib stream into `out`, by ISA-L's igzip at its level 1 in one call: S1 in about a
+// sixth of libdeflate's time at its levels 1 and 2, and as fast on long zero runs (a transparent
+// black background) as on any frame (bench/stage-timings). 0 if igzip cannot.
+size_t igzipZlib(const Bytes& raw, Bytes& out) {
+    if (raw.size > UINT32_MAX / 2) return 0;
+    std::unique_ptr<uint8_t[]> levelBuffer(new uint8_t[ISAL_DEF_LVL1_DEFAULT]);
+    isal_zstream stream;
+    isal_deflate_stateless_init(&stream);
+    stream.level = 1;
+    stream.level_buf = levelBuffer.get();
+    stream.level_buf_size = ISAL_DEF_LVL1_DEFAULT;
+    stream.gzip_flag = IGZIP_ZLIB;
+    stream.next_in = raw.data.get();
+    stream.avail_in = uint32_t(raw.size);
+    stream.next_out = out.data.get();
+    stream.avail_out = uint32_t(std::min<size_t>(out.size, UINT32_MAX));
+    stream.flush = NO_FLUSH;
+    stream.end_of_stream = 1;
+    if (isal_deflate_stateless(&stream) != COMP_OK || stream.avail_in != 0) return 0;
+    return stream.total_out;
 }
 
 } // namespace
 
 std::string encodePng(const Image& image, PngCompression compression) {
-    // libdeflate compresses the whole image in one call; its levels 1, 6 and 12 for the three settings
-    // (bench/stage-timings compares them with OpenImageIO's).
-    int level = compression == PngCompression::Fast ? 1 : compression == PngCompression::Default ? 6 : 9;
-    std::vector<uint8_t> raw = filtered(image, compression == PngCompression::Small);
-    if (compression == PngCompression::Fast && mostlyZeroRuns(raw)) level = 2;
-    std::unique_ptr<libdeflate_compressor, decltype(&libdeflate_free_compressor)> compressor(libdeflate_alloc_compressor(level), &libdeflate_free_compressor);
-    if (!compressor) return {};
-    std::string idat(libdeflate_zlib_compress_bound(compressor.get(), raw.size()), '\0');
-    size_t size = libdeflate_zlib_compress(compressor.get(), raw.data(), raw.size(), idat.data(), idat.size());
-    if (size == 0) return {};
+    // fast: igzip; default and small: libdeflate's levels 6 and 9 (and its level 1 should igzip
+    // fail), each compressing the whole image in one call (bench/stage-timings compares them with
+    // OpenImageIO's).
+    Bytes raw = filtered(image, compression);
+    // Stored blocks at worst: 5 bytes each 65,535, the zlib header and trailer; libdeflate's bound
+    // where it writes.
+    Bytes idat(raw.size + raw.size / 8192 + 1024);
+    size_t size = compression == PngCompression::Fast ? igzipZlib(raw, idat) : 0;
+    if (size == 0) {
+        int level = compression == PngCompression::Small ? 9 : compression == PngCompression::Default ? 6 : 1;
+        std::unique_ptr<libdeflate_compressor, decltype(&libdeflate_free_compressor)> compressor(libdeflate_alloc_compressor(level),
+                                                                                                 &libdeflate_free_compressor);
+        if (!compressor) return {};
+        if (size_t bound = libdeflate_zlib_compress_bound(compressor.get(), raw.size); bound > idat.size) idat = Bytes(bound);
+        size = libdeflate_zlib_compress(compressor.get(), raw.data.get(), raw.size, idat.data.get(), idat.size);
+        if (size == 0) return {};
+    }
     std::string out("\x89PNG\r\n\x1a\n", 8);
     out.reserve(8 + 25 + size + 12 + 12);
     uint8_t header[13] = {};
@@ -106,7 +151,7 @@ std::string encodePng(const Image& image, PngCompression compression) {
     header[8] = uint8_t(image.bitDepth);                               // 8 or 16
     header[9] = image.channels == 4 ? 6 : image.channels == 3 ? 2 : 0; // RGBA, RGB or grey; compression, filter, interlace: 0
     chunk(out, "IHDR", header, sizeof header);
-    chunk(out, "IDAT", idat.data(), size);
+    chunk(out, "IDAT", idat.data.get(), size);
     chunk(out, "IEND", "", 0);
     return out;
 }

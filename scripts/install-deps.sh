@@ -6,7 +6,7 @@
 set -euo pipefail
 build=(
   build-essential cmake ninja-build ccache pkg-config git
-  libboost-dev libboost-system-dev nlohmann-json3-dev libglm-dev libassimp-dev zlib1g-dev libdeflate-dev libspng-dev libjpeg62-turbo-dev libcli11-dev
+  libboost-dev libboost-system-dev nlohmann-json3-dev libglm-dev libassimp-dev zlib1g-dev libdeflate-dev libisal-dev libspng-dev libjpeg62-turbo-dev libcli11-dev
   libegl-dev libegl-mesa0 libgl1-mesa-dri libopengl-dev libgl-dev
 )
 tests=(
