@@ -152,6 +152,51 @@ bool plainDirectionsFor(const FramePlan& plan, bool perspective) {
     return true;
 }
 
+// FramePlan::drawn, once the projection is known. The GPU computes clip = VP·(M·p) in float:
+// each component is off by at most a few float ulps of the sum of its terms' magnitudes
+// (|VP|·(|M|·|p|)), bounded here by 10⁻⁵ of it (float's ulp is 6·10⁻⁸); a corner's window position
+// is then within the quotient of the widened x (y) and the narrowed w.
+PixelRect drawnPixels(const FramePlan& plan, int width, int height) {
+    PixelRect whole{0, 0, width, height};
+    if (plan.drawNothing) return {};
+    const glm::dmat4 viewProjection = plan.projection * plan.viewRotation;
+    glm::dmat4 absViewProjection;
+    for (int c = 0; c < 4; ++c)
+        for (int r = 0; r < 4; ++r) absViewProjection[c][r] = std::fabs(viewProjection[c][r]);
+    const double slack = 1e-5;
+    double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
+    for (const PlannedObject& o : plan.objects) {
+        glm::dmat4 absModel;
+        for (int c = 0; c < 4; ++c)
+            for (int r = 0; r < 4; ++r) absModel[c][r] = std::fabs(o.modelFromEye[c][r]);
+        for (int corner = 0; corner < 8; ++corner) {
+            glm::dvec4 p{corner & 1 ? o.mesh->boundsMax[0] : o.mesh->boundsMin[0], corner & 2 ? o.mesh->boundsMax[1] : o.mesh->boundsMin[1],
+                         corner & 4 ? o.mesh->boundsMax[2] : o.mesh->boundsMin[2], 1.0};
+            glm::dvec4 clip = viewProjection * (o.modelFromEye * p);
+            glm::dvec4 error = slack * (absViewProjection * (absModel * glm::abs(p)));
+            double w = clip.w - error.w;
+            if (!(w > 0) || !std::isfinite(clip.x) || !std::isfinite(clip.y) || !std::isfinite(error.x) || !std::isfinite(error.y)) return whole;
+            for (int k = 0; k < 2; ++k) {
+                double low = clip[k] - error[k], high = clip[k] + error[k];
+                // The extremes of (x ± e)/(w ± e_w) over the four quotients.
+                for (double q : {low / w, high / w, low / (clip.w + error.w), high / (clip.w + error.w)})
+                    lo[k] = std::min(lo[k], q), hi[k] = std::max(hi[k], q);
+            }
+        }
+    }
+    if (plan.objects.empty()) return {};
+    auto toPixels = [](double lowNdc, double highNdc, int size, int& from, int& to) {
+        double a = std::floor((lowNdc + 1) * 0.5 * size) - 2, b = std::ceil((highNdc + 1) * 0.5 * size) + 2;
+        from = int(std::clamp(a, 0.0, double(size)));
+        to = int(std::clamp(b, 0.0, double(size)));
+    };
+    PixelRect r;
+    toPixels(lo[0], hi[0], width, r.x0, r.x1);
+    toPixels(lo[1], hi[1], height, r.y0, r.y1);
+    if (r.empty()) return {};
+    return r;
+}
+
 } // namespace
 
 FramePlan planFrame(const Scene& scene, const MeshCache& meshes) {
@@ -232,6 +277,7 @@ FramePlan planFrame(const Scene& scene, const MeshCache& meshes, const Camera& c
         plan.projection[2][2] = 1 / (far - near); // reversed [0, 1] depth, as above
         plan.projection[3][2] = far / (far - near);
     }
+    plan.drawn = drawnPixels(plan, scene.output.width, scene.output.height);
     return plan;
 }
 

@@ -42,6 +42,12 @@ struct PlannedObject {
     bool autoCull = false;
 };
 
+// Pixels in GL window coordinates, [x0, x1) × [y0, y1) (y up).
+struct PixelRect {
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    bool empty() const { return x0 >= x1 || y0 >= y1; }
+};
+
 struct FramePlan {
     bool drawNothing = false;     // nothing visible, or the view volume is empty
     glm::dmat4 viewRotation{1.0}; // eye-relative world → view (rotation only)
@@ -56,6 +62,11 @@ struct FramePlan {
     // 2^60 of the eye, a perspective near of at least 2^-40, no object smaller than 2^-40 across, no
     // light outside an object nearer to it than 2^-40. Otherwise they scale first (SAFE_DIRECTIONS).
     bool plainDirections = true;
+    // Every pixel a visible object can reach: the projected bounding-box corners, widened by the
+    // float error of the GPU's transform and two pixels; the whole frame where a box reaches the
+    // eye plane (perspective). Outside it a pixel is the background, so the MSAA resolve reads
+    // only this (Readback.cpp). Empty when nothing is drawn.
+    PixelRect drawn;
     std::vector<PlannedLight> lights;   // enabled lights other than ambient ones
     std::vector<PlannedObject> objects; // visible objects, in array order
 };

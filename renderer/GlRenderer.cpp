@@ -78,8 +78,8 @@ gl::PixelIds drawView(const gl::Frame& f, const FramePlan& plan, gl::ProgramCach
 
 // Readback and colour conversion with the outlines painted over, and the extra buffers, in the
 // order of output.buffers.
-RenderedView readView(const gl::Frame& f, const FramePlan& plan, const View& view, gl::PixelIds& ids, const std::vector<int>& outlineWidthOf, bool outlines,
-                      gl::ProgramCache& programs, gl::RenderTargets& targets) {
+RenderedView readView(const gl::Frame& f, const FramePlan& plan, const PixelRect& resolve, const View& view, gl::PixelIds& ids,
+                      const std::vector<int>& outlineWidthOf, bool outlines, gl::ProgramCache& programs, gl::RenderTargets& targets) {
     const Output& output = f.scene.output;
     RenderedView rendered;
     rendered.name = view.name;
@@ -88,7 +88,7 @@ RenderedView readView(const gl::Frame& f, const FramePlan& plan, const View& vie
     for (Buffer buffer : output.buffers) {
         RenderedImage out{buffer, {}};
         if (buffer == Buffer::Color) {
-            out.image = gl::readColor(f, programs, targets.takePixels(size_t(output.width) * output.height * output.channels));
+            out.image = gl::readColor(f, resolve, programs, targets.takePixels(size_t(output.width) * output.height * output.channels));
             if (outlines) ids.flip(output.width, output.height), gl::paintOutlines(f.scene, plan, ids, outlineWidthOf, out.image);
         } else {
             out.image = gl::bufferImage(buffer, plan, ids, output.width, output.height);
@@ -216,7 +216,8 @@ RenderResult GlRenderer::render(const Scene& scene) {
         result.timings.drawMs += msSince(start);
 
         start = Clock::now();
-        result.views.push_back(readView(f, plan, views[v], ids, outlineWidthOf, outlines, programs_, targets_));
+        const PixelRect whole{0, 0, scene.output.width, scene.output.height};
+        result.views.push_back(readView(f, plan, resolveDrawnOnly_ ? plan.drawn : whole, views[v], ids, outlineWidthOf, outlines, programs_, targets_));
         result.timings.readbackMs += msSince(start);
     }
     glBindFramebuffer(GL_FRAMEBUFFER, 0);

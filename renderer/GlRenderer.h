@@ -28,6 +28,9 @@ public:
     // Back faces of closed meshes culled where no pixel can change (PlannedObject::autoCull); on by
     // default, off for the test that proves it changes nothing.
     void setAutoCull(bool on) { autoCull_ = on; }
+    // The MSAA resolve reads only the pixels objects can reach (FramePlan::drawn), the rest cleared
+    // to the background; on by default, off for the test that proves it changes nothing.
+    void setResolveDrawnOnly(bool on) { resolveDrawnOnly_ = on; }
 
     // Meshes (tessellated or inline, and their GPU buffers) and textures (decoded and uploaded)
     // are kept across renders, found by their full content (never by a digest alone), within a
@@ -52,6 +55,7 @@ private:
     std::unique_ptr<gl::ColorTarget> idleTarget_; // releaseIdle's 1×1 framebuffer
     gl::RenderCache cache_;
     bool autoCull_ = true;
+    bool resolveDrawnOnly_ = true;
 };
 
 } // namespace trompe

@@ -11,14 +11,24 @@ namespace trompe::gl {
 
 namespace {
 
+// The background's levels as floats the GL converts back to exactly those levels (k/255: no tie
+// for ⌊255·c + ½⌋ to break either way), for a clear and for the resolve pass alike: a pixel of
+// the background reads the same whichever wrote it.
+std::array<float, 4> backgroundLevels(const Output& output) {
+    std::array<float, 4> out{};
+    for (int c = 0; c < 4; ++c) out[size_t(c)] = float(outputLevel(output.background[c], c < 3 ? output.colorSpace : ColorSpace::Linear)) / 255.0f;
+    return out;
+}
+
 // Frame::shaderResolve: resolve.frag reads the samples of the multisample texture and writes each
-// pixel's output colour into the single-sample target.
-void resolveSamples(const Frame& f, ProgramCache& programs) {
+// pixel's output colour into the single-sample target, within `drawn` (the rest is cleared to the
+// background before).
+void resolveSamples(const Frame& f, const PixelRect& drawn, ProgramCache& programs) {
     const Output& output = f.scene.output;
     const bool srgb = output.colorSpace == ColorSpace::Srgb;
-    float bg[4], bgOut[3];
+    float bg[4];
     for (int c = 0; c < 4; ++c) bg[c] = float(outputValue(output.background[c], ColorSpace::Linear));
-    for (int c = 0; c < 3; ++c) bgOut[c] = float(outputValue(output.background[c], output.colorSpace));
+    const std::array<float, 4> bgOut = backgroundLevels(output);
     static const std::array<float, 256> decoded = [] { // the linear value of each 8-bit sRGB level
         std::array<float, 256> d{};
         for (int k = 0; k < 256; ++k) d[size_t(k)] = float(srgbDecode(k / 255.0));
@@ -27,6 +37,8 @@ void resolveSamples(const Frame& f, ProgramCache& programs) {
     glBindTextureUnit(0, f.target->sampledColor.get());
     glBindFramebuffer(GL_FRAMEBUFFER, f.target->resolved.get());
     glViewport(0, 0, output.width, output.height);
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(drawn.x0, drawn.y0, drawn.x1 - drawn.x0, drawn.y1 - drawn.y0);
     glDisable(GL_CULL_FACE);
     glDisable(GL_MULTISAMPLE);
     glBindVertexArray(f.target->noVertices.get());
@@ -40,7 +52,7 @@ void resolveSamples(const Frame& f, ProgramCache& programs) {
         GLuint id = p.program.get();
         glUseProgram(id);
         glProgramUniform4fv(id, p.background, 1, bg);
-        glProgramUniform3fv(id, p.backgroundOut, 1, bgOut);
+        glProgramUniform4fv(id, p.backgroundOut, 1, bgOut.data());
         if (p.decode >= 0) glProgramUniform1fv(id, p.decode, 256, decoded.data());
         glProgramUniform1i(id, p.samples, 0);
         if (step == 0) {
@@ -54,22 +66,37 @@ void resolveSamples(const Frame& f, ProgramCache& programs) {
     }
     glDepthMask(GL_TRUE);
     glDisable(GL_DEPTH_TEST);
+    glDisable(GL_SCISSOR_TEST);
     glBindVertexArray(0);
     glBindTextureUnit(0, 0);
 }
 
 } // namespace
 
-Image readColor(const Frame& f, ProgramCache& programs, std::vector<uint8_t> storage) {
+Image readColor(const Frame& f, const PixelRect& drawn, ProgramCache& programs, std::vector<uint8_t> storage) {
     const Output& output = f.scene.output;
     const int width = output.width, height = output.height;
     GLuint readFrom = f.fbo;
-    if (f.shaderResolve) {
-        resolveSamples(f, programs);
-        readFrom = f.target->resolved.get();
-    } else if (f.msaa) {
-        glBlitNamedFramebuffer(f.fbo, f.target->resolved.get(), 0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-        readFrom = f.target->resolved.get();
+    if (f.msaa) {
+        // The resolve reads the pixels objects can reach (FramePlan::drawn); the others are the
+        // background, cleared (S1: 28 % of the frame read).
+        const GLuint resolved = f.target->resolved.get();
+        const bool whole = drawn.x0 == 0 && drawn.y0 == 0 && drawn.x1 == width && drawn.y1 == height;
+        if (!whole) {
+            // An opaque background where the blit resolves (the scene pass cleared to its levels),
+            // or the background resolve.frag writes.
+            std::array<float, 4> clear = backgroundLevels(output);
+            if (!f.shaderResolve) clear[3] = 1.0f;
+            glClearNamedFramebufferfv(resolved, GL_COLOR, 0, clear.data());
+        }
+        if (drawn.empty()) {
+        } else if (f.shaderResolve) {
+            resolveSamples(f, drawn, programs);
+        } else {
+            glBlitNamedFramebuffer(f.fbo, resolved, drawn.x0, drawn.y0, drawn.x1, drawn.y1, drawn.x0, drawn.y0, drawn.x1, drawn.y1, GL_COLOR_BUFFER_BIT,
+                                   GL_NEAREST);
+        }
+        readFrom = resolved;
     }
     glBindFramebuffer(GL_READ_FRAMEBUFFER, readFrom);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);

@@ -11,11 +11,11 @@
 
 namespace trompe::gl {
 
-// The frame's colour, resolved (a blit, or resolve.frag where Frame::shaderResolve), read and
-// converted to the output's channels. The image's pixels are written into `storage`
-// (RenderTargets::takePixels: the last frame's, already faulted in), every byte of it: it may
-// hold the last frame's.
-Image readColor(const Frame& frame, ProgramCache& programs, std::vector<uint8_t> storage = {});
+// The frame's colour, resolved (a blit, or resolve.frag where Frame::shaderResolve) within
+// `drawn` (FramePlan::drawn: outside it the background), read and converted to the output's
+// channels. The image's pixels are written into `storage` (RenderTargets::takePixels: the last
+// frame's, already faulted in), every byte of it: it may hold the last frame's.
+Image readColor(const Frame& frame, const PixelRect& drawn, ProgramCache& programs, std::vector<uint8_t> storage = {});
 
 // Outlines (Outline.h) replace the colour, covered (alpha 1), in the output colour space.
 // `outlineWidthOf[k]` is the outline width of the plan's object k − 1 (0: none).

@@ -35,7 +35,8 @@ void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, Id
         glClearColor(0, 0, 0, 0);
     } else {
         const ColorSpace space = scene.output.colorSpace;
-        glClearColor(float(outputValue(bg[0], space)), float(outputValue(bg[1], space)), float(outputValue(bg[2], space)), 1.0f);
+        // Its levels as k/255 (as Readback.cpp clears the resolved frame outside the drawn pixels).
+        glClearColor(outputLevel(bg[0], space) / 255.0f, outputLevel(bg[1], space) / 255.0f, outputLevel(bg[2], space) / 255.0f, 1.0f);
     }
     // Reversed depth (see FramePlan): clear to 0, nearer is greater. GREATER rejects ties as LESS
     // does, so the format's "depth test LESS, objects in array order" holds.

@@ -9,7 +9,7 @@
 
 uniform sampler2DMS uSamples;
 uniform vec4 uBackground;    // linear, clamped to [0, 1]
-uniform vec3 uBackgroundOut; // its colour in the output's colour space (encoded in double)
+uniform vec4 uBackgroundOut; // its levels in the output's colour space (encoded in double) as k/255
 #ifdef SRGB_OUTPUT
 uniform float uDecode[256]; // the linear value of each 8-bit sRGB level, computed in double
 #endif
@@ -27,7 +27,7 @@ void main() {
 #ifndef RESOLVE_EDGES
     // Inside an object or the background (most pixels): its value as it is, nothing to average.
     if (same) {
-        fragColor = v[0].a > 0.5 ? vec4(v[0].rgb, 1.0) : vec4(uBackgroundOut, uBackground.a);
+        fragColor = v[0].a > 0.5 ? vec4(v[0].rgb, 1.0) : uBackgroundOut;
 #ifdef RESOLVE_MARK
         gl_FragDepth = 0.0;
 #endif

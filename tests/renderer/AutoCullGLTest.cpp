@@ -169,3 +169,57 @@ TEST(AutoCullTest, EachPrimitiveIsClosedExactlyWhenItsTessellationIs) {
             }
     EXPECT_EQ(checked, 42);
 }
+
+// The MSAA resolve reads only FramePlan::drawn, the pixels an object can reach, and clears the rest
+// to the background (Readback.cpp): byte for byte what a resolve of the whole frame gives, for the
+// corpus above under 4 samples (linear opaque: the blit; sRGB and a background not opaque:
+// resolve.frag), and for objects at the frame's corners, partly outside it, behind the eye, under a
+// pixel across, at 10¹⁷ units; and the rectangle must be smaller than the frame somewhere, so that
+// the test cannot pass by never narrowing.
+TEST_F(AutoCullGLTest, TheResolveWithinTheDrawnPixelsChangesNoByte) {
+    std::vector<Case> cases = corpus();
+    auto objectAt = [](const std::string& name, const std::string& translate, double scale, const std::string& camera) {
+        return Case{name,
+                    R"({"version": 1, "output": {"width": 90, "height": 70}, "camera": )" + camera + R"(,
+            "lights": [{"type": "point", "position": [2, 3, 4]}], "materials": {"m": {"diffuse": [0.3, 0.7, 0.5], "specular": [1, 1, 1], "shininess": 8}},
+            "meshes": {"s": {"primitive": "sphere", "slices": 12, "stacks": 6}, "c": {"primitive": "cube"}},
+            "objects": [{"mesh": "s", "material": "m", "transform": {"translate": )" +
+                        translate + R"(, "scale": )" + std::to_string(scale) + R"(}},
+                        {"mesh": "c", "material": "m", "transform": {"translate": [0.3, -0.2, 0], "scale": )" +
+                        std::to_string(0.4 * scale) + R"(}}]})",
+                    -1};
+    };
+    const std::string look = R"({"eye": [0, 0, 6], "target": [0, 0, 0], "fov_y": 40})";
+    for (const char* corner : {"[-2.6, 1.9, 0]", "[2.6, 1.9, 0]", "[-2.6, -1.9, 0]", "[2.6, -1.9, 0]", "[3.4, 0, 0]", "[0, -2.8, 0]"})
+        cases.push_back(objectAt(std::string("at ") + corner, corner, 1.0, look));
+    cases.push_back(objectAt("under a pixel across", "[0.7, 0.4, -30]", 0.01, look));
+    cases.push_back(objectAt("behind the eye and before it", "[0, 0, 7]", 1.0, look));
+    cases.push_back(objectAt("offscreen", "[9, 0, 0]", 1.0, look));
+    cases.push_back(objectAt("at 1e17 units", "[1e17, 2e16, 0]", 1e17, R"({"eye": [1e17, 0, 6e17], "target": [1e17, 0, 0], "fov_y": 40})"));
+    int narrowed = 0, renders = 0;
+    for (const Case& c : cases) {
+        for (const char* output : {R"({"samples": 4})", R"({"samples": 4, "color_space": "srgb"})", R"({"samples": 4, "background": [0.7, 0.3, 0.1, 0.45]})",
+                                   R"({"samples": 4, "color_space": "srgb", "background": [0.2, 0.7, 0.55, 1], "channels": 3})"}) {
+            SCOPED_TRACE(c.name + " " + output);
+            nlohmann::json j = nlohmann::json::parse(c.json);
+            j["output"].update(nlohmann::json::parse(output));
+            Scene scene = sceneFrom(j.dump());
+            ASSERT_TRUE(importMeshFiles(scene).empty());
+            FramePlan plan = planFrame(scene, buildMeshes(scene));
+            narrowed += !plan.drawNothing && (plan.drawn.x1 - plan.drawn.x0) * (plan.drawn.y1 - plan.drawn.y0) < scene.output.width * scene.output.height;
+            renderer->setResolveDrawnOnly(true);
+            Image within = render(scene);
+            renderer->setResolveDrawnOnly(false);
+            Image whole = render(scene);
+            renderer->setResolveDrawnOnly(true);
+            ASSERT_EQ(within.pixels.size(), whole.pixels.size());
+            size_t differing = 0;
+            for (size_t i = 0; i < within.pixels.size(); ++i) differing += within.pixels[i] != whole.pixels[i];
+            EXPECT_EQ(differing, 0u) << "bytes differ; drawn [" << plan.drawn.x0 << ", " << plan.drawn.x1 << ") × [" << plan.drawn.y0 << ", " << plan.drawn.y1
+                                     << ")";
+            ++renders;
+        }
+    }
+    EXPECT_GT(narrowed, renders / 3) << "of " << renders;
+    std::printf("%d scenes, the resolve narrowed in %d\n", renders, narrowed);
+}
