@@ -1,4 +1,4 @@
-// stage-timings [--runs N] [--size S] [--slices N] [--minimal-culls] [--fresh-targets]: per-stage
+// stage-timings [--runs N] [--size S] [--slices N] [--minimal-culls] [--fresh-targets] [--stages-only]: per-stage
 // timings of a Phong sphere (64×32, or N×N/2) through Trompe's renderer (with --fresh-targets,
 // keeping no framebuffer or readback buffer from frame to frame, as before they were kept), beside a minimal direct EGL/GL render of the same scene in the same
 // process, the PNG encode under each setting, and the deflate libraries Debian packages on the same
@@ -236,6 +236,9 @@ int main(int argc, char** argv) {
     bool freshTargets = false;
     for (int i = 1; i < argc; ++i)
         if (!std::strcmp(argv[i], "--fresh-targets")) freshTargets = true;
+    bool stagesOnly = false; // no comparison of encoders (bench/scaling.py: at 4096² they take minutes)
+    for (int i = 1; i < argc; ++i)
+        if (!std::strcmp(argv[i], "--stages-only")) stagesOnly = true;
     const char* lp = std::getenv("LP_NUM_THREADS");
     GlRenderer renderer;
     if (freshTargets) renderer.setTargetBudget(0);
@@ -302,6 +305,7 @@ int main(int argc, char** argv) {
             for (int c = 0; c < 3; ++c)
                 maxDiff = std::max(maxDiff, std::abs(int(image.at(x, y)[c]) - int(minimalPixels[(size_t(size - 1 - y) * size + x) * 4 + c])));
     std::printf("\nlargest difference between the two images: %d levels\n", maxDiff);
+    if (stagesOnly) return 0;
 
     std::printf("\nPNG encode of the %d² image (ms, median of %d):\n", size, runs);
     // Trompe's encoder (igzip, libdeflate) beside OpenImageIO's with the settings the previous build used.

@@ -12,7 +12,7 @@ STAGES = ("upload", "draw", "readback", "encode", "total")
 
 def run(runs, size, slices):
     out = subprocess.run([os.path.join(ROOT, "build", "bench", "stage-timings"), "--runs", str(runs), "--size", str(size), "--slices", str(slices),
-                          "--minimal-culls"], capture_output=True, text=True, check=True).stdout
+                          "--minimal-culls", "--stages-only"], capture_output=True, text=True, check=True).stdout
     ours, minimal = {}, {}
     for line in out.splitlines():
         m = re.match(r"\s+(\w+)\s+([\d.]+)\s+([\d.]+)\s+([\d.-]+)\s+([\d.-]+)", line)
