@@ -152,36 +152,52 @@ bool plainDirectionsFor(const FramePlan& plan, bool perspective) {
     return true;
 }
 
-// FramePlan::drawn, once the projection is known. The GPU computes clip = VP·(M·p) in float:
+// FramePlan::drawn, once the projection is known (for MSAA frames; others get the whole frame).
+// The GPU computes clip = VP·(M·p) in float:
 // each component is off by at most a few float ulps of the sum of its terms' magnitudes
 // (|VP|·(|M|·|p|)), bounded here by 10⁻⁵ of it (float's ulp is 6·10⁻⁸); a corner's window position
 // is then within the quotient of the widened x (y) and the narrowed w.
-PixelRect drawnPixels(const FramePlan& plan, int width, int height) {
+PixelRect drawnPixels(const FramePlan& plan, int width, int height, int samples) {
     PixelRect whole{0, 0, width, height};
     if (plan.drawNothing) return {};
+    if (samples == 1) return whole;            // only the MSAA resolve reads it
+    const size_t maxVerticesProjected = 16384; // ~0.3 ms at most
     const glm::dmat4 viewProjection = plan.projection * plan.viewRotation;
     glm::dmat4 absViewProjection;
     for (int c = 0; c < 4; ++c)
         for (int r = 0; r < 4; ++r) absViewProjection[c][r] = std::fabs(viewProjection[c][r]);
     const double slack = 1e-5;
     double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
+    // Widens lo/hi by one object-space point's window position; false where it reaches the eye plane.
+    auto widen = [&](const glm::dmat4& model, const glm::dmat4& absModel, const glm::dvec4& p) {
+        glm::dvec4 clip = viewProjection * (model * p);
+        glm::dvec4 error = slack * (absViewProjection * (absModel * glm::abs(p)));
+        double w = clip.w - error.w;
+        if (!(w > 0) || !std::isfinite(clip.x) || !std::isfinite(clip.y) || !std::isfinite(error.x) || !std::isfinite(error.y)) return false;
+        for (int k = 0; k < 2; ++k) {
+            double low = clip[k] - error[k], high = clip[k] + error[k];
+            // The extremes of (x ± e)/(w ± e_w) over the four quotients.
+            for (double q : {low / w, high / w, low / (clip.w + error.w), high / (clip.w + error.w)}) lo[k] = std::min(lo[k], q), hi[k] = std::max(hi[k], q);
+        }
+        return true;
+    };
     for (const PlannedObject& o : plan.objects) {
         glm::dmat4 absModel;
         for (int c = 0; c < 4; ++c)
             for (int r = 0; r < 4; ++r) absModel[c][r] = std::fabs(o.modelFromEye[c][r]);
+        // A small mesh by its vertices (as the GPU gets them: float, relative to the origin), whose
+        // hull is tighter than its box's (a sphere's covers two thirds of the area); a large one,
+        // where that would cost more than it saves, by its box's corners.
+        const std::vector<float>& positions = o.mesh->positions;
+        if (positions.size() <= 3 * maxVerticesProjected) {
+            for (size_t v = 0; v + 2 < positions.size(); v += 3)
+                if (!widen(o.modelFromEye, absModel, glm::dvec4(positions[v], positions[v + 1], positions[v + 2], 1.0))) return whole;
+            continue;
+        }
         for (int corner = 0; corner < 8; ++corner) {
             glm::dvec4 p{corner & 1 ? o.mesh->boundsMax[0] : o.mesh->boundsMin[0], corner & 2 ? o.mesh->boundsMax[1] : o.mesh->boundsMin[1],
                          corner & 4 ? o.mesh->boundsMax[2] : o.mesh->boundsMin[2], 1.0};
-            glm::dvec4 clip = viewProjection * (o.modelFromEye * p);
-            glm::dvec4 error = slack * (absViewProjection * (absModel * glm::abs(p)));
-            double w = clip.w - error.w;
-            if (!(w > 0) || !std::isfinite(clip.x) || !std::isfinite(clip.y) || !std::isfinite(error.x) || !std::isfinite(error.y)) return whole;
-            for (int k = 0; k < 2; ++k) {
-                double low = clip[k] - error[k], high = clip[k] + error[k];
-                // The extremes of (x ± e)/(w ± e_w) over the four quotients.
-                for (double q : {low / w, high / w, low / (clip.w + error.w), high / (clip.w + error.w)})
-                    lo[k] = std::min(lo[k], q), hi[k] = std::max(hi[k], q);
-            }
+            if (!widen(o.modelFromEye, absModel, p)) return whole;
         }
     }
     if (plan.objects.empty()) return {};
@@ -277,7 +293,7 @@ FramePlan planFrame(const Scene& scene, const MeshCache& meshes, const Camera& c
         plan.projection[2][2] = 1 / (far - near); // reversed [0, 1] depth, as above
         plan.projection[3][2] = far / (far - near);
     }
-    plan.drawn = drawnPixels(plan, scene.output.width, scene.output.height);
+    plan.drawn = drawnPixels(plan, scene.output.width, scene.output.height, scene.output.samples);
     return plan;
 }
 

@@ -174,7 +174,7 @@ TEST(AutoCullTest, EachPrimitiveIsClosedExactlyWhenItsTessellationIs) {
 // to the background (Readback.cpp): byte for byte what a resolve of the whole frame gives, for the
 // corpus above under 4 samples (linear opaque: the blit; sRGB and a background not opaque:
 // resolve.frag), and for objects at the frame's corners, partly outside it, behind the eye, under a
-// pixel across, at 10¹⁷ units; and the rectangle must be smaller than the frame somewhere, so that
+// pixel across, at 10¹⁷ units, a mesh bounded by its box; and the rectangle must be smaller than the frame somewhere, so that
 // the test cannot pass by never narrowing.
 TEST_F(AutoCullGLTest, TheResolveWithinTheDrawnPixelsChangesNoByte) {
     std::vector<Case> cases = corpus();
@@ -196,6 +196,8 @@ TEST_F(AutoCullGLTest, TheResolveWithinTheDrawnPixelsChangesNoByte) {
     cases.push_back(objectAt("behind the eye and before it", "[0, 0, 7]", 1.0, look));
     cases.push_back(objectAt("offscreen", "[9, 0, 0]", 1.0, look));
     cases.push_back(objectAt("at 1e17 units", "[1e17, 2e16, 0]", 1e17, R"({"eye": [1e17, 0, 6e17], "target": [1e17, 0, 0], "fov_y": 40})"));
+    // Past FramePlan's 16,384 vertices a mesh is bounded by its box's corners.
+    cases.push_back({"a sphere of 33,024 vertices", primitiveScene(R"({"primitive": "sphere", "slices": 256, "stacks": 128})", look, ""), -1});
     int narrowed = 0, renders = 0;
     for (const Case& c : cases) {
         for (const char* output : {R"({"samples": 4})", R"({"samples": 4, "color_space": "srgb"})", R"({"samples": 4, "background": [0.7, 0.3, 0.1, 0.45]})",
