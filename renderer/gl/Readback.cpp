@@ -79,7 +79,7 @@ Image readColor(const Frame& f, const PixelRect& drawn, ProgramCache& programs, 
     GLuint readFrom = f.fbo;
     if (f.msaa) {
         // The resolve reads the pixels objects can reach (FramePlan::drawn); the others are the
-        // background, cleared (S1: 38 % of the frame read).
+        // background, cleared (S1: 25 % of the frame read).
         const GLuint resolved = f.target->resolved.get();
         const bool whole = drawn.x0 == 0 && drawn.y0 == 0 && drawn.x1 == width && drawn.y1 == height;
         if (!whole) {
