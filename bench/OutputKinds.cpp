@@ -1,7 +1,7 @@
 // output-kinds [--runs N] [--size S]: what each kind of output costs against the linear opaque
 // frame, S1's sphere (../shared/bench/s1.json) in one process: sRGB, a transparent background
-// (black or white, alpha 0), each with 1 and 4 samples. Runs interleaved, so that every kind sees
-// the same machine; medians of draw, readback and encode (fast), and of their sum, with the sum's
+// (black or white, alpha 0), each with 1 and 4 samples. Runs in interleaved blocks of one kind, so
+// that every kind sees the same machine; medians of draw, readback and encode (fast), and of their sum, with the sum's
 // ratio to the linear opaque frame of the same sample count. The goal: ≤ 1.1×.
 #include "protocol/SceneParser.h"
 #include "renderer/GlRenderer.h"
@@ -63,19 +63,26 @@ int main(int argc, char** argv) {
         if (!parsed.ok()) return std::fprintf(stderr, "output-kinds: %s does not parse\n", k.name), 2;
         scenes.push_back(std::move(*parsed.scene));
     }
-    for (int run = 0; run < runs + 2; ++run)
-        for (size_t i = 0; i < kinds.size(); ++i) {
-            RenderResult r = renderer.render(scenes[i]);
-            auto t = Clock::now();
-            std::string png = encodePng(r.image, PngCompression::Fast);
-            double e = std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-            if (run < 2) continue; // programs compile on first use
-            Kind& k = kinds[i];
-            k.draw.push_back(r.timings.drawMs), k.readback.push_back(r.timings.readbackMs), k.encode.push_back(e);
-            k.total.push_back(r.timings.drawMs + r.timings.readbackMs + e);
-            k.bytes = png.size();
-        }
-    std::printf("%s; S1's sphere at %d², medians of %d interleaved runs (ms)\n\n", renderer.description().c_str(), size, runs);
+    // In blocks of `block` frames of one kind, the blocks interleaved: the first frame of a block
+    // is left out, as it may reallocate the kept framebuffer (RenderTargets keeps one: a resolve
+    // by shader draws into a multisample texture, a blit's frame into a renderbuffer), which a
+    // stream of one kind never pays; so is the first round, where the programs compile.
+    const int block = 5, rounds = (runs + block - 2) / (block - 1) + 1;
+    for (int round = 0; round < rounds; ++round)
+        for (size_t i = 0; i < kinds.size(); ++i)
+            for (int j = 0; j < block; ++j) {
+                RenderResult r = renderer.render(scenes[i]);
+                auto t = Clock::now();
+                std::string png = encodePng(r.image, PngCompression::Fast);
+                double e = std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+                if (round == 0 || j == 0) continue;
+                Kind& k = kinds[i];
+                k.draw.push_back(r.timings.drawMs), k.readback.push_back(r.timings.readbackMs), k.encode.push_back(e);
+                k.total.push_back(r.timings.drawMs + r.timings.readbackMs + e);
+                k.bytes = png.size();
+            }
+    std::printf("%s; S1's sphere at %d², medians of %zu runs in interleaved blocks of %d (ms)\n\n", renderer.description().c_str(), size, kinds[0].total.size(),
+                block - 1);
     std::printf("  %-28s %7s %7s %9s %7s %7s %9s  %s\n", "output", "samples", "draw", "readback", "encode", "sum", "PNG bytes", "× linear opaque");
     for (const Kind& k : kinds) {
         const Kind& base = *std::find_if(kinds.begin(), kinds.end(), [&](const Kind& b) { return b.samples == k.samples; });
