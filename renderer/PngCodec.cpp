@@ -46,10 +46,10 @@ void filterRow(const uint8_t* row, const uint8_t* above, size_t stride, int bpp,
 
 // Filter 2 (up) of a row: 16 bytes at a time (GCC's vectors, any target), the tail byte by byte.
 void subtractRow(uint8_t* __restrict out, const uint8_t* __restrict row, const uint8_t* __restrict above, size_t n) {
-    using Bytes = uint8_t __attribute__((vector_size(16)));
+    using Lanes = uint8_t __attribute__((vector_size(16)));
     size_t i = 0;
     for (; i + 16 <= n; i += 16) {
-        Bytes r, a;
+        Lanes r, a;
         std::memcpy(&r, row + i, 16);
         std::memcpy(&a, above + i, 16);
         r -= a;
@@ -67,8 +67,8 @@ struct Bytes {
 };
 
 // The filtered scanlines, by setting: for fast, filter 2 (up) on every row after the first (igzip's
-// matcher then finds a smooth surface's repeats: S1 32 KB against filter none's 38 KB, in the
-// time a copy takes); for default, filter none; for small, per row the filter whose bytes, read as
+// matcher then finds a smooth surface's repeats: S1's RGB frame 32 KB against filter none's 38 KB,
+// in the time a copy takes); for default, filter none; for small, per row the filter whose bytes, read as
 // signed, have the least sum of magnitudes (libpng's heuristic).
 Bytes filtered(const Image& image, PngCompression compression) {
     size_t stride = size_t(image.width) * image.pixelBytes();
