@@ -160,8 +160,12 @@ bool plainDirectionsFor(const FramePlan& plan, bool perspective) {
 PixelRect drawnPixels(const FramePlan& plan, int width, int height, int samples) {
     PixelRect whole{0, 0, width, height};
     if (plan.drawNothing) return {};
-    if (samples == 1) return whole;            // only the MSAA resolve reads it
-    const size_t maxVerticesProjected = 16384; // ~0.3 ms at most
+    if (samples == 1) return whole; // only the MSAA resolve reads it
+    // Vertices projected, per frame: a mesh's count comes out of it, and one that no longer fits
+    // (or has more than a mesh may: 16,384) takes its box's 8 corners. A scene of 100,000 small
+    // objects so costs ~1 ms here, not the projection of every vertex.
+    size_t vertexBudget = 65536;
+    const size_t maxVerticesProjected = 16384;
     const glm::dmat4 viewProjection = plan.projection * plan.viewRotation;
     glm::dmat4 absViewProjection;
     for (int c = 0; c < 4; ++c)
@@ -189,7 +193,9 @@ PixelRect drawnPixels(const FramePlan& plan, int width, int height, int samples)
         // hull is tighter than its box's (a sphere's covers two thirds of the area); a large one,
         // where that would cost more than it saves, by its box's corners.
         const std::vector<float>& positions = o.mesh->positions;
-        if (positions.size() <= 3 * maxVerticesProjected) {
+        const size_t vertices = positions.size() / 3;
+        if (vertices <= maxVerticesProjected && vertices <= vertexBudget) {
+            vertexBudget -= vertices;
             for (size_t v = 0; v + 2 < positions.size(); v += 3)
                 if (!widen(o.modelFromEye, absModel, glm::dvec4(positions[v], positions[v + 1], positions[v + 2], 1.0))) return whole;
             continue;
@@ -200,7 +206,6 @@ PixelRect drawnPixels(const FramePlan& plan, int width, int height, int samples)
             if (!widen(o.modelFromEye, absModel, p)) return whole;
         }
     }
-    if (plan.objects.empty()) return {};
     auto toPixels = [](double lowNdc, double highNdc, int size, int& from, int& to) {
         double a = std::floor((lowNdc + 1) * 0.5 * size) - 2, b = std::ceil((highNdc + 1) * 0.5 * size) + 2;
         from = int(std::clamp(a, 0.0, double(size)));

@@ -62,9 +62,10 @@ struct FramePlan {
     // 2^60 of the eye, a perspective near of at least 2^-40, no object smaller than 2^-40 across, no
     // light outside an object nearer to it than 2^-40. Otherwise they scale first (SAFE_DIRECTIONS).
     bool plainDirections = true;
-    // Every pixel a visible object can reach: its projected vertices (up to 16,384 of a mesh) or
-    // bounding-box corners, widened by the float error of the GPU's transform and two pixels; the
-    // whole frame where one reaches the eye plane (perspective), and for a single-sample frame.
+    // Every pixel a visible object can reach: its projected vertices (up to 16,384 of a mesh and
+    // 65,536 of a frame) or bounding-box corners, widened by the float error of the GPU's transform
+    // and two pixels; the whole frame where one reaches the eye plane (perspective), and for a
+    // single-sample frame.
     // Outside it a pixel is the background, so the MSAA resolve reads only this (Readback.cpp).
     // Empty when nothing is drawn.
     PixelRect drawn;

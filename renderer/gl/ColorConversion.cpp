@@ -27,6 +27,12 @@ uint8_t outputLevel(double c, ColorSpace space) {
     return quantize(outputValue(c, space));
 }
 
+std::array<float, 4> backgroundLevels(const Output& output) {
+    std::array<float, 4> out{};
+    for (int c = 0; c < 4; ++c) out[size_t(c)] = float(outputLevel(output.background[c], c < 3 ? output.colorSpace : ColorSpace::Linear)) / 255.0f;
+    return out;
+}
+
 void convertByteRow(const uint8_t* src, size_t pixels, int channels, uint8_t* dst) {
     if (channels == 4) {
         std::copy(src, src + pixels * 4, dst);

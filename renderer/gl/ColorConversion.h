@@ -5,6 +5,7 @@
 
 #include "protocol/Scene.h"
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 
@@ -19,6 +20,10 @@ uint8_t quantize(double c);  // ⌊255·clamp(c, 0, 1) + 0.5⌋
 double outputValue(double c, ColorSpace space);
 // Its level: an outline's colour, the background's.
 uint8_t outputLevel(double c, ColorSpace space);
+// The background's levels (RGB in the output's colour space, alpha linear) as k/255, floats the GL
+// converts back to exactly those levels (no tie for ⌊255·c + ½⌋ to break either way): a clear
+// and the resolve pass then give a background pixel the same bytes.
+std::array<float, 4> backgroundLevels(const Output& output);
 
 // One row of an 8-bit RGBA frame to `channels` (3 or 4) levels: the bytes as they are.
 void convertByteRow(const uint8_t* rgba, size_t pixels, int channels, uint8_t* out);

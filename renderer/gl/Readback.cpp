@@ -11,15 +11,6 @@ namespace trompe::gl {
 
 namespace {
 
-// The background's levels as floats the GL converts back to exactly those levels (k/255: no tie
-// for ⌊255·c + ½⌋ to break either way), for a clear and for the resolve pass alike: a pixel of
-// the background reads the same whichever wrote it.
-std::array<float, 4> backgroundLevels(const Output& output) {
-    std::array<float, 4> out{};
-    for (int c = 0; c < 4; ++c) out[size_t(c)] = float(outputLevel(output.background[c], c < 3 ? output.colorSpace : ColorSpace::Linear)) / 255.0f;
-    return out;
-}
-
 // Frame::shaderResolve: resolve.frag reads the samples of the multisample texture and writes each
 // pixel's output colour into the single-sample target, within `drawn` (the rest is cleared to the
 // background before).
@@ -89,13 +80,10 @@ Image readColor(const Frame& f, const PixelRect& drawn, ProgramCache& programs, 
             if (!f.shaderResolve) clear[3] = 1.0f;
             glClearNamedFramebufferfv(resolved, GL_COLOR, 0, clear.data());
         }
-        if (drawn.empty()) {
-        } else if (f.shaderResolve) {
-            resolveSamples(f, drawn, programs);
-        } else {
+        if (!drawn.empty() && f.shaderResolve) resolveSamples(f, drawn, programs);
+        if (!drawn.empty() && !f.shaderResolve)
             glBlitNamedFramebuffer(f.fbo, resolved, drawn.x0, drawn.y0, drawn.x1, drawn.y1, drawn.x0, drawn.y0, drawn.x1, drawn.y1, GL_COLOR_BUFFER_BIT,
                                    GL_NEAREST);
-        }
         readFrom = resolved;
     }
     glBindFramebuffer(GL_READ_FRAMEBUFFER, readFrom);

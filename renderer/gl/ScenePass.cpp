@@ -25,7 +25,6 @@ void setVec3(GLuint program, GLint location, const Vec3& v) {
 
 void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, IdTarget* extras, bool extraNormals) {
     const Scene& scene = f.scene;
-    const Vec4& bg = scene.output.background;
     glBindFramebuffer(GL_FRAMEBUFFER, f.fbo);
     glViewport(0, 0, scene.output.width, scene.output.height);
     // The background in the output's colour space (it is opaque here: a blit's mean or a single
@@ -34,9 +33,9 @@ void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, Id
     if (f.coverageAlpha || f.shaderResolve) {
         glClearColor(0, 0, 0, 0);
     } else {
-        const ColorSpace space = scene.output.colorSpace;
-        // Its levels as k/255 (as Readback.cpp clears the resolved frame outside the drawn pixels).
-        glClearColor(outputLevel(bg[0], space) / 255.0f, outputLevel(bg[1], space) / 255.0f, outputLevel(bg[2], space) / 255.0f, 1.0f);
+        // Its levels as k/255, as Readback.cpp clears the resolved frame outside the drawn pixels.
+        const std::array<float, 4> levels = backgroundLevels(scene.output);
+        glClearColor(levels[0], levels[1], levels[2], 1.0f);
     }
     // Reversed depth (see FramePlan): clear to 0, nearer is greater. GREATER rejects ties as LESS
     // does, so the format's "depth test LESS, objects in array order" holds.
