@@ -1,8 +1,11 @@
-// output-kinds [--runs N] [--size S]: what each kind of output costs against the linear opaque
-// frame, S1's sphere (../shared/bench/s1.json) in one process: sRGB, a transparent background
-// (black or white, alpha 0), each with 1 and 4 samples. Runs in interleaved blocks of one kind, so
-// that every kind sees the same machine; medians of draw, readback and encode (fast), and of their sum, with the sum's
-// ratio to the linear opaque frame of the same sample count. The goal: ≤ 1.1×.
+// output-kinds [--runs N] [--size S] [--kind K]: what each kind of output costs against the linear
+// opaque frame, S1's sphere (../shared/bench/s1.json) in one process: sRGB, a transparent
+// background (black or white, alpha 0), each with 1 and 4 samples. Runs in interleaved blocks of
+// one kind, so that every kind sees the same machine; medians of draw, readback and encode (fast),
+// and of their sum, with the sum's ratio to the linear opaque frame of the same sample count. The
+// issue's goal: ≤ 1.1×. With --kind K (0-7, the rows in order), a stream of that kind alone, as a
+// worker serving one kind runs it (no other kind's programs or targets in the process): its
+// ratio column is then its sum in ms; bench/output-streams.py alternates such processes.
 #include "protocol/SceneParser.h"
 #include "renderer/GlRenderer.h"
 #include "renderer/PngCodec.h"
@@ -39,10 +42,11 @@ double median(std::vector<double> v) {
 int main(int argc, char** argv) {
     mallopt(M_MMAP_THRESHOLD, 32 << 20); // as a worker does (server/WorkerMain.cpp)
     mallopt(M_TRIM_THRESHOLD, 128 << 20);
-    int runs = 40, size = 512;
+    int runs = 40, size = 512, only = -1;
     for (int i = 1; i + 1 < argc; ++i) {
         if (!std::strcmp(argv[i], "--runs")) runs = std::max(3, std::atoi(argv[i + 1]));
         if (!std::strcmp(argv[i], "--size")) size = std::max(16, std::atoi(argv[i + 1]));
+        if (!std::strcmp(argv[i], "--kind")) only = std::atoi(argv[i + 1]);
     }
     std::vector<Kind> kinds;
     for (int samples : {1, 4}) {
@@ -67,10 +71,11 @@ int main(int argc, char** argv) {
     // is left out, as it may reallocate the kept framebuffer (RenderTargets keeps one: a resolve
     // by shader draws into a multisample texture, a blit's frame into a renderbuffer), which a
     // stream of one kind never pays; so is the first round, where the programs compile.
+    if (only >= int(kinds.size())) return std::fprintf(stderr, "output-kinds: --kind is 0 to %zu\n", kinds.size() - 1), 2;
     const int block = 5, rounds = (runs + block - 2) / (block - 1) + 1;
     for (int round = 0; round < rounds; ++round)
         for (size_t i = 0; i < kinds.size(); ++i)
-            for (int j = 0; j < block; ++j) {
+            for (int j = 0; j < block && (only < 0 || size_t(only) == i); ++j) {
                 RenderResult r = renderer.render(scenes[i]);
                 auto t = Clock::now();
                 std::string png = encodePng(r.image, PngCompression::Fast);
@@ -81,13 +86,15 @@ int main(int argc, char** argv) {
                 k.total.push_back(r.timings.drawMs + r.timings.readbackMs + e);
                 k.bytes = png.size();
             }
-    std::printf("%s; S1's sphere at %d², medians of %zu runs in interleaved blocks of %d (ms)\n\n", renderer.description().c_str(), size, kinds[0].total.size(),
+    std::printf("%s; S1's sphere at %d², medians of %zu runs in interleaved blocks of %d (ms)\n\n", renderer.description().c_str(), size, kinds[only < 0 ? 0 : size_t(only)].total.size(),
                 block - 1);
-    std::printf("  %-28s %7s %7s %9s %7s %7s %9s  %s\n", "output", "samples", "draw", "readback", "encode", "sum", "PNG bytes", "× linear opaque");
+    std::printf("  %-28s %7s %7s %9s %7s %7s %9s  %s\n", "output", "samples", "draw", "readback", "encode", "sum", "PNG bytes", only < 0 ? "× linear opaque" : "sum (ms)");
     for (const Kind& k : kinds) {
+        if (k.total.empty()) continue; // not this --kind
         const Kind& base = *std::find_if(kinds.begin(), kinds.end(), [&](const Kind& b) { return b.samples == k.samples; });
+        const double ratio = only < 0 ? median(k.total) / median(base.total) : median(k.total);
         std::printf("  %-28s %7d %7.2f %9.2f %7.2f %7.2f %9zu  %.2f\n", k.name, k.samples, median(k.draw), median(k.readback), median(k.encode),
-                    median(k.total), k.bytes, median(k.total) / median(base.total));
+                    median(k.total), k.bytes, ratio);
     }
     return 0;
 }
