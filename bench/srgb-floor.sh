@@ -6,10 +6,11 @@
 # the linear frame's own resolve, which every resolve of 4 samples to one pixel at least pays);
 # and both. Only the first gives right pixels: the others measure what a step costs. Then runs
 # `output-kinds --kind 4` (linear) and `--kind 5` (sRGB), each a stream in a process of its own,
-# alternated over ROUNDS (default 3) rounds; prints each round's sums and their ratio.
+# alternated over ROUNDS (default 5) rounds; prints each round's sums and their ratio, then each
+# variant's median ratio (the machine is shared: a round's pair of processes can differ by a burst).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-rounds=${1:-3}
+rounds=${1:-5}
 work=$(mktemp -d)
 variants=(exact identity-encode blit-resolve both)
 cleanup() {
@@ -40,6 +41,12 @@ printf '  %-16s %6s %16s %16s %16s\n' variant round "linear (ms)" "srgb (ms)" "s
 for r in $(seq "$rounds"); do
   for v in "${variants[@]}"; do
     linear=$(sum "$v" 4) srgb=$(sum "$v" 5)
-    printf '  %-16s %6d %16s %16s %16.2f\n' "$v" "$r" "$linear" "$srgb" "$(echo "$srgb / $linear" | bc -l)"
+    ratio=$(echo "$srgb / $linear" | bc -l)
+    printf '  %-16s %6d %16s %16s %16.2f\n' "$v" "$r" "$linear" "$srgb" "$ratio"
+    echo "$v $ratio" >> "$work/ratios"
   done
+done
+echo "median srgb × linear over the rounds (min-max):"
+for v in "${variants[@]}"; do
+  awk -v v="$v" '$1 == v {print $2}' "$work/ratios" | sort -g | awk -v v="$v" '{r[NR] = $1} END {printf "  %-16s %.2f (%.2f-%.2f)\n", v, r[int((NR + 1) / 2)], r[1], r[NR]}'
 done
