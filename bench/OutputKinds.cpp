@@ -86,9 +86,10 @@ int main(int argc, char** argv) {
                 k.total.push_back(r.timings.drawMs + r.timings.readbackMs + e);
                 k.bytes = png.size();
             }
-    std::printf("%s; S1's sphere at %d², medians of %zu runs in interleaved blocks of %d (ms)\n\n", renderer.description().c_str(), size, kinds[only < 0 ? 0 : size_t(only)].total.size(),
-                block - 1);
-    std::printf("  %-28s %7s %7s %9s %7s %7s %9s  %s\n", "output", "samples", "draw", "readback", "encode", "sum", "PNG bytes", only < 0 ? "× linear opaque" : "sum (ms)");
+    std::printf("%s; S1's sphere at %d², medians of %zu runs in interleaved blocks of %d (ms)\n\n", renderer.description().c_str(), size,
+                kinds[only < 0 ? 0 : size_t(only)].total.size(), block - 1);
+    std::printf("  %-28s %7s %7s %9s %7s %7s %9s  %s\n", "output", "samples", "draw", "readback", "encode", "sum", "PNG bytes",
+                only < 0 ? "× linear opaque" : "sum (ms)");
     for (const Kind& k : kinds) {
         if (k.total.empty()) continue; // not this --kind
         const Kind& base = *std::find_if(kinds.begin(), kinds.end(), [&](const Kind& b) { return b.samples == k.samples; });
