@@ -157,6 +157,12 @@ bool plainDirectionsFor(const FramePlan& plan, bool perspective) {
 // each component is off by at most a few float ulps of the sum of its terms' magnitudes
 // (|VP|·(|M|·|p|)), bounded here by 10⁻⁵ of it (float's ulp is 6·10⁻⁸); a corner's window position
 // is then within the quotient of the widened x (y) and the narrowed w.
+glm::dmat4 elementwiseAbs(const glm::dmat4& m) {
+    glm::dmat4 out;
+    for (int c = 0; c < 4; ++c) out[c] = glm::abs(m[c]);
+    return out;
+}
+
 PixelRect drawnPixels(const FramePlan& plan, int width, int height, int samples) {
     PixelRect whole{0, 0, width, height};
     if (plan.drawNothing) return {};
@@ -167,9 +173,7 @@ PixelRect drawnPixels(const FramePlan& plan, int width, int height, int samples)
     size_t vertexBudget = 65536;
     const size_t maxVerticesProjected = 16384;
     const glm::dmat4 viewProjection = plan.projection * plan.viewRotation;
-    glm::dmat4 absViewProjection;
-    for (int c = 0; c < 4; ++c)
-        for (int r = 0; r < 4; ++r) absViewProjection[c][r] = std::fabs(viewProjection[c][r]);
+    const glm::dmat4 absViewProjection = elementwiseAbs(viewProjection);
     const double slack = 1e-5;
     double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
     // Widens lo/hi by one object-space point's window position; false where it reaches the eye plane.
@@ -186,9 +190,7 @@ PixelRect drawnPixels(const FramePlan& plan, int width, int height, int samples)
         return true;
     };
     for (const PlannedObject& o : plan.objects) {
-        glm::dmat4 absModel;
-        for (int c = 0; c < 4; ++c)
-            for (int r = 0; r < 4; ++r) absModel[c][r] = std::fabs(o.modelFromEye[c][r]);
+        const glm::dmat4 absModel = elementwiseAbs(o.modelFromEye);
         // A small mesh by its vertices (as the GPU gets them: float, relative to the origin), whose
         // hull is tighter than its box's (a sphere's covers two thirds of the area); a large one,
         // where that would cost more than it saves, by its box's corners.

@@ -1,5 +1,6 @@
 // The IEC 61966-2-1 curve of sRGB output (SCENE-FORMAT.md, Output), in the shaders that need it:
-// scene.frag encodes each sample, resolve.frag decodes them to average in linear, then encodes.
+// scene.frag encodes each sample; resolve.frag decodes them (a table of the levels' linear values,
+// computed in double) to average in linear, then encodes.
 #ifdef SRGB_OUTPUT
 // Above the linear segment, the curve 1.055·c^(1/2.4) − 0.055 as a degree-5 polynomial in t = c^(1/8)
 // (three square roots), fitted minimax over [0.0031308, 1]: within 3·10⁻⁵ of a level in exact
@@ -10,9 +11,5 @@ vec3 srgbEncode(vec3 c) {
     vec3 t = sqrt(sqrt(sqrt(c)));
     vec3 e = ((((-0.0341031738 * t + 0.313188314) * t + 0.909054577) * t - 0.162825122) * t + 0.0329001956) * t - 0.0582148768;
     return mix(12.92 * c, e, greaterThan(c, vec3(0.0031308)));
-}
-
-vec3 srgbDecode(vec3 e) {
-    return mix(e / 12.92, pow((e + 0.055) / 1.055, vec3(2.4)), greaterThan(e, vec3(0.04045)));
 }
 #endif
