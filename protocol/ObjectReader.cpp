@@ -1,5 +1,6 @@
 #include "ObjectReader.h"
 
+#include <algorithm>
 #include <sstream>
 
 namespace trompe::parsing {
@@ -38,16 +39,19 @@ bool isInteger(const json& v) {
     return std::isfinite(d) && d == std::floor(d) && std::fabs(d) < 9.0e15;
 }
 
-// Why an unknown key is not a typo: the names the format reserves for later versions
-// (SCENE-FORMAT.md, Conformance), by where they stand.
+// Why an unknown key is not a typo: the fields of format 1.2 (SCENE-FORMAT.md, §Version 1.2), which
+// this build reads as reserved until they land, by where they stand.
 std::string laterVersionNote(const std::string& pointer, const std::string& key) {
     auto parent = [&](const char* collection) { // "/lights/3" for "lights"
         std::string prefix = std::string("/") + collection + "/";
         return pointer.rfind(prefix, 0) == 0 && pointer.find('/', prefix.size()) == std::string::npos;
     };
-    if ((pointer == "/output" && key == "bit_depth") || (parent("lights") && key == "shadows") || (parent("materials") && key == "alpha_mode") ||
-        (parent("objects") && key == "instances"))
-        return "\"" + key + "\" is reserved for a later version of the format";
+    auto oneOf = [&](std::initializer_list<const char*> keys) { return std::any_of(keys.begin(), keys.end(), [&](const char* k) { return key == k; }); };
+    bool textureSource = pointer.rfind("/textures/", 0) == 0 && pointer.size() > 7 && pointer.compare(pointer.size() - 7, 7, "/source") == 0;
+    if ((pointer.empty() && key == "environment") || (pointer == "/output" && key == "bit_depth") || (parent("lights") && key == "shadows") ||
+        (parent("materials") && oneOf({"alpha_mode", "opacity", "alpha_cutoff", "normal_texture", "normal_scale", "environment"})) ||
+        (parent("objects") && oneOf({"instances", "cast_shadows", "receive_shadows"})) || (textureSource && key == "cube"))
+        return "\"" + key + "\" is reserved for a later version of the format (1.2), which this build does not support yet";
     return "";
 }
 

@@ -77,6 +77,11 @@ void readOutput(Problems& p, const json& v, Output& out) {
             std::vector<Buffer> buffers;
             for (size_t i = 0; i < list.size(); ++i) {
                 Buffer b = Buffer::Color;
+                if (list[i] == "uv") {
+                    p.add(join(at, i), place(join(at, i)) + ": \"uv\" is a buffer of format 1.2, which this build does not support yet (it has \"color\", "
+                                                            "\"depth\", \"normal\" and \"object_id\")");
+                    continue;
+                }
                 if (!ObjectReader::readEnum<Buffer>(
                         p, list[i], join(at, i), b,
                         {{"color", Buffer::Color}, {"depth", Buffer::Depth}, {"normal", Buffer::Normal}, {"object_id", Buffer::ObjectId}}))
@@ -379,7 +384,11 @@ ParseResult parseSceneDocument(const json& doc) {
             // 1.1 names the format with its additions (views, buffers); both read the same.
             const json& given = top.get("version");
             int version = 0;
-            if (!(given.is_number_float() && given.get<double>() == 1.1) && top.integer("version", version, 1, 1)) scene.version = version;
+            if (given.is_number_float() && given.get<double>() == 1.2)
+                p.add("/version", "version 1.2 (shadows, transparency, instances, 16-bit output, normal and environment maps) is not supported by this "
+                                  "build yet: use 1 or 1.1");
+            else if (!(given.is_number_float() && given.get<double>() == 1.1) && top.integer("version", version, 1, 1))
+                scene.version = version;
         }
         if (top.has("output")) readOutput(p, top.get("output"), scene.output);
         if (top.has("camera")) readCamera(p, top.get("camera"), "/camera", scene.camera);

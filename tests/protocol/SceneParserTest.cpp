@@ -168,6 +168,43 @@ TEST(SceneParserTest, ReservedNamesSayWhyNotJustUnknown) {
     EXPECT_TRUE(parse(with(R"("$schema": "x", "extras": {"any": [1]}, "output": {"extras": 5})")).ok());
 }
 
+// Format 1.2 is in the contract but not in this build: each of its fields is a 422 at the field that
+// says so, never a scene rendered as if the field were not there.
+TEST(SceneParserTest, FormatOneTwoIsRefusedAtEachFieldUntilItLands) {
+    auto detailAt = [](const std::string& text, const std::string& pointer) {
+        ParseResult r = parseScene(text);
+        EXPECT_EQ(r.status, 422) << text;
+        for (const auto& p : r.problems)
+            if (p.pointer == pointer) return p.detail;
+        ADD_FAILURE() << "no problem at " << pointer << " for " << text;
+        return std::string();
+    };
+    const std::string scene = R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b"}], )";
+    EXPECT_NE(
+        detailAt(R"({"version": 1.2, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b"}]})", "/version").find("not supported by this build"),
+        std::string::npos);
+    const std::pair<std::string, std::string> fields[] = {
+        {R"("output": {"bit_depth": 16})", "/output/bit_depth"},
+        {R"("lights": [{"type": "point", "position": [1, 1, 1], "shadows": true}])", "/lights/0/shadows"},
+        {R"("materials": {"m": {"opacity": 0.5}})", "/materials/m/opacity"},
+        {R"("materials": {"m": {"alpha_cutoff": 0.5}})", "/materials/m/alpha_cutoff"},
+        {R"("materials": {"m": {"normal_texture": "t"}})", "/materials/m/normal_texture"},
+        {R"("materials": {"m": {"normal_scale": 2}})", "/materials/m/normal_scale"},
+        {R"("materials": {"m": {"environment": {"texture": "t"}}})", "/materials/m/environment"},
+        {R"("environment": {"texture": "t", "background": true})", "/environment"},
+        {R"("textures": {"t": {"source": {"cube": {}}}})", "/textures/t/source/cube"},
+    };
+    for (const auto& [members, pointer] : fields)
+        EXPECT_NE(detailAt(scene + members + "}", pointer).find("later version of the format (1.2)"), std::string::npos) << pointer;
+    for (const char* key : {"cast_shadows", "receive_shadows", "instances"})
+        EXPECT_NE(detailAt(R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", ")" + std::string(key) + R"(": false}]})",
+                           "/objects/0/" + std::string(key))
+                      .find("(1.2)"),
+                  std::string::npos)
+            << key;
+    EXPECT_NE(detailAt(scene + R"("output": {"buffers": ["uv"]}})", "/output/buffers/0").find("format 1.2"), std::string::npos);
+}
+
 TEST(SceneParserTest, ViewsAndBuffersOfFormatOneOne) {
     ParseResult r = parse(
         R"({"version": 1.1, "meshes": {"ball": {"primitive": "sphere"}}, "objects": [{"mesh": "ball"}], "output": {"buffers": ["depth", "color", "object_id"]},
