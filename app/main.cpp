@@ -2,8 +2,9 @@
 #include "Commands.h"
 #include "protocol/Expected.h"
 
+#include "ServeMain.h"
+#include "WorkerMain.h"
 #include "server/Log.h"
-#include "server/ServeMain.h"
 
 #include <CLI/CLI.hpp>
 

@@ -5,9 +5,9 @@
 // neighbourhood is the sphere in both images) and over the whole image (against the analytic
 // sphere supersampled 4×4 per pixel, so that anti-aliased edges are measured against area
 // coverage). Writes CSV to standard output; bench/error-vs-time plots it.
+#include "assets/PngCodec.h"
 #include "protocol/SceneParser.h"
 #include "renderer/GlRenderer.h"
-#include "renderer/PngCodec.h"
 #include "renderer/reference/ReferenceRenderer.h"
 
 #include <algorithm>
@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
         if (!std::strcmp(argv[i], "--size")) size = std::max(16, std::atoi(argv[i + 1]));
         if (!std::strcmp(argv[i], "--runs")) runs = std::max(3, std::atoi(argv[i + 1]));
     }
-    mallopt(M_MMAP_THRESHOLD, 32 << 20); // as a worker (server/WorkerMain.cpp)
+    mallopt(M_MMAP_THRESHOLD, 32 << 20); // as a worker (app/WorkerMain.cpp)
     mallopt(M_TRIM_THRESHOLD, 128 << 20);
     GlRenderer renderer;
     reference::Options analytic{.analyticSpheres = true, .jitter = 0};

@@ -6,9 +6,9 @@
 // issue's goal: ≤ 1.1×. With --kind K (0-7, the rows in order), a stream of that kind alone, as a
 // worker serving one kind runs it (no other kind's programs or targets in the process): its
 // ratio column is then its sum in ms; bench/output-streams.py alternates such processes.
+#include "assets/PngCodec.h"
 #include "protocol/SceneParser.h"
 #include "renderer/GlRenderer.h"
-#include "renderer/PngCodec.h"
 
 #include <algorithm>
 #include <chrono>
@@ -40,7 +40,7 @@ double median(std::vector<double> v) {
 } // namespace
 
 int main(int argc, char** argv) {
-    mallopt(M_MMAP_THRESHOLD, 32 << 20); // as a worker does (server/WorkerMain.cpp)
+    mallopt(M_MMAP_THRESHOLD, 32 << 20); // as a worker does (app/WorkerMain.cpp)
     mallopt(M_TRIM_THRESHOLD, 128 << 20);
     int runs = 40, size = 512, only = -1;
     for (int i = 1; i + 1 < argc; ++i) {

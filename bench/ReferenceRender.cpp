@@ -1,7 +1,7 @@
 // reference-render SCENE.json OUT.png [--analytic]: the CPU reference's image of a scene, to look at
 // beside `trompe render`'s, and for accuracy figures.
+#include "assets/PngCodec.h"
 #include "protocol/SceneParser.h"
-#include "renderer/PngCodec.h"
 #include "renderer/reference/ReferenceRenderer.h"
 
 #include <cstdio>

@@ -3,12 +3,12 @@
 // keeping no framebuffer or readback buffer from frame to frame, as before they were kept), beside a minimal direct EGL/GL render of the same scene in the same
 // process, the PNG encode under each setting, and the deflate libraries Debian packages on the same
 // scanlines (is each setting's as fast as the best?). Medians and 90th percentiles over N warm runs.
+#include "assets/PngCodec.h"
 #include "protocol/SceneParser.h"
 #include "renderer/EglContext.h"
 #include "renderer/Geometry.h"
 #include "renderer/Gl.h"
 #include "renderer/GlRenderer.h"
-#include "renderer/PngCodec.h"
 
 #include <OpenImageIO/filesystem.h>
 #include <isa-l/igzip_lib.h>
@@ -222,7 +222,7 @@ size_t deflateWith(const std::string& library, int level, const std::vector<uint
 } // namespace
 
 int main(int argc, char** argv) {
-    // As a worker does (server/WorkerMain.cpp): a frame's buffers stay in the heap.
+    // As a worker does (app/WorkerMain.cpp): a frame's buffers stay in the heap.
     mallopt(M_MMAP_THRESHOLD, 32 << 20);
     mallopt(M_TRIM_THRESHOLD, 128 << 20);
     int runs = 30, size = 512;

@@ -14,6 +14,10 @@ harnesses=("$@")
 export CCACHE_DIR="${CCACHE_DIR:-$HOME/.cache/ccache}"
 CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTROMPE_FUZZ=ON > build-fuzz.log 2>&1 || { cat build-fuzz.log; exit 1; }
 cmake --build build-fuzz --target fuzzers 2>&1 | tail -n 1
+# The harnesses link the server library, which loads no GL (tests/link/no_gl.sh; build/trompe does).
+if [ -x build/trompe ]; then
+  bash tests/link/no_gl.sh --gl build/trompe "${harnesses[@]/#/build-fuzz/fuzz/}" > build-fuzz/no-gl.log || { cat build-fuzz/no-gl.log; exit 1; }
+fi
 corpus=build-fuzz/corpus
 rm -rf "$corpus/seeds"
 /usr/bin/python3 fuzz/seeds.py "$corpus/seeds"

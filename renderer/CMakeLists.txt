@@ -1,4 +1,4 @@
-# Rendering: GL-free geometry and frame planning, the EGL/GL renderer, PNG coding.
+# Rendering: GL-free geometry and frame planning, and the EGL/GL renderer behind the Renderer seam.
 set(SHADER_DIR ${CMAKE_CURRENT_SOURCE_DIR}/shaders)
 set(SHADERS ${SHADER_DIR}/lighting.glsl ${SHADER_DIR}/scene.vert ${SHADER_DIR}/scene.frag ${SHADER_DIR}/objectDepth.vert ${SHADER_DIR}/objectDepth.frag ${SHADER_DIR}/mapping.glsl ${SHADER_DIR}/color.glsl ${SHADER_DIR}/resolve.vert ${SHADER_DIR}/resolve.frag)
 set(SHADER_CPP ${CMAKE_CURRENT_BINARY_DIR}/ShaderSources.cpp)
@@ -24,15 +24,22 @@ add_library(trompe::metrics ALIAS trompe_metrics)
 target_include_directories(trompe_metrics PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trompe_metrics PUBLIC trompe::assets)
 
+# The seam (Renderer.h), header only: what the server may know of rendering, with no GL behind it.
+# The GL implementation joins the program in app/ alone (the worker and the CLI construct it).
+add_library(trompe_renderer_interface INTERFACE)
+add_library(trompe::renderer_interface ALIAS trompe_renderer_interface)
+target_include_directories(trompe_renderer_interface INTERFACE ${PROJECT_SOURCE_DIR})
+target_link_libraries(trompe_renderer_interface INTERFACE trompe::assets)
+
 # The frame's stages are in gl/ (GlRenderer.h lists them); ColorConversion, ShaderFeatures,
 # Texturing and MeshUpload's interleave are GL-free and tested without a context.
-add_library(trompe_renderer STATIC GlRenderer.cpp EglContext.cpp PngCodec.cpp
+add_library(trompe_renderer STATIC GlRenderer.cpp EglContext.cpp
   gl/ColorConversion.cpp gl/Frame.cpp gl/IdPass.cpp gl/MeshUpload.cpp gl/ProgramCache.cpp gl/Readback.cpp
   gl/RenderCache.cpp gl/RenderTargets.cpp gl/ScenePass.cpp gl/ShaderFeatures.cpp gl/Texturing.cpp gl/TextureUpload.cpp
   ${SHADER_CPP})
 target_include_directories(trompe_renderer PUBLIC ${PROJECT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_library(trompe::renderer ALIAS trompe_renderer)
-target_link_libraries(trompe_renderer PUBLIC trompe::geometry trompe::metrics OpenGL::OpenGL OpenGL::EGL PRIVATE PkgConfig::DEFLATE PkgConfig::ISAL)
+target_link_libraries(trompe_renderer PUBLIC trompe::renderer_interface trompe::geometry trompe::metrics OpenGL::OpenGL OpenGL::EGL)
 
 # The CPU reference (double precision, ray cast): what accuracy tests measure against.
 add_library(trompe_reference STATIC reference/ReferenceRenderer.cpp reference/Primitives.cpp reference/Mapping.cpp)

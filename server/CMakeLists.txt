@@ -1,4 +1,6 @@
 # The service: HTTP (Boost.Beast), routing, problem+json, the worker processes and the render job.
+# It never links GL: it reaches rendering through renderer/Renderer.h alone, and the GL renderer is
+# given to it by app/ (ServerLinksNoGlTest checks the binaries).
 set(EXAMPLES_CPP ${CMAKE_CURRENT_BINARY_DIR}/ExamplesData.cpp)
 file(GLOB EXAMPLE_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/*.json)
 add_custom_command(
@@ -34,9 +36,5 @@ add_library(trompe_server STATIC Admission.cpp ContainerLimits.cpp Log.cpp Proce
 target_include_directories(trompe_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(trompe_server PRIVATE TROMPE_BUILD_ID="${TROMPE_BUILD_ID}")
 add_library(trompe::server ALIAS trompe_server)
-target_link_libraries(trompe_server PUBLIC trompe::protocol trompe::renderer Boost::headers Threads::Threads)
+target_link_libraries(trompe_server PUBLIC trompe::protocol trompe::assets trompe::metrics trompe::renderer_interface Boost::headers Threads::Threads)
 
-# The command implementations linked into build/trompe.
-add_library(trompe_commands STATIC ServeMain.cpp WorkerMain.cpp)
-add_library(trompe::commands ALIAS trompe_commands)
-target_link_libraries(trompe_commands PUBLIC trompe::server)

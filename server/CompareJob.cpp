@@ -4,11 +4,11 @@
 
 #include "assets/Base64.h"
 #include "assets/MeshImport.h"
+#include "assets/PngCodec.h"
 #include "assets/TextureImage.h"
 #include "protocol/CanonicalScene.h"
 #include "protocol/JsonText.h"
 #include "renderer/ImageMetrics.h"
-#include "renderer/PngCodec.h"
 
 #include <nlohmann/json.hpp>
 

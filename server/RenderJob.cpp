@@ -3,10 +3,10 @@
 #include "Admission.h"
 
 #include "assets/MeshImport.h"
+#include "assets/PngCodec.h"
 #include "protocol/CanonicalScene.h"
 #include "protocol/Hash.h"
 #include "protocol/JsonScan.h"
-#include "renderer/PngCodec.h"
 
 #include <chrono>
 

@@ -5,7 +5,7 @@ include(GoogleTest)
 
 add_library(trompe_test_support STATIC support/ImageCompare.cpp)
 target_include_directories(trompe_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(trompe_test_support PUBLIC trompe::renderer)
+target_link_libraries(trompe_test_support PUBLIC trompe::assets) # no GL: the hostile tests link it
 
 # trompe_test(NAME LINKS libraries... SOURCES files...): a test executable that links only the tier
 # it tests (a protocol test cannot reach the renderer), its tests registered one by one.
@@ -15,16 +15,17 @@ function(trompe_test name)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE ${T_LINKS} GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE TROMPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" TROMPE_BINARY="${PROJECT_BINARY_DIR}/trompe")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  # Labelled by executable, so that a tier runs alone: `ctest -L server_tests` (scripts/sanitize-short.sh).
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS ${name})
 endfunction()
 
 # The folders mirror the sources: tests/protocol → protocol/, tests/assets → assets/, ...
 trompe_test(protocol_tests LINKS trompe::protocol SOURCES protocol/SceneParserTest.cpp protocol/JsonTextTest.cpp protocol/CanonicalSceneTest.cpp protocol/ExpectedTest.cpp
   protocol/ResolveTest.cpp)
-trompe_test(assets_tests LINKS trompe::assets ZLIB::ZLIB SOURCES assets/MeshImportTest.cpp assets/PlyReaderTest.cpp assets/ImageDecodeTest.cpp)
+trompe_test(assets_tests LINKS trompe::assets ZLIB::ZLIB SOURCES assets/MeshImportTest.cpp assets/PlyReaderTest.cpp assets/ImageDecodeTest.cpp assets/PngCodecTest.cpp)
 trompe_test(geometry_tests LINKS trompe::geometry SOURCES renderer/GeometryTest.cpp renderer/HandComputedTest.cpp renderer/OutlineTest.cpp renderer/FramePlanTest.cpp)
-trompe_test(renderer_tests LINKS trompe_test_support trompe::reference ZLIB::ZLIB
-            SOURCES renderer/ReferenceTest.cpp renderer/ImageMetricsTest.cpp renderer/PngCodecTest.cpp renderer/FrameStagesTest.cpp)
+trompe_test(renderer_tests LINKS trompe_test_support trompe::reference trompe::renderer ZLIB::ZLIB
+            SOURCES renderer/ReferenceTest.cpp renderer/ImageMetricsTest.cpp renderer/FrameStagesTest.cpp)
 trompe_test(renderer_gl_tests LINKS trompe_test_support trompe::differential
             SOURCES renderer/RendererGLTest.cpp renderer/AutoCullGLTest.cpp renderer/RenderCacheGLTest.cpp renderer/GlStagesGLTest.cpp)
 trompe_test(stress_gl_tests LINKS trompe_test_support trompe::differential SOURCES renderer/StressGLTest.cpp)
@@ -40,6 +41,13 @@ trompe_test(hostile_tests LINKS trompe_test_support trompe::server SOURCES integ
 add_dependencies(hostile_tests trompe)
 trompe_test(fuzz_regression_tests LINKS trompe::server SOURCES fuzz/FuzzRegressionTest.cpp)
 target_include_directories(fuzz_regression_tests PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
+
+# GL joins the program only in app/: the server library's binaries (its tests, the hostile tests,
+# the fuzz harnesses' replay) load no libEGL or libOpenGL, while build/trompe does (bench/fuzz.sh
+# checks the libFuzzer builds the same way).
+add_test(NAME ServerLinksNoGlTest
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/link/no_gl.sh --gl $<TARGET_FILE:trompe>
+                 $<TARGET_FILE:server_tests> $<TARGET_FILE:hostile_tests> $<TARGET_FILE:fuzz_regression_tests>)
 
 # The JSON Schema and the parser must agree (python3-jsonschema, Draft 2020-12).
 add_test(NAME SchemaAgreementTest

@@ -1,7 +1,7 @@
 #include "Differential.h"
 
+#include "assets/PngCodec.h"
 #include "protocol/SceneParser.h"
-#include "renderer/PngCodec.h"
 
 #include <boost/beast/core/detail/base64.hpp>
 

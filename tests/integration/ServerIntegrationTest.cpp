@@ -2,9 +2,9 @@
 // crashing and overrunning workers, a full queue, concurrent clients, and the drain on SIGTERM.
 #include "assets/Base64.h"
 #include "assets/MeshImport.h"
+#include "assets/PngCodec.h"
 #include "protocol/SceneParser.h"
 #include "renderer/GlRenderer.h"
-#include "renderer/PngCodec.h"
 #include "server/Router.h"
 #include "support/SceneSupport.h"
 #include "support/ServerProcess.h"

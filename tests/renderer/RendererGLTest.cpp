@@ -1,9 +1,9 @@
 // The GL renderer on llvmpipe: against the CPU reference (is it right?) and against goldens (did it change?).
 #include "assets/MeshImport.h"
+#include "assets/PngCodec.h"
 #include "protocol/SceneParser.h"
 #include "renderer/Geometry.h"
 #include "renderer/GlRenderer.h"
-#include "renderer/PngCodec.h"
 #include "renderer/gl/ColorConversion.h"
 #include "renderer/reference/Primitives.h"
 #include "renderer/reference/ReferenceRenderer.h"

@@ -1,8 +1,8 @@
 // Texture mapping against the CPU reference: orientation, wrap modes, mapping functions, combine modes.
+#include "assets/PngCodec.h"
 #include "assets/TextureImage.h"
 #include "protocol/SceneParser.h"
 #include "renderer/GlRenderer.h"
-#include "renderer/PngCodec.h"
 
 #include "renderer/reference/ReferenceRenderer.h"
 #include "support/GLFixture.h"

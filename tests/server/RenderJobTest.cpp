@@ -2,10 +2,10 @@
 // body, a renderer's image or failure, and the budgets, independently of how pixels are made.
 #include "server/RenderJob.h"
 
+#include "assets/PngCodec.h"
 #include "protocol/CanonicalScene.h"
 #include "protocol/Hash.h"
 #include "protocol/SceneParser.h"
-#include "renderer/PngCodec.h"
 
 #include <gtest/gtest.h>
 

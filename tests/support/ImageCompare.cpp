@@ -1,6 +1,6 @@
 #include "ImageCompare.h"
 
-#include "renderer/PngCodec.h"
+#include "assets/PngCodec.h"
 
 #include <algorithm>
 #include <fstream>

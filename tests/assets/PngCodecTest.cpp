@@ -1,6 +1,6 @@
 // The PNG encoder (igzip and libdeflate, our chunks and filters) checked by an independent decoder: every
 // image decodes, through OpenImageIO's libpng reader, to exactly the pixels written.
-#include "renderer/PngCodec.h"
+#include "assets/PngCodec.h"
 
 #include <gtest/gtest.h>
 #include <zlib.h>

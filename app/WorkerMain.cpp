@@ -1,12 +1,13 @@
 // `trompe worker --fd N`: one process, one EGL context for its life, one job at a time.
-#include "Log.h"
-#include "ServeMain.h"
-#include "WorkerProtocol.h"
+#include "WorkerMain.h"
+
+#include "server/Log.h"
+#include "server/WorkerProtocol.h"
 
 #include "assets/MeshImport.h"
+#include "assets/PngCodec.h"
 #include "protocol/SceneParser.h"
 #include "renderer/GlRenderer.h"
-#include "renderer/PngCodec.h"
 
 #include <algorithm>
 #include <cerrno>

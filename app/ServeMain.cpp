@@ -1,9 +1,8 @@
 // `trompe serve` once its flags are read (app/): defaults from the machine and the environment, then the server.
 #include "ServeMain.h"
 
-#include "ContainerLimits.h"
-#include "HttpServer.h"
-#include "Log.h"
+#include "server/ContainerLimits.h"
+#include "server/Log.h"
 
 #include <boost/asio/io_context.hpp>
 

@@ -1,4 +1,4 @@
-// PNG encoding (libdeflate) and decoding (OpenImageIO), in memory.
+// PNG encoding (libdeflate, or ISA-L igzip for the fast setting) and decoding (libspng, through assets/ImageDecode.h), in memory.
 #pragma once
 
 #include "assets/Image.h"

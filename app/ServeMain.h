@@ -1,8 +1,7 @@
-// The two long-running commands, once app/ has read their flags: `trompe serve` and `trompe worker`.
+// `trompe serve`, once main.cpp has read its flags: the HTTP service and its worker pool.
 #pragma once
 
-#include "HttpServer.h"
-#include "RenderJob.h"
+#include "server/HttpServer.h"
 
 #include <cstddef>
 #include <cstdint>
@@ -18,8 +17,5 @@ struct ServeOptions {
 
 // Runs the service until it is stopped (SIGTERM, SIGINT, SIGHUP); the exit status.
 int runServe(ServerConfig config, const ServeOptions& options);
-
-// A render worker on the Unix socket `fd` (started by serve); cacheBytes < 0: the default budget.
-int runWorker(int fd, const JobLimits& limits, long cacheBytes);
 
 } // namespace trompe
