@@ -131,6 +131,10 @@ private:
 } // namespace
 
 std::variant<json, JsonSyntaxError> parseJson(std::string_view text) {
+    // The commonest mistake of a hand-made request (curl -X POST without -d) says what it is.
+    if (text.find_first_not_of(" \t\r\n") == std::string_view::npos)
+        return JsonSyntaxError{
+            text.empty() ? "the body is empty: not JSON (send the document as the request's body)" : "the body holds only whitespace: not JSON", 0};
     size_t position = 0;
     json result;
     CheckedDomBuilder handler(result, position);

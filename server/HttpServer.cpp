@@ -153,6 +153,9 @@ private:
     }
 
     void readBody() {
+        // A request with Content-Length: 0, or with neither length nor chunking (RFC 9112 §6.3: an
+        // empty body), is complete with its header: a read now would wait for bytes that never come.
+        if (parser_->is_done()) return onBody({});
         stream_.expires_never();
         arm(server_.config().readTimeoutMs);
         // A render's or a comparison's JSON values are counted as the body arrives: a document

@@ -61,6 +61,28 @@ TEST_F(HostileIntegrationTest, InvalidUtf8InARequestPathIs404NotAnExit) {
     expectServed(*server);
 }
 
+// `curl -X POST .../v1/render` with no -d: Content-Length 0, or no length at all (an empty body by
+// RFC 9112), was read on until the 30 s body deadline and answered 408. The answer is an immediate
+// 400 naming the empty body; `exchange` gives up after 5 s, far inside the server's deadline.
+TEST_F(HostileIntegrationTest, AnEmptyBodyIs400AtOnceNotA408AfterTheBodyDeadline) {
+    const std::string head = "Host: x\r\nContent-Type: application/json\r\nConnection: close\r\n";
+    for (const char* path : {"/v1/render", "/v1/compare"})
+        for (const std::string& length : {std::string("Content-Length: 0\r\n"), std::string()}) {
+            std::string answer = exchange(server->port(), "POST " + std::string(path) + " HTTP/1.1\r\n" + head + length + "\r\n", std::chrono::seconds(5));
+            ASSERT_EQ(statusOf(answer), 400) << path << " with " << (length.empty() ? "no length" : length) << ": " << answer;
+            auto body = jsonBodyOf(answer);
+            ASSERT_FALSE(body.is_discarded()) << answer;
+            EXPECT_NE(body.dump().find("the body is empty"), std::string::npos) << answer;
+        }
+    // Keep-alive: the empty request's answer leaves the connection ready for the next request.
+    std::string two = "POST /v1/render HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: 0\r\n\r\n" +
+                      postBytes("/v1/render", smallScene(8), "Accept: application/json\r\n");
+    std::string answers = exchange(server->port(), two, std::chrono::seconds(5));
+    EXPECT_EQ(statusOf(answers), 400) << answers;
+    EXPECT_NE(answers.find("HTTP/1.1 200"), std::string::npos) << "the second request on the connection is served: " << answers;
+    expectServed(*server);
+}
+
 TEST_F(HostileIntegrationTest, InvalidUtf8InAJsonBodyIs400FromTheServerAndFromAWorker) {
     // Small: parsed on the server's thread. Over 64 KiB: parsed by a worker, whose answer carries it.
     std::string small = "{\"version\":1,\"extras\":\"\xff\",\"meshes\":{},\"objects\":[]}";

@@ -121,6 +121,8 @@ TEST(SceneParserTest, NotJsonIs400WithOffset) {
     EXPECT_EQ(parse(R"({"version": 1e999})").status, 400);
     EXPECT_EQ(parse("{\"version\": \"\xff\xfe\"}").status, 400) << "bad UTF-8";
     EXPECT_EQ(parse("").status, 400);
+    EXPECT_NE(parse("").problems.at(0).detail.find("the body is empty"), std::string::npos) << "curl -X POST without -d";
+    EXPECT_NE(parse(" \r\n").problems.at(0).detail.find("only whitespace"), std::string::npos);
 }
 
 TEST(SceneParserTest, DuplicateKeysAre400AtTheDuplicate) {
