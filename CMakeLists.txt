@@ -64,6 +64,7 @@ enable_testing()
 add_subdirectory(protocol)
 add_subdirectory(assets)
 add_subdirectory(renderer)
+add_subdirectory(reference) # the CPU reference: protocol and assets only, never renderer/
 add_subdirectory(server)
 add_subdirectory(app)
 if(TROMPE_TESTS)

@@ -3,7 +3,7 @@
 // neighbourhood is one triangle) and against the analytic sphere (interior pixels).
 #include "protocol/SceneParser.h"
 #include "renderer/GlRenderer.h"
-#include "renderer/reference/ReferenceRenderer.h"
+#include "reference/ReferenceRenderer.h"
 
 #include <cmath>
 #include <cstdio>

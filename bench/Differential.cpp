@@ -1,9 +1,10 @@
 // differential [--scenes N] [--seed S] [--size P] [--out DIR] | --check SCENE.json: N random valid scenes from seed S on
-// (renderer/reference/Differential.h), each rendered by Trompe's GL renderer and by the CPU
+// (support/Differential.h), each rendered by Trompe's GL renderer and by the CPU
 // reference and compared by the format's Conformance rule. Prints the pass rate overall and per
 // feature; with --out, each failing scene is shrunk to a minimal one and saved as DIR/seed-S.json
-// (--check compares one such file again).
-#include "renderer/reference/Differential.h"
+// (--check compares one such file again; --dump DIR only writes the N scenes as DIR/seed-S.json, for
+// bench/same-reference.sh).
+#include "support/Differential.h"
 #include "assets/MeshImport.h"
 #include "protocol/SceneParser.h"
 #include "renderer/GlRenderer.h"
@@ -21,7 +22,7 @@ using namespace trompe;
 int main(int argc, char** argv) {
     uint64_t first = 1;
     int scenes = 1000, size = 96;
-    std::string out, check; // --check FILE: compares one saved scene instead
+    std::string out, check, dump; // --check FILE: compares one saved scene instead
     for (int i = 1; i + 1 < argc; i += 2) {
         if (!std::strcmp(argv[i], "--scenes"))
             scenes = std::atoi(argv[i + 1]);
@@ -33,8 +34,16 @@ int main(int argc, char** argv) {
             out = argv[i + 1];
         else if (!std::strcmp(argv[i], "--check"))
             check = argv[i + 1];
+        else if (!std::strcmp(argv[i], "--dump"))
+            dump = argv[i + 1];
         else
-            return std::fprintf(stderr, "usage: differential [--scenes N] [--seed S] [--size P] [--out DIR]\n"), 2;
+            return std::fprintf(stderr, "usage: differential [--scenes N] [--seed S] [--size P] [--out DIR | --dump DIR]\n"), 2;
+    }
+    if (!dump.empty()) {
+        std::filesystem::create_directories(dump);
+        for (int k = 0; k < scenes; ++k)
+            std::ofstream(dump + "/seed-" + std::to_string(first + uint64_t(k)) + ".json") << reference::randomScene(first + uint64_t(k), size).scene.dump(2) << "\n";
+        return 0;
     }
     GlRenderer renderer;
     // Over > 0 under the Conformance rule, or a render error.

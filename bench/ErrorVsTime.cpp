@@ -8,7 +8,7 @@
 #include "protocol/SceneParser.h"
 #include "renderer/GlRenderer.h"
 #include "renderer/PngCodec.h"
-#include "renderer/reference/ReferenceRenderer.h"
+#include "reference/ReferenceRenderer.h"
 
 #include <algorithm>
 #include <chrono>

@@ -2,7 +2,7 @@
 // beside `trompe render`'s, and for accuracy figures.
 #include "protocol/SceneParser.h"
 #include "renderer/PngCodec.h"
-#include "renderer/reference/ReferenceRenderer.h"
+#include "reference/ReferenceRenderer.h"
 
 #include <cstdio>
 #include <cstring>

@@ -34,12 +34,3 @@ target_include_directories(trompe_renderer PUBLIC ${PROJECT_SOURCE_DIR} PRIVATE 
 add_library(trompe::renderer ALIAS trompe_renderer)
 target_link_libraries(trompe_renderer PUBLIC trompe::geometry trompe::metrics OpenGL::OpenGL OpenGL::EGL PRIVATE PkgConfig::DEFLATE PkgConfig::ISAL)
 
-# The CPU reference (double precision, ray cast): what accuracy tests measure against.
-add_library(trompe_reference STATIC reference/ReferenceRenderer.cpp reference/Primitives.cpp reference/Mapping.cpp)
-add_library(trompe::reference ALIAS trompe_reference)
-target_link_libraries(trompe_reference PUBLIC trompe::geometry trompe::metrics)
-
-# Differential testing against the reference: the Conformance rule, random scenes, shrinking.
-add_library(trompe_differential STATIC reference/Differential.cpp)
-add_library(trompe::differential ALIAS trompe_differential)
-target_link_libraries(trompe_differential PUBLIC trompe::reference trompe::renderer nlohmann_json::nlohmann_json PRIVATE Boost::headers)

@@ -26,7 +26,7 @@ if ! clang-format --dry-run --Werror "${sources[@]}" 2> "$build/clang-format.log
 fi
 if [ "${CHECK_TIDY:-1}" != 0 ]; then
   [ -f "$build/compile_commands.json" ] || { echo "check: no $build/compile_commands.json (build first)"; exit 1; }
-  mapfile -t product < <(git ls-files 'protocol/*.cpp' 'assets/*.cpp' 'renderer/*.cpp' 'server/*.cpp' 'app/*.cpp')
+  mapfile -t product < <(git ls-files 'protocol/*.cpp' 'assets/*.cpp' 'renderer/*.cpp' 'reference/*.cpp' 'server/*.cpp' 'app/*.cpp')
   echo "check: clang-tidy on ${#product[@]} files ($(nproc) at a time)"
   start=$(date +%s)
   if ! printf '%s\n' "${product[@]}" | xargs -P "$(nproc)" -n 1 clang-tidy -p "$build" --quiet > "$build/clang-tidy.log" 2>&1; then

@@ -7,6 +7,13 @@ add_library(trompe_test_support STATIC support/ImageCompare.cpp)
 target_include_directories(trompe_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(trompe_test_support PUBLIC trompe::renderer)
 
+# Differential testing, GL against the reference (the Conformance rule, random scenes, shrinking):
+# it needs both implementations, so it lives with the tests; bench/ (built only with them) links it.
+add_library(trompe_differential STATIC support/Differential.cpp)
+add_library(trompe::differential ALIAS trompe_differential)
+target_include_directories(trompe_differential PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(trompe_differential PUBLIC trompe::reference trompe::renderer nlohmann_json::nlohmann_json PRIVATE Boost::headers)
+
 # trompe_test(NAME LINKS libraries... SOURCES files...): a test executable that links only the tier
 # it tests (a protocol test cannot reach the renderer), its tests registered one by one.
 function(trompe_test name)
@@ -23,8 +30,9 @@ trompe_test(protocol_tests LINKS trompe::protocol SOURCES protocol/SceneParserTe
   protocol/ResolveTest.cpp)
 trompe_test(assets_tests LINKS trompe::assets ZLIB::ZLIB SOURCES assets/MeshImportTest.cpp assets/PlyReaderTest.cpp assets/ImageDecodeTest.cpp)
 trompe_test(geometry_tests LINKS trompe::geometry SOURCES renderer/GeometryTest.cpp renderer/HandComputedTest.cpp renderer/OutlineTest.cpp renderer/FramePlanTest.cpp)
-trompe_test(renderer_tests LINKS trompe_test_support trompe::reference ZLIB::ZLIB
-            SOURCES renderer/ReferenceTest.cpp renderer/ImageMetricsTest.cpp renderer/PngCodecTest.cpp renderer/FrameStagesTest.cpp)
+trompe_test(reference_tests LINKS trompe::reference trompe::geometry SOURCES reference/ReferenceTest.cpp)
+trompe_test(renderer_tests LINKS trompe_test_support ZLIB::ZLIB
+            SOURCES renderer/ImageMetricsTest.cpp renderer/PngCodecTest.cpp renderer/FrameStagesTest.cpp)
 trompe_test(renderer_gl_tests LINKS trompe_test_support trompe::differential
             SOURCES renderer/RendererGLTest.cpp renderer/AutoCullGLTest.cpp renderer/RenderCacheGLTest.cpp renderer/GlStagesGLTest.cpp)
 trompe_test(stress_gl_tests LINKS trompe_test_support trompe::differential SOURCES renderer/StressGLTest.cpp)

@@ -11,7 +11,7 @@
 // applied where it should be and refused where it must be, so that it cannot pass by never culling.
 #include "assets/MeshImport.h"
 #include "renderer/FramePlan.h"
-#include "renderer/reference/Differential.h"
+#include "support/Differential.h"
 #include "support/GLFixture.h"
 #include "support/SceneSupport.h"
 

@@ -1,7 +1,7 @@
 // Format 1.1's extra buffers (depth, normal, object id) and views against the CPU reference, by the
 // Conformance rule for buffers: every value equals the exact evaluation's (±1 in 16 bits for depth
 // and normal) at pixels whose 3×3 neighbourhood one triangle covers; object ids exactly.
-#include "renderer/reference/ReferenceRenderer.h"
+#include "reference/ReferenceRenderer.h"
 #include "support/GLFixture.h"
 #include "support/SceneSupport.h"
 

@@ -2,7 +2,7 @@
 // each case names what it pins; every shading mode meets every light type and a material option.
 #include "renderer/Geometry.h"
 
-#include "renderer/reference/ReferenceRenderer.h"
+#include "reference/ReferenceRenderer.h"
 #include "support/GLFixture.h"
 #include "support/SceneSupport.h"
 

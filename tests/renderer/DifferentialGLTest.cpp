@@ -1,8 +1,8 @@
-// The differential test: random valid scenes across the format (renderer/reference/Differential.h),
+// The differential test: random valid scenes across the format (support/Differential.h),
 // rendered by Trompe and by the CPU reference, compared by the Conformance rule. Three hundred seeds
 // here; bench/differential runs thousands and reports a pass rate per feature.
 #include "protocol/SceneParser.h"
-#include "renderer/reference/Differential.h"
+#include "support/Differential.h"
 #include "support/GLFixture.h"
 #include "support/SceneSupport.h"
 

@@ -3,7 +3,7 @@
 #include "assets/MeshImport.h"
 #include "protocol/SceneParser.h"
 #include "renderer/GlRenderer.h"
-#include "renderer/reference/ReferenceRenderer.h"
+#include "reference/ReferenceRenderer.h"
 #include "support/GLFixture.h"
 #include "support/ImageCompare.h"
 #include "support/SceneSupport.h"

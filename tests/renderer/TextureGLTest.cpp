@@ -4,7 +4,7 @@
 #include "renderer/GlRenderer.h"
 #include "renderer/PngCodec.h"
 
-#include "renderer/reference/ReferenceRenderer.h"
+#include "reference/ReferenceRenderer.h"
 #include "support/GLFixture.h"
 #include "support/Glb.h"
 #include "support/SceneSupport.h"

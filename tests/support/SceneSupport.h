@@ -4,8 +4,8 @@
 
 #include "assets/MeshImport.h"
 #include "protocol/SceneParser.h"
-#include "renderer/reference/Differential.h"
-#include "renderer/reference/ReferenceRenderer.h"
+#include "support/Differential.h"
+#include "reference/ReferenceRenderer.h"
 
 #include <gtest/gtest.h>
 
@@ -26,7 +26,7 @@ inline Scene sceneFrom(const std::string& json) {
     return *r.scene;
 }
 
-// The Conformance rule's pixels and the rule itself (renderer/reference/Differential.h).
+// The Conformance rule's pixels and the rule itself (support/Differential.h).
 using reference::Conformance;
 using reference::conformance;
 using reference::interiorOf;

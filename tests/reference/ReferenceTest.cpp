@@ -4,8 +4,8 @@
 #include "protocol/SceneParser.h"
 #include "renderer/FramePlan.h"
 #include "renderer/Geometry.h"
-#include "renderer/reference/Primitives.h"
-#include "renderer/reference/ReferenceRenderer.h"
+#include "reference/Primitives.h"
+#include "reference/ReferenceRenderer.h"
 
 #include <gtest/gtest.h>
 

@@ -5,7 +5,7 @@
 #pragma once
 
 #include "assets/Image.h"
-#include "renderer/reference/ReferenceRenderer.h"
+#include "reference/ReferenceRenderer.h"
 
 #include <nlohmann/json.hpp>
 

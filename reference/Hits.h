@@ -1,0 +1,43 @@
+// Stage 2, hits along a ray: ray–triangle and ray–sphere intersection within the clip range, and
+// the nearest visible surface. Format 1.2's blend layers need every hit along the ray in drawing
+// order: a sibling of nearestHit (allHits) over the same intersectors, not a change to it.
+#pragma once
+
+#include "Rays.h"
+#include "TileGrid.h"
+#include "WorldMesh.h"
+
+#include <cmath>
+#include <vector>
+
+namespace trompe::reference {
+
+// Relative, in ray distance: surfaces of two objects this close are a coplanar overlap.
+constexpr double coplanarTolerance = 1e-5;
+
+// Clipping, as the GL clips: only surfaces with view depth (P − eye)·forward in [near, far].
+struct ClipRange {
+    glm::dvec3 eye{0.0}, forward{0.0};
+    double near = -HUGE_VAL, far = HUGE_VAL;
+    bool clipped(const glm::dvec3& p) const {
+        double z = glm::dot(p - eye, forward);
+        return z < near || z > far;
+    }
+};
+
+struct Hit {
+    double t = HUGE_VAL;
+    const WorldMesh* mesh = nullptr;
+    size_t triangle = 0;
+    double b[3] = {0, 0, 0}; // barycentrics
+    glm::dvec3 position{0.0};
+    glm::dvec3 sphereNormal{0.0}; // analytic sphere: world unit normal
+    ClipRange clip;
+    bool coplanar = false; // another object's surface within coplanarTolerance of this one
+};
+
+// The nearest unculled, unclipped surface along the ray through pixel (i, j) (or near it: the
+// grid's tile of that pixel holds the candidates); hit.mesh is null where there is none.
+Hit nearestHit(const Ray& ray, const std::vector<WorldMesh>& world, const TileGrid& grid, int i, int j, const ClipRange& clip);
+
+} // namespace trompe::reference

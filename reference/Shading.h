@@ -1,0 +1,30 @@
+// Stage 3, shading at a hit: the object's shading mode (lit, flat, Gouraud, toon, unlit, normals)
+// with its material, vertex colours and texture, by the format's equations in double precision.
+#pragma once
+
+#include "Hits.h"
+#include "Rays.h"
+
+#include "protocol/Resolve.h"
+
+#include <glm/glm.hpp>
+
+namespace trompe::reference {
+
+struct ShadingContext {
+    const Scene& scene;
+    const ResolvedScene& resolved;
+    const RayCamera& camera;
+};
+
+struct Shaded {
+    glm::dvec3 color{0.0}; // clamped to [0, 1], linear
+    // World space, unit: the shading normal after the two-sided flip (flat objects: the face
+    // normal), for the normal buffer.
+    glm::dvec3 normal{0.0};
+};
+
+// Precondition: hit.mesh is set.
+Shaded shade(const ShadingContext& context, const Hit& hit);
+
+} // namespace trompe::reference

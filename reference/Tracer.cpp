@@ -1,0 +1,24 @@
+#include "Tracer.h"
+
+namespace trompe::reference {
+
+Sample Tracer::sample(int i, int j, double dx, double dy) const {
+    const Vec4& bg = scene.output.background;
+    Sample s;
+    s.color = glm::dvec4(bg[0], bg[1], bg[2], bg[3]);
+    if (frame.drawNothing) return s;
+    Ray ray = pixelRay(camera, i, j, dx, dy, scene.output.width, scene.output.height);
+    Hit hit = nearestHit(ray, world, grid, i, j, {camera.eye, camera.forward, frame.near, frame.far});
+    if (!hit.mesh) return s;
+    const WorldMesh& m = *hit.mesh;
+    Shaded shaded = shade(shading, hit);
+    s.color = glm::dvec4(shaded.color, 1.0);
+    s.normalsMode = shading.resolved.objects[m.object].shading == ShadingMode::Normals;
+    s.object = int(m.object);
+    s.depth = glm::dot(hit.position - camera.eye, camera.forward);
+    s.triangle = m.analyticSphere ? int64_t(m.object) << 32 : (int64_t(m.object) << 32) | int64_t(hit.triangle);
+    s.normal = shaded.normal;
+    return s;
+}
+
+} // namespace trompe::reference

@@ -1,0 +1,37 @@
+// One ray through the image, through the stages: camera ray (Rays.h) → nearest hit (Hits.h) →
+// shading (Shading.h); what it saw, for the output stage (Output.h) to quantise and record.
+#pragma once
+
+#include "Frame.h"
+#include "Hits.h"
+#include "Shading.h"
+#include "TileGrid.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace trompe::reference {
+
+struct Sample {
+    glm::dvec4 color{0.0};    // the shaded surface (alpha 1) or the background, linear
+    bool normalsMode = false; // a normals-mode surface: its colour is written as is, not encoded
+    int object = -1;          // the visible object's index, −1 = background
+    double depth = 0;         // view depth (P − eye)·forward of the visible surface
+    int64_t triangle = -1;    // object·2³² + triangle index (analytic: object·2³²), −1 = background
+    glm::dvec3 normal{0.0};   // world space, unit: Shaded::normal; 0 on the background
+};
+
+// The scene as the rays see it, built once per render (its members outlive it).
+struct Tracer {
+    const Scene& scene;
+    const RayCamera& camera;
+    const Frame& frame;
+    const std::vector<WorldMesh>& world;
+    const TileGrid& grid;
+    ShadingContext shading;
+
+    // The exact evaluation at (i + ½ + dx, j + ½ + dy) in pixels.
+    Sample sample(int i, int j, double dx, double dy) const;
+};
+
+} // namespace trompe::reference

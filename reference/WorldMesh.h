@@ -1,0 +1,46 @@
+// One visible object in world space, as the ray stages need it: world positions and unit normals,
+// vertex colours, culling and mirroring, an analytic sphere's matrices, and its texturing.
+#pragma once
+
+#include "Frame.h"
+#include "Mapping.h"
+
+#include "assets/TextureImage.h"
+#include "protocol/Resolve.h"
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace trompe::reference {
+
+struct WorldMesh {
+    // Texturing (null texture: untextured).
+    const Texture* texture = nullptr;
+    const TextureTexels* texels = nullptr;
+    UvMapping mapping;
+    UvFrame frame{};
+    glm::dvec3 origin{0.0};
+    std::vector<glm::dvec3> objectPositions; // relative to origin
+    std::vector<double> cornerUvs;           // 6 per triangle: given uvs or the mapping per corner
+    size_t object;
+    std::vector<glm::dvec3> positions, normals, colors; // world positions, world unit vertex normals, vertex colours (RGB)
+    std::vector<uint32_t> indices;
+    bool mirrored;
+    Cull cull = Cull::None;
+    std::vector<bool> mappingTie; // per triangle: its box face or cylinder cap is within 10⁻⁵ of a tie
+    // Culling as glCullFace: a surface facing the ray (front) or not, per the object's setting.
+    bool culled(bool front) const { return (cull == Cull::Back && !front) || (cull == Cull::Front && front); }
+    bool analyticSphere = false;
+    glm::dmat4 model, inverseModel;
+    glm::dmat3 normalMatrix;
+    double radius = 1;
+};
+
+// Texture name → its texels, decoded once per render.
+using TexelCache = std::map<std::string, TextureTexels>;
+
+// The object of `o` in world space; a sphere primitive is an analytic one when `analyticSpheres`.
+WorldMesh worldMeshOf(const Scene& scene, const ResolvedScene& resolved, const FrameObject& o, bool analyticSpheres, TexelCache& texels);
+
+} // namespace trompe::reference
