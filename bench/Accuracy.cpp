@@ -2,8 +2,8 @@
 // of a lit sphere — against the exact tessellation (the Conformance bar: pixels whose 3×3
 // neighbourhood is one triangle) and against the analytic sphere (interior pixels).
 #include "protocol/SceneParser.h"
-#include "renderer/GlRenderer.h"
 #include "reference/ReferenceRenderer.h"
+#include "renderer/GlRenderer.h"
 
 #include <cmath>
 #include <cstdio>

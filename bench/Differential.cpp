@@ -42,7 +42,8 @@ int main(int argc, char** argv) {
     if (!dump.empty()) {
         std::filesystem::create_directories(dump);
         for (int k = 0; k < scenes; ++k)
-            std::ofstream(dump + "/seed-" + std::to_string(first + uint64_t(k)) + ".json") << reference::randomScene(first + uint64_t(k), size).scene.dump(2) << "\n";
+            std::ofstream(dump + "/seed-" + std::to_string(first + uint64_t(k)) + ".json")
+                << reference::randomScene(first + uint64_t(k), size).scene.dump(2) << "\n";
         return 0;
     }
     GlRenderer renderer;

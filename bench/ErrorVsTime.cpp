@@ -6,9 +6,9 @@
 // sphere supersampled 4×4 per pixel, so that anti-aliased edges are measured against area
 // coverage). Writes CSV to standard output; bench/error-vs-time plots it.
 #include "protocol/SceneParser.h"
+#include "reference/ReferenceRenderer.h"
 #include "renderer/GlRenderer.h"
 #include "renderer/PngCodec.h"
-#include "reference/ReferenceRenderer.h"
 
 #include <algorithm>
 #include <chrono>

@@ -1,8 +1,8 @@
 // reference-render SCENE.json OUT.png [--analytic]: the CPU reference's image of a scene, to look at
 // beside `trompe render`'s, and for accuracy figures.
 #include "protocol/SceneParser.h"
-#include "renderer/PngCodec.h"
 #include "reference/ReferenceRenderer.h"
+#include "renderer/PngCodec.h"
 
 #include <cstdio>
 #include <cstring>

@@ -49,7 +49,8 @@ SceneMesh inlineMesh(const InlineMesh& in) {
     d.boundsMin = {HUGE_VAL, HUGE_VAL, HUGE_VAL};
     d.boundsMax = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
     for (size_t i = 0; i < d.positions.size(); i += 3)
-        for (int k = 0; k < 3; ++k) d.boundsMin[k] = std::min(d.boundsMin[k], double(d.positions[i + k])), d.boundsMax[k] = std::max(d.boundsMax[k], double(d.positions[i + k]));
+        for (int k = 0; k < 3; ++k)
+            d.boundsMin[k] = std::min(d.boundsMin[k], double(d.positions[i + k])), d.boundsMax[k] = std::max(d.boundsMax[k], double(d.positions[i + k]));
     if (d.positions.empty()) d.boundsMin = d.boundsMax = {0, 0, 0};
     return d;
 }

@@ -2,10 +2,10 @@
 #include "assets/MeshImport.h"
 #include "protocol/Resolve.h"
 #include "protocol/SceneParser.h"
-#include "renderer/FramePlan.h"
-#include "renderer/Geometry.h"
 #include "reference/Primitives.h"
 #include "reference/ReferenceRenderer.h"
+#include "renderer/FramePlan.h"
+#include "renderer/Geometry.h"
 
 #include <gtest/gtest.h>
 

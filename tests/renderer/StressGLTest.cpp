@@ -2,8 +2,8 @@
 // here reads back as floats (background alpha < 1) so that a NaN or infinity would be counted.
 #include "assets/MeshImport.h"
 #include "protocol/SceneParser.h"
-#include "renderer/GlRenderer.h"
 #include "reference/ReferenceRenderer.h"
+#include "renderer/GlRenderer.h"
 #include "support/GLFixture.h"
 #include "support/ImageCompare.h"
 #include "support/SceneSupport.h"

@@ -4,8 +4,8 @@
 
 #include "assets/MeshImport.h"
 #include "protocol/SceneParser.h"
-#include "support/Differential.h"
 #include "reference/ReferenceRenderer.h"
+#include "support/Differential.h"
 
 #include <gtest/gtest.h>
 
