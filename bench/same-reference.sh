@@ -22,10 +22,11 @@ for scene in "$dir"/scenes/*.json; do
   for flag in "" --analytic; do
     name="$(basename "$scene" .json)$flag.png"
     okOld=0 okNew=0
-    "$old" "$scene" "$dir/old/$name" $flag > /dev/null 2>&1 || okOld=$?
-    "$new" "$scene" "$dir/new/$name" $flag > /dev/null 2>&1 || okNew=$?
+    # In a subshell of its own, so that an abort is a status here, not the shell's message.
+    ("$old" "$scene" "$dir/old/$name" $flag; exit $?) > /dev/null 2>&1 || okOld=$?
+    ("$new" "$scene" "$dir/new/$name" $flag; exit $?) > /dev/null 2>&1 || okNew=$?
     if [ "$okOld" != 0 ] || [ "$okNew" != 0 ]; then
-      if [ "$okOld" != 0 ] && [ "$okNew" != 0 ]; then refused=$((refused + 1)); else differ=$((differ + 1)); echo "fails in one build only: $name"; fi
+      if [ "$okOld" != 0 ] && [ "$okNew" != 0 ]; then refused=$((refused + 1)); echo "refused by both: $name"; else differ=$((differ + 1)); echo "fails in one build only: $name"; fi
     elif cmp -s "$dir/old/$name" "$dir/new/$name"; then same=$((same + 1)); else differ=$((differ + 1)); echo "differs: $name"; fi
   done
 done
