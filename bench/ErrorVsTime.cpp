@@ -7,8 +7,8 @@
 // coverage). Writes CSV to standard output; bench/error-vs-time plots it.
 #include "assets/PngCodec.h"
 #include "protocol/SceneParser.h"
+#include "reference/ReferenceRenderer.h"
 #include "renderer/GlRenderer.h"
-#include "renderer/reference/ReferenceRenderer.h"
 
 #include <algorithm>
 #include <chrono>

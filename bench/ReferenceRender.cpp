@@ -2,7 +2,7 @@
 // beside `trompe render`'s, and for accuracy figures.
 #include "assets/PngCodec.h"
 #include "protocol/SceneParser.h"
-#include "renderer/reference/ReferenceRenderer.h"
+#include "reference/ReferenceRenderer.h"
 
 #include <cstdio>
 #include <cstring>
