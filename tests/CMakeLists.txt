@@ -56,6 +56,11 @@ add_test(NAME ServerLinksNoGlTest
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/link/no_gl.sh --gl $<TARGET_FILE:trompe>
                  $<TARGET_FILE:server_tests> $<TARGET_FILE:hostile_tests> $<TARGET_FILE:fuzz_regression_tests>)
 
+# Two implementations of the contract check each other only while they share no code: nothing in
+# reference/ includes renderer/ (its CMake target links protocol and assets alone, too).
+add_test(NAME ReferenceSharesNoRendererCodeTest
+         COMMAND sh -c "! grep -rn -E '#include [<\"]renderer/' '${PROJECT_SOURCE_DIR}/reference' || { echo 'reference/ includes renderer/: write its own from the contract'; exit 1; }")
+
 # The JSON Schema and the parser must agree (python3-jsonschema, Draft 2020-12).
 add_test(NAME SchemaAgreementTest
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/protocol/schema_agreement.py
