@@ -194,10 +194,10 @@ RenderResult GlRenderer::render(const Scene& scene) {
     for (const View& view : views) plans.push_back(planFrame(scene, meshes, view.camera));
 
     // The upload: GPU meshes and textures of the visible objects.
-    Expected<void, gl::FrameProblem> prepared = gl::prepareFrame(f, plans, owners, cache_, wantColor);
+    Expected<void, Problem> prepared = gl::prepareFrame(f, plans, owners, cache_, wantColor);
     result.mipmappedTextures = f.mipmappedTextures;
     if (!prepared) {
-        result.error = prepared.error().error;
+        result.error = prepared.error().detail;
         result.errorPointer = prepared.error().pointer;
         return result;
     }

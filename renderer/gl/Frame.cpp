@@ -1,7 +1,6 @@
 #include "Frame.h"
 
 #include "TextureUpload.h"
-#include "protocol/Problem.h"
 
 #include <algorithm>
 
@@ -10,7 +9,7 @@ namespace trompe::gl {
 namespace {
 
 // The texture `name` of the objects, from the cache or decoded and uploaded; a problem if its source does not decode.
-Expected<void, FrameProblem> prepareTexture(Frame& f, const std::vector<FramePlan>& plans, RenderCache& cache, const std::string& name) {
+Expected<void, Problem> prepareTexture(Frame& f, const std::vector<FramePlan>& plans, RenderCache& cache, const std::string& name) {
     const Scene& scene = f.scene;
     const Output& output = scene.output;
     const trompe::Texture& texture = scene.textures.at(name);
@@ -22,7 +21,7 @@ Expected<void, FrameProblem> prepareTexture(Frame& f, const std::vector<FramePla
         TextureTexels size;
         size.width = w, size.height = h;
         return texture.filter == Filter::Trilinear && std::any_of(plans.begin(), plans.end(), [&](const FramePlan& plan) {
-                   return !plan.drawNothing && isMinified(f.resolved, plan, name, size, output.width, output.height);
+                   return !plan.drawNothing && isMinified(f.resolved, f.texturing, plan, name, size, output.width, output.height);
                });
     };
     if (!key.empty())
@@ -37,7 +36,7 @@ Expected<void, FrameProblem> prepareTexture(Frame& f, const std::vector<FramePla
         }
     if (!key.empty()) ++cache.stats.textureMisses;
     Expected<TextureTexels> decoded = decodeTexture(texture);
-    if (!decoded) return unexpected(FrameProblem{"textures/" + name + ": " + decoded.error(), "/textures/" + escapePointerToken(name) + "/source"});
+    if (!decoded) return unexpected(Problem{.pointer = "/textures/" + escapePointerToken(name) + "/source", .detail = "textures/" + name + ": " + decoded.error()});
     const TextureTexels& texels = *decoded;
     bool minified = minifiedAt(texels.width, texels.height);
     f.mipmappedTextures += minified;
@@ -60,44 +59,48 @@ Expected<void, FrameProblem> prepareTexture(Frame& f, const std::vector<FramePla
 }
 
 // The object's GPU mesh in the layout its texturing needs.
-void prepareMesh(Frame& f, const PlannedObject& o, const Texturing& t, const MeshOwners& owners, RenderCache& cache) {
-    Frame::MeshKey key{o.mesh, t.faceAttributes, t.uvKey};
-    if (f.gpuMeshes.count(key)) return;
+const GpuMesh& prepareMesh(Frame& f, const PlannedObject& o, const VertexLayout& layout, const MeshOwners& owners, RenderCache& cache) {
+    Frame::MeshKey key{o.mesh, layout};
+    if (auto it = f.gpuMeshes.find(key); it != f.gpuMeshes.end()) return *it->second;
     if (cache.budget == 0) {
-        f.uncachedMeshes.push_back(upload(*o.mesh, t));
-        f.gpuMeshes.emplace(key, &f.uncachedMeshes.back());
-        return;
+        f.uncachedMeshes.push_back(upload(*o.mesh, layout));
+        return *f.gpuMeshes.emplace(key, &f.uncachedMeshes.back()).first->second;
     }
     // The mesh's address is part of the key: the entry keeps the mesh alive, so no other can take it.
-    std::string gpuKey = "gpu " + std::to_string(reinterpret_cast<uintptr_t>(o.mesh)) + " " + std::to_string(t.faceAttributes) + " " + t.uvKey;
+    std::string gpuKey = "gpu " + std::to_string(reinterpret_cast<uintptr_t>(o.mesh)) + " " + layout.cacheKey();
     RenderCache::Entry* entry = cache.find(gpuKey);
     if (!entry) {
         RenderCache::Entry fresh;
         fresh.mesh = owners.at(o.mesh);
-        fresh.gpu = upload(*o.mesh, t);
-        fresh.bytes = meshBytes(*o.mesh) * (t.faceAttributes ? 3 : 1);
+        fresh.gpu = upload(*o.mesh, layout);
+        fresh.bytes = meshBytes(*o.mesh) * (layout.faceAttributes ? 3 : 1);
         entry = &cache.insert(std::move(gpuKey), std::move(fresh));
     }
-    f.gpuMeshes.emplace(key, &*entry->gpu);
+    return *f.gpuMeshes.emplace(key, &*entry->gpu).first->second;
 }
 
 } // namespace
 
-Expected<void, FrameProblem> prepareFrame(Frame& f, const std::vector<FramePlan>& plans, const MeshOwners& owners, RenderCache& cache, bool wantColor) {
+Expected<void, Problem> prepareFrame(Frame& f, const std::vector<FramePlan>& plans, const MeshOwners& owners, RenderCache& cache, bool wantColor) {
     const Scene& scene = f.scene;
     const bool drawAny = std::any_of(plans.begin(), plans.end(), [](const FramePlan& p) { return !p.drawNothing; });
     if (!drawAny) return {};
-    // The visible objects are the same in every view; only the camera differs.
-    for (const PlannedObject& o : plans.front().objects) {
+    // The visible objects are the same in every view; only the camera differs. Their texturing
+    // first, the one place it is computed: whether a texture is minified reads every object's.
+    const std::vector<PlannedObject>& visible = plans.front().objects;
+    f.texturing.assign(scene.objects.size(), Texturing{});
+    f.gpuMesh.assign(scene.objects.size(), nullptr);
+    for (const PlannedObject& o : visible) f.texturing[o.index] = texturingOf(f.resolved.objects[o.index]);
+    for (const PlannedObject& o : visible) {
         const Object& object = scene.objects[o.index];
-        Texturing t = texturingOf(f.resolved, o);
+        const Texturing& t = f.texturingOf(o);
         if (t.textured && t.mapping.type == UvMappingType::Given && o.mesh->uvs.empty())
-            return unexpected(FrameProblem{"objects/" + std::to_string(o.index) + ": uv_mapping \"given\", but mesh \"" + object.mesh + "\" has no uvs",
-                                           "/objects/" + std::to_string(o.index) + (object.uvMapping ? "/uv_mapping/type" : "/mesh")});
+            return unexpected(Problem{.pointer = "/objects/" + std::to_string(o.index) + (object.uvMapping ? "/uv_mapping/type" : "/mesh"),
+                                      .detail = "objects/" + std::to_string(o.index) + ": uv_mapping \"given\", but mesh \"" + object.mesh + "\" has no uvs"});
         const std::optional<std::string>& name = scene.materialOf(object).texture;
         if (wantColor && t.textured && !f.textures.count(*name))
-            if (Expected<void, FrameProblem> texture = prepareTexture(f, plans, cache, *name); !texture) return texture;
-        prepareMesh(f, o, t, owners, cache);
+            if (Expected<void, Problem> texture = prepareTexture(f, plans, cache, *name); !texture) return texture;
+        f.gpuMesh[o.index] = &prepareMesh(f, o, t.layout, owners, cache);
     }
     return {};
 }

@@ -4,13 +4,15 @@
 
 #include "RenderCache.h"
 #include "RenderTargets.h"
+#include "Texturing.h"
 #include "protocol/Expected.h"
+#include "protocol/Problem.h"
 
 #include <deque>
 #include <map>
 #include <optional>
 #include <string>
-#include <tuple>
+#include <utility>
 #include <vector>
 
 namespace trompe::gl {
@@ -25,8 +27,12 @@ struct Frame {
     bool packInvert = false;    // GL_MESA_pack_invert: RGBA read top row first, straight into the image
     bool coverageAlpha = false; // one sample, a background not opaque: cleared to 0, painted on readback (convertCoverageByteRow)
     bool shaderResolve = false; // MSAA with sRGB output or a background not opaque: cleared to 0, resolved by resolve.frag
-    using MeshKey = std::tuple<const MeshData*, bool, std::string>;
-    std::map<MeshKey, const GpuMesh*> gpuMeshes; // one per (mesh, layout, uvs) the visible objects use
+    // Per scene object, filled by prepareFrame for the visible ones: its texturing (computed there
+    // once, for every pass and view) and its GPU mesh.
+    std::vector<Texturing> texturing;
+    std::vector<const GpuMesh*> gpuMesh;
+    using MeshKey = std::pair<const MeshData*, VertexLayout>;
+    std::map<MeshKey, const GpuMesh*> gpuMeshes; // one per (mesh, layout) the visible objects use
     std::map<std::string, GLuint> textures;      // the visible objects' textures, uploaded
     std::deque<GpuMesh> uncachedMeshes;          // with no cache: this frame's only
     std::deque<Texture> uncachedTextures;        // likewise
@@ -34,22 +40,16 @@ struct Frame {
 
     // The object's own culling, or back faces where that provably changes no pixel (FramePlan.h).
     Cull cullOf(const PlannedObject& o) const { return autoCull && o.autoCull ? Cull::Back : scene.objects[o.index].cull; }
-    const GpuMesh& gpuOf(const PlannedObject& o) const {
-        Texturing t = texturingOf(resolved, o);
-        return *gpuMeshes.at(MeshKey{o.mesh, t.faceAttributes, t.uvKey});
-    }
-};
-
-// An expected failure of the upload stage, for a 422: the problem and its JSON Pointer.
-struct FrameProblem {
-    std::string error, pointer;
+    const Texturing& texturingOf(const PlannedObject& o) const { return texturing[o.index]; }
+    const GpuMesh& gpuOf(const PlannedObject& o) const { return *gpuMesh[o.index]; }
 };
 
 // The meshes that own the plans' MeshData (the GPU cache keeps a mesh alive while it holds its buffers).
 using MeshOwners = std::map<const MeshData*, std::shared_ptr<const MeshData>>;
 
 // Uploads (or finds in `cache`) the GPU mesh of every visible object and, when colour is drawn,
-// every texture they use, mipmapped where any view minifies it.
-Expected<void, FrameProblem> prepareFrame(Frame& frame, const std::vector<FramePlan>& plans, const MeshOwners& owners, RenderCache& cache, bool wantColor);
+// every texture they use, mipmapped where any view minifies it. An expected failure (a texture
+// that does not decode, uvs the mesh lacks) is a Problem, for a 422.
+Expected<void, Problem> prepareFrame(Frame& frame, const std::vector<FramePlan>& plans, const MeshOwners& owners, RenderCache& cache, bool wantColor);
 
 } // namespace trompe::gl

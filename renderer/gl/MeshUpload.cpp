@@ -6,15 +6,16 @@
 
 namespace trompe::gl {
 
-VertexData interleave(const MeshData& mesh, const Texturing& texturing) {
+VertexData interleave(const MeshData& mesh, const VertexLayout& layout) {
     VertexData out;
-    const bool face = texturing.faceAttributes;
+    const bool face = layout.faceAttributes;
     out.hasColors = !mesh.colors.empty(); // read by the shaders only under HAS_VERTEX_COLORS
     out.stride = face ? 18 : 12;
     out.indexed = !face;
-    const bool givenUvs = texturing.uvKey == "given" && !mesh.uvs.empty();
-    const bool cornerUvs = texturing.uvKey.rfind("vertex", 0) == 0;
-    MappingFrame frame = mappingFrameOf(texturing.mapping, mesh);
+    const bool givenUvs = layout.uvs == UvSource::Given && !mesh.uvs.empty();
+    const bool cornerUvs = layout.uvs == UvSource::Corners;
+    const UvMapping mapping = layout.cornerMapping();
+    MappingFrame frame = mappingFrameOf(mapping, mesh);
     std::vector<float>& data = out.floats;
     auto put = [&](size_t v) {
         data.insert(data.end(), mesh.positions.begin() + 3 * v, mesh.positions.begin() + 3 * v + 3);
@@ -31,7 +32,7 @@ VertexData interleave(const MeshData& mesh, const Texturing& texturing) {
             // The mapping at this corner, computed here in double: the classic per-vertex result.
             std::array<double, 3> p{mesh.positions[3 * v] + mesh.origin[0], mesh.positions[3 * v + 1] + mesh.origin[1],
                                     mesh.positions[3 * v + 2] + mesh.origin[2]};
-            auto uv = mapUv(texturing.mapping, frame, p, {n.x, n.y, n.z});
+            auto uv = mapUv(mapping, frame, p, {n.x, n.y, n.z});
             data.insert(data.end(), {float(uv[0]), float(uv[1])});
         } else {
             data.insert(data.end(), {0.0f, 0.0f});
@@ -62,8 +63,8 @@ VertexData interleave(const MeshData& mesh, const Texturing& texturing) {
     return out;
 }
 
-GpuMesh upload(const MeshData& mesh, const Texturing& texturing) {
-    VertexData vertices = interleave(mesh, texturing);
+GpuMesh upload(const MeshData& mesh, const VertexLayout& layout) {
+    VertexData vertices = interleave(mesh, layout);
     GpuMesh gpu;
     gpu.vao = createVertexArray();
     gpu.vertices = createBuffer();

@@ -1,7 +1,8 @@
 // A mesh's vertices as the shaders read them, and on the GPU.
 #pragma once
 
-#include "Texturing.h"
+#include "VertexLayout.h"
+#include "renderer/Geometry.h"
 #include "renderer/Gl.h"
 
 #include <vector>
@@ -17,7 +18,7 @@ struct VertexData {
     bool indexed = true;
     bool hasColors = false;
 };
-VertexData interleave(const MeshData& mesh, const Texturing& texturing);
+VertexData interleave(const MeshData& mesh, const VertexLayout& layout);
 
 // Geometry on the GPU for one mesh in one layout.
 struct GpuMesh {
@@ -28,7 +29,7 @@ struct GpuMesh {
     bool indexed = false;
     bool hasColors = false;
 };
-GpuMesh upload(const MeshData& mesh, const Texturing& texturing);
+GpuMesh upload(const MeshData& mesh, const VertexLayout& layout);
 
 // One object's draw call, with its winding and culling.
 void draw(const GpuMesh& gpu, Cull cull, bool mirrored);

@@ -68,9 +68,10 @@ void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, Id
         const ResolvedObject& object = f.resolved.objects[o.index];
         const Material& material = *object.material;
         ShadingMode mode = object.shading;
-        ShaderFeatures features = colorFeatures(scene, f.resolved, plan, o);
-        features.extraBuffers = extras != nullptr;
-        features.writeNormal = extras && extraNormals;
+        const Texturing& t = f.texturingOf(o);
+        ShaderFeatures features = colorFeatures(scene, f.resolved, plan, o, t);
+        features.flags.set(ShaderFlag::ExtraBuffers, extras != nullptr);
+        features.flags.set(ShaderFlag::WriteNormal, extras && extraNormals);
         const ShaderProgram& p = programs.get(features);
         GLuint id = p.program.get();
         glUseProgram(id);
@@ -110,7 +111,6 @@ void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, Id
             glProgramUniform2f(id, element(p.lightSpot), float(l.cosCutoff), float(l.exponent));
         }
         if (material.texture && f.textures.count(*material.texture)) {
-            Texturing t = texturingOf(f.resolved, o);
             glBindTextureUnit(0, f.textures.at(*material.texture));
             glProgramUniform2f(id, p.uvScale, float(t.mapping.scale[0]), float(t.mapping.scale[1]));
             glProgramUniform2f(id, p.uvOffset, float(t.mapping.offset[0]), float(t.mapping.offset[1]));

@@ -24,13 +24,39 @@ const char* shadingDefine(ShadingMode mode) {
     return "SHADING_UNLIT";
 }
 
+// Each flag's #define, in the order the text has them.
+struct FlagDefine {
+    ShaderFlag flag;
+    const char* name;
+};
+constexpr FlagDefine flagDefines[] = {
+    {ShaderFlag::Specular, "HAS_SPECULAR"},
+    {ShaderFlag::SpecularBlinn, "SPECULAR_BLINN"},
+    {ShaderFlag::Orthographic, "ORTHOGRAPHIC"},
+    {ShaderFlag::LightAmbient, "HAS_LIGHT_AMBIENT"},
+    {ShaderFlag::SpotLights, "HAS_SPOT_LIGHTS"},
+    {ShaderFlag::Attenuation, "HAS_ATTENUATION"},
+    {ShaderFlag::AllDirectional, "ALL_DIRECTIONAL"},
+    {ShaderFlag::AllPositional, "ALL_POSITIONAL"},
+    {ShaderFlag::SafeDirections, "SAFE_DIRECTIONS"},
+    {ShaderFlag::SrgbOutput, "SRGB_OUTPUT"},
+    {ShaderFlag::VertexColors, "HAS_VERTEX_COLORS"},
+    {ShaderFlag::FaceAttributes, "FACE_ATTRIBUTES"},
+    {ShaderFlag::Textured, "HAS_TEXTURE"},
+    {ShaderFlag::SeparateSpecular, "SEPARATE_SPECULAR"},
+    {ShaderFlag::MappingFragment, "MAPPING_FRAGMENT"},
+    {ShaderFlag::ExtraBuffers, "EXTRA_BUFFERS"},
+    {ShaderFlag::WriteNormal, "WRITE_NORMAL"},
+    {ShaderFlag::FaceNormal, "FACE_NORMAL"},
+};
+
 bool isZero(const Vec3& v) {
     return v[0] == 0 && v[1] == 0 && v[2] == 0;
 }
 
 } // namespace
 
-ShaderFeatures colorFeatures(const Scene& scene, const ResolvedScene& resolved, const FramePlan& plan, const PlannedObject& planned) {
+ShaderFeatures colorFeatures(const Scene& scene, const ResolvedScene& resolved, const FramePlan& plan, const PlannedObject& planned, const Texturing& t) {
     const ResolvedObject& object = resolved.objects[planned.index];
     const Material& material = *object.material;
     ShaderFeatures f;
@@ -38,29 +64,29 @@ ShaderFeatures colorFeatures(const Scene& scene, const ResolvedScene& resolved, 
     ShadingMode mode = f.shading;
     bool lit = mode == ShadingMode::Flat || mode == ShadingMode::Gouraud || mode == ShadingMode::Phong || mode == ShadingMode::Toon;
     f.lights = lit ? int(plan.lights.size()) : 0;
-    f.specular = f.lights > 0 && !isZero(material.specular) && mode != ShadingMode::Toon;
-    f.blinn = scene.specularModel == SpecularModel::Blinn;
-    f.orthographic = plan.orthographic;
     auto any = [&](auto predicate) { return std::any_of(plan.lights.begin(), plan.lights.end(), predicate); };
     auto all = [&](auto predicate) { return std::all_of(plan.lights.begin(), plan.lights.end(), predicate); };
     auto directional = [](const PlannedLight& l) { return l.type == LightType::Directional; };
+    ShaderFlags& flags = f.flags;
+    flags.set(ShaderFlag::Specular, f.lights > 0 && !isZero(material.specular) && mode != ShadingMode::Toon);
+    flags.set(ShaderFlag::SpecularBlinn, scene.specularModel == SpecularModel::Blinn);
+    flags.set(ShaderFlag::Orthographic, plan.orthographic);
     // Light code only for what the scene's lights use: one unattenuated point light runs no
     // attenuation, spot or directional code.
-    f.lightAmbient = any([](const PlannedLight& l) { return l.ambient != glm::dvec3(0.0); });
-    f.spotLights = any([](const PlannedLight& l) { return l.type == LightType::Spot; });
-    f.attenuation = any([](const PlannedLight& l) { return l.type != LightType::Directional && l.attenuation != glm::dvec3(1, 0, 0); });
-    f.allDirectional = all(directional);
-    f.allPositional = all([&](const PlannedLight& l) { return !directional(l); });
-    f.safeDirections = lit && !plan.plainDirections;
-    f.srgbOutput = scene.output.colorSpace == ColorSpace::Srgb && f.shading != ShadingMode::Normals;
-    f.vertexColors = !planned.mesh->colors.empty() && material.vertexColors == VertexColors::Multiply;
-    Texturing t = texturingOf(resolved, planned);
-    f.faceAttributes = t.faceAttributes;
-    f.textured = t.textured;
+    flags.set(ShaderFlag::LightAmbient, any([](const PlannedLight& l) { return l.ambient != glm::dvec3(0.0); }));
+    flags.set(ShaderFlag::SpotLights, any([](const PlannedLight& l) { return l.type == LightType::Spot; }));
+    flags.set(ShaderFlag::Attenuation, any([](const PlannedLight& l) { return l.type != LightType::Directional && l.attenuation != glm::dvec3(1, 0, 0); }));
+    flags.set(ShaderFlag::AllDirectional, all(directional));
+    flags.set(ShaderFlag::AllPositional, all([&](const PlannedLight& l) { return !directional(l); }));
+    flags.set(ShaderFlag::SafeDirections, lit && !plan.plainDirections);
+    flags.set(ShaderFlag::SrgbOutput, scene.output.colorSpace == ColorSpace::Srgb && f.shading != ShadingMode::Normals);
+    flags.set(ShaderFlag::VertexColors, !planned.mesh->colors.empty() && material.vertexColors == VertexColors::Multiply);
+    flags.set(ShaderFlag::FaceAttributes, t.layout.faceAttributes);
     if (t.textured) {
+        flags.set(ShaderFlag::Textured);
         f.combine = material.combine;
-        f.separateSpecular = scene.separateSpecular;
-        f.mappingFragment = t.fragment;
+        flags.set(ShaderFlag::SeparateSpecular, scene.separateSpecular);
+        flags.set(ShaderFlag::MappingFragment, t.fragment);
         if (t.fragment) f.mapping = t.mapping.type, f.axis = t.mapping.axis;
     }
     return f;
@@ -69,51 +95,38 @@ ShaderFeatures colorFeatures(const Scene& scene, const ResolvedScene& resolved, 
 ShaderFeatures objectDepthFeatures(bool normals, bool flat) {
     ShaderFeatures f;
     f.pass = Pass::ObjectDepth;
-    f.writeNormal = normals;
-    f.faceNormal = normals && flat;
+    f.flags.set(ShaderFlag::WriteNormal, normals);
+    f.flags.set(ShaderFlag::FaceNormal, normals && flat);
     return f;
 }
 
 ShaderFeatures resolveFeatures(bool srgb, int step) {
     ShaderFeatures f;
     f.pass = Pass::Resolve;
-    f.srgbOutput = srgb;
+    f.flags.set(ShaderFlag::SrgbOutput, srgb);
     f.resolveStep = step;
     return f;
 }
 
 std::string ShaderFeatures::defines() const {
-    auto line = [](const char* name) { return std::string("#define ") + name + "\n"; };
-    if (pass == Pass::ObjectDepth) return writeNormal ? line("WRITE_NORMAL") + (faceNormal ? line("FACE_NORMAL") : "") : "";
-    if (pass == Pass::Resolve)
-        return "#define SAMPLES 4\n" + (srgbOutput ? line("SRGB_OUTPUT") : "") + (resolveStep == 1 ? line("RESOLVE_MARK") : "") +
-               (resolveStep == 2 ? line("RESOLVE_EDGES") : "");
-    std::string d = line(shadingDefine(shading));
-    d += "#define NUM_LIGHTS " + std::to_string(lights) + "\n";
-    if (specular) d += line("HAS_SPECULAR");
-    if (blinn) d += line("SPECULAR_BLINN");
-    if (orthographic) d += line("ORTHOGRAPHIC");
-    if (lightAmbient) d += line("HAS_LIGHT_AMBIENT");
-    if (spotLights) d += line("HAS_SPOT_LIGHTS");
-    if (attenuation) d += line("HAS_ATTENUATION");
-    if (allDirectional) d += line("ALL_DIRECTIONAL");
-    if (allPositional) d += line("ALL_POSITIONAL");
-    if (safeDirections) d += line("SAFE_DIRECTIONS");
-    if (srgbOutput) d += line("SRGB_OUTPUT");
-    if (vertexColors) d += line("HAS_VERTEX_COLORS");
-    if (faceAttributes) d += line("FACE_ATTRIBUTES");
-    if (textured) {
-        d += line("HAS_TEXTURE");
-        const char* combineName[] = {"COMBINE_MODULATE", "COMBINE_REPLACE", "COMBINE_BLEND", "COMBINE_DECAL"};
-        d += line(combineName[int(combine)]);
-        if (separateSpecular) d += line("SEPARATE_SPECULAR");
-        if (mappingFragment) {
+    auto line = [](const std::string& name) { return "#define " + name + "\n"; };
+    std::string d;
+    if (pass == Pass::Resolve) d = line("SAMPLES 4");
+    if (pass == Pass::Color) d = line(shadingDefine(shading)) + line("NUM_LIGHTS " + std::to_string(lights));
+    for (const FlagDefine& flag : flagDefines) {
+        if (!has(flag.flag)) continue;
+        d += line(flag.name);
+        if (flag.flag == ShaderFlag::Textured) {
+            const char* combineName[] = {"COMBINE_MODULATE", "COMBINE_REPLACE", "COMBINE_BLEND", "COMBINE_DECAL"};
+            d += line(combineName[int(combine)]);
+        }
+        if (flag.flag == ShaderFlag::MappingFragment) {
             const char* type[] = {"MAPPING_GIVEN", "MAPPING_PLANAR", "MAPPING_CYLINDRICAL", "MAPPING_SPHERICAL", "MAPPING_BOX"};
-            d += line("MAPPING_FRAGMENT") + line(type[int(mapping)]);
-            d += "#define MAPPING_AXIS " + std::to_string(axis == Axis::X ? 0 : axis == Axis::Y ? 1 : 2) + "\n";
+            d += line(type[int(mapping)]) + line("MAPPING_AXIS " + std::to_string(axis == Axis::X ? 0 : axis == Axis::Y ? 1 : 2));
         }
     }
-    if (extraBuffers) d += writeNormal ? "#define EXTRA_BUFFERS\n#define WRITE_NORMAL\n" : "#define EXTRA_BUFFERS\n";
+    if (pass == Pass::Resolve && resolveStep == 1) d += line("RESOLVE_MARK");
+    if (pass == Pass::Resolve && resolveStep == 2) d += line("RESOLVE_EDGES");
     return d;
 }
 

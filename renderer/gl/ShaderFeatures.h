@@ -2,9 +2,11 @@
 // The program cache is keyed by this set; `defines()` is the text the shaders are compiled with.
 #pragma once
 
+#include "EnumSet.h"
 #include "Texturing.h"
 
 #include <compare>
+#include <cstdint>
 #include <string>
 
 namespace trompe::gl {
@@ -15,37 +17,54 @@ enum class Pass {
     Resolve,     // the MSAA resolve that unpremultiplies or averages sRGB samples in linear (resolve.*)
 };
 
+// The on/off features, each a #define of the same name in SCREAMING_CASE (defines() writes them in
+// this order): the flag set keys the program cache with the rest of ShaderFeatures.
+enum class ShaderFlag : uint32_t {
+    // The colour pass.
+    Specular = 1u << 0,       // HAS_SPECULAR
+    SpecularBlinn = 1u << 1,  // SPECULAR_BLINN
+    Orthographic = 1u << 2,   // ORTHOGRAPHIC
+    LightAmbient = 1u << 3,   // HAS_LIGHT_AMBIENT
+    SpotLights = 1u << 4,     // HAS_SPOT_LIGHTS
+    Attenuation = 1u << 5,    // HAS_ATTENUATION
+    AllDirectional = 1u << 6, // ALL_DIRECTIONAL
+    AllPositional = 1u << 7,  // ALL_POSITIONAL
+    SafeDirections = 1u << 8, // SAFE_DIRECTIONS: lit modes at extreme magnitudes (!FramePlan::plainDirections)
+    // SRGB_OUTPUT: the colour pass encodes (not in the normals mode); the resolve pass decodes and encodes.
+    SrgbOutput = 1u << 9,
+    VertexColors = 1u << 10,     // HAS_VERTEX_COLORS
+    FaceAttributes = 1u << 11,   // FACE_ATTRIBUTES: the de-indexed vertex layout (VertexLayout::faceAttributes)
+    Textured = 1u << 12,         // HAS_TEXTURE, and the combine mode's COMBINE_*
+    SeparateSpecular = 1u << 13, // SEPARATE_SPECULAR (textured only)
+    MappingFragment = 1u << 14,  // MAPPING_FRAGMENT, MAPPING_* and MAPPING_AXIS (textured only)
+    // Both passes.
+    ExtraBuffers = 1u << 15, // EXTRA_BUFFERS: the colour pass writes the pixel ids too (single-sample frames)
+    WriteNormal = 1u << 16,  // WRITE_NORMAL: ...and the normal buffer (the colour pass only with ExtraBuffers)
+    FaceNormal = 1u << 17,   // FACE_NORMAL: the object-depth pass writes a flat object's face normal
+};
+using ShaderFlags = EnumSet<ShaderFlag>;
+
 struct ShaderFeatures {
     Pass pass = Pass::Color;
-    // The colour pass.
+    ShaderFlags flags;
+    // The colour pass's features that are not on/off.
     ShadingMode shading = ShadingMode::Unlit;
-    int lights = 0; // lit modes only
-    bool specular = false, blinn = false, orthographic = false;
-    bool lightAmbient = false, spotLights = false, attenuation = false, allDirectional = false, allPositional = false;
-    bool safeDirections = false; // lit modes at extreme magnitudes (!FramePlan::plainDirections)
-    bool srgbOutput = false;     // the colour pass encodes (not in the normals mode); the resolve pass decodes and encodes
-    bool vertexColors = false, faceAttributes = false;
-    bool textured = false;
-    Combine combine = Combine::Modulate;          // textured only
-    bool separateSpecular = false;                // textured only
-    bool mappingFragment = false;                 // textured only
-    UvMappingType mapping = UvMappingType::Given; // evaluated per fragment only
+    int lights = 0;                               // lit modes only
+    Combine combine = Combine::Modulate;          // Textured only
+    UvMappingType mapping = UvMappingType::Given; // MappingFragment only
     Axis axis = Axis::X;                          // likewise
-    // Both passes.
-    bool extraBuffers = false; // the colour pass writes the pixel ids too (single-sample frames)
-    bool writeNormal = false;  // ...and the normal buffer
-    bool faceNormal = false;   // the object-depth pass writes a flat object's face normal
     // The resolve pass: 0 in one pass; 1 writes the pixels of equal samples and marks the others
     // (depth 1); 2 resolves the marked ones. sRGB output takes two.
     int resolveStep = 0;
 
+    bool has(ShaderFlag flag) const { return flags.contains(flag); }
     // Features that give the same text are equal: a field is left at its default where it changes nothing.
     auto operator<=>(const ShaderFeatures&) const = default; // NOLINT(modernize-use-nullptr): clang-tidy 14 reads the 0 of the defaulted <=> as a null pointer
     std::string defines() const;
 };
 
-// The colour pass's features of one object in a view.
-ShaderFeatures colorFeatures(const Scene& scene, const ResolvedScene& resolved, const FramePlan& plan, const PlannedObject& planned);
+// The colour pass's features of one object in a view, textured as `texturing` says (Frame::texturingOf).
+ShaderFeatures colorFeatures(const Scene& scene, const ResolvedScene& resolved, const FramePlan& plan, const PlannedObject& planned, const Texturing& texturing);
 // The object-depth pass's: the normal asked for, flat objects' faces.
 ShaderFeatures objectDepthFeatures(bool normals, bool flat);
 // The resolve pass's: sRGB output or not, and its step (ShaderFeatures::resolveStep).

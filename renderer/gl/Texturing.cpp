@@ -6,31 +6,31 @@
 
 namespace trompe::gl {
 
-Texturing texturingOf(const ResolvedScene& resolved, const PlannedObject& o) {
-    const ResolvedObject& object = resolved.objects[o.index];
+Texturing texturingOf(const ResolvedObject& object) {
     Texturing t;
-    ShadingMode mode = object.shading;
     t.textured = object.textured;
     t.mapping = object.uvMapping;
-    bool given = t.mapping.type == UvMappingType::Given;
-    bool needsFace = t.mapping.type == UvMappingType::Box || t.mapping.type == UvMappingType::Cylindrical;
+    const bool given = t.mapping.type == UvMappingType::Given;
+    const bool needsFace = t.mapping.type == UvMappingType::Box || t.mapping.type == UvMappingType::Cylindrical;
+    VertexLayout& layout = t.layout;
     if (t.textured) {
         t.fragment = !given && !t.mapping.perVertex;
-        if (given) t.uvKey = "given";
+        if (given) layout.uvs = UvSource::Given;
         if (!given && t.mapping.perVertex) {
-            t.uvKey = "vertex " + std::to_string(int(t.mapping.type)) + " " + std::to_string(int(t.mapping.axis)) + " " + std::to_string(int(t.mapping.center));
-            for (double c : t.mapping.centerPoint) t.uvKey += " " + std::to_string(c);
+            layout.uvs = UvSource::Corners;
+            layout.mapping = t.mapping.type, layout.axis = t.mapping.axis, layout.center = t.mapping.center, layout.centerPoint = t.mapping.centerPoint;
         }
     }
-    t.faceAttributes = mode == ShadingMode::Flat || (t.textured && !given && (needsFace || t.mapping.perVertex));
+    layout.faceAttributes = object.shading == ShadingMode::Flat || (t.textured && !given && (needsFace || t.mapping.perVertex));
     return t;
 }
 
-bool isMinified(const ResolvedScene& resolved, const FramePlan& plan, const std::string& name, const TextureTexels& texels, int width, int height) {
+bool isMinified(const ResolvedScene& resolved, const std::vector<Texturing>& texturingOf, const FramePlan& plan, const std::string& name,
+                const TextureTexels& texels, int width, int height) {
     glm::dmat4 viewProjection = plan.projection * plan.viewRotation;
     for (const PlannedObject& o : plan.objects) {
         if (resolved.objects[o.index].material->texture != name) continue;
-        Texturing t = texturingOf(resolved, o);
+        const Texturing& t = texturingOf[o.index];
         if (!t.textured) continue;
         const MeshData& mesh = *o.mesh;
         MappingFrame frame = mappingFrameOf(t.mapping, mesh);

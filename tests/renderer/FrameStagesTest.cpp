@@ -66,7 +66,9 @@ gl::ShaderFeatures featuresOf(const std::string& json) {
     MeshCache meshes = buildMeshes(*scene);
     FramePlan plan = planFrame(*scene, meshes);
     if (plan.objects.empty()) return ADD_FAILURE() << "nothing visible: " << json, gl::ShaderFeatures{};
-    return gl::colorFeatures(*scene, resolve(*scene), plan, plan.objects.front());
+    const ResolvedScene resolved = resolve(*scene);
+    const PlannedObject& first = plan.objects.front();
+    return gl::colorFeatures(*scene, resolved, plan, first, gl::texturingOf(resolved.objects[first.index]));
 }
 
 TEST(ShaderFeaturesTest, ShadersCompileOnlyWhatTheSceneUses) {
@@ -89,8 +91,8 @@ TEST(ShaderFeaturesTest, ShadersCompileOnlyWhatTheSceneUses) {
         "textures": {"t": {"source": {"checker": {}}}}, "materials": {"m": {"texture": "t", "combine": "decal"}},
         "meshes": {"s": {"primitive": "cube"}}, "objects": [{"mesh": "s", "material": "m", "uv_mapping": {"type": "cylindrical", "axis": "z"}}]})");
     EXPECT_EQ(unlit.lights, 0);
-    EXPECT_TRUE(unlit.spotLights) << "the light code's flags describe the scene's lights; NUM_LIGHTS 0 compiles them out";
-    EXPECT_TRUE(unlit.faceAttributes) << "cylindrical mapping needs the face normal";
+    EXPECT_TRUE(unlit.has(gl::ShaderFlag::SpotLights)) << "the light code's flags describe the scene's lights; NUM_LIGHTS 0 compiles them out";
+    EXPECT_TRUE(unlit.has(gl::ShaderFlag::FaceAttributes)) << "cylindrical mapping needs the face normal";
     EXPECT_EQ(unlit.mapping, UvMappingType::Cylindrical);
     EXPECT_EQ(unlit.axis, Axis::Z);
     EXPECT_NE(unlit.defines().find("#define COMBINE_DECAL\n"), std::string::npos);
@@ -132,14 +134,38 @@ TEST(ShaderFeaturesTest, TwoFeatureSetsAreEqualExactlyWhenTheirShaderTextIs) {
     EXPECT_GT(texts.size(), 40u) << "the corpus covers many programs";
 }
 
+TEST(VertexLayoutTest, LayoutsWhoseCornerUvsDifferNeverShareAGpuMesh) {
+    // The string key before the typed layout wrote the centre point with std::to_string (six
+    // decimals): two objects of one mesh mapped per corner about centres 1e-7 apart shared a GPU
+    // mesh, one drawn with the other's uvs.
+    auto scene = parsed(R"({"version": 1, "textures": {"t": {"source": {"checker": {}}}}, "materials": {"m": {"texture": "t"}},
+        "meshes": {"s": {"primitive": "sphere"}}, "objects": [
+        {"mesh": "s", "material": "m", "uv_mapping": {"type": "spherical", "evaluate": "vertex", "center": [0, 0, 0]}},
+        {"mesh": "s", "material": "m", "uv_mapping": {"type": "spherical", "evaluate": "vertex", "center": [1e-7, 0, 0]}},
+        {"mesh": "s", "material": "m", "uv_mapping": {"type": "spherical", "evaluate": "vertex", "center": [0, 0, 0], "scale": [2, 2]}}]})");
+    ASSERT_TRUE(scene);
+    const ResolvedScene resolved = resolve(*scene);
+    const gl::VertexLayout a = gl::texturingOf(resolved.objects[0]).layout, b = gl::texturingOf(resolved.objects[1]).layout;
+    const gl::VertexLayout scaled = gl::texturingOf(resolved.objects[2]).layout;
+    EXPECT_EQ(a.uvs, gl::UvSource::Corners);
+    EXPECT_NE(a, b);
+    EXPECT_NE(a.cacheKey(), b.cacheKey());
+    EXPECT_EQ(a, scaled) << "scale and offset are uniforms: the vertices are the same";
+    EXPECT_EQ(a.cacheKey(), scaled.cacheKey());
+    gl::VertexLayout none;
+    EXPECT_NE(none.cacheKey(), a.cacheKey());
+    none.uvs = gl::UvSource::Given;
+    EXPECT_NE(none.cacheKey(), gl::VertexLayout{}.cacheKey());
+}
+
 TEST(MeshUploadTest, VerticesAreInterleavedIndexedOrPerFaceWithFaceNormalAndCentroid) {
     auto scene = parsed(R"({"version": 1, "meshes": {"t": {"positions": [0, 0, 0, 2, 0, 0, 0, 2, 0], "indices": [0, 1, 2],
         "uvs": [0, 0, 1, 0, 0, 1], "colors": [1, 0, 0, 1, 0, 1, 0, 1, 0, 0, 1, 0.5]}}, "objects": [{"mesh": "t"}]})");
     ASSERT_TRUE(scene);
     auto mesh = buildMeshData(scene->meshes.at("t"));
     ASSERT_EQ(mesh->vertexCount(), 3u);
-    gl::Texturing given;
-    given.uvKey = "given";
+    gl::VertexLayout given;
+    given.uvs = gl::UvSource::Given;
     gl::VertexData indexed = gl::interleave(*mesh, given);
     EXPECT_TRUE(indexed.indexed);
     ASSERT_EQ(indexed.stride, 12);
@@ -151,7 +177,7 @@ TEST(MeshUploadTest, VerticesAreInterleavedIndexedOrPerFaceWithFaceNormalAndCent
     EXPECT_EQ(std::vector<float>(v1 + 6, v1 + 10), (std::vector<float>{0, 1, 0, 1}));
     EXPECT_EQ(std::vector<float>(v1 + 10, v1 + 12), (std::vector<float>{1, 0}));
 
-    gl::Texturing face;
+    gl::VertexLayout face;
     face.faceAttributes = true;
     gl::VertexData flat = gl::interleave(*mesh, face);
     EXPECT_FALSE(flat.indexed);

@@ -47,7 +47,7 @@ TEST_F(GlStagesGLTest, TheProgramCacheCompilesEachFeatureSetOnce) {
     gl::ShaderFeatures phong;
     phong.shading = ShadingMode::Phong;
     phong.lights = 1;
-    phong.allPositional = true;
+    phong.flags.set(gl::ShaderFlag::AllPositional);
     const gl::ShaderProgram& p = programs.get(phong);
     EXPECT_TRUE(glIsProgram(p.program.get()));
     EXPECT_GE(p.modelFromEye, 0);
