@@ -5,6 +5,7 @@
 #include "gl/IdPass.h"
 #include "gl/Readback.h"
 #include "gl/ScenePass.h"
+#include "gl/ViewState.h"
 
 #include <cassert>
 #include <chrono>
@@ -19,7 +20,7 @@ double msSince(Clock::time_point start) {
     return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
-// Stage 1: the scene's meshes, tessellated or inline, from the cache or built.
+// The first stage: the scene's meshes, tessellated or inline, from the cache or built.
 MeshCache meshesOf(const Scene& scene, gl::RenderCache& cache) {
     return buildMeshes(scene, [&](const Mesh& mesh) {
         std::string key = gl::meshKey(mesh);
@@ -39,62 +40,59 @@ MeshCache meshesOf(const Scene& scene, gl::RenderCache& cache) {
     });
 }
 
-// The outline width of each planned object (index k + 1; 0: none) where toon objects outline.
-std::vector<int> outlineWidths(const Scene& scene, const ResolvedScene& resolved, const FramePlan& plan, bool& any) {
-    std::vector<int> widthOf(plan.objects.size() + 1, 0);
-    any = false;
-    for (size_t k = 0; k < plan.objects.size() && !plan.drawNothing && scene.output.wants(Buffer::Color); ++k) {
-        const ResolvedObject& object = resolved.objects[plan.objects[k].index];
+// What a view asks of its passes (gl/ViewState.h): the ids where toon outlines or extra buffers
+// need the single-sample view depth and object of every pixel, written by the colour pass itself
+// where it has one sample, and each planned object's outline width where toon objects outline.
+gl::ViewState viewStateOf(const gl::Frame& f, const FramePlan& plan, gl::ProgramCache& programs, gl::RenderTargets& targets, bool resolveDrawnOnly) {
+    const Output& output = f.scene.output;
+    const bool wantColor = output.wants(Buffer::Color);
+    gl::ViewState view{.frame = f, .plan = plan, .programs = programs, .targets = targets};
+    view.resolved = resolveDrawnOnly ? plan.drawn : PixelRect{0, 0, output.width, output.height};
+    view.outlineWidthOf.assign(plan.objects.size() + 1, 0);
+    for (size_t k = 0; k < plan.objects.size() && !plan.drawNothing && wantColor; ++k) {
+        const ResolvedObject& object = f.resolved.objects[plan.objects[k].index];
         if (object.shading != ShadingMode::Toon) continue;
-        widthOf[k + 1] = object.material->toon.outlineWidth;
-        any |= widthOf[k + 1] > 0;
+        view.outlineWidthOf[k + 1] = object.material->toon.outlineWidth;
+        view.outlines |= view.outlineWidthOf[k + 1] > 0;
     }
-    return widthOf;
+    const bool extraBuffers = output.wants(Buffer::Depth) || output.wants(Buffer::Normal) || output.wants(Buffer::ObjectId);
+    view.idsWanted = view.outlines || extraBuffers;
+    view.normals = output.wants(Buffer::Normal);
+    view.idsInColorPass = wantColor && !f.msaa && !plan.drawNothing && view.idsWanted;
+    return view;
 }
 
-// The scene pass, then the object-id pass when `idsWanted` (toon outlines, extra buffers): they need
-// the single-sample view depth and object of every pixel. A single-sample colour pass writes them
-// itself, beside the colour (the same triangles, positions and depth test: the same pixels); with
-// MSAA, or without colour, one more pass writes all of them at once.
-gl::PixelIds drawView(const gl::Frame& f, const FramePlan& plan, gl::ProgramCache& programs, gl::RenderTargets& targets, bool idsWanted) {
-    const Output& output = f.scene.output;
-    const int width = output.width, height = output.height;
-    const bool wantColor = output.wants(Buffer::Color), normals = output.wants(Buffer::Normal);
-    const bool idsInColourPass = wantColor && !f.msaa && !plan.drawNothing && idsWanted;
-    gl::PixelIds ids;
-    if (wantColor) gl::drawColor(f, plan, programs, idsInColourPass ? &targets.ids(width, height, normals) : nullptr, normals);
-    if (idsInColourPass) {
-        ids = gl::readPixelIds(f.fbo, GL_COLOR_ATTACHMENT1, normals, width, height);
-        // Back to the colour alone, for readColor and the next frame.
-        for (GLenum a : {GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2, GL_COLOR_ATTACHMENT3}) glNamedFramebufferRenderbuffer(f.fbo, a, GL_RENDERBUFFER, 0);
-        glNamedFramebufferDrawBuffer(f.fbo, GL_COLOR_ATTACHMENT0);
-        glNamedFramebufferReadBuffer(f.fbo, GL_COLOR_ATTACHMENT0);
-        targets.releaseLargeIds();
-    } else if (idsWanted) {
-        ids = gl::drawPixelIds(f, plan, programs, targets, normals);
-    }
-    return ids;
-}
-
-// Readback and colour conversion with the outlines painted over, and the extra buffers, in the
-// order of output.buffers.
-RenderedView readView(const gl::Frame& f, const FramePlan& plan, const PixelRect& resolve, const View& view, gl::PixelIds& ids,
-                      const std::vector<int>& outlineWidthOf, bool outlines, gl::ProgramCache& programs, gl::RenderTargets& targets) {
-    const Output& output = f.scene.output;
+// The view's images in the order of output.buffers: the passes' colour, the extra buffers from the ids.
+RenderedView renderedView(gl::ViewState& view, const View& asked) {
+    const Output& output = view.frame.scene.output;
+    const FramePlan& plan = view.plan;
     RenderedView rendered;
-    rendered.name = view.name;
-    if (!plan.drawNothing || view.camera.near) rendered.near = plan.near;
-    if (!plan.drawNothing || view.camera.far) rendered.far = plan.far;
+    rendered.name = asked.name;
+    if (!plan.drawNothing || asked.camera.near) rendered.near = plan.near;
+    if (!plan.drawNothing || asked.camera.far) rendered.far = plan.far;
     for (Buffer buffer : output.buffers) {
-        RenderedImage out{buffer, {}};
-        if (buffer == Buffer::Color) {
-            out.image = gl::readColor(f, resolve, programs, targets.takePixels(size_t(output.width) * output.height * output.channels));
-            if (outlines) ids.flip(output.width, output.height), gl::paintOutlines(f.scene, plan, ids, outlineWidthOf, out.image);
-        } else {
-            out.image = gl::bufferImage(buffer, plan, ids, output.width, output.height);
-        }
-        rendered.images.push_back(std::move(out));
+        Image image = buffer == Buffer::Color ? std::move(view.color) : gl::bufferImage(buffer, plan, view.ids, output.width, output.height);
+        rendered.images.push_back(RenderedImage{buffer, std::move(image)});
     }
+    return rendered;
+}
+
+// One view: its passes in order (gl/ViewState.h lists them, and where format 1.2's shadow and blend
+// passes slot in), the drawing ones timed apart from the readback.
+RenderedView renderView(gl::ViewState& view, const View& asked, StageTimings& timings) {
+    Clock::time_point start = Clock::now();
+    // (Format 1.2's shadow pass goes here: the opaque pass samples its depth maps.)
+    gl::opaquePass(view);
+    gl::idsPass(view);
+    // (Format 1.2's blend pass goes here: over the opaque colour, before the resolve.)
+    glFinish();
+    timings.drawMs += msSince(start);
+
+    start = Clock::now();
+    gl::resolvePass(view);
+    gl::outlinePass(view);
+    RenderedView rendered = renderedView(view, asked);
+    timings.readbackMs += msSince(start);
     return rendered;
 }
 
@@ -204,21 +202,10 @@ RenderResult GlRenderer::render(const Scene& scene) {
     glFinish();
     result.timings.uploadMs = msSince(start);
 
-    // Per view: the scene pass and the object-id pass, then readback and colour conversion.
-    const bool extraBuffers = output.wants(Buffer::Depth) || output.wants(Buffer::Normal) || output.wants(Buffer::ObjectId);
+    // Per view, its passes.
     for (size_t v = 0; v < views.size(); ++v) {
-        const FramePlan& plan = plans[v];
-        start = Clock::now();
-        bool outlines = false;
-        std::vector<int> outlineWidthOf = outlineWidths(scene, resolved, plan, outlines);
-        gl::PixelIds ids = drawView(f, plan, programs_, targets_, outlines || extraBuffers);
-        glFinish();
-        result.timings.drawMs += msSince(start);
-
-        start = Clock::now();
-        const PixelRect whole{0, 0, scene.output.width, scene.output.height};
-        result.views.push_back(readView(f, plan, resolveDrawnOnly_ ? plan.drawn : whole, views[v], ids, outlineWidthOf, outlines, programs_, targets_));
-        result.timings.readbackMs += msSince(start);
+        gl::ViewState view = viewStateOf(f, plans[v], programs_, targets_, resolveDrawnOnly_);
+        result.views.push_back(renderView(view, views[v], result.timings));
     }
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     if (glGetError() == GL_OUT_OF_MEMORY) result.error = "the GL ran out of memory during the render";

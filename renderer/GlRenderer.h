@@ -1,8 +1,9 @@
 // The OpenGL 4.5 implementation of Renderer, on an EGL context it owns (Mesa llvmpipe in production).
 // A frame is a list of stages, each in renderer/gl/: meshes and plans, the colour target
-// (RenderTargets), the upload (Frame), per view the scene pass (ScenePass), the object-id pass
-// (IdPass), readback and colour conversion (Readback, ColorConversion); programs come from a cache
-// keyed by their typed feature set (ProgramCache, ShaderFeatures).
+// (RenderTargets), the upload (Frame: each object's texturing and GPU mesh, its textures), then
+// per view its passes, listed in gl/ViewState.h: opaque (ScenePass), ids (IdPass), resolve and
+// outline (Readback, ColorConversion). Programs come from a cache keyed by their typed feature
+// set (ProgramCache, ShaderFeatures).
 #pragma once
 
 #include "EglContext.h"

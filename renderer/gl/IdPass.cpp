@@ -1,5 +1,7 @@
 #include "IdPass.h"
 
+#include "ViewState.h"
+
 #include <glm/gtc/type_ptr.hpp>
 
 #include <algorithm>
@@ -127,6 +129,21 @@ Image bufferImage(trompe::Buffer buffer, const FramePlan& plan, const PixelIds& 
         }
     }
     return image;
+}
+
+void idsPass(ViewState& view) {
+    const Frame& f = view.frame;
+    const int width = f.scene.output.width, height = f.scene.output.height;
+    if (view.idsInColorPass) {
+        view.ids = readPixelIds(f.fbo, GL_COLOR_ATTACHMENT1, view.normals, width, height);
+        // Back to the colour alone, for the resolve pass and the next frame.
+        for (GLenum a : {GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2, GL_COLOR_ATTACHMENT3}) glNamedFramebufferRenderbuffer(f.fbo, a, GL_RENDERBUFFER, 0);
+        glNamedFramebufferDrawBuffer(f.fbo, GL_COLOR_ATTACHMENT0);
+        glNamedFramebufferReadBuffer(f.fbo, GL_COLOR_ATTACHMENT0);
+        view.targets.releaseLargeIds();
+        return;
+    }
+    if (view.idsWanted) view.ids = drawPixelIds(f, view.plan, view.programs, view.targets, view.normals);
 }
 
 } // namespace trompe::gl

@@ -22,7 +22,15 @@ struct PixelIds {
     void flip(int width, int height); // top row first, in place
 };
 
-// Draws the pass into the id target (when the colour pass did not write the ids itself).
+struct ViewState;
+
+// The view's pixel ids (ViewState::ids), where ViewState::idsWanted: read from the opaque pass's
+// attachments where it wrote them (ViewState::idsInColorPass: a single-sample colour pass has the
+// same triangles, positions and depth test, so the same pixels), else drawn by the object-depth
+// pass (MSAA, or no colour).
+void idsPass(ViewState& view);
+
+// Draws the object-depth pass into the id target and reads it.
 PixelIds drawPixelIds(const Frame& frame, const FramePlan& plan, ProgramCache& programs, RenderTargets& targets, bool normals);
 // Reads the ids from `fbo`'s attachments from `firstAttachment` on (depth, object, normal), bottom row first.
 PixelIds readPixelIds(GLuint fbo, GLenum firstAttachment, bool normals, int width, int height);

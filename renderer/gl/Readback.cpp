@@ -1,6 +1,7 @@
 #include "Readback.h"
 
 #include "ColorConversion.h"
+#include "ViewState.h"
 #include "renderer/Outline.h"
 
 #include <algorithm>
@@ -136,6 +137,19 @@ void paintOutlines(const Scene& scene, const FramePlan& plan, const PixelIds& id
         for (int k = 0; k < 3; ++k) dst[k] = outputLevel(c[k], output.colorSpace);
         if (output.channels == 4) dst[3] = 255;
     }
+}
+
+void resolvePass(ViewState& view) {
+    const Output& output = view.frame.scene.output;
+    if (!output.wants(trompe::Buffer::Color)) return;
+    view.color = readColor(view.frame, view.resolved, view.programs, view.targets.takePixels(size_t(output.width) * output.height * output.channels));
+}
+
+void outlinePass(ViewState& view) {
+    if (!view.outlines) return;
+    const Output& output = view.frame.scene.output;
+    view.ids.flip(output.width, output.height);
+    paintOutlines(view.frame.scene, view.plan, view.ids, view.outlineWidthOf, view.color);
 }
 
 } // namespace trompe::gl

@@ -1,5 +1,5 @@
-// The colour stage after drawing: MSAA resolve, readback, conversion to the output's channels
-// (ColorConversion.h), top row first; toon outlines painted over it.
+// The resolve pass (MSAA resolve, readback, conversion to the output's channels (ColorConversion.h),
+// top row first) and the outline pass (toon outlines painted over it).
 #pragma once
 
 #include "Frame.h"
@@ -10,6 +10,13 @@
 #include <vector>
 
 namespace trompe::gl {
+
+struct ViewState;
+
+// The view's colour (ViewState::color), resolved within ViewState::resolved, when colour is asked for.
+void resolvePass(ViewState& view);
+// Outlines painted over ViewState::color where ViewState::outlines; flips the ids top row first.
+void outlinePass(ViewState& view);
 
 // The frame's colour, resolved (a blit, or resolve.frag where Frame::shaderResolve) within
 // `drawn` (FramePlan::drawn: outside it the background), read and converted to the output's

@@ -15,7 +15,7 @@ namespace trompe::gl {
 
 // 8-bit colour and depth, at the frame's sample count, and the single-sample colour an MSAA frame
 // resolves to. A `sampled` MSAA target's colour is a multisample texture, resolved by a shader
-// (ResolvePass.h) instead of a blit.
+// (resolveSamples in Readback.cpp, the resolve pass) instead of a blit.
 struct ColorTarget {
     int width = 0, height = 0, samples = 1;
     bool sampled = false;

@@ -1,6 +1,7 @@
 #include "ScenePass.h"
 
 #include "ColorConversion.h"
+#include "ViewState.h"
 #include "renderer/UvMapping.h"
 
 #include <glm/gtc/type_ptr.hpp>
@@ -123,6 +124,13 @@ void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, Id
         draw(f.gpuOf(o), f.cullOf(o), o.mirrored);
     }
     glBindVertexArray(0);
+}
+
+void opaquePass(ViewState& view) {
+    const Output& output = view.frame.scene.output;
+    if (!output.wants(trompe::Buffer::Color)) return;
+    IdTarget* ids = view.idsInColorPass ? &view.targets.ids(output.width, output.height, view.normals) : nullptr;
+    drawColor(view.frame, view.plan, view.programs, ids, view.normals);
 }
 
 } // namespace trompe::gl

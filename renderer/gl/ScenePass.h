@@ -1,10 +1,17 @@
-// The colour pass: clear, depth state, one draw per visible object with its program and uniforms.
+// The opaque pass (the colour pass): clear, depth state, one draw per visible object with its
+// program and uniforms.
 #pragma once
 
 #include "Frame.h"
 #include "ProgramCache.h"
 
 namespace trompe::gl {
+
+struct ViewState;
+
+// The view's objects into the colour target, when colour is asked for; with
+// ViewState::idsInColorPass, the pixel ids beside the colour (idsPass reads them).
+void opaquePass(ViewState& view);
 
 // With `extras`, the pass also writes the pixel ids (view depth, object, and the normal with
 // `extraNormals`) into the single-sample pass's attachments (single-sample frames only).
