@@ -36,7 +36,8 @@ Expected<void, Problem> prepareTexture(Frame& f, const std::vector<FramePlan>& p
         }
     if (!key.empty()) ++cache.stats.textureMisses;
     Expected<TextureTexels> decoded = decodeTexture(texture);
-    if (!decoded) return unexpected(Problem{.pointer = "/textures/" + escapePointerToken(name) + "/source", .detail = "textures/" + name + ": " + decoded.error()});
+    if (!decoded)
+        return unexpected(Problem{.pointer = "/textures/" + escapePointerToken(name) + "/source", .detail = "textures/" + name + ": " + decoded.error()});
     const TextureTexels& texels = *decoded;
     bool minified = minifiedAt(texels.width, texels.height);
     f.mipmappedTextures += minified;

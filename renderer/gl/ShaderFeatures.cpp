@@ -29,6 +29,7 @@ struct FlagDefine {
     ShaderFlag flag;
     const char* name;
 };
+// clang-format off
 constexpr FlagDefine flagDefines[] = {
     {ShaderFlag::Specular, "HAS_SPECULAR"},
     {ShaderFlag::SpecularBlinn, "SPECULAR_BLINN"},
@@ -49,6 +50,7 @@ constexpr FlagDefine flagDefines[] = {
     {ShaderFlag::WriteNormal, "WRITE_NORMAL"},
     {ShaderFlag::FaceNormal, "FACE_NORMAL"},
 };
+// clang-format on
 
 bool isZero(const Vec3& v) {
     return v[0] == 0 && v[1] == 0 && v[2] == 0;

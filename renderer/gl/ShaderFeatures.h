@@ -64,7 +64,8 @@ struct ShaderFeatures {
 };
 
 // The colour pass's features of one object in a view, textured as `texturing` says (Frame::texturingOf).
-ShaderFeatures colorFeatures(const Scene& scene, const ResolvedScene& resolved, const FramePlan& plan, const PlannedObject& planned, const Texturing& texturing);
+ShaderFeatures colorFeatures(const Scene& scene, const ResolvedScene& resolved, const FramePlan& plan, const PlannedObject& planned,
+                             const Texturing& texturing);
 // The object-depth pass's: the normal asked for, flat objects' faces.
 ShaderFeatures objectDepthFeatures(bool normals, bool flat);
 // The resolve pass's: sRGB output or not, and its step (ShaderFeatures::resolveStep).

@@ -13,9 +13,9 @@ namespace trompe::gl {
 
 struct Texturing {
     bool textured = false;
-    UvMapping mapping;   // effective (defaults applied)
+    UvMapping mapping;     // effective (defaults applied)
     bool fragment = false; // mapping evaluated per fragment
-    VertexLayout layout; // the GPU mesh it is drawn from
+    VertexLayout layout;   // the GPU mesh it is drawn from
 };
 
 // Computed once per object and frame, by the upload (prepareFrame, Frame.h), which hands it on:
