@@ -27,7 +27,7 @@ struct VertexLayout {
     MappingCenter center = MappingCenter::Bbox;
     Vec3 centerPoint{0, 0, 0};
 
-    auto operator<=>(const VertexLayout&) const = default;
+    auto operator<=>(const VertexLayout&) const = default; // NOLINT(modernize-use-nullptr): clang-tidy 14 reads the 0 of the defaulted <=> as a null pointer
 
     // The mapping as mapUv reads it (UvMapping.h), before scale and offset.
     UvMapping cornerMapping() const {
