@@ -1,6 +1,7 @@
 #include "ScenePass.h"
 
 #include "ColorConversion.h"
+#include "ViewState.h"
 #include "renderer/UvMapping.h"
 
 #include <glm/gtc/type_ptr.hpp>
@@ -68,9 +69,10 @@ void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, Id
         const ResolvedObject& object = f.resolved.objects[o.index];
         const Material& material = *object.material;
         ShadingMode mode = object.shading;
-        ShaderFeatures features = colorFeatures(scene, f.resolved, plan, o);
-        features.extraBuffers = extras != nullptr;
-        features.writeNormal = extras && extraNormals;
+        const Texturing& t = f.texturingOf(o);
+        ShaderFeatures features = colorFeatures(scene, f.resolved, plan, o, t);
+        features.flags.set(ShaderFlag::ExtraBuffers, extras != nullptr);
+        features.flags.set(ShaderFlag::WriteNormal, extras && extraNormals);
         const ShaderProgram& p = programs.get(features);
         GLuint id = p.program.get();
         glUseProgram(id);
@@ -110,7 +112,6 @@ void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, Id
             glProgramUniform2f(id, element(p.lightSpot), float(l.cosCutoff), float(l.exponent));
         }
         if (material.texture && f.textures.count(*material.texture)) {
-            Texturing t = texturingOf(f.resolved, o);
             glBindTextureUnit(0, f.textures.at(*material.texture));
             glProgramUniform2f(id, p.uvScale, float(t.mapping.scale[0]), float(t.mapping.scale[1]));
             glProgramUniform2f(id, p.uvOffset, float(t.mapping.offset[0]), float(t.mapping.offset[1]));
@@ -123,6 +124,13 @@ void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, Id
         draw(f.gpuOf(o), f.cullOf(o), o.mirrored);
     }
     glBindVertexArray(0);
+}
+
+void opaquePass(ViewState& view) {
+    const Output& output = view.frame.scene.output;
+    if (!output.wants(trompe::Buffer::Color)) return;
+    IdTarget* ids = view.idsInColorPass ? &view.targets.ids(output.width, output.height, view.normals) : nullptr;
+    drawColor(view.frame, view.plan, view.programs, ids, view.normals);
 }
 
 } // namespace trompe::gl
