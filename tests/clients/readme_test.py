@@ -5,7 +5,7 @@ usage: readme_test.py TROMPE_BINARY SOURCE_DIR
 Each ```sh block runs in order, in one temporary folder holding a copy of examples/, under
 `bash -e -o pipefail`, with only two substitutions: the service's port for 8080 and the binary's
 path for build/trompe. Then what the README says each gives is checked: the files written, the
-422's pointer, the compare's PSNR, the cache's 200/304/412, the views' parts.
+textured render, the 422's pointer, the compare's PSNR, the cache's 200/304/412, the views' parts.
 """
 
 import os
@@ -83,6 +83,7 @@ class ReadmeTest(unittest.TestCase):
     def test_the_service_examples_give_what_the_readme_says(self):
         out = self.outputs[0][1].stdout
         self.assertTrue(is_png(self.file("out.png")))
+        self.assertTrue(is_png(self.file("textured.png")))
         self.assertIn('"png": "data:image/png;base64,', out)
         self.assertIn('"pointer": "/meshes/b/radius"', out)
         self.assertIn("meshes/b/radius is -1, must be in [1e-30, 1e+30]", out)
