@@ -92,3 +92,6 @@ add_test(NAME GradeReportTest
 # Every shell example of the README's "Using it" section, run as written against a real service.
 add_test(NAME ReadmeExamplesTest
          COMMAND /usr/bin/python3 -W ignore ${CMAKE_CURRENT_SOURCE_DIR}/clients/readme_test.py ${PROJECT_BINARY_DIR}/trompe ${PROJECT_SOURCE_DIR})
+
+# Every relative link of README.md and docs/*.md resolves (file and heading).
+add_test(NAME ReadmeLinksTest COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/clients/readme_links_test.py ${PROJECT_SOURCE_DIR})
