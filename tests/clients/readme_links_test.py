@@ -1,4 +1,5 @@
-"""Every relative link of README.md and docs/*.md points at a file that exists, and an anchor at a heading.
+"""Every relative link of README.md and docs/*.md points at a file that exists, and an anchor at a heading;
+the README stays a page a newcomer reads (at most 200 lines).
 
 usage: readme_links_test.py SOURCE_DIR
 
@@ -46,6 +47,13 @@ class ReadmeLinksTest(unittest.TestCase):
                 elif anchor and anchor not in headings(where):
                     broken.append(f"{os.path.relpath(page, SOURCE)}: {target} (no such heading)")
         self.assertEqual(broken, [])
+
+    def test_the_readme_is_a_newcomers_page(self):
+        # At most 200 lines: what Trompe is, the two commands, examples, the API, the limits and links.
+        # Figures belong in docs/ with the command that made them.
+        with open(os.path.join(SOURCE, "README.md"), encoding="utf-8") as f:
+            lines = f.read().splitlines()
+        self.assertLessEqual(len(lines), 200, "README.md grew past 200 lines: move the detail to docs/")
 
 
 if __name__ == "__main__":
