@@ -30,7 +30,7 @@ elseif(GIT_FOUND)
 endif()
 set(TROMPE_BUILD_ID "${TROMPE_BUILD_ID}" PARENT_SCOPE) # `trompe --version` (app/)
 
-add_library(trompe_server STATIC Admission.cpp ContainerLimits.cpp Log.cpp ProcessStats.cpp RenderJob.cpp CompareJob.cpp WorkerProtocol.cpp WorkerPool.cpp ResponseCache.cpp Router.cpp HttpServer.cpp ${EXAMPLES_CPP} ${STATIC_CPP})
+add_library(trompe_server STATIC Admission.cpp ContainerLimits.cpp Log.cpp ProcessStats.cpp RenderJob.cpp CompareJob.cpp WorkerProtocol.cpp WorkerPool.cpp ResponseCache.cpp Responses.cpp FieldText.cpp Negotiation.cpp Cors.cpp RequestId.cpp RenderAnswer.cpp CachedRenders.cpp RenderIntake.cpp Readiness.cpp MetricsExposition.cpp OpenApiDocument.cpp Routes.cpp HttpServer.cpp ${EXAMPLES_CPP} ${STATIC_CPP})
 target_include_directories(trompe_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(trompe_server PRIVATE TROMPE_BUILD_ID="${TROMPE_BUILD_ID}")
 add_library(trompe::server ALIAS trompe_server)

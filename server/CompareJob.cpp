@@ -1,6 +1,5 @@
 // POST /v1/compare in a worker: what a grader runs to score students' images against a reference.
 #include "RenderJob.h"
-#include "Router.h"
 
 #include "assets/Base64.h"
 #include "assets/MeshImport.h"
