@@ -48,7 +48,7 @@ bool readInput(const std::string& path, std::string& out) {
 }
 
 void printProblems(const JobResult& job, const std::string& prefix = "") {
-    std::fprintf(stderr, "%s%d %s\n", prefix.c_str(), job.status, job.title.c_str());
+    std::fprintf(stderr, "%s%d %s\n", prefix.c_str(), job.status(), job.problems.front().title.c_str());
     for (const Problem& p : job.problems)
         std::fprintf(stderr, "%s  %s: %s\n", prefix.c_str(), p.pointer.empty() ? "(document)" : p.pointer.c_str(), p.detail.c_str());
 }
@@ -156,7 +156,7 @@ int render(const RenderArgs& args) {
             continue;
         }
         JobResult job = runJob(renderer, body);
-        if (job.status != 200) {
+        if (!job.ok()) {
             progress.clear();
             printProblems(job, prefix);
             fail(invalidInput);
@@ -203,8 +203,8 @@ int validate(const ValidateArgs& args) {
         ParseResult parsed = parseScene(body);
         if (parsed.ok()) {
             // Mesh files too: their content is part of the scene's validity.
-            std::vector<Problem> problems = importMeshFiles(*parsed.scene);
-            if (!problems.empty()) parsed.status = 422, parsed.problems = std::move(problems);
+            std::vector<Problem> problems = importMeshFiles(*parsed.value);
+            if (!problems.empty()) parsed.value.reset(), parsed.problems = std::move(problems);
         }
         std::string prefix = many ? path + ": " : "";
         JobResult failure = parsed.ok() ? JobResult{} : failureOf(parsed);
@@ -212,9 +212,7 @@ int validate(const ValidateArgs& args) {
         if (args.json) {
             nlohmann::json line = {{"file", path}, {"valid", true}};
             if (!parsed.ok()) {
-                line = nlohmann::json::parse(problemResponse(failure.status, failure.status == 400 ? "invalid-json" : "invalid-scene", failure.title,
-                                                             failure.problems, failure.byteOffset)
-                                                 .body());
+                line = nlohmann::json::parse(problemResponse(failure.problems, failure.byteOffset).body());
                 line["file"] = path;
             }
             std::printf("%s\n", jsonText(line).c_str());
@@ -224,7 +222,7 @@ int validate(const ValidateArgs& args) {
             std::printf("%svalid\n", prefix.c_str());
             continue;
         }
-        std::printf("%s%d %s\n", prefix.c_str(), failure.status, failure.title.c_str());
+        std::printf("%s%d %s\n", prefix.c_str(), failure.status(), failure.problems.front().title.c_str());
         for (const Problem& p : failure.problems)
             std::fprintf(stderr, "%s  %s: %s\n", prefix.c_str(), p.pointer.empty() ? "(document)" : p.pointer.c_str(), p.detail.c_str());
     }
@@ -292,7 +290,7 @@ int compare(const CompareArgs& args) {
     }
     GlRenderer renderer;
     JobResult job = runCompare(renderer, jsonText(request));
-    if (job.status != 200) {
+    if (!job.ok()) {
         printProblems(job);
         return invalidInput;
     }

@@ -73,10 +73,10 @@ int main(int argc, char** argv) {
                                std::to_string(slices) + R"(, "stacks": )" + std::to_string(stacks) + R"(}}, "objects": [{"mesh": "ball", "material": "m"}]})";
             ParseResult parsed = parseScene(json);
             if (!parsed.ok()) return std::fprintf(stderr, "%s\n", parsed.problems[0].detail.c_str()), 1;
-            Image gl = renderer.render(*parsed.scene).image;
-            reference::Result tessellated = reference::render(*parsed.scene);
+            Image gl = renderer.render(*parsed.value).image;
+            reference::Result tessellated = reference::render(*parsed.value);
             Error tess = compare(gl, tessellated, true);
-            Error exact = compare(gl, reference::render(*parsed.scene, {.analyticSpheres = true}), false, &tessellated);
+            Error exact = compare(gl, reference::render(*parsed.value, {.analyticSpheres = true}), false, &tessellated);
             std::printf("%-8s %2d×%-4d | %9.1f %6d %11zu | %9.1f %6d %11zu\n", mode.c_str(), slices, stacks, tess.psnr, tess.maxAbs, tess.pixels, exact.psnr,
                         exact.maxAbs, exact.pixels);
         }

@@ -42,11 +42,11 @@ int main(int argc, char** argv) {
         if (!reference::withinConformance(json)) return false; // shrinking must not leave the rule's domain
         ParseResult r = parseScene(json.dump());
         if (!r.ok()) return false;
-        Scene scene = *r.scene;
+        Scene scene = *r.value;
         if (!importMeshFiles(scene).empty()) return false;
         RenderResult gl = renderer.render(scene);
-        if (gl.error) {
-            c.error = *gl.error;
+        if (gl.problem) {
+            c.error = gl.problem->detail;
             return true;
         }
         c = reference::conformance(gl.image, reference::render(scene));

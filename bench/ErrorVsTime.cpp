@@ -67,8 +67,8 @@ int main(int argc, char** argv) {
     GlRenderer renderer;
     reference::Options analytic{.analyticSpheres = true, .jitter = 0};
     // The analytic sphere at the pixel centres (interior) and supersampled 4×4 (whole image).
-    reference::Result centre = reference::render(*parseScene(sceneJson(size, "phong", 64, 32, 1)).scene, analytic);
-    reference::Result fine = reference::render(*parseScene(sceneJson(4 * size, "phong", 64, 32, 1)).scene, analytic);
+    reference::Result centre = reference::render(*parseScene(sceneJson(size, "phong", 64, 32, 1)).value, analytic);
+    reference::Result fine = reference::render(*parseScene(sceneJson(4 * size, "phong", 64, 32, 1)).value, analytic);
     std::vector<double> pointRgb(size_t(size) * size * 3), areaRgb(size_t(size) * size * 3, 0.0);
     std::vector<bool> sphere(size_t(size) * size), all(size_t(size) * size, true);
     for (int y = 0; y < size; ++y)
@@ -88,7 +88,7 @@ int main(int argc, char** argv) {
         for (int slices : {8, 16, 32, 64, 128, 256})
             for (int samples : {1, 4}) {
                 int stacks = slices / 2;
-                Scene scene = *parseScene(sceneJson(size, shading, slices, stacks, samples)).scene;
+                Scene scene = *parseScene(sceneJson(size, shading, slices, stacks, samples)).value;
                 std::vector<double> times;
                 Image image;
                 for (int r = 0; r <= runs; ++r) {

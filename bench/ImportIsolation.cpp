@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
         text << in.rdbuf();
         ParseResult parsed = parseScene(text.str());
         if (!parsed.ok()) return std::fprintf(stderr, "%s: not a valid scene\n", path.c_str()), 1;
-        for (const auto& [name, mesh] : parsed.scene->meshes) {
+        for (const auto& [name, mesh] : parsed.value->meshes) {
             const auto* file = std::get_if<MeshFile>(&mesh.source);
             if (!file || file->format == MeshFileFormat::Ply) continue;
             Expected<MeshFileBytes> bytes = meshFileBytes(*file);

@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
         return 2;
     }
     std::mt19937 rng(seed);
-    for (const auto& [name, mesh] : parsed.scene->meshes) {
+    for (const auto& [name, mesh] : parsed.value->meshes) {
         const auto* file = std::get_if<MeshFile>(&mesh.source);
         if (!file) continue;
         std::string bytes;

@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
             "meshes": {"ball": {"primitive": "sphere"}}, "objects": [{"mesh": "ball", "material": "red"}]})";
         ParseResult parsed = parseScene(json);
         if (!parsed.ok()) return std::fprintf(stderr, "output-kinds: %s does not parse\n", k.name), 2;
-        scenes.push_back(std::move(*parsed.scene));
+        scenes.push_back(std::move(*parsed.value));
     }
     // In blocks of `block` frames of one kind, the blocks interleaved: the first frame of a block
     // is left out, as it may reallocate the kept framebuffer (RenderTargets keeps one: a resolve

@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
     auto parsed = trompe::parseScene(text.str());
     if (!parsed.ok()) return std::fprintf(stderr, "%s: %s\n", parsed.problems[0].pointer.c_str(), parsed.problems[0].detail.c_str()), 1;
     bool analytic = argc > 3 && !std::strcmp(argv[3], "--analytic");
-    auto result = trompe::reference::render(*parsed.scene, {.analyticSpheres = analytic});
+    auto result = trompe::reference::render(*parsed.value, {.analyticSpheres = analytic});
     std::string png = trompe::encodePng(result.image, trompe::PngCompression::Fast);
     std::ofstream(argv[2], std::ios::binary).write(png.data(), std::streamsize(png.size()));
     return 0;

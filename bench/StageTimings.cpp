@@ -255,7 +255,7 @@ int main(int argc, char** argv) {
         auto t0 = Clock::now();
         ParseResult parsed = parseScene(json);
         double p = msSince(t0);
-        RenderResult r = renderer.render(*parsed.scene);
+        RenderResult r = renderer.render(*parsed.value);
         t0 = Clock::now();
         std::string png = encodePng(r.image, PngCompression::Fast);
         double e = msSince(t0);

@@ -36,8 +36,8 @@ inline int fuzzSceneParser(const uint8_t* data, size_t size) {
     ParseResult parsed = parseScene(body, ParseBudget{1u << 20});
     serialise(parsed.problems);
     if (parsed.ok()) {
-        (void)canonicalSceneJson(*parsed.scene);
-        (void)admit(*parsed.scene, size_t(768) << 20);
+        (void)canonicalSceneJson(*parsed.value);
+        (void)admit(*parsed.value, size_t(768) << 20);
     }
     return 0;
 }

@@ -16,15 +16,12 @@ using namespace parsing;
 CompareParseResult parseCompareRequest(std::string_view body, const ParseBudget& budget) {
     CompareParseResult result;
     if (Expected<void, Problem> within = checkParseBudget(body, budget); !within) {
-        result.status = 422;
-        result.overBudget = true;
         result.problems.push_back(within.error());
         return result;
     }
     auto parsed = parseJson(body);
     if (auto* syntax = std::get_if<JsonSyntaxError>(&parsed)) {
         ParseResult failure = syntaxFailure(*syntax);
-        result.status = 400;
         result.problems = failure.problems;
         result.byteOffset = failure.byteOffset;
         return result;
@@ -48,7 +45,7 @@ CompareParseResult parseCompareRequest(std::string_view body, const ParseBudget&
             // A scene: its problems, in its own document order, under /expected.
             ParseResult scene = parseSceneDocument(expected);
             for (Problem& problem : scene.problems) sceneProblems.push_back({"/expected" + problem.pointer, "expected: " + problem.detail});
-            request.expectedScene = std::move(scene.scene);
+            request.expectedScene = std::move(scene.value);
         } else if (expected.is_string()) {
             pngUri("expected", request.expectedPng);
         } else {
@@ -201,11 +198,11 @@ CompareParseResult parseCompareRequest(std::string_view body, const ParseBudget&
     std::vector<Problem> all = std::move(p.list());
     all.insert(all.end(), sceneProblems.begin(), sceneProblems.end());
     if (!all.empty()) {
-        result.status = 422;
         result.problems = inDocumentOrder(doc, std::move(all));
+        for (Problem& problem : result.problems) problem.title = "The comparison request is not valid";
         return result;
     }
-    result.request = std::move(request);
+    result.value = std::move(request);
     return result;
 }
 

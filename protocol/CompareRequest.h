@@ -56,15 +56,7 @@ struct CompareRequest {
     std::vector<PassCondition> objectPass; // conditions each visible object of the reference must meet (implies perObject)
 };
 
-struct CompareParseResult {
-    int status = 0; // as ParseResult
-    std::optional<CompareRequest> request;
-    std::vector<Problem> problems;
-    std::optional<size_t> byteOffset;
-    bool overBudget = false;
-
-    bool ok() const { return status == 0; }
-};
+using CompareParseResult = Parsed<CompareRequest>;
 
 [[nodiscard]] CompareParseResult parseCompareRequest(std::string_view body, const ParseBudget& budget = {});
 

@@ -2,8 +2,9 @@
 // std::expected's interface, as far as Trompe uses it: GCC 12 has std::expected under C++23, but
 // the clang of clang-tidy 14 cannot compile libstdc++'s <expected>, so this is the small
 // equivalent (swap the alias for std::expected when the tools allow). Failures that carry more than
-// a reason keep their own result type: ParseResult (a status and every problem, in document
-// order), RenderResult and JobResult (timings and counts beside the error). Exceptions are for bugs
+// a reason keep their own result type, each with the one Problem (protocol/Problem.h): Parsed<T>
+// (every problem, in document order, and where invalid JSON went wrong), RenderResult and
+// JobResult (timings and counts beside the problem). Exceptions are for bugs
 // and exhausted memory, never for what a client sent.
 #pragma once
 

@@ -465,18 +465,20 @@ ParseResult parseSceneDocument(const json& doc) {
                                  std::to_string(Limits::maxSceneTriangles) + " allowed");
     }
     if (!p.empty()) {
-        result.status = 422;
         result.problems = inDocumentOrder(doc, std::move(p.list()));
         return result;
     }
-    result.scene = std::move(scene);
+    result.value = std::move(scene);
     return result;
 }
 
 ParseResult syntaxFailure(const JsonSyntaxError& syntax) {
     ParseResult result;
-    result.status = 400;
-    result.problems.push_back({"", syntax.detail + " (at byte " + std::to_string(syntax.offset) + ")"});
+    result.problems.push_back({.pointer = "",
+                               .detail = syntax.detail + " (at byte " + std::to_string(syntax.offset) + ")",
+                               .status = 400,
+                               .type = "invalid-json",
+                               .title = "The body is not valid JSON"});
     result.byteOffset = syntax.offset;
     return result;
 }
@@ -484,6 +486,10 @@ ParseResult syntaxFailure(const JsonSyntaxError& syntax) {
 } // namespace parsing
 
 using namespace parsing;
+
+Problem overBudgetProblem(std::string pointer, std::string detail) {
+    return {.pointer = std::move(pointer), .detail = std::move(detail), .status = 422, .type = "over-budget", .title = overBudgetTitle};
+}
 
 Expected<void, Problem> checkParseBudget(std::string_view body, const ParseBudget& budget) {
     if (budget.maxValues == SIZE_MAX) return {};
@@ -494,17 +500,15 @@ Expected<void, Problem> checkParseBudget(const ValueCount& count, const ParseBud
     if (count.total <= budget.maxValues) return {};
     std::string pointer = count.biggest > 0 ? "/" + escapePointerToken(count.biggestKey) : "";
     std::string where = count.biggest > 0 ? " (" + std::to_string(count.biggest) + " of them under " + pointer + ")" : "";
-    return unexpected(Problem{pointer, std::string(partial ? "the document holds at least " : "the document holds ") + std::to_string(count.total) +
-                                           " JSON values" + where + (partial ? ", counted as it arrived" : "") + "; a request may hold at most " +
-                                           std::to_string(budget.maxValues) + " (the memory budget per render, --max-scene-memory, at " +
-                                           std::to_string(bytesPerJsonValue) + " bytes a value)"});
+    return unexpected(overBudgetProblem(pointer, std::string(partial ? "the document holds at least " : "the document holds ") + std::to_string(count.total) +
+                                                     " JSON values" + where + (partial ? ", counted as it arrived" : "") + "; a request may hold at most " +
+                                                     std::to_string(budget.maxValues) + " (the memory budget per render, --max-scene-memory, at " +
+                                                     std::to_string(bytesPerJsonValue) + " bytes a value)"));
 }
 
 ParseResult parseScene(std::string_view body, const ParseBudget& budget) {
     if (Expected<void, Problem> within = checkParseBudget(body, budget); !within) {
         ParseResult result;
-        result.status = 422;
-        result.overBudget = true;
         result.problems.push_back(within.error());
         return result;
     }

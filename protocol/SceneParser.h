@@ -3,6 +3,7 @@
 
 #include "Expected.h"
 #include "JsonScan.h"
+#include "Parsed.h"
 #include "Problem.h"
 #include "Scene.h"
 
@@ -14,16 +15,7 @@
 
 namespace trompe {
 
-struct ParseResult {
-    // 0 when `scene` is set; 400 (not JSON) or 422 (JSON, but not a valid scene) otherwise.
-    int status = 0;
-    std::optional<Scene> scene;
-    std::vector<Problem> problems;    // in document order
-    std::optional<size_t> byteOffset; // 400 only: where the JSON went wrong
-    bool overBudget = false;          // 422 for the ParseBudget, not for the scene's content
-
-    bool ok() const { return status == 0; }
-};
+using ParseResult = Parsed<Scene>;
 
 // What a document may cost before it is built: past `maxValues` JSON values it is a 422 (pointing
 // at the top-level member that holds the most), found by one scan of the bytes, before any DOM
@@ -31,6 +23,11 @@ struct ParseResult {
 struct ParseBudget {
     size_t maxValues = SIZE_MAX;
 };
+
+// The title of a 422 for a request over budget (its problem type is over-budget), whether by its
+// JSON values (the ParseBudget) or by its scene's cost (server/Admission.h).
+inline constexpr const char* overBudgetTitle = "The scene is too costly to render here";
+Problem overBudgetProblem(std::string pointer, std::string detail);
 
 [[nodiscard]] ParseResult parseScene(std::string_view body, const ParseBudget& budget = {});
 

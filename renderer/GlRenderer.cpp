@@ -143,8 +143,8 @@ RenderResult GlRenderer::render(const Scene& scene) {
     GLint maxSize = 0;
     glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &maxSize);
     if (width > maxSize || height > maxSize) {
-        result.error =
-            "output is " + std::to_string(width) + "×" + std::to_string(height) + ", this GL allows at most " + std::to_string(maxSize) + " per side";
+        result.problem = Problem{"/output", "output is " + std::to_string(width) + "×" + std::to_string(height) + ", this GL allows at most " +
+                                                std::to_string(maxSize) + " per side"};
         return result;
     }
 
@@ -177,8 +177,11 @@ RenderResult GlRenderer::render(const Scene& scene) {
     if (wantColor) {
         f.target = targets_.color(width, height, output.samples, f.shaderResolve);
         if (!f.target) {
-            result.error = "could not allocate a " + std::to_string(width) + "×" + std::to_string(height) + " framebuffer; the scene is valid, retry later";
-            result.errorStatus = 503;
+            result.problem = Problem{.pointer = "/output",
+                                     .detail = "could not allocate a " + std::to_string(width) + "×" + std::to_string(height) +
+                                               " framebuffer; the scene is valid, retry later",
+                                     .status = 503,
+                                     .type = "unavailable"};
             return result;
         }
         f.fbo = f.target->fbo.get();
@@ -197,8 +200,7 @@ RenderResult GlRenderer::render(const Scene& scene) {
     Expected<void, gl::FrameProblem> prepared = gl::prepareFrame(f, plans, owners, cache_, wantColor);
     result.mipmappedTextures = f.mipmappedTextures;
     if (!prepared) {
-        result.error = prepared.error().error;
-        result.errorPointer = prepared.error().pointer;
+        result.problem = Problem{prepared.error().pointer, prepared.error().error};
         return result;
     }
     glFinish();
@@ -221,7 +223,7 @@ RenderResult GlRenderer::render(const Scene& scene) {
         result.timings.readbackMs += msSince(start);
     }
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    if (glGetError() == GL_OUT_OF_MEMORY) result.error = "the GL ran out of memory during the render";
+    if (glGetError() == GL_OUT_OF_MEMORY) result.problem = Problem{"/output", "the GL ran out of memory during the render"};
     if (!scene.severalImages()) {
         result.image = std::move(result.views.front().images.front().image);
         result.views.clear();

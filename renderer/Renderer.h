@@ -2,6 +2,7 @@
 #pragma once
 
 #include "assets/Image.h"
+#include "protocol/Problem.h"
 #include "protocol/Scene.h"
 
 #include <optional>
@@ -31,13 +32,13 @@ struct RenderedView {
 };
 
 struct RenderResult {
-    std::optional<std::string> error;     // an expected failure (out of memory, size limits, a bad texture), for a 422
-    std::string errorPointer = "/output"; // the JSON Pointer the failure is about
-    int errorStatus = 422;                // 503 where the scene is valid but this worker lacks the capacity (memory)
-    Image image;                          // the colour image, when the scene asks for one image (Scene::severalImages false)
-    std::vector<RenderedView> views;      // every view's images otherwise, in view order
-    StageTimings timings;                 // summed over the views
-    size_t mipmappedTextures = 0;         // trilinear textures minified somewhere, which got mipmaps
+    // An expected failure (size limits, a bad texture: 422; out of memory where the scene is valid
+    // but this worker lacks the capacity: 503, type "unavailable").
+    std::optional<Problem> problem;
+    Image image;                     // the colour image, when the scene asks for one image (Scene::severalImages false)
+    std::vector<RenderedView> views; // every view's images otherwise, in view order
+    StageTimings timings;            // summed over the views
+    size_t mipmappedTextures = 0;    // trilinear textures minified somewhere, which got mipmaps
 };
 
 class Renderer {

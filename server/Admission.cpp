@@ -115,9 +115,9 @@ std::optional<Problem> admit(const Scene& scene, size_t budgetBytes) {
                        : biggest.pointer == "/views"          ? "the images of every view (views × buffers × width × height)"
                        : biggest.pointer == "/output/buffers" ? "the images asked for (buffers × width × height)"
                                                               : biggest.pointer.substr(1);
-    return Problem{biggest.pointer, "the scene needs about " + formatBytes(cost.total) + " of memory to render, more than this service's budget of " +
-                                        formatBytes(double(budgetBytes)) + " per render (--max-scene-memory); the biggest part is " + what + " at about " +
-                                        formatBytes(biggest.bytes)};
+    return overBudgetProblem(biggest.pointer, "the scene needs about " + formatBytes(cost.total) + " of memory to render, more than this service's budget of " +
+                                                  formatBytes(double(budgetBytes)) + " per render (--max-scene-memory); the biggest part is " + what +
+                                                  " at about " + formatBytes(biggest.bytes));
 }
 
 } // namespace trompe

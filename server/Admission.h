@@ -47,9 +47,6 @@ SceneCost estimateCost(const Scene& scene);
 // the estimate and the budget).
 std::optional<Problem> admit(const Scene& scene, size_t budgetBytes);
 
-// The title of a 422 for a scene over budget (its problem type is urn:trompe:problem:over-budget).
-inline constexpr const char* overBudgetTitle = "The scene is too costly to render here";
-
 // "768 MiB", "1.5 GiB", "12.3 MB"
 std::string formatBytes(double bytes);
 

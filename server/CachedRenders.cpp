@@ -25,7 +25,7 @@ Response cachedAnswer(RenderRequest& render, const CachedRender& hit, Services& 
 }
 
 void cacheRender(const RenderRequest& request, const std::string& body, const JobOutcome& outcome, Services& services) {
-    if (!services.cache || request.canonicalScene.empty() || outcome.result.status != 200) return;
+    if (!services.cache || request.canonicalScene.empty() || !outcome.result.ok()) return;
     const JobResult& job = outcome.result;
     std::string etag = renderEtag(services.buildId, outcome.sceneHash, Representation::Png);
     services.cache->insert(body, CachedRender{request.canonicalScene, job.png, job.width, job.height, outcome.renderer, job.views}, etag.substr(1, 32));

@@ -26,9 +26,8 @@ using Clock = std::chrono::steady_clock;
 using nlohmann::json;
 
 JobResult invalid(std::vector<Problem> problems, const char* title = "The comparison request is not valid") {
+    for (Problem& problem : problems) problem.status = 422, problem.type = "invalid-scene", problem.title = title;
     JobResult job;
-    job.status = 422;
-    job.title = title;
     job.problems = std::move(problems);
     return job;
 }
@@ -119,12 +118,12 @@ std::variant<std::shared_ptr<const Reference>, JobResult> referenceOf(Renderer& 
     if (!problems.empty()) return invalid(std::move(problems));
     if (auto refused = admissionFailure(scene, limits, "/expected")) return *refused;
     auto failed = [](const RenderResult& r) {
-        return invalid({{"/expected" + r.errorPointer, "expected: " + *r.error}}, "The expected scene cannot be rendered");
+        return invalid({{"/expected" + r.problem->pointer, "expected: " + r.problem->detail}}, "The expected scene cannot be rendered");
     };
     auto reference = std::make_shared<Reference>();
     if (needIds) scene.output.buffers = {Buffer::Color, Buffer::ObjectId};
     RenderResult rendered = renderer.render(scene);
-    if (rendered.error) return failed(rendered);
+    if (rendered.problem) return failed(rendered);
     if (needIds) {
         reference->color = std::move(rendered.views.at(0).images.at(0).image);
         const Image& idImage = rendered.views[0].images.at(1).image;
@@ -145,7 +144,7 @@ std::variant<std::shared_ptr<const Reference>, JobResult> referenceOf(Renderer& 
             scene.output.background[3] = 0;
             scene.output.channels = 4;
             RenderResult coverage = renderer.render(scene);
-            if (coverage.error) return failed(coverage);
+            if (coverage.problem) return failed(coverage);
             reference->coverage = maskFromAlpha(coverage.image);
         }
     }
@@ -312,7 +311,7 @@ JobResult runCompare(Renderer& renderer, std::string_view requestJson, const Job
     auto start = Clock::now();
     CompareParseResult parsed = parseCompareRequest(requestJson, limits.parseBudget());
     if (!parsed.ok()) return failureOf(parsed);
-    CompareRequest& request = *parsed.request;
+    CompareRequest& request = *parsed.value;
     // The reference image: the cached render itself (not a copy of it), or the decoded PNG.
     const Image* expectedImage = nullptr;
     Image decodedPng;

@@ -231,7 +231,7 @@ private:
                 Metrics& metrics = server.services().metrics;
                 (render->kind == JobKind::Compare ? metrics.compareJobSeconds : metrics.renderJobSeconds)
                     .observe(std::chrono::duration<double>(Clock::now() - submitted).count());
-                if (outcome.result.status == 200) {
+                if (outcome.result.ok()) {
                     ++metrics.renders;
                     const JobResult& j = outcome.result;
                     metrics.renderSecondsTotal += (j.parseMs + j.stages.uploadMs + j.stages.drawMs + j.stages.readbackMs + j.encodeMs) / 1000.0;

@@ -1,6 +1,5 @@
 #include "RenderAnswer.h"
 
-#include "Admission.h"
 #include "FieldText.h"
 #include "assets/Base64.h"
 #include "protocol/Hash.h"
@@ -79,15 +78,9 @@ Response preconditionFailed(const std::string& etag) {
 
 Response renderResponse(const RenderRequest& request, const JobOutcome& outcome, const Services& services) {
     const JobResult& job = outcome.result;
-    if (job.status != 200) {
-        std::string slug = job.status == 400                                   ? "invalid-json"
-                           : job.status == 422 && job.title == overBudgetTitle ? "over-budget"
-                           : job.status == 422                                 ? "invalid-scene"
-                           : job.status == 504                                 ? "deadline-exceeded"
-                           : job.status == 503                                 ? "unavailable"
-                                                                               : "render-failed";
-        Response res = problemResponse(job.status, slug, job.title, job.problems, job.byteOffset);
-        if (job.status == 503) res.set(http::field::retry_after, "1");
+    if (!job.ok()) {
+        Response res = problemResponse(job.problems, job.byteOffset);
+        if (job.status() == 503) res.set(http::field::retry_after, "1");
         return res;
     }
     if (request.kind == JobKind::Compare) {

@@ -29,15 +29,15 @@ Routed checkBody(RenderRequest& render, Services& services, bool bodyCounted, bo
     if (render.kind == JobKind::Render && render.body.size() <= services.config.preParseBytes) {
         ParseResult parsed = parseScene(render.body);
         if (!parsed.ok()) return renderResponse(render, JobOutcome{failureOf(parsed), "", ""}, services);
-        auto chosen = parsed.scene->severalImages() ? negotiateSeveral(render.accept) : negotiate(render.accept);
-        if (!chosen) return notAcceptableFor(parsed.scene->severalImages());
+        auto chosen = parsed.value->severalImages() ? negotiateSeveral(render.accept) : negotiate(render.accept);
+        if (!chosen) return notAcceptableFor(parsed.value->severalImages());
         render.representation = *chosen;
         // A small body can still ask for GiBs (16 checker textures of 4096²): refused here, at once.
-        if (auto refused = admissionFailure(*parsed.scene, JobLimits{services.config.maxSceneMemory}))
+        if (auto refused = admissionFailure(*parsed.value, JobLimits{services.config.maxSceneMemory}))
             return renderResponse(render, JobOutcome{*refused, "", ""}, services);
         // The same scene spelled otherwise is in the cache; a client that has it gets 412.
         if (cacheable || !render.ifNoneMatch.empty()) {
-            std::string canonical = canonicalSceneJson(*parsed.scene);
+            std::string canonical = canonicalSceneJson(*parsed.value);
             if (cacheable) {
                 if (auto hit = services.cache->findScene(canonical)) {
                     services.cache->addBody(render.body, canonical);
@@ -53,8 +53,8 @@ Routed checkBody(RenderRequest& render, Services& services, bool bodyCounted, bo
     if (render.kind == JobKind::Compare && render.body.size() <= services.config.preParseBytes) {
         CompareParseResult parsed = parseCompareRequest(render.body);
         if (!parsed.ok()) return renderResponse(render, JobOutcome{failureOf(parsed), "", ""}, services);
-        if (parsed.request->expectedScene)
-            if (auto refused = admissionFailure(*parsed.request->expectedScene, JobLimits{services.config.maxSceneMemory}, "/expected"))
+        if (parsed.value->expectedScene)
+            if (auto refused = admissionFailure(*parsed.value->expectedScene, JobLimits{services.config.maxSceneMemory}, "/expected"))
                 return renderResponse(render, JobOutcome{*refused, "", ""}, services);
     }
     return std::move(render);

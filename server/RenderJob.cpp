@@ -19,25 +19,6 @@ double msSince(Clock::time_point start) {
 }
 } // namespace
 
-namespace {
-template <class Parsed> JobResult failure(const Parsed& parsed, const char* invalidTitle) {
-    JobResult job;
-    job.status = parsed.status;
-    job.problems = parsed.problems;
-    job.byteOffset = parsed.byteOffset;
-    job.title = parsed.status == 400 ? "The body is not valid JSON" : parsed.overBudget ? overBudgetTitle : invalidTitle;
-    return job;
-}
-} // namespace
-
-JobResult failureOf(const ParseResult& parsed) {
-    return failure(parsed, "The scene is not valid");
-}
-
-JobResult failureOf(const CompareParseResult& parsed) {
-    return failure(parsed, "The comparison request is not valid");
-}
-
 ParseBudget JobLimits::parseBudget() const {
     ParseBudget budget;
     if (maxSceneMemory > 0) budget.maxValues = maxSceneMemory / bytesPerJsonValue;
@@ -48,13 +29,13 @@ std::optional<JobResult> admissionFailure(const Scene& scene, const JobLimits& l
     if (limits.maxSceneMemory == 0) return std::nullopt;
     auto problem = admit(scene, limits.maxSceneMemory);
     if (!problem) return std::nullopt;
-    return overBudgetFailure({pointerPrefix + problem->pointer, (pointerPrefix.empty() ? "" : "expected: ") + problem->detail});
+    problem->pointer = pointerPrefix + problem->pointer;
+    problem->detail = (pointerPrefix.empty() ? "" : "expected: ") + problem->detail;
+    return overBudgetFailure(std::move(*problem));
 }
 
 JobResult overBudgetFailure(Problem problem) {
     JobResult job;
-    job.status = 422;
-    job.title = overBudgetTitle;
     job.problems.push_back(std::move(problem));
     return job;
 }
@@ -68,38 +49,35 @@ JobResult runJob(Renderer& renderer, std::string_view sceneJson, const JobLimits
         job.parseMs = parseMs;
         return job;
     }
-    if (auto refused = admissionFailure(*parsed.scene, limits)) {
+    if (auto refused = admissionFailure(*parsed.value, limits)) {
         refused->parseMs = msSince(start);
         return *refused;
     }
     JobResult job;
-    job.sceneHash = hashHex(canonicalSceneJson(*parsed.scene)); // before mesh files become arrays
+    job.sceneHash = hashHex(canonicalSceneJson(*parsed.value)); // before mesh files become arrays
     // Mesh files are read here, in the worker: a file that crashes a library costs only this job.
-    std::vector<Problem> importProblems = importMeshFiles(*parsed.scene);
+    std::vector<Problem> importProblems = importMeshFiles(*parsed.value);
     job.parseMs = msSince(start);
     if (!importProblems.empty()) {
-        job.status = 422;
-        job.title = "The scene is not valid";
         job.problems = std::move(importProblems);
         return job;
     }
     // Mesh files count once read: their triangles were unknown before.
-    if (auto refused = admissionFailure(*parsed.scene, limits)) {
+    if (auto refused = admissionFailure(*parsed.value, limits)) {
         refused->parseMs = job.parseMs;
         return *refused;
     }
-    RenderResult rendered = renderer.render(*parsed.scene);
+    RenderResult rendered = renderer.render(*parsed.value);
     job.stages = rendered.timings;
-    if (rendered.error) {
-        job.status = rendered.errorStatus;
-        job.title = rendered.errorStatus == 503 ? "The service cannot render this scene now" : "The scene cannot be rendered";
-        job.problems.push_back({rendered.errorPointer, *rendered.error});
+    if (rendered.problem) {
+        Problem& problem = job.problems.emplace_back(std::move(*rendered.problem));
+        problem.title = problem.status == 503 ? "The service cannot render this scene now" : "The scene cannot be rendered";
         return job;
     }
     start = Clock::now();
-    const PngCompression compression = parsed.scene->output.pngCompression;
-    job.width = parsed.scene->output.width;
-    job.height = parsed.scene->output.height;
+    const PngCompression compression = parsed.value->output.pngCompression;
+    job.width = parsed.value->output.width;
+    job.height = parsed.value->output.height;
     bool encoded = true;
     if (rendered.views.empty()) {
         job.png = encodePng(rendered.image, compression);
@@ -116,9 +94,7 @@ JobResult runJob(Renderer& renderer, std::string_view sceneJson, const JobLimits
     }
     job.encodeMs = msSince(start);
     if (!encoded) {
-        job.status = 500;
-        job.title = "PNG encoding failed";
-        job.problems.push_back({"", "the PNG encoder failed"});
+        job.problems.push_back({.pointer = "", .detail = "the PNG encoder failed", .status = 500, .type = "render-failed", .title = "PNG encoding failed"});
     }
     return job;
 }

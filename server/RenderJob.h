@@ -18,9 +18,8 @@ struct EncodedView {
 };
 
 struct JobResult {
-    int status = 200;              // 200, or the HTTP status of the failure (400, 422, 500)
-    std::string title;             // failures: a short summary
-    std::vector<Problem> problems; // failures: every problem, with pointers
+    // Failures: every problem, with pointers; the first gives the answer's status, type and title.
+    std::vector<Problem> problems;
     std::optional<size_t> byteOffset;
     std::string png;                // one colour image: its PNG
     std::vector<EncodedView> views; // several images (Scene::severalImages): every view's PNGs; png is then empty
@@ -38,6 +37,9 @@ struct JobResult {
         // The framebuffers and readback buffer kept from frame to frame (gl::TargetStats).
         uint64_t framebufferHits = 0, framebufferAllocations = 0, framebufferBytes = 0, framebufferBudget = 0;
     } renderCache;
+
+    bool ok() const { return problems.empty(); }
+    int status() const { return ok() ? 200 : problems.front().status; } // 200, or the failure's (400, 422, 500, 503, 504)
 };
 
 // What one job may cost (server/Admission.h): the service's workers have a budget, `trompe render`
@@ -57,12 +59,16 @@ struct JobLimits {
 // 422. `pointerPrefix` is "/expected" for a comparison's scene.
 std::optional<JobResult> admissionFailure(const Scene& scene, const JobLimits& limits, const std::string& pointerPrefix = "");
 
-// The 422 over-budget answer for one problem (a scene's cost or a document's value count).
+// The 422 over-budget answer for one problem (overBudgetProblem: a scene's cost or a document's value count).
 JobResult overBudgetFailure(Problem problem);
 
-// The failure of a parse as a JobResult (status, title, problems), so that the server can answer
-// without a worker when validation already fails.
-JobResult failureOf(const ParseResult& parsed);
-JobResult failureOf(const CompareParseResult& parsed);
+// The failure of a parse as a JobResult, so that the server can answer without a worker when
+// validation already fails.
+template <class T> JobResult failureOf(const Parsed<T>& parsed) {
+    JobResult job;
+    job.problems = parsed.problems;
+    job.byteOffset = parsed.byteOffset;
+    return job;
+}
 
 } // namespace trompe

@@ -4,6 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cassert>
+
 namespace trompe {
 
 using nlohmann::json;
@@ -31,6 +33,12 @@ Response problemResponse(int status, const std::string& slug, const std::string&
     body["errors"] = json::array();
     for (const Problem& p : problems) body["errors"].push_back({{"pointer", p.pointer}, {"detail", p.detail}});
     return makeResponse(http::status(status), "application/problem+json", jsonText(body, 2) + "\n");
+}
+
+Response problemResponse(const std::vector<Problem>& problems, std::optional<size_t> byteOffset) {
+    assert(!problems.empty() && "an answer of no problem");
+    const Problem& first = problems.front();
+    return problemResponse(first.status, first.type, first.title, problems, byteOffset);
 }
 
 } // namespace trompe

@@ -25,5 +25,7 @@ Response jsonResponse(http::status status, const nlohmann::json& body);
 // Every problem+json answer goes through here (RFC 9457, with a JSON Pointer per problem).
 Response problemResponse(int status, const std::string& slug, const std::string& title, const std::vector<Problem>& problems,
                          std::optional<size_t> byteOffset = std::nullopt);
+// The answer the problems lead to: the first one's status, type and title. Precondition: some.
+Response problemResponse(const std::vector<Problem>& problems, std::optional<size_t> byteOffset = std::nullopt);
 
 } // namespace trompe

@@ -42,10 +42,10 @@ size_t warmUp(GlRenderer& renderer) {
             std::string material = lights.empty() ? "" : R"(, "material": "m")";
             ParseResult parsed = parseScene(std::string(R"({"version": 1, "output": {"width": 32, "height": 32}, "shading": ")") + shading + "\", " + lights +
                                             R"("meshes": {"s": {"primitive": "sphere"}}, "objects": [{"mesh": "s")" + material + "}]}");
-            if (parsed.ok()) (void)renderer.render(*parsed.scene);
+            if (parsed.ok()) (void)renderer.render(*parsed.value);
         }
     ParseResult s1 = parseScene(R"({"version": 1, "meshes": {"s": {"primitive": "sphere"}}, "objects": [{"mesh": "s"}]})");
-    if (s1.ok()) (void)encodePng(renderer.render(*s1.scene).image, PngCompression::Fast);
+    if (s1.ok()) (void)encodePng(renderer.render(*s1.value).image, PngCompression::Fast);
     return renderer.programCount() - before;
 }
 
@@ -122,16 +122,20 @@ int trompe::runWorker(int fd, const JobLimits& limits, long cacheBytes) {
             job = render ? runJob(renderer, payload, limits) : runCompare(renderer, payload, limits);
         } catch (const std::bad_alloc&) {
             job = JobResult{};
-            job.status = 503;
-            job.title = "The service cannot render this scene now";
-            job.problems.push_back({"", "the worker ran out of memory for this scene (its estimate was within --max-scene-memory); retry later"});
+            job.problems.push_back({.pointer = "",
+                                    .detail = "the worker ran out of memory for this scene (its estimate was within --max-scene-memory); retry later",
+                                    .status = 503,
+                                    .type = "unavailable",
+                                    .title = "The service cannot render this scene now"});
         } catch (const std::exception& e) {
             job = JobResult{};
-            job.status = 500;
-            job.title = "The render failed";
-            job.problems.push_back({"", std::string("the worker met an internal error: ") + e.what()});
+            job.problems.push_back({.pointer = "",
+                                    .detail = std::string("the worker met an internal error: ") + e.what(),
+                                    .status = 500,
+                                    .type = "render-failed",
+                                    .title = "The render failed"});
         }
-        std::string sceneHash = job.status == 200 && render ? job.sceneHash : "";
+        std::string sceneHash = job.ok() && render ? job.sceneHash : "";
         GlRenderer::CacheStats cache = renderer.cacheStats();
         gl::TargetStats targets = renderer.targetStats();
         job.renderCache = {true,        cache.meshHits, cache.meshMisses, cache.textureHits,   cache.textureMisses, cache.evictions,

@@ -235,9 +235,8 @@ void WorkerPool::fail(const std::shared_ptr<Worker>& w, int status, const std::s
     }
     if (job) {
         JobOutcome outcome;
-        outcome.result.status = status;
-        outcome.result.title = title;
-        outcome.result.problems.push_back({"", detail});
+        outcome.result.problems.push_back(
+            {.pointer = "", .detail = detail, .status = status, .type = status == 504 ? "deadline-exceeded" : "render-failed", .title = title});
         outcome.workerPid = pid;
         job->done(std::move(outcome));
     }
@@ -312,9 +311,7 @@ void WorkerPool::failQueued(const std::string& detail) {
     failed.swap(queue_);
     for (Job& job : failed) {
         JobOutcome outcome;
-        outcome.result.status = 503;
-        outcome.result.title = "No render worker is available";
-        outcome.result.problems.push_back({"", detail});
+        outcome.result.problems.push_back({.pointer = "", .detail = detail, .status = 503, .type = "unavailable", .title = "No render worker is available"});
         job.done(std::move(outcome));
     }
 }
@@ -333,9 +330,11 @@ void WorkerPool::expireQueued() {
     counters_.expired += expired.size();
     for (Job& job : expired) {
         JobOutcome outcome;
-        outcome.result.status = 503;
-        outcome.result.title = "No render worker took the job in time";
-        outcome.result.problems.push_back({"", "the render waited " + std::to_string(limit.count()) + " ms for a worker; retry shortly"});
+        outcome.result.problems.push_back({.pointer = "",
+                                           .detail = "the render waited " + std::to_string(limit.count()) + " ms for a worker; retry shortly",
+                                           .status = 503,
+                                           .type = "unavailable",
+                                           .title = "No render worker took the job in time"});
         job.done(std::move(outcome));
     }
     if (queue_.empty() || stopping_) {
@@ -411,9 +410,11 @@ void WorkerPool::shutdown() {
     queue_.clear();
     for (Job& job : pending) {
         JobOutcome outcome;
-        outcome.result.status = 503;
-        outcome.result.title = "The service is shutting down";
-        outcome.result.problems.push_back({"", "the service stopped before the render could start"});
+        outcome.result.problems.push_back({.pointer = "",
+                                           .detail = "the service stopped before the render could start",
+                                           .status = 503,
+                                           .type = "unavailable",
+                                           .title = "The service is shutting down"});
         job.done(std::move(outcome));
     }
 }

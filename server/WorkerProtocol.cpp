@@ -63,10 +63,9 @@ std::optional<Header> decodeHeader(const uint8_t* bytes) {
 
 std::string encodeResult(const JobResult& job, const std::string& sceneHash) {
     nlohmann::json j;
-    j["status"] = job.status;
-    j["title"] = job.title;
     j["problems"] = nlohmann::json::array();
-    for (const Problem& p : job.problems) j["problems"].push_back({{"pointer", p.pointer}, {"detail", p.detail}});
+    for (const Problem& p : job.problems)
+        j["problems"].push_back({{"pointer", p.pointer}, {"detail", p.detail}, {"status", p.status}, {"type", p.type}, {"title", p.title}});
     if (job.byteOffset) j["offset"] = *job.byteOffset;
     j["width"] = job.width;
     j["height"] = job.height;
@@ -112,9 +111,9 @@ bool decodeResult(const std::string& payload, JobResult& job, std::string& scene
     auto j = nlohmann::json::parse(payload.begin(), payload.begin() + std::ptrdiff_t(newline), nullptr, false);
     if (j.is_discarded() || !j.is_object()) return false;
     try {
-        job.status = j.at("status").get<int>();
-        job.title = j.at("title").get<std::string>();
-        for (auto& p : j.at("problems")) job.problems.push_back({p.at("pointer").get<std::string>(), p.at("detail").get<std::string>()});
+        for (auto& p : j.at("problems"))
+            job.problems.push_back({p.at("pointer").get<std::string>(), p.at("detail").get<std::string>(), p.at("status").get<int>(),
+                                    p.at("type").get<std::string>(), p.at("title").get<std::string>()});
         if (j.contains("offset")) job.byteOffset = j["offset"].get<size_t>();
         job.width = j.at("width").get<int>();
         job.height = j.at("height").get<int>();

@@ -158,7 +158,7 @@ Resolved resolveScene(const nlohmann::json& meshes, const nlohmann::json& textur
         ADD_FAILURE() << parsed.problems[0].pointer << ": " << parsed.problems[0].detail;
         return out;
     }
-    out.scene = *parsed.scene;
+    out.scene = *parsed.value;
     out.problems = importMeshFiles(out.scene);
     return out;
 }

@@ -65,7 +65,7 @@ TEST_F(ServerIntegrationTest, RendersTheSameImageAsTheInProcessRenderer) {
     auto served = decodePng(r.body());
     ASSERT_TRUE(served);
     GlRenderer local;
-    RenderResult direct = local.render(*parseScene(scene).scene);
+    RenderResult direct = local.render(*parseScene(scene).value);
     EXPECT_EQ(served->pixels, direct.image.pixels) << "workers render what `trompe render` renders";
 }
 

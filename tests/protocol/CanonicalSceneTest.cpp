@@ -16,7 +16,7 @@ const std::string minimal = R"({"version": 1, "meshes": {"ball": {"primitive": "
 std::string canonical(const std::string& text) {
     ParseResult r = parseScene(text);
     EXPECT_TRUE(r.ok()) << (r.problems.empty() ? "" : r.problems[0].detail) << "\n" << text;
-    return r.ok() ? canonicalSceneJson(*r.scene) : std::string();
+    return r.ok() ? canonicalSceneJson(*r.value) : std::string();
 }
 
 // The minimal scene with `members` at the top level and `object` in its one object.

@@ -145,11 +145,11 @@ TEST(JsonScanTest, TheParseBudgetRefusesADocumentBeforeBuildingIt) {
     std::string scene = R"({"version": 1, "meshes": {"b": {"primitive": "sphere"}}, "objects": [{"mesh": "b"}], "extras": [0,0,0,0,0,0,0,0]})";
     EXPECT_TRUE(parseScene(scene, ParseBudget{17}).ok()) << "17 values fit 17";
     ParseResult refused = parseScene(scene, ParseBudget{16});
-    ASSERT_EQ(refused.status, 422);
-    EXPECT_TRUE(refused.overBudget);
+    ASSERT_EQ(refused.status(), 422);
+    EXPECT_EQ(refused.problems.front().type, "over-budget");
     EXPECT_EQ(refused.problems.front().pointer, "/extras");
     EXPECT_NE(refused.problems.front().detail.find("17 JSON values"), std::string::npos) << refused.problems.front().detail;
     // Not JSON at all is still what the parser says (the scan does not judge syntax).
-    EXPECT_EQ(parseScene("{\"a\": [1, 2", ParseBudget{100}).status, 400);
-    EXPECT_EQ(parseCompareRequest(R"({"expected": "x", "actual": "y", "extras": [1, 2, 3, 4, 5, 6]})", ParseBudget{5}).status, 422);
+    EXPECT_EQ(parseScene("{\"a\": [1, 2", ParseBudget{100}).status(), 400);
+    EXPECT_EQ(parseCompareRequest(R"({"expected": "x", "actual": "y", "extras": [1, 2, 3, 4, 5, 6]})", ParseBudget{5}).status(), 422);
 }

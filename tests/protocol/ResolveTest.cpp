@@ -12,7 +12,7 @@ namespace {
 Scene parsed(const std::string& json) {
     ParseResult r = parseScene(json);
     EXPECT_TRUE(r.ok()) << json;
-    return r.ok() ? std::move(*r.scene) : Scene{};
+    return r.ok() ? std::move(*r.value) : Scene{};
 }
 
 } // namespace

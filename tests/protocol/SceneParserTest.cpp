@@ -23,7 +23,7 @@ ParseResult parse(const std::string& text) {
 // Expects a failure whose first problem (in document order) is at `pointer`.
 void expectProblem(const std::string& text, int status, const std::string& pointer) {
     ParseResult r = parse(text);
-    ASSERT_EQ(r.status, status) << text;
+    ASSERT_EQ(r.status(), status) << text;
     ASSERT_FALSE(r.problems.empty());
     EXPECT_EQ(r.problems.front().pointer, pointer) << r.problems.front().detail;
 }
@@ -33,7 +33,7 @@ void expectProblem(const std::string& text, int status, const std::string& point
 TEST(SceneParserTest, MinimalSceneTakesEveryDefault) {
     ParseResult r = parse(minimal);
     ASSERT_TRUE(r.ok()) << (r.problems.empty() ? "" : r.problems[0].detail);
-    const Scene& s = *r.scene;
+    const Scene& s = *r.value;
     EXPECT_EQ(s.output.width, 512);
     EXPECT_EQ(s.output.height, 512);
     EXPECT_EQ(s.output.samples, 1);
@@ -83,7 +83,7 @@ TEST(SceneParserTest, PrimitiveDefaults) {
     ParseResult r = parse(R"({"version": 1, "meshes": {"c": {"primitive": "cylinder"}, "k": {"primitive": "cone"}, "b": {"primitive": "cube"},
         "p": {"primitive": "plane"}, "t": {"primitive": "torus"}}, "objects": [{"mesh": "c"}]})");
     ASSERT_TRUE(r.ok());
-    auto prim = [&](const char* name) { return std::get<Primitive>(r.scene->meshes.at(name).source); };
+    auto prim = [&](const char* name) { return std::get<Primitive>(r.value->meshes.at(name).source); };
     EXPECT_EQ(prim("c").radius, 1);
     EXPECT_EQ(prim("c").height, 2);
     EXPECT_EQ(prim("c").slices, 64);
@@ -101,41 +101,41 @@ TEST(SceneParserTest, PrimitiveDefaults) {
 TEST(SceneParserTest, EmptyLightsMeansNoLight) {
     ParseResult r = parse(with(R"("lights": [])"));
     ASSERT_TRUE(r.ok());
-    EXPECT_TRUE(r.scene->lights.empty());
+    EXPECT_TRUE(r.value->lights.empty());
 }
 
 TEST(SceneParserTest, IntegersMayBeWrittenWithAZeroFraction) {
     ParseResult r = parse(with(R"("output": {"width": 512.0, "height": 64})"));
     ASSERT_TRUE(r.ok());
-    EXPECT_EQ(r.scene->output.width, 512);
+    EXPECT_EQ(r.value->output.width, 512);
     expectProblem(with(R"("output": {"width": 512.5})"), 422, "/output/width");
 }
 
 TEST(SceneParserTest, NotJsonIs400WithOffset) {
     ParseResult r = parse(R"({"version": 1, "meshes": )");
-    EXPECT_EQ(r.status, 400);
+    EXPECT_EQ(r.status(), 400);
     ASSERT_TRUE(r.byteOffset.has_value());
     EXPECT_GE(*r.byteOffset, 20u);
-    EXPECT_EQ(parse(R"({"version": NaN})").status, 400);
-    EXPECT_EQ(parse(R"({"version": Infinity})").status, 400);
-    EXPECT_EQ(parse(R"({"version": 1e999})").status, 400);
-    EXPECT_EQ(parse("{\"version\": \"\xff\xfe\"}").status, 400) << "bad UTF-8";
-    EXPECT_EQ(parse("").status, 400);
+    EXPECT_EQ(parse(R"({"version": NaN})").status(), 400);
+    EXPECT_EQ(parse(R"({"version": Infinity})").status(), 400);
+    EXPECT_EQ(parse(R"({"version": 1e999})").status(), 400);
+    EXPECT_EQ(parse("{\"version\": \"\xff\xfe\"}").status(), 400) << "bad UTF-8";
+    EXPECT_EQ(parse("").status(), 400);
 }
 
 TEST(SceneParserTest, DuplicateKeysAre400AtTheDuplicate) {
     std::string text = R"({"version": 1, "version": 1, "meshes": {}, "objects": []})";
     ParseResult r = parse(text);
-    EXPECT_EQ(r.status, 400);
+    EXPECT_EQ(r.status(), 400);
     ASSERT_TRUE(r.byteOffset.has_value());
     EXPECT_GE(*r.byteOffset, text.find("\"version\": 1,", 5));
     EXPECT_NE(r.problems[0].detail.find("duplicate key"), std::string::npos);
-    EXPECT_EQ(parse(R"({"version": 1, "meshes": {"a": {"primitive": "sphere", "radius": 1, "radius": 2}}, "objects": []})").status, 400);
+    EXPECT_EQ(parse(R"({"version": 1, "meshes": {"a": {"primitive": "sphere", "radius": 1, "radius": 2}}, "objects": []})").status(), 400);
 }
 
 TEST(SceneParserTest, DeepNestingIs400NotACrash) {
     std::string text(100000, '[');
-    EXPECT_EQ(parse(text).status, 400);
+    EXPECT_EQ(parse(text).status(), 400);
 }
 
 TEST(SceneParserTest, UnknownKeysPointAtTheKey) {
@@ -149,7 +149,7 @@ TEST(SceneParserTest, UnknownKeysPointAtTheKey) {
 TEST(SceneParserTest, ReservedNamesSayWhyNotJustUnknown) {
     auto detail = [](const std::string& text, const std::string& pointer) {
         ParseResult r = parseScene(text);
-        EXPECT_EQ(r.status, 422);
+        EXPECT_EQ(r.status(), 422);
         for (const auto& p : r.problems)
             if (p.pointer == pointer) return p.detail;
         ADD_FAILURE() << "no problem at " << pointer;
@@ -173,7 +173,7 @@ TEST(SceneParserTest, ViewsAndBuffersOfFormatOneOne) {
         R"({"version": 1.1, "meshes": {"ball": {"primitive": "sphere"}}, "objects": [{"mesh": "ball"}], "output": {"buffers": ["depth", "color", "object_id"]},
         "views": [{"name": "front", "camera": {"eye": [0, 0, 4]}}, {"name": "top", "camera": {"type": "orthographic", "eye": [0, 5, 0], "up": [0, 0, -1], "height": 3}}]})");
     ASSERT_TRUE(r.ok());
-    const Scene& s = *r.scene;
+    const Scene& s = *r.value;
     ASSERT_EQ(s.views.size(), 2u);
     EXPECT_EQ(s.views[0].name, "front");
     EXPECT_EQ(s.views[0].camera.eye, (Vec3{0, 0, 4}));
@@ -185,14 +185,14 @@ TEST(SceneParserTest, ViewsAndBuffersOfFormatOneOne) {
     EXPECT_EQ(s.renderedViews().size(), 2u);
 
     // No views: one view named "default" with the scene's camera, and one colour image.
-    const Scene plain = *parse(minimal).scene;
+    const Scene plain = *parse(minimal).value;
     ASSERT_EQ(plain.renderedViews().size(), 1u);
     EXPECT_EQ(plain.renderedViews()[0].name, "default");
     EXPECT_FALSE(plain.severalImages());
     // One named view with colour alone is still one image; one view with depth is two.
-    EXPECT_FALSE(parse(with(R"("views": [{"name": "a", "camera": {}}])")).scene->severalImages());
-    EXPECT_TRUE(parse(with(R"("output": {"buffers": ["depth"]})")).scene->severalImages());
-    EXPECT_FALSE(parse(with(R"("output": {"buffers": ["color"]})")).scene->severalImages());
+    EXPECT_FALSE(parse(with(R"("views": [{"name": "a", "camera": {}}])")).value->severalImages());
+    EXPECT_TRUE(parse(with(R"("output": {"buffers": ["depth"]})")).value->severalImages());
+    EXPECT_FALSE(parse(with(R"("output": {"buffers": ["color"]})")).value->severalImages());
 
     // Every rule, at its pointer.
     expectProblem(with(R"("views": [{"name": "a", "camera": {}}], "camera": {})"), 422, "/camera");
@@ -271,14 +271,14 @@ TEST(SceneParserTest, CameraConsistency) {
     expectProblem(with(R"("camera": {"near": "far"})"), 422, "/camera/near");
     ParseResult r = parse(with(R"("camera": {"type": "orthographic", "height": 4, "near": -1, "far": 10})"));
     ASSERT_TRUE(r.ok());
-    EXPECT_EQ(r.scene->camera.height, 4);
-    EXPECT_EQ(*r.scene->camera.near, -1);
+    EXPECT_EQ(r.value->camera.height, 4);
+    EXPECT_EQ(*r.value->camera.near, -1);
 }
 
 TEST(SceneParserTest, LightsAreNormalisedAndCounted) {
     ParseResult r = parse(with(R"("lights": [{"type": "directional", "direction": [0, 0, -2]}])"));
     ASSERT_TRUE(r.ok());
-    EXPECT_EQ(r.scene->lights[0].direction, (Vec3{0, 0, -1}));
+    EXPECT_EQ(r.value->lights[0].direction, (Vec3{0, 0, -1}));
     expectProblem(with(R"("lights": [{"type": "directional", "direction": [0, 0, 0]}])"), 422, "/lights/0/direction");
     std::string many = "[";
     for (int i = 0; i < 17; ++i) many += std::string(i ? "," : "") + R"({"type": "ambient"})";
@@ -301,7 +301,7 @@ TEST(SceneParserTest, InlineMeshes) {
     ParseResult r = parse(R"({"version": 1, "meshes": {"t": {"positions": [0,0,0, 1,0,0, 0,1,0], "normals": [0,0,2, 0,0,1, 0,0,1],
         "colors": [1,0,0, 0,1,0, 0,0,1]}}, "objects": [{"mesh": "t"}]})");
     ASSERT_TRUE(r.ok());
-    const InlineMesh& m = std::get<InlineMesh>(r.scene->meshes.at("t").source);
+    const InlineMesh& m = std::get<InlineMesh>(r.value->meshes.at("t").source);
     EXPECT_EQ(m.normals[2], 1.0f) << "normals are normalised";
     ASSERT_EQ(m.colors.size(), 12u) << "RGB colours get alpha 1";
     EXPECT_EQ(m.colors[3], 1.0f);
@@ -323,7 +323,7 @@ TEST(SceneParserTest, Transforms) {
     ParseResult r = parse(R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [
         {"mesh": "b", "transform": {"translate": [1, 2, 3], "rotate": {"axis": [0, 0, 1], "angle": 90}, "scale": 2}}]})");
     ASSERT_TRUE(r.ok());
-    const Mat4& m = r.scene->objects[0].transform;
+    const Mat4& m = r.value->objects[0].transform;
     // T·R·S applied to x̂: scale 2, rotate +90° about z (to +y), translate.
     EXPECT_NEAR(m[0] * 1 + m[12], 1, 1e-12);
     EXPECT_NEAR(m[1] * 1 + m[13], 4, 1e-12);
@@ -333,7 +333,7 @@ TEST(SceneParserTest, Transforms) {
     };
     ParseResult q = parse(object(R"({"rotate": {"quaternion": [0, 0, 0.7071067811865476, 0.7071067811865476]}})"));
     ASSERT_TRUE(q.ok());
-    EXPECT_NEAR(q.scene->objects[0].transform[1], 1, 1e-12) << "quaternion: x̂ → ŷ";
+    EXPECT_NEAR(q.value->objects[0].transform[1], 1, 1e-12) << "quaternion: x̂ → ŷ";
     expectProblem(object(R"({"matrix": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1], "scale": 2})"), 422, "/objects/0/transform/scale");
     expectProblem(object(R"({"matrix": [1,0,0,1, 0,1,0,0, 0,0,1,0, 0,0,0,1]})"), 422, "/objects/0/transform/matrix");
     expectProblem(object(R"({"matrix": [1,0,0,0, 0,0,0,0, 0,0,1,0, 0,0,0,1]})"), 422, "/objects/0/transform/matrix");
@@ -357,12 +357,12 @@ TEST(SceneParserTest, Textures) {
         "wrap": {"s": "clamp", "t": "mirrored_repeat"}, "filter": "linear", "anisotropy": 4}, "g": {"source": {"uv_grid": {"size": [16, 16]}}}},
         "materials": {"m": {"texture": "c"}})"));
     ASSERT_TRUE(r.ok()) << r.problems[0].detail;
-    const Texture& c = r.scene->textures.at("c");
+    const Texture& c = r.value->textures.at("c");
     EXPECT_EQ(c.wrapS, Wrap::Clamp);
     EXPECT_EQ(c.wrapT, Wrap::MirroredRepeat);
     EXPECT_EQ(c.filter, Filter::Linear);
     EXPECT_EQ(std::get<CheckerSource>(c.source).cellsY, 2);
-    const Texture& g = r.scene->textures.at("g");
+    const Texture& g = r.value->textures.at("g");
     EXPECT_EQ(g.filter, Filter::Trilinear) << "the default filter";
     EXPECT_EQ(g.wrapS, Wrap::Repeat);
     expectProblem(with(R"("textures": {"t": {"source": {"texels": {"width": 2, "height": 1, "rgba8": [1, 2, 3]}}}})"), 422, "/textures/t/source/texels/rgba8");
@@ -380,7 +380,7 @@ TEST(SceneParserTest, Textures) {
 TEST(SceneParserTest, ProblemsAreListedInDocumentOrder) {
     ParseResult r = parse(R"({"version": 1, "output": {"width": -1}, "meshes": {"a": {"primitive": "sphere", "radius": -1}},
         "objects": [{"mesh": "zz"}], "bogus": 1})");
-    ASSERT_EQ(r.status, 422);
+    ASSERT_EQ(r.status(), 422);
     ASSERT_EQ(r.problems.size(), 4u);
     EXPECT_EQ(r.problems[0].pointer, "/output/width");
     EXPECT_EQ(r.problems[1].pointer, "/meshes/a/radius");
@@ -395,7 +395,7 @@ TEST(SceneParserTest, PointerTokensAreEscaped) {
 
 TEST(SceneParserTest, MessagesNameThePlaceAndTheValues) {
     ParseResult r = parse(R"({"version": 1, "meshes": {"ball": {"positions": [0,0,0, 1,0,0, 0,1,0], "indices": [0, 1, 812]}}, "objects": []})");
-    ASSERT_EQ(r.status, 422);
+    ASSERT_EQ(r.status(), 422);
     EXPECT_EQ(r.problems[0].detail, "meshes/ball/indices: index 812 out of range (vertex count 3)");
 }
 
@@ -420,10 +420,10 @@ TEST(SceneParserTest, EmbeddedTextureSourcesAndMeshFilesAreChecked) {
     const std::string obj = R"({"format": "obj", "data": "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "files": {"a.mtl": "newmtl x\n"}})";
     ParseResult ok = parse(scene(obj, R"({"mesh": "m", "material": "x"})"));
     ASSERT_TRUE(ok.ok()) << ok.problems[0].pointer << ": " << ok.problems[0].detail;
-    const auto& source = std::get<EmbeddedSource>(ok.scene->textures.at("t").source);
+    const auto& source = std::get<EmbeddedSource>(ok.value->textures.at("t").source);
     EXPECT_EQ(source.mesh, "m");
     EXPECT_EQ(source.material, "x");
-    EXPECT_EQ(std::get<MeshFile>(ok.scene->meshes.at("m").source).files.at("a.mtl"), "newmtl x\n");
+    EXPECT_EQ(std::get<MeshFile>(ok.value->meshes.at("m").source).files.at("a.mtl"), "newmtl x\n");
 
     expectProblem(scene(obj, R"({"mesh": "nowhere"})"), 422, "/textures/t/source/embedded/mesh");
     expectProblem(scene(obj, R"({"mesh": "ball"})"), 422, "/textures/t/source/embedded/mesh"); // a primitive carries no texture
@@ -443,13 +443,13 @@ TEST(SceneParserTest, TinyAndHugeValuesAreNormalisedExactlyOrRefusedClearly) {
     // Not zero, so not "zero": squaring 1e-300 underflows, and a naive length said so.
     ParseResult q = parse(object(R"({"rotate": {"quaternion": [0, 0, 1e-300, 1e-300]}})"));
     ASSERT_TRUE(q.ok()) << q.problems.front().detail;
-    EXPECT_NEAR(q.scene->objects[0].transform[1], 1, 1e-12) << "the same rotation as [0, 0, 0.7071, 0.7071]";
+    EXPECT_NEAR(q.value->objects[0].transform[1], 1, 1e-12) << "the same rotation as [0, 0, 0.7071, 0.7071]";
     ParseResult a = parse(object(R"({"rotate": {"axis": [0, 0, 1e-300], "angle": 90}})"));
     ASSERT_TRUE(a.ok()) << a.problems.front().detail;
-    EXPECT_NEAR(a.scene->objects[0].transform[1], 1, 1e-12);
+    EXPECT_NEAR(a.value->objects[0].transform[1], 1, 1e-12);
     ParseResult d = parse(with(R"("lights": [{"type": "directional", "direction": [0, -1e-300, 0]}])"));
     ASSERT_TRUE(d.ok());
-    EXPECT_EQ(d.scene->lights[0].direction[1], -1.0);
+    EXPECT_EQ(d.value->lights[0].direction[1], -1.0);
     ParseResult far = parse(with(R"("camera": {"eye": [0, 0, 1e300], "far": 1e300})"));
     EXPECT_TRUE(far.ok()) << "the up vector is not parallel to a view direction of length 1e300";
     // The GPU renders in float: lengths beyond 1e-30..1e30 are refused, each at its value.
@@ -467,8 +467,8 @@ TEST(SceneParserTest, ObjectNamesAreCheckedUniqueAndCanonical) {
     auto objects = [](const std::string& list) { return R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": )" + list + "}"; };
     ParseResult ok = parse(objects(R"([{"name": "left-wall_1.v2", "mesh": "b"}, {"mesh": "b"}, {"name": ")" + std::string(64, 'z') + R"(", "mesh": "b"}])"));
     ASSERT_TRUE(ok.ok()) << ok.problems.front().detail;
-    EXPECT_EQ(ok.scene->objects[0].name, "left-wall_1.v2");
-    EXPECT_FALSE(ok.scene->objects[1].name.has_value());
+    EXPECT_EQ(ok.value->objects[0].name, "left-wall_1.v2");
+    EXPECT_FALSE(ok.value->objects[1].name.has_value());
     expectProblem(objects(R"([{"name": "", "mesh": "b"}])"), 422, "/objects/0/name");
     expectProblem(objects(R"([{"name": ")" + std::string(65, 'z') + R"(", "mesh": "b"}])"), 422, "/objects/0/name");
     expectProblem(objects(R"([{"mesh": "b"}, {"name": "a b", "mesh": "b"}])"), 422, "/objects/1/name");
@@ -477,7 +477,7 @@ TEST(SceneParserTest, ObjectNamesAreCheckedUniqueAndCanonical) {
     expectProblem(objects(R"([{"name": 7, "mesh": "b"}])"), 422, "/objects/0/name");
     // A duplicate is the second's problem, naming the first.
     ParseResult dup = parse(objects(R"([{"name": "a", "mesh": "b"}, {"name": "x", "mesh": "b"}, {"name": "a", "mesh": "b"}])"));
-    ASSERT_EQ(dup.status, 422);
+    ASSERT_EQ(dup.status(), 422);
     ASSERT_EQ(dup.problems.size(), 1u);
     EXPECT_EQ(dup.problems[0].pointer, "/objects/2/name");
     EXPECT_NE(dup.problems[0].detail.find("objects/0"), std::string::npos) << dup.problems[0].detail;

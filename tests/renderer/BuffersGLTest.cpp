@@ -42,7 +42,7 @@ class BuffersGLTest : public trompe::testing::GLFixture, public ::testing::WithP
 TEST_P(BuffersGLTest, DepthNormalAndObjectIdConformInEveryView) {
     Scene scene = sceneFrom(sceneOf(GetParam()));
     RenderResult gl = renderer->render(scene);
-    ASSERT_FALSE(gl.error) << *gl.error;
+    ASSERT_FALSE(gl.problem) << gl.problem->detail;
     ASSERT_EQ(gl.views.size(), 2u);
     for (size_t v = 0; v < scene.views.size(); ++v) {
         SCOPED_TRACE(scene.views[v].name);
@@ -120,7 +120,7 @@ TEST_F(BuffersGLTest, EachViewIsTheSceneWithItsCameraAndBuffersChangeNoColour) {
     Scene scene = sceneFrom(sceneOf(Case{"torus", R"({"primitive": "torus"})"}));
     scene.objects[1].shading = ShadingMode::Toon; // the outline pass and the buffer pass are one
     RenderResult all = renderer->render(scene);
-    ASSERT_FALSE(all.error);
+    ASSERT_FALSE(all.problem);
     for (size_t v = 0; v < scene.views.size(); ++v) {
         Scene alone = scene;
         alone.views.clear();
@@ -138,7 +138,7 @@ TEST_F(BuffersGLTest, EachViewIsTheSceneWithItsCameraAndBuffersChangeNoColour) {
     Scene msaa = scene;
     msaa.output.samples = 4;
     RenderResult four = renderer->render(msaa);
-    ASSERT_FALSE(four.error);
+    ASSERT_FALSE(four.problem);
     for (size_t v = 0; v < scene.views.size(); ++v)
         for (int b = 0; b < 3; ++b)
             EXPECT_EQ(four.views[v].images[size_t(b)].image.pixels, all.views[v].images[size_t(b)].image.pixels)

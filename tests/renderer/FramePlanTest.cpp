@@ -25,7 +25,7 @@ Planned plan(const std::string& json) {
     ParseResult r = parseScene(json);
     EXPECT_TRUE(r.ok()) << json;
     if (!r.ok()) return p;
-    p.scene = std::move(r.scene);
+    p.scene = std::move(r.value);
     p.meshes = buildMeshes(*p.scene);
     p.plan = planFrame(*p.scene, p.meshes);
     return p;

@@ -22,7 +22,7 @@ namespace {
 std::optional<Scene> parsed(const std::string& json) {
     ParseResult r = parseScene(json);
     EXPECT_TRUE(r.ok()) << json;
-    return r.scene;
+    return r.value;
 }
 
 } // namespace

@@ -214,14 +214,14 @@ TEST(GeometryTest, MeshesWithOneDefinitionShareTheirData) {
         "e": {"positions": [0,0,0, 1,0,0, 0,1,0]}, "f": {"positions": [0,0,0, 1,0,0, 0,1,0]}},
         "objects": [{"mesh": "a"}, {"mesh": "b"}, {"mesh": "c"}, {"mesh": "d"}, {"mesh": "e"}, {"mesh": "f"}, {"mesh": "a"}]})");
     ASSERT_TRUE(r.ok());
-    MeshCache meshes = buildMeshes(*r.scene);
+    MeshCache meshes = buildMeshes(*r.value);
     ASSERT_EQ(meshes.size(), 6u);
     EXPECT_EQ(meshes.at("a"), meshes.at("b"));
     EXPECT_NE(meshes.at("a"), meshes.at("c"));
     EXPECT_NE(meshes.at("a"), meshes.at("d"));
     EXPECT_NE(meshes.at("e"), meshes.at("f")) << "inline meshes are not compared (that would cost a pass over their data)";
     EXPECT_EQ(meshes.at("a")->indices.size(), 3u * 12 * (2 * 6 - 2));
-    FramePlan plan = planFrame(*r.scene, meshes);
+    FramePlan plan = planFrame(*r.value, meshes);
     EXPECT_EQ(plan.objects[0].mesh, plan.objects[1].mesh);
     EXPECT_EQ(plan.objects[0].mesh, plan.objects[6].mesh);
 }
@@ -286,7 +286,7 @@ TEST(GeometryTest, TheResolvedTrianglesAndUvsAreTheTessellations) {
     for (const char* mesh : meshes) {
         ParseResult r = parseScene(std::string(R"({"version": 1, "meshes": {"m": )") + mesh + R"(}, "objects": [{"mesh": "m"}]})");
         ASSERT_TRUE(r.ok()) << mesh;
-        const Mesh& m = r.scene->meshes.at("m");
+        const Mesh& m = r.value->meshes.at("m");
         const ResolvedMesh resolved = resolveMesh(m);
         const MeshData built = buildMesh(m);
         EXPECT_EQ(resolved.triangles, built.triangleCount()) << mesh;

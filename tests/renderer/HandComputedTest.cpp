@@ -162,7 +162,7 @@ TEST(HandComputedTest, CheckerAndUvGridTexels) {
             parseScene(R"({"version": 1, "textures": {"t": {"source": )" + source +
                        R"(}}, "materials": {"m": {"texture": "t"}}, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", "material": "m"}]})");
         EXPECT_TRUE(r.ok()) << (r.problems.empty() ? "" : r.problems[0].detail);
-        Expected<TextureTexels> decoded = decodeTexture(r.scene->textures.at("t"));
+        Expected<TextureTexels> decoded = decodeTexture(r.value->textures.at("t"));
         EXPECT_TRUE(decoded) << (decoded ? "" : decoded.error());
         return decoded.value_or(TextureTexels{});
     };
@@ -222,7 +222,7 @@ TEST(HandComputedTest, AutoNearFarFromTheBoundingBoxes) {
     auto plan = [](const std::string& camera, const std::string& objects) {
         ParseResult r = parseScene(R"({"version": 1, "camera": )" + camera + R"(, "meshes": {"b": {"primitive": "cube"}}, "objects": )" + objects + "}");
         EXPECT_TRUE(r.ok()) << (r.problems.empty() ? "" : r.problems[0].detail);
-        return planFrame(*r.scene, buildMeshes(*r.scene));
+        return planFrame(*r.value, buildMeshes(*r.value));
     };
     // A cube (±1) at the origin seen from z = 5: view depths 4..6 → far = 6 + 0.06, near = 4 − 0.04.
     FramePlan a = plan(R"({"eye": [0, 0, 5]})", R"([{"mesh": "b"}])");

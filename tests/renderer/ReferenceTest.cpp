@@ -20,7 +20,7 @@ namespace {
 Scene sceneFrom(const std::string& json) {
     ParseResult r = parseScene(json);
     EXPECT_TRUE(r.ok()) << (r.problems.empty() ? "" : r.problems[0].detail);
-    return *r.scene;
+    return *r.value;
 }
 } // namespace
 
@@ -158,7 +158,7 @@ TEST(ReferenceFrameTest, NearAndFarAutoAreThoseOfTheProductsFramePlan) {
         text << in.rdbuf();
         ParseResult parsed = parseScene(text.str());
         ASSERT_TRUE(parsed.ok()) << entry.path();
-        Scene scene = std::move(*parsed.scene);
+        Scene scene = std::move(*parsed.value);
         ASSERT_TRUE(importMeshFiles(scene).empty()) << entry.path();
         if (!scene.views.empty()) scene.camera = scene.views.front().camera, scene.views.clear();
         scene.output.width = 24, scene.output.height = 18, scene.output.samples = 1;

@@ -412,7 +412,7 @@ TEST_F(RendererGLTest, AKeptTargetAndARecycledImageNeverCarryAFrameIntoTheNext) 
     for (int round = 0; round < 2; ++round)
         for (size_t k = 0; k < scenes.size(); ++k) {
             RenderResult r = kept.render(scenes[k]);
-            ASSERT_FALSE(r.error) << *r.error;
+            ASSERT_FALSE(r.problem) << r.problem->detail;
             EXPECT_EQ(encodePng(r.image, PngCompression::Fast), fresh[k]) << "scene " << k << ", round " << round;
             kept.recycle(std::move(r.image));
         }

@@ -13,7 +13,7 @@ namespace {
 Scene sceneOf(const std::string& text) {
     ParseResult r = parseScene(text);
     EXPECT_TRUE(r.ok()) << (r.problems.empty() ? "" : r.problems.front().detail);
-    return r.ok() ? *r.scene : Scene{};
+    return r.ok() ? *r.value : Scene{};
 }
 
 double itemBytes(const SceneCost& cost, const std::string& pointer) {
@@ -72,8 +72,9 @@ TEST(AdmissionTest, OverBudgetNamesTheBiggestContributorAndTheBudget) {
     EXPECT_NE(problem->detail.find("budget of " + formatBytes(double(size_t(total) - 1))), std::string::npos) << problem->detail;
     auto job = admissionFailure(scene, JobLimits{size_t(total) - 1});
     ASSERT_TRUE(job);
-    EXPECT_EQ(job->status, 422);
-    EXPECT_EQ(job->title, overBudgetTitle);
+    EXPECT_EQ(job->status(), 422);
+    EXPECT_EQ(job->problems.front().type, "over-budget");
+    EXPECT_EQ(job->problems.front().title, overBudgetTitle);
     EXPECT_FALSE(admissionFailure(scene, JobLimits{0})) << "no budget, as `trompe render` by default";
     EXPECT_EQ(admissionFailure(scene, JobLimits{1000}, "/expected")->problems.front().pointer, "/expected/meshes/big");
 }

@@ -18,9 +18,7 @@ namespace {
 // Gives a gradient of the scene's size, or the failure it is told to give; counts its calls.
 class FakeRenderer : public Renderer {
 public:
-    std::optional<std::string> error;
-    std::string errorPointer = "/output";
-    int errorStatus = 422;
+    std::optional<Problem> problem;
     int calls = 0;
     Scene last;
 
@@ -28,8 +26,8 @@ public:
         ++calls;
         last = scene;
         RenderResult r;
-        if (error) {
-            r.error = error, r.errorPointer = errorPointer, r.errorStatus = errorStatus;
+        if (problem) {
+            r.problem = problem;
             return r;
         }
         r.image = Image{scene.output.width, scene.output.height, 4, std::vector<uint8_t>(size_t(scene.output.width) * scene.output.height * 4)};
@@ -50,7 +48,7 @@ const std::string scene = R"({"version": 1, "output": {"width": 32, "height": 16
 TEST(RenderJobTest, AValidSceneGivesTheRenderersPixelsAsAPngWithTheScenesHash) {
     FakeRenderer fake;
     JobResult job = runJob(fake, scene);
-    ASSERT_EQ(job.status, 200) << job.title;
+    ASSERT_EQ(job.status(), 200) << job.problems.front().title;
     EXPECT_EQ(fake.calls, 1);
     EXPECT_EQ(job.width, 32);
     EXPECT_EQ(job.height, 16);
@@ -62,39 +60,36 @@ TEST(RenderJobTest, AValidSceneGivesTheRenderersPixelsAsAPngWithTheScenesHash) {
     EXPECT_EQ(png->pixels, fake.render(fake.last).image.pixels) << "the PNG holds exactly the renderer's pixels";
     ParseResult parsed = parseScene(scene);
     ASSERT_TRUE(parsed.ok());
-    EXPECT_EQ(job.sceneHash, hashHex(canonicalSceneJson(*parsed.scene)));
+    EXPECT_EQ(job.sceneHash, hashHex(canonicalSceneJson(*parsed.value)));
 }
 
 TEST(RenderJobTest, AnInvalidSceneNeverReachesTheRendererAndKeepsItsPointer) {
     FakeRenderer fake;
     JobResult job = runJob(fake, R"({"version": 1, "output": {"width": 0}, "meshes": {}, "objects": []})");
-    EXPECT_EQ(job.status, 422);
+    EXPECT_EQ(job.status(), 422);
     ASSERT_FALSE(job.problems.empty());
     EXPECT_EQ(job.problems[0].pointer, "/output/width");
     EXPECT_EQ(fake.calls, 0);
 
     JobResult notJson = runJob(fake, "{\"version\": 1,");
-    EXPECT_EQ(notJson.status, 400);
+    EXPECT_EQ(notJson.status(), 400);
     ASSERT_TRUE(notJson.byteOffset);
     EXPECT_EQ(fake.calls, 0);
 }
 
 TEST(RenderJobTest, TheRenderersFailureIsTheAnswerWithItsStatusAndPointer) {
     FakeRenderer fake;
-    fake.error = "the framebuffer cannot be allocated";
-    fake.errorStatus = 503;
+    fake.problem = Problem{.pointer = "/output", .detail = "the framebuffer cannot be allocated", .status = 503, .type = "unavailable"};
     JobResult job = runJob(fake, scene);
-    EXPECT_EQ(job.status, 503);
+    EXPECT_EQ(job.status(), 503);
     ASSERT_EQ(job.problems.size(), 1u);
     EXPECT_EQ(job.problems[0].pointer, "/output");
     EXPECT_NE(job.problems[0].detail.find("cannot be allocated"), std::string::npos) << job.problems[0].detail;
     EXPECT_TRUE(job.png.empty());
 
-    fake.error = "texture bricks: not a PNG";
-    fake.errorStatus = 422;
-    fake.errorPointer = "/textures/bricks/source";
+    fake.problem = Problem{"/textures/bricks/source", "texture bricks: not a PNG"};
     JobResult bad = runJob(fake, scene);
-    EXPECT_EQ(bad.status, 422);
+    EXPECT_EQ(bad.status(), 422);
     ASSERT_EQ(bad.problems.size(), 1u);
     EXPECT_EQ(bad.problems[0].pointer, "/textures/bricks/source");
 }
@@ -104,11 +99,11 @@ TEST(RenderJobTest, AScenePastTheMemoryBudgetIsRefusedBeforeTheRendererRuns) {
     const std::string big = R"({"version": 1, "output": {"width": 4096, "height": 4096, "samples": 4},
       "meshes": {"ball": {"primitive": "sphere"}}, "objects": [{"mesh": "ball"}]})";
     JobResult job = runJob(fake, big, JobLimits{size_t(64) << 20});
-    EXPECT_EQ(job.status, 422);
+    EXPECT_EQ(job.status(), 422);
     ASSERT_FALSE(job.problems.empty());
     EXPECT_EQ(job.problems[0].pointer, "/output") << job.problems[0].detail;
     EXPECT_EQ(fake.calls, 0);
-    EXPECT_EQ(runJob(fake, big).status, 200) << "no budget, no refusal";
+    EXPECT_EQ(runJob(fake, big).status(), 200) << "no budget, no refusal";
     EXPECT_EQ(fake.calls, 1);
 }
 

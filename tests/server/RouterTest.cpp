@@ -216,8 +216,7 @@ TEST(RouterTest, RenderResponsesCarryEtagTimingAndVary) {
     EXPECT_EQ(nlohmann::json::parse(json.body())["png"], "data:image/png;base64," + base64Encode("PNGBYTES"));
     outcome.sceneHash = "abd";
     EXPECT_NE(renderResponse(request, outcome, f.services)[http::field::etag], json[http::field::etag]);
-    outcome.result.status = 504;
-    outcome.result.title = "late";
+    outcome.result.problems.push_back({.pointer = "", .detail = "late", .status = 504, .type = "deadline-exceeded", .title = "late"});
     EXPECT_EQ(renderResponse(request, outcome, f.services).result_int(), 504);
 }
 

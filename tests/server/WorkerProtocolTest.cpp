@@ -18,17 +18,17 @@ TEST(WorkerProtocolTest, HeaderRoundTripAndBadMagic) {
 
 TEST(WorkerProtocolTest, ResultRoundTripKeepsBinaryPng) {
     JobResult job;
-    job.status = 422;
-    job.title = "t";
-    job.problems = {{"/a", "bad \"quoted\"\nline"}};
+    job.problems = {{.pointer = "/a", .detail = "bad \"quoted\"\nline", .status = 504, .type = "deadline-exceeded", .title = "t"}};
     job.byteOffset = 7;
     job.png = std::string("\x89PNG\r\n\x1a\n\0\n", 10);
     job.stages.drawMs = 1.5;
     std::string hash;
     JobResult back;
     ASSERT_TRUE(worker::decodeResult(worker::encodeResult(job, "h1"), back, hash));
-    EXPECT_EQ(back.status, 422);
+    EXPECT_EQ(back.status(), 504);
     EXPECT_EQ(back.problems[0].detail, job.problems[0].detail);
+    EXPECT_EQ(back.problems[0].type, "deadline-exceeded");
+    EXPECT_EQ(back.problems[0].title, "t");
     EXPECT_EQ(back.byteOffset, 7u);
     EXPECT_EQ(back.png, job.png);
     EXPECT_EQ(back.stages.drawMs, 1.5);

@@ -17,7 +17,7 @@ protected:
 
     static Image render(const Scene& scene) {
         RenderResult r = renderer->render(scene);
-        EXPECT_FALSE(r.error.has_value()) << r.error.value_or("");
+        EXPECT_FALSE(r.problem.has_value()) << (r.problem ? r.problem->detail : "");
         return r.image;
     }
 

@@ -21,9 +21,9 @@ inline Scene sceneFrom(const std::string& json) {
     ParseResult r = parseScene(json);
     if (!r.ok()) ADD_FAILURE() << json.substr(0, 300) << "\n" << r.problems[0].pointer << ": " << r.problems[0].detail;
     if (!r.ok()) return Scene{};
-    std::vector<Problem> problems = importMeshFiles(*r.scene);
+    std::vector<Problem> problems = importMeshFiles(*r.value);
     if (!problems.empty()) ADD_FAILURE() << problems[0].pointer << ": " << problems[0].detail;
-    return *r.scene;
+    return *r.value;
 }
 
 // The Conformance rule's pixels and the rule itself (renderer/reference/Differential.h).
