@@ -9,13 +9,16 @@ set -euo pipefail
 gl_binary="$2"
 shift 2
 gl_libraries='lib(EGL|OpenGL|GL|GLX|gbm)\.so'
+# ldd's whole answer first: `ldd | grep -q` under pipefail fails when grep stops reading early.
+gl_loads=$(ldd "$gl_binary")
 for library in libEGL libOpenGL; do
-  ldd "$gl_binary" | grep -q "$library\.so" || { echo "no_gl: $gl_binary does not load $library: ldd is not telling"; exit 1; }
+  grep -q "$library\.so" <<< "$gl_loads" || { echo "no_gl: $gl_binary does not load $library: ldd is not telling"; exit 1; }
 done
 status=0
 for binary in "$@"; do
   [ -x "$binary" ] || { echo "no_gl: $binary is not built"; status=1; continue; }
-  if found=$(ldd "$binary" | grep -E "$gl_libraries"); then
+  loads=$(ldd "$binary")
+  if found=$(grep -E "$gl_libraries" <<< "$loads"); then
     echo "no_gl: $binary loads GL:"
     echo "$found"
     status=1
