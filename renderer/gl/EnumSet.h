@@ -29,7 +29,7 @@ public:
     constexpr EnumSet operator|(EnumSet other) const { return fromBits(Bits(bits_ | other.bits_)); }
     constexpr EnumSet& operator|=(EnumSet other) { return bits_ |= other.bits_, *this; }
 
-    auto operator<=>(const EnumSet&) const = default;
+    auto operator<=>(const EnumSet&) const = default; // NOLINT(modernize-use-nullptr): clang-tidy 14 reads the 0 of the defaulted <=> as a null pointer
 
 private:
     static constexpr EnumSet fromBits(Bits bits) {
