@@ -18,9 +18,11 @@
 #include <cstring>
 #include <exception>
 #include <malloc.h>
+#include <mutex>
 #include <new>
 #include <poll.h>
 #include <string>
+#include <thread>
 #include <unistd.h>
 
 using namespace trompe;
@@ -48,6 +50,30 @@ size_t warmUp(GlRenderer& renderer) {
     ParseResult s1 = parseScene(R"({"version": 1, "meshes": {"s": {"primitive": "sphere"}}, "objects": [{"mesh": "s"}]})");
     if (s1.ok()) (void)encodePng(renderer.render(*s1.value).image, PngCompression::Fast);
     return renderer.programCount() - before;
+}
+
+// Frames to the server, from the job loop and the heartbeat, one whole frame at a time.
+class FrameWriter {
+public:
+    explicit FrameWriter(int fd) : fd_(fd) {}
+    bool write(worker::Kind kind, const std::string& payload) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        return worker::writeFrame(fd_, kind, payload);
+    }
+
+private:
+    int fd_;
+    std::mutex mutex_;
+};
+
+// The heartbeat: Alive every worker::heartbeatInterval from a thread of its own, so that the
+// server tells a stopped or frozen worker (every thread stopped) from one busy rendering (this
+// thread still runs) well before the render deadline. Ends with the process, or when the socket
+// is closed. A render's answer being written holds it back: the server counts that as life.
+void startHeartbeat(FrameWriter& writer) {
+    std::thread([&writer] {
+        while (writer.write(worker::Kind::Alive, {})) std::this_thread::sleep_for(worker::heartbeatInterval);
+    }).detach();
 }
 
 // The process's resident set, from /proc/self/statm.
@@ -87,7 +113,10 @@ int trompe::runWorker(int fd, const JobLimits& limits, long cacheBytes) {
     size_t programs = warmUp(renderer);
     double warmMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - warmStart).count();
     logf("info", "trompe worker %d: GL_RENDERER %s; warmed %zu programs in %.0f ms", int(getpid()), renderer.description().c_str(), programs, warmMs);
-    if (!worker::writeFrame(fd, worker::Kind::Ready, renderer.description())) return 1;
+    // Never freed: the detached heartbeat uses it until the process exits.
+    FrameWriter& writer = *new FrameWriter(fd); // NOLINT(cppcoreguidelines-owning-memory)
+    if (!writer.write(worker::Kind::Ready, renderer.description())) return 1;
+    startHeartbeat(writer);
     // What the worker holds between jobs: at first its idle set, then whatever the last trim left
     // (the render and import caches' contents, within their budgets).
     size_t steadyBytes = residentBytes();
@@ -149,7 +178,7 @@ int trompe::runWorker(int fd, const JobLimits& limits, long cacheBytes) {
         // the caches held 64 MiB, gave the next frame's buffers back too, and S1 paid 6 ms of
         // readback and 5 ms of encoding in page faults after one 65k-triangle mesh file (bench/views.py).
         // After the answer is on its way, so that it waits for neither (and the job's PNG is freed first).
-        if (!worker::writeFrame(fd, worker::Kind::Result, worker::encodeResult(job, sceneHash))) return 1;
+        if (!writer.write(worker::Kind::Result, worker::encodeResult(job, sceneHash))) return 1;
         job = JobResult{};
         if (residentBytes() > steadyBytes + (size_t(64) << 20)) {
             malloc_trim(0);

@@ -124,6 +124,9 @@ void writeRenders(std::ostringstream& out, const Services& s) {
         out << "trompe_worker_crashes_total " << c.crashed << "\n";
         out << "# HELP trompe_worker_timeouts_total Workers stopped at a render deadline.\n# TYPE trompe_worker_timeouts_total counter\n";
         out << "trompe_worker_timeouts_total " << c.timedOut << "\n";
+        out << "# HELP trompe_worker_unresponsive_total Workers replaced for a missed heartbeat (stopped or frozen).\n"
+               "# TYPE trompe_worker_unresponsive_total counter\n";
+        out << "trompe_worker_unresponsive_total " << c.unresponsive << "\n";
         out << "# HELP trompe_jobs_in_flight Jobs queued or running.\n# TYPE trompe_jobs_in_flight gauge\n";
         out << "trompe_jobs_in_flight " << s.pool->inFlight() << "\n";
         out << "# HELP trompe_queue_depth Jobs waiting for a worker.\n# TYPE trompe_queue_depth gauge\n";

@@ -34,7 +34,8 @@ struct WorkerPool::Worker {
     asio::steady_timer restartTimer; // back-off before respawning a worker that failed to start
     bool ready = false;
     bool retired = false;
-    bool ending = false; // its socket closed; being reaped
+    bool ending = false;                         // its socket closed; being reaped
+    std::chrono::steady_clock::time_point heard; // its last frame (a heartbeat, its answer)
     std::string renderer;
     std::optional<Job> job;
     std::deque<std::string> recent; // the last jobs' bodies, with --crash-dir
@@ -43,10 +44,38 @@ struct WorkerPool::Worker {
     std::string outgoing;
 };
 
-WorkerPool::WorkerPool(asio::io_context& io, WorkerPoolConfig config) : io_(io), config_(std::move(config)), sweep_(io) {
+WorkerPool::WorkerPool(asio::io_context& io, WorkerPoolConfig config) : io_(io), config_(std::move(config)), sweep_(io), watchdog_(io) {
     workers_.resize(size_t(std::max(1, config_.workers)));
     failures_.assign(workers_.size(), 0);
     for (size_t i = 0; i < workers_.size(); ++i) spawn(i);
+    watch();
+}
+
+// Every beat: a ready worker silent for unresponsiveAfter is stopped (SIGSTOP, a frozen cgroup, a
+// host paging it out). It cannot answer, and a job sent to it would wait out the render deadline,
+// so it is replaced at once and its job, if any, answered 503 to be retried.
+void WorkerPool::watch() {
+    if (stopping_) return;
+    auto now = std::chrono::steady_clock::now();
+    // A late tick means this loop did not run (the server itself was stopped, or starved): the
+    // workers' beats are waiting unread in their sockets, so none is judged until they are read.
+    bool late = now - lastWatch_ > 4 * worker::heartbeatInterval;
+    lastWatch_ = now;
+    for (size_t slot = 0; slot < workers_.size() && !late; ++slot) {
+        std::shared_ptr<Worker> w = workers_[slot];
+        if (!w || w->retired || w->ending || !w->ready || now - w->heard < config_.unresponsiveAfter) continue;
+        ++counters_.unresponsive;
+        auto silent = std::chrono::duration_cast<std::chrono::milliseconds>(now - w->heard).count();
+        logf("error", "trompe: worker %d sent no heartbeat for %lld ms (stopped or frozen); replacing it%s", int(w->pid), (long long)silent,
+             w->job ? ", its job answered 503" : "");
+        fail(w, 503, "The render worker stopped responding",
+             "the worker rendering this request stopped responding (no heartbeat for " + std::to_string(silent) + " ms); it has been replaced: retry", 0,
+             "worker-unresponsive");
+    }
+    watchdog_.expires_after(worker::heartbeatInterval);
+    watchdog_.async_wait([this](boost::system::error_code ec) {
+        if (!ec) watch();
+    });
 }
 
 WorkerPool::~WorkerPool() {
@@ -144,6 +173,7 @@ void WorkerPool::readHeader(const std::shared_ptr<Worker>& w) {
         if (ec) return ended(w);
         auto h = worker::decodeHeader(w->header);
         if (!h || h->length > (uint64_t(1) << 32)) return fail(w, 500, "The render worker misbehaved", "the worker sent a malformed frame");
+        w->heard = std::chrono::steady_clock::now(); // a long answer's transfer is a sign of life too
         w->payload.resize(h->length);
         asio::async_read(w->socket, asio::buffer(w->payload), [this, w, kind = uint32_t(h->kind)](boost::system::error_code ec, size_t) {
             if (w->retired) return;
@@ -194,6 +224,8 @@ void WorkerPool::keepForensics(const Worker& w, int pid, int signal) {
 }
 
 void WorkerPool::onFrame(const std::shared_ptr<Worker>& w, uint32_t kind, const std::string& payload) {
+    w->heard = std::chrono::steady_clock::now();
+    if (worker::Kind(kind) == worker::Kind::Alive) return readHeader(w);
     if (worker::Kind(kind) == worker::Kind::Ready) {
         w->ready = true;
         failures_[w->slot] = 0;
@@ -217,11 +249,12 @@ void WorkerPool::onFrame(const std::shared_ptr<Worker>& w, uint32_t kind, const 
     dispatch();
 }
 
-void WorkerPool::fail(const std::shared_ptr<Worker>& w, int status, const std::string& title, const std::string& detail, int pid) {
+void WorkerPool::fail(const std::shared_ptr<Worker>& w, int status, const std::string& title, const std::string& detail, int pid, std::string type) {
     if (pid == 0) pid = w->pid;
+    if (type.empty()) type = status == 504 ? "deadline-exceeded" : "render-failed";
     if (status == 504)
         ++counters_.timedOut;
-    else
+    else if (type != "worker-unresponsive") // counted by watch()
         ++counters_.crashed;
     std::optional<Job> job = std::move(w->job);
     w->job.reset();
@@ -235,8 +268,7 @@ void WorkerPool::fail(const std::shared_ptr<Worker>& w, int status, const std::s
     }
     if (job) {
         JobOutcome outcome;
-        outcome.result.problems.push_back(
-            {.pointer = "", .detail = detail, .status = status, .type = status == 504 ? "deadline-exceeded" : "render-failed", .title = title});
+        outcome.result.problems.push_back({.pointer = "", .detail = detail, .status = status, .type = std::move(type), .title = title});
         outcome.workerPid = pid;
         job->done(std::move(outcome));
     }
@@ -398,6 +430,7 @@ void WorkerPool::shutdown() {
     if (stopping_) return;
     stopping_ = true;
     sweep_.cancel();
+    watchdog_.cancel();
     std::deque<Job> pending;
     for (auto& w : workers_) {
         if (!w) continue;

@@ -30,6 +30,10 @@ struct WorkerPoolConfig {
     std::string crashDir;
     // A job that no worker has taken after this long is answered 503 (0: twice the render deadline, at least 30 s).
     std::chrono::milliseconds queueDeadline{0};
+    // A ready worker not heard from for this long (no heartbeat: worker::heartbeatInterval) is
+    // stopped and replaced, idle or not, and its job answered 503: its process is stopped or
+    // frozen. A worker rendering within its deadline keeps beating, so this never cuts a render.
+    std::chrono::milliseconds unresponsiveAfter{3000};
 };
 
 // What a job came to, as the HTTP layer needs it.
@@ -70,6 +74,7 @@ public:
         uint64_t started = 0, crashed = 0, timedOut = 0, completed = 0;
         uint64_t spawnFailures = 0; // starts that failed: no socket, no exec, or died before ready
         uint64_t expired = 0;       // jobs that waited past the queue deadline
+        uint64_t unresponsive = 0;  // workers replaced for a missed heartbeat
     };
     const Counters& counters() const { return counters_; }
     const WorkerPoolConfig& config() const { return config_; }
@@ -91,9 +96,11 @@ private:
     void readHeader(const std::shared_ptr<Worker>& w);
     void ended(const std::shared_ptr<Worker>& w, int polls = 0);
     void onFrame(const std::shared_ptr<Worker>& w, uint32_t kind, const std::string& payload);
-    void fail(const std::shared_ptr<Worker>& w, int status, const std::string& title, const std::string& detail, int pid = 0);
+    // Retires the worker, starts its replacement and answers its job; `type` empty: by status.
+    void fail(const std::shared_ptr<Worker>& w, int status, const std::string& title, const std::string& detail, int pid = 0, std::string type = {});
     void retire(const std::shared_ptr<Worker>& w);
     void dispatch();
+    void watch(); // the heartbeat watchdog: replaces ready workers gone quiet
 
     boost::asio::io_context& io_;
     WorkerPoolConfig config_;
@@ -101,6 +108,8 @@ private:
     std::deque<Job> queue_;
     std::vector<int> failures_; // per slot: starts failed in a row
     boost::asio::steady_timer sweep_;
+    boost::asio::steady_timer watchdog_;
+    std::chrono::steady_clock::time_point lastWatch_ = std::chrono::steady_clock::now();
     bool sweeping_ = false;
     Counters counters_;
     bool stopping_ = false;

@@ -4,6 +4,7 @@
 
 #include "RenderJob.h"
 
+#include <chrono>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -18,9 +19,15 @@ enum class Kind : uint32_t {
     Render = 2,  // server → worker: payload: the scene JSON
     Result = 3,  // worker → server: payload: encodeResult()
     Compare = 4, // server → worker: payload: the comparison request JSON
+    Alive = 5,   // worker → server, every heartbeatInterval once Ready, rendering or not; no payload
     Crash = 10,  // server → worker, test hook: abort() while "rendering"
     Hang = 11,   // server → worker, test hook: never answer, as an overrunning render
 };
+
+// A worker's heartbeat: a thread of its own sends Alive this often, so a worker whose process is
+// stopped (SIGSTOP, a frozen cgroup) goes quiet within a beat, while one busy rendering does not
+// (WorkerPoolConfig::unresponsiveAfter).
+constexpr std::chrono::milliseconds heartbeatInterval{250};
 
 struct Header {
     Kind kind;
@@ -35,7 +42,8 @@ std::string encodeResult(const JobResult& job, const std::string& sceneHash);
 // Returns false on a malformed payload (a worker bug: the server answers 500).
 bool decodeResult(const std::string& payload, JobResult& job, std::string& sceneHash);
 
-// Blocking helpers for the worker side.
+// Blocking helpers for the worker side. Writes from several threads (the job's answer, the
+// heartbeat) must be serialised by the caller: a frame is written in pieces.
 bool writeFrame(int fd, Kind kind, const std::string& payload);
 bool readFrame(int fd, Kind& kind, std::string& payload, uint64_t maxLength);
 

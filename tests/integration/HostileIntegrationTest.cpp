@@ -12,7 +12,9 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <functional>
 #include <future>
+#include <sstream>
 #include <sys/resource.h>
 
 using namespace trompe;
@@ -393,6 +395,68 @@ TEST(HostileWorkersIntegrationTest, QueuedRendersGetADeadline) {
     EXPECT_NE(queued.body().find("waited 300 ms"), std::string::npos) << queued.body();
     EXPECT_EQ(metric(s.port(), "trompe_jobs_expired_total"), 1);
     EXPECT_EQ(hung.get(), 504) << "the running one keeps its own deadline";
+}
+
+namespace {
+
+// The server's worker processes (its children), as /proc lists them.
+std::vector<pid_t> workersOf(const Server& server) {
+    std::istringstream children(readFile("/proc/" + std::to_string(server.pid()) + "/task/" + std::to_string(server.pid()) + "/children"));
+    std::vector<pid_t> pids;
+    for (pid_t pid = 0; children >> pid;) pids.push_back(pid);
+    return pids;
+}
+
+// Polls `done` on the server's /metrics until it holds or `within` passes; whether it held.
+bool metricsReach(const Server& server, std::chrono::milliseconds within, const std::function<bool(const Server&)>& done) {
+    for (auto until = Clock::now() + within; Clock::now() < until;) {
+        if (done(server)) return true;
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return done(server);
+}
+
+} // namespace
+
+// A SIGSTOPped worker (a debugger, a frozen cgroup) was replaced only when a job sent to it met
+// the 30 s render deadline, and never while idle: half the capacity gone. Its heartbeat stops, so
+// the pool replaces it within seconds, idle or not.
+TEST(HostileWorkersIntegrationTest, AStoppedIdleWorkerIsReplacedWithinSeconds) {
+    Server s({"--workers", "2"});
+    auto bothReady = [](const Server& server) { return metric(server.port(), "trompe_workers_ready") == 2; };
+    ASSERT_TRUE(metricsReach(s, std::chrono::seconds(20), bothReady));
+    std::vector<pid_t> before = workersOf(s);
+    ASSERT_EQ(before.size(), 2u);
+    ASSERT_EQ(::kill(before[0], SIGSTOP), 0);
+    EXPECT_TRUE(metricsReach(s, std::chrono::seconds(10), [&](const Server& server) {
+        return metric(server.port(), "trompe_worker_unresponsive_total") == 1 && bothReady(server);
+    })) << "within 10 s of the stop, a third of the render deadline";
+    std::vector<pid_t> after = workersOf(s);
+    EXPECT_EQ(std::count(after.begin(), after.end(), before[0]), 0) << "the stopped worker is gone";
+    EXPECT_EQ(std::count(after.begin(), after.end(), before[1]), 1) << "the other one was left alone";
+    EXPECT_EQ(metric(s.port(), "trompe_worker_crashes_total"), 0);
+    expectServed(s);
+}
+
+// A worker busy past the heartbeat's limit keeps beating (its render is cut by its deadline
+// alone, a 504); one stopped in the middle of a render is replaced before that deadline, and its
+// request answered 503 to be retried.
+TEST(HostileWorkersIntegrationTest, ARenderingWorkerKeepsItsDeadlineAndAStoppedOneIsReplacedBeforeIt) {
+    Server s({"--workers", "1", "--deadline-ms", "6000"});
+    EXPECT_EQ(post(s.port(), smallScene(8), {{"X-Trompe-Test", "hang"}}).result_int(), 504) << "busy for 6 s: beating all along";
+    EXPECT_EQ(metric(s.port(), "trompe_worker_unresponsive_total"), 0);
+    ASSERT_TRUE(metricsReach(s, std::chrono::seconds(20), [](const Server& server) { return metric(server.port(), "trompe_workers_ready") == 1; }));
+    auto stopped = std::async(std::launch::async, [&] { return post(s.port(), smallScene(8), {{"X-Trompe-Test", "hang"}}); });
+    s.waitForInFlight(1);
+    std::vector<pid_t> worker = workersOf(s);
+    ASSERT_EQ(worker.size(), 1u);
+    ASSERT_EQ(::kill(worker[0], SIGSTOP), 0);
+    Response answer = stopped.get();
+    EXPECT_EQ(answer.result_int(), 503) << "before the 6 s deadline: " << answer.body();
+    EXPECT_NE(answer.body().find("worker-unresponsive"), std::string::npos) << answer.body();
+    EXPECT_FALSE(answer[http::field::retry_after].empty());
+    EXPECT_EQ(metric(s.port(), "trompe_worker_unresponsive_total"), 1);
+    expectServed(s);
 }
 
 TEST(HostileFloodIntegrationTest, AFloodIsAnsweredOrShedNeverDropped) {
