@@ -2,7 +2,7 @@
 """A bounded soak of a real `trompe serve`: mixed valid and hostile traffic, with worker kills.
 
     bench/soak.py [--minutes 20] [--clients 8] [--hostile 0.15] [--kill-every 60] [--workers 2]
-                  [--binary build/trompe] [--sample-every 30]
+                  [--binary build/trompe] [--sample-every 30] [--cgroup MIB] [--costly N]
 
 Starts its own server on a free loopback port (nothing else is ever contacted) and stops by
 itself. Every valid answer is compared byte for byte with the first answer for that scene. Every
@@ -16,6 +16,12 @@ a worker that died by itself (SIGSEGV, SIGABRT...), or a server that ended.
 hardening issue (a worker dying by itself shows as a 500 naming its signal). --cores DIR runs the
 server in DIR with core dumps on (kernel.core_pattern "core" writes them there) and --crash-dir
 DIR (a crashed worker's last 8 job bodies), and prints the stack of each core with gdb.
+--cgroup MIB runs the server and its workers in a memory cgroup of its own (v2 memory.max, or v1,
+no swap; as root) and reports its peak; any OOM kill there fails the soak (a worker's is an answer
+lost). --costly N adds N clients that render, in turn, the costliest scenes of four kinds that the
+server's --max-scene-memory admits (97 % of it by the cost model, as bench/container-memory.sh):
+with --costly 2 the costliest admitted scenes render two at a time beside the mixed traffic. Their
+answers are checked as the others are (byte-identical 200s, a shed 503 or a kill's 500).
 Standard library only."""
 
 import argparse
@@ -50,6 +56,81 @@ def proc_stats(pid):
         return 0, 0
 
 
+class MemoryCgroup:
+    """A memory cgroup of LIMIT MiB for the server (v2, or v1), removed at the end."""
+
+    def __init__(self, limit_mib):
+        self.v2 = os.path.exists("/sys/fs/cgroup/cgroup.controllers")
+        base = "/sys/fs/cgroup" if self.v2 else "/sys/fs/cgroup/memory"
+        self.path = f"{base}/trompe-soak-{os.getpid()}"
+        os.mkdir(self.path)
+        limit = str(limit_mib << 20)
+        if self.v2:
+            self.write("memory.max", limit)
+            self.write("memory.swap.max", "0", optional=True)
+        else:
+            self.write("memory.limit_in_bytes", limit)
+            self.write("memory.memsw.limit_in_bytes", limit, optional=True)
+
+    def write(self, name, value, optional=False):
+        try:
+            with open(f"{self.path}/{name}", "w") as f:
+                f.write(value)
+        except OSError:
+            if not optional:
+                raise
+
+    def read(self, name):
+        with open(f"{self.path}/{name}") as f:
+            return f.read()
+
+    def join(self):  # in the child, before exec
+        self.write("cgroup.procs", str(os.getpid()))
+
+    def current_mib(self):
+        return int(self.read("memory.current" if self.v2 else "memory.usage_in_bytes")) / 2**20
+
+    def peak_mib(self):
+        try:
+            return int(self.read("memory.peak" if self.v2 else "memory.max_usage_in_bytes")) / 2**20
+        except OSError:
+            return float("nan")  # memory.peak is newer than some kernels
+
+    def oom_kills(self):
+        text = self.read("memory.events" if self.v2 else "memory.oom_control")
+        return next((int(line.split()[1]) for line in text.splitlines() if line.startswith("oom_kill ")), 0)
+
+    def remove(self):
+        for _ in range(50):
+            try:
+                os.rmdir(self.path)
+                return
+            except OSError:
+                time.sleep(0.1)
+
+
+def costliest_scenes(budget):
+    """The costliest scenes of four kinds that a per-render budget of `budget` bytes admits (bench/container-memory.sh)."""
+    def scene(output, shading, mesh, textures=None, material=None):
+        s = {"version": 1, "output": output, "shading": shading, "meshes": {"m": mesh}, "objects": [{"mesh": "m"}]}
+        if textures:
+            s["textures"], s["materials"], s["objects"][0]["material"] = textures, {"t": material}, "t"
+        return s
+    fill = 0.97 * budget
+    side4 = min(8192, int((fill / (8 + 4 * 9)) ** 0.5))
+    stacks = min(4096, int(fill / 90 / (2 * 4096)))
+    toon = min(4096, int((fill / (8 + 9 + 24)) ** 0.5))
+    frame = int(((fill - 4096 * 4096 * 24 * 1.2) / (8 + 4 * 9)) ** 0.5)
+    scenes = {
+        f"costly {side4}² ×4": scene({"width": side4, "height": side4, "samples": 4}, "phong", {"primitive": "sphere"}),
+        f"costly {2 * 4096 * stacks / 1e6:.1f}M-triangle sphere": scene({}, "phong", {"primitive": "sphere", "slices": 4096, "stacks": stacks}),
+        f"costly {toon}² toon": scene({"width": toon, "height": toon}, "toon", {"primitive": "torus"}),
+        f"costly checker 4096², {frame}² ×4": scene({"width": frame, "height": frame, "samples": 4}, "phong", {"primitive": "plane"},
+                                                   {"c": {"source": {"checker": {"size": [4096, 4096]}}}}, {"texture": "c"}),
+    }
+    return {name: json.dumps(s).encode() for name, s in scenes.items()}
+
+
 def children(pid):
     try:
         with open(f"/proc/{pid}/task/{pid}/children") as f:
@@ -70,6 +151,8 @@ class Soak:
         self.stop = threading.Event()
         names = sorted(f for f in os.listdir(os.path.join(ROOT, "examples")) if f.endswith(".json"))
         self.scenes = {n: open(os.path.join(ROOT, "examples", n), "rb").read() for n in names}
+        self.costly = {}  # filled from the server's budget once it is up (--costly)
+        self.cgroup = MemoryCgroup(args.cgroup) if args.cgroup else None
 
     def count(self, key, problem=None):
         with self.lock:
@@ -86,6 +169,9 @@ class Soak:
             os.makedirs(self.args.cores, exist_ok=True)
             cwd = self.args.cores
             preexec = lambda: resource.setrlimit(resource.RLIMIT_CORE, (resource.RLIM_INFINITY, resource.RLIM_INFINITY))
+        if self.cgroup:
+            cores_too = preexec
+            preexec = lambda: (self.cgroup.join(), cores_too and cores_too())
         crash = ["--crash-dir", os.path.abspath(self.args.cores)] if self.args.cores else []
         # No response cache unless asked: the valid scenes repeat, and every answer should be a worker's.
         cache = ["--response-cache", self.args.response_cache]
@@ -97,11 +183,29 @@ class Soak:
                 c = http.client.HTTPConnection("127.0.0.1", self.port, timeout=5)
                 c.request("GET", "/readyz")
                 if c.getresponse().status == 200:
+                    self.log.flush()
+                    with open(os.path.join(ROOT, "build", "soak-server.log"), encoding="utf-8", errors="replace") as f:
+                        budget = next((int(line.split(" MiB per render")[0].split()[-1]) for line in f if " MiB per render" in line), 0)
+                    if self.args.costly:
+                        self.costly = costliest_scenes(budget << 20)
+                    self.refused = self.over_budget()
                     return
             except OSError:
                 pass
             time.sleep(0.1)
         raise SystemExit("trompe serve did not become ready")
+
+    def over_budget(self):
+        """The examples this server's budget refuses (a 422 over-budget, as in a small container):
+        left out of the valid traffic, and named in the report."""
+        refused = []
+        for name in list(self.scenes):
+            c = http.client.HTTPConnection("127.0.0.1", self.port, timeout=120)
+            status, data, _ = self.render(c, self.scenes[name])
+            if status == 422 and b"over-budget" in data:
+                refused.append(name)
+                del self.scenes[name]
+        return refused
 
     def render(self, conn, body):
         conn.request("POST", "/v1/render", body=body, headers={"Content-Type": "application/json"})
@@ -109,7 +213,7 @@ class Soak:
         return r.status, r.read(), r
 
     def valid(self, conn, name):
-        status, data, r = self.render(conn, self.scenes[name])
+        status, data, r = self.render(conn, self.costly[name] if name in self.costly else self.scenes[name])
         self.count("valid")
         if status == 200:
             with self.lock:
@@ -202,6 +306,19 @@ class Soak:
                 self.count("lost", f"connection: {e!r}")
                 conn = None
 
+    def costly_client(self, index):
+        names = sorted(self.costly)
+        conn, k = None, index
+        while not self.stop.is_set():
+            try:
+                if conn is None:
+                    conn = http.client.HTTPConnection("127.0.0.1", self.port, timeout=300)
+                self.valid(conn, names[k % len(names)])
+                k += 1
+            except (OSError, http.client.HTTPException) as e:
+                self.count("lost", f"costly connection: {e!r}")
+                conn = None
+
     def killer(self):
         rng = random.Random(1)
         while not self.stop.wait(self.args.kill_every):
@@ -220,15 +337,22 @@ class Soak:
             kills = self.kills
         print(f"{elapsed:7.0f} {c['valid']:8d} {c['ok']:8d} {c['shed']:6d} {c['casualty']:5d}/{kills:<4d} {c['lost']:5d} {c['changed']:7d} "
               f"{c['hostile']:8d} {c['hostile_bad']:5d} {c['selfdeath']:5d} {srss:8.1f} {sfds:5d} {sum(r for r, _ in stats):8.1f} "
-              f"{sum(f for _, f in stats):5d}", flush=True)
+              f"{sum(f for _, f in stats):5d}" + (f" {self.cgroup.current_mib():7.0f}" if self.cgroup else ""), flush=True)
 
     def run(self):
         self.start()
         start = time.time()
         print(f"soak: {self.args.minutes} min, {self.args.clients} clients, {self.args.hostile:.0%} hostile, a worker killed every "
               f"{self.args.kill_every} s, server pid {self.server.pid} on port {self.port}")
-        print("   time    valid       ok   shed  kill-cost  lost changed  hostile   bad  self srv-MiB srvfd wrk-MiB wrkfd")
+        if self.cgroup:
+            print(f"memory cgroup {self.cgroup.path}: {self.args.cgroup} MiB")
+        if self.costly:
+            print("costliest admitted scenes, in turn: " + ", ".join(self.costly))
+        if self.refused:
+            print("examples over this server's --max-scene-memory, left out: " + ", ".join(self.refused))
+        print("   time    valid       ok   shed  kill-cost  lost changed  hostile   bad  self srv-MiB srvfd wrk-MiB wrkfd" + (" cg-MiB" if self.cgroup else ""))
         threads = [threading.Thread(target=self.client, args=(i,), daemon=True) for i in range(self.args.clients)]
+        threads += [threading.Thread(target=self.costly_client, args=(i,), daemon=True) for i in range(self.args.costly)]
         threads.append(threading.Thread(target=self.killer, daemon=True))
         for t in threads:
             t.start()
@@ -256,7 +380,12 @@ class Soak:
             print(f"{len(cores)} core dump(s) in {self.args.cores}")
             for core in cores:
                 subprocess.run(["gdb", "-batch", "-ex", "bt 30", os.path.abspath(self.args.binary), os.path.join(self.args.cores, core)])
-        ok = alive and c["lost"] == 0 and c["changed"] == 0 and c["hostile_bad"] == 0 and c["selfdeath"] == 0 and c["casualty"] <= self.kills
+        oom = 0
+        if self.cgroup:
+            oom = self.cgroup.oom_kills()
+            print(f"memory cgroup: peak {self.cgroup.peak_mib():.0f} MiB of {self.args.cgroup} MiB; OOM kills: {oom}")
+            self.cgroup.remove()
+        ok = oom == 0 and alive and c["lost"] == 0 and c["changed"] == 0 and c["hostile_bad"] == 0 and c["selfdeath"] == 0 and c["casualty"] <= self.kills
         print("PASS" if ok else "FAIL")
         return 0 if ok else 1
 
@@ -273,6 +402,8 @@ def main():
     p.add_argument("--serve-arg", action="append", default=[], help="one more argument for trompe serve (repeatable), e.g. --serve-arg=--lp-threads=0")
     p.add_argument("--binary", default=os.path.join(ROOT, "build", "trompe"))
     p.add_argument("--cores", help="run the server in this folder with core dumps on, and print their stacks")
+    p.add_argument("--cgroup", type=int, default=0, metavar="MIB", help="run the server in a memory cgroup of MIB (as root); an OOM kill fails the soak")
+    p.add_argument("--costly", type=int, default=0, metavar="N", help="N more clients rendering the costliest admitted scenes in turn")
     sys.exit(Soak(p.parse_args()).run())
 
 
