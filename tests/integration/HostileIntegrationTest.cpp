@@ -11,11 +11,13 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cstring>
 #include <filesystem>
 #include <functional>
 #include <future>
 #include <sstream>
 #include <sys/resource.h>
+#include <unistd.h>
 
 using namespace trompe;
 using namespace trompe::test;
@@ -456,6 +458,30 @@ TEST(HostileWorkersIntegrationTest, ARenderingWorkerKeepsItsDeadlineAndAStoppedO
     EXPECT_NE(answer.body().find("worker-unresponsive"), std::string::npos) << answer.body();
     EXPECT_FALSE(answer[http::field::retry_after].empty());
     EXPECT_EQ(metric(s.port(), "trompe_worker_unresponsive_total"), 1);
+    expectServed(s);
+}
+
+// A worker whose memory runs out (here its address space, 200 MiB above what it holds, as
+// `prlimit --as` sets it) answers the render it cannot allocate at once, 503 with Retry-After (a
+// capacity failure, not a bad scene), and is kept: its state is sound, and the next render is its.
+TEST(HostileWorkersIntegrationTest, AWorkerOutOfMemoryAnswers503AtOnceAndIsKept) {
+    Server s({"--workers", "1", "--deadline-ms", "8000"});
+    ASSERT_TRUE(metricsReach(s, std::chrono::seconds(20), [](const Server& server) { return metric(server.port(), "trompe_workers_ready") == 1; }));
+    std::vector<pid_t> worker = workersOf(s);
+    ASSERT_EQ(worker.size(), 1u);
+    std::istringstream statm(readFile("/proc/" + std::to_string(worker[0]) + "/statm"));
+    size_t pages = 0;
+    ASSERT_TRUE(statm >> pages);
+    rlimit limit{};
+    limit.rlim_cur = limit.rlim_max = rlim_t(pages) * rlim_t(sysconf(_SC_PAGESIZE)) + (rlim_t(200) << 20);
+    ASSERT_EQ(prlimit(worker[0], RLIMIT_AS, &limit, nullptr), 0) << std::strerror(errno);
+    const std::string big = R"({"version": 1, "output": {"width": 4096, "height": 4096, "samples": 4, "color_space": "srgb", "channels": 4,
+        "background": [0, 0, 0, 0]}, "meshes": {"s": {"primitive": "sphere"}}, "objects": [{"mesh": "s"}]})";
+    Response answer = post(s.port(), big);
+    EXPECT_EQ(answer.result_int(), 503) << "not the 8 s deadline's 504: " << answer.body();
+    EXPECT_FALSE(answer[http::field::retry_after].empty());
+    EXPECT_EQ(workersOf(s), worker) << "the worker is kept";
+    EXPECT_EQ(metric(s.port(), "trompe_worker_crashes_total"), 0);
     expectServed(s);
 }
 
