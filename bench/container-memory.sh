@@ -27,31 +27,16 @@ for _ in $(seq 100); do curl -sf "localhost:$port/readyz" > /dev/null && break; 
 echo "cgroup $cg: ${limit_mib} MiB; $(grep -m1 listening "$log")"
 status=0
 budget=$(grep -m1 -o '[0-9]* MiB per render' "$log" | awk '{print $1 * 1048576}')
-PORT=$port BUDGET=$budget /usr/bin/python3 - <<'PY' || status=1
-import concurrent.futures, http.client, json, os
+BENCH="$PWD/bench" PORT=$port BUDGET=$budget /usr/bin/python3 - <<'PY' || status=1
+import concurrent.futures, http.client, json, os, sys
 port = int(os.environ["PORT"])
 budget = int(os.environ["BUDGET"])  # bytes per render, from the server's start line
-def scene(output, shading, mesh, textures=None, material=None):
-    s = {"version": 1, "output": output, "shading": shading, "meshes": {"m": mesh}, "objects": [{"mesh": "m"}]}
-    if textures:
-        s["textures"] = textures; s["materials"] = {"t": material}; s["objects"][0]["material"] = "t"
-    return s
-# The costliest scenes of four kinds that the budget still admits (97 % of it by the cost model).
-fill = 0.97 * budget
-side4 = min(8192, int((fill / (8 + 4 * 9)) ** 0.5))
-stacks = min(4096, int(fill / 90 / (2 * 4096)))
-toon = min(4096, int((fill / (8 + 9 + 24)) ** 0.5))
-frame = int(((fill - 4096 * 4096 * 24 * 1.2) / (8 + 4 * 9)) ** 0.5)
-scenes = {
-    f"{side4}², 4 samples": scene({"width": side4, "height": side4, "samples": 4}, "phong", {"primitive": "sphere"}),
-    f"{2 * 4096 * stacks / 1e6:.1f}M-triangle sphere": scene({}, "phong", {"primitive": "sphere", "slices": 4096, "stacks": stacks}),
-    f"{toon}² toon": scene({"width": toon, "height": toon}, "toon", {"primitive": "torus"}),
-    f"checker 4096², {frame}² ×4": scene({"width": frame, "height": frame, "samples": 4}, "phong", {"primitive": "plane"},
-                                       {"c": {"source": {"checker": {"size": [4096, 4096]}}}}, {"texture": "c"}),
-}
+sys.path.insert(0, os.environ["BENCH"])
+from soak import costliest_scenes  # the costliest scenes of four kinds the budget still admits (97 % of it)
+scenes = costliest_scenes(budget)
 def render(name):
     c = http.client.HTTPConnection("127.0.0.1", port, timeout=300)
-    c.request("POST", "/v1/render", body=json.dumps(scenes[name]), headers={"Content-Type": "application/json"})
+    c.request("POST", "/v1/render", body=scenes[name], headers={"Content-Type": "application/json"})
     r = c.getresponse(); body = r.read()
     return name, r.status, (json.loads(body).get("detail", "")[:90] if r.status != 200 else f"{len(body)} bytes")
 lost = 0

@@ -110,7 +110,7 @@ class MemoryCgroup:
 
 
 def costliest_scenes(budget):
-    """The costliest scenes of four kinds that a per-render budget of `budget` bytes admits (bench/container-memory.sh)."""
+    """The costliest scenes of four kinds that a per-render budget of `budget` bytes admits, as JSON bodies (bench/container-memory.sh renders them too)."""
     def scene(output, shading, mesh, textures=None, material=None):
         s = {"version": 1, "output": output, "shading": shading, "meshes": {"m": mesh}, "objects": [{"mesh": "m"}]}
         if textures:
