@@ -65,3 +65,24 @@ write("fuzz_mesh_import", "tri-binary.ply", b"\x02ply\nformat binary_little_endi
       struct.pack("<B3i", 3, 0, 1, 2))
 write("fuzz_mesh_import", "tri.stl", b"\x03solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n")
 write("fuzz_mesh_import", "tri-binary.stl", b"\x03" + b"\0" * 80 + struct.pack("<I", 1) + struct.pack("<12fH", 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0))
+# Format 1.2's fields, refused (422) until each lands: the parser's paths for them, from the day the
+# contract named them; every one in one scene, and each alone.
+format_one_two = {
+    "version": 1.2, "output": {"bit_depth": 16, "buffers": ["color", "uv"]},
+    "environment": {"texture": "sky", "background": True},
+    "lights": [{"type": "point", "position": [2, 3, 4], "shadows": True}],
+    "materials": {"m": {"alpha_mode": "blend", "opacity": 0.5, "alpha_cutoff": 0.5, "normal_texture": "n", "normal_scale": 1,
+                        "environment": {"texture": "sky", "reflectivity": 0.5, "mode": "refract", "ior": 1.5}}},
+    "textures": {"sky": {"source": {"cube": {f: {"checker": {"size": [8, 8]}} for f in ["+x", "-x", "+y", "-y", "+z", "-z"]}}},
+                 "n": {"source": {"uv_grid": {"size": [8, 8]}}}},
+    "meshes": {"b": {"primitive": "cube"}},
+    "objects": [{"mesh": "b", "material": "m", "cast_shadows": False, "receive_shadows": False,
+                 "instances": [{"translate": [0, 0, 0]}, {"translate": [1, 0, 0]}]}],
+}
+write("fuzz_scene_parser", "format-1.2-all", json.dumps(format_one_two))
+for key in ["environment", "output", "lights", "materials", "objects"]:
+    alone = {"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b"}], key: format_one_two[key]}
+    write("fuzz_scene_parser", "format-1.2-" + key, json.dumps(alone))
+# Bodies complete with their header: Content-Length 0, and no length at all (RFC 9112's empty body).
+write("fuzz_http", "empty-body", "POST /v1/render HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: 0\r\n\r\n"
+      "POST /v1/compare HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n\r\nGET /healthz HTTP/1.1\r\nHost: x\r\n\r\n")
