@@ -48,6 +48,7 @@ LABEL org.opencontainers.image.title="trompe-slim" \
       org.opencontainers.image.description="Trompe, a headless render service (OpenGL on Mesa llvmpipe); without Assimp" \
       org.opencontainers.image.revision="${TROMPE_COMMIT}" \
       org.opencontainers.image.version="0.1.0" \
+      org.opencontainers.image.licenses="Apache-2.0" \
       org.opencontainers.image.base.name="debian:12"
 COPY --from=build /src/build/trompe /usr/local/lib/trompe/trompe
 
@@ -63,5 +64,6 @@ LABEL org.opencontainers.image.title="trompe" \
       org.opencontainers.image.description="Trompe, a headless render service (OpenGL on Mesa llvmpipe)" \
       org.opencontainers.image.revision="${TROMPE_COMMIT}" \
       org.opencontainers.image.version="0.1.0" \
+      org.opencontainers.image.licenses="Apache-2.0" \
       org.opencontainers.image.base.name="debian:12"
 COPY --from=build /src/build/trompe /src/build/libtrompe-codecs.so /usr/local/lib/trompe/
