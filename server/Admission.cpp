@@ -84,9 +84,12 @@ SceneCost estimateCost(const Scene& scene) {
             // An image that is not readable is refused when decoded, with its own problem.
             texels = imageTexels(*image);
         } else {
-            // An embedded source is resolved when its mesh file is read; the decoder's own limit
-            // (Limits::maxTextureBytes) bounds it.
-            texels = double(Limits::maxTextureBytes) / 4;
+            // An embedded source's size is unknown until its mesh file is read, in the worker: it
+            // is counted then, by the size its image declares, when the worker admits the scene
+            // again after the import and before anything is decoded (RenderJob, CompareJob). The
+            // worst case here (Limits::maxTextureBytes, 256 MiB of estimate) refused the example
+            // mesh-textures.json in a 2 GiB container, whose textures are 64².
+            continue;
         }
         if (t.filter == Filter::Trilinear) perTexel *= CostModel::mipFactor;
         cost.items.push_back({"/textures/" + escapePointerToken(name), texels * perTexel});

@@ -6,6 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
+
 using namespace trompe;
 
 namespace {
@@ -105,4 +108,26 @@ TEST(AdmissionTest, ViewsAndBuffersCountEveryImageTheyHold) {
     EXPECT_DOUBLE_EQ(itemBytes(estimateCost(depth), "/output/buffers"), 512.0 * 512 * 2 * CostModel::perImageSampleByte);
     Scene plain = sceneOf(R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b"}]})");
     EXPECT_DOUBLE_EQ(itemBytes(estimateCost(plain), "/output/buffers"), -1);
+}
+
+// An embedded texture is counted by the image its mesh file holds, once the file is read (the
+// worker admits the scene again then, before decoding), not at a worst case before: the example
+// mesh-textures.json (64² images) was refused under a 2 GiB container's 512 MiB per render.
+TEST(AdmissionTest, AnEmbeddedTextureCountsByItsImageOnceItsMeshFileIsRead) {
+    std::ifstream file(TROMPE_SOURCE_DIR "/examples/mesh-textures.json", std::ios::binary);
+    std::ostringstream text;
+    text << file.rdbuf();
+    Scene scene = sceneOf(text.str());
+    std::string embedded;
+    for (const auto& [name, texture] : scene.textures)
+        if (std::holds_alternative<EmbeddedSource>(texture.source)) embedded = name;
+    ASSERT_FALSE(embedded.empty()) << "the example has an embedded texture";
+    const std::string pointer = "/textures/" + embedded;
+    EXPECT_EQ(itemBytes(estimateCost(scene), pointer), -1) << "not counted before its file is read";
+    EXPECT_FALSE(admit(scene, size_t(512) << 20).has_value());
+    // As importMeshFiles resolves it: the image's bytes, here a PNG header declaring 4096².
+    std::string png = std::string("\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR\0\0\x10\0\0\0\x10\0\x08\x06\0\0\0", 29) + std::string(4, '\0');
+    scene.textures.at(embedded).source = ImageSource{"", png};
+    double perTexel = CostModel::perEncodedTexel * (scene.textures.at(embedded).filter == Filter::Trilinear ? CostModel::mipFactor : 1);
+    EXPECT_DOUBLE_EQ(itemBytes(estimateCost(scene), pointer), 4096.0 * 4096.0 * perTexel) << "counted by its declared size";
 }
