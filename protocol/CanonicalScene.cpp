@@ -32,6 +32,14 @@ json lightJson(const Light& l) {
             {"cutoff", l.cutoff},   {"exponent", l.exponent}, {"ambient", l.ambient},   {"enabled", l.enabled},     {"view_space", l.viewSpace}};
 }
 
+// Format 1.2's light and object keys only where they differ from their defaults, so that a scene
+// without them keeps its ETag.
+json lightJsonOf(const Light& l) {
+    json out = lightJson(l);
+    if (l.shadows) out["shadows"] = true;
+    return out;
+}
+
 json materialJson(const Material& m) {
     const ResolvedMaterial r = resolveMaterial(m);
     return {{"diffuse", m.diffuse},
@@ -117,10 +125,12 @@ template <class Array> void appendNumbers(std::string& out, const Array& values)
 void appendObject(std::string& out, const Scene& scene, const Object& o) {
     // Omitted is every default, "type" omitted included.
     const UvMapping& u = o.uvMapping ? *o.uvMapping : UvMapping{};
-    out += "{\"cull\":" + std::to_string(code(o.cull));
+    out += o.castShadows ? "{" : "{\"cast_shadows\":false,"; // format 1.2's keys only where not the default
+    out += "\"cull\":" + std::to_string(code(o.cull));
     out += ",\"material\":" + (o.material ? jsonText(json(*o.material)) : std::string("null"));
     out += ",\"mesh\":" + jsonText(json(o.mesh));
     out += ",\"name\":" + (o.name ? jsonText(json(*o.name)) : std::string("null"));
+    if (!o.receiveShadows) out += ",\"receive_shadows\":false";
     out += ",\"shading\":" + std::to_string(code(resolveShading(scene, o)));
     out += ",\"transform\":";
     appendNumbers(out, o.transform);
@@ -174,7 +184,7 @@ std::string canonicalSceneJson(const Scene& s) {
     out["specular_model"] = code(s.specularModel);
     out["separate_specular"] = s.separateSpecular;
     out["lights"] = json::array();
-    for (const Light& l : s.lights) out["lights"].push_back(lightJson(l));
+    for (const Light& l : s.lights) out["lights"].push_back(lightJsonOf(l));
     out["materials"] = json::object();
     for (const auto& [name, m] : s.materials) out["materials"][name] = materialJson(m);
     out["textures"] = json::object();

@@ -69,6 +69,7 @@ struct Light {
     Vec3 ambient{0, 0, 0};
     bool enabled = true;
     bool viewSpace = false; // position/direction given in view space
+    bool shadows = false;   // format 1.2: diffuse and specular multiplied by a ray cast's visibility
 };
 
 enum class Combine { Modulate, Replace, Blend, Decal };
@@ -200,6 +201,8 @@ struct Object {
     Cull cull = Cull::None;
     bool cullGiven = false; // "cull" written: no automatic culling (the renderer's, FramePlan.h)
     bool visible = true;
+    bool castShadows = true;    // format 1.2
+    bool receiveShadows = true; // format 1.2
 };
 
 struct Scene {

@@ -161,13 +161,13 @@ void readLight(Problems& p, const json& v, const std::string& ptr, Light& out) {
     auto reader = [&]() {
         switch (out.type) {
         case LightType::Ambient:
-            return ObjectReader(p, v, ptr, {"type", "color", "ambient", "enabled", "space"});
+            return ObjectReader(p, v, ptr, {"type", "color", "ambient", "enabled", "space", "shadows"});
         case LightType::Directional:
-            return ObjectReader(p, v, ptr, {"type", "direction", "color", "ambient", "enabled", "space"});
+            return ObjectReader(p, v, ptr, {"type", "direction", "color", "ambient", "enabled", "space", "shadows"});
         case LightType::Point:
-            return ObjectReader(p, v, ptr, {"type", "position", "color", "attenuation", "ambient", "enabled", "space"});
+            return ObjectReader(p, v, ptr, {"type", "position", "color", "attenuation", "ambient", "enabled", "space", "shadows"});
         case LightType::Spot:
-            return ObjectReader(p, v, ptr, {"type", "position", "direction", "cutoff", "exponent", "color", "attenuation", "ambient", "enabled", "space"});
+            return ObjectReader(p, v, ptr, {"type", "position", "direction", "cutoff", "exponent", "color", "attenuation", "ambient", "enabled", "space", "shadows"});
         }
         return ObjectReader(p, v, ptr, {});
     };
@@ -175,6 +175,11 @@ void readLight(Problems& p, const json& v, const std::string& ptr, Light& out) {
     r.vector("color", out.color, 0, inf);
     r.vector("ambient", out.ambient, 0, inf);
     r.boolean("enabled", out.enabled);
+    if (r.boolean("shadows", out.shadows) && out.type == LightType::Ambient) {
+        p.add(r.at("shadows"), place(r.at("shadows")) + ": an ambient light has no position or direction to cast a shadow from (shadows is for "
+                                                          "directional, point and spot lights)");
+        out.shadows = false;
+    }
     bool view = false;
     if (r.enumeration<bool>("space", view, {{"world", false}, {"view", true}})) out.viewSpace = view;
     if (out.type == LightType::Directional || out.type == LightType::Spot) {
@@ -337,7 +342,7 @@ void readViews(Problems& p, const json& v, std::vector<View>& out) {
 }
 
 void readObject(Problems& p, const json& v, const std::string& ptr, const Scene& scene, Object& out) {
-    ObjectReader r(p, v, ptr, {"name", "mesh", "material", "transform", "shading", "uv_mapping", "cull", "visible"});
+    ObjectReader r(p, v, ptr, {"name", "mesh", "material", "transform", "shading", "uv_mapping", "cull", "visible", "cast_shadows", "receive_shadows"});
     if (!r.ok()) return;
     out.name = readName(p, r);
     if (r.require("mesh") && r.string("mesh", out.mesh) && !scene.meshes.count(out.mesh))
@@ -357,6 +362,8 @@ void readObject(Problems& p, const json& v, const std::string& ptr, const Scene&
     out.cullGiven = r.has("cull");
     r.enumeration<Cull>("cull", out.cull, {{"none", Cull::None}, {"back", Cull::Back}, {"front", Cull::Front}});
     r.boolean("visible", out.visible);
+    r.boolean("cast_shadows", out.castShadows);
+    r.boolean("receive_shadows", out.receiveShadows);
 }
 
 std::vector<Light> defaultLights() {
@@ -384,10 +391,9 @@ ParseResult parseSceneDocument(const json& doc) {
             // 1.1 names the format with its additions (views, buffers); both read the same.
             const json& given = top.get("version");
             int version = 0;
-            if (given.is_number_float() && given.get<double>() == 1.2)
-                p.add("/version", "version 1.2 (shadows, transparency, instances, 16-bit output, normal and environment maps) is not supported by this "
-                                  "build yet: use 1 or 1.1");
-            else if (!(given.is_number_float() && given.get<double>() == 1.1) && top.integer("version", version, 1, 1))
+            // 1.2 too: its fields this build does not have yet are refused where they stand (laterVersionNote).
+            bool named = given.is_number_float() && (given.get<double>() == 1.1 || given.get<double>() == 1.2);
+            if (!named && top.integer("version", version, 1, 1))
                 scene.version = version;
         }
         if (top.has("output")) readOutput(p, top.get("output"), scene.output);

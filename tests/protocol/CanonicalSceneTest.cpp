@@ -63,3 +63,21 @@ TEST(CanonicalSceneTest, NamesAreMeaningEvenWhereNoPixelChanges) {
     EXPECT_NE(named, canonical(cube + R"([{"mesh": "b"}]})"));
     EXPECT_NE(named, canonical(cube + R"([{"name": "c", "mesh": "b"}]})"));
 }
+
+// Format 1.2's shadow keys change the text where they change the render, and a version 1 scene
+// (or one spelling the defaults) keeps its text, so its ETag and cached answers stay.
+TEST(CanonicalSceneTest, ShadowKeysCountOnlyWhereTheyAreNotTheDefault) {
+    std::string plain = canonical(minimal);
+    EXPECT_EQ(plain, canonical(scene("", R"(, "cast_shadows": true, "receive_shadows": true)")));
+    EXPECT_EQ(plain, canonical(R"({"version": 1.2, "meshes": {"ball": {"primitive": "sphere"}}, "objects": [{"mesh": "ball"}]})"));
+    EXPECT_EQ(plain, canonical(scene(R"(, "lights": [{"type": "ambient", "color": [0.1, 0.1, 0.1]}, {"type": "point", "position": [3, 3, 5], "shadows": false}])")));
+    std::string shadowed = canonical(scene(R"(, "lights": [{"type": "ambient", "color": [0.1, 0.1, 0.1]}, {"type": "point", "position": [3, 3, 5], "shadows": true}])"));
+    std::string noCast = canonical(scene("", R"(, "cast_shadows": false)"));
+    std::string noReceive = canonical(scene("", R"(, "receive_shadows": false)"));
+    EXPECT_NE(plain, shadowed);
+    EXPECT_NE(plain, noCast);
+    EXPECT_NE(plain, noReceive);
+    EXPECT_NE(noCast, noReceive);
+    EXPECT_NO_THROW((void)nlohmann::json::parse(noCast));
+    EXPECT_NO_THROW((void)nlohmann::json::parse(noReceive));
+}

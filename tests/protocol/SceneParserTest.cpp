@@ -158,7 +158,8 @@ TEST(SceneParserTest, ReservedNamesSayWhyNotJustUnknown) {
         return std::string();
     };
     EXPECT_NE(detail(with(R"("output": {"bit_depth": 16})"), "/output/bit_depth").find("reserved for a later version"), std::string::npos);
-    EXPECT_NE(detail(with(R"("lights": [{"type": "ambient", "shadows": true}])"), "/lights/0/shadows").find("reserved"), std::string::npos);
+    EXPECT_NE(detail(with(R"("lights": [{"type": "ambient", "shadows": true}])"), "/lights/0/shadows").find("ambient light has no position"),
+              std::string::npos);
     EXPECT_NE(detail(with(R"("materials": {"m": {"alpha_mode": "blend"}})"), "/materials/m/alpha_mode").find("reserved"), std::string::npos);
     EXPECT_NE(detail(R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", "instances": []}]})", "/objects/0/instances")
                   .find("reserved"),
@@ -182,12 +183,8 @@ TEST(SceneParserTest, FormatOneTwoIsRefusedAtEachFieldUntilItLands) {
         return std::string();
     };
     const std::string scene = R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b"}], )";
-    EXPECT_NE(
-        detailAt(R"({"version": 1.2, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b"}]})", "/version").find("not supported by this build"),
-        std::string::npos);
     const std::pair<std::string, std::string> fields[] = {
         {R"("output": {"bit_depth": 16})", "/output/bit_depth"},
-        {R"("lights": [{"type": "point", "position": [1, 1, 1], "shadows": true}])", "/lights/0/shadows"},
         {R"("materials": {"m": {"opacity": 0.5}})", "/materials/m/opacity"},
         {R"("materials": {"m": {"alpha_cutoff": 0.5}})", "/materials/m/alpha_cutoff"},
         {R"("materials": {"m": {"normal_texture": "t"}})", "/materials/m/normal_texture"},
@@ -198,13 +195,37 @@ TEST(SceneParserTest, FormatOneTwoIsRefusedAtEachFieldUntilItLands) {
     };
     for (const auto& [members, pointer] : fields)
         EXPECT_NE(detailAt(scene + members + "}", pointer).find("later version of the format (1.2)"), std::string::npos) << pointer;
-    for (const char* key : {"cast_shadows", "receive_shadows", "instances"})
+    for (const char* key : {"instances"})
         EXPECT_NE(detailAt(R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", ")" + std::string(key) + R"(": false}]})",
                            "/objects/0/" + std::string(key))
                       .find("(1.2)"),
                   std::string::npos)
             << key;
     EXPECT_NE(detailAt(scene + R"("output": {"buffers": ["uv"]}})", "/output/buffers/0").find("format 1.2"), std::string::npos);
+}
+
+// Format 1.2's shadows: the light's flag and the object's two, their defaults, and the one refusal.
+TEST(SceneParserTest, ShadowsOfFormatOneTwo) {
+    ParseResult r = parse(R"({"version": 1.2, "meshes": {"b": {"primitive": "cube"}},
+        "lights": [{"type": "point", "position": [1, 2, 3], "shadows": true}, {"type": "directional", "direction": [0, -1, 0]},
+                   {"type": "spot", "position": [0, 3, 0], "direction": [0, -1, 0], "cutoff": 30, "shadows": false}],
+        "objects": [{"mesh": "b", "cast_shadows": false}, {"mesh": "b", "receive_shadows": false}, {"mesh": "b"}]})");
+    ASSERT_TRUE(r.ok());
+    const Scene& s = *r.value;
+    EXPECT_TRUE(s.lights[0].shadows);
+    EXPECT_FALSE(s.lights[1].shadows);
+    EXPECT_FALSE(s.lights[2].shadows);
+    EXPECT_FALSE(s.objects[0].castShadows);
+    EXPECT_TRUE(s.objects[0].receiveShadows);
+    EXPECT_TRUE(s.objects[1].castShadows);
+    EXPECT_FALSE(s.objects[1].receiveShadows);
+    EXPECT_TRUE(s.objects[2].castShadows && s.objects[2].receiveShadows);
+    // Not booleans: 422 at the value.
+    for (const char* bad : {R"("lights": [{"type": "point", "position": [1, 2, 3], "shadows": 1}])"})
+        EXPECT_EQ(parseScene(with(bad)).problems.at(0).pointer, "/lights/0/shadows");
+    ParseResult notBool = parseScene(R"({"version": 1.2, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", "receive_shadows": "no"}]})");
+    ASSERT_FALSE(notBool.problems.empty());
+    EXPECT_EQ(notBool.problems[0].pointer, "/objects/0/receive_shadows");
 }
 
 TEST(SceneParserTest, ViewsAndBuffersOfFormatOneOne) {
