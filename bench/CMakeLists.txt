@@ -42,3 +42,7 @@ add_executable(output-kinds OutputKinds.cpp)
 target_link_libraries(output-kinds PRIVATE trompe::renderer)
 
 add_executable(round-trip RoundTrip.cpp)
+
+# Format 1.2's shadows: each scene against itself unshadowed, and the BVH's build time (docs/shadows.md).
+add_executable(shadows Shadows.cpp)
+target_link_libraries(shadows PRIVATE trompe::renderer)

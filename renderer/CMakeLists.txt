@@ -1,11 +1,11 @@
 # Rendering: GL-free geometry and frame planning, and the EGL/GL renderer behind the Renderer seam.
 set(SHADER_DIR ${CMAKE_CURRENT_SOURCE_DIR}/shaders)
-set(SHADERS ${SHADER_DIR}/lighting.glsl ${SHADER_DIR}/scene.vert ${SHADER_DIR}/scene.frag ${SHADER_DIR}/objectDepth.vert ${SHADER_DIR}/objectDepth.frag ${SHADER_DIR}/mapping.glsl ${SHADER_DIR}/color.glsl ${SHADER_DIR}/resolve.vert ${SHADER_DIR}/resolve.frag)
+set(SHADERS ${SHADER_DIR}/lighting.glsl ${SHADER_DIR}/scene.vert ${SHADER_DIR}/scene.frag ${SHADER_DIR}/objectDepth.vert ${SHADER_DIR}/objectDepth.frag ${SHADER_DIR}/mapping.glsl ${SHADER_DIR}/color.glsl ${SHADER_DIR}/resolve.vert ${SHADER_DIR}/resolve.frag ${SHADER_DIR}/shadow.glsl)
 set(SHADER_CPP ${CMAKE_CURRENT_BINARY_DIR}/ShaderSources.cpp)
 add_custom_command(
   OUTPUT ${SHADER_CPP}
   COMMAND ${CMAKE_COMMAND} -DOUT=${SHADER_CPP} -DNAMESPACE=trompe::shaders
-          "-DINPUTS=lighting=${SHADER_DIR}/lighting.glsl\;sceneVert=${SHADER_DIR}/scene.vert\;sceneFrag=${SHADER_DIR}/scene.frag\;objectDepthVert=${SHADER_DIR}/objectDepth.vert\;objectDepthFrag=${SHADER_DIR}/objectDepth.frag\;mapping=${SHADER_DIR}/mapping.glsl\;color=${SHADER_DIR}/color.glsl\;resolveVert=${SHADER_DIR}/resolve.vert\;resolveFrag=${SHADER_DIR}/resolve.frag"
+          "-DINPUTS=lighting=${SHADER_DIR}/lighting.glsl\;sceneVert=${SHADER_DIR}/scene.vert\;sceneFrag=${SHADER_DIR}/scene.frag\;objectDepthVert=${SHADER_DIR}/objectDepth.vert\;objectDepthFrag=${SHADER_DIR}/objectDepth.frag\;mapping=${SHADER_DIR}/mapping.glsl\;color=${SHADER_DIR}/color.glsl\;resolveVert=${SHADER_DIR}/resolve.vert\;resolveFrag=${SHADER_DIR}/resolve.frag\;shadow=${SHADER_DIR}/shadow.glsl"
           -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
   DEPENDS ${SHADERS} ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake)
 
@@ -13,7 +13,7 @@ add_custom_command(
 # OpenImageIO and Assimp are reached only through the codec module, opened on first use
 # (codecs/Codecs.h): it is written beside build/trompe, which finds it there.
 # GL-free: the format's geometry (tessellation, normals, uv mapping), the frame plan, outlines.
-add_library(trompe_geometry STATIC Geometry.cpp FramePlan.cpp Outline.cpp UvMapping.cpp)
+add_library(trompe_geometry STATIC Geometry.cpp FramePlan.cpp Outline.cpp ShadowBvh.cpp UvMapping.cpp)
 add_library(trompe::geometry ALIAS trompe_geometry)
 target_include_directories(trompe_geometry PUBLIC ${PROJECT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(trompe_geometry PUBLIC trompe::assets glm::glm)
@@ -35,7 +35,7 @@ target_link_libraries(trompe_renderer_interface INTERFACE trompe::assets)
 # Texturing and MeshUpload's interleave are GL-free and tested without a context.
 add_library(trompe_renderer STATIC GlRenderer.cpp EglContext.cpp
   gl/ColorConversion.cpp gl/Frame.cpp gl/IdPass.cpp gl/MeshUpload.cpp gl/ProgramCache.cpp gl/Readback.cpp
-  gl/RenderCache.cpp gl/RenderTargets.cpp gl/ScenePass.cpp gl/ShaderFeatures.cpp gl/Texturing.cpp gl/TextureUpload.cpp
+  gl/RenderCache.cpp gl/RenderTargets.cpp gl/ScenePass.cpp gl/ShaderFeatures.cpp gl/Shadows.cpp gl/Texturing.cpp gl/TextureUpload.cpp
   ${SHADER_CPP})
 target_include_directories(trompe_renderer PUBLIC ${PROJECT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_library(trompe::renderer ALIAS trompe_renderer)

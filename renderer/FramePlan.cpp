@@ -265,6 +265,7 @@ FramePlan planFrame(const Scene& scene, const MeshCache& meshes, const Camera& c
         l.attenuation = vec(light.attenuation);
         l.cosCutoff = light.type == LightType::Spot ? std::cos(light.cutoff * M_PI / 180.0) : -2.0;
         l.exponent = light.type == LightType::Spot ? light.exponent : 0.0;
+        l.shadows = light.shadows;
         glm::dvec3 position = vec(light.position), direction = vec(light.direction);
         if (light.viewSpace) {
             l.position = glm::dvec3(viewToWorld * glm::dvec4(position, 1.0));

@@ -26,6 +26,7 @@ struct PlannedLight {
     glm::dvec3 attenuation;
     double cosCutoff;
     double exponent;
+    bool shadows; // format 1.2: its diffuse and specular terms are multiplied by a ray cast's visibility
 };
 
 struct PlannedObject {

@@ -5,6 +5,7 @@
 #include "gl/IdPass.h"
 #include "gl/Readback.h"
 #include "gl/ScenePass.h"
+#include "gl/Shadows.h"
 #include "gl/ViewState.h"
 
 #include <cassert>
@@ -201,6 +202,8 @@ RenderResult GlRenderer::render(const Scene& scene) {
         result.problem = prepared.error();
         return result;
     }
+    // Format 1.2's shadows: the casting triangles' BVH, the same world for every view.
+    if (wantColor) gl::prepareShadows(f, plans.front(), owners, cache_);
     glFinish();
     result.timings.uploadMs = msSince(start);
 

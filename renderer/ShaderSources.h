@@ -11,4 +11,5 @@ extern const char* const mapping;
 extern const char* const color;
 extern const char* const resolveVert;
 extern const char* const resolveFrag;
+extern const char* const shadow;
 } // namespace trompe::shaders

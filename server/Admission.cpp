@@ -67,6 +67,17 @@ SceneCost estimateCost(const Scene& scene) {
                                                              (in->normals.size() + in->uvs.size() + in->colors.size()) * sizeof(float));
         cost.items.push_back({meshPointer(name), bytes});
     }
+    // Shadows: one BVH over every casting object's triangles (an object, not a mesh: 100,000
+    // cubes are 1.2 M triangles), counted at the first shadowed light.
+    for (size_t i = 0; i < scene.lights.size(); ++i) {
+        const Light& light = scene.lights[i];
+        if (!light.enabled || !light.shadows) continue;
+        double triangles = 0;
+        for (const Object& o : scene.objects)
+            if (auto it = scene.meshes.find(o.mesh); o.visible && o.castShadows && it != scene.meshes.end()) triangles += double(resolveMesh(it->second).triangles);
+        cost.items.push_back({"/lights/" + std::to_string(i) + "/shadows", triangles * CostModel::perShadowTriangle});
+        break;
+    }
     for (const std::string& name : textures) {
         auto it = scene.textures.find(name);
         if (it == scene.textures.end()) continue;
@@ -117,6 +128,7 @@ std::optional<Problem> admit(const Scene& scene, size_t budgetBytes) {
     std::string what = biggest.pointer == "/output"           ? "the framebuffers (width × height × samples)"
                        : biggest.pointer == "/views"          ? "the images of every view (views × buffers × width × height)"
                        : biggest.pointer == "/output/buffers" ? "the images asked for (buffers × width × height)"
+                       : biggest.pointer.find("/shadows") != std::string::npos ? "the shadow rays' BVH over every casting object's triangles"
                                                               : biggest.pointer.substr(1);
     return overBudgetProblem(biggest.pointer, "the scene needs about " + formatBytes(cost.total) + " of memory to render, more than this service's budget of " +
                                                   formatBytes(double(budgetBytes)) + " per render (--max-scene-memory); the biggest part is " + what +

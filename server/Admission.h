@@ -28,6 +28,9 @@ struct CostModel {
     // image of every view held until the answer is sent (the raw samples, their PNG, its base64).
     static constexpr double perPixelNormalPass = 48;
     static constexpr double perImageSampleByte = 3;
+    // Format 1.2's shadows: per casting triangle of every casting object, the BVH (48 B of
+    // triangle, ~16 B of nodes), its build's scratch (76 B) and the GPU's copy (64 B).
+    static constexpr double perShadowTriangle = 220;
 };
 
 struct CostItem {

@@ -30,11 +30,13 @@ endfunction()
 trompe_test(protocol_tests LINKS trompe::protocol SOURCES protocol/SceneParserTest.cpp protocol/JsonTextTest.cpp protocol/CanonicalSceneTest.cpp protocol/ExpectedTest.cpp
   protocol/ResolveTest.cpp)
 trompe_test(assets_tests LINKS trompe::assets ZLIB::ZLIB SOURCES assets/MeshImportTest.cpp assets/PlyReaderTest.cpp assets/ImageDecodeTest.cpp assets/PngCodecTest.cpp)
-trompe_test(geometry_tests LINKS trompe::geometry SOURCES renderer/GeometryTest.cpp renderer/HandComputedTest.cpp renderer/OutlineTest.cpp renderer/FramePlanTest.cpp)
+trompe_test(geometry_tests LINKS trompe::geometry SOURCES renderer/GeometryTest.cpp renderer/HandComputedTest.cpp renderer/OutlineTest.cpp renderer/FramePlanTest.cpp
+  renderer/ShadowBvhTest.cpp)
 trompe_test(reference_tests LINKS trompe::reference trompe::geometry SOURCES reference/ReferenceTest.cpp)
 trompe_test(renderer_tests LINKS trompe_test_support trompe::renderer ZLIB::ZLIB SOURCES renderer/ImageMetricsTest.cpp renderer/FrameStagesTest.cpp)
 trompe_test(renderer_gl_tests LINKS trompe_test_support trompe::differential
             SOURCES renderer/RendererGLTest.cpp renderer/AutoCullGLTest.cpp renderer/RenderCacheGLTest.cpp renderer/GlStagesGLTest.cpp)
+trompe_test(shadow_gl_tests LINKS trompe_test_support trompe::differential SOURCES renderer/ShadowGLTest.cpp)
 trompe_test(stress_gl_tests LINKS trompe_test_support trompe::differential SOURCES renderer/StressGLTest.cpp)
 trompe_test(texture_gl_tests LINKS trompe_test_support trompe::differential PkgConfig::OIIO SOURCES renderer/TextureGLTest.cpp) # OIIO writes its test images
 trompe_test(conformance_gl_tests LINKS trompe_test_support trompe::differential

@@ -2,6 +2,7 @@
 // stage, prepareFrame), and the colour target they are drawn into.
 #pragma once
 
+#include "GpuShadows.h"
 #include "RenderCache.h"
 #include "RenderTargets.h"
 #include "Texturing.h"
@@ -37,6 +38,8 @@ struct Frame {
     std::deque<GpuMesh> uncachedMeshes;          // with no cache: this frame's only
     std::deque<Texture> uncachedTextures;        // likewise
     size_t mipmappedTextures = 0;                // trilinear textures minified somewhere
+    const GpuShadows* shadows = nullptr;         // format 1.2: the casting triangles' BVH, where a light has shadows (Shadows.h)
+    std::deque<GpuShadows> uncachedShadows;      // with no cache: this frame's only
 
     // The object's own culling, or back faces where that provably changes no pixel (FramePlan.h).
     Cull cullOf(const PlannedObject& o) const { return autoCull && o.autoCull ? Cull::Back : scene.objects[o.index].cull; }

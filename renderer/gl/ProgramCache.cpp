@@ -33,8 +33,8 @@ const ShaderProgram& ProgramCache::get(const ShaderFeatures& features) {
     std::string vertex, fragment;
     switch (features.pass) {
     case Pass::Color:
-        vertex = header + shaders::lighting + shaders::sceneVert;
-        fragment = header + shaders::lighting + shaders::mapping + shaders::color + shaders::sceneFrag;
+        vertex = header + shaders::shadow + shaders::lighting + shaders::sceneVert;
+        fragment = header + shaders::shadow + shaders::lighting + shaders::mapping + shaders::color + shaders::sceneFrag;
         break;
     case Pass::ObjectDepth:
         vertex = header + shaders::objectDepthVert;
@@ -91,6 +91,11 @@ const ShaderProgram& ProgramCache::get(const ShaderFeatures& features) {
     p->background = loc("uBackground");
     p->backgroundOut = loc("uBackgroundOut");
     p->decode = loc("uDecode");
+    p->shadowNodeCount = loc("uShadowNodeCount");
+    p->shadowFromObject = loc("uShadowFromObject");
+    p->shadowLight = loc("uShadowLight");
+    p->shadowNodes = loc("uShadowNodes");
+    p->shadowTriangles = loc("uShadowTriangles");
     return *programs_.emplace(features, std::move(p)).first->second;
 }
 

@@ -18,6 +18,7 @@ struct ShaderProgram {
     GLint toonThreshold, toonHighlightThreshold, toonHighlight, toonShadow, object;
     GLint uvScale, uvOffset, blendColor, mappingCenter, mappingSize;
     GLint samples, background, backgroundOut, decode; // the resolve pass's
+    GLint shadowNodeCount, shadowFromObject, shadowLight, shadowNodes, shadowTriangles; // format 1.2's shadows (shadow.glsl)
 };
 
 class ProgramCache {

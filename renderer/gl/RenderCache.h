@@ -6,6 +6,7 @@
 #pragma once
 
 #include "MeshUpload.h"
+#include "GpuShadows.h"
 
 #include <list>
 #include <memory>
@@ -28,6 +29,8 @@ public:
         std::optional<GpuMesh> gpu;           // GPU mesh entries
         std::optional<Texture> texture;       // texture entries
         int width = 0, height = 0;            // texture size entries: the texels' size
+        std::optional<GpuShadows> shadows;    // shadow entries (Shadows.h)
+        std::vector<std::shared_ptr<const MeshData>> meshes; // ...and the meshes whose addresses are in their key
         size_t bytes = 0;
     };
 

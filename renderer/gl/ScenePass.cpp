@@ -1,6 +1,7 @@
 #include "ScenePass.h"
 
 #include "ColorConversion.h"
+#include "Shadows.h"
 #include "ViewState.h"
 #include "renderer/UvMapping.h"
 
@@ -65,12 +66,14 @@ void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, Id
     glm::dmat4 viewProjection = plan.projection * plan.viewRotation;
     glm::mat4 viewProjectionF(viewProjection);
     glm::mat3 viewRotationF(glm::dmat3(plan.viewRotation));
+    if (f.shadows) bindShadows(*f.shadows);
     for (const PlannedObject& o : plan.objects) {
         const ResolvedObject& object = f.resolved.objects[o.index];
         const Material& material = *object.material;
         ShadingMode mode = object.shading;
         const Texturing& t = f.texturingOf(o);
         ShaderFeatures features = colorFeatures(scene, f.resolved, plan, o, t);
+        if (!f.shadows) features.shadowLights = 0; // nothing casts
         features.flags.set(ShaderFlag::ExtraBuffers, extras != nullptr);
         features.flags.set(ShaderFlag::WriteNormal, extras && extraNormals);
         const ShaderProgram& p = programs.get(features);
@@ -110,6 +113,17 @@ void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, Id
             setVec3(id, element(p.lightAmbient), ka * l.ambient);
             setVec3(id, element(p.lightAttenuation), l.attenuation);
             glProgramUniform2f(id, element(p.lightSpot), float(l.cosCutoff), float(l.exponent));
+            if (features.shadowLights) {
+                glm::vec4 light(shadowLight(*f.shadows, plan, l));
+                glProgramUniform4f(id, element(p.shadowLight), light.x, light.y, light.z, light.w);
+            }
+        }
+        if (features.shadowLights) {
+            glm::mat4 shadowFrom(shadowFromObject(*f.shadows, o));
+            glProgramUniformMatrix4fv(id, p.shadowFromObject, 1, GL_FALSE, glm::value_ptr(shadowFrom));
+            glProgramUniform1i(id, p.shadowNodeCount, f.shadows->nodeCount);
+            glProgramUniform1i(id, p.shadowNodes, kShadowNodeUnit);
+            glProgramUniform1i(id, p.shadowTriangles, kShadowTriangleUnit);
         }
         if (material.texture && f.textures.count(*material.texture)) {
             glBindTextureUnit(0, f.textures.at(*material.texture));

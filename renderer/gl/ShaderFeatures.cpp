@@ -84,6 +84,8 @@ ShaderFeatures colorFeatures(const Scene& scene, const ResolvedScene& resolved, 
     flags.set(ShaderFlag::SrgbOutput, scene.output.colorSpace == ColorSpace::Srgb && f.shading != ShadingMode::Normals);
     flags.set(ShaderFlag::VertexColors, !planned.mesh->colors.empty() && material.vertexColors == VertexColors::Multiply);
     flags.set(ShaderFlag::FaceAttributes, t.layout.faceAttributes);
+    for (size_t i = 0; i < plan.lights.size() && f.lights > 0 && scene.objects[planned.index].receiveShadows; ++i)
+        if (plan.lights[i].shadows) f.shadowLights |= 1u << i;
     if (t.textured) {
         flags.set(ShaderFlag::Textured);
         f.combine = material.combine;
@@ -127,6 +129,7 @@ std::string ShaderFeatures::defines() const {
             d += line(type[int(mapping)]) + line("MAPPING_AXIS " + std::to_string(axis == Axis::X ? 0 : axis == Axis::Y ? 1 : 2));
         }
     }
+    if (shadowLights) d += line("HAS_SHADOWS") + line("SHADOW_LIGHTS " + std::to_string(shadowLights) + "u");
     if (pass == Pass::Resolve && resolveStep == 1) d += line("RESOLVE_MARK");
     if (pass == Pass::Resolve && resolveStep == 2) d += line("RESOLVE_EDGES");
     return d;

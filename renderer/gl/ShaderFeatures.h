@@ -53,6 +53,9 @@ struct ShaderFeatures {
     Combine combine = Combine::Modulate;          // Textured only
     UvMappingType mapping = UvMappingType::Given; // MappingFragment only
     Axis axis = Axis::X;                          // likewise
+    // Format 1.2: bit i for plan light i with shadows, where the object receives them and its mode
+    // is lit (HAS_SHADOWS and SHADOW_LIGHTS: shadow.glsl). 0 for every scene without shadows.
+    uint32_t shadowLights = 0;
     // The resolve pass: 0 in one pass; 1 writes the pixels of equal samples and marks the others
     // (depth 1); 2 resolves the marked ones. sRGB output takes two.
     int resolveStep = 0;

@@ -116,6 +116,9 @@ LightSums lightAt(vec3 P, vec3 N) {
         s.ambient += weight * uLightAmbient[i];
 #endif
         float nDotL = dot(N, L);
+#ifdef HAS_SHADOWS
+        if (nDotL > 0.0 && weight > 0.0 && shadowed(i, N)) continue; // its ambient term stays
+#endif
         if (nDotL > 0.0) {
             s.diffuse += (weight * nDotL) * uLightDiffuse[i];
 #ifdef HAS_SPECULAR
@@ -136,6 +139,9 @@ vec2 toonTerms(vec3 P, vec3 N) {
         vec3 L;
         float weight = lightTerm(i, P, N, L);
         float nDotL = dot(N, L);
+#ifdef HAS_SHADOWS
+        if (nDotL > 0.0 && weight > 0.0 && shadowed(i, N)) continue;
+#endif
         if (nDotL > 0.0) {
             t.x = max(t.x, weight * nDotL);
             t.y = max(t.y, weight * powZero(specularBase(N, L, V, nDotL), uShininess));

@@ -2,6 +2,9 @@
 
 in vec3 vPosition;
 in vec3 vNormal;
+#if defined(HAS_SHADOWS) && !defined(SHADING_GOURAUD) && !defined(SHADING_FLAT)
+in vec3 vShadowPoint;
+#endif
 #ifdef HAS_VERTEX_COLORS
 in vec3 vColor;
 #else
@@ -102,6 +105,9 @@ vec3 finish(vec3 base, vec3 specular) {
 
 void main() {
     vec3 color;
+#if defined(HAS_SHADOWS) && !defined(SHADING_GOURAUD) && !defined(SHADING_FLAT)
+    shadowPoint = vShadowPoint;
+#endif
 #if defined(SHADING_PHONG) || defined(SHADING_NORMALS) || defined(SHADING_TOON)
     vec3 N = normalize(vNormal);
     if (!gl_FrontFacing) N = -N;

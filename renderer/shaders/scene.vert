@@ -18,6 +18,9 @@ flat out vec3 vFaceNormal; // object space, for box and cylindrical caps
 uniform mat4 uModelFromEye; // object → eye-relative world
 uniform mat3 uNormalMatrix; // inverse transpose of the model's 3×3
 uniform mat4 uViewProjection; // eye-relative world → clip
+#if defined(HAS_SHADOWS) && !defined(SHADING_GOURAUD) && !defined(SHADING_FLAT)
+out vec3 vShadowPoint; // normalised world (shadow.glsl), for the fragment's ray
+#endif
 
 out vec3 vPosition;
 out vec3 vNormal;
@@ -85,7 +88,13 @@ void main() {
     vFaceNormal = vec3(0.0);
 #endif
 #endif
+#if defined(HAS_SHADOWS) && !defined(SHADING_GOURAUD) && !defined(SHADING_FLAT)
+    vShadowPoint = (uShadowFromObject * vec4(aPosition, 1.0)).xyz;
+#endif
 #ifdef SHADING_GOURAUD
+#ifdef HAS_SHADOWS
+    shadowPoint = (uShadowFromObject * vec4(aPosition, 1.0)).xyz;
+#endif
     LightSums front = lightAt(vPosition, vNormal);
     LightSums back = lightAt(vPosition, -vNormal);
     vBaseFront = baseColor(front, vertexColor);
@@ -96,6 +105,9 @@ void main() {
 #ifdef SHADING_FLAT
     vec3 faceCentre = (uModelFromEye * vec4(aCentroid, 1.0)).xyz;
     vec3 faceNormal = normalize(uNormalMatrix * aFaceNormal);
+#ifdef HAS_SHADOWS
+    shadowPoint = (uShadowFromObject * vec4(aCentroid, 1.0)).xyz;
+#endif
     LightSums front = lightAt(faceCentre, faceNormal);
     LightSums back = lightAt(faceCentre, -faceNormal);
     vFlatAmbient = front.ambient;

@@ -4,6 +4,7 @@
 #include "protocol/SceneParser.h"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <string>
 
@@ -78,6 +79,6 @@ TEST(CanonicalSceneTest, ShadowKeysCountOnlyWhereTheyAreNotTheDefault) {
     EXPECT_NE(plain, noCast);
     EXPECT_NE(plain, noReceive);
     EXPECT_NE(noCast, noReceive);
-    EXPECT_NO_THROW((void)nlohmann::json::parse(noCast));
-    EXPECT_NO_THROW((void)nlohmann::json::parse(noReceive));
+    EXPECT_TRUE(nlohmann::json::accept(noCast));
+    EXPECT_TRUE(nlohmann::json::accept(noReceive));
 }

@@ -273,7 +273,8 @@ TEST(SceneParserTest, ViewsAndBuffersOfFormatOneOne) {
     expectProblem(with(R"("output": {"buffers": "depth"})"), 422, "/output/buffers");
     expectProblem(with(R"("output": {"buffers": ["depth", "depth"]})"), 422, "/output/buffers/1");
     expectProblem(with(R"("output": {"buffers": ["color", 3]})"), 422, "/output/buffers/1");
-    expectProblem(R"({"version": 1.2, "meshes": {}, "objects": []})", 422, "/version");
+    expectProblem(R"({"version": 1.3, "meshes": {}, "objects": []})", 422, "/version");
+    EXPECT_TRUE(parse(R"({"version": 1.2, "meshes": {}, "objects": []})").ok()) << "1.2 reads as 1 and 1.1 do";
     std::string crowd = R"({"version": 1, "output": {"buffers": ["object_id"]}, "meshes": {"b": {"primitive": "cube"}}, "objects": [)";
     for (int i = 0; i < 65535; ++i) crowd += std::string(i ? "," : "") + R"({"mesh": "b"})";
     expectProblem(crowd + "]}", 422, "/output/buffers");

@@ -131,3 +131,24 @@ TEST(AdmissionTest, AnEmbeddedTextureCountsByItsImageOnceItsMeshFileIsRead) {
     double perTexel = CostModel::perEncodedTexel * (scene.textures.at(embedded).filter == Filter::Trilinear ? CostModel::mipFactor : 1);
     EXPECT_DOUBLE_EQ(itemBytes(estimateCost(scene), pointer), 4096.0 * 4096.0 * perTexel) << "counted by its declared size";
 }
+
+// Shadows cost a BVH over every casting object's triangles, per object (two objects of one mesh
+// count twice), counted at the first shadowed light; nothing without a shadowed light.
+TEST(AdmissionTest, ShadowsCountEveryCastingObjectsTriangles) {
+    const std::string objects = R"("meshes": {"s": {"primitive": "sphere", "slices": 10, "stacks": 5}, "c": {"primitive": "cube"}},
+        "objects": [{"mesh": "s"}, {"mesh": "s", "transform": {"translate": [3, 0, 0]}}, {"mesh": "c", "cast_shadows": false}, {"mesh": "c", "visible": false}]})";
+    Scene shadowed = sceneOf(R"({"version": 1.2, "lights": [{"type": "ambient"}, {"type": "point", "position": [0, 5, 0]},
+        {"type": "spot", "position": [0, 5, 0], "direction": [0, -1, 0], "cutoff": 30, "shadows": true}, {"type": "directional", "direction": [0, -1, 0], "shadows": true}], )" + objects);
+    SceneCost cost = estimateCost(shadowed);
+    EXPECT_DOUBLE_EQ(itemBytes(cost, "/lights/2/shadows"), 2 * 80 * CostModel::perShadowTriangle);
+    EXPECT_DOUBLE_EQ(itemBytes(cost, "/lights/3/shadows"), -1) << "one BVH for every light";
+    Scene plain = sceneOf(R"({"version": 1.2, "lights": [{"type": "point", "position": [0, 5, 0], "shadows": false}], )" + objects);
+    for (const CostItem& item : estimateCost(plain).items) EXPECT_EQ(item.pointer.find("shadows"), std::string::npos) << item.pointer;
+    // A million-triangle caster over a small budget: the 422 names the shadows.
+    Scene big = sceneOf(R"({"version": 1.2, "lights": [{"type": "point", "position": [0, 5, 0], "shadows": true}],
+        "meshes": {"b": {"primitive": "sphere", "slices": 1024, "stacks": 512}}, "objects": [{"mesh": "b"}, {"mesh": "b"}]})");
+    auto problem = admit(big, size_t(256) << 20);
+    ASSERT_TRUE(problem);
+    EXPECT_EQ(problem->pointer, "/lights/0/shadows");
+    EXPECT_NE(problem->detail.find("BVH"), std::string::npos) << problem->detail;
+}

@@ -1,0 +1,21 @@
+// A frame's shadow BVH on the GPU (Shadows.h builds and binds it; the render cache keeps it).
+#pragma once
+
+#include "renderer/Gl.h"
+
+#include <glm/glm.hpp>
+
+#include <cstddef>
+
+namespace trompe::gl {
+
+struct GpuShadows {
+    Buffer nodes, triangles;              // ShadowBvh's two arrays...
+    Texture nodeTexture, triangleTexture; // ...as buffer textures (RGBA32I, RGBA32F): units 1 and 2 of shadow.glsl
+    GLint nodeCount = 0;
+    glm::dvec3 centre{0.0}; // the normalisation: (world − centre)·scale
+    double scale = 1;
+    size_t bytes = 0;
+};
+
+} // namespace trompe::gl
