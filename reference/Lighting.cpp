@@ -9,18 +9,25 @@ namespace trompe::reference {
 
 using glm::dvec3;
 
-bool lightVisible(const Light&, const dvec3&, const dvec3&) {
-    return true;
+constinit thread_local uint32_t lightsShadowed = 0;
+
+bool lightVisible(const ShadowBvh* shadows, const Light& light, const dvec3& position, const dvec3& direction, const dvec3& P, const dvec3& N) {
+    if (!shadows || !light.shadows) return true;
+    dvec3 from = P + shadows->offset() * N;
+    if (light.type == LightType::Directional) return !shadows->rayBlocked(from, -direction);
+    return !shadows->segmentBlocked(from, position);
 }
 
 namespace {
 
 // Calls visit(light, weight, N·L, specular base) for every enabled non-ambient light at P, where
-// weight = att·spot and the specular base is max(R·V, 0) (or max(N·H, 0) for Blinn).
-template <class Visit> void forEachLight(const Scene& scene, const dvec3& P, const dvec3& N, const dvec3& V, Visit visit) {
+// weight = att·spot and the specular base is max(R·V, 0) (or max(N·H, 0) for Blinn). The shadow
+// query is asked only where the light would add light (N·L > 0, weight > 0).
+template <class Visit> void forEachLight(const Scene& scene, const ShadowBvh* shadows, const dvec3& P, const dvec3& N, const dvec3& V, Visit visit) {
     // View-space lights need the camera's basis: view → world.
     RayCamera cam = cameraOf(scene);
-    for (const Light& light : scene.lights) {
+    for (size_t index = 0; index < scene.lights.size(); ++index) {
+        const Light& light = scene.lights[index];
         if (!light.enabled || light.type == LightType::Ambient) continue;
         auto toWorld = [&](const Vec3& v, bool point) {
             dvec3 w = cam.right * v[0] + cam.up * v[1] - cam.forward * v[2];
@@ -44,7 +51,8 @@ template <class Visit> void forEachLight(const Scene& scene, const dvec3& P, con
             }
         }
         // A shadowed light lights P as one facing away from it would: no diffuse, no specular.
-        double nl = lightVisible(light, P, L) ? glm::dot(N, L) : 0.0;
+        double nl = glm::dot(N, L);
+        if (nl > 0 && weight > 0 && !lightVisible(shadows, light, position, direction, P, N)) nl = 0, lightsShadowed |= uint32_t(1) << index;
         double r = 0;
         if (nl > 0) {
             if (scene.specularModel == SpecularModel::Blinn) {
@@ -65,23 +73,26 @@ double powZero(double x, double e) {
 
 } // namespace
 
-std::pair<double, double> toonTerms(const Scene& scene, double shininess, const dvec3& P, const dvec3& N, const dvec3& V) {
-    double dt = 0, st = 0;
-    forEachLight(scene, P, N, V, [&](const Light&, double weight, double nl, double r) {
+ToonTerms toonTerms(const Scene& scene, const ShadowBvh* shadows, double shininess, const dvec3& P, const dvec3& N, const dvec3& V) {
+    ToonTerms t;
+    forEachLight(scene, shadows, P, N, V, [&](const Light&, double weight, double nl, double r) {
         if (nl <= 0) return;
-        dt = std::max(dt, weight * nl);
-        st = std::max(st, weight * powZero(r, shininess));
+        t.dt = std::max(t.dt, weight * nl);
+        t.st = std::max(t.st, weight * powZero(r, shininess));
     });
-    return {dt, st};
+    return t;
 }
 
 LightSums lightAt(const Scene& scene, double shininess, const double Pp[3], const double Np[3], const double Vp[3]) {
-    dvec3 P(Pp[0], Pp[1], Pp[2]), N(Np[0], Np[1], Np[2]), V(Vp[0], Vp[1], Vp[2]);
+    return lightAt(scene, nullptr, shininess, dvec3(Pp[0], Pp[1], Pp[2]), dvec3(Np[0], Np[1], Np[2]), dvec3(Vp[0], Vp[1], Vp[2]));
+}
+
+LightSums lightAt(const Scene& scene, const ShadowBvh* shadows, double shininess, const dvec3& P, const dvec3& N, const dvec3& V) {
     LightSums s{};
     for (const Light& light : scene.lights)
         if (light.enabled && light.type == LightType::Ambient)
             for (int k = 0; k < 3; ++k) s.ambient[k] += light.color[k];
-    forEachLight(scene, P, N, V, [&](const Light& light, double weight, double nl, double r) {
+    forEachLight(scene, shadows, P, N, V, [&](const Light& light, double weight, double nl, double r) {
         for (int k = 0; k < 3; ++k) s.ambient[k] += weight * light.ambient[k];
         if (nl <= 0) return;
         double spec = powZero(r, shininess);

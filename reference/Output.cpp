@@ -1,4 +1,5 @@
 #include "Output.h"
+#include "Lighting.h"
 #include "Texturing.h"
 #include "Ties.h"
 
@@ -31,6 +32,7 @@ Result emptyResult(const Scene& scene, const Frame& frame) {
     result.low.resize(result.image.pixels.size());
     result.high.resize(result.image.pixels.size());
     result.tie.assign(size_t(W) * H, false);
+    result.shadowed.assign(size_t(W) * H, 0);
     return result;
 }
 
@@ -80,7 +82,9 @@ Result renderPixels(const Scene& scene, const Tracer& tracer, const Options& opt
         for (int i = 0; i < W; ++i) {
             size_t pixel = size_t(j) * W + i;
             tieSeen = false;
+            lightsShadowed = 0;
             Sample centre = tracer.sample(i, j, 0, 0);
+            result.shadowed[pixel] = lightsShadowed;
             recordCentre(result, pixel, centre, tracer.camera);
             uint8_t* out = result.image.pixels.data() + pixel * channels;
             quantise(scene, centre.color, centre.normalsMode, out);

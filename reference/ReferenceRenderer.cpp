@@ -3,16 +3,20 @@
 #include "Output.h"
 #include "Rays.h"
 #include "SceneMeshes.h"
+#include "ShadowBvh.h"
 #include "TileGrid.h"
 #include "Tracer.h"
 #include "WorldMesh.h"
 
 #include "protocol/Resolve.h"
 
+#include <algorithm>
+#include <optional>
+
 namespace trompe::reference {
 
 // The stages, in order: the scene's meshes and frame (near/far, model matrices), the objects in
-// world space, the camera rays' tiles, then every pixel through rays → hits → shading → output,
+// world space, the camera rays' tiles and the shadow rays' BVH, then every pixel through rays → hits → shading → output,
 // and the outlines over the finished image.
 Result render(const Scene& given, const Options& options) {
     // A view renders the scene as if its camera were the scene's (view-space lights included).
@@ -34,7 +38,10 @@ Result render(const Scene& given, const Options& options) {
     world.reserve(frame.objects.size());
     for (const FrameObject& o : frame.objects) world.push_back(worldMeshOf(scene, resolved, o, options.analyticSpheres, texels));
     const TileGrid grid = tileGridOf(camera, world, scene.output.width, scene.output.height);
-    const Tracer tracer{scene, camera, frame, world, grid, {scene, resolved, camera}};
+    // Format 1.2: the shadow rays' BVH, only where some light asks for it (otherwise nothing costs).
+    std::optional<ShadowBvh> shadows;
+    if (std::ranges::any_of(scene.lights, [](const Light& l) { return l.enabled && l.shadows; })) shadows.emplace(scene, world, worldBoxOf(frame));
+    const Tracer tracer{scene, camera, frame, world, grid, {scene, resolved, camera, shadows ? &*shadows : nullptr}};
     std::vector<bool> uncertainCover;
     Result result = renderPixels(scene, tracer, options, uncertainCover);
     paintOutlines(scene, resolved, result, uncertainCover);

@@ -39,6 +39,10 @@ struct Result {
     // ... except where `tie` is set: a discrete choice (nearest texel, toon band, spot cone edge)
     // was within 10⁻⁵ of its tie, so either side conforms.
     std::vector<bool> tie;
+    // Format 1.2, per pixel: bit l set where scene.lights[l] has S = 0 at the centre's shaded
+    // point(s) (under gouraud: at any of the triangle's corners; asked only where the light would
+    // add light), for the rule that a neighbourhood not sharing its shadow decisions is an edge.
+    std::vector<uint32_t> shadowed;
 };
 
 // Precondition: the scene passed parseScene; samples are ignored (one ray per pixel centre).

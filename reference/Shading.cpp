@@ -27,14 +27,18 @@ dvec3 toViewer(const RayCamera& cam, const dvec3& point) {
     return cam.orthographic ? -cam.forward : glm::normalize(cam.eye - point);
 }
 
-LightSums lightSums(const ShadingContext& x, const Material& material, const dvec3& point, const dvec3& normal) {
-    dvec3 v = toViewer(x.camera, point);
-    return lightAt(x.scene, material.shininess, &point[0], &normal[0], &v[0]);
+// The shadow rays a surface of `object` receives: none where its receive_shadows is false.
+const ShadowBvh* shadowsOn(const ShadingContext& x, size_t object) {
+    return x.scene.objects[object].receiveShadows ? x.shadows : nullptr;
 }
 
-dvec3 toon(const ShadingContext& x, const ResolvedObject& object, const dvec3& point, const dvec3& normal, const dvec3& vc) {
+LightSums lightSums(const ShadingContext& x, size_t object, const Material& material, const dvec3& point, const dvec3& normal) {
+    return lightAt(x.scene, shadowsOn(x, object), material.shininess, point, normal, toViewer(x.camera, point));
+}
+
+dvec3 toon(const ShadingContext& x, size_t index, const ResolvedObject& object, const dvec3& point, const dvec3& normal, const dvec3& vc) {
     const Material& material = *object.material;
-    auto [dt, st] = toonTerms(x.scene, material.shininess, point, normal, toViewer(x.camera, point));
+    auto [dt, st] = toonTerms(x.scene, shadowsOn(x, index), material.shininess, point, normal, toViewer(x.camera, point));
     const Toon& t = material.toon;
     noteTie(st, t.highlightThreshold);
     if (st <= t.highlightThreshold) noteTie(dt, t.threshold);
@@ -55,13 +59,13 @@ Shaded shadeSphere(const ShadingContext& x, const ResolvedObject& object, const 
     if (!(glm::dot(N, toEye) > 0)) N = -N; // seen from inside: the inner side's normal
     switch (object.shading) {
     case ShadingMode::Toon:
-        return {toon(x, object, P, N, dvec3(1.0)), N};
+        return {toon(x, hit.mesh->object, object, P, N, dvec3(1.0)), N};
     case ShadingMode::Unlit:
         return {vec(object.material->diffuse), N};
     case ShadingMode::Normals:
         return {normalColor(x.camera, N), N};
     default:
-        return {shadeSums(lightSums(x, *object.material, P, N), object, dvec3(1.0), true), N};
+        return {shadeSums(lightSums(x, hit.mesh->object, *object.material, P, N), object, dvec3(1.0), true), N};
     }
 }
 
@@ -104,22 +108,22 @@ Lit litTriangle(const ShadingContext& x, const ResolvedObject& object, const Hit
     case ShadingMode::Normals:
         return {normalColor(x.camera, s.N)};
     case ShadingMode::Phong:
-        return split(lightSums(x, material, hit.position, s.N), s.vc);
+        return split(lightSums(x, m.object, material, hit.position, s.N), s.vc);
     case ShadingMode::Flat: {
         const dvec3 &p0 = m.positions[s.idx[0]], &p1 = m.positions[s.idx[1]], &p2 = m.positions[s.idx[2]];
-        return split(lightSums(x, material, (p0 + p1 + p2) / 3.0, glm::normalize(s.geometric) * s.sign), s.vc);
+        return split(lightSums(x, m.object, material, (p0 + p1 + p2) / 3.0, glm::normalize(s.geometric) * s.sign), s.vc);
     }
     case ShadingMode::Gouraud: {
         Lit sum;
         for (int k = 0; k < 3; ++k) {
-            Lit corner = split(lightSums(x, material, m.positions[s.idx[k]], m.normals[s.idx[k]] * s.sign), m.colors[s.idx[k]]);
+            Lit corner = split(lightSums(x, m.object, material, m.positions[s.idx[k]], m.normals[s.idx[k]] * s.sign), m.colors[s.idx[k]]);
             sum.base += hit.b[k] * corner.base;
             sum.spec += hit.b[k] * corner.spec;
         }
         return sum;
     }
     case ShadingMode::Toon:
-        return {toon(x, object, hit.position, s.N, s.vc)};
+        return {toon(x, m.object, object, hit.position, s.N, s.vc)};
     }
     return {};
 }

@@ -4,6 +4,7 @@
 
 #include "Hits.h"
 #include "Rays.h"
+#include "ShadowBvh.h"
 
 #include "protocol/Resolve.h"
 
@@ -15,6 +16,7 @@ struct ShadingContext {
     const Scene& scene;
     const ResolvedScene& resolved;
     const RayCamera& camera;
+    const ShadowBvh* shadows = nullptr; // format 1.2: null where no light casts shadows
 };
 
 struct Shaded {

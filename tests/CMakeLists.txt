@@ -31,7 +31,7 @@ trompe_test(protocol_tests LINKS trompe::protocol SOURCES protocol/SceneParserTe
   protocol/ResolveTest.cpp)
 trompe_test(assets_tests LINKS trompe::assets ZLIB::ZLIB SOURCES assets/MeshImportTest.cpp assets/PlyReaderTest.cpp assets/ImageDecodeTest.cpp assets/PngCodecTest.cpp)
 trompe_test(geometry_tests LINKS trompe::geometry SOURCES renderer/GeometryTest.cpp renderer/HandComputedTest.cpp renderer/OutlineTest.cpp renderer/FramePlanTest.cpp)
-trompe_test(reference_tests LINKS trompe::reference trompe::geometry SOURCES reference/ReferenceTest.cpp)
+trompe_test(reference_tests LINKS trompe::reference trompe::geometry SOURCES reference/ReferenceTest.cpp reference/ShadowTest.cpp)
 trompe_test(renderer_tests LINKS trompe_test_support trompe::renderer ZLIB::ZLIB SOURCES renderer/ImageMetricsTest.cpp renderer/FrameStagesTest.cpp)
 trompe_test(renderer_gl_tests LINKS trompe_test_support trompe::differential
             SOURCES renderer/RendererGLTest.cpp renderer/AutoCullGLTest.cpp renderer/RenderCacheGLTest.cpp renderer/GlStagesGLTest.cpp)
