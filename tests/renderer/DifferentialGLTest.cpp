@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
+
 using namespace trompe;
 
 class DifferentialGLTest : public trompe::testing::GLFixture {};
@@ -40,6 +42,34 @@ TEST(DifferentialTest, ScenesAreValidAndAPureFunctionOfTheSeed) {
         EXPECT_EQ(a.scene, reference::randomScene(seed).scene);
     }
     EXPECT_NE(reference::randomScene(1).scene, reference::randomScene(2).scene);
+}
+
+TEST(DifferentialTest, AThirdOfTheScenesOrMoreCastShadowsOfEveryKind) {
+    // Measured over seeds 1..300: 140 with shadows; every light type, ground planes, the
+    // self-shadowing shapes and objects that neither cast nor receive.
+    std::map<std::string, int> count;
+    for (uint64_t seed = 1; seed <= 300; ++seed)
+        for (const std::string& f : reference::randomScene(seed).features) ++count[f];
+    EXPECT_GE(count["shadows"], 100);
+    for (const char* f : {"shadows:directional", "shadows:point", "shadows:spot", "shadows:no_cast", "shadows:no_receive", "shadows:ground",
+                          "shadows:self_torus", "shadows:self_house", "shadows:self_cube", "shadows:gouraud", "shadows:flat", "shadows:toon"})
+        EXPECT_GE(count[f], 10) << f;
+}
+
+TEST(DifferentialTest, ANeighbourhoodWithTwoShadowDecisionsIsAnEdge) {
+    // Conformance, version 1.2: one triangle everywhere, but the light's decision changes between
+    // columns 2 and 3: the pixels on either side of that line are edges, the rest interior.
+    reference::Result r;
+    r.image.width = 6, r.image.height = 3;
+    r.triangle.assign(18, 0);
+    r.shadowed.assign(18, 0);
+    for (int y = 0; y < 3; ++y)
+        for (int x = 3; x < 6; ++x) r.shadowed[size_t(y) * 6 + x] = 2;
+    auto interior = reference::interiorOf(r, true);
+    EXPECT_TRUE(interior(1, 1));
+    EXPECT_FALSE(interior(2, 1));
+    EXPECT_FALSE(interior(3, 1));
+    EXPECT_TRUE(interior(4, 1));
 }
 
 TEST(DifferentialTest, ShrinkingKeepsTheFailureAndRemovesTheRest) {

@@ -24,6 +24,9 @@ std::function<bool(int, int)> interiorOf(const Result& ref, bool oneTriangle) {
                 if (qx < 0 || qy < 0 || qx >= W || qy >= H) return false;
                 int64_t q = ref.triangle[size_t(qy) * W + qx];
                 if (q < 0 || (oneTriangle ? q != id : (q >> 32) != (id >> 32))) return false;
+                // Conformance, version 1.2: a neighbourhood that does not share one shadow
+                // decision per light is an edge.
+                if (!ref.shadowed.empty() && ref.shadowed[size_t(qy) * W + qx] != ref.shadowed[size_t(y) * W + x]) return false;
             }
         return true;
     };
@@ -277,6 +280,60 @@ json uvMapping(Random& r, std::set<std::string>& f, bool meshHasUvs) {
 
 const std::vector<std::string> modes = {"flat", "gouraud", "phong", "toon", "unlit", "normals"};
 
+// A light that casts shadows, from above the scene so that a ground plane shows them.
+json shadowLight(Random& r, std::set<std::string>& f) {
+    std::string type = r.pick<std::string>({"directional", "point", "spot"});
+    json l = {{"type", type}, {"shadows", true}};
+    if (type == "directional") l["direction"] = {r.round3(-0.8, 0.8), r.round3(-1, -0.4), r.round3(-0.8, 0.8)};
+    if (type != "directional") l["position"] = {r.round3(-3, 3), r.round3(2.5, 5), r.round3(-3, 3)};
+    if (type == "spot") {
+        l["direction"] = {-l["position"][0].get<double>(), -l["position"][1].get<double>(), -l["position"][2].get<double>()};
+        l["cutoff"] = r.integer(20, 60);
+    }
+    if (r.chance(0.5)) l["color"] = r.colour(0.4, 1.2);
+    f.insert("shadows:" + type);
+    return l;
+}
+
+// Format 1.2's shadows on about two scenes in five, drawn from a generator of their own (the seed
+// mixed apart from the scene's): every draw of randomScene before this is unchanged, so a seed
+// whose scene gets no shadows makes exactly the scene it made before shadows existed. Shadowing
+// lights of every type, a ground plane to receive, self-shadowing shapes, and objects that do not
+// cast or do not receive.
+void addShadows(json& s, uint64_t seed, std::set<std::string>& f) {
+    Random r(seed ^ 0x5AD0C0FFEE5AD0C0ull);
+    if (!r.chance(0.4)) return;
+    s["version"] = 1.2;
+    f.insert("shadows");
+    if (!s.contains("lights")) s["lights"] = json::array({{{"type", "ambient"}, {"color", {0.1, 0.1, 0.1}}}, {{"type", "point"}, {"position", {3, 3, 5}}}});
+    bool any = false;
+    for (json& l : s["lights"])
+        if (l["type"] != "ambient" && r.chance(0.6)) l["shadows"] = true, any = true, f.insert("shadows:" + l["type"].get<std::string>());
+    if (!any || r.chance(0.3)) s["lights"].push_back(shadowLight(r, f));
+    json& objects = s["objects"];
+    if (r.chance(0.6)) {
+        s["meshes"]["ground"] = {{"primitive", "plane"}, {"size", r.round3(5, 8)}, {"subdivisions", r.integer(1, 4)}};
+        objects.push_back({{"mesh", "ground"}, {"transform", {{"translate", {0, r.round3(-1.6, -1.1), 0}}}}});
+        f.insert("shadows:ground");
+    }
+    if (r.chance(0.5)) {
+        std::string kind = r.pick<std::string>({"torus", "house", "cube"});
+        s["meshes"]["caster"] = {{"primitive", kind}};
+        if (kind == "torus")
+            s["meshes"]["caster"].update({{"radius", 0.8}, {"tube", r.round3(0.2, 0.4)}, {"slices", r.integer(12, 24)}, {"stacks", r.integer(6, 12)}});
+        json o = {{"mesh", "caster"},
+                  {"material", "m1"},
+                  {"transform", {{"rotate", {{"axis", r.direction()}, {"angle", r.round3(-90, 90)}}}, {"scale", r.round3(0.5, 0.9)}}}};
+        objects.push_back(o);
+        f.insert("shadows:self_" + kind);
+    }
+    for (json& o : objects) {
+        if (r.chance(0.15)) o["cast_shadows"] = false, f.insert("shadows:no_cast");
+        if (r.chance(0.15)) o["receive_shadows"] = false, f.insert("shadows:no_receive");
+        f.insert("shadows:" + o.value("shading", s["shading"].get<std::string>()));
+    }
+}
+
 } // namespace
 
 RandomScene randomScene(uint64_t seed, int size) {
@@ -355,6 +412,7 @@ RandomScene randomScene(uint64_t seed, int size) {
         objects.push_back(o);
     }
     s["objects"] = objects;
+    addShadows(s, seed, f);
     out.scene = s;
     return out;
 }

@@ -17,7 +17,8 @@
 namespace trompe::reference {
 
 // Pixels whose 3×3 neighbourhood the reference covers with one triangle (or, where !oneTriangle,
-// one object): where the format's Conformance paragraph applies. Holds `ref` by reference.
+// one object) and shares one shadow decision per light (format 1.2): where the format's
+// Conformance paragraphs apply. Holds `ref` by reference.
 std::function<bool(int, int)> interiorOf(const Result& ref, bool oneTriangle);
 
 // The Conformance rule: at pixels whose 3×3 neighbourhood the reference covers with one triangle
@@ -32,8 +33,9 @@ struct Conformance {
 Conformance conformance(const Image& actual, const Result& ref, bool oneTriangle = true, int levels = 1,
                         const std::function<bool(int, int)>& include = nullptr);
 
-// A random valid scene (SCENE-FORMAT.md version 1), a pure function of the seed, and the features
-// it uses ("shading:toon", "texture:checker", "wrap:clamp_to_border", ...), for pass rates per feature.
+// A random valid scene (SCENE-FORMAT.md version 1; about two in five add version 1.2's shadows), a
+// pure function of the seed, and the features it uses ("shading:toon", "texture:checker",
+// "shadows:spot", "shadows:no_cast", ...), for pass rates per feature.
 // Only what the Conformance rule covers: samples 1, nearest and linear filters.
 struct RandomScene { // NOLINT(bugprone-exception-escape): json's moves are noexcept in practice
     nlohmann::json scene;
