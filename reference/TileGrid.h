@@ -1,7 +1,7 @@
 // The acceleration structures of the ray stages. Camera rays: screen tiles of candidate triangles
 // (TileGrid), so that each ray tests only what projects near it. Format 1.2's shadow rays start
-// anywhere in the world and need a world-space BVH over the same WorldMesh triangles; it belongs
-// here, beside the grid, as its own class (one per render, built after the world meshes).
+// anywhere in the world: their world-space BVH over the casting WorldMesh triangles is ShadowBvh.h
+// (one per render, built after the world meshes).
 #pragma once
 
 #include "Rays.h"
