@@ -8,6 +8,9 @@ Sample Tracer::sample(int i, int j, double dx, double dy) const {
     s.color = glm::dvec4(bg[0], bg[1], bg[2], bg[3]);
     if (frame.drawNothing) return s;
     Ray ray = pixelRay(camera, i, j, dx, dy, scene.output.width, scene.output.height);
+    // An orthographic view sees what lies between near and far, behind the eye too (auto near is
+    // negative where a box corner is behind it): its rays start behind near, the clip range decides.
+    if (camera.orthographic && frame.near < 0) ray.origin += camera.forward * (2 * frame.near);
     Hit hit = nearestHit(ray, world, grid, i, j, {camera.eye, camera.forward, frame.near, frame.far});
     if (!hit.mesh) return s;
     const WorldMesh& m = *hit.mesh;
