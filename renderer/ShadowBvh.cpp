@@ -15,7 +15,7 @@ constexpr int kBins = 16;
 constexpr size_t kMaxLeaf = 7;     // the leaf word's three bits
 constexpr int kSahDepth = 48;      // below it, object-median splits: the depth stays logarithmic
 constexpr float kTraversal = 1.0f; // SAH costs of a box test and of a triangle test
-constexpr float kIntersect = 1.5f;
+constexpr float kIntersect = 0.6f;
 
 struct Box {
     glm::vec3 lo{std::numeric_limits<float>::infinity()}, hi{-std::numeric_limits<float>::infinity()};

@@ -5,14 +5,18 @@
 // thing of that scene and says what the plane must show.
 #include "protocol/SceneParser.h"
 #include "renderer/GlRenderer.h"
+#include "reference/ReferenceRenderer.h"
+#include "support/Differential.h"
 #include "support/GLFixture.h"
 #include "support/SceneSupport.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <string>
+#include <vector>
 
 using namespace trompe;
 using trompe::testing::sceneFrom;
@@ -238,5 +242,74 @@ TEST_F(ShadowGLTest, AnyScaleCastsAsUnitScale) {
         EXPECT_LE(differ, 40) << "scale " << scale << ": at most the disc's edge pixels";
         Count c = classify(image, disc);
         EXPECT_EQ(c.wrong, 0) << "scale " << scale << ": " << c.first;
+    }
+}
+
+// Numerical stress, each scene against the independent reference by the Conformance rule (shadow
+// edges left out as it says): a light on a surface, coplanar casters, slivers, a receiver touching
+// its caster, the terminator of a coarse sphere, and the whole of it at 10⁻²⁰ and 10²⁰ units.
+TEST_F(ShadowGLTest, StressScenesConformToTheReference) {
+    auto scene = [](const std::string& lights, const std::string& meshes, const std::string& objects, double scale = 1) {
+        std::string s = number(scale);
+        std::string text = R"({"version": 1.2, "output": {"width": 96, "height": 96},
+            "camera": {"eye": [)" + number(2.5 * scale) + ", " + number(3 * scale) + ", " + number(4 * scale) + R"(], "target": [0, 0, 0]},
+            "lights": [{"type": "ambient", "color": [0.15, 0.15, 0.15]}, )" + lights + R"(],
+            "materials": {"m": {"diffuse": [0.7, 0.6, 0.5], "specular": [0.4, 0.4, 0.4], "shininess": 20}},
+            "meshes": )" + meshes + R"(, "objects": )" + objects + "}";
+        return trompe::testing::sceneFrom(text);
+    };
+    const std::string ground = R"("ground": {"primitive": "plane", "size": 5, "subdivisions": 4})";
+    struct Case {
+        const char* name;
+        Scene scene;
+        size_t minPixels = 1500, minShadowed = 20;
+    };
+    std::vector<Case> cases;
+    // A point light exactly on the ground plane (the segment's end on a caster), and one at a vertex of the cube.
+    cases.push_back({"light on a surface", scene(R"({"type": "point", "position": [0.7, 0, 0.3], "shadows": true}, {"type": "point", "position": [1, 1, 1], "shadows": true})",
+                                                 "{" + ground + R"(, "c": {"primitive": "cube"}})",
+                                                 R"([{"mesh": "ground", "material": "m"}, {"mesh": "c", "material": "m", "transform": {"translate": [0, 1, 0], "scale": 0.5}}])"),
+                     400}); // measured 500: the light on the plane shadows most of it, with edges everywhere
+    // Two coplanar casters (a plane drawn twice) over the ground, under a spot.
+    cases.push_back({"coplanar casters", scene(R"({"type": "spot", "position": [0.3, 4, 0.2], "direction": [0, -1, 0], "cutoff": 50, "shadows": true})",
+                                               "{" + ground + R"(, "card": {"primitive": "plane", "size": 1.2}})",
+                                               R"([{"mesh": "ground", "material": "m", "transform": {"translate": [0, -1, 0]}}, {"mesh": "card", "material": "m"},
+                                                   {"mesh": "card", "material": "m", "transform": {"rotate": {"axis": [0, 1, 0], "angle": 30}}}])")});
+    // Slivers: triangles a thousandth as wide as they are long, casting onto the ground.
+    cases.push_back({"slivers", scene(R"({"type": "directional", "direction": [-0.3, -1, -0.2], "shadows": true})",
+                                      "{" + ground + R"(, "s": {"positions": [-1, 0.5, 0, 1, 0.5, 0.001, 1, 0.5, -0.001, 0, 0.8, -1, 0.001, 0.8, 1, -0.001, 0.8, 1]}})",
+                                      R"([{"mesh": "ground", "material": "m"}, {"mesh": "s", "material": "m"}])"),
+                     1500, 1}); // a sliver's shadow is a pixel wide: nearly all edge
+    // A cube resting on the ground (the receiver touching its caster) and a torus through it.
+    cases.push_back({"touching", scene(R"({"type": "point", "position": [-2, 3, 1.5], "shadows": true})",
+                                       "{" + ground + R"(, "c": {"primitive": "cube"}, "t": {"primitive": "torus", "radius": 0.9, "tube": 0.2}})",
+                                       R"([{"mesh": "ground", "material": "m"}, {"mesh": "c", "material": "m", "transform": {"translate": [0, 0.5, 0], "scale": 0.5}},
+                                           {"mesh": "t", "material": "m", "transform": {"translate": [0, 0.2, 0]}}])")});
+    // The terminator of a coarse sphere under phong and toon: its smooth normals light points its
+    // flat faces shadow.
+    for (const char* mode : {"phong", "toon", "gouraud", "flat"})
+        cases.push_back({mode, scene(R"({"type": "point", "position": [3, 0.5, 0.2], "shadows": true})", R"({"b": {"primitive": "sphere", "slices": 10, "stacks": 5}})",
+                                     std::string(R"([{"mesh": "b", "material": "m", "shading": ")") + mode + R"("}])"),
+                     // A convex mesh shadows itself only where smooth normals light what its faces do not: a
+                     // few pixels at phong's and toon's terminator, none at gouraud's vertices or flat's centroids.
+                     300, std::string(mode) == "phong" || std::string(mode) == "toon" ? 1u : 0u});
+    for (double scale : {1e-20, 1e20}) {
+        std::string s = number(scale);
+        cases.push_back({scale < 1 ? "1e-20 units" : "1e20 units",
+                         scene(R"({"type": "point", "position": [)" + number(-2 * scale) + ", " + number(3 * scale) + ", " + number(1.5 * scale) + R"(], "shadows": true})",
+                               "{" + ground + R"(, "c": {"primitive": "cube"}})",
+                               R"([{"mesh": "ground", "material": "m", "transform": {"scale": )" + s + R"(}}, {"mesh": "c", "material": "m", "transform": {"translate": [0, )" +
+                                   number(0.5 * scale) + R"(, 0], "scale": )" + number(0.5 * scale) + "}}]",
+                               scale)});
+    }
+    for (const Case& c : cases) {
+        Image gl = render(c.scene);
+        reference::Result ref = reference::render(c.scene);
+        reference::Conformance result = reference::conformance(gl, ref);
+        EXPECT_EQ(result.over, 0u) << c.name << ": " << result.over << " of " << result.pixels << " pixels over, first at " << result.firstX << "," << result.firstY;
+        size_t shadowedPixels = std::count_if(ref.shadowed.begin(), ref.shadowed.end(), [](uint32_t bits) { return bits != 0; });
+        std::printf("%-18s %zu pixels compared, %zu shadowed in the reference\n", c.name, result.pixels, shadowedPixels);
+        EXPECT_GT(result.pixels, c.minPixels) << c.name << ": pixels left to compare";
+        EXPECT_GE(shadowedPixels, c.minShadowed) << c.name << ": the reference sees shadows to compare";
     }
 }
