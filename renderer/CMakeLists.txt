@@ -13,7 +13,7 @@ add_custom_command(
 # OpenImageIO and Assimp are reached only through the codec module, opened on first use
 # (codecs/Codecs.h): it is written beside build/trompe, which finds it there.
 # GL-free: the format's geometry (tessellation, normals, uv mapping), the frame plan, outlines.
-add_library(trompe_geometry STATIC Geometry.cpp FramePlan.cpp Outline.cpp ShadowBvh.cpp UvMapping.cpp)
+add_library(trompe_geometry STATIC Geometry.cpp FramePlan.cpp Outline.cpp ShadowBvh.cpp ShadowCells.cpp UvMapping.cpp)
 add_library(trompe::geometry ALIAS trompe_geometry)
 target_include_directories(trompe_geometry PUBLIC ${PROJECT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(trompe_geometry PUBLIC trompe::assets glm::glm)

@@ -39,6 +39,7 @@ struct Builder {
     std::vector<Box> boxes;
     std::vector<glm::vec3> centroids;
     std::vector<uint32_t> order;
+    std::vector<int32_t> objects; // per triangle, as collected
     ShadowBvh& out;
 
     void leaf(size_t node, size_t begin, size_t end);
@@ -71,6 +72,7 @@ void Builder::leaf(size_t node, size_t begin, size_t end) {
         out.triangles.emplace_back(c[0], 0.0f);
         out.triangles.emplace_back(c[1] - c[0], 0.0f);
         out.triangles.emplace_back(c[2] - c[0], 0.0f);
+        out.objects.push_back(objects[order[i]]);
     }
     writeNode(out, node, bounds, node + 1, int32_t(first * 8 + (end - begin)));
 }
@@ -157,6 +159,7 @@ void collectTriangles(const Scene& scene, const FramePlan& plan, const ShadowBvh
             Box box;
             for (const glm::vec3& p : c) box.grow(p);
             b.corners.push_back(c);
+            b.objects.push_back(int32_t(&o - plan.objects.data()));
             b.boxes.push_back(box);
             b.centroids.push_back((c[0] + c[1] + c[2]) / 3.0f);
         }

@@ -21,6 +21,7 @@
 #include <glm/glm.hpp>
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace trompe {
@@ -30,6 +31,7 @@ struct ShadowBvh {
     double scale = 1; // 1/D, or 1 where D = 0
     std::vector<glm::vec4> nodes;
     std::vector<glm::vec4> triangles;
+    std::vector<int32_t> objects; // per triangle (in `triangles`' order): the planned object's index
 
     size_t nodeCount() const { return nodes.size() / 2; }
     size_t triangleCount() const { return triangles.size() / 3; }

@@ -96,6 +96,13 @@ const ShaderProgram& ProgramCache::get(const ShaderFeatures& features) {
     p->shadowLight = loc("uShadowLight");
     p->shadowNodes = loc("uShadowNodes");
     p->shadowTriangles = loc("uShadowTriangles");
+    p->shadowHeaders = loc("uShadowHeaders");
+    p->shadowEntries = loc("uShadowEntries");
+    p->shadowGrid = loc("uShadowGrid");
+    p->shadowU = loc("uShadowU");
+    p->shadowV = loc("uShadowV");
+    p->shadowObject = loc("uShadowObject");
+    p->shadowPlane = loc("uShadowPlane");
     return *programs_.emplace(features, std::move(p)).first->second;
 }
 

@@ -19,6 +19,7 @@ struct ShaderProgram {
     GLint uvScale, uvOffset, blendColor, mappingCenter, mappingSize;
     GLint samples, background, backgroundOut, decode; // the resolve pass's
     GLint shadowNodeCount, shadowFromObject, shadowLight, shadowNodes, shadowTriangles; // format 1.2's shadows (shadow.glsl)
+    GLint shadowHeaders, shadowEntries, shadowGrid, shadowU, shadowV, shadowObject, shadowPlane;
 };
 
 class ProgramCache {

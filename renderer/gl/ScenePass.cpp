@@ -74,6 +74,8 @@ void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, Id
         const Texturing& t = f.texturingOf(o);
         ShaderFeatures features = colorFeatures(scene, f.resolved, plan, o, t);
         if (!f.shadows) features.shadowLights = 0; // nothing casts
+        for (size_t i = 0; i < plan.lights.size(); ++i)
+            if (features.shadowLights & (1u << i)) features.flags.set(ShaderFlag::ShadowWalk, features.flags.contains(ShaderFlag::ShadowWalk) || !usesCells(*f.shadows, plan, i));
         features.flags.set(ShaderFlag::ExtraBuffers, extras != nullptr);
         features.flags.set(ShaderFlag::WriteNormal, extras && extraNormals);
         const ShaderProgram& p = programs.get(features);
@@ -113,9 +115,15 @@ void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, Id
             setVec3(id, element(p.lightAmbient), ka * l.ambient);
             setVec3(id, element(p.lightAttenuation), l.attenuation);
             glProgramUniform2f(id, element(p.lightSpot), float(l.cosCutoff), float(l.exponent));
-            if (features.shadowLights) {
+            if (features.shadowLights & (1u << i)) {
                 glm::vec4 light(shadowLight(*f.shadows, plan, l));
                 glProgramUniform4f(id, element(p.shadowLight), light.x, light.y, light.z, light.w);
+                // The cells were built for the first view's lights: a view-space light of another view walks the BVH.
+                const ShadowGrid& grid = f.shadows->grids[i];
+                glProgramUniform2i(id, element(p.shadowGrid), grid.headerBase, usesCells(*f.shadows, plan, i) ? grid.size : 0);
+                glm::vec4 u(grid.u), v(grid.v);
+                glProgramUniform4f(id, element(p.shadowU), u.x, u.y, u.z, u.w);
+                glProgramUniform4f(id, element(p.shadowV), v.x, v.y, v.z, v.w);
             }
         }
         if (features.shadowLights) {
@@ -124,6 +132,12 @@ void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, Id
             glProgramUniform1i(id, p.shadowNodeCount, f.shadows->nodeCount);
             glProgramUniform1i(id, p.shadowNodes, kShadowNodeUnit);
             glProgramUniform1i(id, p.shadowTriangles, kShadowTriangleUnit);
+            glProgramUniform1i(id, p.shadowHeaders, kShadowHeaderUnit);
+            glProgramUniform1i(id, p.shadowEntries, kShadowEntryUnit);
+            const size_t k = size_t(&o - plan.objects.data());
+            glProgramUniform1i(id, p.shadowObject, GLint(k));
+            glm::vec4 plane(f.shadows->planes.size() > k ? f.shadows->planes[k] : glm::dvec4(0.0));
+            glProgramUniform4f(id, p.shadowPlane, plane.x, plane.y, plane.z, plane.w);
         }
         if (material.texture && f.textures.count(*material.texture)) {
             glBindTextureUnit(0, f.textures.at(*material.texture));

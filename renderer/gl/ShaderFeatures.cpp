@@ -49,6 +49,7 @@ constexpr FlagDefine flagDefines[] = {
     {ShaderFlag::ExtraBuffers, "EXTRA_BUFFERS"},
     {ShaderFlag::WriteNormal, "WRITE_NORMAL"},
     {ShaderFlag::FaceNormal, "FACE_NORMAL"},
+    {ShaderFlag::ShadowWalk, "SHADOW_WALK"},
 };
 // clang-format on
 

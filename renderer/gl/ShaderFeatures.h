@@ -41,6 +41,9 @@ enum class ShaderFlag : uint32_t {
     ExtraBuffers = 1u << 15, // EXTRA_BUFFERS: the colour pass writes the pixel ids too (single-sample frames)
     WriteNormal = 1u << 16,  // WRITE_NORMAL: ...and the normal buffer (the colour pass only with ExtraBuffers)
     FaceNormal = 1u << 17,   // FACE_NORMAL: the object-depth pass writes a flat object's face normal
+    // Format 1.2's shadows: some shadowed light walks the BVH (no cells: ShadowCells.h). Apart,
+    // because llvmpipe runs code its lanes skip: a walk no light needs would still cost.
+    ShadowWalk = 1u << 18, // SHADOW_WALK
 };
 using ShaderFlags = EnumSet<ShaderFlag>;
 

@@ -5,32 +5,66 @@
 
 namespace trompe::gl {
 
+ShadowLight shadowLightOf(const GpuShadows& shadows, const FramePlan& plan, const PlannedLight& l);
+
 namespace {
 
-GpuShadows uploadShadows(const ShadowBvh& bvh) {
+// Entries a light's cells may hold before it walks the BVH instead (16 B each: 64 MiB).
+constexpr size_t kMaxCellEntries = size_t(4) << 20;
+
+// A buffer texture over `bytes` of `data` (at least one texel: GL refuses an empty buffer).
+void bufferTexture(Buffer& buffer, Texture& texture, GLenum format, const void* data, size_t bytes) {
+    static const glm::ivec4 zero(0);
+    buffer = createBuffer();
+    glNamedBufferStorage(buffer.get(), GLsizeiptr(bytes ? bytes : sizeof zero), bytes ? data : &zero, 0);
+    GLuint t = 0;
+    glCreateTextures(GL_TEXTURE_BUFFER, 1, &t);
+    texture = Texture(t);
+    glTextureBuffer(texture.get(), format, buffer.get());
+}
+
+GpuShadows uploadShadows(const ShadowBvh& bvh, const ShadowCells& cells) {
     GpuShadows gpu;
-    gpu.nodes = createBuffer();
-    gpu.triangles = createBuffer();
-    glNamedBufferStorage(gpu.nodes.get(), GLsizeiptr(bvh.nodes.size() * sizeof(glm::vec4)), bvh.nodes.data(), 0);
-    glNamedBufferStorage(gpu.triangles.get(), GLsizeiptr(bvh.triangles.size() * sizeof(glm::vec4)), bvh.triangles.data(), 0);
-    GLuint textures[2];
-    glCreateTextures(GL_TEXTURE_BUFFER, 2, textures);
-    gpu.nodeTexture = Texture(textures[0]);
-    gpu.triangleTexture = Texture(textures[1]);
-    glTextureBuffer(gpu.nodeTexture.get(), GL_RGBA32I, gpu.nodes.get());
-    glTextureBuffer(gpu.triangleTexture.get(), GL_RGBA32F, gpu.triangles.get());
+    bufferTexture(gpu.nodes, gpu.nodeTexture, GL_RGBA32I, bvh.nodes.data(), bvh.nodes.size() * sizeof(glm::vec4));
+    bufferTexture(gpu.triangles, gpu.triangleTexture, GL_RGBA32F, bvh.triangles.data(), bvh.triangles.size() * sizeof(glm::vec4));
+    bufferTexture(gpu.headers, gpu.headerTexture, GL_RGBA32I, cells.headers.data(), cells.headers.size() * sizeof(glm::ivec4));
+    bufferTexture(gpu.entries, gpu.entryTexture, GL_RGBA32I, cells.entries.data(), cells.entries.size() * sizeof(glm::ivec4));
+    gpu.grids = cells.grids;
+    gpu.planes = cells.planes;
     gpu.nodeCount = GLint(bvh.nodeCount());
     gpu.centre = bvh.centre;
     gpu.scale = bvh.scale;
-    gpu.bytes = bvh.bytes();
+    gpu.bytes = bvh.bytes() + cells.bytes();
     return gpu;
 }
 
-// What decides the BVH, as bytes: each casting object's mesh (its address: the entry keeps the
-// mesh alive, so no other can take it) and model matrix, and the box of every visible object.
+// The BVH, and the cells of every shadowed plan light (an unshadowed one gets an empty grid).
+GpuShadows buildShadows(const Scene& scene, const FramePlan& plan) {
+    ShadowBvh bvh = buildShadowBvh(scene, plan);
+    GpuShadows frame;
+    frame.centre = bvh.centre, frame.scale = bvh.scale;
+    std::vector<ShadowLight> lights;
+    for (const PlannedLight& l : plan.lights)
+        if (l.shadows) lights.push_back(shadowLightOf(frame, plan, l));
+    ShadowCells cells = buildShadowCells(bvh, plan.objects.size(), lights, kMaxCellEntries);
+    std::vector<ShadowGrid> perLight(plan.lights.size()); // aligned with the plan's lights
+    for (size_t i = 0, k = 0; i < plan.lights.size(); ++i)
+        if (plan.lights[i].shadows) perLight[i] = cells.grids[k++];
+    cells.grids = std::move(perLight);
+    return uploadShadows(bvh, cells);
+}
+
+// What decides the BVH and the cells, as bytes: each visible object's mesh (its address: the entry
+// keeps the mesh alive, so no other can take it), model matrix and whether it casts, and each
+// shadowed light's world position or direction.
 std::string shadowKey(const Scene& scene, const FramePlan& plan) {
     std::string key = "shadows ";
     auto append = [&](const void* data, size_t n) { key.append(static_cast<const char*>(data), n); };
+    for (const PlannedLight& l : plan.lights) {
+        glm::dvec3 world = l.type == LightType::Directional ? l.direction : plan.eye + l.position;
+        append(&l.shadows, sizeof l.shadows);
+        append(&world, sizeof world);
+    }
     for (const PlannedObject& o : plan.objects) {
         const bool casts = scene.objects[o.index].castShadows;
         const uintptr_t mesh = reinterpret_cast<uintptr_t>(o.mesh);
@@ -49,7 +83,7 @@ void prepareShadows(Frame& f, const FramePlan& plan, const MeshOwners& owners, R
     const bool anyCaster = std::any_of(plan.objects.begin(), plan.objects.end(), [&](const PlannedObject& o) { return f.scene.objects[o.index].castShadows; });
     if (!anyCaster) return;
     if (cache.budget == 0) {
-        f.uncachedShadows.push_back(uploadShadows(buildShadowBvh(f.scene, plan)));
+        f.uncachedShadows.push_back(buildShadows(f.scene, plan));
         f.shadows = &f.uncachedShadows.back();
         return;
     }
@@ -58,7 +92,7 @@ void prepareShadows(Frame& f, const FramePlan& plan, const MeshOwners& owners, R
     if (!entry) {
         RenderCache::Entry fresh;
         for (const PlannedObject& o : plan.objects) fresh.meshes.push_back(owners.at(o.mesh));
-        fresh.shadows = uploadShadows(buildShadowBvh(f.scene, plan));
+        fresh.shadows = buildShadows(f.scene, plan);
         fresh.bytes = fresh.shadows->bytes;
         entry = &cache.insert(std::move(key), std::move(fresh));
     }
@@ -68,6 +102,18 @@ void prepareShadows(Frame& f, const FramePlan& plan, const MeshOwners& owners, R
 void bindShadows(const GpuShadows& shadows) {
     glBindTextureUnit(kShadowNodeUnit, shadows.nodeTexture.get());
     glBindTextureUnit(kShadowTriangleUnit, shadows.triangleTexture.get());
+    glBindTextureUnit(kShadowHeaderUnit, shadows.headerTexture.get());
+    glBindTextureUnit(kShadowEntryUnit, shadows.entryTexture.get());
+}
+
+bool usesCells(const GpuShadows& shadows, const FramePlan& plan, size_t i) {
+    const ShadowGrid& grid = shadows.grids[i];
+    return grid.size > 0 && grid.light == shadowLightOf(shadows, plan, plan.lights[i]);
+}
+
+ShadowLight shadowLightOf(const GpuShadows& shadows, const FramePlan& plan, const PlannedLight& l) {
+    if (l.type == LightType::Directional) return {true, l.direction};
+    return {false, (plan.eye + l.position - shadows.centre) * shadows.scale};
 }
 
 glm::dmat4 shadowFromObject(const GpuShadows& shadows, const PlannedObject& o) {

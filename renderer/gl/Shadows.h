@@ -12,7 +12,12 @@ namespace trompe::gl {
 // The frame's shadows (Frame::shadows), where a light has them and a visible object casts.
 void prepareShadows(Frame& f, const FramePlan& plan, const MeshOwners& owners, RenderCache& cache);
 // Binds the frame's buffer textures for the colour pass, on these units (the material's texture is on 0).
-constexpr GLint kShadowNodeUnit = 1, kShadowTriangleUnit = 2;
+constexpr GLint kShadowNodeUnit = 1, kShadowTriangleUnit = 2, kShadowHeaderUnit = 3, kShadowEntryUnit = 4;
+// A plan light as the cells see it (normalised).
+ShadowLight shadowLightOf(const GpuShadows& shadows, const FramePlan& plan, const PlannedLight& l);
+// Whether plan light i answers from its cells in this view: they were built, for the first view's
+// lights (a view-space light of another view walks the BVH).
+bool usesCells(const GpuShadows& shadows, const FramePlan& plan, size_t i);
 void bindShadows(const GpuShadows& shadows);
 // An object's uShadowFromObject: object → normalised world, in double.
 glm::dmat4 shadowFromObject(const GpuShadows& shadows, const PlannedObject& o);

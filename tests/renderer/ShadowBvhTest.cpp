@@ -4,6 +4,7 @@
 #include "protocol/SceneParser.h"
 #include "renderer/FramePlan.h"
 #include "renderer/ShadowBvh.h"
+#include "renderer/ShadowCells.h"
 
 #include <glm/glm.hpp>
 #include <gtest/gtest.h>
@@ -116,4 +117,41 @@ TEST(ShadowBvhTest, OnlyCastersAndAnyScaleNormalisesToOne) {
     EXPECT_TRUE(sceneHasShadows(none));
     none.lights[0].enabled = false;
     EXPECT_FALSE(sceneHasShadows(none));
+}
+
+// The cells (renderer/ShadowCells.h) answer every segment to a light as testing every triangle
+// does: for point lights inside and outside the scene and a directional light, from random points
+// (the segments end at the light: that is what makes one cell enough).
+TEST(ShadowCellsTest, EverySegmentToTheLightAnswersAsTestingEveryTriangle) {
+    Scene scene = sceneOf(shadowedScene(
+        R"([{"mesh": "ground"}, {"mesh": "ball", "transform": {"translate": [0, 2, 0]}}, {"mesh": "ring", "transform": {"translate": [1.5, 0.5, -1], "rotate": {"axis": [1, 0, 0], "angle": 60}}},
+            {"mesh": "house", "transform": {"translate": [-2, 1, 1], "scale": 0.5}}])",
+        R"({"ground": {"primitive": "plane", "size": 8, "subdivisions": 5}, "ball": {"primitive": "sphere", "slices": 24, "stacks": 12},
+            "ring": {"primitive": "torus"}, "house": {"primitive": "house"}})"));
+    MeshCache meshes = buildMeshes(scene);
+    FramePlan plan = planFrame(scene, meshes);
+    ShadowBvh bvh = buildShadowBvh(scene, plan);
+    std::vector<ShadowLight> lights = {{false, bvh.normalised({0, 6, 0})}, {false, bvh.normalised({0.3, 1.0, 0.2})}, {true, glm::normalize(glm::dvec3(0.3, -1, 0.2))},
+                                       {false, bvh.normalised({-2, 1.5, 1})}}; // the last inside the house: nearly everything is dark
+    ShadowCells cells = buildShadowCells(bvh, plan.objects.size(), lights, size_t(1) << 24);
+    ASSERT_EQ(cells.grids.size(), lights.size());
+    // Only the ground is flat.
+    EXPECT_NE(cells.planes[0], glm::dvec4(0.0));
+    for (size_t k = 1; k < cells.planes.size(); ++k) EXPECT_EQ(cells.planes[k], glm::dvec4(0.0)) << k;
+    std::mt19937 random(11);
+    std::uniform_real_distribution<float> coordinate(-0.5f, 0.5f);
+    for (size_t l = 0; l < lights.size(); ++l) {
+        ASSERT_GT(cells.grids[l].size, 0) << "light " << l << " has its cells";
+        const glm::vec3 light(lights[l].vector);
+        int blocked = 0, clear = 0;
+        for (int i = 0; i < 20000; ++i) {
+            glm::vec3 from(coordinate(random), coordinate(random), coordinate(random));
+            glm::vec3 to = lights[l].directional ? from - 3.0f * light : light;
+            bool expected = bruteForce(bvh, from, to);
+            ASSERT_EQ(shadowCellsBlocked(bvh, cells, l, from, -1), expected) << "light " << l << ", segment " << i;
+            (expected ? blocked : clear) += 1;
+        }
+        EXPECT_GT(blocked, 500) << "light " << l;
+        EXPECT_GT(clear, l == 3 ? 5 : 500) << "light " << l;
+    }
 }
