@@ -15,8 +15,8 @@
 #include "renderer/ShadowBvh.h"
 
 #include <algorithm>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -51,8 +51,8 @@ std::string lights(int n, bool shadows) {
     for (int i = 0; i < n; ++i) {
         double a = 6.283185307179586 * i / n;
         char b[200];
-        std::snprintf(b, sizeof b, R"(%s{"type": "point", "position": [%.4f, 3, %.4f], "color": [%.4f, %.4f, %.4f], "shadows": %s})", i ? ", " : "", n == 1 ? 3.0 : 4 * std::cos(a),
-                      n == 1 ? 5.0 : 4 * std::sin(a) + 2, 1.0 / n, 1.0 / n, 1.0 / n, shadows ? "true" : "false");
+        std::snprintf(b, sizeof b, R"(%s{"type": "point", "position": [%.4f, 3, %.4f], "color": [%.4f, %.4f, %.4f], "shadows": %s})", i ? ", " : "",
+                      n == 1 ? 3.0 : 4 * std::cos(a), n == 1 ? 5.0 : 4 * std::sin(a) + 2, 1.0 / n, 1.0 / n, 1.0 / n, shadows ? "true" : "false");
         s += b;
     }
     return s;
@@ -62,15 +62,17 @@ std::string lights(int n, bool shadows) {
 std::string overPlane(int size, int slices, int n, bool shadows) {
     return R"({"version": 1.2, "output": {"width": )" + std::to_string(size) + R"(, "height": )" + std::to_string(size) + R"(},
         "camera": {"type": "perspective", "eye": [0, 0, 5], "target": [0, 0, 0], "up": [0, 1, 0], "fov_y": 45},
-        "lights": [)" + lights(n, shadows) + R"(],
+        "lights": [)" +
+           lights(n, shadows) + R"(],
         "materials": {"m": {"ambient": [0, 0, 0], "diffuse": [0.8, 0.3, 0.3], "specular": [1, 1, 1], "shininess": 32}, "g": {"diffuse": [0.7, 0.7, 0.7]}},
-        "meshes": {"s": {"primitive": "sphere", "radius": 1, "slices": )" + std::to_string(slices) + R"(, "stacks": )" + std::to_string(slices / 2) + R"(},
+        "meshes": {"s": {"primitive": "sphere", "radius": 1, "slices": )" +
+           std::to_string(slices) + R"(, "stacks": )" + std::to_string(slices / 2) + R"(},
                    "ground": {"primitive": "plane", "size": 10}},
         "objects": [{"mesh": "s", "material": "m", "shading": "phong"}, {"mesh": "ground", "material": "g", "transform": {"translate": [0, -1.2, 0]}}]})";
 }
 
 struct Pair {
-    double first = 0;            // the shadowed scene's first render (builds and uploads the BVH)
+    double first = 0; // the shadowed scene's first render (builds and uploads the BVH)
     std::vector<double> with, without;
 };
 
@@ -114,13 +116,16 @@ int main(int argc, char** argv) {
         int slices, lights, runs;
         const char* goal;
     };
-    const Case cases[] = {{"s1-plane", 64, 1, runs, "<= 1.5"}, {"65k-plane", 256, 1, runs, "<= 2"}, {"1m-plane", 1024, 1, std::max(3, runs / 3), "<= 3"},
+    const Case cases[] = {{"s1-plane", 64, 1, runs, "<= 1.5"},
+                          {"65k-plane", 256, 1, runs, "<= 2"},
+                          {"1m-plane", 1024, 1, std::max(3, runs / 3), "<= 3"},
                           {"16-lights", 64, 16, runs, "measured"}};
     for (const Case& c : cases) {
         Scene with = parsed(overPlane(size, c.slices, c.lights, true)), without = parsed(overPlane(size, c.slices, c.lights, false));
         Pair p = measure(renderer, with, without, c.runs);
         double a = median(p.with), b = median(p.without);
-        std::printf("%-10s shadowed %8.2f ms  unshadowed %8.2f ms  ratio %.3f (goal %s)  first shadowed render %.1f ms\n", c.name, a, b, a / b, c.goal, p.first);
+        std::printf("%-10s shadowed %8.2f ms  unshadowed %8.2f ms  ratio %.3f (goal %s)  first shadowed render %.1f ms\n", c.name, a, b, a / b, c.goal,
+                    p.first);
     }
     // The BVH alone: build time per triangle, the 1M sphere and its plane.
     Scene big = parsed(overPlane(size, 1024, 1, true));

@@ -167,7 +167,8 @@ void readLight(Problems& p, const json& v, const std::string& ptr, Light& out) {
         case LightType::Point:
             return ObjectReader(p, v, ptr, {"type", "position", "color", "attenuation", "ambient", "enabled", "space", "shadows"});
         case LightType::Spot:
-            return ObjectReader(p, v, ptr, {"type", "position", "direction", "cutoff", "exponent", "color", "attenuation", "ambient", "enabled", "space", "shadows"});
+            return ObjectReader(p, v, ptr,
+                                {"type", "position", "direction", "cutoff", "exponent", "color", "attenuation", "ambient", "enabled", "space", "shadows"});
         }
         return ObjectReader(p, v, ptr, {});
     };
@@ -177,7 +178,7 @@ void readLight(Problems& p, const json& v, const std::string& ptr, Light& out) {
     r.boolean("enabled", out.enabled);
     if (r.boolean("shadows", out.shadows) && out.type == LightType::Ambient) {
         p.add(r.at("shadows"), place(r.at("shadows")) + ": an ambient light has no position or direction to cast a shadow from (shadows is for "
-                                                          "directional, point and spot lights)");
+                                                        "directional, point and spot lights)");
         out.shadows = false;
     }
     bool view = false;
@@ -393,8 +394,7 @@ ParseResult parseSceneDocument(const json& doc) {
             int version = 0;
             // 1.2 too: its fields this build does not have yet are refused where they stand (laterVersionNote).
             bool named = given.is_number_float() && (given.get<double>() == 1.1 || given.get<double>() == 1.2);
-            if (!named && top.integer("version", version, 1, 1))
-                scene.version = version;
+            if (!named && top.integer("version", version, 1, 1)) scene.version = version;
         }
         if (top.has("output")) readOutput(p, top.get("output"), scene.output);
         if (top.has("camera")) readCamera(p, top.get("camera"), "/camera", scene.camera);

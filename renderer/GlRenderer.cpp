@@ -78,11 +78,10 @@ RenderedView renderedView(gl::ViewState& view, const View& asked) {
     return rendered;
 }
 
-// One view: its passes in order (gl/ViewState.h lists them, and where format 1.2's shadow and blend
-// passes slot in), the drawing ones timed apart from the readback.
+// One view: its passes in order (gl/ViewState.h lists them, and where format 1.2's blend pass
+// slots in), the drawing ones timed apart from the readback.
 RenderedView renderView(gl::ViewState& view, const View& asked, StageTimings& timings) {
     Clock::time_point start = Clock::now();
-    // (Format 1.2's shadow pass goes here: the opaque pass samples its depth maps.)
     gl::opaquePass(view);
     gl::idsPass(view);
     // (Format 1.2's blend pass goes here: over the opaque colour, before the resolve.)

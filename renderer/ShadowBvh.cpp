@@ -221,7 +221,8 @@ bool shadowSegmentBlocked(const ShadowBvh& bvh, const glm::vec3& from, const glm
             continue;
         }
         for (int32_t t = leafWord >> 3, last = t + (leafWord & 7); t < last; ++t) {
-            const glm::vec3 v0(bvh.triangles[3 * t]), e1(bvh.triangles[3 * t + 1]), e2(bvh.triangles[3 * t + 2]);
+            const size_t at = 3 * size_t(t);
+            const glm::vec3 v0(bvh.triangles[at]), e1(bvh.triangles[at + 1]), e2(bvh.triangles[at + 2]);
             const glm::vec3 p = glm::cross(d, e2);
             const float det = glm::dot(e1, p);
             if (det == 0) continue;

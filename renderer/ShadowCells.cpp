@@ -54,7 +54,7 @@ void pointRects(const std::array<glm::dvec3, 3>& corners, const glm::dvec3& ligh
             if (dp > 0) add(p), any = true;
             if ((dp > 0) != (dq > 0) && dp != dq) {
                 glm::dvec3 x = p + (q - p) * (dp / (dp - dq)); // on the light's plane: its projection is unbounded
-                glm::dvec3 away = (dp > 0 ? p : q) - x;      // toward the side in front
+                glm::dvec3 away = (dp > 0 ? p : q) - x;        // toward the side in front
                 add(x + away * 1e-9);
                 any = true;
             }
@@ -151,7 +151,8 @@ void buildGrid(const ShadowBvh& bvh, ShadowCells& cells, ShadowGrid& g, size_t m
         for (size_t k = 0; k < triangles; ++k)
             for (size_t r = rectStart[k]; r < rectStart[k + 1]; ++r)
                 for (int j = rects[r].j0; j <= rects[r].j1; ++j)
-                    for (int i = rects[r].i0; i <= rects[r].i1; ++i) visit(order[k], header[size_t(rects[r].face) * perFace + size_t(j) * size_t(g.size) + size_t(i)]);
+                    for (int i = rects[r].i0; i <= rects[r].i1; ++i)
+                        visit(order[k], header[size_t(rects[r].face) * perFace + size_t(j) * size_t(g.size) + size_t(i)]);
     };
     forEachCell([&](uint32_t t, glm::ivec4& h) {
         ++h.y;
@@ -167,7 +168,7 @@ void buildGrid(const ShadowBvh& bvh, ShadowCells& cells, ShadowGrid& g, size_t m
     }
     cells.entries.resize(size_t(first));
     forEachCell([&](uint32_t t, glm::ivec4& h) {
-        cells.entries[size_t(h.x + h.y++)] = glm::ivec4(int(t), std::bit_cast<int32_t>(near[t]), bvh.objects[t], 0);
+        cells.entries[size_t(h.x) + size_t(h.y++)] = glm::ivec4(int(t), std::bit_cast<int32_t>(near[t]), bvh.objects[t], 0);
     });
 }
 
@@ -183,24 +184,36 @@ bool triangleBlocks(const ShadowBvh& bvh, size_t t, const glm::vec3& from, const
 
 } // namespace
 
-ShadowCells buildShadowCells(const ShadowBvh& bvh, size_t objects, const std::vector<ShadowLight>& lights, size_t maxEntries) {
+int shadowCellSize(size_t triangles) {
+    // The finer, the shorter each cell's list, within 4 MiB of headers a face.
+    return triangles <= 8000 ? 128 : triangles <= 32000 ? 256 : 512;
+}
+
+ShadowCells buildShadowCells(const ShadowBvh& bvh, size_t objects, const std::vector<ShadowLight>& lights, size_t maxEntries, size_t maxBytes) {
     ShadowCells cells;
     cells.planes = planesOf(bvh, objects);
-    // Cells a side (per face): the finer, the shorter each cell's list, within 8 MiB of headers a face.
-    const size_t t = bvh.triangleCount();
-    const int size = t <= 8000 ? 128 : t <= 32000 ? 256 : 512;
+    const int size = shadowCellSize(bvh.triangleCount());
     for (const ShadowLight& light : lights) {
         ShadowGrid g;
         g.light = light;
         g.size = light.directional ? 2 * size : size;
         if (light.directional) directionalAxes(light.vector, g.size, g.u, g.v);
-        buildGrid(bvh, cells, g, maxEntries);
+        const size_t headersBefore = cells.headers.size(), entriesBefore = cells.entries.size();
+        const size_t worst = (6 * size_t(size) * size_t(size) + maxEntries) * sizeof(glm::ivec4);
+        if (cells.bytes() + worst > maxBytes)
+            g.size = 0;
+        else
+            buildGrid(bvh, cells, g, maxEntries);
         // Lists longer than a BVH walk: the BVH answers for this light (its headers stay, unused).
         if (g.size > 0) {
             const size_t faces = light.directional ? 1 : 6, first = size_t(g.headerBase), count = faces * size_t(g.size) * size_t(g.size);
             size_t used = 0, entries = 0;
             for (size_t c = first; c < first + count; ++c) used += cells.headers[c].y > 0, entries += size_t(cells.headers[c].y);
             if (used && entries > kMaxMeanList * used) g.size = 0;
+        }
+        if (g.size == 0) { // nothing of it kept
+            cells.headers.resize(headersBefore);
+            cells.entries.resize(entriesBefore);
         }
         cells.grids.push_back(g);
     }
@@ -227,7 +240,8 @@ bool shadowCellsBlocked(const ShadowBvh& bvh, const ShadowCells& cells, size_t l
         int b, c;
         faceAxes(axis, b, c);
         int face = 2 * axis + (r[axis] < 0);
-        cell = size_t(face) * size_t(g.size) * size_t(g.size) + size_t(cellIndex(r[c] / m[axis], g.size)) * size_t(g.size) + size_t(cellIndex(r[b] / m[axis], g.size));
+        cell = size_t(face) * size_t(g.size) * size_t(g.size) + size_t(cellIndex(r[c] / m[axis], g.size)) * size_t(g.size) +
+               size_t(cellIndex(r[b] / m[axis], g.size));
     }
     const glm::ivec4 h = cells.headers[size_t(g.headerBase) + cell];
     for (int e = h.x; e < h.x + h.y; ++e) {

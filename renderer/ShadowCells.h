@@ -21,6 +21,7 @@
 #include <glm/glm.hpp>
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace trompe {
@@ -50,9 +51,12 @@ struct ShadowCells {
     size_t bytes() const { return (headers.size() + entries.size()) * sizeof(glm::ivec4); }
 };
 
-// The cells of each light; a light whose cells would hold more than `maxEntries` entries gets a
+// The cells of each light; a light whose cells would hold more than `maxEntries` entries, whose
+// lists would be longer than a walk, or whose cells would take the whole past `maxBytes`, gets a
 // grid of size 0 (the shaders walk the BVH for it).
-ShadowCells buildShadowCells(const ShadowBvh& bvh, size_t objects, const std::vector<ShadowLight>& lights, size_t maxEntries);
+ShadowCells buildShadowCells(const ShadowBvh& bvh, size_t objects, const std::vector<ShadowLight>& lights, size_t maxEntries, size_t maxBytes = SIZE_MAX);
+// Cells a side (per face) for a BVH of `triangles` (the admission's estimate uses it too).
+int shadowCellSize(size_t triangles);
 
 // The shaders' answer for the segment from `from` to light `l` (directional: the ray), on the CPU
 // (tests): whether a triangle of its cell blocks it. `object`/`plane` are the receiver's.

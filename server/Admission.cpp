@@ -69,14 +69,19 @@ SceneCost estimateCost(const Scene& scene) {
     }
     // Shadows: one BVH over every casting object's triangles (an object, not a mesh: 100,000
     // cubes are 1.2 M triangles), counted at the first shadowed light.
-    for (size_t i = 0; i < scene.lights.size(); ++i) {
-        const Light& light = scene.lights[i];
-        if (!light.enabled || !light.shadows) continue;
+    int first = -1, shadowed = 0;
+    for (size_t i = 0; i < scene.lights.size(); ++i)
+        if (scene.lights[i].enabled && scene.lights[i].shadows && scene.lights[i].type != LightType::Ambient) first = first < 0 ? int(i) : first, ++shadowed;
+    if (first >= 0) {
         double triangles = 0;
         for (const Object& o : scene.objects)
-            if (auto it = scene.meshes.find(o.mesh); o.visible && o.castShadows && it != scene.meshes.end()) triangles += double(resolveMesh(it->second).triangles);
-        cost.items.push_back({"/lights/" + std::to_string(i) + "/shadows", triangles * CostModel::perShadowTriangle});
-        break;
+            if (auto it = scene.meshes.find(o.mesh); o.visible && o.castShadows && it != scene.meshes.end())
+                triangles += double(resolveMesh(it->second).triangles);
+        const double side = triangles <= 8000 ? 128 : triangles <= 32000 ? 256 : 512; // renderer/ShadowCells.cpp, shadowCellSize
+        const double perLight =
+            (6 * side * side + std::min(CostModel::maxCellEntries, CostModel::cellEntriesPerTriangle * triangles)) * CostModel::perCellEntry;
+        const double cells = std::min(CostModel::maxCellBytes, shadowed * perLight);
+        cost.items.push_back({"/lights/" + std::to_string(first) + "/shadows", triangles * CostModel::perShadowTriangle + cells});
     }
     for (const std::string& name : textures) {
         auto it = scene.textures.find(name);
@@ -125,11 +130,11 @@ std::optional<Problem> admit(const Scene& scene, size_t budgetBytes) {
     SceneCost cost = estimateCost(scene);
     if (cost.total <= double(budgetBytes)) return std::nullopt;
     const CostItem& biggest = cost.items.front();
-    std::string what = biggest.pointer == "/output"           ? "the framebuffers (width × height × samples)"
-                       : biggest.pointer == "/views"          ? "the images of every view (views × buffers × width × height)"
-                       : biggest.pointer == "/output/buffers" ? "the images asked for (buffers × width × height)"
+    std::string what = biggest.pointer == "/output"                            ? "the framebuffers (width × height × samples)"
+                       : biggest.pointer == "/views"                           ? "the images of every view (views × buffers × width × height)"
+                       : biggest.pointer == "/output/buffers"                  ? "the images asked for (buffers × width × height)"
                        : biggest.pointer.find("/shadows") != std::string::npos ? "the shadow rays' BVH over every casting object's triangles"
-                                                              : biggest.pointer.substr(1);
+                                                                               : biggest.pointer.substr(1);
     return overBudgetProblem(biggest.pointer, "the scene needs about " + formatBytes(cost.total) + " of memory to render, more than this service's budget of " +
                                                   formatBytes(double(budgetBytes)) + " per render (--max-scene-memory); the biggest part is " + what +
                                                   " at about " + formatBytes(biggest.bytes));

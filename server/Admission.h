@@ -31,6 +31,13 @@ struct CostModel {
     // Format 1.2's shadows: per casting triangle of every casting object, the BVH (48 B of
     // triangle, ~16 B of nodes), its build's scratch (76 B) and the GPU's copy (64 B).
     static constexpr double perShadowTriangle = 220;
+    // ...and per shadowed light its cells (renderer/ShadowCells.h): six faces of headers, 128 to 512
+    // a side by the triangles (shadowCellSize), 16 B each, and entries, a few per triangle, at most
+    // 4 Mi of 16 B; all lights' cells at most 256 MiB (renderer/gl/Shadows.cpp).
+    static constexpr double perCellEntry = 16;
+    static constexpr double cellEntriesPerTriangle = 4;
+    static constexpr double maxCellEntries = 4 << 20;
+    static constexpr double maxCellBytes = 256 << 20;
 };
 
 struct CostItem {

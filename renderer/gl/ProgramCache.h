@@ -17,7 +17,7 @@ struct ShaderProgram {
     GLint lightPosition, lightDirection, lightDiffuse, lightSpecular, lightAmbient, lightAttenuation, lightSpot;
     GLint toonThreshold, toonHighlightThreshold, toonHighlight, toonShadow, object;
     GLint uvScale, uvOffset, blendColor, mappingCenter, mappingSize;
-    GLint samples, background, backgroundOut, decode; // the resolve pass's
+    GLint samples, background, backgroundOut, decode;                                   // the resolve pass's
     GLint shadowNodeCount, shadowFromObject, shadowLight, shadowNodes, shadowTriangles; // format 1.2's shadows (shadow.glsl)
     GLint shadowHeaders, shadowEntries, shadowGrid, shadowU, shadowV, shadowObject, shadowPlane;
 };

@@ -5,8 +5,8 @@
 // each frame, so that a frame never loses what it is using.
 #pragma once
 
-#include "MeshUpload.h"
 #include "GpuShadows.h"
+#include "MeshUpload.h"
 
 #include <list>
 #include <memory>
@@ -25,11 +25,11 @@ struct CacheStats {
 class RenderCache {
 public:
     struct Entry {
-        std::shared_ptr<const MeshData> mesh; // mesh entries, and the mesh a GPU mesh was made from (kept alive: its address is in the key)
-        std::optional<GpuMesh> gpu;           // GPU mesh entries
-        std::optional<Texture> texture;       // texture entries
-        int width = 0, height = 0;            // texture size entries: the texels' size
-        std::optional<GpuShadows> shadows;    // shadow entries (Shadows.h)
+        std::shared_ptr<const MeshData> mesh;                // mesh entries, and the mesh a GPU mesh was made from (kept alive: its address is in the key)
+        std::optional<GpuMesh> gpu;                          // GPU mesh entries
+        std::optional<Texture> texture;                      // texture entries
+        int width = 0, height = 0;                           // texture size entries: the texels' size
+        std::optional<GpuShadows> shadows;                   // shadow entries (Shadows.h)
         std::vector<std::shared_ptr<const MeshData>> meshes; // ...and the meshes whose addresses are in their key
         size_t bytes = 0;
     };

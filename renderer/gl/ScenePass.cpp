@@ -75,7 +75,8 @@ void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, Id
         ShaderFeatures features = colorFeatures(scene, f.resolved, plan, o, t);
         if (!f.shadows) features.shadowLights = 0; // nothing casts
         for (size_t i = 0; i < plan.lights.size(); ++i)
-            if (features.shadowLights & (1u << i)) features.flags.set(ShaderFlag::ShadowWalk, features.flags.contains(ShaderFlag::ShadowWalk) || !usesCells(*f.shadows, plan, i));
+            if (features.shadowLights & (1u << i))
+                features.flags.set(ShaderFlag::ShadowWalk, features.flags.contains(ShaderFlag::ShadowWalk) || !usesCells(*f.shadows, plan, i));
         features.flags.set(ShaderFlag::ExtraBuffers, extras != nullptr);
         features.flags.set(ShaderFlag::WriteNormal, extras && extraNormals);
         const ShaderProgram& p = programs.get(features);

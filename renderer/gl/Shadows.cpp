@@ -9,8 +9,10 @@ ShadowLight shadowLightOf(const GpuShadows& shadows, const FramePlan& plan, cons
 
 namespace {
 
-// Entries a light's cells may hold before it walks the BVH instead (16 B each: 64 MiB).
+// Entries a light's cells may hold before it walks the BVH instead (16 B each: 64 MiB), and the
+// most all lights' cells may take (the admission counts the same: server/Admission.cpp).
 constexpr size_t kMaxCellEntries = size_t(4) << 20;
+constexpr size_t kMaxCellBytes = size_t(256) << 20;
 
 // A buffer texture over `bytes` of `data` (at least one texel: GL refuses an empty buffer).
 void bufferTexture(Buffer& buffer, Texture& texture, GLenum format, const void* data, size_t bytes) {
@@ -46,7 +48,7 @@ GpuShadows buildShadows(const Scene& scene, const FramePlan& plan) {
     std::vector<ShadowLight> lights;
     for (const PlannedLight& l : plan.lights)
         if (l.shadows) lights.push_back(shadowLightOf(frame, plan, l));
-    ShadowCells cells = buildShadowCells(bvh, plan.objects.size(), lights, kMaxCellEntries);
+    ShadowCells cells = buildShadowCells(bvh, plan.objects.size(), lights, kMaxCellEntries, kMaxCellBytes);
     std::vector<ShadowGrid> perLight(plan.lights.size()); // aligned with the plan's lights
     for (size_t i = 0, k = 0; i < plan.lights.size(); ++i)
         if (plan.lights[i].shadows) perLight[i] = cells.grids[k++];

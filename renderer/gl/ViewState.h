@@ -6,10 +6,10 @@
 //                              pass's attachments, or drawn by the object-depth pass
 //   resolvePass (Readback.h)   the MSAA resolve and the readback of the colour, in the output's channels
 //   outlinePass (Readback.h)   toon outlines painted over the read colour, from the ids
-// Format 1.2 slots in two more, each a function of a ViewState like these: a shadow pass before
-// opaquePass (a depth map per shadow-casting light, which the opaque pass samples) and a blend pass
-// after idsPass and before resolvePass (transparent objects over the opaque colour, depth-tested
-// against it and not written to the ids, which say what is opaque).
+// Format 1.2's shadows need no pass: the opaque pass casts its rays itself, from the BVH and cells
+// that prepareShadows (Shadows.h) built once for every view. Its blend pass will slot in after
+// idsPass and before resolvePass (transparent objects over the opaque colour, depth-tested against
+// it and not written to the ids, which say what is opaque).
 #pragma once
 
 #include "Frame.h"

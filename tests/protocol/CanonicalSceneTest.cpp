@@ -71,8 +71,10 @@ TEST(CanonicalSceneTest, ShadowKeysCountOnlyWhereTheyAreNotTheDefault) {
     std::string plain = canonical(minimal);
     EXPECT_EQ(plain, canonical(scene("", R"(, "cast_shadows": true, "receive_shadows": true)")));
     EXPECT_EQ(plain, canonical(R"({"version": 1.2, "meshes": {"ball": {"primitive": "sphere"}}, "objects": [{"mesh": "ball"}]})"));
-    EXPECT_EQ(plain, canonical(scene(R"(, "lights": [{"type": "ambient", "color": [0.1, 0.1, 0.1]}, {"type": "point", "position": [3, 3, 5], "shadows": false}])")));
-    std::string shadowed = canonical(scene(R"(, "lights": [{"type": "ambient", "color": [0.1, 0.1, 0.1]}, {"type": "point", "position": [3, 3, 5], "shadows": true}])"));
+    EXPECT_EQ(plain,
+              canonical(scene(R"(, "lights": [{"type": "ambient", "color": [0.1, 0.1, 0.1]}, {"type": "point", "position": [3, 3, 5], "shadows": false}])")));
+    std::string shadowed =
+        canonical(scene(R"(, "lights": [{"type": "ambient", "color": [0.1, 0.1, 0.1]}, {"type": "point", "position": [3, 3, 5], "shadows": true}])"));
     std::string noCast = canonical(scene("", R"(, "cast_shadows": false)"));
     std::string noReceive = canonical(scene("", R"(, "receive_shadows": false)"));
     EXPECT_NE(plain, shadowed);

@@ -82,10 +82,18 @@ VALID = [
     scene(textures={"g": {"source": {"uv_grid": {"size": [32, 32]}}}}),
     textured({"q.mtl": "newmtl paint\nmap_Kd p.png\n", "p.png": ONE_PIXEL_PNG}),
     textured({"q.mtl": "newmtl paint\nmap_Kd p.png\n", "p.png": ONE_PIXEL_PNG}, {"mesh": "b", "material": "paint"}),
+    scene(version=1.2, lights=[{"type": "point", "position": [1, 2, 3], "shadows": True}, {"type": "directional", "direction": [0, -1, 0], "shadows": False},
+                               {"type": "spot", "position": [0, 3, 0], "direction": [0, -1, 0], "cutoff": 30, "shadows": True}],
+          objects=[{"mesh": "b", "cast_shadows": False, "receive_shadows": True}]),
 ]
 
 INVALID = [
-    scene(version=1.2),
+    scene(version=1.3),
+    scene(lights=[{"type": "ambient", "shadows": True}]),
+    scene(lights=[{"type": "point", "position": [1, 2, 3], "shadows": 1}]),
+    scene(objects=[{"mesh": "b", "cast_shadows": "yes"}]),
+    scene(objects=[{"mesh": "b", "instances": [{"translate": [0, 0, 0]}]}]),
+    scene(output={"bit_depth": 16}),
     scene(views=[]),
     scene(views=VIEWS, camera={"eye": [0, 0, 3]}),
     scene(views=[{"name": "a"}]),

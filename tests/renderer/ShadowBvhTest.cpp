@@ -1,9 +1,9 @@
 // The shadow BVH (renderer/ShadowBvh.h) walked on the CPU as the shaders walk it: every segment's
 // answer equals the brute-force test of every triangle with the same float arithmetic, so the
 // tree only prunes; its frame normalises any scale; it holds only what casts.
+#include "renderer/ShadowBvh.h"
 #include "protocol/SceneParser.h"
 #include "renderer/FramePlan.h"
-#include "renderer/ShadowBvh.h"
 #include "renderer/ShadowCells.h"
 
 #include <glm/glm.hpp>
@@ -41,8 +41,8 @@ bool bruteForce(const ShadowBvh& bvh, const glm::vec3& from, const glm::vec3& to
 }
 
 std::string shadowedScene(const std::string& objects, const std::string& meshes) {
-    return R"({"version": 1.2, "lights": [{"type": "point", "position": [0, 6, 0], "shadows": true}], "meshes": )" + meshes +
-           R"(, "objects": )" + objects + "}";
+    return R"({"version": 1.2, "lights": [{"type": "point", "position": [0, 6, 0], "shadows": true}], "meshes": )" + meshes + R"(, "objects": )" + objects +
+           "}";
 }
 
 } // namespace
@@ -94,7 +94,8 @@ TEST(ShadowBvhTest, TheTreeIsWellFormed) {
 }
 
 TEST(ShadowBvhTest, OnlyCastersAndAnyScaleNormalisesToOne) {
-    const std::string objects = R"([{"mesh": "a", "cast_shadows": false}, {"mesh": "a", "transform": {"translate": [3, 0, 0]}}, {"mesh": "a", "visible": false}])";
+    const std::string objects =
+        R"([{"mesh": "a", "cast_shadows": false}, {"mesh": "a", "transform": {"translate": [3, 0, 0]}}, {"mesh": "a", "visible": false}])";
     for (double scale : {1e-20, 1.0, 1e20}) {
         std::string text = shadowedScene(objects, R"({"a": {"primitive": "cube"}})");
         Scene scene = sceneOf(text);
@@ -131,7 +132,9 @@ TEST(ShadowCellsTest, EverySegmentToTheLightAnswersAsTestingEveryTriangle) {
     MeshCache meshes = buildMeshes(scene);
     FramePlan plan = planFrame(scene, meshes);
     ShadowBvh bvh = buildShadowBvh(scene, plan);
-    std::vector<ShadowLight> lights = {{false, bvh.normalised({0, 6, 0})}, {false, bvh.normalised({0.3, 1.0, 0.2})}, {true, glm::normalize(glm::dvec3(0.3, -1, 0.2))},
+    std::vector<ShadowLight> lights = {{false, bvh.normalised({0, 6, 0})},
+                                       {false, bvh.normalised({0.3, 1.0, 0.2})},
+                                       {true, glm::normalize(glm::dvec3(0.3, -1, 0.2))},
                                        {false, bvh.normalised({-2, 1.5, 1})}}; // the last inside the house: nearly everything is dark
     ShadowCells cells = buildShadowCells(bvh, plan.objects.size(), lights, size_t(1) << 24);
     ASSERT_EQ(cells.grids.size(), lights.size());

@@ -4,8 +4,8 @@
 // sphere), ambient only; the rest of the plane is lit by the formula. Every other test changes one
 // thing of that scene and says what the plane must show.
 #include "protocol/SceneParser.h"
-#include "renderer/GlRenderer.h"
 #include "reference/ReferenceRenderer.h"
+#include "renderer/GlRenderer.h"
 #include "support/Differential.h"
 #include "support/GLFixture.h"
 #include "support/SceneSupport.h"
@@ -50,13 +50,17 @@ std::string number(double v) {
 std::string discScene(const Overrides& o) {
     std::string s = number(o.scale);
     return R"({"version": 1.2, "output": {"width": 256, "height": 256}, "shading": ")" + o.shading + R"(",
-        "camera": {"type": "orthographic", "eye": [0, )" + number(10 * o.scale) + R"(, 0], "target": [0, 0, 0], "up": [0, 0, -1], "height": )" +
-           number(kView * o.scale) + R"(},
-        "lights": [{"type": "ambient", "color": [0.2, 0.2, 0.2]}, )" + o.light + R"(],
+        "camera": {"type": "orthographic", "eye": [0, )" +
+           number(10 * o.scale) + R"(, 0], "target": [0, 0, 0], "up": [0, 0, -1], "height": )" + number(kView * o.scale) + R"(},
+        "lights": [{"type": "ambient", "color": [0.2, 0.2, 0.2]}, )" +
+           o.light + R"(],
         "materials": {"grey": {"diffuse": [0.8, 0.8, 0.8]}},
-        "meshes": {"ground": {"primitive": "plane", "size": 12, "subdivisions": )" + std::to_string(o.subdivisions) + R"(}, "ball": {"primitive": "sphere"}},
-        "objects": [{"mesh": "ground", "material": "grey", "transform": {"scale": )" + s + "}" + o.ground + R"(},
-                    {"mesh": "ball", "material": "grey", "transform": {"translate": [0, )" + number(2 * o.scale) + R"(, 0], "scale": )" + s + "}" + o.ball + "}]}";
+        "meshes": {"ground": {"primitive": "plane", "size": 12, "subdivisions": )" +
+           std::to_string(o.subdivisions) + R"(}, "ball": {"primitive": "sphere"}},
+        "objects": [{"mesh": "ground", "material": "grey", "transform": {"scale": )" +
+           s + "}" + o.ground + R"(},
+                    {"mesh": "ball", "material": "grey", "transform": {"translate": [0, )" +
+           number(2 * o.scale) + R"(, 0], "scale": )" + s + "}" + o.ball + "}]}";
 }
 
 Scene scaled(const Overrides& o) {
@@ -91,13 +95,14 @@ Count classify(const Image& image, const std::function<double(double, double)>& 
             double x, z;
             planePoint(i, j, x, z);
             if (std::hypot(x, z) < 1 + margin) continue; // the sphere, seen from above
-            double d = edgeDistance(x, z);              // < 0 inside the shadow
+            double d = edgeDistance(x, z);               // < 0 inside the shadow
             if (std::fabs(d) < margin) continue;
             int expected = planeLevel(x, z, d > 0);
             int got = image.pixels[(size_t(j) * kSize + i) * image.channels];
             (d > 0 ? c.lit : c.shadowed) += 1;
             if (std::abs(got - expected) > 1) {
-                if (c.wrong++ == 0) c.first = "pixel " + std::to_string(i) + "," + std::to_string(j) + ": " + std::to_string(got) + " for " + std::to_string(expected);
+                if (c.wrong++ == 0)
+                    c.first = "pixel " + std::to_string(i) + "," + std::to_string(j) + ": " + std::to_string(got) + " for " + std::to_string(expected);
             }
         }
     return c;
@@ -224,7 +229,8 @@ TEST_F(ShadowGLTest, ALightInsideAClosedCubeLightsNothingOutside) {
     EXPECT_GT(ambientOnly, 2000) << "without shadows the plane is lit";
     // From inside the cube its walls are lit as without shadows: nothing is between them and the light.
     Scene fromInside = with("true"), reference = with("false");
-    for (Scene* s : {&fromInside, &reference}) s->camera = Camera{.type = CameraType::Perspective, .eye = {0.5, 0.3, 0.2}, .target = {-1, -0.5, 0}, .up = {0, 1, 0}};
+    for (Scene* s : {&fromInside, &reference})
+        s->camera = Camera{.type = CameraType::Perspective, .eye = {0.5, 0.3, 0.2}, .target = {-1, -0.5, 0}, .up = {0, 1, 0}};
     Image a = render(fromInside), b = render(reference);
     int differ = 0;
     for (size_t p = 0; p < a.pixels.size(); ++p) differ += std::abs(int(a.pixels[p]) - int(b.pixels[p])) > 1;
@@ -252,10 +258,13 @@ TEST_F(ShadowGLTest, StressScenesConformToTheReference) {
     auto scene = [](const std::string& lights, const std::string& meshes, const std::string& objects, double scale = 1) {
         std::string s = number(scale);
         std::string text = R"({"version": 1.2, "output": {"width": 96, "height": 96},
-            "camera": {"eye": [)" + number(2.5 * scale) + ", " + number(3 * scale) + ", " + number(4 * scale) + R"(], "target": [0, 0, 0]},
-            "lights": [{"type": "ambient", "color": [0.15, 0.15, 0.15]}, )" + lights + R"(],
+            "camera": {"eye": [)" +
+                           number(2.5 * scale) + ", " + number(3 * scale) + ", " + number(4 * scale) + R"(], "target": [0, 0, 0]},
+            "lights": [{"type": "ambient", "color": [0.15, 0.15, 0.15]}, )" +
+                           lights + R"(],
             "materials": {"m": {"diffuse": [0.7, 0.6, 0.5], "specular": [0.4, 0.4, 0.4], "shininess": 20}},
-            "meshes": )" + meshes + R"(, "objects": )" + objects + "}";
+            "meshes": )" + meshes +
+                           R"(, "objects": )" + objects + "}";
         return trompe::testing::sceneFrom(text);
     };
     const std::string ground = R"("ground": {"primitive": "plane", "size": 5, "subdivisions": 4})";
@@ -266,47 +275,55 @@ TEST_F(ShadowGLTest, StressScenesConformToTheReference) {
     };
     std::vector<Case> cases;
     // A point light exactly on the ground plane (the segment's end on a caster), and one at a vertex of the cube.
-    cases.push_back({"light on a surface", scene(R"({"type": "point", "position": [0.7, 0, 0.3], "shadows": true}, {"type": "point", "position": [1, 1, 1], "shadows": true})",
-                                                 "{" + ground + R"(, "c": {"primitive": "cube"}})",
-                                                 R"([{"mesh": "ground", "material": "m"}, {"mesh": "c", "material": "m", "transform": {"translate": [0, 1, 0], "scale": 0.5}}])"),
+    cases.push_back({"light on a surface",
+                     scene(R"({"type": "point", "position": [0.7, 0, 0.3], "shadows": true}, {"type": "point", "position": [1, 1, 1], "shadows": true})",
+                           "{" + ground + R"(, "c": {"primitive": "cube"}})",
+                           R"([{"mesh": "ground", "material": "m"}, {"mesh": "c", "material": "m", "transform": {"translate": [0, 1, 0], "scale": 0.5}}])"),
                      400}); // measured 500: the light on the plane shadows most of it, with edges everywhere
     // Two coplanar casters (a plane drawn twice) over the ground, under a spot.
-    cases.push_back({"coplanar casters", scene(R"({"type": "spot", "position": [0.3, 4, 0.2], "direction": [0, -1, 0], "cutoff": 50, "shadows": true})",
-                                               "{" + ground + R"(, "card": {"primitive": "plane", "size": 1.2}})",
-                                               R"([{"mesh": "ground", "material": "m", "transform": {"translate": [0, -1, 0]}}, {"mesh": "card", "material": "m"},
+    cases.push_back(
+        {"coplanar casters", scene(R"({"type": "spot", "position": [0.3, 4, 0.2], "direction": [0, -1, 0], "cutoff": 50, "shadows": true})",
+                                   "{" + ground + R"(, "card": {"primitive": "plane", "size": 1.2}})",
+                                   R"([{"mesh": "ground", "material": "m", "transform": {"translate": [0, -1, 0]}}, {"mesh": "card", "material": "m"},
                                                    {"mesh": "card", "material": "m", "transform": {"rotate": {"axis": [0, 1, 0], "angle": 30}}}])")});
     // Slivers: triangles a thousandth as wide as they are long, casting onto the ground.
-    cases.push_back({"slivers", scene(R"({"type": "directional", "direction": [-0.3, -1, -0.2], "shadows": true})",
-                                      "{" + ground + R"(, "s": {"positions": [-1, 0.5, 0, 1, 0.5, 0.001, 1, 0.5, -0.001, 0, 0.8, -1, 0.001, 0.8, 1, -0.001, 0.8, 1]}})",
-                                      R"([{"mesh": "ground", "material": "m"}, {"mesh": "s", "material": "m"}])"),
+    cases.push_back({"slivers",
+                     scene(R"({"type": "directional", "direction": [-0.3, -1, -0.2], "shadows": true})",
+                           "{" + ground + R"(, "s": {"positions": [-1, 0.5, 0, 1, 0.5, 0.001, 1, 0.5, -0.001, 0, 0.8, -1, 0.001, 0.8, 1, -0.001, 0.8, 1]}})",
+                           R"([{"mesh": "ground", "material": "m"}, {"mesh": "s", "material": "m"}])"),
                      1500, 1}); // a sliver's shadow is a pixel wide: nearly all edge
     // A cube resting on the ground (the receiver touching its caster) and a torus through it.
-    cases.push_back({"touching", scene(R"({"type": "point", "position": [-2, 3, 1.5], "shadows": true})",
-                                       "{" + ground + R"(, "c": {"primitive": "cube"}, "t": {"primitive": "torus", "radius": 0.9, "tube": 0.2}})",
-                                       R"([{"mesh": "ground", "material": "m"}, {"mesh": "c", "material": "m", "transform": {"translate": [0, 0.5, 0], "scale": 0.5}},
+    cases.push_back(
+        {"touching", scene(R"({"type": "point", "position": [-2, 3, 1.5], "shadows": true})",
+                           "{" + ground + R"(, "c": {"primitive": "cube"}, "t": {"primitive": "torus", "radius": 0.9, "tube": 0.2}})",
+                           R"([{"mesh": "ground", "material": "m"}, {"mesh": "c", "material": "m", "transform": {"translate": [0, 0.5, 0], "scale": 0.5}},
                                            {"mesh": "t", "material": "m", "transform": {"translate": [0, 0.2, 0]}}])")});
     // The terminator of a coarse sphere under phong and toon: its smooth normals light points its
     // flat faces shadow.
     for (const char* mode : {"phong", "toon", "gouraud", "flat"})
-        cases.push_back({mode, scene(R"({"type": "point", "position": [3, 0.5, 0.2], "shadows": true})", R"({"b": {"primitive": "sphere", "slices": 10, "stacks": 5}})",
-                                     std::string(R"([{"mesh": "b", "material": "m", "shading": ")") + mode + R"("}])"),
-                     // A convex mesh shadows itself only where smooth normals light what its faces do not: a
-                     // few pixels at phong's and toon's terminator, none at gouraud's vertices or flat's centroids.
-                     300, std::string(mode) == "phong" || std::string(mode) == "toon" ? 1u : 0u});
+        cases.push_back(
+            {mode,
+             scene(R"({"type": "point", "position": [3, 0.5, 0.2], "shadows": true})", R"({"b": {"primitive": "sphere", "slices": 10, "stacks": 5}})",
+                   std::string(R"([{"mesh": "b", "material": "m", "shading": ")") + mode + R"("}])"),
+             // A convex mesh shadows itself only where smooth normals light what its faces do not: a
+             // few pixels at phong's and toon's terminator, none at gouraud's vertices or flat's centroids.
+             300, std::string(mode) == "phong" || std::string(mode) == "toon" ? 1u : 0u});
     for (double scale : {1e-20, 1e20}) {
         std::string s = number(scale);
-        cases.push_back({scale < 1 ? "1e-20 units" : "1e20 units",
-                         scene(R"({"type": "point", "position": [)" + number(-2 * scale) + ", " + number(3 * scale) + ", " + number(1.5 * scale) + R"(], "shadows": true})",
-                               "{" + ground + R"(, "c": {"primitive": "cube"}})",
-                               R"([{"mesh": "ground", "material": "m", "transform": {"scale": )" + s + R"(}}, {"mesh": "c", "material": "m", "transform": {"translate": [0, )" +
-                                   number(0.5 * scale) + R"(, 0], "scale": )" + number(0.5 * scale) + "}}]",
-                               scale)});
+        cases.push_back({scale < 1 ? "1e-20 units" : "1e20 units", scene(R"({"type": "point", "position": [)" + number(-2 * scale) + ", " + number(3 * scale) +
+                                                                             ", " + number(1.5 * scale) + R"(], "shadows": true})",
+                                                                         "{" + ground + R"(, "c": {"primitive": "cube"}})",
+                                                                         R"([{"mesh": "ground", "material": "m", "transform": {"scale": )" + s +
+                                                                             R"(}}, {"mesh": "c", "material": "m", "transform": {"translate": [0, )" +
+                                                                             number(0.5 * scale) + R"(, 0], "scale": )" + number(0.5 * scale) + "}}]",
+                                                                         scale)});
     }
     for (const Case& c : cases) {
         Image gl = render(c.scene);
         reference::Result ref = reference::render(c.scene);
         reference::Conformance result = reference::conformance(gl, ref);
-        EXPECT_EQ(result.over, 0u) << c.name << ": " << result.over << " of " << result.pixels << " pixels over, first at " << result.firstX << "," << result.firstY;
+        EXPECT_EQ(result.over, 0u) << c.name << ": " << result.over << " of " << result.pixels << " pixels over, first at " << result.firstX << ","
+                                   << result.firstY;
         size_t shadowedPixels = std::count_if(ref.shadowed.begin(), ref.shadowed.end(), [](uint32_t bits) { return bits != 0; });
         std::printf("%-18s %zu pixels compared, %zu shadowed in the reference\n", c.name, result.pixels, shadowedPixels);
         EXPECT_GT(result.pixels, c.minPixels) << c.name << ": pixels left to compare";

@@ -138,9 +138,11 @@ TEST(AdmissionTest, ShadowsCountEveryCastingObjectsTriangles) {
     const std::string objects = R"("meshes": {"s": {"primitive": "sphere", "slices": 10, "stacks": 5}, "c": {"primitive": "cube"}},
         "objects": [{"mesh": "s"}, {"mesh": "s", "transform": {"translate": [3, 0, 0]}}, {"mesh": "c", "cast_shadows": false}, {"mesh": "c", "visible": false}]})";
     Scene shadowed = sceneOf(R"({"version": 1.2, "lights": [{"type": "ambient"}, {"type": "point", "position": [0, 5, 0]},
-        {"type": "spot", "position": [0, 5, 0], "direction": [0, -1, 0], "cutoff": 30, "shadows": true}, {"type": "directional", "direction": [0, -1, 0], "shadows": true}], )" + objects);
+        {"type": "spot", "position": [0, 5, 0], "direction": [0, -1, 0], "cutoff": 30, "shadows": true}, {"type": "directional", "direction": [0, -1, 0], "shadows": true}], )" +
+                             objects);
     SceneCost cost = estimateCost(shadowed);
-    EXPECT_DOUBLE_EQ(itemBytes(cost, "/lights/2/shadows"), 2 * 80 * CostModel::perShadowTriangle);
+    const double cellsPerLight = (6 * 128 * 128 + CostModel::cellEntriesPerTriangle * 160) * CostModel::perCellEntry;
+    EXPECT_DOUBLE_EQ(itemBytes(cost, "/lights/2/shadows"), 2 * 80 * CostModel::perShadowTriangle + 2 * cellsPerLight) << "two shadowed lights' cells";
     EXPECT_DOUBLE_EQ(itemBytes(cost, "/lights/3/shadows"), -1) << "one BVH for every light";
     Scene plain = sceneOf(R"({"version": 1.2, "lights": [{"type": "point", "position": [0, 5, 0], "shadows": false}], )" + objects);
     for (const CostItem& item : estimateCost(plain).items) EXPECT_EQ(item.pointer.find("shadows"), std::string::npos) << item.pointer;
