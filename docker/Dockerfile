@@ -44,10 +44,12 @@ CMD ["serve", "--host", "0.0.0.0", "--port", "8080"]
 # Without the codec module.
 FROM runtime AS slim
 ARG TROMPE_COMMIT=
+# CMakeLists.txt's project(VERSION), passed by docker/build-image.sh (the one place it is written).
+ARG TROMPE_VERSION=
 LABEL org.opencontainers.image.title="trompe-slim" \
       org.opencontainers.image.description="Trompe, a headless render service (OpenGL on Mesa llvmpipe); without Assimp" \
       org.opencontainers.image.revision="${TROMPE_COMMIT}" \
-      org.opencontainers.image.version="0.1.0" \
+      org.opencontainers.image.version="${TROMPE_VERSION}" \
       org.opencontainers.image.licenses="Apache-2.0" \
       org.opencontainers.image.base.name="debian:12"
 COPY --from=build /src/build/trompe /usr/local/lib/trompe/trompe
@@ -55,6 +57,7 @@ COPY --from=build /src/build/trompe /usr/local/lib/trompe/trompe
 # The default: with the codec module (OBJ/glTF/STL meshes; PLY is read by the binary).
 FROM runtime AS full
 ARG TROMPE_COMMIT=
+ARG TROMPE_VERSION=
 USER root
 RUN apt-get update -qq \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends libassimp5 \
@@ -63,7 +66,7 @@ USER 10001:10001
 LABEL org.opencontainers.image.title="trompe" \
       org.opencontainers.image.description="Trompe, a headless render service (OpenGL on Mesa llvmpipe)" \
       org.opencontainers.image.revision="${TROMPE_COMMIT}" \
-      org.opencontainers.image.version="0.1.0" \
+      org.opencontainers.image.version="${TROMPE_VERSION}" \
       org.opencontainers.image.licenses="Apache-2.0" \
       org.opencontainers.image.base.name="debian:12"
 COPY --from=build /src/build/trompe /src/build/libtrompe-codecs.so /usr/local/lib/trompe/

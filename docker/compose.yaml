@@ -8,7 +8,7 @@ name: trompe
 services:
   trompe:
     build: {context: .., dockerfile: docker/Dockerfile}
-    image: trompe:latest
+    image: trompe:0.2.0
     command: ["serve", "--host", "0.0.0.0", "--port", "8080", "--drain-grace-ms", "5000"]
     ports: ["127.0.0.1:8080:8080"]
     # Workers follow the CPU limit, the render budget the memory limit
@@ -30,7 +30,7 @@ services:
       start_period: 10s
       retries: 3
   batch:
-    image: trompe:latest
+    image: trompe:0.2.0
     profiles: [batch]
     # The examples shipped in the image, rendered into the volume; owned by the calling user
     # when UID/GID are exported (UID=$(id -u) GID=$(id -g) docker compose run --rm batch).

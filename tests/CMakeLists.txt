@@ -21,7 +21,7 @@ function(trompe_test name)
   add_executable(${name} ${T_SOURCES})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE ${T_LINKS} GTest::gtest_main)
-  target_compile_definitions(${name} PRIVATE TROMPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" TROMPE_BINARY="${PROJECT_BINARY_DIR}/trompe")
+  target_compile_definitions(${name} PRIVATE TROMPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" TROMPE_BINARY="${PROJECT_BINARY_DIR}/trompe" TROMPE_VERSION="${PROJECT_VERSION}")
   # Labelled by executable, so that a tier runs alone: `ctest -L server_tests` (scripts/sanitize-short.sh).
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS ${name})
 endfunction()
@@ -62,6 +62,9 @@ add_test(NAME ServerLinksNoGlTest
 # reference/ includes renderer/ (its CMake target links protocol and assets alone, too).
 add_test(NAME ReferenceSharesNoRendererCodeTest
          COMMAND sh -c "! grep -rn -E '#include [<\"]renderer/' '${PROJECT_SOURCE_DIR}/reference' || { echo 'reference/ includes renderer/: write its own from the contract'; exit 1; }")
+
+# The version in one place (CMakeLists.txt), and everything that names it following it.
+add_test(NAME VersionInOnePlaceTest COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/release/version.sh ${PROJECT_SOURCE_DIR} ${PROJECT_VERSION} $<TARGET_FILE:trompe>)
 
 # The JSON Schema and the parser must agree (python3-jsonschema, Draft 2020-12).
 add_test(NAME SchemaAgreementTest

@@ -21,7 +21,7 @@ spec:
         fsGroup: 10001
       containers:
         - name: render
-          image: trompe:latest
+          image: trompe:0.2.0
           imagePullPolicy: IfNotPresent
           command: ["/bin/sh", "-c"]
           # The shard count must equal .spec.completions.

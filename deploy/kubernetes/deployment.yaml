@@ -28,7 +28,7 @@ spec:
         seccompProfile: {type: RuntimeDefault}
       containers:
         - name: trompe
-          image: trompe:latest
+          image: trompe:0.2.0
           imagePullPolicy: IfNotPresent
           args: ["serve", "--host", "0.0.0.0", "--port", "8080", "--drain-grace-ms", "10000", "--deadline-ms", "30000"]
           env:

@@ -940,7 +940,7 @@ TEST(CliIntegrationTest, StandardOutputFoldersVersionAndBadArguments) {
         return WEXITSTATUS(std::system((bin + " " + args + " > " + out + " 2> " + dir + "stderr").c_str()));
     };
     ASSERT_EQ(run("--version", dir + "version"), 0);
-    EXPECT_EQ(readFile(dir + "version").rfind("trompe 0.1.0", 0), 0u) << readFile(dir + "version");
+    EXPECT_EQ(readFile(dir + "version").rfind("trompe " TROMPE_VERSION, 0), 0u) << readFile(dir + "version");
     EXPECT_NE(readFile(dir + "version").find("\nGL_RENDERER llvmpipe"), std::string::npos) << readFile(dir + "version");
     EXPECT_NE(readFile(dir + "version").find("\nGL_VERSION 4.5 (Core Profile) Mesa "), std::string::npos) << "the Mesa version";
     EXPECT_EQ(run("", "/dev/null"), 2) << "no command";
