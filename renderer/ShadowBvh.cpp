@@ -201,6 +201,17 @@ ShadowBvh buildShadowBvh(const Scene& scene, const FramePlan& plan) {
     return bvh;
 }
 
+bool shadowTriangleBlocks(const ShadowBvh& bvh, size_t t, const glm::vec3& from, const glm::vec3& d) {
+    const glm::vec3 v0(bvh.triangles[3 * t]), e1(bvh.triangles[3 * t + 1]), e2(bvh.triangles[3 * t + 2]);
+    const glm::vec3 p = glm::cross(d, e2);
+    const float det = glm::dot(e1, p);
+    const glm::vec3 s = from - v0, q = glm::cross(s, e1);
+    // u, v and the segment parameter times det, compared with det's sign: no division.
+    const float sign = det > 0 ? 1.0f : -1.0f, a = std::fabs(det);
+    const float u = glm::dot(s, p) * sign, v = glm::dot(d, q) * sign, t01 = glm::dot(e2, q) * sign;
+    return a > 0 && u >= 0 && v >= 0 && u + v <= a && t01 > 0 && t01 < a;
+}
+
 bool shadowSegmentBlocked(const ShadowBvh& bvh, const glm::vec3& from, const glm::vec3& to) {
     const glm::vec3 d = to - from;
     const glm::vec3 safe(std::fabs(d.x) > 1e-30f ? d.x : 1e-30f, std::fabs(d.y) > 1e-30f ? d.y : 1e-30f, std::fabs(d.z) > 1e-30f ? d.z : 1e-30f);
@@ -220,19 +231,8 @@ bool shadowSegmentBlocked(const ShadowBvh& bvh, const glm::vec3& from, const glm
             ++i;
             continue;
         }
-        for (int32_t t = leafWord >> 3, last = t + (leafWord & 7); t < last; ++t) {
-            const size_t at = 3 * size_t(t);
-            const glm::vec3 v0(bvh.triangles[at]), e1(bvh.triangles[at + 1]), e2(bvh.triangles[at + 2]);
-            const glm::vec3 p = glm::cross(d, e2);
-            const float det = glm::dot(e1, p);
-            if (det == 0) continue;
-            const float f = 1 / det;
-            const glm::vec3 s = from - v0;
-            const float u = glm::dot(s, p) * f;
-            const glm::vec3 q = glm::cross(s, e1);
-            const float v = glm::dot(d, q) * f, t01 = glm::dot(e2, q) * f;
-            if (u >= 0 && v >= 0 && u + v <= 1 && t01 > 0 && t01 < 1) return true;
-        }
+        for (int32_t t = leafWord >> 3, last = t + (leafWord & 7); t < last; ++t)
+            if (shadowTriangleBlocks(bvh, size_t(t), from, d)) return true;
         i = size_t(std::bit_cast<int32_t>(lo.w));
     }
     return false;

@@ -51,8 +51,11 @@ void shadowSpace(const FramePlan& plan, glm::dvec3& centre, double& diagonal);
 // the view or culling, in a binned-SAH BVH.
 ShadowBvh buildShadowBvh(const Scene& scene, const FramePlan& plan);
 
-// The segment test the shaders make, on the CPU (for tests): whether the open segment from `from`
-// to `to` (normalised coordinates) meets a triangle.
+// The shaders' triangle test on the CPU (shadow.glsl's triangleBlocks, in float): whether the open
+// segment from `from` to from + d meets triangle t.
+bool shadowTriangleBlocks(const ShadowBvh& bvh, size_t t, const glm::vec3& from, const glm::vec3& d);
+// The shaders' walk on the CPU (for tests): whether the open segment from `from` to `to`
+// (normalised coordinates) meets a triangle.
 bool shadowSegmentBlocked(const ShadowBvh& bvh, const glm::vec3& from, const glm::vec3& to);
 
 } // namespace trompe

@@ -172,16 +172,6 @@ void buildGrid(const ShadowBvh& bvh, ShadowCells& cells, ShadowGrid& g, size_t m
     });
 }
 
-bool triangleBlocks(const ShadowBvh& bvh, size_t t, const glm::vec3& from, const glm::vec3& d) {
-    const glm::vec3 v0(bvh.triangles[3 * t]), e1(bvh.triangles[3 * t + 1]), e2(bvh.triangles[3 * t + 2]);
-    const glm::vec3 p = glm::cross(d, e2);
-    const float det = glm::dot(e1, p);
-    const glm::vec3 s = from - v0, q = glm::cross(s, e1);
-    const float sign = det > 0 ? 1.0f : -1.0f, a = std::fabs(det);
-    const float u = glm::dot(s, p) * sign, v = glm::dot(d, q) * sign, t01 = glm::dot(e2, q) * sign;
-    return a > 0 && u >= 0 && v >= 0 && u + v <= a && t01 > 0 && t01 < a;
-}
-
 } // namespace
 
 int shadowCellSize(size_t triangles) {
@@ -220,7 +210,7 @@ ShadowCells buildShadowCells(const ShadowBvh& bvh, size_t objects, const std::ve
     return cells;
 }
 
-bool shadowCellsBlocked(const ShadowBvh& bvh, const ShadowCells& cells, size_t l, const glm::vec3& from, int object) {
+bool shadowCellsBlocked(const ShadowBvh& bvh, const ShadowCells& cells, size_t l, const glm::vec3& from) {
     const ShadowGrid& g = cells.grids[l];
     const glm::vec3 light(g.light.vector);
     size_t cell;
@@ -247,8 +237,7 @@ bool shadowCellsBlocked(const ShadowBvh& bvh, const ShadowCells& cells, size_t l
     for (int e = h.x; e < h.x + h.y; ++e) {
         const glm::ivec4 entry = cells.entries[size_t(e)];
         if (std::bit_cast<float>(entry.y) >= key) break;
-        (void)object;
-        if (triangleBlocks(bvh, size_t(entry.x), from, d)) return true;
+        if (shadowTriangleBlocks(bvh, size_t(entry.x), from, d)) return true;
     }
     return false;
 }

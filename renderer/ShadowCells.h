@@ -59,7 +59,7 @@ ShadowCells buildShadowCells(const ShadowBvh& bvh, size_t objects, const std::ve
 int shadowCellSize(size_t triangles);
 
 // The shaders' answer for the segment from `from` to light `l` (directional: the ray), on the CPU
-// (tests): whether a triangle of its cell blocks it. `object`/`plane` are the receiver's.
-bool shadowCellsBlocked(const ShadowBvh& bvh, const ShadowCells& cells, size_t l, const glm::vec3& from, int object);
+// (tests): whether a triangle of its cell blocks it (no flat receiver's own entries skipped).
+bool shadowCellsBlocked(const ShadowBvh& bvh, const ShadowCells& cells, size_t l, const glm::vec3& from);
 
 } // namespace trompe

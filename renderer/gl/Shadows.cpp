@@ -5,8 +5,6 @@
 
 namespace trompe::gl {
 
-ShadowLight shadowLightOf(const GpuShadows& shadows, const FramePlan& plan, const PlannedLight& l);
-
 namespace {
 
 // Entries a light's cells may hold before it walks the BVH instead (16 B each: 64 MiB), and the
@@ -126,8 +124,8 @@ glm::dmat4 shadowFromObject(const GpuShadows& shadows, const PlannedObject& o) {
 }
 
 glm::dvec4 shadowLight(const GpuShadows& shadows, const FramePlan& plan, const PlannedLight& l) {
-    if (l.type == LightType::Directional) return glm::dvec4(-3.0 * l.direction, 0.0);
-    return glm::dvec4((plan.eye + l.position - shadows.centre) * shadows.scale, 1.0);
+    const ShadowLight light = shadowLightOf(shadows, plan, l);
+    return light.directional ? glm::dvec4(-3.0 * light.vector, 0.0) : glm::dvec4(light.vector, 1.0);
 }
 
 } // namespace trompe::gl

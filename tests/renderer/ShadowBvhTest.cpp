@@ -24,19 +24,8 @@ Scene sceneOf(const std::string& text) {
 
 // Every triangle tested, as shadow.glsl tests one.
 bool bruteForce(const ShadowBvh& bvh, const glm::vec3& from, const glm::vec3& to) {
-    const glm::vec3 d = to - from;
-    for (size_t t = 0; t < bvh.triangleCount(); ++t) {
-        const glm::vec3 v0(bvh.triangles[3 * t]), e1(bvh.triangles[3 * t + 1]), e2(bvh.triangles[3 * t + 2]);
-        const glm::vec3 p = glm::cross(d, e2);
-        const float det = glm::dot(e1, p);
-        if (det == 0) continue;
-        const float f = 1 / det;
-        const glm::vec3 s = from - v0;
-        const float u = glm::dot(s, p) * f;
-        const glm::vec3 q = glm::cross(s, e1);
-        const float v = glm::dot(d, q) * f, t01 = glm::dot(e2, q) * f;
-        if (u >= 0 && v >= 0 && u + v <= 1 && t01 > 0 && t01 < 1) return true;
-    }
+    for (size_t t = 0; t < bvh.triangleCount(); ++t)
+        if (shadowTriangleBlocks(bvh, t, from, to - from)) return true;
     return false;
 }
 
@@ -45,14 +34,19 @@ std::string shadowedScene(const std::string& objects, const std::string& meshes)
            "}";
 }
 
-} // namespace
-
-TEST(ShadowBvhTest, EverySegmentAnswersAsTestingEveryTriangle) {
-    Scene scene = sceneOf(shadowedScene(
+// A ground plane, a sphere above it, a torus and a house: flat, curved, holed and creased casters.
+Scene fourCasters() {
+    return sceneOf(shadowedScene(
         R"([{"mesh": "ground"}, {"mesh": "ball", "transform": {"translate": [0, 2, 0]}}, {"mesh": "ring", "transform": {"translate": [1.5, 0.5, -1], "rotate": {"axis": [1, 0, 0], "angle": 60}}},
             {"mesh": "house", "transform": {"translate": [-2, 1, 1], "scale": 0.5}}])",
         R"({"ground": {"primitive": "plane", "size": 8, "subdivisions": 5}, "ball": {"primitive": "sphere", "slices": 24, "stacks": 12},
             "ring": {"primitive": "torus"}, "house": {"primitive": "house"}})"));
+}
+
+} // namespace
+
+TEST(ShadowBvhTest, EverySegmentAnswersAsTestingEveryTriangle) {
+    Scene scene = fourCasters();
     MeshCache meshes = buildMeshes(scene);
     ShadowBvh bvh = buildShadowBvh(scene, planFrame(scene, meshes));
     ASSERT_EQ(bvh.triangleCount(), size_t(50 + 24 * 12 * 2 - 2 * 24 + 64 * 32 * 2 + 16));
@@ -124,11 +118,7 @@ TEST(ShadowBvhTest, OnlyCastersAndAnyScaleNormalisesToOne) {
 // does: for point lights inside and outside the scene and a directional light, from random points
 // (the segments end at the light: that is what makes one cell enough).
 TEST(ShadowCellsTest, EverySegmentToTheLightAnswersAsTestingEveryTriangle) {
-    Scene scene = sceneOf(shadowedScene(
-        R"([{"mesh": "ground"}, {"mesh": "ball", "transform": {"translate": [0, 2, 0]}}, {"mesh": "ring", "transform": {"translate": [1.5, 0.5, -1], "rotate": {"axis": [1, 0, 0], "angle": 60}}},
-            {"mesh": "house", "transform": {"translate": [-2, 1, 1], "scale": 0.5}}])",
-        R"({"ground": {"primitive": "plane", "size": 8, "subdivisions": 5}, "ball": {"primitive": "sphere", "slices": 24, "stacks": 12},
-            "ring": {"primitive": "torus"}, "house": {"primitive": "house"}})"));
+    Scene scene = fourCasters();
     MeshCache meshes = buildMeshes(scene);
     FramePlan plan = planFrame(scene, meshes);
     ShadowBvh bvh = buildShadowBvh(scene, plan);
@@ -151,7 +141,7 @@ TEST(ShadowCellsTest, EverySegmentToTheLightAnswersAsTestingEveryTriangle) {
             glm::vec3 from(coordinate(random), coordinate(random), coordinate(random));
             glm::vec3 to = lights[l].directional ? from - 3.0f * light : light;
             bool expected = bruteForce(bvh, from, to);
-            ASSERT_EQ(shadowCellsBlocked(bvh, cells, l, from, -1), expected) << "light " << l << ", segment " << i;
+            ASSERT_EQ(shadowCellsBlocked(bvh, cells, l, from), expected) << "light " << l << ", segment " << i;
             (expected ? blocked : clear) += 1;
         }
         EXPECT_GT(blocked, 500) << "light " << l;
