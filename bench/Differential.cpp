@@ -47,7 +47,15 @@ int main(int argc, char** argv) {
         return 0;
     }
     GlRenderer renderer;
-    // Over > 0 under the Conformance rule, or a render error.
+    // The image of `buffer` in a render: its single colour image, or its first view's (buffers other
+    // than ["color"] come as a view); empty where there is none.
+    auto imageOf = [](const RenderResult& r, Buffer buffer) {
+        if (r.views.empty()) return buffer == Buffer::Color ? r.image : Image{};
+        for (const RenderedImage& image : r.views[0].images)
+            if (image.buffer == buffer) return image.image;
+        return Image{};
+    };
+    // Over > 0 under the Conformance rule (the colour's, then the uv buffer's), or a render error.
     auto fails = [&](const nlohmann::json& json, reference::Conformance& c) {
         if (!reference::withinConformance(json)) return false; // shrinking must not leave the rule's domain
         ParseResult r = parseScene(json.dump());
@@ -59,15 +67,18 @@ int main(int argc, char** argv) {
             c.error = gl.problem->detail;
             return true;
         }
-        c = reference::conformance(gl.image, reference::render(scene));
+        reference::Result ref = reference::render(scene);
+        // Conformance, version 1.2: bit_depth 16 within 8 levels of 65535.
+        c = reference::conformance(imageOf(gl, Buffer::Color), ref, true, scene.output.bitDepth == 16 ? 8 : 1);
+        if (c.over == 0 && scene.output.wants(Buffer::Uv)) c = reference::uvConformance(imageOf(gl, Buffer::Uv), ref);
         return c.over > 0;
     };
     if (!check.empty()) {
         std::ifstream in(check);
         reference::Conformance c;
         bool failed = fails(nlohmann::json::parse(in), c);
-        std::printf("%s: %s, %zu of %zu pixels off by more than 1 level (worst %d beyond, first at %d,%d)\n", check.c_str(),
-                    c.error.empty() ? "rendered" : c.error.c_str(), c.over, c.pixels, c.worst, c.firstX, c.firstY);
+        std::printf("%s: %s, %s: %zu of %zu pixels beyond the rule's levels (worst %d beyond, first at %d,%d)\n", check.c_str(),
+                    c.error.empty() ? "rendered" : c.error.c_str(), c.image.c_str(), c.over, c.pixels, c.worst, c.firstX, c.firstY);
         return failed ? 1 : 0;
     }
     std::map<std::string, std::pair<int, int>> perFeature; // passed, seen
@@ -89,8 +100,8 @@ int main(int argc, char** argv) {
             if (!c.error.empty())
                 std::printf("seed %llu: render error: %s\n", (unsigned long long)seed, c.error.c_str());
             else
-                std::printf("seed %llu: %zu of %zu pixels off by more than 1 level (worst %d beyond, first at %d,%d)\n", (unsigned long long)seed, c.over,
-                            c.pixels, c.worst, c.firstX, c.firstY);
+                std::printf("seed %llu: %s: %zu of %zu pixels beyond the rule's levels (worst %d beyond, first at %d,%d)\n", (unsigned long long)seed,
+                            c.image.c_str(), c.over, c.pixels, c.worst, c.firstX, c.firstY);
             if (!out.empty()) {
                 auto small = reference::shrink(random.scene, [&](const nlohmann::json& s) {
                     reference::Conformance ignored;

@@ -3,7 +3,7 @@
 // background (black or white, alpha 0), each with 1 and 4 samples. Runs in interleaved blocks of
 // one kind, so that every kind sees the same machine; medians of draw, readback and encode (fast),
 // and of their sum, with the sum's ratio to the linear opaque frame of the same sample count. The
-// issue's goal: ≤ 1.1×. With --kind K (0-7, the rows in order), a stream of that kind alone, as a
+// issue's goal: ≤ 1.1×. Then format 1.2's 16-bit colour, the same way. With --kind K (the rows in order), a stream of that kind alone, as a
 // worker serving one kind runs it (no other kind's programs or targets in the process): its
 // ratio column is then its sum in ms; bench/output-streams.py alternates such processes.
 #include "assets/PngCodec.h"
@@ -55,10 +55,17 @@ int main(int argc, char** argv) {
         kinds.push_back({"linear, transparent black", R"("background": [0, 0, 0, 0], "channels": 4)", samples});
         kinds.push_back({"linear, transparent white", R"("background": [1, 1, 1, 0], "channels": 4)", samples});
     }
+    // Format 1.2's 16-bit colour (after the 8-bit kinds, whose --kind numbers stay 0-7): its ratio
+    // is against the 8-bit linear opaque frame of the same sample count. The issue's goal: ≤ 1.3×.
+    for (int samples : {1, 4}) {
+        kinds.push_back({"linear, opaque, 16-bit", R"("background": [0, 0, 0, 1], "bit_depth": 16)", samples});
+        kinds.push_back({"srgb, opaque, 16-bit", R"("background": [0, 0, 0, 1], "color_space": "srgb", "bit_depth": 16)", samples});
+        kinds.push_back({"transparent black, 16-bit", R"("background": [0, 0, 0, 0], "channels": 4, "bit_depth": 16)", samples});
+    }
     GlRenderer renderer;
     std::vector<Scene> scenes;
     for (const Kind& k : kinds) {
-        std::string json = R"({"version": 1, "output": {"width": )" + std::to_string(size) + R"(, "height": )" + std::to_string(size) + R"(, "samples": )" +
+        std::string json = R"({"version": 1.2, "output": {"width": )" + std::to_string(size) + R"(, "height": )" + std::to_string(size) + R"(, "samples": )" +
                            std::to_string(k.samples) + ", " + k.output +
                            R"(}, "lights": [{"type": "point", "position": [3, 3, 5]}],
             "materials": {"red": {"diffuse": [0.8, 0.3, 0.3], "specular": [1, 1, 1], "shininess": 32}},

@@ -160,6 +160,7 @@ std::string canonicalSceneJson(const Scene& s) {
                      {"channels", s.output.channels},
                      {"color_space", code(s.output.colorSpace)},
                      {"png_compression", code(s.output.pngCompression)}};
+    if (s.output.bitDepth != 8) out["output"]["bit_depth"] = s.output.bitDepth; // format 1.2's, only where not the default
     // Format 1.1's buffers and views only where given, so that a version 1 scene keeps its ETag.
     if (s.severalImages() || !s.views.empty()) {
         out["output"]["buffers"] = json::array();

@@ -22,6 +22,8 @@ const char* bufferName(Buffer buffer) {
         return "normal";
     case Buffer::ObjectId:
         return "object_id";
+    case Buffer::Uv:
+        return "uv";
     }
     return "color";
 }

@@ -18,9 +18,10 @@ using Mat4 = std::array<double, 16>; // column-major
 
 enum class ColorSpace { Linear, Srgb };
 enum class PngCompression { Fast, Default, Small };
-// The images a render produces (format 1.1, output.buffers); every one but colour is a 16-bit PNG.
-enum class Buffer { Color, Depth, Normal, ObjectId };
-const char* bufferName(Buffer buffer); // "color", "depth", "normal", "object_id"
+// The images a render produces (format 1.1, output.buffers, and 1.2's uv); every one but colour is
+// a 16-bit PNG.
+enum class Buffer { Color, Depth, Normal, ObjectId, Uv };
+const char* bufferName(Buffer buffer); // "color", "depth", "normal", "object_id", "uv"
 
 struct Output {
     int width = 512;
@@ -31,6 +32,7 @@ struct Output {
     ColorSpace colorSpace = ColorSpace::Linear;
     PngCompression pngCompression = PngCompression::Fast;
     std::vector<Buffer> buffers{Buffer::Color}; // in the order asked, each at most once
+    int bitDepth = 8;                           // format 1.2: the colour image's, 8 or 16
 
     bool wants(Buffer buffer) const;
 };

@@ -42,7 +42,7 @@ bool readDirection(ObjectReader& r, const char* key, Vec3& out) {
 // ---------------------------------------------------------------------------------------------
 
 void readOutput(Problems& p, const json& v, Output& out) {
-    ObjectReader r(p, v, "/output", {"width", "height", "samples", "background", "channels", "color_space", "png_compression", "buffers"});
+    ObjectReader r(p, v, "/output", {"width", "height", "samples", "background", "channels", "color_space", "png_compression", "buffers", "bit_depth"});
     if (!r.ok()) return;
     bool w = r.integer("width", out.width, 1, Limits::maxImageSide);
     bool h = r.integer("height", out.height, 1, Limits::maxImageSide);
@@ -59,6 +59,15 @@ void readOutput(Problems& p, const json& v, Output& out) {
         }
     }
     r.vector("background", out.background, 0, 1);
+    if (r.has("bit_depth")) {
+        int d = 8;
+        if (r.integer("bit_depth", d, 8, 16)) {
+            if (d != 8 && d != 16)
+                p.add(r.at("bit_depth"), "output/bit_depth is " + std::to_string(d) + ", must be 8 or 16 (the colour image's bits per channel)");
+            else
+                out.bitDepth = d;
+        }
+    }
     if (r.has("channels")) {
         int c = 4;
         if (r.integer("channels", c, 3, 4)) out.channels = c;
@@ -77,14 +86,9 @@ void readOutput(Problems& p, const json& v, Output& out) {
             std::vector<Buffer> buffers;
             for (size_t i = 0; i < list.size(); ++i) {
                 Buffer b = Buffer::Color;
-                if (list[i] == "uv") {
-                    p.add(join(at, i), place(join(at, i)) + ": \"uv\" is a buffer of format 1.2, which this build does not support yet (it has \"color\", "
-                                                            "\"depth\", \"normal\" and \"object_id\")");
-                    continue;
-                }
                 if (!ObjectReader::readEnum<Buffer>(
                         p, list[i], join(at, i), b,
-                        {{"color", Buffer::Color}, {"depth", Buffer::Depth}, {"normal", Buffer::Normal}, {"object_id", Buffer::ObjectId}}))
+                        {{"color", Buffer::Color}, {"depth", Buffer::Depth}, {"normal", Buffer::Normal}, {"object_id", Buffer::ObjectId}, {"uv", Buffer::Uv}}))
                     continue;
                 if (std::find(buffers.begin(), buffers.end(), b) != buffers.end()) {
                     p.add(join(at, i), place(join(at, i)) + ": \"" + bufferName(b) + "\" is already listed (each buffer at most once)");

@@ -1,5 +1,4 @@
 #include "Output.h"
-#include "Texturing.h"
 
 #include <algorithm>
 #include <cmath>
@@ -58,15 +57,13 @@ void paintOutlines(const Scene& scene, const ResolvedScene& resolved, Result& r,
             if (!painted) continue;
             r.outline[p] = true;
             const Vec3& c = scene.materialOf(scene.objects[size_t(object)]).toon.outline;
-            uint8_t* out = r.image.pixels.data() + p * r.image.channels;
-            for (int k = 0; k < 3; ++k) {
-                double v = scene.output.colorSpace == ColorSpace::Srgb ? srgbEncode(c[k]) : c[k];
-                out[k] = uint8_t(std::floor(255 * v + 0.5));
-                r.linear[4 * p + k] = c[k];
-            }
-            if (r.image.channels == 4) out[3] = 255;
-            std::copy_n(out, r.image.channels, r.low.data() + p * r.image.channels);
-            std::copy_n(out, r.image.channels, r.high.data() + p * r.image.channels);
+            for (int k = 0; k < 3; ++k) r.linear[4 * p + k] = c[k];
+            // The outline colour, opaque, encoded and quantised as any colour (protocol/README.md).
+            uint16_t q[4];
+            quantise(scene, glm::dvec4(c[0], c[1], c[2], 1.0), false, q);
+            storePixel(r.image, p, q);
+            std::copy_n(q, r.image.channels, r.low.data() + p * r.image.channels);
+            std::copy_n(q, r.image.channels, r.high.data() + p * r.image.channels);
         }
 }
 

@@ -22,7 +22,7 @@ struct Options {
 };
 
 struct Result {
-    Image image;                   // 8-bit, as the format's output rule quantises
+    Image image;                   // 8- or 16-bit (output.bit_depth), as the format's output rule quantises
     std::vector<double> linear;    // RGBA per pixel before quantisation, unpremultiplied
     std::vector<int64_t> triangle; // per pixel: object·2³² + triangle index (analytic: object·2³²), −1 = background
     std::vector<double> viewDepth; // per pixel: (P − eye)·forward of the visible surface
@@ -30,12 +30,16 @@ struct Result {
     // per pixel: the shading normal in view space after the two-sided flip (flat objects: the face
     // normal), unit, xyz; 0 on the background (format 1.1's normal buffer before quantisation)
     std::vector<double> normal;
+    // Format 1.2, only where the scene asks for the uv buffer (else empty): per pixel the centre's
+    // (u′, v′), the mapping in effect after scale and offset and before wrap; 0 on the background.
+    std::vector<double> uv;
     double near = 0, far = 0;  // the near and far used (auto or given)
     std::vector<bool> outline; // per pixel: painted by a toon outline
-    // What the Conformance rule accepts, per pixel and channel (as `image`): the range of the
-    // quantised exact values over the centre and the points `jitter` from it (outlines: the
-    // outline colour); a conforming render lies within [low − 1, high + 1] ...
-    std::vector<uint8_t> low, high;
+    // What the Conformance rule accepts, per pixel and channel (as `image`, in its levels: 0..255
+    // or 0..65535): the range of the quantised exact values over the centre and the points `jitter`
+    // from it (outlines: the outline colour); a conforming render lies within [low − 1, high + 1]
+    // (16-bit: [low − 8, high + 8]) ...
+    std::vector<uint16_t> low, high;
     // ... except where `tie` is set: a discrete choice (nearest texel, toon band, spot cone edge)
     // was within 10⁻⁵ of its tie, so either side conforms.
     std::vector<bool> tie;
@@ -49,7 +53,8 @@ struct Result {
 Result render(const Scene& scene, const Options& options = {});
 
 // Format 1.1's extra buffers from a reference render, exactly as SCENE-FORMAT.md (output.buffers)
-// quantises them: 16-bit grey (depth, object id) or RGB (normal).
+// quantises them: 16-bit grey (depth, object id) or RGB (normal; format 1.2's uv, which needs a
+// render of a scene that asks for it: Result::uv).
 Image bufferImage(const Result& result, Buffer buffer, int width, int height);
 
 // The normative lighting at one point, in world space; exposed for the reference's own tests.

@@ -3,8 +3,6 @@
 #include "Texturing.h"
 #include "Ties.h"
 
-#include <array>
-
 namespace trompe::reference {
 
 using glm::dvec3;
@@ -52,21 +50,41 @@ dvec3 normalColor(const RayCamera& cam, const dvec3& N) {
     return 0.5 + 0.5 * dvec3(glm::dot(N, cam.right), glm::dot(N, cam.up), -glm::dot(N, cam.forward));
 }
 
-Shaded shadeSphere(const ShadingContext& x, const ResolvedObject& object, const Hit& hit) {
+// u′ = u·scale + offset, v′ likewise.
+glm::dvec2 scaled(const UvMapping& mapping, const glm::dvec2& uv) {
+    return {uv.x * mapping.scale[0] + mapping.offset[0], uv.y * mapping.scale[1] + mapping.offset[1]};
+}
+
+// An analytic sphere's (u′, v′), per fragment at its object-space point, whose normal stands in
+// for the triangle's: its natural uvs (`given`) are the spherical mapping about +y around its centre
+// (SCENE-FORMAT.md, the sphere primitive's uvs away from the poles).
+glm::dvec2 sphereUv(const WorldMesh& m, const dvec3& P) {
+    dvec3 q = dvec3(m.inverseModel * dvec4(P, 1.0));
+    UvMapping mapping = m.mapping;
+    UvFrame frame = m.frame;
+    if (mapping.type == UvMappingType::Given) mapping.type = UvMappingType::Spherical, mapping.axis = Axis::Y, frame.center = m.origin;
+    return scaled(m.mapping, referenceUv(mapping, frame, q + m.origin, q));
+}
+
+dvec3 sphereColor(const ShadingContext& x, const ResolvedObject& object, const Hit& hit, const dvec3& N) {
     const dvec3& P = hit.position;
-    dvec3 toEye = x.camera.orthographic ? -x.camera.forward : x.camera.eye - P;
-    dvec3 N = hit.sphereNormal;
-    if (!(glm::dot(N, toEye) > 0)) N = -N; // seen from inside: the inner side's normal
     switch (object.shading) {
     case ShadingMode::Toon:
-        return {toon(x, hit.mesh->object, object, P, N, dvec3(1.0)), N};
+        return toon(x, hit.mesh->object, object, P, N, dvec3(1.0));
     case ShadingMode::Unlit:
-        return {vec(object.material->diffuse), N};
+        return vec(object.material->diffuse);
     case ShadingMode::Normals:
-        return {normalColor(x.camera, N), N};
+        return normalColor(x.camera, N);
     default:
-        return {shadeSums(lightSums(x, hit.mesh->object, *object.material, P, N), object, dvec3(1.0), true), N};
+        return shadeSums(lightSums(x, hit.mesh->object, *object.material, P, N), object, dvec3(1.0), true);
     }
+}
+
+Shaded shadeSphere(const ShadingContext& x, const ResolvedObject& object, const Hit& hit) {
+    dvec3 toEye = x.camera.orthographic ? -x.camera.forward : x.camera.eye - hit.position;
+    dvec3 N = hit.sphereNormal;
+    if (!(glm::dot(N, toEye) > 0)) N = -N; // seen from inside: the inner side's normal
+    return {sphereColor(x, object, hit, N), N, hit.mesh->mapped ? sphereUv(*hit.mesh, hit.position) : glm::dvec2(0.0)};
 }
 
 // One triangle hit's geometry: corners, the flip to the side seen, interpolated colour and normal.
@@ -128,30 +146,27 @@ Lit litTriangle(const ShadingContext& x, const ResolvedObject& object, const Hit
     return {};
 }
 
-// (u, v) before scale and offset: the mesh's, the mapping per corner interpolated, or the mapping
-// at the point.
-std::array<double, 2> uvAt(const Hit& hit, const Surface& s) {
+// (u′, v′): the mesh's uvs or the mapping per corner, interpolated, or the mapping at the point;
+// then scale and offset.
+glm::dvec2 mappedUv(const Hit& hit, const Surface& s) {
     const WorldMesh& m = *hit.mesh;
-    std::array<double, 2> uv{0, 0};
+    glm::dvec2 uv{0, 0};
     if (!m.cornerUvs.empty()) {
         for (int k = 0; k < 3; ++k)
             for (int a = 0; a < 2; ++a) uv[a] += hit.b[k] * m.cornerUvs[6 * hit.triangle + 2 * size_t(k) + size_t(a)];
-        return uv;
+        return scaled(m.mapping, uv);
     }
     // The object-space point by barycentrics (as the GL interpolates it), not by inverting the
     // model matrix, which would add rounding on faces like x = 1.
     const dvec3 &o0 = m.objectPositions[s.idx[0]], &o1 = m.objectPositions[s.idx[1]], &o2 = m.objectPositions[s.idx[2]];
     dvec3 q = hit.b[0] * o0 + hit.b[1] * o1 + hit.b[2] * o2;
-    glm::dvec2 w = referenceUv(m.mapping, m.frame, q + m.origin, glm::cross(o1 - o0, o2 - o0));
-    return {w.x, w.y};
+    return scaled(m.mapping, referenceUv(m.mapping, m.frame, q + m.origin, glm::cross(o1 - o0, o2 - o0)));
 }
 
-// The texture's texel combined with the lit colour by the material's combine mode.
-dvec3 textured(const ShadingContext& x, const Material& material, const Hit& hit, const Surface& s, Lit lit) {
+// The texture's texel at (u′, v′) combined with the lit colour by the material's combine mode.
+dvec3 textured(const ShadingContext& x, const Material& material, const Hit& hit, const glm::dvec2& uv, Lit lit) {
     const WorldMesh& m = *hit.mesh;
-    std::array<double, 2> uv = uvAt(hit, s);
-    double u = uv[0] * m.mapping.scale[0] + m.mapping.offset[0], v = uv[1] * m.mapping.scale[1] + m.mapping.offset[1];
-    dvec4 T = sampleTexture(*m.texture, *m.texels, u, v, x.scene.output.colorSpace == ColorSpace::Srgb);
+    dvec4 T = sampleTexture(*m.texture, *m.texels, uv.x, uv.y, x.scene.output.colorSpace == ColorSpace::Srgb);
     dvec3 t3(T);
     if (!x.scene.separateSpecular) lit.base += lit.spec, lit.spec = dvec3(0.0);
     switch (material.combine) {
@@ -170,9 +185,10 @@ dvec3 textured(const ShadingContext& x, const Material& material, const Hit& hit
 Shaded shadeTriangle(const ShadingContext& x, const ResolvedObject& object, const Hit& hit) {
     Surface s = surfaceAt(x.camera, hit);
     dvec3 normal = object.shading == ShadingMode::Flat ? glm::normalize(s.geometric) * s.sign : s.N;
+    glm::dvec2 uv = hit.mesh->mapped ? mappedUv(hit, s) : glm::dvec2(0.0);
     Lit lit = litTriangle(x, object, hit, s);
-    if (hit.mesh->texture && object.shading != ShadingMode::Normals) return {textured(x, *object.material, hit, s, lit), normal};
-    return {lit.base + lit.spec, normal};
+    if (hit.mesh->texture && object.shading != ShadingMode::Normals) return {textured(x, *object.material, hit, uv, lit), normal, uv};
+    return {lit.base + lit.spec, normal, uv};
 }
 
 } // namespace

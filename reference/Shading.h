@@ -24,6 +24,9 @@ struct Shaded {
     // World space, unit: the shading normal after the two-sided flip (flat objects: the face
     // normal), for the normal buffer.
     glm::dvec3 normal{0.0};
+    // (u′, v′): the mapping in effect after scale and offset, before any wrap, where the mesh is
+    // mapped (WorldMesh::mapped), for format 1.2's uv buffer and the texture; else 0.
+    glm::dvec2 uv{0.0};
 };
 
 // Precondition: hit.mesh is set.

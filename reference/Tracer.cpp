@@ -21,6 +21,7 @@ Sample Tracer::sample(int i, int j, double dx, double dy) const {
     s.depth = glm::dot(hit.position - camera.eye, camera.forward);
     s.triangle = m.analyticSphere ? int64_t(m.object) << 32 : (int64_t(m.object) << 32) | int64_t(hit.triangle);
     s.normal = shaded.normal;
+    s.uv = shaded.uv;
     return s;
 }
 

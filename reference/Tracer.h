@@ -19,6 +19,7 @@ struct Sample {
     double depth = 0;         // view depth (P − eye)·forward of the visible surface
     int64_t triangle = -1;    // object·2³² + triangle index (analytic: object·2³²), −1 = background
     glm::dvec3 normal{0.0};   // world space, unit: Shaded::normal; 0 on the background
+    glm::dvec2 uv{0.0};       // Shaded::uv: (u′, v′) where the mesh is mapped; 0 on the background
 };
 
 // The scene as the rays see it, built once per render (its members outlive it).

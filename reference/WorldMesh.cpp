@@ -40,6 +40,8 @@ void mapCorners(WorldMesh& m, const SceneMesh& data) {
         const uint32_t* idx = &data.indices[3 * t];
         dvec3 n = objectNormal(idx);
         for (int k = 0; k < 3; ++k) {
+            // `given` on a mesh without uvs is a 422 before any render (protocol/README.md):
+            // (0, 0) only keeps the reference total.
             std::array<double, 2> uv{0, 0};
             if (given && !data.uvs.empty()) uv = {data.uvs[2 * size_t(idx[k])], data.uvs[2 * size_t(idx[k]) + 1]};
             if (!given) {
@@ -51,18 +53,9 @@ void mapCorners(WorldMesh& m, const SceneMesh& data) {
     }
 }
 
-// The object's texture and mapping frame (Mapping.cpp, not the product's UvMapping); a texture
-// that does not decode leaves the object untextured, as the product's upload stage does.
-void attachTexture(WorldMesh& m, const Scene& scene, const ResolvedObject& object, const SceneMesh& data, TexelCache& texels) {
-    const std::string& name = *object.material->texture;
-    auto found = texels.find(name);
-    if (found == texels.end()) {
-        auto decoded = texelsOf(scene.textures.at(name));
-        if (decoded) found = texels.emplace(name, std::move(decoded).value()).first;
-    }
-    if (found == texels.end()) return;
-    m.texture = &scene.textures.at(name);
-    m.texels = &found->second;
+// The object's mapping in effect and its frame (Mapping.cpp, not the product's UvMapping).
+void attachMapping(WorldMesh& m, const ResolvedObject& object, const SceneMesh& data) {
+    m.mapped = true;
     m.mapping = object.uvMapping;
     m.origin = dvec3(data.origin[0], data.origin[1], data.origin[2]);
     std::vector<dvec3> objectSpace;
@@ -72,6 +65,20 @@ void attachTexture(WorldMesh& m, const Scene& scene, const ResolvedObject& objec
     }
     m.frame = referenceFrame(m.mapping, objectSpace, data.indices);
     mapCorners(m, data);
+}
+
+// The object's texture; one that does not decode leaves the object untextured, as the product's
+// upload stage does.
+void attachTexture(WorldMesh& m, const Scene& scene, const ResolvedObject& object, TexelCache& texels) {
+    const std::string& name = *object.material->texture;
+    auto found = texels.find(name);
+    if (found == texels.end()) {
+        auto decoded = texelsOf(scene.textures.at(name));
+        if (decoded) found = texels.emplace(name, std::move(decoded).value()).first;
+    }
+    if (found == texels.end()) return;
+    m.texture = &scene.textures.at(name);
+    m.texels = &found->second;
 }
 
 } // namespace
@@ -91,7 +98,9 @@ WorldMesh worldMeshOf(const Scene& scene, const ResolvedScene& resolved, const F
     }
     placeVertices(m, scene, o);
     const ResolvedObject& object = resolved.objects[o.index];
-    if (object.textured) attachTexture(m, scene, object, *o.mesh, texels);
+    if (object.textured) attachTexture(m, scene, object, texels);
+    // Format 1.2's uv buffer shows the mapping of untextured objects too.
+    if (m.texture || scene.output.wants(Buffer::Uv)) attachMapping(m, object, *o.mesh);
     return m;
 }
 

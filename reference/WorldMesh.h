@@ -18,6 +18,8 @@ struct WorldMesh {
     // Texturing (null texture: untextured).
     const Texture* texture = nullptr;
     const TextureTexels* texels = nullptr;
+    // The mapping in effect, set up where a texture or format 1.2's uv buffer reads it.
+    bool mapped = false;
     UvMapping mapping;
     UvFrame frame{};
     glm::dvec3 origin{0.0};

@@ -56,10 +56,13 @@ gl::ViewState viewStateOf(const gl::Frame& f, const FramePlan& plan, gl::Program
         view.outlineWidthOf[k + 1] = object.material->toon.outlineWidth;
         view.outlines |= view.outlineWidthOf[k + 1] > 0;
     }
-    const bool extraBuffers = output.wants(Buffer::Depth) || output.wants(Buffer::Normal) || output.wants(Buffer::ObjectId);
+    const bool extraBuffers = output.wants(Buffer::Depth) || output.wants(Buffer::Normal) || output.wants(Buffer::ObjectId) || output.wants(Buffer::Uv);
     view.idsWanted = view.outlines || extraBuffers;
     view.normals = output.wants(Buffer::Normal);
-    view.idsInColorPass = wantColor && !f.msaa && !plan.drawNothing && view.idsWanted;
+    view.uv = output.wants(Buffer::Uv);
+    // The uv buffer's mappings are the object-depth pass's: the colour pass's programs and meshes
+    // are not specialised for it (an untextured object has no uvs there).
+    view.idsInColorPass = wantColor && !f.msaa && !plan.drawNothing && view.idsWanted && !view.uv;
     return view;
 }
 
@@ -158,7 +161,7 @@ RenderResult GlRenderer::render(const Scene& scene) {
     } releaseAfter{targets_};
 
     // The colour target, first: a kept one of another size is freed before this frame's meshes
-    // are built. It is 8-bit whatever the output (SCENE-FORMAT.md, Output): sRGB is encoded per
+    // are built. It is 8-bit whatever the output (16 for format 1.2's bit_depth 16; SCENE-FORMAT.md, Output): sRGB is encoded per
     // sample by the colour pass, and every object is opaque, so with one sample a pixel is covered
     // or not, nothing to unpremultiply (a background that is not opaque is cleared to 0 and
     // painted on readback); with MSAA, a shader resolves the samples where a blit's mean cannot
@@ -171,9 +174,9 @@ RenderResult GlRenderer::render(const Scene& scene) {
     f.shaderResolve = f.msaa && (!opaqueBackground || output.colorSpace == ColorSpace::Srgb);
     f.packInvert = context_.packInvert();
     const bool wantColor = output.wants(Buffer::Color);
-    targets_.dropPixelsUnlike(wantColor ? size_t(width) * height * output.channels : 0);
+    targets_.dropPixelsUnlike(wantColor ? size_t(width) * height * output.channels * (output.bitDepth / 8) : 0);
     if (wantColor) {
-        f.target = targets_.color(width, height, output.samples, f.shaderResolve);
+        f.target = targets_.color(width, height, output.samples, f.shaderResolve, output.bitDepth == 16);
         if (!f.target) {
             result.problem = Problem{.pointer = "/output",
                                      .detail = "could not allocate a " + std::to_string(width) + "×" + std::to_string(height) +

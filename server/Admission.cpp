@@ -37,16 +37,18 @@ SceneCost estimateCost(const Scene& scene) {
     const Output& out = scene.output;
     const double pixels = double(out.width) * double(out.height);
     double frame = pixels * (CostModel::perPixelBase + out.samples * CostModel::perSample8Bit);
+    if (out.bitDepth == 16) frame += pixels * (CostModel::perPixel16BitExtra + out.samples * CostModel::perSample16BitExtra);
     bool toon = false;
     for (const Object& o : scene.objects) toon = toon || (o.visible && resolveShading(scene, o) == ShadingMode::Toon);
-    const bool extra = out.wants(Buffer::Depth) || out.wants(Buffer::Normal) || out.wants(Buffer::ObjectId);
+    const bool extra = out.wants(Buffer::Depth) || out.wants(Buffer::Normal) || out.wants(Buffer::ObjectId) || out.wants(Buffer::Uv);
     if (toon || extra) frame += pixels * CostModel::perPixelOutline;
     if (out.wants(Buffer::Normal)) frame += pixels * CostModel::perPixelNormalPass;
+    if (out.wants(Buffer::Uv)) frame += pixels * CostModel::perPixelNormalPass;
     cost.items.push_back({"/output", frame});
     if (scene.severalImages()) {
         // Each view's images stay until the answer goes: samples per pixel over the buffers asked.
         double samples = 0;
-        for (Buffer b : out.buffers) samples += b == Buffer::Color ? out.channels : b == Buffer::Normal ? 6 : 2;
+        for (Buffer b : out.buffers) samples += b == Buffer::Color ? out.channels * out.bitDepth / 8 : b == Buffer::Normal || b == Buffer::Uv ? 6 : 2;
         double views = double(std::max<size_t>(1, scene.views.size()));
         cost.items.push_back({scene.views.size() > 1 ? "/views" : "/output/buffers", views * pixels * samples * CostModel::perImageSampleByte});
     }
@@ -107,6 +109,8 @@ SceneCost estimateCost(const Scene& scene) {
             // mesh-textures.json in a 2 GiB container, whose textures are 64².
             continue;
         }
+        const bool procedural = perTexel == CostModel::perProceduralTexel;
+        if (out.bitDepth == 16 && (procedural || out.colorSpace == ColorSpace::Srgb)) perTexel += CostModel::perDeepTexelExtra;
         if (t.filter == Filter::Trilinear) perTexel *= CostModel::mipFactor;
         cost.items.push_back({"/textures/" + escapePointerToken(name), texels * perTexel});
     }

@@ -26,7 +26,14 @@ struct CostModel {
     static constexpr double perInlineVertexByte = 2; // the Scene's arrays and the GPU copy
     // Format 1.1: the normal buffer's pass (RGBA32F on the GPU, read back and flipped), and every
     // image of every view held until the answer is sent (the raw samples, their PNG, its base64).
-    static constexpr double perPixelNormalPass = 48;
+    static constexpr double perPixelNormalPass = 48; // format 1.2's uv buffer's pass too: 8192×2048 uv 778 MB, normal 784 MB
+    // Format 1.2's bit_depth 16: RGBA16 samples and 16-bit rows; 8192×2048 at 1 and 4 samples
+    // take 11.7 and 27.4 B/pixel more than at 8 bits.
+    static constexpr double perSample16BitExtra = 6;
+    static constexpr double perPixel16BitExtra = 7;
+    // ...whose procedural and sRGB textures are RGBA32F on the GPU (renderer/gl/TextureUpload.cpp),
+    // sRGB ones decoded through a float copy first: an estimate from those sizes, not measured.
+    static constexpr double perDeepTexelExtra = 24;
     static constexpr double perImageSampleByte = 3;
     // Format 1.2's shadows: per casting triangle of every casting object, the BVH (48 B of
     // triangle, ~16 B of nodes), its build's scratch (76 B) and the GPU's copy (64 B).

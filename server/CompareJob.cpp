@@ -99,6 +99,9 @@ ReferenceCache& referenceCache() {
 // The reference scene's images this request needs, from the cache or rendered (then kept).
 std::variant<std::shared_ptr<const Reference>, JobResult> referenceOf(Renderer& renderer, Scene& scene, bool needCoverage, bool needIds,
                                                                       const JobLimits& limits, bool& hit) {
+    // Scored at 8 bits: the actual image is decoded to 8 (16-bit PNGs round(v/257)), and a 16-bit
+    // reference (format 1.2's bit_depth) rounds to the same levels ± 1.
+    scene.output.bitDepth = 8;
     std::string key = canonicalSceneJson(scene);
     auto cached = referenceCache().find(key);
     if (cached && (!needCoverage || cached->coverage) && (!needIds || cached->ids)) {

@@ -145,7 +145,7 @@ bool decodeResult(const std::string& payload, JobResult& job, std::string& scene
                 if (!v.at("far").is_null()) view.far = v["far"].get<double>();
                 for (auto& image : v.at("images")) {
                     int buffer = image.at("buffer").get<int>();
-                    if (buffer < 0 || buffer > int(Buffer::ObjectId)) return false;
+                    if (buffer < 0 || buffer > int(Buffer::Uv)) return false; // Uv: the last
                     view.pngs.emplace_back(Buffer(buffer), std::string());
                     view.pngs.back().second.resize(image.at("bytes").get<size_t>()); // sized now, filled below
                     imageBytes += view.pngs.back().second.size();

@@ -40,7 +40,7 @@ trompe_test(shadow_gl_tests LINKS trompe_test_support trompe::differential SOURC
 trompe_test(stress_gl_tests LINKS trompe_test_support trompe::differential SOURCES renderer/StressGLTest.cpp)
 trompe_test(texture_gl_tests LINKS trompe_test_support trompe::differential PkgConfig::OIIO SOURCES renderer/TextureGLTest.cpp) # OIIO writes its test images
 trompe_test(conformance_gl_tests LINKS trompe_test_support trompe::differential
-            SOURCES renderer/ConformanceGLTest.cpp renderer/DifferentialGLTest.cpp renderer/BuffersGLTest.cpp)
+            SOURCES renderer/ConformanceGLTest.cpp renderer/DifferentialGLTest.cpp renderer/BuffersGLTest.cpp renderer/DeepColorGLTest.cpp)
 trompe_test(server_tests LINKS trompe::server
             SOURCES server/RouterTest.cpp server/WorkerProtocolTest.cpp server/AdmissionTest.cpp server/ContainerLimitsTest.cpp server/LogTest.cpp
                     server/ResponseCacheTest.cpp server/RenderJobTest.cpp)

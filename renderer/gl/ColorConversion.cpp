@@ -14,6 +14,10 @@ uint8_t quantize(double c) {
     return uint8_t(std::floor(255.0 * std::clamp(c, 0.0, 1.0) + 0.5));
 }
 
+uint16_t quantize16(double c) {
+    return uint16_t(std::floor(65535.0 * std::clamp(c, 0.0, 1.0) + 0.5));
+}
+
 double srgbDecode(double e) {
     return e <= 0.04045 ? e / 12.92 : std::pow((e + 0.055) / 1.055, 2.4);
 }
@@ -27,9 +31,15 @@ uint8_t outputLevel(double c, ColorSpace space) {
     return quantize(outputValue(c, space));
 }
 
+uint16_t outputLevel(double c, ColorSpace space, int bitDepth) {
+    return bitDepth == 16 ? quantize16(outputValue(c, space)) : quantize(outputValue(c, space));
+}
+
 std::array<float, 4> backgroundLevels(const Output& output) {
     std::array<float, 4> out{};
-    for (int c = 0; c < 4; ++c) out[size_t(c)] = float(outputLevel(output.background[c], c < 3 ? output.colorSpace : ColorSpace::Linear)) / 255.0f;
+    const float top = output.bitDepth == 16 ? 65535.0f : 255.0f;
+    for (int c = 0; c < 4; ++c)
+        out[size_t(c)] = float(outputLevel(output.background[c], c < 3 ? output.colorSpace : ColorSpace::Linear, output.bitDepth)) / top;
     return out;
 }
 
@@ -57,6 +67,27 @@ void convertCoverageByteRow(const uint8_t* src, size_t pixels, int channels, con
         const uint8_t* from = src[3] ? src : background;
         dst[0] = from[0], dst[1] = from[1], dst[2] = from[2];
         if (channels == 4) dst[3] = from[3];
+    }
+}
+
+void convertShortRow(const uint16_t* src, size_t pixels, int channels, const uint16_t* background, uint8_t* dst) {
+    for (size_t x = 0; x < pixels; ++x, src += 4, dst += 2 * channels) {
+        const uint16_t* from = background && src[3] == 0 ? background : src;
+        for (int c = 0; c < channels; ++c) dst[2 * c] = uint8_t(from[c] >> 8), dst[2 * c + 1] = uint8_t(from[c]);
+    }
+}
+
+void shortsToBigEndian(uint8_t* rgba, size_t pixels, const uint16_t* background) {
+    uint64_t painted = 0; // the background as the PNG's bytes
+    if (background)
+        for (int c = 0; c < 4; ++c) painted |= uint64_t(__builtin_bswap16(background[c])) << (16 * c);
+    for (size_t x = 0; x < pixels; ++x) {
+        uint64_t p;
+        std::memcpy(&p, rgba + 8 * x, 8);
+        // Each short's two bytes swapped: a select and two shifts the compiler vectorises.
+        p = ((p & 0x00ff00ff00ff00ffull) << 8) | ((p >> 8) & 0x00ff00ff00ff00ffull);
+        if (background && (p >> 48) == 0) p = painted;
+        std::memcpy(rgba + 8 * x, &p, 8);
     }
 }
 

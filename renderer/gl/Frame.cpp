@@ -16,7 +16,8 @@ Expected<void, Problem> prepareTexture(Frame& f, const std::vector<FramePlan>& p
     const bool srgbOutput = output.colorSpace == ColorSpace::Srgb;
     // Cached by source and sampling; the mip decision needs only the texels' size, which the
     // cache keeps beside them. Mipmaps where any view minifies the texture.
-    std::string key = cache.budget ? textureKey(texture, srgbOutput) : std::string();
+    const bool deep = output.bitDepth == 16;
+    std::string key = cache.budget ? textureKey(texture, srgbOutput, deep) : std::string();
     auto minifiedAt = [&](int w, int h) {
         TextureTexels size;
         size.width = w, size.height = h;
@@ -41,7 +42,7 @@ Expected<void, Problem> prepareTexture(Frame& f, const std::vector<FramePlan>& p
     const TextureTexels& texels = *decoded;
     bool minified = minifiedAt(texels.width, texels.height);
     f.mipmappedTextures += minified;
-    gl::Texture uploaded = uploadTexture(texture, texels, srgbOutput, minified);
+    gl::Texture uploaded = uploadTexture(texture, texels, srgbOutput, minified, deep);
     if (key.empty()) {
         f.textures.emplace(name, uploaded.get());
         f.uncachedTextures.push_back(std::move(uploaded));
@@ -51,7 +52,7 @@ Expected<void, Problem> prepareTexture(Frame& f, const std::vector<FramePlan>& p
     size.width = texels.width, size.height = texels.height;
     cache.insert("size " + key, std::move(size));
     RenderCache::Entry entry;
-    size_t texel = texels.encoded() && (srgbOutput || texture.filter == Filter::Nearest) ? 4 : 8;
+    size_t texel = deep && (!texels.encoded() || srgbOutput) ? 16 : texels.encoded() && (srgbOutput || texture.filter == Filter::Nearest) ? 4 : 8;
     entry.bytes = size_t(texels.width) * texels.height * texel * (minified ? 4 : 3) / 3;
     entry.texture = std::move(uploaded);
     f.textures.emplace(name, entry.texture->get());
@@ -92,12 +93,23 @@ Expected<void, Problem> prepareFrame(Frame& f, const std::vector<FramePlan>& pla
     f.texturing.assign(scene.objects.size(), Texturing{});
     f.gpuMesh.assign(scene.objects.size(), nullptr);
     for (const PlannedObject& o : visible) f.texturing[o.index] = texturingOf(f.resolved.objects[o.index]);
+    const bool wantUv = scene.output.wants(trompe::Buffer::Uv);
+    f.uvTexturing.assign(wantUv ? scene.objects.size() : 0, Texturing{});
+    f.uvMesh.assign(wantUv ? scene.objects.size() : 0, nullptr);
     for (const PlannedObject& o : visible) {
         const Object& object = scene.objects[o.index];
         const Texturing& t = f.texturingOf(o);
-        if (t.textured && t.mapping.type == UvMappingType::Given && o.mesh->uvs.empty())
-            return unexpected(Problem{.pointer = "/objects/" + std::to_string(o.index) + (object.uvMapping ? "/uv_mapping/type" : "/mesh"),
-                                      .detail = "objects/" + std::to_string(o.index) + ": uv_mapping \"given\", but mesh \"" + object.mesh + "\" has no uvs"});
+        auto noUvs = [&](const char* why) {
+            return Problem{.pointer = "/objects/" + std::to_string(o.index) + (object.uvMapping ? "/uv_mapping/type" : "/mesh"),
+                           .detail = "objects/" + std::to_string(o.index) + ": uv_mapping \"given\", but mesh \"" + object.mesh + "\" has no uvs" + why};
+        };
+        const bool missingUvs = t.mapping.type == UvMappingType::Given && o.mesh->uvs.empty();
+        if (t.textured && missingUvs) return unexpected(noUvs(""));
+        if (wantUv && missingUvs) return unexpected(noUvs(" for the uv buffer"));
+        if (wantUv) {
+            f.uvTexturing[o.index] = uvTexturingOf(f.resolved.objects[o.index]);
+            f.uvMesh[o.index] = &prepareMesh(f, o, f.uvTexturing[o.index].layout, owners, cache);
+        }
         const std::optional<std::string>& name = scene.materialOf(object).texture;
         if (wantColor && t.textured && !f.textures.count(*name))
             if (Expected<void, Problem> texture = prepareTexture(f, plans, cache, *name); !texture) return texture;

@@ -32,6 +32,10 @@ struct Frame {
     // once, for every pass and view) and its GPU mesh.
     std::vector<Texturing> texturing;
     std::vector<const GpuMesh*> gpuMesh;
+    // Format 1.2's uv buffer, where asked: the mapping in effect (uvTexturingOf) and the GPU mesh
+    // in its layout (the colour's where that is the same).
+    std::vector<Texturing> uvTexturing;
+    std::vector<const GpuMesh*> uvMesh;
     using MeshKey = std::pair<const MeshData*, VertexLayout>;
     std::map<MeshKey, const GpuMesh*> gpuMeshes; // one per (mesh, layout) the visible objects use
     std::map<std::string, GLuint> textures;      // the visible objects' textures, uploaded
@@ -45,14 +49,16 @@ struct Frame {
     Cull cullOf(const PlannedObject& o) const { return autoCull && o.autoCull ? Cull::Back : scene.objects[o.index].cull; }
     const Texturing& texturingOf(const PlannedObject& o) const { return texturing[o.index]; }
     const GpuMesh& gpuOf(const PlannedObject& o) const { return *gpuMesh[o.index]; }
+    const GpuMesh& uvMeshOf(const PlannedObject& o) const { return *uvMesh[o.index]; }
 };
 
 // The meshes that own the plans' MeshData (the GPU cache keeps a mesh alive while it holds its buffers).
 using MeshOwners = std::map<const MeshData*, std::shared_ptr<const MeshData>>;
 
 // Uploads (or finds in `cache`) the GPU mesh of every visible object and, when colour is drawn,
-// every texture they use, mipmapped where any view minifies it. An expected failure (a texture
-// that does not decode, uvs the mesh lacks) is a Problem, for a 422.
+// every texture they use, mipmapped where any view minifies it, and with the uv buffer the meshes
+// its mappings need. An expected failure (a texture that does not decode, uvs the mesh lacks) is a
+// Problem, for a 422.
 Expected<void, Problem> prepareFrame(Frame& frame, const std::vector<FramePlan>& plans, const MeshOwners& owners, RenderCache& cache, bool wantColor);
 
 } // namespace trompe::gl

@@ -1,5 +1,6 @@
 #include "IdPass.h"
 
+#include "ScenePass.h"
 #include "ViewState.h"
 
 #include <glm/gtc/type_ptr.hpp>
@@ -9,12 +10,13 @@
 
 namespace trompe::gl {
 
-PixelIds readPixelIds(GLuint fbo, GLenum first, bool normals, int width, int height) {
+PixelIds readPixelIds(GLuint fbo, GLenum first, bool normals, int width, int height, bool uv) {
     const size_t pixels = size_t(width) * height;
     PixelIds ids;
     ids.viewDepth.resize(pixels);
     ids.object.resize(pixels);
     if (normals) ids.normal.resize(4 * pixels);
+    if (uv) ids.uv.resize(4 * pixels);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
     // As glReadPixels gives them, bottom row first: bufferImage reads the rows in the PNG's order,
@@ -26,6 +28,7 @@ PixelIds readPixelIds(GLuint fbo, GLenum first, bool normals, int width, int hei
     read(first, GL_RED, GL_FLOAT, ids.viewDepth);
     read(first + 1, GL_RED_INTEGER, GL_INT, ids.object);
     if (normals) read(first + 2, GL_RGBA, GL_UNSIGNED_SHORT, ids.normal);
+    if (uv) read(first + 3, GL_RGBA, GL_UNSIGNED_SHORT, ids.uv);
     ids.bottomFirst = true;
     return ids;
 }
@@ -37,11 +40,11 @@ void PixelIds::flip(int width, int height) {
         const std::ptrdiff_t row = std::ptrdiff_t(size_t(width) * perPixel);
         for (int y = 0; y < height / 2; ++y) std::swap_ranges(v.begin() + y * row, v.begin() + (y + 1) * row, v.begin() + (height - 1 - y) * row);
     };
-    flipRows(viewDepth, 1), flipRows(object, 1), flipRows(normal, 4);
+    flipRows(viewDepth, 1), flipRows(object, 1), flipRows(normal, 4), flipRows(uv, 4);
     bottomFirst = false;
 }
 
-PixelIds drawPixelIds(const Frame& f, const FramePlan& plan, ProgramCache& programs, RenderTargets& targets, bool normals) {
+PixelIds drawPixelIds(const Frame& f, const FramePlan& plan, ProgramCache& programs, RenderTargets& targets, bool normals, bool uv) {
     const int width = f.scene.output.width, height = f.scene.output.height;
     if (plan.drawNothing) {
         const size_t pixels = size_t(width) * height;
@@ -49,11 +52,12 @@ PixelIds drawPixelIds(const Frame& f, const FramePlan& plan, ProgramCache& progr
         ids.viewDepth.assign(pixels, 0.0f);
         ids.object.assign(pixels, 0);
         if (normals) ids.normal.assign(4 * pixels, 0);
+        if (uv) ids.uv.assign(4 * pixels, 0);
         return ids;
     }
-    const Framebuffer& idFbo = targets.ids(width, height, normals).fbo;
-    const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
-    glNamedFramebufferDrawBuffers(idFbo.get(), normals ? 3 : 2, buffers);
+    const Framebuffer& idFbo = targets.ids(width, height, normals, uv).fbo;
+    const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, normals ? GLenum(GL_COLOR_ATTACHMENT2) : GLenum(GL_NONE), GL_COLOR_ATTACHMENT3};
+    glNamedFramebufferDrawBuffers(idFbo.get(), uv ? 4 : normals ? 3 : 2, buffers);
     glBindFramebuffer(GL_FRAMEBUFFER, idFbo.get());
     glViewport(0, 0, width, height);
     const GLint background[] = {0, 0, 0, 0};
@@ -69,7 +73,7 @@ PixelIds drawPixelIds(const Frame& f, const FramePlan& plan, ProgramCache& progr
         const PlannedObject& o = plan.objects[k];
         // Flat objects give their face normal; the de-indexed layout they are uploaded in carries it.
         bool face = normals && f.resolved.objects[o.index].shading == ShadingMode::Flat;
-        const ShaderProgram& p = programs.get(objectDepthFeatures(normals, face));
+        const ShaderProgram& p = programs.get(objectDepthFeatures(normals, face, uv ? &f.uvTexturing[o.index] : nullptr));
         GLuint id = p.program.get();
         glUseProgram(id);
         glProgramUniformMatrix4fv(id, p.viewProjection, 1, GL_FALSE, glm::value_ptr(viewProjectionF));
@@ -83,10 +87,11 @@ PixelIds drawPixelIds(const Frame& f, const FramePlan& plan, ProgramCache& progr
         glm::mat4 modelFromEye(o.modelFromEye);
         glProgramUniformMatrix4fv(id, p.modelFromEye, 1, GL_FALSE, glm::value_ptr(modelFromEye));
         glProgramUniform1i(id, p.object, GLint(k + 1));
-        draw(f.gpuOf(o), f.cullOf(o), o.mirrored);
+        if (uv) setUvMapping(p, f.uvTexturing[o.index].mapping, *o.mesh);
+        draw(uv ? f.uvMeshOf(o) : f.gpuOf(o), f.cullOf(o), o.mirrored);
     }
     glBindVertexArray(0);
-    PixelIds ids = readPixelIds(idFbo.get(), GL_COLOR_ATTACHMENT0, normals, width, height);
+    PixelIds ids = readPixelIds(idFbo.get(), GL_COLOR_ATTACHMENT0, normals, width, height, uv);
     glBindFramebuffer(GL_FRAMEBUFFER, f.fbo);
     targets.releaseLargeIds();
     return ids;
@@ -97,7 +102,7 @@ Image bufferImage(trompe::Buffer buffer, const FramePlan& plan, const PixelIds& 
     image.width = width;
     image.height = height;
     image.bitDepth = 16;
-    image.channels = buffer == trompe::Buffer::Normal ? 3 : 1;
+    image.channels = buffer == trompe::Buffer::Normal || buffer == trompe::Buffer::Uv ? 3 : 1;
     const size_t pixels = size_t(width) * height;
     image.pixels.resize(pixels * image.pixelBytes());
     auto level = [](double x) { return uint16_t(std::clamp(std::floor(65535.0 * x + 0.5), 0.0, 65535.0)); };
@@ -123,6 +128,14 @@ Image bufferImage(trompe::Buffer buffer, const FramePlan& plan, const PixelIds& 
                 for (int c = 0; c < 3; ++c) put(ids.normal[4 * i + size_t(c)]);
                 break;
             }
+            case trompe::Buffer::Uv: {
+                if (k == 0) {
+                    put(0), put(0), put(0);
+                    break;
+                }
+                for (int c = 0; c < 3; ++c) put(ids.uv[4 * i + size_t(c)]);
+                break;
+            }
             case trompe::Buffer::Color:
                 break;
             }
@@ -143,7 +156,7 @@ void idsPass(ViewState& view) {
         view.targets.releaseLargeIds();
         return;
     }
-    if (view.idsWanted) view.ids = drawPixelIds(f, view.plan, view.programs, view.targets, view.normals);
+    if (view.idsWanted) view.ids = drawPixelIds(f, view.plan, view.programs, view.targets, view.normals, view.uv);
 }
 
 } // namespace trompe::gl

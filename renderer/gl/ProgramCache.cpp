@@ -38,7 +38,7 @@ const ShaderProgram& ProgramCache::get(const ShaderFeatures& features) {
         break;
     case Pass::ObjectDepth:
         vertex = header + shaders::objectDepthVert;
-        fragment = header + shaders::objectDepthFrag;
+        fragment = header + shaders::mapping + shaders::objectDepthFrag;
         break;
     case Pass::Resolve:
         vertex = header + shaders::resolveVert;

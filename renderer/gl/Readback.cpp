@@ -40,12 +40,12 @@ void resolveSamples(const Frame& f, const PixelRect& drawn, ProgramCache& progra
     const std::vector<int> steps = srgb ? std::vector<int>{1, 2} : std::vector<int>{0};
     for (int step : steps) {
         // (The uniforms are set per frame: a program serves every frame of its kind.)
-        const ShaderProgram& p = programs.get(resolveFeatures(srgb, step));
+        const ShaderProgram& p = programs.get(resolveFeatures(srgb, output.bitDepth == 16, step));
         GLuint id = p.program.get();
         glUseProgram(id);
         glProgramUniform4fv(id, p.background, 1, bg);
         glProgramUniform4fv(id, p.backgroundOut, 1, bgOut.data());
-        if (p.decode >= 0) glProgramUniform1fv(id, p.decode, 256, decoded.data());
+        if (p.decode >= 0) glProgramUniform1fv(id, p.decode, 256, decoded.data()); // 8 bits: a table of the levels'; 16: the curve
         glProgramUniform1i(id, p.samples, 0);
         if (step == 0) {
             glDisable(GL_DEPTH_TEST);
@@ -61,6 +61,41 @@ void resolveSamples(const Frame& f, const PixelRect& drawn, ProgramCache& progra
     glDisable(GL_SCISSOR_TEST);
     glBindVertexArray(0);
     glBindTextureUnit(0, 0);
+}
+
+// glReadPixels gives the bottom row first; PNG row 0 is the top. Read in strips of about 1 MiB:
+// one buffer that big stays in the heap, where a whole frame's would be fresh pages (mmap) to
+// fault in on every render.
+template <class Texel, class Convert> void readRowsInStrips(int width, int height, GLenum type, const Convert& convert) {
+    const size_t rowPixels = size_t(width);
+    const int stripRows = int(std::clamp<size_t>((size_t(1) << 20) / (rowPixels * 4 * sizeof(Texel)), 1, size_t(height)));
+    std::vector<Texel> strip(size_t(stripRows) * rowPixels * 4);
+    for (int y0 = 0; y0 < height; y0 += stripRows) {
+        const int rows = std::min(stripRows, height - y0);
+        glReadPixels(0, y0, width, rows, GL_RGBA, type, strip.data());
+        for (int r = 0; r < rows; ++r) convert(strip.data() + size_t(r) * rowPixels * 4, height - 1 - (y0 + r));
+    }
+}
+
+// A 16-bit frame (format 1.2's bit_depth 16) into `image`: big-endian samples in the output's
+// channels, the background painted where a transparent one-sample frame has no coverage.
+void readShortRows(const Frame& f, Image& image) {
+    const Output& output = f.scene.output;
+    uint16_t background[4];
+    for (int c = 0; c < 4; ++c) background[c] = outputLevel(output.background[c], c < 3 ? output.colorSpace : ColorSpace::Linear, 16);
+    const uint16_t* paint = f.coverageAlpha ? background : nullptr;
+    if (image.channels == 4 && f.packInvert) {
+        // Top row first, straight into the image, then to big-endian in place.
+        glPixelStorei(GL_PACK_INVERT_MESA, GL_TRUE);
+        glReadPixels(0, 0, image.width, image.height, GL_RGBA, GL_UNSIGNED_SHORT, image.pixels.data());
+        glPixelStorei(GL_PACK_INVERT_MESA, GL_FALSE);
+        shortsToBigEndian(image.pixels.data(), size_t(image.width) * image.height, paint);
+        return;
+    }
+    const size_t rowBytes = size_t(image.width) * image.pixelBytes();
+    readRowsInStrips<uint16_t>(image.width, image.height, GL_UNSIGNED_SHORT, [&](const uint16_t* row, int y) {
+        convertShortRow(row, size_t(image.width), image.channels, paint, image.pixels.data() + size_t(y) * rowBytes);
+    });
 }
 
 } // namespace
@@ -93,8 +128,13 @@ Image readColor(const Frame& f, const PixelRect& drawn, ProgramCache& programs, 
     image.width = width;
     image.height = height;
     image.channels = output.channels;
+    image.bitDepth = output.bitDepth;
     image.pixels = std::move(storage);
-    image.pixels.resize(size_t(width) * height * output.channels);
+    image.pixels.resize(size_t(width) * height * image.pixelBytes());
+    if (output.bitDepth == 16) {
+        readShortRows(f, image);
+        return image;
+    }
     const size_t rowPixels = size_t(width);
     // Where nothing covers a transparent one-sample frame (Frame::coverageAlpha): the background,
     // its colour in the output's colour space, its alpha as it is.
@@ -108,22 +148,13 @@ Image readColor(const Frame& f, const PixelRect& drawn, ProgramCache& programs, 
         if (f.coverageAlpha) convertCoverageByteRow(image.pixels.data(), rowPixels * size_t(height), 4, background, image.pixels.data()); // in place
         return image;
     }
-    // glReadPixels gives the bottom row first; PNG row 0 is the top. Read in strips of about
-    // 1 MiB: one buffer that big stays in the heap, where a whole frame's would be fresh pages
-    // (mmap) to fault in on every render.
-    const int stripRows = int(std::clamp<size_t>((size_t(1) << 20) / (rowPixels * 4), 1, size_t(height)));
-    std::vector<uint8_t> strip(size_t(stripRows) * rowPixels * 4);
-    for (int y0 = 0; y0 < height; y0 += stripRows) {
-        const int rows = std::min(stripRows, height - y0);
-        glReadPixels(0, y0, width, rows, GL_RGBA, GL_UNSIGNED_BYTE, strip.data());
-        for (int r = 0; r < rows; ++r) {
-            uint8_t* dst = image.pixels.data() + size_t(height - 1 - (y0 + r)) * rowPixels * output.channels;
-            if (f.coverageAlpha)
-                convertCoverageByteRow(strip.data() + size_t(r) * rowPixels * 4, rowPixels, output.channels, background, dst);
-            else
-                convertByteRow(strip.data() + size_t(r) * rowPixels * 4, rowPixels, output.channels, dst);
-        }
-    }
+    readRowsInStrips<uint8_t>(width, height, GL_UNSIGNED_BYTE, [&](const uint8_t* row, int y) {
+        uint8_t* dst = image.pixels.data() + size_t(y) * rowPixels * output.channels;
+        if (f.coverageAlpha)
+            convertCoverageByteRow(row, rowPixels, output.channels, background, dst);
+        else
+            convertByteRow(row, rowPixels, output.channels, dst);
+    });
     return image;
 }
 
@@ -133,16 +164,22 @@ void paintOutlines(const Scene& scene, const FramePlan& plan, const PixelIds& id
     for (size_t i = 0; i < painted.size(); ++i) {
         if (!painted[i]) continue;
         const Vec3& c = scene.materialOf(scene.objects[plan.objects[size_t(painted[i] - 1)].index]).toon.outline;
-        uint8_t* dst = image.pixels.data() + i * output.channels;
-        for (int k = 0; k < 3; ++k) dst[k] = outputLevel(c[k], output.colorSpace);
-        if (output.channels == 4) dst[3] = 255;
+        uint8_t* dst = image.pixels.data() + i * image.pixelBytes();
+        for (int k = 0; k < output.channels; ++k) {
+            const uint16_t level = k < 3 ? outputLevel(c[k], output.colorSpace, image.bitDepth) : uint16_t(image.bitDepth == 16 ? 65535 : 255);
+            if (image.bitDepth == 16)
+                dst[2 * k] = uint8_t(level >> 8), dst[2 * k + 1] = uint8_t(level);
+            else
+                dst[k] = uint8_t(level);
+        }
     }
 }
 
 void resolvePass(ViewState& view) {
     const Output& output = view.frame.scene.output;
     if (!output.wants(trompe::Buffer::Color)) return;
-    view.color = readColor(view.frame, view.resolved, view.programs, view.targets.takePixels(size_t(output.width) * output.height * output.channels));
+    view.color = readColor(view.frame, view.resolved, view.programs,
+                           view.targets.takePixels(size_t(output.width) * output.height * output.channels * (output.bitDepth / 8)));
 }
 
 void outlinePass(ViewState& view) {

@@ -76,7 +76,7 @@ std::string meshKey(const Mesh& mesh) {
     return key;
 }
 
-std::string textureKey(const trompe::Texture& texture, bool srgbOutput) {
+std::string textureKey(const trompe::Texture& texture, bool srgbOutput, bool deep) {
     std::string key = "texture";
     appendValue(key, texture.source.index());
     if (auto* image = std::get_if<ImageSource>(&texture.source)) {
@@ -95,7 +95,7 @@ std::string textureKey(const trompe::Texture& texture, bool srgbOutput) {
         return {};
     }
     appendValue(key, texture.wrapS), appendValue(key, texture.wrapT), appendValue(key, texture.borderColor);
-    appendValue(key, texture.filter), appendValue(key, texture.anisotropy), appendValue(key, srgbOutput);
+    appendValue(key, texture.filter), appendValue(key, texture.anisotropy), appendValue(key, srgbOutput), appendValue(key, deep);
     return key;
 }
 

@@ -55,8 +55,8 @@ private:
 
 // A mesh's definition as bytes; empty for a mesh file (read before rendering, never here).
 std::string meshKey(const Mesh& mesh);
-// A texture's source and sampling as bytes, for one output colour space.
-std::string textureKey(const trompe::Texture& texture, bool srgbOutput);
+// A texture's source and sampling as bytes, for one output colour space and bit depth (`deep`: 16).
+std::string textureKey(const trompe::Texture& texture, bool srgbOutput, bool deep);
 size_t meshBytes(const MeshData& m);
 
 } // namespace trompe::gl

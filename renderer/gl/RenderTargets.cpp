@@ -4,17 +4,18 @@
 
 namespace trompe::gl {
 
-ColorTarget* RenderTargets::color(int width, int height, int samples, bool sampled) {
+ColorTarget* RenderTargets::color(int width, int height, int samples, bool sampled, bool deep) {
     sampled = sampled && samples > 1;
-    if (color_ && color_->width == width && color_->height == height && color_->samples == samples && color_->sampled == sampled) {
+    if (color_ && color_->width == width && color_->height == height && color_->samples == samples && color_->sampled == sampled && color_->deep == deep) {
         ++hits_;
         return color_.get();
     }
     color_.reset(); // free the old one first: both at once may not fit
     ++allocations_;
     auto t = std::make_unique<ColorTarget>();
-    t->width = width, t->height = height, t->samples = samples, t->sampled = sampled;
+    t->width = width, t->height = height, t->samples = samples, t->sampled = sampled, t->deep = deep;
     const bool msaa = samples > 1;
+    const GLenum format = deep ? GL_RGBA16 : GL_RGBA8;
     t->fbo = createFramebuffer();
     t->depth = createRenderbuffer();
     if (sampled) {
@@ -22,12 +23,12 @@ ColorTarget* RenderTargets::color(int width, int height, int samples, bool sampl
         glCreateTextures(GL_TEXTURE_2D_MULTISAMPLE, 1, &texture);
         t->sampledColor = Texture(texture);
         // Fixed sample locations: the depth renderbuffer beside it has them.
-        glTextureStorage2DMultisample(texture, samples, GL_RGBA8, width, height, GL_TRUE);
+        glTextureStorage2DMultisample(texture, samples, format, width, height, GL_TRUE);
         glNamedFramebufferTexture(t->fbo.get(), GL_COLOR_ATTACHMENT0, texture, 0);
         t->noVertices = createVertexArray();
     } else {
         t->color = createRenderbuffer();
-        glNamedRenderbufferStorageMultisample(t->color.get(), msaa ? samples : 0, GL_RGBA8, width, height);
+        glNamedRenderbufferStorageMultisample(t->color.get(), msaa ? samples : 0, format, width, height);
         glNamedFramebufferRenderbuffer(t->fbo.get(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, t->color.get());
     }
     glNamedRenderbufferStorageMultisample(t->depth.get(), msaa ? samples : 0, GL_DEPTH_COMPONENT32F, width, height);
@@ -35,7 +36,7 @@ ColorTarget* RenderTargets::color(int width, int height, int samples, bool sampl
     if (msaa) {
         t->resolved = createFramebuffer();
         t->resolvedColor = createRenderbuffer();
-        glNamedRenderbufferStorage(t->resolvedColor.get(), GL_RGBA8, width, height);
+        glNamedRenderbufferStorage(t->resolvedColor.get(), format, width, height);
         glNamedFramebufferRenderbuffer(t->resolved.get(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, t->resolvedColor.get());
         if (sampled) {
             t->resolvedDepth = createRenderbuffer();
@@ -50,14 +51,14 @@ ColorTarget* RenderTargets::color(int width, int height, int samples, bool sampl
     return color_.get();
 }
 
-IdTarget& RenderTargets::ids(int width, int height, bool normals) {
-    if (ids_ && ids_->width == width && ids_->height == height && (ids_->normals || !normals)) {
+IdTarget& RenderTargets::ids(int width, int height, bool normals, bool uv) {
+    if (ids_ && ids_->width == width && ids_->height == height && (ids_->normals || !normals) && (ids_->uv || !uv)) {
         ++hits_;
     } else {
         ids_.reset();
         ++allocations_;
         auto t = std::make_unique<IdTarget>();
-        t->width = width, t->height = height, t->normals = normals;
+        t->width = width, t->height = height, t->normals = normals, t->uv = uv;
         t->fbo = createFramebuffer();
         t->depthColor = createRenderbuffer(), t->idColor = createRenderbuffer(), t->depth = createRenderbuffer();
         glNamedRenderbufferStorage(t->depthColor.get(), GL_R32F, width, height);
@@ -70,6 +71,11 @@ IdTarget& RenderTargets::ids(int width, int height, bool normals) {
             t->normalColor = createRenderbuffer();
             glNamedRenderbufferStorage(t->normalColor.get(), GL_RGBA16, width, height);
             glNamedFramebufferRenderbuffer(t->fbo.get(), GL_COLOR_ATTACHMENT2, GL_RENDERBUFFER, t->normalColor.get());
+        }
+        if (uv) {
+            t->uvColor = createRenderbuffer();
+            glNamedRenderbufferStorage(t->uvColor.get(), GL_RGBA16, width, height);
+            glNamedFramebufferRenderbuffer(t->fbo.get(), GL_COLOR_ATTACHMENT3, GL_RENDERBUFFER, t->uvColor.get());
         }
         ids_ = std::move(t);
     }

@@ -19,6 +19,7 @@ namespace trompe::gl {
 struct ColorTarget {
     int width = 0, height = 0, samples = 1;
     bool sampled = false;
+    bool deep = false; // RGBA16 colour (format 1.2's bit_depth 16), else RGBA8
     Framebuffer fbo, resolved;
     Renderbuffer color, depth, resolvedColor;
     Renderbuffer resolvedDepth; // sampled: the resolve's mark of the pixels whose samples differ
@@ -27,20 +28,21 @@ struct ColorTarget {
 
     size_t bytes() const {
         size_t pixels = size_t(width) * height;
-        return pixels * samples * 8 + (samples > 1 ? pixels * 4 : 0) + (sampled ? pixels * 4 : 0);
+        const size_t color = deep ? 8 : 4;
+        return pixels * samples * (color + 4) + (samples > 1 ? pixels * color : 0) + (sampled ? pixels * 4 : 0);
     }
 };
 
 // The single-sample pass's framebuffer: view depth (R32F), object (R32I), depth, and the normal
 // buffer's value (RGBA16: 0.5 + 0.5·N, quantised as the format says by GL's unorm conversion)
-// when a frame asked for it.
+// when a frame asked for it, and format 1.2's uv buffer's (RGBA16) likewise.
 struct IdTarget {
     int width = 0, height = 0;
-    bool normals = false;
+    bool normals = false, uv = false;
     Framebuffer fbo;
-    Renderbuffer depthColor, idColor, depth, normalColor;
+    Renderbuffer depthColor, idColor, depth, normalColor, uvColor;
 
-    size_t bytes() const { return size_t(width) * height * (normals ? 28 : 12); }
+    size_t bytes() const { return size_t(width) * height * (12 + (normals ? 8 : 0) + (uv ? 8 : 0)); }
 };
 
 struct TargetStats {
@@ -61,9 +63,10 @@ public:
     void setBudget(size_t bytes) { budget_ = bytes; }
     size_t budget() const { return budget_; }
 
-    // The colour target; nullptr when GL cannot allocate it (a capacity problem, not the scene's).
-    ColorTarget* color(int width, int height, int samples, bool sampled = false);
-    IdTarget& ids(int width, int height, bool normals);
+    // The colour target, RGBA16 where `deep`; nullptr when GL cannot allocate it (a capacity
+    // problem, not the scene's).
+    ColorTarget* color(int width, int height, int samples, bool sampled = false, bool deep = false);
+    IdTarget& ids(int width, int height, bool normals, bool uv = false);
     void releaseLargeIds();
     // A buffer for `bytes` of readback (the last frame's image, given back by recycle), or an empty
     // one; when it has that size already it keeps it, and the last frame's bytes: the caller

@@ -142,17 +142,21 @@ void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, Id
         }
         if (material.texture && f.textures.count(*material.texture)) {
             glBindTextureUnit(0, f.textures.at(*material.texture));
-            glProgramUniform2f(id, p.uvScale, float(t.mapping.scale[0]), float(t.mapping.scale[1]));
-            glProgramUniform2f(id, p.uvOffset, float(t.mapping.offset[0]), float(t.mapping.offset[1]));
+            setUvMapping(p, t.mapping, *o.mesh);
             setVec3(id, p.blendColor, material.blendColor);
-            MappingFrame frame = mappingFrameOf(t.mapping, *o.mesh);
-            setVec3(id, p.mappingCenter,
-                    glm::dvec3(frame.center[0] - o.mesh->origin[0], frame.center[1] - o.mesh->origin[1], frame.center[2] - o.mesh->origin[2]));
-            setVec3(id, p.mappingSize, glm::dvec3(frame.size[0], frame.size[1], frame.size[2]));
         }
         draw(f.gpuOf(o), f.cullOf(o), o.mirrored);
     }
     glBindVertexArray(0);
+}
+
+void setUvMapping(const ShaderProgram& p, const UvMapping& mapping, const MeshData& mesh) {
+    const GLuint id = p.program.get();
+    glProgramUniform2f(id, p.uvScale, float(mapping.scale[0]), float(mapping.scale[1]));
+    glProgramUniform2f(id, p.uvOffset, float(mapping.offset[0]), float(mapping.offset[1]));
+    MappingFrame frame = mappingFrameOf(mapping, mesh);
+    setVec3(id, p.mappingCenter, glm::dvec3(frame.center[0] - mesh.origin[0], frame.center[1] - mesh.origin[1], frame.center[2] - mesh.origin[2]));
+    setVec3(id, p.mappingSize, glm::dvec3(frame.size[0], frame.size[1], frame.size[2]));
 }
 
 void opaquePass(ViewState& view) {

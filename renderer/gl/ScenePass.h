@@ -17,4 +17,7 @@ void opaquePass(ViewState& view);
 // `extraNormals`) into the single-sample pass's attachments (single-sample frames only).
 void drawColor(const Frame& frame, const FramePlan& plan, ProgramCache& programs, IdTarget* extras = nullptr, bool extraNormals = false);
 
+// A mapping's uniforms (scale, offset, centre and sizes; mapping.glsl) for an object of `mesh`.
+void setUvMapping(const ShaderProgram& p, const UvMapping& mapping, const MeshData& mesh);
+
 } // namespace trompe::gl

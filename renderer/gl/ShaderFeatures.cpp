@@ -50,6 +50,8 @@ constexpr FlagDefine flagDefines[] = {
     {ShaderFlag::WriteNormal, "WRITE_NORMAL"},
     {ShaderFlag::FaceNormal, "FACE_NORMAL"},
     {ShaderFlag::ShadowWalk, "SHADOW_WALK"},
+    {ShaderFlag::Color16, "COLOR_16"},
+    {ShaderFlag::WriteUv, "WRITE_UV"},
 };
 // clang-format on
 
@@ -83,6 +85,7 @@ ShaderFeatures colorFeatures(const Scene& scene, const ResolvedScene& resolved, 
     flags.set(ShaderFlag::AllPositional, all([&](const PlannedLight& l) { return !directional(l); }));
     flags.set(ShaderFlag::SafeDirections, lit && !plan.plainDirections);
     flags.set(ShaderFlag::SrgbOutput, scene.output.colorSpace == ColorSpace::Srgb && f.shading != ShadingMode::Normals);
+    flags.set(ShaderFlag::Color16, flags.contains(ShaderFlag::SrgbOutput) && scene.output.bitDepth == 16);
     flags.set(ShaderFlag::VertexColors, !planned.mesh->colors.empty() && material.vertexColors == VertexColors::Multiply);
     flags.set(ShaderFlag::FaceAttributes, t.layout.faceAttributes);
     for (size_t i = 0; i < plan.lights.size() && f.lights > 0 && scene.objects[planned.index].receiveShadows; ++i)
@@ -97,18 +100,25 @@ ShaderFeatures colorFeatures(const Scene& scene, const ResolvedScene& resolved, 
     return f;
 }
 
-ShaderFeatures objectDepthFeatures(bool normals, bool flat) {
+ShaderFeatures objectDepthFeatures(bool normals, bool flat, const Texturing* uv) {
     ShaderFeatures f;
     f.pass = Pass::ObjectDepth;
     f.flags.set(ShaderFlag::WriteNormal, normals);
     f.flags.set(ShaderFlag::FaceNormal, normals && flat);
+    if (uv) {
+        f.flags.set(ShaderFlag::WriteUv);
+        f.flags.set(ShaderFlag::FaceAttributes, uv->layout.faceAttributes);
+        f.flags.set(ShaderFlag::MappingFragment, uv->fragment);
+        if (uv->fragment) f.mapping = uv->mapping.type, f.axis = uv->mapping.axis;
+    }
     return f;
 }
 
-ShaderFeatures resolveFeatures(bool srgb, int step) {
+ShaderFeatures resolveFeatures(bool srgb, bool deep, int step) {
     ShaderFeatures f;
     f.pass = Pass::Resolve;
     f.flags.set(ShaderFlag::SrgbOutput, srgb);
+    f.flags.set(ShaderFlag::Color16, srgb && deep);
     f.resolveStep = step;
     return f;
 }

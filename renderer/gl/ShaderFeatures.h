@@ -44,6 +44,12 @@ enum class ShaderFlag : uint32_t {
     // Format 1.2's shadows: some shadowed light walks the BVH (no cells: ShadowCells.h). Apart,
     // because llvmpipe runs code its lanes skip: a walk no light needs would still cost.
     ShadowWalk = 1u << 18, // SHADOW_WALK
+    // Format 1.2's bit_depth 16, where it changes the text: the colour and resolve passes' sRGB
+    // curve exact to 16 bits (color.glsl), the resolve's decode without the 8-bit table.
+    Color16 = 1u << 19, // COLOR_16
+    // Format 1.2's uv buffer: the object-depth pass writes the mapping's fractions (with
+    // FACE_ATTRIBUTES and MAPPING_FRAGMENT as the mapping needs them).
+    WriteUv = 1u << 20, // WRITE_UV
 };
 using ShaderFlags = EnumSet<ShaderFlag>;
 
@@ -72,9 +78,10 @@ struct ShaderFeatures {
 // The colour pass's features of one object in a view, textured as `texturing` says (Frame::texturingOf).
 ShaderFeatures colorFeatures(const Scene& scene, const ResolvedScene& resolved, const FramePlan& plan, const PlannedObject& planned,
                              const Texturing& texturing);
-// The object-depth pass's: the normal asked for, flat objects' faces.
-ShaderFeatures objectDepthFeatures(bool normals, bool flat);
-// The resolve pass's: sRGB output or not, and its step (ShaderFeatures::resolveStep).
-ShaderFeatures resolveFeatures(bool srgb, int step);
+// The object-depth pass's: the normal asked for, flat objects' faces, and the uv buffer's mapping
+// where `uv` is given (the object's Frame::uvTexturing).
+ShaderFeatures objectDepthFeatures(bool normals, bool flat, const Texturing* uv = nullptr);
+// The resolve pass's: sRGB output or not, 16-bit or not, and its step (ShaderFeatures::resolveStep).
+ShaderFeatures resolveFeatures(bool srgb, bool deep, int step);
 
 } // namespace trompe::gl

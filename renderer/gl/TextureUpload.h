@@ -7,7 +7,7 @@
 namespace trompe::gl {
 
 GLenum wrapOf(Wrap w);
-// Mipmaps (trilinear only) where `minified` (isMinified, Texturing.h).
-Texture uploadTexture(const trompe::Texture& texture, const TextureTexels& texels, bool srgbOutput, bool minified);
+// Mipmaps (trilinear only) where `minified` (isMinified, Texturing.h); for a 16-bit output where `deep`.
+Texture uploadTexture(const trompe::Texture& texture, const TextureTexels& texels, bool srgbOutput, bool minified, bool deep);
 
 } // namespace trompe::gl

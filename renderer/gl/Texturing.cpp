@@ -6,9 +6,11 @@
 
 namespace trompe::gl {
 
-Texturing texturingOf(const ResolvedObject& object) {
+namespace {
+
+Texturing texturingOf(const ResolvedObject& object, bool textured) {
     Texturing t;
-    t.textured = object.textured;
+    t.textured = textured;
     t.mapping = object.uvMapping;
     const bool given = t.mapping.type == UvMappingType::Given;
     const bool needsFace = t.mapping.type == UvMappingType::Box || t.mapping.type == UvMappingType::Cylindrical;
@@ -23,6 +25,16 @@ Texturing texturingOf(const ResolvedObject& object) {
     }
     layout.faceAttributes = object.shading == ShadingMode::Flat || (t.textured && !given && (needsFace || t.mapping.perVertex));
     return t;
+}
+
+} // namespace
+
+Texturing texturingOf(const ResolvedObject& object) {
+    return texturingOf(object, object.textured);
+}
+
+Texturing uvTexturingOf(const ResolvedObject& object) {
+    return texturingOf(object, true);
 }
 
 bool isMinified(const ResolvedScene& resolved, const std::vector<Texturing>& texturingOf, const FramePlan& plan, const std::string& name,

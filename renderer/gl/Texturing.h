@@ -21,6 +21,8 @@ struct Texturing {
 // Computed once per object and frame, by the upload (prepareFrame, Frame.h), which hands it on:
 // Frame::texturingOf gives it to the passes and colorFeatures.
 Texturing texturingOf(const ResolvedObject& object);
+// The texturing format 1.2's uv buffer evaluates: the object's mapping in effect, as if textured.
+Texturing uvTexturingOf(const ResolvedObject& object);
 
 // Whether any triangle of an object textured with `name` covers more texels than pixels, i.e. the
 // texture is minified there (conservative: triangles crossing the eye plane count as minified).

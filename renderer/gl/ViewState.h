@@ -31,6 +31,7 @@ struct ViewState {
     // What the view asks of its passes, decided before them (GlRenderer.cpp).
     bool idsWanted = false;          // toon outlines or extra buffers: the single-sample ids of every pixel
     bool normals = false;            // ...with the normal buffer
+    bool uv = false;                 // ...with format 1.2's uv buffer (drawn by the object-depth pass)
     bool idsInColorPass = false;     // one sample, colour drawn: the opaque pass writes the ids itself
     std::vector<int> outlineWidthOf; // per plan object k, at k + 1 (0: none): paintOutlines's
     bool outlines = false;           // any outline width above 0

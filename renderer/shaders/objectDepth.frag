@@ -1,5 +1,6 @@
 // Writes the visible surface's view depth and object number (index + 1; 0 is the background),
-// and with WRITE_NORMAL its unit normal in view space after the two-sided flip, as 0.5 + 0.5·N.
+// with WRITE_NORMAL its unit normal in view space after the two-sided flip, as 0.5 + 0.5·N, and
+// with WRITE_UV (format 1.2's uv buffer) the fractions of the mapping's (u′, v′) before any wrap.
 
 in float vViewDepth;
 #ifdef WRITE_NORMAL
@@ -11,6 +12,16 @@ in vec3 vNormal; // view space
 #endif
 
 uniform int uObject;
+
+#ifdef WRITE_UV
+in vec2 vUv;
+in vec3 vObjectPosition;
+flat in vec3 vFaceNormal;
+uniform vec2 uUvScale;
+uniform vec2 uUvOffset;
+uniform vec3 uMappingCenter; // relative to the mesh origin
+layout(location = 3) out vec4 outUv;
+#endif
 
 layout(location = 0) out float outViewDepth;
 layout(location = 1) out int outObject;
@@ -26,5 +37,14 @@ void main() {
     if (!gl_FrontFacing) N = -N;
     // 0.5 + 0.5·N into a 16-bit unorm target: GL's conversion is the format's ⌊65535·x + ½⌋.
     outNormal = vec4(0.5 + 0.5 * N, 0.0);
+#endif
+#ifdef WRITE_UV
+#ifdef MAPPING_FRAGMENT
+    vec2 uv = mapUv(vObjectPosition - uMappingCenter, vFaceNormal);
+#else
+    vec2 uv = vUv;
+#endif
+    // u′ − ⌊u′⌋ is exact in float; B = 1 marks an object (the background is cleared to 0).
+    outUv = vec4(fract(uv * uUvScale + uUvOffset), 1.0, 0.0);
 #endif
 }

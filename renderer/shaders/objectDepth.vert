@@ -1,12 +1,13 @@
 // The single-sample pass at pixel centres (toon outlines; format 1.1's depth, normal and object id
-// buffers): view depth and object number, and with WRITE_NORMAL the shading normal.
+// buffers): view depth and object number, with WRITE_NORMAL the shading normal, and with WRITE_UV
+// (format 1.2's uv buffer) what the object's mapping needs.
 
 layout(location = 0) in vec3 aPosition;
-#ifdef WRITE_NORMAL
-layout(location = 1) in vec3 aNormal;
-#ifdef FACE_NORMAL
+#if defined(FACE_NORMAL) || (defined(WRITE_UV) && defined(FACE_ATTRIBUTES))
 layout(location = 3) in vec3 aFaceNormal; // object space, the same on the triangle's three vertices
 #endif
+#ifdef WRITE_NORMAL
+layout(location = 1) in vec3 aNormal;
 uniform mat3 uNormalMatrix; // inverse transpose of the model's 3×3
 uniform mat3 uViewRotation; // world → view
 #ifdef FACE_NORMAL
@@ -14,6 +15,12 @@ flat out vec3 vNormal; // view space: flat objects give their face normal
 #else
 out vec3 vNormal; // view space: the vertex normal renormalised and rotated, then interpolated
 #endif
+#endif
+#ifdef WRITE_UV
+layout(location = 5) in vec2 aUv; // the mesh's uvs, or the mapping evaluated per vertex
+out vec2 vUv;
+out vec3 vObjectPosition;  // relative to the mesh origin, for per-fragment mapping
+flat out vec3 vFaceNormal; // object space: box faces and cylindrical caps
 #endif
 
 uniform mat4 uModelFromEye;
@@ -30,6 +37,15 @@ void main() {
     vNormal = uViewRotation * normalize(uNormalMatrix * aFaceNormal);
 #else
     vNormal = uViewRotation * normalize(uNormalMatrix * aNormal);
+#endif
+#endif
+#ifdef WRITE_UV
+    vUv = aUv;
+    vObjectPosition = aPosition;
+#ifdef FACE_ATTRIBUTES
+    vFaceNormal = aFaceNormal;
+#else
+    vFaceNormal = vec3(0.0);
 #endif
 #endif
     gl_Position = uViewProjection * world;

@@ -1,16 +1,16 @@
 // The Output rule's MSAA resolve (SCENE-FORMAT.md) where a blit cannot do it: a background that is
 // not opaque (unpremultiply) or sRGB output (the mean is of linear values, the encode after it).
-// The samples are 8-bit, cleared to 0: alpha 1 where an (opaque) object covers the sample, its
+// The samples are 8-bit (16 with COLOR_16), cleared to 0: alpha 1 where an (opaque) object covers the sample, its
 // colour clamped and, with SRGB_OUTPUT, already encoded by scene.frag; alpha 0 where nothing does,
 // and such a sample is the background's exact value here. Writes the pixel's encoded colour and
-// its mean alpha, straight (not premultiplied), for GL's ⌊255·c + ½⌋. With sRGB, in two passes:
+// its mean alpha, straight (not premultiplied), for GL's ⌊255·c + ½⌋ (⌊65535·c + ½⌋). With sRGB, in two passes:
 // RESOLVE_MARK writes the pixels whose samples are equal and marks the others in the depth buffer,
 // RESOLVE_EDGES resolves the marked ones.
 
 uniform sampler2DMS uSamples;
 uniform vec4 uBackground;    // linear, clamped to [0, 1]
 uniform vec4 uBackgroundOut; // its levels in the output's colour space (encoded in double) as k/255
-#ifdef SRGB_OUTPUT
+#if defined(SRGB_OUTPUT) && !defined(COLOR_16)
 uniform float uDecode[256]; // the linear value of each 8-bit sRGB level, computed in double
 #endif
 
@@ -46,7 +46,9 @@ void main() {
     float n = 0.0;            // how many are covered
     for (int s = 0; s < SAMPLES; ++s) {
         if (v[s].a > 0.5) {
-#ifdef SRGB_OUTPUT
+#if defined(SRGB_OUTPUT) && defined(COLOR_16)
+            covered += srgbDecode(v[s].rgb);
+#elif defined(SRGB_OUTPUT)
             ivec3 level = ivec3(v[s].rgb * 255.0 + 0.5);
             covered += vec3(uDecode[level.r], uDecode[level.g], uDecode[level.b]);
 #else

@@ -84,3 +84,10 @@ TEST(CanonicalSceneTest, ShadowKeysCountOnlyWhereTheyAreNotTheDefault) {
     EXPECT_TRUE(nlohmann::json::accept(noCast));
     EXPECT_TRUE(nlohmann::json::accept(noReceive));
 }
+
+TEST(CanonicalSceneTest, BitDepthCountsOnlyWhereNotTheDefault) {
+    std::string plain = canonical(minimal);
+    EXPECT_EQ(plain, canonical(scene(R"(, "output": {"bit_depth": 8})")));
+    EXPECT_NE(plain, canonical(scene(R"(, "output": {"bit_depth": 16})")));
+    EXPECT_NE(canonical(scene(R"(, "output": {"buffers": ["color", "uv"]})")), canonical(scene(R"(, "output": {"buffers": ["color", "normal"]})")));
+}

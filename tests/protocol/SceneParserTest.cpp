@@ -157,14 +157,13 @@ TEST(SceneParserTest, ReservedNamesSayWhyNotJustUnknown) {
         ADD_FAILURE() << "no problem at " << pointer;
         return std::string();
     };
-    EXPECT_NE(detail(with(R"("output": {"bit_depth": 16})"), "/output/bit_depth").find("reserved for a later version"), std::string::npos);
+    EXPECT_NE(detail(with(R"("materials": {"m": {"opacity": 0.5}})"), "/materials/m/opacity").find("reserved for a later version"), std::string::npos);
     EXPECT_NE(detail(with(R"("lights": [{"type": "ambient", "shadows": true}])"), "/lights/0/shadows").find("ambient light has no position"),
               std::string::npos);
     EXPECT_NE(detail(with(R"("materials": {"m": {"alpha_mode": "blend"}})"), "/materials/m/alpha_mode").find("reserved"), std::string::npos);
     EXPECT_NE(detail(R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", "instances": []}]})", "/objects/0/instances")
                   .find("reserved"),
               std::string::npos);
-    EXPECT_NE(detail(with(R"("output": {"buffers": ["uv"]})"), "/output/buffers/0").find("\"color\""), std::string::npos);
     // Elsewhere the same names are plain unknown keys, with the choices.
     EXPECT_NE(detail(with(R"("output": {"views": 1})"), "/output/views").find("expected one of"), std::string::npos);
     // $schema and extras are allowed at any level.
@@ -184,7 +183,6 @@ TEST(SceneParserTest, FormatOneTwoIsRefusedAtEachFieldUntilItLands) {
     };
     const std::string scene = R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b"}], )";
     const std::pair<std::string, std::string> fields[] = {
-        {R"("output": {"bit_depth": 16})", "/output/bit_depth"},
         {R"("materials": {"m": {"opacity": 0.5}})", "/materials/m/opacity"},
         {R"("materials": {"m": {"alpha_cutoff": 0.5}})", "/materials/m/alpha_cutoff"},
         {R"("materials": {"m": {"normal_texture": "t"}})", "/materials/m/normal_texture"},
@@ -201,7 +199,24 @@ TEST(SceneParserTest, FormatOneTwoIsRefusedAtEachFieldUntilItLands) {
                       .find("(1.2)"),
                   std::string::npos)
             << key;
-    EXPECT_NE(detailAt(scene + R"("output": {"buffers": ["uv"]}})", "/output/buffers/0").find("format 1.2"), std::string::npos);
+}
+
+// Format 1.2's 16-bit colour and uv buffer: the values, their defaults, and the refusals at the value.
+TEST(SceneParserTest, BitDepthAndTheUvBufferOfFormatOneTwo) {
+    ParseResult r = parse(with(R"("output": {"bit_depth": 16, "buffers": ["uv", "color"]})"));
+    ASSERT_TRUE(r.ok());
+    EXPECT_EQ(r.value->output.bitDepth, 16);
+    EXPECT_EQ(r.value->output.buffers, (std::vector<Buffer>{Buffer::Uv, Buffer::Color}));
+    EXPECT_EQ(parse(with(R"("output": {"bit_depth": 8.0})")).value->output.bitDepth, 8);
+    EXPECT_EQ(parse(with(R"("output": {})")).value->output.bitDepth, 8);
+    for (const char* bad : {R"({"bit_depth": 12})", R"({"bit_depth": 32})", R"({"bit_depth": "16"})", R"({"bit_depth": 16.5})", R"({"bit_depth": true})"}) {
+        ParseResult refused = parseScene(with(std::string(R"("output": )") + bad));
+        ASSERT_EQ(refused.status(), 422) << bad;
+        EXPECT_EQ(refused.problems.at(0).pointer, "/output/bit_depth") << bad;
+    }
+    ParseResult twice = parseScene(with(R"("output": {"buffers": ["uv", "uv"]})"));
+    ASSERT_EQ(twice.status(), 422);
+    EXPECT_EQ(twice.problems.at(0).pointer, "/output/buffers/1");
 }
 
 // Format 1.2's shadows: the light's flag and the object's two, their defaults, and the one refusal.

@@ -85,6 +85,8 @@ VALID = [
     scene(version=1.2, lights=[{"type": "point", "position": [1, 2, 3], "shadows": True}, {"type": "directional", "direction": [0, -1, 0], "shadows": False},
                                {"type": "spot", "position": [0, 3, 0], "direction": [0, -1, 0], "cutoff": 30, "shadows": True}],
           objects=[{"mesh": "b", "cast_shadows": False, "receive_shadows": True}]),
+    scene(version=1.2, output={"bit_depth": 16, "buffers": ["color", "uv", "depth"]}),
+    scene(output={"bit_depth": 8}),
 ]
 
 INVALID = [
@@ -93,7 +95,8 @@ INVALID = [
     scene(lights=[{"type": "point", "position": [1, 2, 3], "shadows": 1}]),
     scene(objects=[{"mesh": "b", "cast_shadows": "yes"}]),
     scene(objects=[{"mesh": "b", "instances": [{"translate": [0, 0, 0]}]}]),
-    scene(output={"bit_depth": 16}),
+    scene(output={"bit_depth": 12}),
+    scene(output={"bit_depth": "16"}),
     scene(views=[]),
     scene(views=VIEWS, camera={"eye": [0, 0, 3]}),
     scene(views=[{"name": "a"}]),
@@ -103,7 +106,7 @@ INVALID = [
     scene(views=[{"name": "a", "camera": {}, "extra": 1}]),
     scene(views=[{"name": f"v{i}", "camera": {}} for i in range(65)]),
     scene(output={"buffers": []}),
-    scene(output={"buffers": ["uv"]}),
+    scene(output={"buffers": ["uv", "uv"]}),
     scene(output={"buffers": ["depth", "depth"]}),
     scene(output={"buffers": "color"}),
     obj(name=""),

@@ -235,3 +235,222 @@ TEST(ReferenceNormalsTest, ComputedNormalsAgreeCornerByCornerForEveryWeightingAn
             }
     EXPECT_GT(corners, 2000u);
 }
+
+namespace {
+
+// ⌊65535·fract(w) + ½⌋: the uv buffer's level for a coordinate w (SCENE-FORMAT.md, version 1.2).
+int fractLevel(double w) {
+    return int(std::floor(65535 * (w - std::floor(w)) + 0.5));
+}
+
+// A plane of size 2 turned to face +z, filling an orthographic view of height 2 seen from +z:
+// object space (X, 0, Z) is seen at world (X, −Z), pixel (i, j) of a 32×32 image at world
+// ((2i + 1)/32 − 1, 1 − (2j + 1)/32).
+std::string facingPlane(const std::string& uvMapping) {
+    return R"({"version": 1.2, "output": {"width": 32, "height": 32, "buffers": ["color", "uv"]},
+        "camera": {"type": "orthographic", "eye": [0, 0, 5], "height": 2},
+        "meshes": {"p": {"primitive": "plane", "size": 2}},
+        "objects": [{"mesh": "p", "transform": {"rotate": {"axis": [1, 0, 0], "angle": 90}}, "uv_mapping": )" +
+           uvMapping + "}]}";
+}
+
+} // namespace
+
+// Planar along y: u = X/2 + ½, v = −Z/2 + ½, i.e. u = (2i + 1)/64 and v = 1 − (2j + 1)/64; then
+// scale and offset, and the buffer shows their fracts, B = 65535. The object is untextured: the
+// uv buffer shows its mapping all the same.
+TEST(ReferenceUvTest, APlanarMappedPlaneShowsFractOfItsScaledAndOffsetUvs) {
+    struct Case {
+        const char* mapping;
+        double scale, offset;
+    };
+    for (const Case& c :
+         {Case{R"({"type": "planar"})", 1, 0}, Case{R"({"type": "planar", "offset": [0.25, 0.25]})", 1, 0.25},
+          Case{R"({"type": "planar", "scale": [3, 3]})", 3, 0}, Case{R"({"type": "planar", "scale": [3, 3], "offset": [-0.6, -0.6]})", 3, -0.6}}) {
+        SCOPED_TRACE(c.mapping);
+        Scene s = sceneFrom(facingPlane(c.mapping));
+        auto r = reference::render(s, {.jitter = 0});
+        Image uv = reference::bufferImage(r, Buffer::Uv, 32, 32);
+        ASSERT_EQ(uv.channels, 3);
+        ASSERT_EQ(uv.bitDepth, 16);
+        for (int j = 1; j < 31; j += 3)
+            for (int i = 1; i < 31; i += 3) {
+                double u = (2 * i + 1) / 64.0, v = 1 - (2 * j + 1) / 64.0;
+                EXPECT_NEAR(uv.sample16(i, j, 0), fractLevel(c.scale * u + c.offset), 1) << i << "," << j;
+                EXPECT_NEAR(uv.sample16(i, j, 1), fractLevel(c.scale * v + c.offset), 1) << i << "," << j;
+                EXPECT_EQ(uv.sample16(i, j, 2), 65535);
+            }
+    }
+}
+
+// The mapping in effect without uv_mapping: an untextured house (no natural uvs) is mapped
+// spherically about its bounding-box centre (0, ½, 0); its front wall z = 1 faces the view.
+TEST(ReferenceUvTest, AHouseWithoutUvsShowsItsDefaultSphericalMapping) {
+    Scene s = sceneFrom(R"({"version": 1.2, "output": {"width": 40, "height": 40, "buffers": ["uv"]},
+        "camera": {"type": "orthographic", "eye": [0, 0, 5], "target": [0, 0, 0], "height": 2},
+        "meshes": {"h": {"primitive": "house"}}, "objects": [{"mesh": "h"}]})");
+    auto r = reference::render(s, {.jitter = 0});
+    Image uv = reference::bufferImage(r, Buffer::Uv, 40, 40);
+    for (int j = 2; j < 38; j += 5)
+        for (int i = 2; i < 38; i += 5) {
+            double x = (2 * i + 1) / 40.0 - 1, y = 1 - (2 * j + 1) / 40.0;
+            double px = x, py = y - 0.5, pz = 1, len = std::sqrt(px * px + py * py + pz * pz);
+            EXPECT_NEAR(uv.sample16(i, j, 0), fractLevel(0.5 + std::atan2(px, pz) / (2 * M_PI)), 1) << i << "," << j;
+            EXPECT_NEAR(uv.sample16(i, j, 1), fractLevel(std::asin(py / len) / M_PI + 0.5), 1) << i << "," << j;
+        }
+}
+
+// `evaluate: "vertex"` interpolates the corners' (u, v) perspective-correctly: for the planar
+// mapping, linear in object space, that is the fragment evaluation's value at every pixel (a
+// screen-linear interpolation would not be, on a plane seen at a slant).
+TEST(ReferenceUvTest, VertexEvaluationIsInterpolatedPerspectiveCorrectly) {
+    auto uvOf = [](const char* type, const char* evaluate) {
+        Scene s = sceneFrom(std::string(R"({"version": 1.2, "output": {"width": 48, "height": 48, "buffers": ["uv"]},
+            "camera": {"eye": [0, 0.4, 1.6], "target": [0, 0, -0.4], "fov_y": 70},
+            "meshes": {"p": {"primitive": "plane", "size": 2}},
+            "objects": [{"mesh": "p", "transform": {"rotate": {"axis": [1, 0, 0], "angle": 20}}, "uv_mapping": {"scale": [2, 2], "type": ")") +
+                            type + R"(", "evaluate": ")" + evaluate + R"("}}]})");
+        auto r = reference::render(s, {.jitter = 0});
+        return reference::bufferImage(r, Buffer::Uv, 48, 48);
+    };
+    Image vertex = uvOf("planar", "vertex"), fragment = uvOf("planar", "fragment");
+    size_t compared = 0;
+    for (int j = 0; j < 48; ++j)
+        for (int i = 0; i < 48; ++i) {
+            if (fragment.sample16(i, j, 2) == 0) continue;
+            for (int c = 0; c < 2; ++c) EXPECT_NEAR(vertex.sample16(i, j, c), fragment.sample16(i, j, c), 1) << i << "," << j;
+            ++compared;
+        }
+    EXPECT_GT(compared, 1000u);
+    // The spherical mapping is not linear: per vertex, its two triangles show the classic
+    // per-vertex result in u (v, on the mapping's equator, is constant), not the fragment's.
+    Image sphericalVertex = uvOf("spherical", "vertex"), sphericalFragment = uvOf("spherical", "fragment");
+    size_t differ = 0;
+    for (int j = 0; j < 48; ++j)
+        for (int i = 0; i < 48; ++i) differ += std::abs(sphericalVertex.sample16(i, j, 0) - sphericalFragment.sample16(i, j, 0)) > 100;
+    EXPECT_GT(differ, 500u);
+}
+
+// The sphere's natural uvs, tessellated or analytic: the view's centre sees the point (0, 0, 1),
+// at u = ½ + atan2(0, 1)/2π = ½ and v = ½ (a vertex of the 64 × 32 tessellation).
+TEST(ReferenceUvTest, TheSphereFacingTheViewShowsUvOneHalfAtItsCentre) {
+    Scene s = sceneFrom(R"({"version": 1.2, "output": {"width": 33, "height": 33, "buffers": ["color", "uv"]},
+        "meshes": {"b": {"primitive": "sphere"}}, "objects": [{"mesh": "b"}]})");
+    for (bool analytic : {false, true}) {
+        auto r = reference::render(s, {.analyticSpheres = analytic, .jitter = 0});
+        Image uv = reference::bufferImage(r, Buffer::Uv, 33, 33);
+        EXPECT_NEAR(uv.sample16(16, 16, 0), 32768, 1) << "analytic " << analytic;
+        EXPECT_NEAR(uv.sample16(16, 16, 1), 32768, 1) << "analytic " << analytic;
+        EXPECT_EQ(uv.sample16(16, 16, 2), 65535);
+        for (int c = 0; c < 3; ++c) EXPECT_EQ(uv.sample16(0, 0, c), 0) << "the background";
+    }
+}
+
+namespace {
+
+double srgb(double c) {
+    return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055;
+}
+
+} // namespace
+
+// bit_depth 16: q = ⌊65535·c + ½⌋ after the colour-space encode, alpha linear, big-endian samples;
+// the Conformance range holds the same levels.
+TEST(ReferenceSixteenBitTest, AFlatColourIsQuantisedToSixteenBitsExactly) {
+    for (const char* space : {"linear", "srgb"})
+        for (int channels : {3, 4}) {
+            SCOPED_TRACE(std::string(space) + ", " + std::to_string(channels) + " channels");
+            Scene s = sceneFrom(std::string(R"({"version": 1.2, "output": {"width": 9, "height": 9, "bit_depth": 16, "color_space": ")") + space +
+                                R"(", "channels": )" + std::to_string(channels) + R"(, "background": [0.6, 0.05, 1, 0.3]},
+                "shading": "unlit", "materials": {"m": {"diffuse": [0.3, 0.7071, 0.002]}},
+                "meshes": {"b": {"primitive": "cube", "size": 1}}, "objects": [{"mesh": "b", "material": "m"}]})");
+            auto r = reference::render(s);
+            ASSERT_EQ(r.image.bitDepth, 16);
+            ASSERT_EQ(r.image.pixels.size(), size_t(9 * 9 * channels * 2));
+            bool encoded = std::string(space) == "srgb";
+            auto q = [&](double c) { return int(std::floor(65535 * (encoded ? srgb(c) : c) + 0.5)); };
+            const double object[3] = {0.3, 0.7071, 0.002}, background[3] = {0.6, 0.05, 1};
+            for (int c = 0; c < 3; ++c) {
+                EXPECT_EQ(r.image.sample16(4, 4, c), q(object[c])) << "channel " << c;
+                EXPECT_EQ(r.image.sample16(0, 0, c), q(background[c])) << "channel " << c;
+                EXPECT_EQ(r.low[size_t(4 * 9 + 4) * channels + c], q(object[c]));
+                EXPECT_EQ(r.high[size_t(4 * 9 + 4) * channels + c], q(object[c]));
+            }
+            if (channels == 4) {
+                EXPECT_EQ(r.image.sample16(4, 4, 3), 65535);
+                EXPECT_EQ(r.image.sample16(0, 0, 3), int(std::floor(65535 * 0.3 + 0.5))) << "alpha is never encoded";
+            }
+        }
+}
+
+// The same lit sphere at 8 and 16 bits: q₈ = round(q₁₆/257) within 1 (both round one exact value),
+// yet the 16-bit image carries levels that no 8-bit one has (it is not an 8-bit image widened);
+// every pixel lies within its own Conformance range.
+TEST(ReferenceSixteenBitTest, TheEightBitImageIsTheSixteenBitOneRoundedToEightBits) {
+    const std::string scene = R"({"version": 1.2, "output": {"width": 40, "height": 40, "color_space": "srgb", "bit_depth": BITS},
+        "lights": [{"type": "ambient", "color": [0.1, 0.1, 0.1]}, {"type": "point", "position": [2, 3, 4]}],
+        "materials": {"m": {"diffuse": [0.8, 0.4, 0.2], "specular": [0.5, 0.5, 0.5], "shininess": 20}},
+        "meshes": {"b": {"primitive": "sphere", "slices": 24, "stacks": 12}}, "objects": [{"mesh": "b", "material": "m"}]})";
+    auto withBits = [&](int bits) {
+        std::string text = scene;
+        text.replace(text.find("BITS"), 4, std::to_string(bits));
+        return reference::render(sceneFrom(text));
+    };
+    reference::Result r8 = withBits(8), r16 = withBits(16);
+    ASSERT_EQ(r8.image.bitDepth, 8);
+    ASSERT_EQ(r16.image.bitDepth, 16);
+    size_t between = 0;
+    for (int y = 0; y < 40; ++y)
+        for (int x = 0; x < 40; ++x)
+            for (int c = 0; c < 4; ++c) {
+                int q16 = r16.image.sample16(x, y, c), q8 = r8.image.at(x, y)[c];
+                EXPECT_NEAR(q8, std::lround(q16 / 257.0), 1) << x << "," << y << " channel " << c;
+                size_t k = size_t(y * 40 + x) * 4 + size_t(c);
+                EXPECT_LE(r16.low[k], q16);
+                EXPECT_GE(r16.high[k], q16);
+                EXPECT_LE(r16.high[k], 65535);
+                EXPECT_LE(r8.high[k], 255) << "8-bit scenes keep 8-bit levels in the range";
+                between += q16 % 257 != 0;
+            }
+    EXPECT_GT(between, 500u); // measured: 901 of the 6,400 samples
+}
+
+// A toon outline paints its colour at the output's depth too, into the image and the range.
+TEST(ReferenceSixteenBitTest, AToonOutlineIsPaintedInSixteenBitLevels) {
+    Scene s = sceneFrom(R"({"version": 1.2, "output": {"width": 40, "height": 40, "bit_depth": 16}, "shading": "toon",
+        "materials": {"m": {"toon": {"outline": [0.2, 0.45, 0.9], "outline_width": 2}}},
+        "meshes": {"b": {"primitive": "sphere"}}, "objects": [{"mesh": "b", "material": "m"}]})");
+    auto r = reference::render(s);
+    size_t outlined = 0;
+    const double outline[3] = {0.2, 0.45, 0.9};
+    for (int y = 0; y < 40; ++y)
+        for (int x = 0; x < 40; ++x) {
+            size_t p = size_t(y * 40 + x);
+            if (!r.outline[p]) continue;
+            ++outlined;
+            for (int c = 0; c < 3; ++c) {
+                int q = int(std::floor(65535 * outline[c] + 0.5));
+                EXPECT_EQ(r.image.sample16(x, y, c), q);
+                EXPECT_EQ(r.low[4 * p + size_t(c)], q);
+                EXPECT_EQ(r.high[4 * p + size_t(c)], q);
+            }
+            EXPECT_EQ(r.image.sample16(x, y, 3), 65535);
+        }
+    EXPECT_GT(outlined, 50u);
+}
+
+// fract at the edge of its range: a u′ just below an integer shows 65535 (never wraps to 0 by
+// rounding, never goes negative), and a negative u′ its positive fract.
+TEST(ReferenceUvTest, FractsOfNegativeAndNearlyIntegerCoordinates) {
+    reference::Result r;
+    r.object = {0, 0, 0, -1};
+    r.uv = {-1e-20, -0.25, 2 - 1e-9, 7.0, -3.75, 0.5, 0.1, 0.2};
+    Image uv = reference::bufferImage(r, Buffer::Uv, 4, 1);
+    EXPECT_EQ(uv.sample16(0, 0, 0), 65535);
+    EXPECT_EQ(uv.sample16(0, 0, 1), 49151);
+    EXPECT_EQ(uv.sample16(1, 0, 0), 65535);
+    EXPECT_EQ(uv.sample16(1, 0, 1), 0);
+    EXPECT_EQ(uv.sample16(2, 0, 0), 16384);
+    EXPECT_EQ(uv.sample16(2, 0, 1), 32768);
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(uv.sample16(3, 0, c), 0) << "the background";
+}

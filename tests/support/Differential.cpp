@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <string>
 #include <vector>
 
 namespace trompe::reference {
@@ -32,9 +34,37 @@ std::function<bool(int, int)> interiorOf(const Result& ref, bool oneTriangle) {
     };
 }
 
+namespace {
+
+// Why `actual` cannot be compared with an image of this shape, or "".
+std::string mismatch(const Image& actual, int width, int height, int channels, int bitDepth) {
+    if (actual.width == width && actual.height == height && actual.channels == channels && actual.bitDepth == bitDepth) return "";
+    auto shape = [](int w, int h, int c, int d) {
+        return std::to_string(w) + "x" + std::to_string(h) + ", " + std::to_string(c) + " channels of " + std::to_string(d) + " bits";
+    };
+    return "the image is " + shape(actual.width, actual.height, actual.channels, actual.bitDepth) + ", the reference's " +
+           shape(width, height, channels, bitDepth);
+}
+
+// A channel's level, 8- or 16-bit.
+int levelAt(const Image& image, int x, int y, int k) {
+    return image.bitDepth == 16 ? image.sample16(x, y, k) : image.at(x, y)[k];
+}
+
+// Counts one compared pixel `beyond` levels off the accepted range.
+void count(Conformance& c, int x, int y, int beyond, int levels) {
+    ++c.pixels;
+    c.worst = std::max(c.worst, beyond);
+    if (beyond > levels && !c.over++) c.firstX = x, c.firstY = y;
+}
+
+} // namespace
+
 Conformance conformance(const Image& actual, const Result& ref, bool oneTriangle, int levels, const std::function<bool(int, int)>& include) {
     Conformance c;
-    const int W = actual.width, H = actual.height, n = actual.channels;
+    const int W = ref.image.width, H = ref.image.height, n = ref.image.channels;
+    c.error = mismatch(actual, W, H, n, ref.image.bitDepth);
+    if (!c.error.empty()) return c.over = 1, c;
     auto interior = interiorOf(ref, oneTriangle);
     for (int y = 0; y < H; ++y)
         for (int x = 0; x < W; ++x) {
@@ -44,14 +74,56 @@ Conformance conformance(const Image& actual, const Result& ref, bool oneTriangle
                 ++c.ties;
                 continue;
             }
-            ++c.pixels;
             int beyond = 0;
             for (int k = 0; k < n; ++k) {
-                int v = actual.at(x, y)[k], lo = ref.low[p * n + k], hi = ref.high[p * n + k];
+                int v = levelAt(actual, x, y, k), lo = ref.low[p * n + k], hi = ref.high[p * n + k];
                 beyond = std::max({beyond, lo - v, v - hi});
             }
-            c.worst = std::max(c.worst, beyond);
-            if (beyond > levels && !c.over++) c.firstX = x, c.firstY = y;
+            count(c, x, y, beyond, levels);
+        }
+    return c;
+}
+
+namespace {
+
+// Whether coordinate `axis` (0: u′, 1: v′) crosses an integer over the 3×3 neighbourhood of an
+// interior pixel: its range over the nine centres, widened by the tolerance, holds one (a fract
+// that wraps, or that may wrap within the tolerance), or spans more than ½ (the mapping's own jump
+// by 1 at a cylindrical or spherical seam, an integer crossed once unwrapped; or a pole).
+bool crossesInteger(const Result& ref, int x, int y, int axis, double tolerance) {
+    const int W = ref.image.width;
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
+    for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+            double w = ref.uv[2 * (size_t(y + dy) * W + size_t(x + dx)) + size_t(axis)];
+            lo = std::min(lo, w), hi = std::max(hi, w);
+        }
+    return std::floor(lo - tolerance) != std::floor(hi + tolerance) || hi - lo > 0.5;
+}
+
+} // namespace
+
+Conformance uvConformance(const Image& actual, const Result& ref, int levels) {
+    Conformance c;
+    c.image = "uv";
+    const int W = ref.image.width, H = ref.image.height;
+    c.error = mismatch(actual, W, H, 3, 16);
+    if (!c.error.empty()) return c.over = 1, c;
+    const Image expected = bufferImage(ref, Buffer::Uv, W, H);
+    const double tolerance = levels / 65535.0;
+    auto interior = interiorOf(ref, true);
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            if (!interior(x, y) || crossesInteger(ref, x, y, 0, tolerance) || crossesInteger(ref, x, y, 1, tolerance)) continue;
+            // A box face or cylinder cap within 10⁻⁵ of its tie, or a coplanar overlap, may go
+            // either way. (Result keeps one tie per pixel: the colour's own ties skip it too.)
+            if (ref.tie[size_t(y) * W + x]) {
+                ++c.ties;
+                continue;
+            }
+            int beyond = 0;
+            for (int k = 0; k < 3; ++k) beyond = std::max(beyond, std::abs(levelAt(actual, x, y, k) - levelAt(expected, x, y, k)));
+            count(c, x, y, beyond, levels);
         }
     return c;
 }
@@ -334,6 +406,17 @@ void addShadows(json& s, uint64_t seed, std::set<std::string>& f) {
     }
 }
 
+// Format 1.2's 16-bit colour and uv buffer, each on about one scene in eight, drawn from a
+// generator of their own (as addShadows): a scene that gets neither is unchanged.
+void addOutputFormat(json& s, uint64_t seed, std::set<std::string>& f) {
+    Random r(seed ^ 0x16B17DE9700C0DE5ull);
+    bool deep = r.chance(0.125), uv = r.chance(0.125);
+    if (!deep && !uv) return;
+    s["version"] = 1.2;
+    if (deep) s["output"]["bit_depth"] = 16, f.insert("bit_depth:16");
+    if (uv) s["output"]["buffers"] = json::array({"color", "uv"}), f.insert("buffer:uv");
+}
+
 } // namespace
 
 RandomScene randomScene(uint64_t seed, int size) {
@@ -413,6 +496,7 @@ RandomScene randomScene(uint64_t seed, int size) {
     }
     s["objects"] = objects;
     addShadows(s, seed, f);
+    addOutputFormat(s, seed, f);
     out.scene = s;
     return out;
 }

@@ -23,19 +23,30 @@ std::function<bool(int, int)> interiorOf(const Result& ref, bool oneTriangle);
 
 // The Conformance rule: at pixels whose 3×3 neighbourhood the reference covers with one triangle
 // (or, where !oneTriangle, one object) and `include` holds, a render conforms where every channel
-// lies within `levels` of [low, high]; pixels with a tie are counted and not compared.
+// lies within `levels` of [low, high], in the image's levels (8- or 16-bit, as ref.image: format
+// 1.2's bit_depth 16 conforms within levels = 8); pixels with a tie are counted and not compared.
+// An `actual` of another size, channel count or bit depth than ref.image is one pixel over, with
+// `error` saying why.
 struct Conformance {
     size_t pixels = 0, over = 0, ties = 0;
     int worst = 0;                // levels beyond the accepted range, over all compared pixels
     int firstX = -1, firstY = -1; // the first pixel over, row-major
-    std::string error;            // set by callers whose render failed outright
+    std::string error;            // the image cannot be compared, or (set by callers) the render failed outright
+    std::string image = "color";  // the image compared: "color", or "uv" (uvConformance)
 };
 Conformance conformance(const Image& actual, const Result& ref, bool oneTriangle = true, int levels = 1,
                         const std::function<bool(int, int)>& include = nullptr);
 
-// A random valid scene (SCENE-FORMAT.md version 1; about two in five add version 1.2's shadows), a
-// pure function of the seed, and the features it uses ("shading:toon", "texture:checker",
-// "shadows:spot", "shadows:no_cast", ...), for pass rates per feature.
+// Format 1.2's rule for the uv buffer: at pixels whose 3×3 neighbourhood one triangle covers
+// (interiorOf(ref, true)) and where neither u′ nor v′ crosses an integer over the neighbourhood,
+// every channel of `actual` (16-bit RGB) lies within `levels` of bufferImage(ref, Buffer::Uv).
+// Precondition: ref is a render of a scene that asks for the uv buffer.
+Conformance uvConformance(const Image& actual, const Result& ref, int levels = 2);
+
+// A random valid scene (SCENE-FORMAT.md version 1; about two in five add version 1.2's shadows,
+// about one in eight its 16-bit colour, one in eight its uv buffer), a pure function of the seed,
+// and the features it uses ("shading:toon", "texture:checker", "shadows:spot", "shadows:no_cast",
+// "bit_depth:16", "buffer:uv", ...), for pass rates per feature.
 // Only what the Conformance rule covers: samples 1, nearest and linear filters.
 struct RandomScene { // NOLINT(bugprone-exception-escape): json's moves are noexcept in practice
     nlohmann::json scene;
