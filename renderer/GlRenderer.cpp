@@ -161,11 +161,12 @@ RenderResult GlRenderer::render(const Scene& scene) {
     } releaseAfter{targets_};
 
     // The colour target, first: a kept one of another size is freed before this frame's meshes
-    // are built. It is 8-bit whatever the output (16 for format 1.2's bit_depth 16; SCENE-FORMAT.md, Output): sRGB is encoded per
-    // sample by the colour pass, and every object is opaque, so with one sample a pixel is covered
-    // or not, nothing to unpremultiply (a background that is not opaque is cleared to 0 and
-    // painted on readback); with MSAA, a shader resolves the samples where a blit's mean cannot
-    // (the mean of linear values before the encode; unpremultiplied).
+    // are built. It is 8-bit whatever the colour space (16 for format 1.2's bit_depth 16;
+    // SCENE-FORMAT.md, Output): sRGB is encoded per sample by the colour pass, and every object
+    // is opaque, so with one sample a pixel is covered or not, nothing to unpremultiply (a
+    // background that is not opaque is cleared to 0 and painted on readback); with MSAA, a
+    // shader resolves the samples where a blit's mean cannot (the mean of linear values before
+    // the encode; unpremultiplied).
     const ResolvedScene resolved = resolve(scene);
     gl::Frame f{scene, resolved, autoCull_};
     const bool opaqueBackground = output.background[3] == 1.0;

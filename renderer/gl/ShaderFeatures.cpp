@@ -85,7 +85,7 @@ ShaderFeatures colorFeatures(const Scene& scene, const ResolvedScene& resolved, 
     flags.set(ShaderFlag::AllPositional, all([&](const PlannedLight& l) { return !directional(l); }));
     flags.set(ShaderFlag::SafeDirections, lit && !plan.plainDirections);
     flags.set(ShaderFlag::SrgbOutput, scene.output.colorSpace == ColorSpace::Srgb && f.shading != ShadingMode::Normals);
-    flags.set(ShaderFlag::Color16, flags.contains(ShaderFlag::SrgbOutput) && scene.output.bitDepth == 16);
+    flags.set(ShaderFlag::Color16, scene.output.bitDepth == 16 && (flags.contains(ShaderFlag::SrgbOutput) || t.fragment));
     flags.set(ShaderFlag::VertexColors, !planned.mesh->colors.empty() && material.vertexColors == VertexColors::Multiply);
     flags.set(ShaderFlag::FaceAttributes, t.layout.faceAttributes);
     for (size_t i = 0; i < plan.lights.size() && f.lights > 0 && scene.objects[planned.index].receiveShadows; ++i)

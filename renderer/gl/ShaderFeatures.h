@@ -45,7 +45,8 @@ enum class ShaderFlag : uint32_t {
     // because llvmpipe runs code its lanes skip: a walk no light needs would still cost.
     ShadowWalk = 1u << 18, // SHADOW_WALK
     // Format 1.2's bit_depth 16, where it changes the text: the colour and resolve passes' sRGB
-    // curve exact to 16 bits (color.glsl), the resolve's decode without the 8-bit table.
+    // curve exact to 16 bits (color.glsl), the resolve's decode without the 8-bit table, the
+    // spherical mapping's v without asin (mapping.glsl).
     Color16 = 1u << 19, // COLOR_16
     // Format 1.2's uv buffer: the object-depth pass writes the mapping's fractions (with
     // FACE_ATTRIBUTES and MAPPING_FRAGMENT as the mapping needs them).

@@ -47,9 +47,10 @@ vec2 mapUv(vec3 p, vec3 faceNormal) {
     if (r == 0.0) return vec2(0.5);
     float s = clamp((MAPPING_AXIS == 0 ? p.x : MAPPING_AXIS == 1 ? p.y : p.z) / r, -1.0, 1.0);
     float u = abs(s) == 1.0 ? 0.5 : aroundAxis(p, MAPPING_AXIS);
-#ifdef WRITE_UV
-    // The uv buffer's 2 levels of 65535: llvmpipe's asin is off by up to 9; atan of the axis
-    // coordinate over the distance from the axis is the same angle, to a level.
+#if defined(WRITE_UV) || defined(COLOR_16)
+    // The uv buffer's 2 levels of 65535, and 16-bit colour's 8: llvmpipe's asin is off by up to 9
+    // levels of v; atan of the axis coordinate over the distance from the axis is the same angle,
+    // to a level.
     float h = MAPPING_AXIS == 0 ? p.x : MAPPING_AXIS == 1 ? p.y : p.z;
     return vec2(u, atan(h, length(p - h * vec3(MAPPING_AXIS == 0, MAPPING_AXIS == 1, MAPPING_AXIS == 2))) / 3.141592653589793 + 0.5);
 #else

@@ -69,6 +69,34 @@ TEST_F(ServerIntegrationTest, RendersTheSameImageAsTheInProcessRenderer) {
     EXPECT_EQ(served->pixels, direct.image.pixels) << "workers render what `trompe render` renders";
 }
 
+// Format 1.2's 16-bit colour and uv buffer through the service: a 16-bit PNG as the in-process
+// renderer makes it, and in a multipart answer of several views each part at its own depth.
+TEST_F(ServerIntegrationTest, SixteenBitColourAndTheUvBufferAreServedAsSixteenBitPngs) {
+    std::string scene = readFile(std::string(TROMPE_SOURCE_DIR) + "/examples/phong-sphere.json");
+    auto j = nlohmann::json::parse(scene);
+    j["version"] = 1.2;
+    j["output"]["bit_depth"] = 16;
+    Response r = post(server->port(), j.dump());
+    ASSERT_EQ(r.result_int(), 200) << r.body();
+    auto served = decodePng(r.body(), true);
+    ASSERT_TRUE(served);
+    EXPECT_EQ(served->bitDepth, 16);
+    GlRenderer local;
+    Scene parsed = *parseScene(j.dump()).value;
+    EXPECT_EQ(served->pixels, local.render(parsed).image.pixels);
+    j["output"]["buffers"] = {"color", "uv"};
+    j["views"] = {{{"name", "front"}, {"camera", {{"eye", {0, 0, 4}}}}}, {{"name", "side"}, {"camera", {{"eye", {4, 1, 0}}}}}};
+    j.erase("camera");
+    Response parts = post(server->port(), j.dump(), {{"Accept", "multipart/mixed"}});
+    ASSERT_EQ(parts.result_int(), 200) << parts.body();
+    const std::string& body = parts.body();
+    size_t pngs = 0;
+    for (size_t at = body.find("\x89PNG"); at != std::string::npos; at = body.find("\x89PNG", at + 1), ++pngs)
+        EXPECT_EQ(int(uint8_t(body[at + 24])), 16) << "part " << pngs << ": IHDR bit depth";
+    EXPECT_EQ(pngs, 4u) << "two views, colour and uv each";
+    EXPECT_NE(body.find("name=\"side.uv\""), std::string::npos);
+}
+
 TEST_F(ServerIntegrationTest, JsonRepresentationAndStableEtags) {
     std::string scene = smallScene(64);
     Response png = post(server->port(), scene);
@@ -709,6 +737,34 @@ TEST(CliIntegrationTest, ManyScenesRenderInOneContextAsEachAlone) {
     std::string twice = std::string(TROMPE_BINARY) + " render " + examples + "house.json " + dir + "../house.json -o " + dir + "twice 2> /dev/null";
     EXPECT_EQ(WEXITSTATUS(std::system(twice.c_str())), 2);
     EXPECT_FALSE(fs::exists(dir + "twice"));
+}
+
+// Format 1.2's 16-bit colour and uv buffer from the command line: the files are 16-bit PNGs, the
+// colour the same samples as the service's in-process renderer gives.
+TEST(CliIntegrationTest, SixteenBitColourAndTheUvBufferAreWrittenAsSixteenBitPngs) {
+    namespace fs = std::filesystem;
+    std::string dir = ::testing::TempDir() + "trompe-cli-deep/";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    auto j = nlohmann::json::parse(readFile(std::string(TROMPE_SOURCE_DIR) + "/examples/texture-mapping.json"));
+    j["version"] = 1.2;
+    j["output"]["bit_depth"] = 16;
+    j["output"]["color_space"] = "srgb";
+    std::ofstream(dir + "deep.json") << j.dump();
+    j["output"]["buffers"] = {"color", "uv"};
+    std::ofstream(dir + "buffers.json") << j.dump();
+    const std::string render = std::string(TROMPE_BINARY) + " render ";
+    ASSERT_EQ(std::system((render + dir + "deep.json -o " + dir + "deep.png").c_str()), 0);
+    ASSERT_EQ(std::system((render + dir + "buffers.json -o " + dir + "out/").c_str()), 0);
+    auto deep = decodePng(readFile(dir + "deep.png"), true);
+    ASSERT_TRUE(deep);
+    EXPECT_EQ(deep->bitDepth, 16);
+    for (const char* name : {"buffers.default.color.png", "buffers.default.uv.png"}) {
+        auto image = decodePng(readFile(dir + "out/" + name), true);
+        ASSERT_TRUE(image) << name;
+        EXPECT_EQ(image->bitDepth, 16) << name;
+    }
+    EXPECT_EQ(decodePng(readFile(dir + "out/buffers.default.color.png"), true)->pixels, deep->pixels);
 }
 
 // An Indexed Job's pods split a folder with no coordinator: COUNT processes given the same list,

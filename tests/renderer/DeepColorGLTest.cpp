@@ -45,9 +45,8 @@ TEST_F(DeepColorGLTest, SixteenBitsOver257AreTheEightBitLevelsWithinOne) {
         for (int samples : {1, 4})
             for (const char* background : {"[0.1, 0.2, 0.3, 1]", "[0.6, 0.3, 0.1, 0.4]", "[0, 0, 0, 0]"})
                 for (int channels : {4, 3}) {
-                    const std::string output = R"({"width": 120, "height": 96, "color_space": ")" + std::string(space) +
-                                               R"(", "samples": )" + std::to_string(samples) + R"(, "background": )" + background +
-                                               R"(, "channels": )" + std::to_string(channels);
+                    const std::string output = R"({"width": 120, "height": 96, "color_space": ")" + std::string(space) + R"(", "samples": )" +
+                                               std::to_string(samples) + R"(, "background": )" + background + R"(, "channels": )" + std::to_string(channels);
                     SCOPED_TRACE(output);
                     Image eight = render(sceneFrom(mixedScene(output + "}")));
                     Image sixteen = render(sceneFrom(mixedScene(output + R"(, "bit_depth": 16})")));
@@ -93,7 +92,7 @@ TEST_F(DeepColorGLTest, KnownColoursGetTheirSixteenBitLevels) {
         auto expectPixel = [&](int x, int y, std::array<double, 4> c) {
             for (int k = 0; k < 4; ++k) EXPECT_NEAR(image.sample16(x, y, k), level(c[size_t(k)], k < 3), 1) << x << "," << y << " channel " << k;
         };
-        expectPixel(2, 2, {0.3, 0.0123, 0.77, 0.4321});          // the background
+        expectPixel(2, 2, {0.3, 0.0123, 0.77, 0.4321});         // the background
         expectPixel(16, 32, {0.123456, 0.654321, 0.0021, 1.0}); // the unlit square's middle
         // The torus's outer ring at its rightmost point is painted outline, the outline's levels.
         int x = 63;
@@ -160,6 +159,17 @@ TEST_F(DeepColorGLTest, UvBufferOfAGivenMappingWithoutUvsIsRefused) {
     EXPECT_NE(refused.problem->detail.find("uv buffer"), std::string::npos);
     RenderResult colour = renderer->render(sceneFrom(with(R"(["color"])")));
     EXPECT_FALSE(colour.problem) << "without the uv buffer the mapping is never evaluated";
+}
+
+// Differential seed 1552, shrunk (512², the default size): a spherical mapping per fragment under a linear-filtered grid,
+// where llvmpipe's asin put v 10⁻⁴ off and a grid line's texels 32 levels of 65535 beyond the rule.
+TEST_F(DeepColorGLTest, SixteenBitsConformWhereASphericalMappingMeetsSteepTexels) {
+    Scene scene = sceneFrom(R"({"version": 1.2, "output": {"bit_depth": 16},
+        "textures": {"t": {"filter": "linear", "source": {"uv_grid": {}}}}, "materials": {"m": {"texture": "t"}},
+        "meshes": {"h": {"primitive": "house"}}, "objects": [{"mesh": "h", "material": "m"}]})");
+    trompe::testing::Conformance c = trompe::testing::conformance(render(scene), reference::render(scene), true, 8);
+    EXPECT_GT(c.pixels, 1000u);
+    EXPECT_EQ(c.over, 0u) << "worst " << c.worst << " levels beyond, first at " << c.firstX << "," << c.firstY;
 }
 
 // The 16-bit image reaches the PNG as 16 bits per sample, and decodes back to the same samples.

@@ -67,39 +67,49 @@ TEST_F(GlStagesGLTest, TheProgramCacheCompilesEachFeatureSetOnce) {
 
 TEST_F(GlStagesGLTest, TargetsAreKeptForTheSameFrameWithinTheirBudgetAndLargeOnesGoWhenIdle) {
     gl::RenderTargets targets;
-    gl::ColorTarget* a = targets.color(64, 32, 1, GL_RGBA8);
+    gl::ColorTarget* a = targets.color(64, 32, 1);
     ASSERT_NE(a, nullptr);
     GLuint fbo = a->fbo.get();
     EXPECT_EQ(glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER), GLenum(GL_FRAMEBUFFER_COMPLETE));
-    EXPECT_EQ(targets.color(64, 32, 1, GL_RGBA8), a) << "the same size and format: the same target";
-    EXPECT_EQ(targets.color(64, 32, 1, GL_RGBA8)->fbo.get(), fbo);
+    EXPECT_EQ(targets.color(64, 32, 1), a) << "the same size and format: the same target";
+    EXPECT_EQ(targets.color(64, 32, 1)->fbo.get(), fbo);
     EXPECT_EQ(targets.stats().hits, 2u);
     EXPECT_EQ(targets.stats().allocations, 1u);
-    EXPECT_NE(targets.color(32, 64, 1, GL_RGBA8), nullptr);
+    EXPECT_NE(targets.color(32, 64, 1), nullptr);
     EXPECT_FALSE(glIsFramebuffer(fbo)) << "another size: the old target is freed, not served";
-    gl::ColorTarget* msaa = targets.color(64, 32, 4, GL_RGBA16F);
+    gl::ColorTarget* msaa = targets.color(64, 32, 4, true);
     ASSERT_NE(msaa, nullptr);
     EXPECT_EQ(msaa->samples, 4);
     EXPECT_TRUE(msaa->resolved) << "an MSAA target has a single-sample one to resolve into";
     EXPECT_EQ(targets.stats().allocations, 3u);
     targets.releaseOverBudget();
     EXPECT_FALSE(targets.releaseIdle()) << "a small target stays, idle or not";
-    EXPECT_EQ(targets.color(64, 32, 4, GL_RGBA16F), msaa);
+    EXPECT_EQ(targets.color(64, 32, 4, true), msaa);
+    // Format 1.2's 16-bit colour is a target of its own, RGBA16, twice the colour bytes.
+    const size_t eightBitBytes = msaa->bytes();
+    gl::ColorTarget* deep = targets.color(64, 32, 4, true, true);
+    ASSERT_NE(deep, nullptr);
+    EXPECT_TRUE(deep->deep);
+    EXPECT_GT(deep->bytes(), eightBitBytes);
+    EXPECT_EQ(targets.stats().allocations, 4u);
+    GLint internal = 0;
+    glGetNamedRenderbufferParameteriv(deep->resolvedColor.get(), GL_RENDERBUFFER_INTERNAL_FORMAT, &internal);
+    EXPECT_EQ(internal, GL_RGBA16);
 
     // 4096² RGBA8 at one sample: 4096²·8 bytes = 128 MiB, within the 1 GiB budget: kept for the
     // next frame of its size, and released once the worker idles.
-    gl::ColorTarget* large = targets.color(4096, 4096, 1, GL_RGBA8);
+    gl::ColorTarget* large = targets.color(4096, 4096, 1);
     ASSERT_NE(large, nullptr);
     EXPECT_GT(large->bytes(), gl::RenderTargets::idleKeptBytes);
     GLuint largeFbo = large->fbo.get();
     targets.releaseOverBudget();
-    EXPECT_EQ(targets.color(4096, 4096, 1, GL_RGBA8), large) << "within the budget: kept";
+    EXPECT_EQ(targets.color(4096, 4096, 1), large) << "within the budget: kept";
     EXPECT_TRUE(targets.releaseIdle());
     EXPECT_FALSE(glIsFramebuffer(largeFbo)) << "a large target is not held while idle";
     EXPECT_EQ(targets.stats().bytes, 0u);
     // Over the budget: it goes after its frame.
     targets.setBudget(size_t(32) << 20);
-    large = targets.color(4096, 4096, 1, GL_RGBA8);
+    large = targets.color(4096, 4096, 1);
     ASSERT_NE(large, nullptr);
     largeFbo = large->fbo.get();
     targets.releaseOverBudget();
