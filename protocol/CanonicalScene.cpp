@@ -42,22 +42,28 @@ json lightJsonOf(const Light& l) {
 
 json materialJson(const Material& m) {
     const ResolvedMaterial r = resolveMaterial(m);
-    return {{"diffuse", m.diffuse},
-            {"ambient", r.ambient},
-            {"specular", m.specular},
-            {"shininess", m.shininess},
-            {"emission", m.emission},
-            {"texture", m.texture ? json(*m.texture) : json(nullptr)},
-            {"combine", code(m.combine)},
-            {"blend_color", m.blendColor},
-            {"vertex_colors", code(m.vertexColors)},
-            {"toon",
-             {{"shadow", r.toonShadow},
-              {"threshold", m.toon.threshold},
-              {"highlight", m.toon.highlight},
-              {"highlight_threshold", m.toon.highlightThreshold},
-              {"outline", m.toon.outline},
-              {"outline_width", m.toon.outlineWidth}}}};
+    json out = {{"diffuse", m.diffuse},
+                {"ambient", r.ambient},
+                {"specular", m.specular},
+                {"shininess", m.shininess},
+                {"emission", m.emission},
+                {"texture", m.texture ? json(*m.texture) : json(nullptr)},
+                {"combine", code(m.combine)},
+                {"blend_color", m.blendColor},
+                {"vertex_colors", code(m.vertexColors)},
+                {"toon",
+                 {{"shadow", r.toonShadow},
+                  {"threshold", m.toon.threshold},
+                  {"highlight", m.toon.highlight},
+                  {"highlight_threshold", m.toon.highlightThreshold},
+                  {"outline", m.toon.outline},
+                  {"outline_width", m.toon.outlineWidth}}}};
+    // Format 1.2's transparency only where it is not the default, so that an opaque scene keeps
+    // its ETag; opacity and the cutoff only where the mode reads them.
+    if (m.alphaMode != AlphaMode::Opaque) out["alpha_mode"] = m.alphaMode == AlphaMode::Mask ? "mask" : "blend";
+    if (m.alphaMode != AlphaMode::Opaque && m.opacity != 1) out["opacity"] = m.opacity;
+    if (m.alphaMode == AlphaMode::Mask) out["alpha_cutoff"] = m.alphaCutoff;
+    return out;
 }
 
 json textureJson(const Texture& t) {

@@ -142,7 +142,9 @@ void readTexture(Problems& p, const json& v, const std::string& ptr, const json*
 }
 
 void readMaterial(Problems& p, const json& v, const std::string& ptr, const json* textures, Material& out) {
-    ObjectReader r(p, v, ptr, {"diffuse", "ambient", "specular", "shininess", "emission", "texture", "combine", "blend_color", "vertex_colors", "toon"});
+    ObjectReader r(p, v, ptr,
+                   {"diffuse", "ambient", "specular", "shininess", "emission", "texture", "combine", "blend_color", "vertex_colors", "toon", "alpha_mode",
+                    "opacity", "alpha_cutoff"});
     if (!r.ok()) return;
     r.vector("diffuse", out.diffuse, 0, 1);
     Vec3 ambient{};
@@ -161,6 +163,9 @@ void readMaterial(Problems& p, const json& v, const std::string& ptr, const json
     r.vector("blend_color", out.blendColor, 0, 1);
     r.enumeration<VertexColors>("vertex_colors", out.vertexColors, {{"multiply", VertexColors::Multiply}, {"ignore", VertexColors::Ignore}});
     if (r.has("toon")) readToon(p, r.get("toon"), r.at("toon"), out.toon);
+    r.enumeration<AlphaMode>("alpha_mode", out.alphaMode, {{"opaque", AlphaMode::Opaque}, {"mask", AlphaMode::Mask}, {"blend", AlphaMode::Blend}});
+    r.number("opacity", out.opacity, 0, 1);
+    r.number("alpha_cutoff", out.alphaCutoff, 0, 1);
 }
 
 } // namespace trompe::parsing

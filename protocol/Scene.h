@@ -121,6 +121,10 @@ struct Texture {
     double anisotropy = 1;
 };
 
+// Format 1.2's alpha modes (glTF's alphaMode): the fragment's alpha ignored, cut at alpha_cutoff,
+// or composited over what is behind.
+enum class AlphaMode { Opaque, Mask, Blend };
+
 struct Material {
     Vec3 diffuse{0.8, 0.8, 0.8};
     std::optional<Vec3> ambient; // default: diffuse
@@ -132,6 +136,10 @@ struct Material {
     Vec3 blendColor{1, 1, 1};
     VertexColors vertexColors = VertexColors::Multiply;
     Toon toon;
+    // Format 1.2's transparency: alpha = opacity · vertex alpha · texture alpha (SCENE-FORMAT.md).
+    AlphaMode alphaMode = AlphaMode::Opaque;
+    double opacity = 1;
+    double alphaCutoff = 0.5; // read under mask only; given with another mode it is ignored, as glTF does
     // ambient and toon.shadow, when omitted, follow diffuse: resolveMaterial (Resolve.h) says how.
 };
 

@@ -36,7 +36,7 @@ void storePixel(Image& image, size_t pixel, const uint16_t* q) {
 namespace {
 
 // A result of the scene's size with every buffer allocated, the background's values in place.
-Result emptyResult(const Scene& scene, const Frame& frame) {
+Result emptyResult(const Scene& scene, const Tracer& tracer) {
     const int W = scene.output.width, H = scene.output.height;
     const size_t pixels = size_t(W) * H;
     Result result;
@@ -51,18 +51,20 @@ Result emptyResult(const Scene& scene, const Frame& frame) {
     result.object.assign(pixels, -1);
     result.normal.assign(pixels * 3, 0.0);
     if (scene.output.wants(Buffer::Uv)) result.uv.assign(pixels * 2, 0.0);
-    result.near = frame.near, result.far = frame.far;
+    result.near = tracer.frame.near, result.far = tracer.frame.far;
     result.outline.assign(pixels, false);
     result.low.resize(pixels * size_t(scene.output.channels));
     result.high.resize(pixels * size_t(scene.output.channels));
     result.tie.assign(pixels, false);
     result.shadowed.assign(pixels, 0);
+    if (tracer.transparency.blends()) result.layers.assign(pixels, 0);
     return result;
 }
 
 // The centre's sample into the per-pixel buffers (the normal buffer's normal in view space).
 void recordCentre(Result& result, size_t pixel, const Sample& s, const RayCamera& cam) {
     for (int k = 0; k < 4; ++k) result.linear[4 * pixel + k] = s.color[k];
+    if (!result.layers.empty()) result.layers[pixel] = s.layers;
     if (s.object < 0) return;
     result.viewDepth[pixel] = s.depth;
     result.object[pixel] = s.object;
@@ -91,7 +93,7 @@ bool widenToJitter(const Scene& scene, const Tracer& tracer, int i, int j, doubl
 
 Result renderPixels(const Scene& scene, const Tracer& tracer, const Options& options, std::vector<bool>& uncertainCover) {
     const int W = scene.output.width, H = scene.output.height, channels = scene.output.channels;
-    Result result = emptyResult(scene, tracer.frame);
+    Result result = emptyResult(scene, tracer);
     uncertainCover.assign(size_t(W) * H, false);
     for (int j = 0; j < H; ++j)
         for (int i = 0; i < W; ++i) {

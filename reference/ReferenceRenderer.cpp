@@ -16,8 +16,8 @@
 namespace trompe::reference {
 
 // The stages, in order: the scene's meshes and frame (near/far, model matrices), the objects in
-// world space, the camera rays' tiles and the shadow rays' BVH, then every pixel through rays → hits → shading → output,
-// and the outlines over the finished image.
+// world space, the camera rays' tiles, the shadow rays' BVH and the blend objects' order, then every pixel
+// through rays → hits → shading → blend layers → output, and the outlines over the finished image.
 Result render(const Scene& given, const Options& options) {
     // A view renders the scene as if its camera were the scene's (view-space lights included).
     if (options.camera || !given.views.empty()) {
@@ -41,7 +41,8 @@ Result render(const Scene& given, const Options& options) {
     // Format 1.2: the shadow rays' BVH, only where some light asks for it (otherwise nothing costs).
     std::optional<ShadowBvh> shadows;
     if (std::ranges::any_of(scene.lights, [](const Light& l) { return l.enabled && l.shadows; })) shadows.emplace(scene, world, worldBoxOf(frame));
-    const Tracer tracer{scene, camera, frame, world, grid, {scene, resolved, camera, shadows ? &*shadows : nullptr}};
+    const Transparency transparency = transparencyOf(resolved, camera, frame);
+    const Tracer tracer{scene, camera, frame, world, grid, {scene, resolved, camera, shadows ? &*shadows : nullptr}, transparency};
     std::vector<bool> uncertainCover;
     Result result = renderPixels(scene, tracer, options, uncertainCover);
     paintOutlines(scene, resolved, result, uncertainCover);

@@ -23,7 +23,7 @@ struct Options {
 
 struct Result {
     Image image;                   // 8- or 16-bit (output.bit_depth), as the format's output rule quantises
-    std::vector<double> linear;    // RGBA per pixel before quantisation, unpremultiplied
+    std::vector<double> linear;    // RGBA per pixel before quantisation, unpremultiplied (blend layers composited)
     std::vector<int64_t> triangle; // per pixel: object·2³² + triangle index (analytic: object·2³²), −1 = background
     std::vector<double> viewDepth; // per pixel: (P − eye)·forward of the visible surface
     std::vector<int> object;       // per pixel: the visible object's index, −1 = background
@@ -47,6 +47,12 @@ struct Result {
     // point(s) (under gouraud: at any of the triangle's corners; asked only where the light would
     // add light), for the rule that a neighbourhood not sharing its shadow decisions is an edge.
     std::vector<uint32_t> shadowed;
+    // Format 1.2, only where some visible object blends (else empty), per pixel: a hash of the blend
+    // layers drawn at the centre, (object, triangle, facing) in drawing order, 0 where none; with
+    // `triangle` (the opaque surface) it names the sequence of surfaces along the centre's ray, for
+    // the rule that a neighbourhood not sharing that sequence is an edge. triangle, object,
+    // viewDepth, normal, uv and outline see opaque and mask surfaces only.
+    std::vector<uint64_t> layers;
 };
 
 // Precondition: the scene passed parseScene; samples are ignored (one ray per pixel centre).

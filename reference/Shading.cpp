@@ -148,7 +148,7 @@ Lit litTriangle(const ShadingContext& x, const ResolvedObject& object, const Hit
 
 // (u′, v′): the mesh's uvs or the mapping per corner, interpolated, or the mapping at the point;
 // then scale and offset.
-glm::dvec2 mappedUv(const Hit& hit, const Surface& s) {
+glm::dvec2 mappedUv(const Hit& hit, const uint32_t* idx) {
     const WorldMesh& m = *hit.mesh;
     glm::dvec2 uv{0, 0};
     if (!m.cornerUvs.empty()) {
@@ -158,7 +158,7 @@ glm::dvec2 mappedUv(const Hit& hit, const Surface& s) {
     }
     // The object-space point by barycentrics (as the GL interpolates it), not by inverting the
     // model matrix, which would add rounding on faces like x = 1.
-    const dvec3 &o0 = m.objectPositions[s.idx[0]], &o1 = m.objectPositions[s.idx[1]], &o2 = m.objectPositions[s.idx[2]];
+    const dvec3 &o0 = m.objectPositions[idx[0]], &o1 = m.objectPositions[idx[1]], &o2 = m.objectPositions[idx[2]];
     dvec3 q = hit.b[0] * o0 + hit.b[1] * o1 + hit.b[2] * o2;
     return scaled(m.mapping, referenceUv(m.mapping, m.frame, q + m.origin, glm::cross(o1 - o0, o2 - o0)));
 }
@@ -185,7 +185,7 @@ dvec3 textured(const ShadingContext& x, const Material& material, const Hit& hit
 Shaded shadeTriangle(const ShadingContext& x, const ResolvedObject& object, const Hit& hit) {
     Surface s = surfaceAt(x.camera, hit);
     dvec3 normal = object.shading == ShadingMode::Flat ? glm::normalize(s.geometric) * s.sign : s.N;
-    glm::dvec2 uv = hit.mesh->mapped ? mappedUv(hit, s) : glm::dvec2(0.0);
+    glm::dvec2 uv = hit.mesh->mapped ? mappedUv(hit, s.idx) : glm::dvec2(0.0);
     Lit lit = litTriangle(x, object, hit, s);
     if (hit.mesh->texture && object.shading != ShadingMode::Normals) return {textured(x, *object.material, hit, uv, lit), normal, uv};
     return {lit.base + lit.spec, normal, uv};
@@ -201,6 +201,20 @@ Shaded shade(const ShadingContext& context, const Hit& hit) {
     Shaded shaded = m.analyticSphere ? shadeSphere(context, object, hit) : shadeTriangle(context, object, hit);
     shaded.color = glm::clamp(shaded.color, 0.0, 1.0);
     return shaded;
+}
+
+double alphaAt(const ShadingContext& context, const Hit& hit) {
+    const WorldMesh& m = *hit.mesh;
+    const Material& material = *context.resolved.objects[m.object].material;
+    double a = material.opacity;
+    if (m.analyticSphere) return a;
+    const uint32_t* idx = &m.indices[3 * hit.triangle];
+    if (!m.alphas.empty()) a *= hit.b[0] * m.alphas[idx[0]] + hit.b[1] * m.alphas[idx[1]] + hit.b[2] * m.alphas[idx[2]];
+    if (m.texture && (material.combine == Combine::Modulate || material.combine == Combine::Replace)) {
+        glm::dvec2 uv = mappedUv(hit, idx);
+        a *= sampleTexture(*m.texture, *m.texels, uv.x, uv.y, context.scene.output.colorSpace == ColorSpace::Srgb).a;
+    }
+    return a;
 }
 
 } // namespace trompe::reference

@@ -32,4 +32,11 @@ struct Shaded {
 // Precondition: hit.mesh is set.
 Shaded shade(const ShadingContext& context, const Hit& hit);
 
+// Format 1.2's alpha at a hit ("Transparency, normative"): opacity · the vertex colour's alpha
+// (WorldMesh::alphas) · T.a where the texture combines by modulate or replace, interpolated and
+// sampled as the colour is (normals mode is untextured: no T.a). Analytic spheres, which the
+// reference shades without texture or vertex colours, have the opacity alone.
+// Precondition: hit.mesh is set.
+double alphaAt(const ShadingContext& context, const Hit& hit);
+
 } // namespace trompe::reference

@@ -1,11 +1,13 @@
 // One ray through the image, through the stages: camera ray (Rays.h) → nearest hit (Hits.h) →
-// shading (Shading.h); what it saw, for the output stage (Output.h) to quantise and record.
+// shading (Shading.h), and format 1.2's blend layers over it (Transparency.h); what it saw, for the
+// output stage (Output.h) to quantise and record.
 #pragma once
 
 #include "Frame.h"
 #include "Hits.h"
 #include "Shading.h"
 #include "TileGrid.h"
+#include "Transparency.h"
 
 #include <cstdint>
 #include <vector>
@@ -20,6 +22,7 @@ struct Sample {
     int64_t triangle = -1;    // object·2³² + triangle index (analytic: object·2³²), −1 = background
     glm::dvec3 normal{0.0};   // world space, unit: Shaded::normal; 0 on the background
     glm::dvec2 uv{0.0};       // Shaded::uv: (u′, v′) where the mesh is mapped; 0 on the background
+    uint64_t layers = 0;      // format 1.2: Composite::layers, the blend layers drawn over it; 0: none
 };
 
 // The scene as the rays see it, built once per render (its members outlive it).
@@ -30,9 +33,16 @@ struct Tracer {
     const std::vector<WorldMesh>& world;
     const TileGrid& grid;
     ShadingContext shading;
+    const Transparency& transparency;
 
     // The exact evaluation at (i + ½ + dx, j + ½ + dy) in pixels.
     Sample sample(int i, int j, double dx, double dy) const;
+
+private:
+    // The nearest surface (opaque, or mask kept) into s, which holds the background's sample.
+    Hit opaqueSurface(const Ray& ray, int i, int j, const ClipRange& clip, Sample& s) const;
+    // Format 1.2: the blend layers along the ray nearer than `opaque`, composited over s.
+    void blendOver(const Ray& ray, int i, int j, const ClipRange& clip, const Hit& opaque, Sample& s) const;
 };
 
 } // namespace trompe::reference

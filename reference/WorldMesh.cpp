@@ -16,12 +16,14 @@ void placeVertices(WorldMesh& m, const Scene& scene, const FrameObject& o) {
     const SceneMesh& data = *o.mesh;
     const Material& material = scene.materialOf(scene.objects[o.index]);
     bool useColors = !data.colors.empty() && material.vertexColors == VertexColors::Multiply;
+    bool useAlpha = useColors && material.alphaMode != AlphaMode::Opaque;
     for (size_t v = 0; v < data.vertexCount(); ++v) {
         dvec3 p(data.positions[3 * v], data.positions[3 * v + 1], data.positions[3 * v + 2]);
         dvec3 n(data.normals[3 * v], data.normals[3 * v + 1], data.normals[3 * v + 2]);
         m.positions.push_back(dvec3(o.model * dvec4(p, 1.0)));
         m.normals.push_back(glm::normalize(o.normalMatrix * n));
         m.colors.push_back(useColors ? dvec3(data.colors[4 * v], data.colors[4 * v + 1], data.colors[4 * v + 2]) : dvec3(1.0));
+        if (useAlpha) m.alphas.push_back(data.colors[4 * v + 3]);
     }
     m.indices = data.indices;
 }

@@ -27,6 +27,9 @@ struct WorldMesh {
     std::vector<double> cornerUvs;           // 6 per triangle: given uvs or the mapping per corner
     size_t object;
     std::vector<glm::dvec3> positions, normals, colors; // world positions, world unit vertex normals, vertex colours (RGB)
+    // Format 1.2: the vertex colours' alpha where the material is mask or blend and multiplies
+    // vertex colours on a coloured mesh; else empty (alpha 1).
+    std::vector<double> alphas;
     std::vector<uint32_t> indices;
     bool mirrored;
     Cull cull = Cull::None;

@@ -1,11 +1,11 @@
 # Rendering: GL-free geometry and frame planning, and the EGL/GL renderer behind the Renderer seam.
 set(SHADER_DIR ${CMAKE_CURRENT_SOURCE_DIR}/shaders)
-set(SHADERS ${SHADER_DIR}/lighting.glsl ${SHADER_DIR}/scene.vert ${SHADER_DIR}/scene.frag ${SHADER_DIR}/objectDepth.vert ${SHADER_DIR}/objectDepth.frag ${SHADER_DIR}/mapping.glsl ${SHADER_DIR}/color.glsl ${SHADER_DIR}/resolve.vert ${SHADER_DIR}/resolve.frag ${SHADER_DIR}/shadow.glsl)
+set(SHADERS ${SHADER_DIR}/lighting.glsl ${SHADER_DIR}/scene.vert ${SHADER_DIR}/scene.frag ${SHADER_DIR}/objectDepth.vert ${SHADER_DIR}/objectDepth.frag ${SHADER_DIR}/mapping.glsl ${SHADER_DIR}/color.glsl ${SHADER_DIR}/resolve.vert ${SHADER_DIR}/resolve.frag ${SHADER_DIR}/shadow.glsl ${SHADER_DIR}/texture.glsl ${SHADER_DIR}/composite.frag)
 set(SHADER_CPP ${CMAKE_CURRENT_BINARY_DIR}/ShaderSources.cpp)
 add_custom_command(
   OUTPUT ${SHADER_CPP}
   COMMAND ${CMAKE_COMMAND} -DOUT=${SHADER_CPP} -DNAMESPACE=trompe::shaders
-          "-DINPUTS=lighting=${SHADER_DIR}/lighting.glsl\;sceneVert=${SHADER_DIR}/scene.vert\;sceneFrag=${SHADER_DIR}/scene.frag\;objectDepthVert=${SHADER_DIR}/objectDepth.vert\;objectDepthFrag=${SHADER_DIR}/objectDepth.frag\;mapping=${SHADER_DIR}/mapping.glsl\;color=${SHADER_DIR}/color.glsl\;resolveVert=${SHADER_DIR}/resolve.vert\;resolveFrag=${SHADER_DIR}/resolve.frag\;shadow=${SHADER_DIR}/shadow.glsl"
+          "-DINPUTS=lighting=${SHADER_DIR}/lighting.glsl\;sceneVert=${SHADER_DIR}/scene.vert\;sceneFrag=${SHADER_DIR}/scene.frag\;objectDepthVert=${SHADER_DIR}/objectDepth.vert\;objectDepthFrag=${SHADER_DIR}/objectDepth.frag\;mapping=${SHADER_DIR}/mapping.glsl\;color=${SHADER_DIR}/color.glsl\;resolveVert=${SHADER_DIR}/resolve.vert\;resolveFrag=${SHADER_DIR}/resolve.frag\;shadow=${SHADER_DIR}/shadow.glsl\;texture=${SHADER_DIR}/texture.glsl\;compositeFrag=${SHADER_DIR}/composite.frag"
           -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
   DEPENDS ${SHADERS} ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake)
 

@@ -87,7 +87,7 @@ RenderedView renderView(gl::ViewState& view, const View& asked, StageTimings& ti
     Clock::time_point start = Clock::now();
     gl::opaquePass(view);
     gl::idsPass(view);
-    // (Format 1.2's blend pass goes here: over the opaque colour, before the resolve.)
+    gl::blendPass(view); // over the opaque colour, after the ids (which see opaque and mask objects only)
     glFinish();
     timings.drawMs += msSince(start);
 
@@ -171,13 +171,15 @@ RenderResult GlRenderer::render(const Scene& scene) {
     gl::Frame f{scene, resolved, autoCull_};
     const bool opaqueBackground = output.background[3] == 1.0;
     f.msaa = output.samples > 1;
-    f.coverageAlpha = !f.msaa && !opaqueBackground;
-    f.shaderResolve = f.msaa && (!opaqueBackground || output.colorSpace == ColorSpace::Srgb);
-    f.packInvert = context_.packInvert();
     const bool wantColor = output.wants(Buffer::Color);
+    f.composited = wantColor && std::any_of(scene.objects.begin(), scene.objects.end(),
+                                            [&](const Object& o) { return o.visible && scene.materialOf(o).alphaMode == AlphaMode::Blend; });
+    f.coverageAlpha = !f.msaa && !opaqueBackground && !f.composited;
+    f.shaderResolve = f.msaa && (!opaqueBackground || output.colorSpace == ColorSpace::Srgb) && !f.composited;
+    f.packInvert = context_.packInvert();
     targets_.dropPixelsUnlike(wantColor ? size_t(width) * height * output.channels * (output.bitDepth / 8) : 0);
     if (wantColor) {
-        f.target = targets_.color(width, height, output.samples, f.shaderResolve, output.bitDepth == 16);
+        f.target = targets_.color(width, height, output.samples, f.shaderResolve, output.bitDepth == 16, f.composited);
         if (!f.target) {
             result.problem = Problem{.pointer = "/output",
                                      .detail = "could not allocate a " + std::to_string(width) + "×" + std::to_string(height) +

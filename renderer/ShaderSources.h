@@ -12,4 +12,6 @@ extern const char* const color;
 extern const char* const resolveVert;
 extern const char* const resolveFrag;
 extern const char* const shadow;
+extern const char* const texture;
+extern const char* const compositeFrag;
 } // namespace trompe::shaders

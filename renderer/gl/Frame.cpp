@@ -111,7 +111,9 @@ Expected<void, Problem> prepareFrame(Frame& f, const std::vector<FramePlan>& pla
             f.uvMesh[o.index] = &prepareMesh(f, o, f.uvTexturing[o.index].layout, owners, cache);
         }
         const std::optional<std::string>& name = scene.materialOf(object).texture;
-        if (wantColor && t.textured && !f.textures.count(*name))
+        // A mask object's texture gives its alpha in the object-depth pass too, colour or not.
+        const bool masked = scene.materialOf(object).alphaMode == AlphaMode::Mask;
+        if ((wantColor || masked) && t.textured && !f.textures.count(*name))
             if (Expected<void, Problem> texture = prepareTexture(f, plans, cache, *name); !texture) return texture;
         f.gpuMesh[o.index] = &prepareMesh(f, o, t.layout, owners, cache);
     }

@@ -28,6 +28,9 @@ struct Frame {
     bool packInvert = false;    // GL_MESA_pack_invert: RGBA read top row first, straight into the image
     bool coverageAlpha = false; // one sample, a background not opaque: cleared to 0, painted on readback (convertCoverageByteRow)
     bool shaderResolve = false; // MSAA with sRGB output or a background not opaque: cleared to 0, resolved by resolve.frag
+    // Format 1.2: a blend object is visible: linear premultiplied samples (RGBA32F) cleared to the
+    // premultiplied background, resolved by composite.frag whatever the samples.
+    bool composited = false;
     // Per scene object, filled by prepareFrame for the visible ones: its texturing (computed there
     // once, for every pass and view) and its GPU mesh.
     std::vector<Texturing> texturing;

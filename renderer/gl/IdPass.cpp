@@ -71,9 +71,14 @@ PixelIds drawPixelIds(const Frame& f, const FramePlan& plan, ProgramCache& progr
     glm::mat3 viewRotationF(glm::dmat3(plan.viewRotation));
     for (size_t k = 0; k < plan.objects.size(); ++k) {
         const PlannedObject& o = plan.objects[k];
+        const Material& material = *f.resolved.objects[o.index].material;
+        if (material.alphaMode == AlphaMode::Blend) continue; // the ids say what is opaque
         // Flat objects give their face normal; the de-indexed layout they are uploaded in carries it.
         bool face = normals && f.resolved.objects[o.index].shading == ShadingMode::Flat;
-        const ShaderProgram& p = programs.get(objectDepthFeatures(normals, face, uv ? &f.uvTexturing[o.index] : nullptr));
+        ShaderFeatures features = objectDepthFeatures(normals, face, uv ? &f.uvTexturing[o.index] : nullptr);
+        const bool mask = material.alphaMode == AlphaMode::Mask;
+        if (mask) addMask(features, f.texturingOf(o), material.combine, !o.mesh->colors.empty() && material.vertexColors == VertexColors::Multiply);
+        const ShaderProgram& p = programs.get(features);
         GLuint id = p.program.get();
         glUseProgram(id);
         glProgramUniformMatrix4fv(id, p.viewProjection, 1, GL_FALSE, glm::value_ptr(viewProjectionF));
@@ -88,6 +93,14 @@ PixelIds drawPixelIds(const Frame& f, const FramePlan& plan, ProgramCache& progr
         glProgramUniformMatrix4fv(id, p.modelFromEye, 1, GL_FALSE, glm::value_ptr(modelFromEye));
         glProgramUniform1i(id, p.object, GLint(k + 1));
         if (uv) setUvMapping(p, f.uvTexturing[o.index].mapping, *o.mesh);
+        if (mask) {
+            glProgramUniform1f(id, p.opacity, float(material.opacity));
+            glProgramUniform1f(id, p.alphaCutoff, float(material.alphaCutoff));
+            if (features.has(ShaderFlag::Textured)) {
+                glBindTextureUnit(0, f.textures.at(*material.texture));
+                setUvMapping(p, f.texturingOf(o).mapping, *o.mesh);
+            }
+        }
         draw(uv ? f.uvMeshOf(o) : f.gpuOf(o), f.cullOf(o), o.mirrored);
     }
     glBindVertexArray(0);

@@ -34,15 +34,19 @@ const ShaderProgram& ProgramCache::get(const ShaderFeatures& features) {
     switch (features.pass) {
     case Pass::Color:
         vertex = header + shaders::shadow + shaders::lighting + shaders::sceneVert;
-        fragment = header + shaders::shadow + shaders::lighting + shaders::mapping + shaders::color + shaders::sceneFrag;
+        fragment = header + shaders::shadow + shaders::lighting + shaders::mapping + shaders::texture + shaders::color + shaders::sceneFrag;
         break;
     case Pass::ObjectDepth:
         vertex = header + shaders::objectDepthVert;
-        fragment = header + shaders::mapping + shaders::objectDepthFrag;
+        fragment = header + shaders::mapping + shaders::texture + shaders::objectDepthFrag;
         break;
     case Pass::Resolve:
         vertex = header + shaders::resolveVert;
         fragment = header + shaders::color + shaders::resolveFrag;
+        break;
+    case Pass::Composite:
+        vertex = header + shaders::resolveVert;
+        fragment = header + shaders::color + shaders::compositeFrag;
         break;
     }
     Shader vs = compile(GL_VERTEX_SHADER, vertex);
@@ -103,6 +107,8 @@ const ShaderProgram& ProgramCache::get(const ShaderFeatures& features) {
     p->shadowV = loc("uShadowV");
     p->shadowObject = loc("uShadowObject");
     p->shadowPlane = loc("uShadowPlane");
+    p->opacity = loc("uOpacity");
+    p->alphaCutoff = loc("uAlphaCutoff");
     return *programs_.emplace(features, std::move(p)).first->second;
 }
 

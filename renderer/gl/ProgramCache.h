@@ -20,6 +20,7 @@ struct ShaderProgram {
     GLint samples, background, backgroundOut, decode;                                   // the resolve pass's
     GLint shadowNodeCount, shadowFromObject, shadowLight, shadowNodes, shadowTriangles; // format 1.2's shadows (shadow.glsl)
     GLint shadowHeaders, shadowEntries, shadowGrid, shadowU, shadowV, shadowObject, shadowPlane;
+    GLint opacity, alphaCutoff; // format 1.2's alpha modes
 };
 
 class ProgramCache {

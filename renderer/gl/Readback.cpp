@@ -63,6 +63,28 @@ void resolveSamples(const Frame& f, const PixelRect& drawn, ProgramCache& progra
     glBindTextureUnit(0, 0);
 }
 
+// Frame::composited: composite.frag resolves the premultiplied samples of the whole frame into the
+// single-sample target, at the output's depth and colour space.
+void compositeSamples(const Frame& f, ProgramCache& programs) {
+    const Output& output = f.scene.output;
+    float bg[4];
+    for (int c = 0; c < 4; ++c) bg[c] = float(outputValue(output.background[c], ColorSpace::Linear));
+    glBindTextureUnit(0, f.target->sampledColor.get());
+    glBindFramebuffer(GL_FRAMEBUFFER, f.target->resolved.get());
+    glViewport(0, 0, output.width, output.height);
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_CULL_FACE);
+    glDisable(GL_MULTISAMPLE);
+    glBindVertexArray(f.target->noVertices.get());
+    const ShaderProgram& p = programs.get(compositeFeatures(f.msaa, output.colorSpace == ColorSpace::Srgb, output.bitDepth == 16));
+    glUseProgram(p.program.get());
+    glProgramUniform4fv(p.program.get(), p.background, 1, bg);
+    glProgramUniform1i(p.program.get(), p.samples, 0);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glBindVertexArray(0);
+    glBindTextureUnit(0, 0);
+}
+
 // glReadPixels gives the bottom row first; PNG row 0 is the top. Read in strips of about 1 MiB:
 // one buffer that big stays in the heap, where a whole frame's would be fresh pages (mmap) to
 // fault in on every render.
@@ -104,7 +126,10 @@ Image readColor(const Frame& f, const PixelRect& drawn, ProgramCache& programs, 
     const Output& output = f.scene.output;
     const int width = output.width, height = output.height;
     GLuint readFrom = f.fbo;
-    if (f.msaa) {
+    if (f.composited) {
+        compositeSamples(f, programs);
+        readFrom = f.target->resolved.get();
+    } else if (f.msaa) {
         // The resolve reads the pixels objects can reach (FramePlan::drawn); the others are the
         // background, cleared (S1: 25 % of the frame read).
         const GLuint resolved = f.target->resolved.get();

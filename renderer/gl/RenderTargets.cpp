@@ -4,26 +4,34 @@
 
 namespace trompe::gl {
 
-ColorTarget* RenderTargets::color(int width, int height, int samples, bool sampled, bool deep) {
-    sampled = sampled && samples > 1;
-    if (color_ && color_->width == width && color_->height == height && color_->samples == samples && color_->sampled == sampled && color_->deep == deep) {
+ColorTarget* RenderTargets::color(int width, int height, int samples, bool sampled, bool deep, bool composited) {
+    sampled = (sampled && samples > 1) || composited;
+    if (color_ && color_->width == width && color_->height == height && color_->samples == samples && color_->sampled == sampled && color_->deep == deep &&
+        color_->composited == composited) {
         ++hits_;
         return color_.get();
     }
     color_.reset(); // free the old one first: both at once may not fit
     ++allocations_;
     auto t = std::make_unique<ColorTarget>();
-    t->width = width, t->height = height, t->samples = samples, t->sampled = sampled, t->deep = deep;
+    t->width = width, t->height = height, t->samples = samples, t->sampled = sampled, t->deep = deep, t->composited = composited;
     const bool msaa = samples > 1;
     const GLenum format = deep ? GL_RGBA16 : GL_RGBA8;
+    // Composited samples are linear and premultiplied, in floats: unpremultiplying divides by the
+    // alpha, and 16-bit levels of a layer over a transparent background at alpha 10⁻³ put the
+    // colour 136 levels off (differential seed 170).
+    const GLenum sampleFormat = composited ? GL_RGBA32F : format;
     t->fbo = createFramebuffer();
     t->depth = createRenderbuffer();
     if (sampled) {
         GLuint texture = 0;
-        glCreateTextures(GL_TEXTURE_2D_MULTISAMPLE, 1, &texture);
+        glCreateTextures(msaa ? GL_TEXTURE_2D_MULTISAMPLE : GL_TEXTURE_2D, 1, &texture);
         t->sampledColor = Texture(texture);
         // Fixed sample locations: the depth renderbuffer beside it has them.
-        glTextureStorage2DMultisample(texture, samples, format, width, height, GL_TRUE);
+        if (msaa)
+            glTextureStorage2DMultisample(texture, samples, sampleFormat, width, height, GL_TRUE);
+        else
+            glTextureStorage2D(texture, 1, sampleFormat, width, height);
         glNamedFramebufferTexture(t->fbo.get(), GL_COLOR_ATTACHMENT0, texture, 0);
         t->noVertices = createVertexArray();
     } else {
@@ -33,19 +41,19 @@ ColorTarget* RenderTargets::color(int width, int height, int samples, bool sampl
     }
     glNamedRenderbufferStorageMultisample(t->depth.get(), msaa ? samples : 0, GL_DEPTH_COMPONENT32F, width, height);
     glNamedFramebufferRenderbuffer(t->fbo.get(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, t->depth.get());
-    if (msaa) {
+    if (msaa || composited) {
         t->resolved = createFramebuffer();
         t->resolvedColor = createRenderbuffer();
         glNamedRenderbufferStorage(t->resolvedColor.get(), format, width, height);
         glNamedFramebufferRenderbuffer(t->resolved.get(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, t->resolvedColor.get());
-        if (sampled) {
+        if (sampled && !composited) {
             t->resolvedDepth = createRenderbuffer();
             glNamedRenderbufferStorage(t->resolvedDepth.get(), GL_DEPTH_COMPONENT32F, width, height);
             glNamedFramebufferRenderbuffer(t->resolved.get(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, t->resolvedDepth.get());
         }
     }
     if (glGetError() == GL_OUT_OF_MEMORY || glCheckNamedFramebufferStatus(t->fbo.get(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE ||
-        (msaa && glCheckNamedFramebufferStatus(t->resolved.get(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE))
+        (t->resolved && glCheckNamedFramebufferStatus(t->resolved.get(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE))
         return nullptr;
     color_ = std::move(t);
     return color_.get();

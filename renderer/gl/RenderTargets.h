@@ -19,7 +19,8 @@ namespace trompe::gl {
 struct ColorTarget {
     int width = 0, height = 0, samples = 1;
     bool sampled = false;
-    bool deep = false; // RGBA16 colour (format 1.2's bit_depth 16), else RGBA8
+    bool deep = false;       // RGBA16 colour (format 1.2's bit_depth 16), else RGBA8
+    bool composited = false; // format 1.2's blend: linear premultiplied samples (RGBA32F), sampled, resolved
     Framebuffer fbo, resolved;
     Renderbuffer color, depth, resolvedColor;
     Renderbuffer resolvedDepth; // sampled: the resolve's mark of the pixels whose samples differ
@@ -28,8 +29,8 @@ struct ColorTarget {
 
     size_t bytes() const {
         size_t pixels = size_t(width) * height;
-        const size_t color = deep ? 8 : 4;
-        return pixels * samples * (color + 4) + (samples > 1 ? pixels * color : 0) + (sampled ? pixels * 4 : 0);
+        const size_t color = deep ? 8 : 4, sample = composited ? 16 : color;
+        return pixels * samples * (sample + 4) + (samples > 1 || composited ? pixels * color : 0) + (sampled ? pixels * 4 : 0);
     }
 };
 
@@ -65,7 +66,7 @@ public:
 
     // The colour target, RGBA16 where `deep`; nullptr when GL cannot allocate it (a capacity
     // problem, not the scene's).
-    ColorTarget* color(int width, int height, int samples, bool sampled = false, bool deep = false);
+    ColorTarget* color(int width, int height, int samples, bool sampled = false, bool deep = false, bool composited = false);
     IdTarget& ids(int width, int height, bool normals, bool uv = false);
     void releaseLargeIds();
     // A buffer for `bytes` of readback (the last frame's image, given back by recycle), or an empty

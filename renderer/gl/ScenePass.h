@@ -1,5 +1,5 @@
 // The opaque pass (the colour pass): clear, depth state, one draw per visible object with its
-// program and uniforms.
+// program and uniforms; and format 1.2's blend pass after it.
 #pragma once
 
 #include "Frame.h"
@@ -16,6 +16,11 @@ void opaquePass(ViewState& view);
 // With `extras`, the pass also writes the pixel ids (view depth, object, and the normal with
 // `extraNormals`) into the single-sample pass's attachments (single-sample frames only).
 void drawColor(const Frame& frame, const FramePlan& plan, ProgramCache& programs, IdTarget* extras = nullptr, bool extraNormals = false);
+
+// Format 1.2's blend pass: the view's blend objects over the opaque colour, farthest first, each
+// one's back faces then its front faces, depth-tested against the opaque surfaces and composited
+// premultiplied (Frame::composited; the composite pass resolves).
+void blendPass(ViewState& view);
 
 // A mapping's uniforms (scale, offset, centre and sizes; mapping.glsl) for an object of `mesh`.
 void setUvMapping(const ShaderProgram& p, const UvMapping& mapping, const MeshData& mesh);

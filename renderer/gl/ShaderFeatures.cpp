@@ -52,6 +52,9 @@ constexpr FlagDefine flagDefines[] = {
     {ShaderFlag::ShadowWalk, "SHADOW_WALK"},
     {ShaderFlag::Color16, "COLOR_16"},
     {ShaderFlag::WriteUv, "WRITE_UV"},
+    {ShaderFlag::AlphaMask, "ALPHA_MASK"},
+    {ShaderFlag::AlphaBlend, "ALPHA_BLEND"},
+    {ShaderFlag::NormalsLinearised, "NORMALS_LINEARISED"},
 };
 // clang-format on
 
@@ -85,11 +88,13 @@ ShaderFeatures colorFeatures(const Scene& scene, const ResolvedScene& resolved, 
     flags.set(ShaderFlag::AllPositional, all([&](const PlannedLight& l) { return !directional(l); }));
     flags.set(ShaderFlag::SafeDirections, lit && !plan.plainDirections);
     flags.set(ShaderFlag::SrgbOutput, scene.output.colorSpace == ColorSpace::Srgb && f.shading != ShadingMode::Normals);
-    flags.set(ShaderFlag::Color16, scene.output.bitDepth == 16 && (flags.contains(ShaderFlag::SrgbOutput) || t.fragment));
+    flags.set(ShaderFlag::Color16, scene.output.bitDepth == 16 && flags.contains(ShaderFlag::SrgbOutput));
     flags.set(ShaderFlag::VertexColors, !planned.mesh->colors.empty() && material.vertexColors == VertexColors::Multiply);
     flags.set(ShaderFlag::FaceAttributes, t.layout.faceAttributes);
     for (size_t i = 0; i < plan.lights.size() && f.lights > 0 && scene.objects[planned.index].receiveShadows; ++i)
         if (plan.lights[i].shadows) f.shadowLights |= 1u << i;
+    flags.set(ShaderFlag::AlphaMask, material.alphaMode == AlphaMode::Mask);
+    flags.set(ShaderFlag::AlphaBlend, material.alphaMode == AlphaMode::Blend);
     if (t.textured) {
         flags.set(ShaderFlag::Textured);
         f.combine = material.combine;
@@ -114,6 +119,27 @@ ShaderFeatures objectDepthFeatures(bool normals, bool flat, const Texturing* uv)
     return f;
 }
 
+void addMask(ShaderFeatures& f, const Texturing& t, Combine combine, bool vertexAlpha) {
+    f.flags.set(ShaderFlag::AlphaMask);
+    f.flags.set(ShaderFlag::VertexColors, vertexAlpha);
+    const bool textureAlpha = t.textured && (combine == Combine::Modulate || combine == Combine::Replace);
+    if (!textureAlpha) return;
+    f.flags.set(ShaderFlag::Textured);
+    f.combine = combine;
+    f.flags.set(ShaderFlag::FaceAttributes, t.layout.faceAttributes);
+    f.flags.set(ShaderFlag::MappingFragment, t.fragment);
+    if (t.fragment) f.mapping = t.mapping.type, f.axis = t.mapping.axis;
+}
+
+ShaderFeatures compositeFeatures(bool multisample, bool srgb, bool deep) {
+    ShaderFeatures f;
+    f.pass = Pass::Composite;
+    f.flags.set(ShaderFlag::SrgbOutput, srgb);
+    f.flags.set(ShaderFlag::Color16, srgb && deep);
+    f.resolveStep = multisample ? 4 : 1; // the samples per pixel
+    return f;
+}
+
 ShaderFeatures resolveFeatures(bool srgb, bool deep, int step) {
     ShaderFeatures f;
     f.pass = Pass::Resolve;
@@ -127,6 +153,7 @@ std::string ShaderFeatures::defines() const {
     auto line = [](const std::string& name) { return "#define " + name + "\n"; };
     std::string d;
     if (pass == Pass::Resolve) d = line("SAMPLES 4");
+    if (pass == Pass::Composite) d = line("SAMPLES " + std::to_string(resolveStep));
     if (pass == Pass::Color) d = line(shadingDefine(shading)) + line("NUM_LIGHTS " + std::to_string(lights));
     for (const FlagDefine& flag : flagDefines) {
         if (!has(flag.flag)) continue;
@@ -141,6 +168,7 @@ std::string ShaderFeatures::defines() const {
         }
     }
     if (shadowLights) d += line("HAS_SHADOWS") + line("SHADOW_LIGHTS " + std::to_string(shadowLights) + "u");
+    if (pass == Pass::Composite && resolveStep > 1) d += line("MULTISAMPLE_INPUT");
     if (pass == Pass::Resolve && resolveStep == 1) d += line("RESOLVE_MARK");
     if (pass == Pass::Resolve && resolveStep == 2) d += line("RESOLVE_EDGES");
     return d;

@@ -15,6 +15,7 @@ enum class Pass {
     Color,       // the colour pass
     ObjectDepth, // the single-sample pass of view depth, object and normal (objectDepth.*)
     Resolve,     // the MSAA resolve that unpremultiplies or averages sRGB samples in linear (resolve.*)
+    Composite,   // format 1.2's composited frames: the premultiplied samples' mean, unpremultiplied, encoded (composite.frag)
 };
 
 // The on/off features, each a #define of the same name in SCREAMING_CASE (defines() writes them in
@@ -45,12 +46,17 @@ enum class ShaderFlag : uint32_t {
     // because llvmpipe runs code its lanes skip: a walk no light needs would still cost.
     ShadowWalk = 1u << 18, // SHADOW_WALK
     // Format 1.2's bit_depth 16, where it changes the text: the colour and resolve passes' sRGB
-    // curve exact to 16 bits (color.glsl), the resolve's decode without the 8-bit table, the
-    // spherical mapping's v without asin (mapping.glsl).
+    // curve exact to 16 bits (color.glsl), the resolve's decode without the 8-bit table.
     Color16 = 1u << 19, // COLOR_16
     // Format 1.2's uv buffer: the object-depth pass writes the mapping's fractions (with
     // FACE_ATTRIBUTES and MAPPING_FRAGMENT as the mapping needs them).
     WriteUv = 1u << 20, // WRITE_UV
+    // Format 1.2's alpha modes: mask discards where alpha < cutoff (both passes); blend writes
+    // premultiplied linear colour (the blend pass); a normals-mode object in a composited sRGB
+    // frame writes its value decoded, so that the composite pass's encode gives it back.
+    AlphaMask = 1u << 21,         // ALPHA_MASK
+    AlphaBlend = 1u << 22,        // ALPHA_BLEND
+    NormalsLinearised = 1u << 23, // NORMALS_LINEARISED
 };
 using ShaderFlags = EnumSet<ShaderFlag>;
 
@@ -67,7 +73,8 @@ struct ShaderFeatures {
     // is lit (HAS_SHADOWS and SHADOW_LIGHTS: shadow.glsl). 0 for every scene without shadows.
     uint32_t shadowLights = 0;
     // The resolve pass: 0 in one pass; 1 writes the pixels of equal samples and marks the others
-    // (depth 1); 2 resolves the marked ones. sRGB output takes two.
+    // (depth 1); 2 resolves the marked ones. sRGB output takes two. The composite pass: its
+    // samples per pixel, 1 or 4.
     int resolveStep = 0;
 
     bool has(ShaderFlag flag) const { return flags.contains(flag); }
@@ -82,6 +89,11 @@ ShaderFeatures colorFeatures(const Scene& scene, const ResolvedScene& resolved, 
 // The object-depth pass's: the normal asked for, flat objects' faces, and the uv buffer's mapping
 // where `uv` is given (the object's Frame::uvTexturing).
 ShaderFeatures objectDepthFeatures(bool normals, bool flat, const Texturing* uv = nullptr);
+// ...and a mask object's alpha: its texture as `texturing` says (combined by `combine`), its
+// vertex colours' alpha where `vertexAlpha`.
+void addMask(ShaderFeatures& f, const Texturing& texturing, Combine combine, bool vertexAlpha);
+// The composite pass's: one sample or four, sRGB output or not, 16-bit or not.
+ShaderFeatures compositeFeatures(bool multisample, bool srgb, bool deep);
 // The resolve pass's: sRGB output or not, 16-bit or not, and its step (ShaderFeatures::resolveStep).
 ShaderFeatures resolveFeatures(bool srgb, bool deep, int step);
 

@@ -1,6 +1,13 @@
 // The IEC 61966-2-1 curve of sRGB output (SCENE-FORMAT.md, Output), in the shaders that need it:
 // scene.frag encodes each sample; resolve.frag decodes them (a table of the levels' linear values,
 // computed in double) to average in linear, then encodes.
+#ifdef NORMALS_LINEARISED
+// A normals-mode value in a composited sRGB frame: decoded here, so that the composite pass's
+// encode writes it as it is (the normals mode is never encoded).
+vec3 srgbDecodeExact(vec3 e) {
+    return mix(e / 12.92, pow((e + 0.055) / 1.055, vec3(2.4)), greaterThan(e, vec3(0.04045)));
+}
+#endif
 #ifdef SRGB_OUTPUT
 #ifdef COLOR_16
 // 16-bit output (format 1.2's bit_depth 16) conforms within 8 levels of 65535: the polynomial

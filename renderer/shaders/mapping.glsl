@@ -47,15 +47,11 @@ vec2 mapUv(vec3 p, vec3 faceNormal) {
     if (r == 0.0) return vec2(0.5);
     float s = clamp((MAPPING_AXIS == 0 ? p.x : MAPPING_AXIS == 1 ? p.y : p.z) / r, -1.0, 1.0);
     float u = abs(s) == 1.0 ? 0.5 : aroundAxis(p, MAPPING_AXIS);
-#if defined(WRITE_UV) || defined(COLOR_16)
-    // The uv buffer's 2 levels of 65535, and 16-bit colour's 8: llvmpipe's asin is off by up to 9
-    // levels of v; atan of the axis coordinate over the distance from the axis is the same angle,
-    // to a level.
+    // Not asin(s): llvmpipe's is off by up to 1.4·10⁻⁴ in v (9 levels of 65535; a nearest texel's
+    // edge moved 14 times the 10⁻⁵ the Conformance rule allows, differential seed 64); atan of the
+    // axis coordinate over the distance from the axis is the same angle, to a level of 65535.
     float h = MAPPING_AXIS == 0 ? p.x : MAPPING_AXIS == 1 ? p.y : p.z;
     return vec2(u, atan(h, length(p - h * vec3(MAPPING_AXIS == 0, MAPPING_AXIS == 1, MAPPING_AXIS == 2))) / 3.141592653589793 + 0.5);
-#else
-    return vec2(u, asin(s) / 3.141592653589793 + 0.5);
-#endif
 #endif
 }
 #endif

@@ -14,13 +14,15 @@ in vec3 vNormal; // view space
 uniform int uObject;
 
 #ifdef WRITE_UV
-in vec2 vUv;
-in vec3 vObjectPosition;
-flat in vec3 vFaceNormal;
-uniform vec2 uUvScale;
-uniform vec2 uUvOffset;
-uniform vec3 uMappingCenter; // relative to the mesh origin
 layout(location = 3) out vec4 outUv;
+#endif
+#ifdef ALPHA_MASK
+// Format 1.2's mask: the colour pass's alpha (scene.frag), so that a discarded sample has no ids.
+uniform float uOpacity;
+uniform float uAlphaCutoff;
+#ifdef HAS_VERTEX_COLORS
+in float vColorAlpha;
+#endif
 #endif
 
 layout(location = 0) out float outViewDepth;
@@ -30,6 +32,16 @@ layout(location = 2) out vec4 outNormal;
 #endif
 
 void main() {
+#ifdef ALPHA_MASK
+    float a = uOpacity;
+#ifdef HAS_VERTEX_COLORS
+    a *= vColorAlpha;
+#endif
+#if defined(HAS_TEXTURE) && (defined(COMBINE_MODULATE) || defined(COMBINE_REPLACE))
+    a *= sampleTexture().a;
+#endif
+    if (a < uAlphaCutoff) discard;
+#endif
     outViewDepth = vViewDepth;
     outObject = uObject;
 #ifdef WRITE_NORMAL

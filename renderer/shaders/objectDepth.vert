@@ -3,7 +3,7 @@
 // (format 1.2's uv buffer) what the object's mapping needs.
 
 layout(location = 0) in vec3 aPosition;
-#if defined(FACE_NORMAL) || (defined(WRITE_UV) && defined(FACE_ATTRIBUTES))
+#if defined(FACE_NORMAL) || ((defined(WRITE_UV) || defined(HAS_TEXTURE)) && defined(FACE_ATTRIBUTES))
 layout(location = 3) in vec3 aFaceNormal; // object space, the same on the triangle's three vertices
 #endif
 #ifdef WRITE_NORMAL
@@ -16,7 +16,14 @@ flat out vec3 vNormal; // view space: flat objects give their face normal
 out vec3 vNormal; // view space: the vertex normal renormalised and rotated, then interpolated
 #endif
 #endif
-#ifdef WRITE_UV
+#if defined(HAS_TEXTURE) || defined(WRITE_UV)
+#define MAPPING_INPUTS // what texture.glsl reads: the uv buffer's mapping, or a mask's texture
+#endif
+#if defined(ALPHA_MASK) && defined(HAS_VERTEX_COLORS)
+layout(location = 2) in vec4 aColor;
+out float vColorAlpha;
+#endif
+#ifdef MAPPING_INPUTS
 layout(location = 5) in vec2 aUv; // the mesh's uvs, or the mapping evaluated per vertex
 out vec2 vUv;
 out vec3 vObjectPosition;  // relative to the mesh origin, for per-fragment mapping
@@ -39,7 +46,10 @@ void main() {
     vNormal = uViewRotation * normalize(uNormalMatrix * aNormal);
 #endif
 #endif
-#ifdef WRITE_UV
+#if defined(ALPHA_MASK) && defined(HAS_VERTEX_COLORS)
+    vColorAlpha = aColor.a;
+#endif
+#ifdef MAPPING_INPUTS
     vUv = aUv;
     vObjectPosition = aPosition;
 #ifdef FACE_ATTRIBUTES

@@ -53,32 +53,8 @@ layout(location = 3) out vec4 outNormal;
 #endif
 
 #ifdef HAS_TEXTURE
-in vec2 vUv;
-in vec3 vObjectPosition;
-flat in vec3 vFaceNormal;
-uniform sampler2D uTexture;
-uniform vec2 uUvScale;
-uniform vec2 uUvOffset;
 uniform vec3 uBlendColor;
-uniform vec3 uMappingCenter; // relative to the mesh origin
-
-vec4 sampleTexture() {
-#ifdef MAPPING_FRAGMENT
-    vec2 uv = mapUv(vObjectPosition - uMappingCenter, vFaceNormal);
-    vec2 dx = dFdx(uv), dy = dFdy(uv);
-#if defined(MAPPING_CYLINDRICAL) || defined(MAPPING_SPHERICAL)
-    // Seam-free derivatives: the smaller of those of u and of fract(u + ½), so the u = 0/1 column
-    // samples the same mip level as any other (SCENE-FORMAT.md, evaluate "fragment").
-    float u2 = fract(uv.x + 0.5);
-    float dx2 = dFdx(u2), dy2 = dFdy(u2);
-    if (abs(dx2) < abs(dx.x)) dx.x = dx2;
-    if (abs(dy2) < abs(dy.x)) dy.x = dy2;
-#endif
-    return textureGrad(uTexture, uv * uUvScale + uUvOffset, dx * uUvScale, dy * uUvScale);
-#else
-    return texture(uTexture, vUv * uUvScale + uUvOffset);
-#endif
-}
+vec4 texel; // the texture's sample at this fragment (texture.glsl), taken once in main
 #endif
 
 // Texture combine and specular (SCENE-FORMAT.md: with separate_specular, specular after combining).
@@ -86,7 +62,7 @@ vec3 finish(vec3 base, vec3 specular) {
 #ifndef HAS_TEXTURE
     return base + specular;
 #else
-    vec4 T = sampleTexture();
+    vec4 T = texel;
 #ifndef SEPARATE_SPECULAR
     base += specular;
     specular = vec3(0.0);
@@ -103,8 +79,31 @@ vec3 finish(vec3 base, vec3 specular) {
 #endif
 }
 
+#if defined(ALPHA_MASK) || defined(ALPHA_BLEND)
+// Format 1.2's alpha: opacity · the vertex colour's alpha · the texture's where it is combined by
+// modulate or replace.
+uniform float uOpacity;
+uniform float uAlphaCutoff;
+#ifdef HAS_VERTEX_COLORS
+in float vColorAlpha;
+#endif
+float fragmentAlpha() {
+    float a = uOpacity;
+#ifdef HAS_VERTEX_COLORS
+    a *= vColorAlpha;
+#endif
+#if defined(HAS_TEXTURE) && (defined(COMBINE_MODULATE) || defined(COMBINE_REPLACE))
+    a *= texel.a;
+#endif
+    return a;
+}
+#endif
+
 void main() {
     vec3 color;
+#ifdef HAS_TEXTURE
+    texel = sampleTexture();
+#endif
 #if defined(HAS_SHADOWS) && !defined(SHADING_GOURAUD) && !defined(SHADING_FLAT)
     shadowPoint = vShadowPoint;
 #endif
@@ -128,6 +127,9 @@ void main() {
     color = finish(t.y > uToonHighlightThreshold ? uToonHighlight : t.x > uToonThreshold ? uKd * vColor : uToonShadow * vColor, vec3(0.0));
 #elif defined(SHADING_NORMALS)
     color = 0.5 + 0.5 * normalize(uViewRotation * N);
+#ifdef NORMALS_LINEARISED
+    color = srgbDecodeExact(color);
+#endif
 #else // SHADING_UNLIT
     color = finish(uKd * vColor, vec3(0.0));
 #endif
@@ -138,7 +140,18 @@ void main() {
     // colorFeatures leaves SRGB_OUTPUT out there.
     color = srgbEncode(color);
 #endif
+#ifdef ALPHA_MASK
+    // Discarded per sample (MSAA draws mask objects with sample shading): no colour, depth or ids.
+    if (fragmentAlpha() < uAlphaCutoff) discard;
+#endif
+#ifdef ALPHA_BLEND
+    // Premultiplied, in linear values (colorFeatures leaves SRGB_OUTPUT out of composited frames):
+    // the blend pass's GL_ONE, GL_ONE_MINUS_SRC_ALPHA is then the format's P ← a·C + (1 − a)·P.
+    float a = fragmentAlpha();
+    fragColor = vec4(a * color, a);
+#else
     fragColor = vec4(color, 1.0);
+#endif
 #ifdef EXTRA_BUFFERS
     outViewDepth = vViewDepth;
     outObject = uObject;

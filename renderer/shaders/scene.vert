@@ -39,6 +39,9 @@ out vec3 vBufferNormal; // view space: the unit vertex normal, rotated, then int
 #endif
 #ifdef HAS_VERTEX_COLORS
 out vec3 vColor;
+#if defined(ALPHA_MASK) || defined(ALPHA_BLEND)
+out float vColorAlpha; // format 1.2's alpha, interpolated as the colour is
+#endif
 #endif
 #ifdef SHADING_GOURAUD
 out vec3 vBaseFront;
@@ -64,6 +67,9 @@ void main() {
 #ifdef HAS_VERTEX_COLORS
     vec3 vertexColor = aColor.rgb;
     vColor = vertexColor;
+#if defined(ALPHA_MASK) || defined(ALPHA_BLEND)
+    vColorAlpha = aColor.a;
+#endif
 #else
     // A constant, not an interpolated 1.0 that perspective division could leave at 0.99999994.
     const vec3 vertexColor = vec3(1.0);

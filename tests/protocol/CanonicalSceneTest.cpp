@@ -85,6 +85,20 @@ TEST(CanonicalSceneTest, ShadowKeysCountOnlyWhereTheyAreNotTheDefault) {
     EXPECT_TRUE(nlohmann::json::accept(noReceive));
 }
 
+TEST(CanonicalSceneTest, AlphaKeysCountOnlyWhereTheModeReadsThem) {
+    std::string plain = canonical(minimal);
+    auto withMaterial = [](const std::string& m) {
+        return R"({"version": 1.2, "meshes": {"ball": {"primitive": "sphere"}}, "materials": {"m": )" + m +
+               R"(}, "objects": [{"mesh": "ball", "material": "m"}]})";
+    };
+    std::string opaque = canonical(withMaterial("{}"));
+    EXPECT_EQ(opaque, canonical(withMaterial(R"({"alpha_mode": "opaque", "opacity": 0.3, "alpha_cutoff": 0.2})")));
+    EXPECT_NE(opaque, canonical(withMaterial(R"({"alpha_mode": "blend", "opacity": 0.3})")));
+    EXPECT_NE(canonical(withMaterial(R"({"alpha_mode": "mask", "alpha_cutoff": 0.2})")), canonical(withMaterial(R"({"alpha_mode": "mask"})")));
+    EXPECT_EQ(canonical(withMaterial(R"({"alpha_mode": "blend", "alpha_cutoff": 0.2})")), canonical(withMaterial(R"({"alpha_mode": "blend"})")));
+    EXPECT_NE(plain, opaque);
+}
+
 TEST(CanonicalSceneTest, BitDepthCountsOnlyWhereNotTheDefault) {
     std::string plain = canonical(minimal);
     EXPECT_EQ(plain, canonical(scene(R"(, "output": {"bit_depth": 8})")));

@@ -157,10 +157,9 @@ TEST(SceneParserTest, ReservedNamesSayWhyNotJustUnknown) {
         ADD_FAILURE() << "no problem at " << pointer;
         return std::string();
     };
-    EXPECT_NE(detail(with(R"("materials": {"m": {"opacity": 0.5}})"), "/materials/m/opacity").find("reserved for a later version"), std::string::npos);
+    EXPECT_NE(detail(with(R"("materials": {"m": {"normal_scale": 2}})"), "/materials/m/normal_scale").find("reserved for a later version"), std::string::npos);
     EXPECT_NE(detail(with(R"("lights": [{"type": "ambient", "shadows": true}])"), "/lights/0/shadows").find("ambient light has no position"),
               std::string::npos);
-    EXPECT_NE(detail(with(R"("materials": {"m": {"alpha_mode": "blend"}})"), "/materials/m/alpha_mode").find("reserved"), std::string::npos);
     EXPECT_NE(detail(R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", "instances": []}]})", "/objects/0/instances")
                   .find("reserved"),
               std::string::npos);
@@ -183,8 +182,6 @@ TEST(SceneParserTest, FormatOneTwoIsRefusedAtEachFieldUntilItLands) {
     };
     const std::string scene = R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b"}], )";
     const std::pair<std::string, std::string> fields[] = {
-        {R"("materials": {"m": {"opacity": 0.5}})", "/materials/m/opacity"},
-        {R"("materials": {"m": {"alpha_cutoff": 0.5}})", "/materials/m/alpha_cutoff"},
         {R"("materials": {"m": {"normal_texture": "t"}})", "/materials/m/normal_texture"},
         {R"("materials": {"m": {"normal_scale": 2}})", "/materials/m/normal_scale"},
         {R"("materials": {"m": {"environment": {"texture": "t"}}})", "/materials/m/environment"},
@@ -199,6 +196,33 @@ TEST(SceneParserTest, FormatOneTwoIsRefusedAtEachFieldUntilItLands) {
                       .find("(1.2)"),
                   std::string::npos)
             << key;
+}
+
+// Format 1.2's transparency: the three keys, their defaults, the cutoff allowed (and ignored) beside
+// another mode, and the refusals at the value.
+TEST(SceneParserTest, AlphaModesOfFormatOneTwo) {
+    ParseResult r = parse(with(R"("materials": {"a": {"alpha_mode": "blend", "opacity": 0.25}, "b": {"alpha_mode": "mask", "alpha_cutoff": 0},
+                                                 "c": {}, "d": {"alpha_cutoff": 0.3}})"));
+    ASSERT_TRUE(r.ok());
+    const auto& m = r.value->materials;
+    EXPECT_EQ(m.at("a").alphaMode, AlphaMode::Blend);
+    EXPECT_EQ(m.at("a").opacity, 0.25);
+    EXPECT_EQ(m.at("b").alphaMode, AlphaMode::Mask);
+    EXPECT_EQ(m.at("b").alphaCutoff, 0);
+    EXPECT_EQ(m.at("c").alphaMode, AlphaMode::Opaque);
+    EXPECT_EQ(m.at("c").opacity, 1);
+    EXPECT_EQ(m.at("c").alphaCutoff, 0.5);
+    EXPECT_EQ(m.at("d").alphaMode, AlphaMode::Opaque) << "alpha_cutoff without mask is allowed, and ignored (glTF's rule)";
+    for (const auto& [bad, pointer] : std::vector<std::pair<std::string, std::string>>{{R"({"alpha_mode": "translucent"})", "/materials/m/alpha_mode"},
+                                                                                       {R"({"alpha_mode": 1})", "/materials/m/alpha_mode"},
+                                                                                       {R"({"opacity": 1.5})", "/materials/m/opacity"},
+                                                                                       {R"({"opacity": -0.1})", "/materials/m/opacity"},
+                                                                                       {R"({"alpha_cutoff": 2})", "/materials/m/alpha_cutoff"},
+                                                                                       {R"({"opacity": "half"})", "/materials/m/opacity"}}) {
+        ParseResult refused = parseScene(with(R"("materials": {"m": )" + bad + "}"));
+        ASSERT_EQ(refused.status(), 422) << bad;
+        EXPECT_EQ(refused.problems.at(0).pointer, pointer) << bad;
+    }
 }
 
 // Format 1.2's 16-bit colour and uv buffer: the values, their defaults, and the refusals at the value.

@@ -87,6 +87,8 @@ VALID = [
           objects=[{"mesh": "b", "cast_shadows": False, "receive_shadows": True}]),
     scene(version=1.2, output={"bit_depth": 16, "buffers": ["color", "uv", "depth"]}),
     scene(output={"bit_depth": 8}),
+    scene(version=1.2, materials={"m": {"alpha_mode": "blend", "opacity": 0.5}, "k": {"alpha_mode": "mask", "alpha_cutoff": 0.1},
+                                  "o": {"alpha_mode": "opaque", "alpha_cutoff": 0.9, "opacity": 0}}),
 ]
 
 INVALID = [
@@ -96,6 +98,9 @@ INVALID = [
     scene(objects=[{"mesh": "b", "cast_shadows": "yes"}]),
     scene(objects=[{"mesh": "b", "instances": [{"translate": [0, 0, 0]}]}]),
     scene(output={"bit_depth": 12}),
+    scene(materials={"m": {"alpha_mode": "glass"}}),
+    scene(materials={"m": {"opacity": 2}}),
+    scene(materials={"m": {"alpha_cutoff": -1}}),
     scene(output={"bit_depth": "16"}),
     scene(views=[]),
     scene(views=VIEWS, camera={"eye": [0, 0, 3]}),

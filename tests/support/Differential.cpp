@@ -18,17 +18,23 @@ using nlohmann::json;
 std::function<bool(int, int)> interiorOf(const Result& ref, bool oneTriangle) {
     return [&ref, oneTriangle](int x, int y) {
         const int W = ref.image.width, H = ref.image.height;
-        int64_t id = ref.triangle[size_t(y) * W + x];
-        if (id < 0) return false;
+        const size_t p = size_t(y) * W + x;
+        int64_t id = ref.triangle[p];
+        // Format 1.2: blend layers over the background cover a pixel too.
+        uint64_t layers = ref.layers.empty() ? 0 : ref.layers[p];
+        if (id < 0 && layers == 0) return false;
         for (int dy = -1; dy <= 1; ++dy)
             for (int dx = -1; dx <= 1; ++dx) {
                 int qx = x + dx, qy = y + dy;
                 if (qx < 0 || qy < 0 || qx >= W || qy >= H) return false;
-                int64_t q = ref.triangle[size_t(qy) * W + qx];
-                if (q < 0 || (oneTriangle ? q != id : (q >> 32) != (id >> 32))) return false;
+                const size_t q = size_t(qy) * W + qx;
+                int64_t t = ref.triangle[q];
+                if (oneTriangle ? t != id : (t >> 32) != (id >> 32)) return false;
                 // Conformance, version 1.2: a neighbourhood that does not share one shadow
-                // decision per light is an edge.
-                if (!ref.shadowed.empty() && ref.shadowed[size_t(qy) * W + qx] != ref.shadowed[size_t(y) * W + x]) return false;
+                // decision per light, or one sequence of surfaces (the opaque one, then the
+                // blend layers), is an edge.
+                if (!ref.shadowed.empty() && ref.shadowed[q] != ref.shadowed[p]) return false;
+                if (!ref.layers.empty() && ref.layers[q] != layers) return false;
             }
         return true;
     };
@@ -417,6 +423,88 @@ void addOutputFormat(json& s, uint64_t seed, std::set<std::string>& f) {
     if (uv) s["output"]["buffers"] = json::array({"color", "uv"}), f.insert("buffer:uv");
 }
 
+// A texels texture whose alpha varies (0, 255 and between), for the mask and blend materials.
+json alphaTexture(Random& r) {
+    int w = r.integer(1, 4), h = r.integer(1, 4);
+    std::vector<int> rgba;
+    for (int k = 0; k < w * h; ++k) {
+        rgba.insert(rgba.end(), {r.integer(0, 255), r.integer(0, 255), r.integer(0, 255)});
+        rgba.push_back(r.chance(0.25) ? 0 : r.chance(0.3) ? 255 : r.integer(1, 254));
+    }
+    return {{"source", {{"texels", {{"width", w}, {"height", h}, {"rgba8", rgba}}}}},
+            {"wrap", r.pick<std::string>({"repeat", "clamp"})},
+            {"filter", r.pick<std::string>({"nearest", "linear"})}};
+}
+
+// A pane of 3×3 quads in z = 0 (facing +z), with uvs and RGBA vertex colours of varying alpha.
+json rgbaPane(Random& r) {
+    const int n = 3;
+    json positions = json::array(), uvs = json::array(), colours = json::array(), indices = json::array();
+    for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) {
+            positions.insert(positions.end(), {-1.2 + 2.4 * i / n, -1.2 + 2.4 * j / n, r.round3(-0.2, 0.2)});
+            uvs.insert(uvs.end(), {double(i) / n, double(j) / n});
+            colours.insert(colours.end(), {r.round3(0.2, 1), r.round3(0.2, 1), r.round3(0.2, 1), r.chance(0.2) ? 0.0 : r.chance(0.2) ? 1.0 : r.round3(0, 1)});
+        }
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1; // counter-clockwise seen from +z
+            indices.insert(indices.end(), {a, b, c, b, d, c});
+        }
+    return {{"positions", positions}, {"uvs", uvs}, {"colors", colours}, {"indices", indices}};
+}
+
+// A value of [0, 1] with its ends (0 and 1) each drawn about one time in six.
+double withEnds(Random& r) {
+    return r.chance(1.0 / 6) ? 0.0 : r.chance(0.2) ? 1.0 : r.round3(0.05, 0.95);
+}
+
+// Format 1.2's alpha_mode mask or blend on a material, with an opacity and (mask) a cutoff.
+void makeTransparent(Random& r, json& m, std::set<std::string>& f) {
+    std::string mode = r.pick<std::string>({"mask", "blend"});
+    m["alpha_mode"] = mode, f.insert("alpha:" + mode);
+    if (r.chance(0.8)) m["opacity"] = withEnds(r);
+    if (mode == "mask" && r.chance(0.8)) m["alpha_cutoff"] = withEnds(r);
+    bool textured = m.contains("texture") && m.value("combine", "modulate") != "blend" && m.value("combine", "modulate") != "decal";
+    if (textured) f.insert("alpha:texture");
+}
+
+// Format 1.2's transparency on about one scene in four, drawn from a generator of its own (as
+// addShadows): some materials mask or blend, a transparent material "glass" with a texture whose
+// alpha varies or a pane of RGBA vertex colours, one or two objects of it, and backgrounds opaque
+// and transparent.
+void addTransparency(json& s, uint64_t seed, std::set<std::string>& f) {
+    Random r(seed ^ 0xA1FAB1E4DC0FFEEDull);
+    if (!r.chance(0.25)) return;
+    s["version"] = 1.2;
+    f.insert("alpha");
+    for (auto& [name, m] : s["materials"].items())
+        if (r.chance(0.5)) makeTransparent(r, m, f);
+    json glass = {{"diffuse", r.colour(0.2, 1)}};
+    if (r.chance(0.6)) {
+        s["textures"]["alpha_texture"] = alphaTexture(r);
+        glass["texture"] = "alpha_texture", glass["combine"] = r.pick<std::string>({"modulate", "replace"});
+    }
+    makeTransparent(r, glass, f);
+    s["materials"]["glass"] = glass;
+    bool pane = r.chance(0.5);
+    s["meshes"]["glass"] = pane ? rgbaPane(r) : json{{"primitive", r.pick<std::string>({"sphere", "cube", "plane", "torus"})}};
+    if (pane) f.insert("alpha:vertex");
+    for (int k = r.integer(1, 2); k > 0; --k) {
+        json o = {{"mesh", "glass"}, {"material", "glass"}};
+        json t = transform(r, f);
+        if (!t.empty()) o["transform"] = t;
+        s["objects"].push_back(o);
+    }
+    if (r.chance(0.6)) {
+        bool transparent = r.chance(0.5);
+        s["output"]["background"] = {r.round3(0, 1), r.round3(0, 1), r.round3(0, 1), transparent ? 0.0 : 1.0};
+        s["output"]["channels"] = 4;
+        f.erase("channels:3");
+        f.insert(transparent ? "alpha:background_transparent" : "alpha:background_opaque");
+    }
+}
+
 } // namespace
 
 RandomScene randomScene(uint64_t seed, int size) {
@@ -497,6 +585,7 @@ RandomScene randomScene(uint64_t seed, int size) {
     s["objects"] = objects;
     addShadows(s, seed, f);
     addOutputFormat(s, seed, f);
+    addTransparency(s, seed, f);
     out.scene = s;
     return out;
 }

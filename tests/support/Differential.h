@@ -17,8 +17,9 @@
 namespace trompe::reference {
 
 // Pixels whose 3×3 neighbourhood the reference covers with one triangle (or, where !oneTriangle,
-// one object) and shares one shadow decision per light (format 1.2): where the format's
-// Conformance paragraphs apply. Holds `ref` by reference.
+// one object) and shares one shadow decision per light and one sequence of blend layers (format
+// 1.2; layers over the background count as covered): where the format's Conformance paragraphs
+// apply. Holds `ref` by reference.
 std::function<bool(int, int)> interiorOf(const Result& ref, bool oneTriangle);
 
 // The Conformance rule: at pixels whose 3×3 neighbourhood the reference covers with one triangle
@@ -44,9 +45,10 @@ Conformance conformance(const Image& actual, const Result& ref, bool oneTriangle
 Conformance uvConformance(const Image& actual, const Result& ref, int levels = 2);
 
 // A random valid scene (SCENE-FORMAT.md version 1; about two in five add version 1.2's shadows,
-// about one in eight its 16-bit colour, one in eight its uv buffer), a pure function of the seed,
-// and the features it uses ("shading:toon", "texture:checker", "shadows:spot", "shadows:no_cast",
-// "bit_depth:16", "buffer:uv", ...), for pass rates per feature.
+// about one in eight its 16-bit colour, one in eight its uv buffer, one in four its transparency),
+// a pure function of the seed, and the features it uses ("shading:toon", "texture:checker",
+// "shadows:spot", "shadows:no_cast", "bit_depth:16", "buffer:uv", "alpha:mask", "alpha:blend",
+// "alpha:texture", "alpha:vertex", ...), for pass rates per feature.
 // Only what the Conformance rule covers: samples 1, nearest and linear filters.
 struct RandomScene { // NOLINT(bugprone-exception-escape): json's moves are noexcept in practice
     nlohmann::json scene;
