@@ -40,6 +40,8 @@ target_link_libraries(fence-race PRIVATE trompe::renderer)
 
 add_executable(output-kinds OutputKinds.cpp)
 target_link_libraries(output-kinds PRIVATE trompe::renderer)
+add_executable(transparency Transparency.cpp)
+target_link_libraries(transparency PRIVATE trompe::renderer)
 
 add_executable(round-trip RoundTrip.cpp)
 

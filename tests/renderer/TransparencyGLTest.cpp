@@ -38,8 +38,8 @@ std::array<int, 4> pixel(const Image& image, int x, int y) {
 // The Bar: a red plane at opacity 0.25 over a blue one gives (64, 0, 191), whatever the samples,
 // and ⌊65535·0.25 + ½⌋, ⌊65535·0.75 + ½⌋ at 16 bits; over the black background (64, 0, 0).
 TEST_F(TransparencyGLTest, RedAtAQuarterOverBlueIsTheBar) {
-    for (const char* output : {R"({"width": 64, "height": 64})", R"({"width": 64, "height": 64, "samples": 4})",
-                               R"({"width": 64, "height": 64, "bit_depth": 16})"}) {
+    for (const char* output :
+         {R"({"width": 64, "height": 64})", R"({"width": 64, "height": 64, "samples": 4})", R"({"width": 64, "height": 64, "bit_depth": 16})"}) {
         SCOPED_TRACE(output);
         Image image = render(sceneFrom(twoSquares(output, R"({"diffuse": [1, 0, 0], "alpha_mode": "blend", "opacity": 0.25})", R"({"diffuse": [0, 0, 1]})")));
         const bool deep = image.bitDepth == 16;
@@ -61,7 +61,8 @@ TEST_F(TransparencyGLTest, OpacityZeroAndOneAreExactAndTheOrderIsByDepth) {
     Image all = render(sceneFrom(twoSquares(output, R"({"diffuse": [1, 0, 0], "alpha_mode": "blend", "opacity": 1})", R"({"diffuse": [0, 0, 1]})")));
     EXPECT_EQ(pixel(all, 32, 32), (std::array<int, 4>{255, 0, 0, 255}));
     // Both blended: the back (blue, 0.5) first, then the front (red, 0.25) over it, in either array order.
-    const std::string red = R"({"diffuse": [1, 0, 0], "alpha_mode": "blend", "opacity": 0.25})", blue = R"({"diffuse": [0, 0, 1], "alpha_mode": "blend", "opacity": 0.5})";
+    const std::string red = R"({"diffuse": [1, 0, 0], "alpha_mode": "blend", "opacity": 0.25})",
+                      blue = R"({"diffuse": [0, 0, 1], "alpha_mode": "blend", "opacity": 0.5})";
     Image both = render(sceneFrom(twoSquares(output, red, blue)));
     // P = 0.25·(1,0,0) + 0.75·(0.5·(0,0,1)) = (0.25, 0, 0.375), A = 1 (the opaque black background).
     EXPECT_EQ(pixel(both, 32, 32), (std::array<int, 4>{64, 0, 96, 255}));
@@ -102,9 +103,9 @@ TEST_F(TransparencyGLTest, AMaskCutsColourAndIdsAndBlendIsNotInTheIds) {
     // Texel 0 (s < ½: the left half of the front square) has alpha 0, texel 1 alpha 255.
     const std::string texture = R"(, "textures": {"t": {"source": {"texels": {"width": 2, "height": 1, "rgba8": [255, 255, 0, 0, 255, 255, 0, 255]}},
                                                         "filter": "nearest", "wrap": "clamp"}})";
-    for (const char* output : {R"({"width": 64, "height": 64, "buffers": ["color", "object_id"]})",
-                               R"({"width": 64, "height": 64, "samples": 4, "buffers": ["color", "object_id"]})",
-                               R"({"width": 64, "height": 64, "buffers": ["object_id"]})"}) {
+    for (const char* output :
+         {R"({"width": 64, "height": 64, "buffers": ["color", "object_id"]})",
+          R"({"width": 64, "height": 64, "samples": 4, "buffers": ["color", "object_id"]})", R"({"width": 64, "height": 64, "buffers": ["object_id"]})"}) {
         SCOPED_TRACE(output);
         std::string json = twoSquares(output, R"({"diffuse": [1, 1, 1], "texture": "t", "alpha_mode": "mask"})", R"({"diffuse": [0, 0, 1]})");
         json.insert(json.rfind('}'), texture);
@@ -123,8 +124,9 @@ TEST_F(TransparencyGLTest, AMaskCutsColourAndIdsAndBlendIsNotInTheIds) {
         }
     }
     // Blend in front: the ids show the opaque square behind it, and the background beside it.
-    RenderResult blend = renderer->render(sceneFrom(twoSquares(R"({"width": 64, "height": 64, "buffers": ["color", "object_id"]})",
-                                                               R"({"diffuse": [1, 0, 0], "alpha_mode": "blend", "opacity": 0.25})", R"({"diffuse": [0, 0, 1]})")));
+    RenderResult blend =
+        renderer->render(sceneFrom(twoSquares(R"({"width": 64, "height": 64, "buffers": ["color", "object_id"]})",
+                                              R"({"diffuse": [1, 0, 0], "alpha_mode": "blend", "opacity": 0.25})", R"({"diffuse": [0, 0, 1]})")));
     ASSERT_FALSE(blend.problem);
     const Image& ids = blend.views.at(0).images.at(1).image;
     EXPECT_EQ(ids.sample16(32, 32, 0), 2);
@@ -174,6 +176,36 @@ TEST_F(TransparencyGLTest, NormalsModeIsNotEncodedInACompositedFrame) {
         for (int x = 16; x < 48; ++x)
             for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(pixel(plain, x, y)[size_t(c)] - pixel(composited, x, y)[size_t(c)]));
     EXPECT_LE(worst, 1);
+}
+
+// Stress scenes against the reference, by the Conformance rule (its edge pixels: a 3×3 neighbourhood
+// without one sequence of surfaces): a blend sphere inside another, a blend object behind an
+// opaque one and one beyond the far plane, a mirrored blend cube, mask and blend lit with shadows,
+// a transparent background under sRGB.
+TEST_F(TransparencyGLTest, StressScenesConformToTheReference) {
+    const std::string common = R"("camera": {"eye": [0.5, 1.2, 4], "far": 6}, "lights": [{"type": "ambient", "color": [0.2, 0.2, 0.2]},
+        {"type": "point", "position": [2, 3, 3], "shadows": true}], "meshes": {"s": {"primitive": "sphere", "slices": 24, "stacks": 12},
+        "c": {"primitive": "cube"}, "p": {"primitive": "plane", "size": 6}},
+      "materials": {"glass": {"diffuse": [0.2, 0.5, 0.9], "specular": [1, 1, 1], "alpha_mode": "blend", "opacity": 0.35},
+                    "tint": {"diffuse": [0.9, 0.3, 0.1], "alpha_mode": "blend", "opacity": 0.6},
+                    "cut": {"diffuse": [0.9, 0.9, 0.2], "alpha_mode": "mask", "opacity": 0.7, "alpha_cutoff": 0.65},
+                    "floor": {"diffuse": [0.7, 0.7, 0.7]}},
+      "objects": [{"mesh": "p", "material": "floor", "transform": {"translate": [0, -1, 0]}},
+                  {"mesh": "s", "material": "glass", "transform": {"scale": 1.1}},
+                  {"mesh": "s", "material": "tint", "transform": {"scale": 0.5, "translate": [0.1, 0, 0.2]}},
+                  {"mesh": "c", "material": "tint", "transform": {"translate": [-1.6, -0.3, -0.5], "scale": [-0.5, 0.5, 0.5]}},
+                  {"mesh": "c", "material": "cut", "transform": {"translate": [1.6, -0.4, 0.3], "scale": 0.4}},
+                  {"mesh": "c", "material": "glass", "transform": {"translate": [0, 0, -3], "scale": 0.4}},
+                  {"mesh": "s", "material": "glass", "transform": {"translate": [0, 0, -30]}}]})";
+    for (const char* output : {R"({"width": 96, "height": 80})", R"({"width": 96, "height": 80, "color_space": "srgb", "background": [0.2, 0.1, 0, 0.3]})",
+                               R"({"width": 96, "height": 80, "bit_depth": 16})"}) {
+        SCOPED_TRACE(output);
+        Scene scene = sceneFrom(R"({"version": 1.2, "output": )" + std::string(output) + ", " + common);
+        reference::Result ref = reference::render(scene);
+        trompe::testing::Conformance c = trompe::testing::conformance(render(scene), ref, true, scene.output.bitDepth == 16 ? 8 : 1);
+        EXPECT_GT(c.pixels, 1500u);
+        EXPECT_EQ(c.over, 0u) << "worst " << c.worst << " beyond, first at " << c.firstX << "," << c.firstY;
+    }
 }
 
 } // namespace
