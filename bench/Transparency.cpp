@@ -47,8 +47,8 @@ std::string sceneOf(const Kind& k, int size) {
            k.quarterMode + R"(", "opacity": 0.6},
                       "ground": {"diffuse": [0.6, 0.6, 0.6]}},
         "meshes": {"ball": {"primitive": "sphere", "radius": 0.7}, "ground": {"primitive": "plane", "size": 8}},
-        "objects": [)" + objects +
-           "]}";
+        "objects": [)" +
+           objects + "]}";
 }
 
 } // namespace

@@ -46,8 +46,11 @@ template <typename At> void grid(Builder& b, int columns, int rows, At at, bool 
     std::vector<std::vector<uint32_t>> v(size_t(columns) + 1, std::vector<uint32_t>(size_t(rows) + 1));
     for (int i = 0; i <= columns; ++i)
         for (int j = 0; j <= rows; ++j) v[size_t(i)][size_t(j)] = at(i, j);
-    for (int i = 0; i < columns; ++i)
-        for (int j = 0; j < rows; ++j) {
+    // Row by row (j, then i within the row): the contract fixes each quad's triangles but not the
+    // quads' order, which format 1.2's blend layers draw in ("mesh order"): a torus's front faces
+    // overlap each other. Trompe's order, documented in protocol/README.md.
+    for (int j = 0; j < rows; ++j)
+        for (int i = 0; i < columns; ++i) {
             uint32_t a = v[size_t(i)][size_t(j)], bb = v[size_t(i)][size_t(j) + 1], c = v[size_t(i) + 1][size_t(j) + 1], d = v[size_t(i) + 1][size_t(j)];
             // The triangle with two vertices of a pole or apex row is dropped: {a, c, d} at the top
             // row (a and d), {a, b, c} at the bottom row (b and c).

@@ -69,6 +69,20 @@ dvec3 layerColour(const ShadingContext& x, const Hit& hit) {
     return {srgbDecode(c.r), srgbDecode(c.g), srgbDecode(c.b)};
 }
 
+// A layer's facing decides whether it draws with the back faces or the front ones: a triangle seen
+// within the Conformance rule's 10⁻⁵ of edge-on may be either (the GL takes it from the winding of
+// its projection, the reference from its normal).
+void noteFacingTie(const RayCamera& camera, const Hit& h) {
+    const WorldMesh& m = *h.mesh;
+    if (m.analyticSphere) return;
+    const dvec3 &p0 = m.positions[m.indices[3 * h.triangle]], &p1 = m.positions[m.indices[3 * h.triangle + 1]],
+                &p2 = m.positions[m.indices[3 * h.triangle + 2]];
+    const dvec3 n = glm::cross(p1 - p0, p2 - p0);
+    const dvec3 d = camera.orthographic ? camera.forward : h.position - camera.eye;
+    const double scale = glm::length(n) * glm::length(d);
+    if (scale > 0) noteTie(glm::dot(n, d) / scale, 0);
+}
+
 } // namespace
 
 Transparency transparencyOf(const ResolvedScene& resolved, const RayCamera& camera, const Frame& frame) {
@@ -104,6 +118,7 @@ Composite compositeLayers(const ShadingContext& context, const Transparency& tra
     }
     noteOrderTies(transparency, layers);
     for (const Hit& h : layers) {
+        noteFacingTie(context.camera, h);
         double a = alphaAt(context, h);
         c.P = a * layerColour(context, h) + (1 - a) * c.P;
         c.A = a + (1 - a) * c.A;

@@ -109,8 +109,10 @@ bool autoDepthRange(const Camera& camera, const FramePlan& plan, double& near, d
 }
 
 // PlannedObject::autoCull, once near is known.
-bool mayCullBackFaces(const Object& object, const PlannedObject& o, const FramePlan& plan) {
+bool mayCullBackFaces(const Scene& scene, const Object& object, const PlannedObject& o, const FramePlan& plan) {
     if (object.cullGiven || object.cull != Cull::None || !o.mesh->closed) return false;
+    // Through a mask's holes and a blend object's surface, the back faces show (format 1.2).
+    if (scene.materialOf(object).alphaMode != AlphaMode::Opaque) return false;
     // Far from singular: a flattened solid has its front and back faces at one depth.
     glm::dmat3 m(o.model);
     double columns = hypot3(m[0]) * hypot3(m[1]) * hypot3(m[2]);
@@ -287,7 +289,7 @@ FramePlan planFrame(const Scene& scene, const MeshCache& meshes, const Camera& c
     if (plan.objects.empty()) plan.drawNothing = true;
     plan.near = near;
     plan.far = far;
-    for (PlannedObject& o : plan.objects) o.autoCull = !plan.drawNothing && mayCullBackFaces(scene.objects[o.index], o, plan);
+    for (PlannedObject& o : plan.objects) o.autoCull = !plan.drawNothing && mayCullBackFaces(scene, scene.objects[o.index], o, plan);
     plan.plainDirections = plainDirectionsFor(plan, camera.type == CameraType::Perspective);
     if (camera.type == CameraType::Perspective) {
         plan.projection = glm::perspective(glm::radians(camera.fovY), aspect, near, far);

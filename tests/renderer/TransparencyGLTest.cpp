@@ -208,4 +208,20 @@ TEST_F(TransparencyGLTest, StressScenesConformToTheReference) {
     }
 }
 
+// Differential seeds, shrunk: 1021, a mask cube whose cut texels show its back faces (a closed
+// opaque mesh's back faces are culled, never a mask's or a blend's); 901, a blend torus at opacity
+// 1, whose front faces overlap each other and draw in mesh order (a primitive's quads row by row).
+TEST_F(TransparencyGLTest, DifferentialSeedsConformToTheReference) {
+    for (
+        const char* json :
+        {R"({"materials":{"glass":{"alpha_mode":"mask","texture":"alpha_texture"}},"meshes":{"glass":{"primitive":"cube"}},"objects":[{"material":"glass","mesh":"glass"}],"textures":{"alpha_texture":{"filter":"nearest","source":{"texels":{"height":1,"rgba8":[224,23,93,183,37,40,25,255,59,132,115,0],"width":3}}}},"version":1.2})",
+         R"({"materials":{"m1":{"alpha_mode":"blend"}},"meshes":{"g1":{"primitive":"torus"}},"objects":[{"material":"m1","mesh":"g1"}],"version":1.2})"}) {
+        SCOPED_TRACE(json);
+        Scene scene = sceneFrom(json); // at 512², as shrunk: the torus's layers agree on a 3×3 neighbourhood at few pixels
+        trompe::testing::Conformance c = trompe::testing::conformance(render(scene), reference::render(scene), true, 1);
+        EXPECT_GT(c.pixels, 10u);
+        EXPECT_EQ(c.over, 0u) << "worst " << c.worst << " beyond, first at " << c.firstX << "," << c.firstY;
+    }
+}
+
 } // namespace
