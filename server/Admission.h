@@ -34,6 +34,10 @@ struct CostModel {
     // ...whose procedural and sRGB textures are RGBA32F on the GPU (renderer/gl/TextureUpload.cpp),
     // sRGB ones decoded through a float copy first: an estimate from those sizes, not measured.
     static constexpr double perDeepTexelExtra = 24;
+    // Format 1.2's composited frames (a visible blend object): RGBA32F samples in place of 4-byte
+    // ones and a resolved target beside them: an estimate from those sizes, not measured.
+    static constexpr double perCompositedSampleExtra = 12;
+    static constexpr double perPixelCompositedExtra = 8;
     static constexpr double perImageSampleByte = 3;
     // Format 1.2's shadows: per casting triangle of every casting object, the BVH (48 B of
     // triangle, ~16 B of nodes), its build's scratch (76 B) and the GPU's copy (64 B).

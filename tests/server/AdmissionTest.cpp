@@ -62,6 +62,16 @@ TEST(AdmissionTest, SrgbCostsWhatLinearDoesAndToonsOutlinePassCostsMore) {
     EXPECT_DOUBLE_EQ(linear, pixels * (CostModel::perPixelBase + CostModel::perSample8Bit));
     EXPECT_DOUBLE_EQ(srgb, linear);
     EXPECT_DOUBLE_EQ(toon, linear + pixels * CostModel::perPixelOutline);
+    // Format 1.2: a visible blend object composites in float samples; a mask or an invisible blend does not.
+    auto withMaterial = [](const std::string& material, const std::string& object) {
+        return sceneOf(R"({"version": 1.2, "output": {"samples": 4}, "meshes": {"b": {"primitive": "cube"}}, "materials": {"m": )" + material +
+                       R"(}, "objects": [{"mesh": "b", "material": "m")" + object + "}]}");
+    };
+    double opaque4 = itemBytes(estimateCost(withMaterial("{}", "")), "/output");
+    EXPECT_DOUBLE_EQ(itemBytes(estimateCost(withMaterial(R"({"alpha_mode": "blend"})", "")), "/output"),
+                     opaque4 + pixels * (CostModel::perPixelCompositedExtra + 4 * CostModel::perCompositedSampleExtra));
+    EXPECT_DOUBLE_EQ(itemBytes(estimateCost(withMaterial(R"({"alpha_mode": "mask"})", "")), "/output"), opaque4);
+    EXPECT_DOUBLE_EQ(itemBytes(estimateCost(withMaterial(R"({"alpha_mode": "blend"})", R"(, "visible": false)")), "/output"), opaque4);
 }
 
 TEST(AdmissionTest, OverBudgetNamesTheBiggestContributorAndTheBudget) {
