@@ -71,9 +71,10 @@ void convertCoverageByteRow(const uint8_t* src, size_t pixels, int channels, con
 }
 
 void convertShortRow(const uint16_t* src, size_t pixels, int channels, const uint16_t* background, uint8_t* dst) {
-    for (size_t x = 0; x < pixels; ++x, src += 4, dst += 2 * channels) {
+    const size_t n = size_t(channels);
+    for (size_t x = 0; x < pixels; ++x, src += 4, dst += 2 * n) {
         const uint16_t* from = background && src[3] == 0 ? background : src;
-        for (int c = 0; c < channels; ++c) dst[2 * c] = uint8_t(from[c] >> 8), dst[2 * c + 1] = uint8_t(from[c]);
+        for (size_t c = 0; c < n; ++c) dst[2 * c] = uint8_t(from[c] >> 8), dst[2 * c + 1] = uint8_t(from[c]);
     }
 }
 

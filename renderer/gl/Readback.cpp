@@ -190,7 +190,7 @@ void paintOutlines(const Scene& scene, const FramePlan& plan, const PixelIds& id
         if (!painted[i]) continue;
         const Vec3& c = scene.materialOf(scene.objects[plan.objects[size_t(painted[i] - 1)].index]).toon.outline;
         uint8_t* dst = image.pixels.data() + i * image.pixelBytes();
-        for (int k = 0; k < output.channels; ++k) {
+        for (size_t k = 0; k < size_t(output.channels); ++k) {
             const uint16_t level = k < 3 ? outputLevel(c[k], output.colorSpace, image.bitDepth) : uint16_t(image.bitDepth == 16 ? 65535 : 255);
             if (image.bitDepth == 16)
                 dst[2 * k] = uint8_t(level >> 8), dst[2 * k + 1] = uint8_t(level);
