@@ -37,6 +37,10 @@ std::vector<View> Scene::renderedViews() const {
     return {View{"default", camera}};
 }
 
+bool Scene::blends() const {
+    return std::any_of(objects.begin(), objects.end(), [&](const Object& o) { return o.visible && materialOf(o).alphaMode == AlphaMode::Blend; });
+}
+
 bool Scene::severalImages() const {
     return views.size() > 1 || output.buffers.size() != 1 || output.buffers[0] != Buffer::Color;
 }

@@ -233,6 +233,8 @@ struct Scene {
     std::vector<View> renderedViews() const;
     // More than one image: several views, or buffers other than ["color"] (no image/png answer).
     bool severalImages() const;
+    // Format 1.2: a visible object's material is blend (its colour frame is composited).
+    bool blends() const;
     const Material& materialOf(const Object& object) const;
 };
 

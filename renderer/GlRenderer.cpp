@@ -172,8 +172,7 @@ RenderResult GlRenderer::render(const Scene& scene) {
     const bool opaqueBackground = output.background[3] == 1.0;
     f.msaa = output.samples > 1;
     const bool wantColor = output.wants(Buffer::Color);
-    f.composited = wantColor && std::any_of(scene.objects.begin(), scene.objects.end(),
-                                            [&](const Object& o) { return o.visible && scene.materialOf(o).alphaMode == AlphaMode::Blend; });
+    f.composited = wantColor && scene.blends();
     f.coverageAlpha = !f.msaa && !opaqueBackground && !f.composited;
     f.shaderResolve = f.msaa && (!opaqueBackground || output.colorSpace == ColorSpace::Srgb) && !f.composited;
     f.packInvert = context_.packInvert();

@@ -38,10 +38,7 @@ SceneCost estimateCost(const Scene& scene) {
     const double pixels = double(out.width) * double(out.height);
     double frame = pixels * (CostModel::perPixelBase + out.samples * CostModel::perSample8Bit);
     if (out.bitDepth == 16) frame += pixels * (CostModel::perPixel16BitExtra + out.samples * CostModel::perSample16BitExtra);
-    const bool blends = out.wants(Buffer::Color) && std::any_of(scene.objects.begin(), scene.objects.end(), [&](const Object& o) {
-                            return o.visible && scene.materialOf(o).alphaMode == AlphaMode::Blend;
-                        });
-    if (blends) frame += pixels * (CostModel::perPixelCompositedExtra + out.samples * CostModel::perCompositedSampleExtra);
+    if (out.wants(Buffer::Color) && scene.blends()) frame += pixels * (CostModel::perPixelCompositedExtra + out.samples * CostModel::perCompositedSampleExtra);
     bool toon = false;
     for (const Object& o : scene.objects) toon = toon || (o.visible && resolveShading(scene, o) == ShadingMode::Toon);
     const bool extra = out.wants(Buffer::Depth) || out.wants(Buffer::Normal) || out.wants(Buffer::ObjectId) || out.wants(Buffer::Uv);

@@ -22,6 +22,15 @@ double srgbDecode(double e) {
     return e <= 0.04045 ? e / 12.92 : std::pow((e + 0.055) / 1.055, 2.4);
 }
 
+const std::array<float, 256>& srgbLevelsDecoded() {
+    static const std::array<float, 256> decoded = [] {
+        std::array<float, 256> d{};
+        for (size_t k = 0; k < d.size(); ++k) d[k] = float(srgbDecode(double(k) / 255.0));
+        return d;
+    }();
+    return decoded;
+}
+
 double outputValue(double c, ColorSpace space) {
     c = std::clamp(c, 0.0, 1.0);
     return space == ColorSpace::Srgb ? srgbEncode(c) : c;

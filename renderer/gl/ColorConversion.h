@@ -11,8 +11,11 @@
 
 namespace trompe::gl {
 
-double srgbEncode(double c);   // IEC 61966-2-1, of a linear value in [0, 1]
-double srgbDecode(double e);   // its inverse
+double srgbEncode(double c); // IEC 61966-2-1, of a linear value in [0, 1]
+double srgbDecode(double e); // its inverse
+// The linear value of each 8-bit sRGB level, computed in double: the resolve's table, and the
+// texels a 16-bit output decodes on the CPU.
+const std::array<float, 256>& srgbLevelsDecoded();
 uint8_t quantize(double c);    // ⌊255·clamp(c, 0, 1) + 0.5⌋
 uint16_t quantize16(double c); // ⌊65535·clamp(c, 0, 1) + 0.5⌋ (format 1.2's bit_depth 16)
 

@@ -133,20 +133,10 @@ Image bufferImage(trompe::Buffer buffer, const FramePlan& plan, const PixelIds& 
             case trompe::Buffer::ObjectId:
                 put(k == 0 ? 0 : uint16_t(plan.objects[size_t(k - 1)].index + 1));
                 break;
-            case trompe::Buffer::Normal: {
-                if (k == 0) {
-                    put(0), put(0), put(0);
-                    break;
-                }
-                for (int c = 0; c < 3; ++c) put(ids.normal[4 * i + size_t(c)]);
-                break;
-            }
+            case trompe::Buffer::Normal:
             case trompe::Buffer::Uv: {
-                if (k == 0) {
-                    put(0), put(0), put(0);
-                    break;
-                }
-                for (int c = 0; c < 3; ++c) put(ids.uv[4 * i + size_t(c)]);
+                const std::vector<uint16_t>& levels = buffer == trompe::Buffer::Normal ? ids.normal : ids.uv;
+                for (int c = 0; c < 3; ++c) put(k == 0 ? 0 : levels[4 * i + size_t(c)]);
                 break;
             }
             case trompe::Buffer::Color:

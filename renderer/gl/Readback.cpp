@@ -21,11 +21,7 @@ void resolveSamples(const Frame& f, const PixelRect& drawn, ProgramCache& progra
     float bg[4];
     for (int c = 0; c < 4; ++c) bg[c] = float(outputValue(output.background[c], ColorSpace::Linear));
     const std::array<float, 4> bgOut = backgroundLevels(output);
-    static const std::array<float, 256> decoded = [] { // the linear value of each 8-bit sRGB level
-        std::array<float, 256> d{};
-        for (int k = 0; k < 256; ++k) d[size_t(k)] = float(srgbDecode(k / 255.0));
-        return d;
-    }();
+    const std::array<float, 256>& decoded = srgbLevelsDecoded();
     glBindTextureUnit(0, f.target->sampledColor.get());
     glBindFramebuffer(GL_FRAMEBUFFER, f.target->resolved.get());
     glViewport(0, 0, output.width, output.height);

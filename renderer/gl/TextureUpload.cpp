@@ -48,11 +48,7 @@ Texture uploadTexture(const trompe::Texture& texture, const TextureTexels& texel
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
     // Row 0 is t = 0, as GL's first row.
     if (decodeHere) {
-        static const std::array<float, 256> decoded = [] {
-            std::array<float, 256> d{};
-            for (size_t k = 0; k < d.size(); ++k) d[k] = float(srgbDecode(double(k) / 255.0));
-            return d;
-        }();
+        const std::array<float, 256>& decoded = srgbLevelsDecoded();
         std::vector<float> linear(texels.rgba8.size());
         for (size_t i = 0; i < linear.size(); ++i) linear[i] = i % 4 == 3 ? float(texels.rgba8[i] / 255.0) : decoded[texels.rgba8[i]];
         glTextureSubImage2D(name, 0, 0, 0, texels.width, texels.height, GL_RGBA, GL_FLOAT, linear.data());

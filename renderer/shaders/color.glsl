@@ -1,10 +1,11 @@
 // The IEC 61966-2-1 curve of sRGB output (SCENE-FORMAT.md, Output), in the shaders that need it:
 // scene.frag encodes each sample; resolve.frag decodes them (a table of the levels' linear values,
 // computed in double) to average in linear, then encodes.
-#ifdef NORMALS_LINEARISED
-// A normals-mode value in a composited sRGB frame: decoded here, so that the composite pass's
-// encode writes it as it is (the normals mode is never encoded).
-vec3 srgbDecodeExact(vec3 e) {
+#if defined(NORMALS_LINEARISED) || (defined(SRGB_OUTPUT) && defined(COLOR_16))
+// The curve's inverse, exact to 16 bits: the 16-bit resolve's decode, and a normals-mode value in
+// a composited sRGB frame, decoded so that the composite pass's encode writes it as it is (the
+// normals mode is never encoded).
+vec3 srgbDecode(vec3 e) {
     return mix(e / 12.92, pow((e + 0.055) / 1.055, vec3(2.4)), greaterThan(e, vec3(0.04045)));
 }
 #endif
@@ -12,12 +13,9 @@ vec3 srgbDecodeExact(vec3 e) {
 #ifdef COLOR_16
 // 16-bit output (format 1.2's bit_depth 16) conforms within 8 levels of 65535: the polynomial
 // below is off by up to 1.2·10⁻⁴ (8 levels) in float, so the curve itself, pow and all (within
-// 10⁻⁶); and decoded exactly for the resolve, from levels no table of 65,536 would be worth.
+// 10⁻⁶); the resolve decodes by srgbDecode above, not by a table of 65,536 levels.
 vec3 srgbEncode(vec3 c) {
     return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, greaterThan(c, vec3(0.0031308)));
-}
-vec3 srgbDecode(vec3 e) {
-    return mix(e / 12.92, pow((e + 0.055) / 1.055, vec3(2.4)), greaterThan(e, vec3(0.04045)));
 }
 #else
 // Above the linear segment, the curve 1.055·c^(1/2.4) − 0.055 as a degree-5 polynomial in t = c^(1/8)

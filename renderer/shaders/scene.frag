@@ -128,7 +128,7 @@ void main() {
 #elif defined(SHADING_NORMALS)
     color = 0.5 + 0.5 * normalize(uViewRotation * N);
 #ifdef NORMALS_LINEARISED
-    color = srgbDecodeExact(color);
+    color = srgbDecode(color);
 #endif
 #else // SHADING_UNLIT
     color = finish(uKd * vColor, vec3(0.0));
