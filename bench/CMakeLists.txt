@@ -48,3 +48,6 @@ add_executable(round-trip RoundTrip.cpp)
 # Format 1.2's shadows: each scene against itself unshadowed, and the BVH's build time (docs/shadows.md).
 add_executable(shadows Shadows.cpp)
 target_link_libraries(shadows PRIVATE trompe::renderer)
+
+add_executable(instances Instances.cpp)
+target_link_libraries(instances PRIVATE trompe::renderer)

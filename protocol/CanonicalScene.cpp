@@ -136,6 +136,7 @@ void appendObject(std::string& out, const Scene& scene, const Object& o) {
     out += ",\"material\":" + (o.material ? jsonText(json(*o.material)) : std::string("null"));
     out += ",\"mesh\":" + jsonText(json(o.mesh));
     out += ",\"name\":" + (o.name ? jsonText(json(*o.name)) : std::string("null"));
+    if (!o.instances.empty()) out += ",\"instances\":\"" + digest(o.instances) + "\"";
     if (!o.receiveShadows) out += ",\"receive_shadows\":false";
     out += ",\"shading\":" + std::to_string(code(resolveShading(scene, o)));
     out += ",\"transform\":";

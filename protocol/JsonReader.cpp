@@ -1,5 +1,6 @@
 #include "JsonReader.h"
 
+#include <algorithm>
 #include <iterator>
 #include <set>
 #include <vector>
@@ -47,7 +48,10 @@ private:
 // NOLINTBEGIN(readability-identifier-naming): the member names are nlohmann's SAX interface.
 class CheckedDomBuilder {
 public:
-    CheckedDomBuilder(json& root, const size_t& position) : root_(root), position_(position) {}
+    CheckedDomBuilder(json& root, const size_t& position, InstanceStream* instances) : root_(root), position_(position), instances_(instances) {}
+
+    // Thrown where an instance element cannot be streamed: parseJson reads the text again without.
+    struct Unstreamable {};
 
     bool null() { return value(nullptr); }
     bool boolean(bool v) { return value(v); }
@@ -60,13 +64,31 @@ public:
     bool start_object(std::size_t) {
         enter();
         keys_.emplace_back();
+        if (streaming()) { // an instance element: built alone, read when it ends
+            scratch_ = json(json::value_t::object);
+            open_.push_back(&scratch_);
+            return true;
+        }
         open_.push_back(place(json::value_t::object));
         return true;
     }
     bool key(std::string& k) {
-        if (!keys_.back().insert(k).second) fail("duplicate key \"" + k + "\"");
-        // ordered_map is a vector of pairs: append, since the key is known to be new.
+        // ordered_map is a vector of pairs: append, once the key is known to be new. A small
+        // object's keys are compared in place (a million instances need no set node each), a
+        // large one's in its set.
         auto& members = static_cast<std::vector<std::pair<const std::string, json>>&>(*open_.back()->get_ptr<json::object_t*>());
+        std::set<std::string>& seen = keys_.back();
+        bool duplicate = false;
+        if (members.size() < kSmallObject) {
+            duplicate = std::any_of(members.begin(), members.end(), [&](const auto& m) { return m.first == k; });
+        } else {
+            if (seen.empty())
+                for (const auto& m : members) seen.insert(m.first);
+            duplicate = !seen.insert(k).second;
+        }
+        if (duplicate) fail("duplicate key \"" + k + "\"");
+        if (open_.size() == 1) rootKey_ = k;
+        if (open_.size() == 3) objectKey_ = k;
         members.emplace_back(std::move(k), nullptr);
         member_ = &members.back().second;
         return true;
@@ -77,6 +99,14 @@ public:
     }
     bool start_array(std::size_t) {
         enter();
+        if (streaming()) throw Unstreamable{};
+        // /objects/k/instances: a binary stand-in, its elements streamed (InstanceStream).
+        if (instances_ && open_.size() == 3 && rootKey_ == "objects" && objectKey_ == "instances" && open_[1]->is_array() && open_[2]->is_object()) {
+            *member_ = json::binary(json::binary_t::container_type{}, uint64_t(instances_->tables.size()));
+            instances_->tables.emplace_back();
+            open_.push_back(&streamed_);
+            return true;
+        }
         open_.push_back(place(json::value_t::array));
         return true;
     }
@@ -105,14 +135,27 @@ private:
         return member_;
     }
     template <class V> bool value(V&& v) {
+        if (streaming()) throw Unstreamable{}; // an instance that is not an object
         place(std::forward<V>(v));
         return true;
     }
+    // Whether the next value is an element of a streamed instances array.
+    bool streaming() const { return !open_.empty() && open_.back() == &streamed_; }
     void enter() {
         if (open_.size() >= size_t(maxDepth)) fail("nesting deeper than " + std::to_string(maxDepth) + " levels");
     }
     bool close() {
+        const bool element = open_.back() == &scratch_, array = open_.back() == &streamed_;
         open_.pop_back();
+        if (element) {
+            std::vector<std::array<double, 16>>& table = instances_->tables.back();
+            std::array<double, 16> m{};
+            if (table.size() >= instances_->maxCount || !instances_->read(scratch_, m)) throw Unstreamable{};
+            table.push_back(m);
+            scratch_ = nullptr;
+        } else if (array && instances_->tables.back().empty()) {
+            throw Unstreamable{};
+        }
         return true;
     }
     [[noreturn]] void fail(std::string detail) {
@@ -120,9 +163,14 @@ private:
         throw std::runtime_error("checked parse");
     }
 
+    static constexpr size_t kSmallObject = 16;
     json& root_;
     const size_t& position_;
-    std::vector<json*> open_; // the containers being filled, outermost first
+    InstanceStream* instances_;
+    std::string rootKey_, objectKey_; // the last keys of the root and of an object of /objects
+    json streamed_;                   // stands in for a streamed instances array on the open stack; never filled
+    json scratch_;                    // the instance element being read
+    std::vector<json*> open_;         // the containers being filled, outermost first
     json* member_ = nullptr;
     std::vector<std::set<std::string>> keys_;
 };
@@ -131,13 +179,17 @@ private:
 } // namespace
 
 std::variant<json, JsonSyntaxError> parseJson(std::string_view text) {
+    return parseJson(text, nullptr);
+}
+
+std::variant<json, JsonSyntaxError> parseJson(std::string_view text, InstanceStream* instances) {
     // The commonest mistake of a hand-made request (curl -X POST without -d) says what it is.
     if (text.find_first_not_of(" \t\r\n") == std::string_view::npos)
         return JsonSyntaxError{
             text.empty() ? "the body is empty: not JSON (send the document as the request's body)" : "the body holds only whitespace: not JSON", 0};
     size_t position = 0;
     json result;
-    CheckedDomBuilder handler(result, position);
+    CheckedDomBuilder handler(result, position, instances);
     const char* base = text.data();
     CountingIterator first(base, base, &position), last(base + text.size(), base, &position);
     try {
@@ -152,6 +204,9 @@ std::variant<json, JsonSyntaxError> parseJson(std::string_view text) {
         return JsonSyntaxError{"not valid JSON: " + detail, offset};
     } catch (const json::out_of_range& e) {
         return JsonSyntaxError{"not valid JSON: a number is out of the range of a double", position};
+    } catch (const CheckedDomBuilder::Unstreamable&) {
+        instances->tables.clear();
+        return parseJson(text, nullptr); // the readers find what is wrong with the instances
     } catch (const std::runtime_error&) {
         if (handler.error) return *handler.error;
         return JsonSyntaxError{"not valid JSON", position};

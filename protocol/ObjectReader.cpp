@@ -49,7 +49,7 @@ std::string laterVersionNote(const std::string& pointer, const std::string& key)
     auto oneOf = [&](std::initializer_list<const char*> keys) { return std::any_of(keys.begin(), keys.end(), [&](const char* k) { return key == k; }); };
     bool textureSource = pointer.rfind("/textures/", 0) == 0 && pointer.size() > 7 && pointer.compare(pointer.size() - 7, 7, "/source") == 0;
     if ((pointer.empty() && key == "environment") || (parent("materials") && oneOf({"normal_texture", "normal_scale", "environment"})) ||
-        (parent("objects") && key == "instances") || (textureSource && key == "cube"))
+        (textureSource && key == "cube"))
         return "\"" + key + "\" is reserved for a later version of the format (1.2), which this build does not support yet";
     return "";
 }

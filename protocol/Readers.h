@@ -15,7 +15,8 @@ void readTexture(Problems& p, const json& v, const std::string& ptr, const json*
 void readMesh(Problems& p, const json& v, const std::string& ptr, Mesh& out);
 
 // A scene from its parsed JSON: every problem, in document order, or the scene.
-ParseResult parseSceneDocument(const json& doc);
+// `streamed`: the instances parseJson streamed (InstanceStream), which `doc` holds as stand-ins.
+ParseResult parseSceneDocument(const json& doc, std::vector<std::vector<Mat4>>* streamed = nullptr);
 // The 400 for text that is not JSON.
 ParseResult syntaxFailure(const JsonSyntaxError& syntax);
 

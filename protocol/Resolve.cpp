@@ -63,7 +63,12 @@ size_t visibleTriangles(const Scene& scene) {
     std::set<std::string_view> counted;
     for (const Object& object : scene.objects) {
         auto mesh = scene.meshes.find(object.mesh);
-        if (object.visible && mesh != scene.meshes.end() && counted.insert(object.mesh).second) triangles += resolveMesh(mesh->second).triangles;
+        if (!object.visible || mesh == scene.meshes.end()) continue;
+        // Format 1.2: an instanced object's triangles count once per instance.
+        if (!object.instances.empty())
+            triangles += resolveMesh(mesh->second).triangles * object.instances.size();
+        else if (counted.insert(object.mesh).second)
+            triangles += resolveMesh(mesh->second).triangles;
     }
     return triangles;
 }

@@ -49,7 +49,7 @@ struct ResolvedScene {
     std::map<std::string, ResolvedMaterial> materials;
     ResolvedMaterial defaultMaterial;
     std::vector<ResolvedObject> objects; // one per scene.objects, in order
-    size_t visibleTriangles = 0;         // of the distinct meshes that visible objects use, each counted once
+    size_t visibleTriangles = 0;         // of the distinct meshes that visible objects use, each counted once; an instanced object's once per instance
 };
 
 // Parts of resolve, for those that need only one answer (the canonical scene, per object).

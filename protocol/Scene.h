@@ -213,6 +213,12 @@ struct Object {
     bool visible = true;
     bool castShadows = true;    // format 1.2
     bool receiveShadows = true; // format 1.2
+    // Format 1.2: the object drawn once per transform, in order, in place of `transform`; empty: once,
+    // with `transform`.
+    std::vector<Mat4> instances;
+
+    size_t instanceCount() const { return instances.empty() ? 1 : instances.size(); }
+    const Mat4& transformOf(size_t instance) const { return instances.empty() ? transform : instances[instance]; }
 };
 
 struct Scene {
@@ -247,6 +253,7 @@ struct Limits {
     static constexpr size_t maxViews = 64;
     static constexpr size_t maxObjectIds = 65534; // object_id is 16 bits and 0 is the background
     static constexpr size_t maxObjects = 100000;
+    static constexpr size_t maxInstances = 1u << 20; // per object (format 1.2)
     static constexpr int maxSlices = 4096;
     static constexpr int maxStacks = 4096;
     static constexpr int maxSubdivisions = 4096;

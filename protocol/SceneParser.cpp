@@ -346,8 +346,47 @@ void readViews(Problems& p, const json& v, std::vector<View>& out) {
     }
 }
 
-void readObject(Problems& p, const json& v, const std::string& ptr, const Scene& scene, Object& out) {
-    ObjectReader r(p, v, ptr, {"name", "mesh", "material", "transform", "shading", "uv_mapping", "cull", "visible", "cast_shadows", "receive_shadows"});
+// One streamed instance (InstanceStream): true with its matrix, false where it has any problem.
+// A lone translate, the commonest, without an ObjectReader's pointers, to the same matrix.
+bool readInstance(const json& element, Mat4& out) {
+    static const Mat4 identity{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    static const Mat4 rotateScale = multiply(identity, identity); // readTransform's R·S without rotate and scale
+    if (element.size() == 1) {
+        const auto& [key, value] = *element.get_ptr<const json::object_t*>()->begin();
+        if (key == "translate" && value.is_array() && value.size() == 3 && value[0].is_number() && value[1].is_number() && value[2].is_number()) {
+            Mat4 t = identity;
+            t[12] = value[0].get<double>(), t[13] = value[1].get<double>(), t[14] = value[2].get<double>();
+            out = multiply(t, rotateScale);
+            return true;
+        }
+    }
+    Problems p;
+    readTransform(p, element, "", out);
+    return p.empty();
+}
+
+// Format 1.2's instances: 1..Limits::maxInstances transforms, each of the `transform` forms.
+// `streamed`: the arrays parseJson read as they streamed (InstanceStream), which the document holds as binary stand-ins.
+void readInstances(Problems& p, const json& v, const std::string& ptr, std::vector<Mat4>& out, std::vector<std::vector<Mat4>>* streamed) {
+    if (v.is_binary() && streamed && v.get_binary().subtype() < streamed->size()) {
+        out = std::move((*streamed)[v.get_binary().subtype()]);
+        return;
+    }
+    if (!v.is_array()) {
+        p.add(ptr, place(ptr) + " must be an array of transforms, not " + std::string(typeName(v)));
+        return;
+    }
+    if (v.empty() || v.size() > Limits::maxInstances) {
+        p.add(ptr, place(ptr) + ": " + std::to_string(v.size()) + " instances; an object has 1 to " + std::to_string(Limits::maxInstances));
+        return;
+    }
+    out.assign(v.size(), Mat4{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1});
+    for (size_t i = 0; i < v.size(); ++i) readTransform(p, v[i], join(ptr, i), out[i]);
+}
+
+void readObject(Problems& p, const json& v, const std::string& ptr, const Scene& scene, Object& out, std::vector<std::vector<Mat4>>* streamed) {
+    ObjectReader r(p, v, ptr,
+                   {"name", "mesh", "material", "transform", "instances", "shading", "uv_mapping", "cull", "visible", "cast_shadows", "receive_shadows"});
     if (!r.ok()) return;
     out.name = readName(p, r);
     if (r.require("mesh") && r.string("mesh", out.mesh) && !scene.meshes.count(out.mesh))
@@ -357,7 +396,13 @@ void readObject(Problems& p, const json& v, const std::string& ptr, const Scene&
         if (!scene.materials.count(material)) p.add(r.at("material"), place(r.at("material")) + ": no material named \"" + material + "\" in materials");
         out.material = material;
     }
-    if (r.has("transform")) readTransform(p, r.get("transform"), r.at("transform"), out.transform);
+    if (r.has("instances")) {
+        if (r.has("transform"))
+            p.add(r.at("transform"), place(r.at("transform")) + ": an object with \"instances\" has no \"transform\" (each instance has its own)");
+        readInstances(p, r.get("instances"), r.at("instances"), out.instances, streamed);
+    } else if (r.has("transform")) {
+        readTransform(p, r.get("transform"), r.at("transform"), out.transform);
+    }
     readShading(r, "shading", out.shading);
     if (r.has("uv_mapping")) {
         UvMapping mapping;
@@ -384,7 +429,7 @@ std::vector<Light> defaultLights() {
 } // namespace
 
 // A scene from its parsed JSON: every problem, in document order, or the scene.
-ParseResult parseSceneDocument(const json& doc) {
+ParseResult parseSceneDocument(const json& doc, std::vector<std::vector<Mat4>>* streamed) {
     ParseResult result;
     Problems p;
     Scene scene;
@@ -466,7 +511,7 @@ ParseResult parseSceneDocument(const json& doc) {
                 scene.objects.resize(objects.size());
                 std::unordered_map<std::string, size_t> named; // name → the first object carrying it
                 for (size_t i = 0; i < objects.size(); ++i) {
-                    readObject(p, objects[i], join("/objects", i), scene, scene.objects[i]);
+                    readObject(p, objects[i], join("/objects", i), scene, scene.objects[i], streamed);
                     if (const auto& name = scene.objects[i].name) checkUnique(p, named, *name, "objects", i);
                 }
             }
@@ -531,9 +576,10 @@ ParseResult parseScene(std::string_view body, const ParseBudget& budget) {
         result.problems.push_back(within.error());
         return result;
     }
-    auto parsed = parseJson(body);
+    InstanceStream instances{.read = readInstance, .maxCount = Limits::maxInstances};
+    auto parsed = parseJson(body, &instances);
     if (auto* syntax = std::get_if<JsonSyntaxError>(&parsed)) return syntaxFailure(*syntax);
-    return parseSceneDocument(std::get<json>(parsed));
+    return parseSceneDocument(std::get<json>(parsed), &instances.tables);
 }
 
 } // namespace trompe

@@ -236,22 +236,33 @@ FramePlan planFrame(const Scene& scene, const MeshCache& meshes, const Camera& c
     plan.viewRotation = glm::lookAt(glm::dvec3(0.0), plan.viewDirection, vec(camera.up));
     glm::dmat4 viewToWorld = glm::inverse(plan.viewRotation); // view → eye-relative world
 
+    size_t placements = 0;
+    for (const Object& object : scene.objects) placements += object.visible ? object.instanceCount() : 0;
+    plan.objects.reserve(placements);
     for (size_t i = 0; i < scene.objects.size(); ++i) {
         const Object& object = scene.objects[i];
         if (!object.visible) continue;
-        PlannedObject o;
-        o.index = i;
-        o.mesh = meshes.at(object.mesh).get();
-        // The mesh's positions are relative to its origin: fold that offset in here, in double.
-        o.model = toGlm(object.transform) * glm::translate(glm::dmat4(1.0), glm::dvec3(o.mesh->origin[0], o.mesh->origin[1], o.mesh->origin[2]));
-        // T(−eye)·model, with the translation subtracted directly so large offsets cancel in double.
-        o.modelFromEye = o.model;
-        o.modelFromEye[3] = glm::dvec4(glm::dvec3(o.model[3]) - plan.eye, 1.0);
-        o.normalMatrix = normalMatrixOf(glm::dmat3(o.model));
-        // The normal matrix is the inverse transpose times a positive factor: its determinant has
-        // the model's sign, without the model's determinant underflowing.
-        o.mirrored = glm::determinant(o.normalMatrix) < 0;
-        plan.objects.push_back(o);
+        const MeshData* mesh = meshes.at(object.mesh).get();
+        const glm::dmat4 origin = glm::translate(glm::dmat4(1.0), glm::dvec3(mesh->origin[0], mesh->origin[1], mesh->origin[2]));
+        const size_t first = plan.objects.size(), count = object.instanceCount();
+        plan.instanced |= count > 1;
+        for (size_t instance = 0; instance < count; ++instance) {
+            PlannedObject o;
+            o.index = i;
+            o.instance = instance;
+            o.first = first;
+            o.mesh = mesh;
+            // The mesh's positions are relative to its origin: fold that offset in here, in double.
+            o.model = toGlm(object.transformOf(instance)) * origin;
+            // T(−eye)·model, with the translation subtracted directly so large offsets cancel in double.
+            o.modelFromEye = o.model;
+            o.modelFromEye[3] = glm::dvec4(glm::dvec3(o.model[3]) - plan.eye, 1.0);
+            o.normalMatrix = normalMatrixOf(glm::dmat3(o.model));
+            // The normal matrix is the inverse transpose times a positive factor: its determinant has
+            // the model's sign, without the model's determinant underflowing.
+            o.mirrored = glm::determinant(o.normalMatrix) < 0;
+            plan.objects.push_back(o);
+        }
     }
 
     for (const Light& light : scene.lights) {

@@ -29,8 +29,12 @@ struct PlannedLight {
     bool shadows; // format 1.2: its diffuse and specular terms are multiplied by a ray cast's visibility
 };
 
+// One placement of a visible object: the object itself, or one of its instances (format 1.2), each
+// planned as an object of its own (near/far, culling, sorting and shadows see every instance).
 struct PlannedObject {
-    size_t index; // into scene.objects
+    size_t index;        // into scene.objects
+    size_t instance = 0; // into its instances (0 without)
+    size_t first = 0;    // the plan index of the object's first placement: the object's id in a frame's id buffers
     const MeshData* mesh;
     glm::dmat4 model;        // object → world
     glm::dmat4 modelFromEye; // object → eye-relative world (T(−eye)·model)
@@ -71,7 +75,8 @@ struct FramePlan {
     // Empty when nothing is drawn.
     PixelRect drawn;
     std::vector<PlannedLight> lights;   // enabled lights other than ambient ones
-    std::vector<PlannedObject> objects; // visible objects, in array order
+    std::vector<PlannedObject> objects; // visible objects, in array order, each instance in its order
+    bool instanced = false;             // some object has more than one instance
 };
 
 // Meshes built from the scene, keyed by name; built once per render.

@@ -3,6 +3,7 @@
 #include "FramePlan.h"
 #include "gl/Frame.h"
 #include "gl/IdPass.h"
+#include "gl/MeshUpload.h"
 #include "gl/Readback.h"
 #include "gl/ScenePass.h"
 #include "gl/Shadows.h"
@@ -63,6 +64,7 @@ gl::ViewState viewStateOf(const gl::Frame& f, const FramePlan& plan, gl::Program
     // The uv buffer's mappings are the object-depth pass's: the colour pass's programs and meshes
     // are not specialised for it (an untextured object has no uvs there).
     view.idsInColorPass = wantColor && !f.msaa && !plan.drawNothing && view.idsWanted && !view.uv;
+    if (!plan.drawNothing) view.instances = gl::uploadInstances(plan);
     return view;
 }
 

@@ -70,6 +70,10 @@ SceneCost estimateCost(const Scene& scene) {
                                                              (in->normals.size() + in->uvs.size() + in->colors.size()) * sizeof(float));
         cost.items.push_back({meshPointer(name), bytes});
     }
+    // Format 1.2's instances: each a transform in the scene, a planned object and its GPU copy.
+    for (size_t k = 0; k < scene.objects.size(); ++k)
+        if (const Object& o = scene.objects[k]; o.visible && !o.instances.empty())
+            cost.items.push_back({"/objects/" + std::to_string(k) + "/instances", double(o.instances.size()) * CostModel::perInstance});
     // Shadows: one BVH over every casting object's triangles (an object, not a mesh: 100,000
     // cubes are 1.2 M triangles), counted at the first shadowed light.
     int first = -1, shadowed = 0;
@@ -79,7 +83,7 @@ SceneCost estimateCost(const Scene& scene) {
         double triangles = 0;
         for (const Object& o : scene.objects)
             if (auto it = scene.meshes.find(o.mesh); o.visible && o.castShadows && it != scene.meshes.end())
-                triangles += double(resolveMesh(it->second).triangles);
+                triangles += double(resolveMesh(it->second).triangles) * double(o.instanceCount());
         const double side = triangles <= 8000 ? 128 : triangles <= 32000 ? 256 : 512; // renderer/ShadowCells.cpp, shadowCellSize
         const double perLight =
             (6 * side * side + std::min(CostModel::maxCellEntries, CostModel::cellEntriesPerTriangle * triangles)) * CostModel::perCellEntry;
@@ -135,11 +139,12 @@ std::optional<Problem> admit(const Scene& scene, size_t budgetBytes) {
     SceneCost cost = estimateCost(scene);
     if (cost.total <= double(budgetBytes)) return std::nullopt;
     const CostItem& biggest = cost.items.front();
-    std::string what = biggest.pointer == "/output"                            ? "the framebuffers (width × height × samples)"
-                       : biggest.pointer == "/views"                           ? "the images of every view (views × buffers × width × height)"
-                       : biggest.pointer == "/output/buffers"                  ? "the images asked for (buffers × width × height)"
-                       : biggest.pointer.find("/shadows") != std::string::npos ? "the shadow rays' BVH over every casting object's triangles"
-                                                                               : biggest.pointer.substr(1);
+    std::string what = biggest.pointer == "/output"                              ? "the framebuffers (width × height × samples)"
+                       : biggest.pointer == "/views"                             ? "the images of every view (views × buffers × width × height)"
+                       : biggest.pointer == "/output/buffers"                    ? "the images asked for (buffers × width × height)"
+                       : biggest.pointer.find("/shadows") != std::string::npos   ? "the shadow rays' BVH over every casting object's triangles"
+                       : biggest.pointer.find("/instances") != std::string::npos ? "the instances of " + biggest.pointer.substr(1, biggest.pointer.size() - 11)
+                                                                                 : biggest.pointer.substr(1);
     return overBudgetProblem(biggest.pointer, "the scene needs about " + formatBytes(cost.total) + " of memory to render, more than this service's budget of " +
                                                   formatBytes(double(budgetBytes)) + " per render (--max-scene-memory); the biggest part is " + what +
                                                   " at about " + formatBytes(biggest.bytes));

@@ -39,6 +39,9 @@ struct CostModel {
     static constexpr double perCompositedSampleExtra = 12;
     static constexpr double perPixelCompositedExtra = 8;
     static constexpr double perImageSampleByte = 3;
+    // Format 1.2's instances: the scene's matrix (128 B), the frame's planned instance (~360 B) and
+    // its GPU attributes (100 B), each view's copy of the last two: an estimate from those sizes.
+    static constexpr double perInstance = 600;
     // Format 1.2's shadows: per casting triangle of every casting object, the BVH (48 B of
     // triangle, ~16 B of nodes), its build's scratch (76 B) and the GPU's copy (64 B).
     static constexpr double perShadowTriangle = 220;

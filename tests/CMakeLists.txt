@@ -33,7 +33,7 @@ trompe_test(assets_tests LINKS trompe::assets ZLIB::ZLIB SOURCES assets/MeshImpo
 trompe_test(geometry_tests LINKS trompe::geometry SOURCES renderer/GeometryTest.cpp renderer/HandComputedTest.cpp renderer/OutlineTest.cpp renderer/FramePlanTest.cpp
   renderer/ShadowBvhTest.cpp)
 trompe_test(reference_tests LINKS trompe::reference trompe::geometry SOURCES reference/ReferenceTest.cpp reference/ShadowTest.cpp
-  reference/TransparencyTest.cpp)
+  reference/TransparencyTest.cpp reference/InstanceTest.cpp)
 trompe_test(renderer_tests LINKS trompe_test_support trompe::renderer ZLIB::ZLIB SOURCES renderer/ImageMetricsTest.cpp renderer/FrameStagesTest.cpp)
 trompe_test(renderer_gl_tests LINKS trompe_test_support trompe::differential
             SOURCES renderer/RendererGLTest.cpp renderer/AutoCullGLTest.cpp renderer/RenderCacheGLTest.cpp renderer/GlStagesGLTest.cpp)
@@ -42,7 +42,7 @@ trompe_test(stress_gl_tests LINKS trompe_test_support trompe::differential SOURC
 trompe_test(texture_gl_tests LINKS trompe_test_support trompe::differential PkgConfig::OIIO SOURCES renderer/TextureGLTest.cpp) # OIIO writes its test images
 trompe_test(conformance_gl_tests LINKS trompe_test_support trompe::differential
             SOURCES renderer/ConformanceGLTest.cpp renderer/DifferentialGLTest.cpp renderer/BuffersGLTest.cpp renderer/DeepColorGLTest.cpp
-                    renderer/TransparencyGLTest.cpp)
+                    renderer/TransparencyGLTest.cpp renderer/InstancesGLTest.cpp)
 trompe_test(server_tests LINKS trompe::server
             SOURCES server/RouterTest.cpp server/WorkerProtocolTest.cpp server/AdmissionTest.cpp server/ContainerLimitsTest.cpp server/LogTest.cpp
                     server/ResponseCacheTest.cpp server/RenderJobTest.cpp)

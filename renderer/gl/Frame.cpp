@@ -83,6 +83,17 @@ const GpuMesh& prepareMesh(Frame& f, const PlannedObject& o, const VertexLayout&
 
 } // namespace
 
+size_t Frame::instanceRun(const FramePlan& plan, size_t k, bool shadowed) const {
+    const PlannedObject& o = plan.objects[k];
+    // Rays cast per instance take its own shadow-space transform (a uniform): one draw each.
+    if (!plan.instanced || (shadowed && shadows && scene.objects[o.index].receiveShadows)) return 1;
+    const Cull cull = cullOf(o);
+    size_t end = k + 1;
+    while (end < plan.objects.size() && plan.objects[end].index == o.index && plan.objects[end].mirrored == o.mirrored && cullOf(plan.objects[end]) == cull)
+        ++end;
+    return end - k;
+}
+
 Expected<void, Problem> prepareFrame(Frame& f, const std::vector<FramePlan>& plans, const MeshOwners& owners, RenderCache& cache, bool wantColor) {
     const Scene& scene = f.scene;
     const bool drawAny = std::any_of(plans.begin(), plans.end(), [](const FramePlan& p) { return !p.drawNothing; });
@@ -97,6 +108,7 @@ Expected<void, Problem> prepareFrame(Frame& f, const std::vector<FramePlan>& pla
     f.uvTexturing.assign(wantUv ? scene.objects.size() : 0, Texturing{});
     f.uvMesh.assign(wantUv ? scene.objects.size() : 0, nullptr);
     for (const PlannedObject& o : visible) {
+        if (o.instance > 0) continue; // its object's first instance prepared it
         const Object& object = scene.objects[o.index];
         const Texturing& t = f.texturingOf(o);
         auto noUvs = [&](const char* why) {

@@ -44,7 +44,7 @@ void PixelIds::flip(int width, int height) {
     bottomFirst = false;
 }
 
-PixelIds drawPixelIds(const Frame& f, const FramePlan& plan, ProgramCache& programs, RenderTargets& targets, bool normals, bool uv) {
+PixelIds drawPixelIds(const Frame& f, const FramePlan& plan, ProgramCache& programs, RenderTargets& targets, bool normals, bool uv, GLuint instances) {
     const int width = f.scene.output.width, height = f.scene.output.height;
     if (plan.drawNothing) {
         const size_t pixels = size_t(width) * height;
@@ -69,15 +69,21 @@ PixelIds drawPixelIds(const Frame& f, const FramePlan& plan, ProgramCache& progr
     glDisable(GL_MULTISAMPLE);
     glm::mat4 viewProjectionF(plan.projection * plan.viewRotation);
     glm::mat3 viewRotationF(glm::dmat3(plan.viewRotation));
-    for (size_t k = 0; k < plan.objects.size(); ++k) {
+    for (size_t k = 0; k < plan.objects.size();) {
         const PlannedObject& o = plan.objects[k];
         const Material& material = *f.resolved.objects[o.index].material;
-        if (material.alphaMode == AlphaMode::Blend) continue; // the ids say what is opaque
+        if (material.alphaMode == AlphaMode::Blend) { // the ids say what is opaque
+            ++k;
+            continue;
+        }
+        const InstanceRun run{instances, k, instances ? f.instanceRun(plan, k, false) : 1};
+        k += run.count;
         // Flat objects give their face normal; the de-indexed layout they are uploaded in carries it.
         bool face = normals && f.resolved.objects[o.index].shading == ShadingMode::Flat;
         ShaderFeatures features = objectDepthFeatures(normals, face, uv ? &f.uvTexturing[o.index] : nullptr);
         const bool mask = material.alphaMode == AlphaMode::Mask;
         if (mask) addMask(features, f.texturingOf(o), material.combine, !o.mesh->colors.empty() && material.vertexColors == VertexColors::Multiply);
+        features.flags.set(ShaderFlag::Instanced, run.count > 1);
         const ShaderProgram& p = programs.get(features);
         GLuint id = p.program.get();
         glUseProgram(id);
@@ -86,12 +92,12 @@ PixelIds drawPixelIds(const Frame& f, const FramePlan& plan, ProgramCache& progr
             glProgramUniform3f(id, p.viewDirection, float(plan.viewDirection.x), float(plan.viewDirection.y), float(plan.viewDirection.z));
         if (normals) {
             glm::mat3 normalMatrix(o.normalMatrix);
-            glProgramUniformMatrix3fv(id, p.normalMatrix, 1, GL_FALSE, glm::value_ptr(normalMatrix));
+            if (run.count == 1) glProgramUniformMatrix3fv(id, p.normalMatrix, 1, GL_FALSE, glm::value_ptr(normalMatrix));
             glProgramUniformMatrix3fv(id, p.viewRotation, 1, GL_FALSE, glm::value_ptr(viewRotationF));
         }
         glm::mat4 modelFromEye(o.modelFromEye);
-        glProgramUniformMatrix4fv(id, p.modelFromEye, 1, GL_FALSE, glm::value_ptr(modelFromEye));
-        glProgramUniform1i(id, p.object, GLint(k + 1));
+        if (run.count == 1) glProgramUniformMatrix4fv(id, p.modelFromEye, 1, GL_FALSE, glm::value_ptr(modelFromEye));
+        glProgramUniform1i(id, p.object, GLint(o.first + 1)); // every instance is its object
         if (uv) setUvMapping(p, f.uvTexturing[o.index].mapping, *o.mesh);
         if (mask) {
             glProgramUniform1f(id, p.opacity, float(material.opacity));
@@ -101,7 +107,7 @@ PixelIds drawPixelIds(const Frame& f, const FramePlan& plan, ProgramCache& progr
                 setUvMapping(p, f.texturingOf(o).mapping, *o.mesh);
             }
         }
-        draw(uv ? f.uvMeshOf(o) : f.gpuOf(o), f.cullOf(o), o.mirrored);
+        draw(uv ? f.uvMeshOf(o) : f.gpuOf(o), f.cullOf(o), o.mirrored, run.count > 1 ? &run : nullptr);
     }
     glBindVertexArray(0);
     PixelIds ids = readPixelIds(idFbo.get(), GL_COLOR_ATTACHMENT0, normals, width, height, uv);
@@ -159,7 +165,7 @@ void idsPass(ViewState& view) {
         view.targets.releaseLargeIds();
         return;
     }
-    if (view.idsWanted) view.ids = drawPixelIds(f, view.plan, view.programs, view.targets, view.normals, view.uv);
+    if (view.idsWanted) view.ids = drawPixelIds(f, view.plan, view.programs, view.targets, view.normals, view.uv, view.instances.get());
 }
 
 } // namespace trompe::gl

@@ -33,7 +33,9 @@ void idsPass(ViewState& view);
 
 // Draws the object-depth pass into the id target and reads it; with `uv`, from the meshes and
 // mappings of Frame::uvMesh and uvTexturing.
-PixelIds drawPixelIds(const Frame& frame, const FramePlan& plan, ProgramCache& programs, RenderTargets& targets, bool normals, bool uv = false);
+// `instances`: as drawColor's (ScenePass.h).
+PixelIds drawPixelIds(const Frame& frame, const FramePlan& plan, ProgramCache& programs, RenderTargets& targets, bool normals, bool uv = false,
+                      GLuint instances = 0);
 // Reads the ids from `fbo`'s attachments from `firstAttachment` on (depth, object, normal, uv),
 // bottom row first.
 PixelIds readPixelIds(GLuint fbo, GLenum firstAttachment, bool normals, int width, int height, bool uv = false);

@@ -96,7 +96,31 @@ GpuMesh upload(const MeshData& mesh, const VertexLayout& layout) {
     return gpu;
 }
 
-void draw(const GpuMesh& gpu, Cull cull, bool mirrored) {
+namespace {
+
+constexpr GLuint kInstanceBinding = 1, kModelLocation = 6, kNormalLocation = 10;
+constexpr size_t kInstanceFloats = 25;
+
+} // namespace
+
+Buffer uploadInstances(const FramePlan& plan) {
+    if (!plan.instanced) return {};
+    std::vector<float> data(plan.objects.size() * kInstanceFloats);
+    float* out = data.data();
+    for (const PlannedObject& o : plan.objects) {
+        const glm::mat4 model(o.modelFromEye);
+        const glm::mat3 normal(o.normalMatrix);
+        for (int c = 0; c < 4; ++c)
+            for (int r = 0; r < 4; ++r) *out++ = model[c][r];
+        for (int c = 0; c < 3; ++c)
+            for (int r = 0; r < 3; ++r) *out++ = normal[c][r];
+    }
+    Buffer buffer = createBuffer();
+    glNamedBufferStorage(buffer.get(), GLsizeiptr(data.size() * sizeof(float)), data.data(), 0);
+    return buffer;
+}
+
+void draw(const GpuMesh& gpu, Cull cull, bool mirrored, const InstanceRun* run) {
     // A mirroring transform turns the outside's counter-clockwise into clockwise.
     glFrontFace(mirrored ? GL_CW : GL_CCW);
     if (cull == Cull::None) {
@@ -105,11 +129,32 @@ void draw(const GpuMesh& gpu, Cull cull, bool mirrored) {
         glEnable(GL_CULL_FACE);
         glCullFace(cull == Cull::Back ? GL_BACK : GL_FRONT);
     }
-    glBindVertexArray(gpu.vao.get());
+    const GLuint vao = gpu.vao.get();
+    glBindVertexArray(vao);
+    if (!run) {
+        if (gpu.indexed)
+            glDrawElements(GL_TRIANGLES, gpu.count, GL_UNSIGNED_INT, nullptr);
+        else
+            glDrawArrays(GL_TRIANGLES, 0, gpu.count);
+        return;
+    }
+    // The mesh's vertex array is shared (RenderCache): the instance attributes are attached for
+    // this call only, so that no other draw reads them and the buffer is not kept alive by it.
+    glVertexArrayVertexBuffer(vao, kInstanceBinding, run->buffer, 0, GLsizei(kInstanceFloats * sizeof(float)));
+    glVertexArrayBindingDivisor(vao, kInstanceBinding, 1);
+    for (GLuint c = 0; c < 7; ++c) {
+        const GLuint location = c < 4 ? kModelLocation + c : kNormalLocation + (c - 4);
+        const GLuint offset = c < 4 ? 4 * c : 16 + 3 * (c - 4);
+        glEnableVertexArrayAttrib(vao, location);
+        glVertexArrayAttribFormat(vao, location, c < 4 ? 4 : 3, GL_FLOAT, GL_FALSE, offset * GLuint(sizeof(float)));
+        glVertexArrayAttribBinding(vao, location, kInstanceBinding);
+    }
     if (gpu.indexed)
-        glDrawElements(GL_TRIANGLES, gpu.count, GL_UNSIGNED_INT, nullptr);
+        glDrawElementsInstancedBaseInstance(GL_TRIANGLES, gpu.count, GL_UNSIGNED_INT, nullptr, GLsizei(run->count), GLuint(run->first));
     else
-        glDrawArrays(GL_TRIANGLES, 0, gpu.count);
+        glDrawArraysInstancedBaseInstance(GL_TRIANGLES, 0, gpu.count, GLsizei(run->count), GLuint(run->first));
+    for (GLuint c = 0; c < 7; ++c) glDisableVertexArrayAttrib(vao, c < 4 ? kModelLocation + c : kNormalLocation + (c - 4));
+    glVertexArrayVertexBuffer(vao, kInstanceBinding, 0, 0, GLsizei(kInstanceFloats * sizeof(float)));
 }
 
 } // namespace trompe::gl

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "VertexLayout.h"
+#include "renderer/FramePlan.h"
 #include "renderer/Geometry.h"
 #include "renderer/Gl.h"
 
@@ -31,7 +32,20 @@ struct GpuMesh {
 };
 GpuMesh upload(const MeshData& mesh, const VertexLayout& layout);
 
-// One object's draw call, with its winding and culling.
-void draw(const GpuMesh& gpu, Cull cull, bool mirrored);
+// Format 1.2's instances: a run of consecutive planned objects, all instances of one object with
+// one winding and culling, drawn by one call with their transforms from `buffer` (uploadInstances),
+// as attributes 6 to 12 (INSTANCED in the shaders). GL draws instances in order, as the format does.
+struct InstanceRun {
+    GLuint buffer = 0;
+    size_t first = 0; // the plan index of the run's first instance
+    size_t count = 1;
+};
+// Each planned object's modelFromEye (16 floats) and normal matrix (9 floats), in plan order,
+// as the uniforms of a draw of its own hold them; an empty buffer where the plan has no object
+// with more than one instance.
+Buffer uploadInstances(const FramePlan& plan);
+
+// One object's draw call, with its winding and culling; with `run`, the run's instances.
+void draw(const GpuMesh& gpu, Cull cull, bool mirrored, const InstanceRun* run = nullptr);
 
 } // namespace trompe::gl

@@ -24,7 +24,9 @@ void setVec3(GLuint program, GLint location, const Vec3& v) {
 }
 
 // One object's program and uniforms, for the opaque pass or the blend pass (which then draws it).
-void drawObject(const Frame& f, const FramePlan& plan, ProgramCache& programs, const PlannedObject& o, IdTarget* extras, bool extraNormals) {
+// `instanced`: its transforms are the instance attributes of a run (MeshUpload.h), not uniforms.
+void drawObject(const Frame& f, const FramePlan& plan, ProgramCache& programs, const PlannedObject& o, IdTarget* extras, bool extraNormals,
+                bool instanced = false) {
     const Scene& scene = f.scene;
     glm::mat4 viewProjectionF(plan.projection * plan.viewRotation);
     glm::mat3 viewRotationF(glm::dmat3(plan.viewRotation));
@@ -43,16 +45,19 @@ void drawObject(const Frame& f, const FramePlan& plan, ProgramCache& programs, c
         features.flags.set(ShaderFlag::SrgbOutput, false);
     }
     features.flags.set(ShaderFlag::WriteNormal, extras && extraNormals);
+    features.flags.set(ShaderFlag::Instanced, instanced);
     const ShaderProgram& p = programs.get(features);
     GLuint id = p.program.get();
     glUseProgram(id);
-    if (extras) glProgramUniform1i(id, p.object, GLint(&o - plan.objects.data() + 1));
+    if (extras) glProgramUniform1i(id, p.object, GLint(o.first + 1)); // every instance is its object
     if (p.opacity >= 0) glProgramUniform1f(id, p.opacity, float(material.opacity));
     if (p.alphaCutoff >= 0) glProgramUniform1f(id, p.alphaCutoff, float(material.alphaCutoff));
-    glm::mat4 modelFromEye(o.modelFromEye);
-    glm::mat3 normalMatrix(o.normalMatrix);
-    glProgramUniformMatrix4fv(id, p.modelFromEye, 1, GL_FALSE, glm::value_ptr(modelFromEye));
-    glProgramUniformMatrix3fv(id, p.normalMatrix, 1, GL_FALSE, glm::value_ptr(normalMatrix));
+    if (!instanced) {
+        glm::mat4 modelFromEye(o.modelFromEye);
+        glm::mat3 normalMatrix(o.normalMatrix);
+        glProgramUniformMatrix4fv(id, p.modelFromEye, 1, GL_FALSE, glm::value_ptr(modelFromEye));
+        glProgramUniformMatrix3fv(id, p.normalMatrix, 1, GL_FALSE, glm::value_ptr(normalMatrix));
+    }
     glProgramUniformMatrix4fv(id, p.viewProjection, 1, GL_FALSE, glm::value_ptr(viewProjectionF));
     if (p.viewRotation >= 0) glProgramUniformMatrix3fv(id, p.viewRotation, 1, GL_FALSE, glm::value_ptr(viewRotationF));
     setVec3(id, p.viewDirection, plan.viewDirection);
@@ -115,7 +120,7 @@ void drawObject(const Frame& f, const FramePlan& plan, ProgramCache& programs, c
 
 } // namespace
 
-void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, IdTarget* extras, bool extraNormals) {
+void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, IdTarget* extras, bool extraNormals, GLuint instances) {
     const Scene& scene = f.scene;
     glBindFramebuffer(GL_FRAMEBUFFER, f.fbo);
     glViewport(0, 0, scene.output.width, scene.output.height);
@@ -159,13 +164,19 @@ void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, Id
     if (plan.drawNothing) return;
 
     if (f.shadows) bindShadows(*f.shadows);
-    for (const PlannedObject& o : plan.objects) {
+    for (size_t k = 0; k < plan.objects.size();) {
+        const PlannedObject& o = plan.objects[k];
         const AlphaMode mode = f.resolved.objects[o.index].material->alphaMode;
-        if (mode == AlphaMode::Blend) continue; // the blend pass's
+        if (mode == AlphaMode::Blend) { // the blend pass's
+            ++k;
+            continue;
+        }
+        const InstanceRun run{instances, k, instances ? f.instanceRun(plan, k, true) : 1};
+        k += run.count;
         // A mask is cut per sample: with MSAA the shader runs at each sample's position.
         if (mode == AlphaMode::Mask && f.msaa) glEnable(GL_SAMPLE_SHADING), glMinSampleShading(1.0f);
-        drawObject(f, plan, programs, o, extras, extraNormals);
-        draw(f.gpuOf(o), f.cullOf(o), o.mirrored);
+        drawObject(f, plan, programs, o, extras, extraNormals, run.count > 1);
+        draw(f.gpuOf(o), f.cullOf(o), o.mirrored, run.count > 1 ? &run : nullptr);
         glDisable(GL_SAMPLE_SHADING);
     }
     glBindVertexArray(0);
@@ -218,7 +229,7 @@ void opaquePass(ViewState& view) {
     const Output& output = view.frame.scene.output;
     if (!output.wants(trompe::Buffer::Color)) return;
     IdTarget* ids = view.idsInColorPass ? &view.targets.ids(output.width, output.height, view.normals) : nullptr;
-    drawColor(view.frame, view.plan, view.programs, ids, view.normals);
+    drawColor(view.frame, view.plan, view.programs, ids, view.normals, view.instances.get());
 }
 
 } // namespace trompe::gl

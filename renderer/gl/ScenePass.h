@@ -15,7 +15,8 @@ void opaquePass(ViewState& view);
 
 // With `extras`, the pass also writes the pixel ids (view depth, object, and the normal with
 // `extraNormals`) into the single-sample pass's attachments (single-sample frames only).
-void drawColor(const Frame& frame, const FramePlan& plan, ProgramCache& programs, IdTarget* extras = nullptr, bool extraNormals = false);
+// `instances`: the plan's uploadInstances (MeshUpload.h), whose runs are drawn by one call each; 0: every instance by a call of its own.
+void drawColor(const Frame& frame, const FramePlan& plan, ProgramCache& programs, IdTarget* extras = nullptr, bool extraNormals = false, GLuint instances = 0);
 
 // Format 1.2's blend pass: the view's blend objects over the opaque colour, farthest first, each
 // one's back faces then its front faces, depth-tested against the opaque surfaces and composited

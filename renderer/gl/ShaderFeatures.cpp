@@ -55,6 +55,7 @@ constexpr FlagDefine flagDefines[] = {
     {ShaderFlag::AlphaMask, "ALPHA_MASK"},
     {ShaderFlag::AlphaBlend, "ALPHA_BLEND"},
     {ShaderFlag::NormalsLinearised, "NORMALS_LINEARISED"},
+    {ShaderFlag::Instanced, "INSTANCED"},
 };
 // clang-format on
 

@@ -57,6 +57,8 @@ enum class ShaderFlag : uint32_t {
     AlphaMask = 1u << 21,         // ALPHA_MASK
     AlphaBlend = 1u << 22,        // ALPHA_BLEND
     NormalsLinearised = 1u << 23, // NORMALS_LINEARISED
+    // Format 1.2's instances (both passes): the transforms are per-instance attributes, not uniforms.
+    Instanced = 1u << 24, // INSTANCED
 };
 using ShaderFlags = EnumSet<ShaderFlag>;
 

@@ -35,6 +35,7 @@ struct ViewState {
     bool idsInColorPass = false;     // one sample, colour drawn: the opaque pass writes the ids itself
     std::vector<int> outlineWidthOf; // per plan object k, at k + 1 (0: none): paintOutlines's
     bool outlines = false;           // any outline width above 0
+    Buffer instances;                // format 1.2: the plan's instance transforms (uploadInstances), where an object has several
 
     // What the passes leave.
     PixelIds ids; // idsPass's, where idsWanted

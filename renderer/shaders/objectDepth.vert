@@ -8,7 +8,12 @@ layout(location = 3) in vec3 aFaceNormal; // object space, the same on the trian
 #endif
 #ifdef WRITE_NORMAL
 layout(location = 1) in vec3 aNormal;
+#ifdef INSTANCED
+layout(location = 10) in mat3 aNormalMatrix; // format 1.2's instances (scene.vert)
+#define uNormalMatrix aNormalMatrix
+#else
 uniform mat3 uNormalMatrix; // inverse transpose of the model's 3×3
+#endif
 uniform mat3 uViewRotation; // world → view
 #ifdef FACE_NORMAL
 flat out vec3 vNormal; // view space: flat objects give their face normal
@@ -30,7 +35,12 @@ out vec3 vObjectPosition;  // relative to the mesh origin, for per-fragment mapp
 flat out vec3 vFaceNormal; // object space: box faces and cylindrical caps
 #endif
 
+#ifdef INSTANCED
+layout(location = 6) in mat4 aModelFromEye; // format 1.2's instances (scene.vert)
+#define uModelFromEye aModelFromEye
+#else
 uniform mat4 uModelFromEye;
+#endif
 uniform mat4 uViewProjection;
 uniform vec3 uViewDirection; // world, unit: view depth = (P − eye)·forward
 

@@ -15,8 +15,16 @@ out vec3 vObjectPosition;  // relative to the mesh origin, for per-fragment mapp
 flat out vec3 vFaceNormal; // object space, for box and cylindrical caps
 #endif
 
+#ifdef INSTANCED
+// Format 1.2's instances: each draw's own transforms, per instance (MeshUpload.h, InstanceRun).
+layout(location = 6) in mat4 aModelFromEye;  // locations 6 to 9
+layout(location = 10) in mat3 aNormalMatrix; // 10 to 12
+#define uModelFromEye aModelFromEye
+#define uNormalMatrix aNormalMatrix
+#else
 uniform mat4 uModelFromEye; // object → eye-relative world
 uniform mat3 uNormalMatrix; // inverse transpose of the model's 3×3
+#endif
 uniform mat4 uViewProjection; // eye-relative world → clip
 #if defined(HAS_SHADOWS) && !defined(SHADING_GOURAUD) && !defined(SHADING_FLAT)
 out vec3 vShadowPoint; // normalised world (shadow.glsl), for the fragment's ray

@@ -1,9 +1,12 @@
 // The parser: every default, and every kind of invalid value with its status and JSON Pointer.
 #include "protocol/SceneParser.h"
+#include "protocol/Readers.h"
 
 #include <gtest/gtest.h>
 
 #include <string>
+#include <tuple>
+#include <vector>
 
 using namespace trompe;
 
@@ -160,9 +163,7 @@ TEST(SceneParserTest, ReservedNamesSayWhyNotJustUnknown) {
     EXPECT_NE(detail(with(R"("materials": {"m": {"normal_scale": 2}})"), "/materials/m/normal_scale").find("reserved for a later version"), std::string::npos);
     EXPECT_NE(detail(with(R"("lights": [{"type": "ambient", "shadows": true}])"), "/lights/0/shadows").find("ambient light has no position"),
               std::string::npos);
-    EXPECT_NE(detail(R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", "instances": []}]})", "/objects/0/instances")
-                  .find("reserved"),
-              std::string::npos);
+    EXPECT_NE(detail(with(R"("environment": {"texture": "t"})"), "/environment").find("reserved for a later version"), std::string::npos);
     // Elsewhere the same names are plain unknown keys, with the choices.
     EXPECT_NE(detail(with(R"("output": {"views": 1})"), "/output/views").find("expected one of"), std::string::npos);
     // $schema and extras are allowed at any level.
@@ -190,12 +191,74 @@ TEST(SceneParserTest, FormatOneTwoIsRefusedAtEachFieldUntilItLands) {
     };
     for (const auto& [members, pointer] : fields)
         EXPECT_NE(detailAt(scene + members + "}", pointer).find("later version of the format (1.2)"), std::string::npos) << pointer;
-    for (const char* key : {"instances"})
-        EXPECT_NE(detailAt(R"({"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b", ")" + std::string(key) + R"(": false}]})",
-                           "/objects/0/" + std::string(key))
-                      .find("(1.2)"),
-                  std::string::npos)
-            << key;
+}
+
+// Format 1.2's instances: every transform form, streamed (InstanceStream) to the very matrices an
+// object's `transform` gives; every refusal where it stands, found by the readers once the
+// stream gives up (JsonReader.h).
+TEST(SceneParserTest, InstancesOfFormatOneTwo) {
+    const std::vector<std::string> forms = {R"({"translate": [1, -2.5, 1e-3]})",
+                                            R"({"translate": [-0.0, 0, 3], "scale": 2})",
+                                            R"({"rotate": {"axis": [1, 1, 0], "angle": 33}, "scale": [1, -1, 2]})",
+                                            R"({"rotate": {"quaternion": [0, 0.3826834, 0, 0.9238795]}, "translate": [4, 5, 6]})",
+                                            R"({"matrix": [2, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 7, 8, 9, 1]})",
+                                            R"({})"};
+    std::string instances, objects;
+    for (size_t i = 0; i < forms.size(); ++i) {
+        instances += (i ? ", " : "") + forms[i];
+        objects += R"(, {"mesh": "ball", "transform": )" + forms[i] + "}";
+    }
+    ParseResult r = parse(R"({"version": 1.2, "meshes": {"ball": {"primitive": "sphere"}}, "objects": [{"mesh": "ball", "instances": [)" + instances + "]}" +
+                          objects + "]}");
+    ASSERT_TRUE(r.ok()) << r.problems.at(0).pointer << " " << r.problems.at(0).detail;
+    const Object& o = r.value->objects[0];
+    ASSERT_EQ(o.instances.size(), forms.size());
+    EXPECT_EQ(o.instanceCount(), forms.size());
+    for (size_t i = 0; i < forms.size(); ++i) {
+        EXPECT_EQ(o.instances[i], r.value->objects[i + 1].transform) << forms[i];
+        EXPECT_EQ(&o.transformOf(i), &o.instances[i]);
+    }
+    EXPECT_EQ(r.value->objects[1].instanceCount(), 1u);
+    EXPECT_EQ(&r.value->objects[1].transformOf(0), &r.value->objects[1].transform);
+    // The same document inside a compare request is read as a DOM (no stream): the same matrices.
+    ParseResult unstreamed = parsing::parseSceneDocument(std::get<parsing::json>(parsing::parseJson(
+        R"({"version": 1.2, "meshes": {"ball": {"primitive": "sphere"}}, "objects": [{"mesh": "ball", "instances": [)" + instances + "]}]}")));
+    ASSERT_TRUE(unstreamed.ok());
+    EXPECT_EQ(unstreamed.value->objects[0].instances, o.instances);
+
+    const std::string head = R"({"version": 1.2, "meshes": {"ball": {"primitive": "sphere"}}, "objects": [{"mesh": "ball"}, {"mesh": "ball", )";
+    for (const auto& [members, status, pointer] : std::vector<std::tuple<std::string, int, std::string>>{
+             {R"("instances": [{"translate": [1, 2, 3]}], "transform": {"translate": [1, 2, 3]})", 422, "/objects/1/transform"},
+             {R"("instances": [])", 422, "/objects/1/instances"},
+             {R"("instances": {"translate": [1, 2, 3]})", 422, "/objects/1/instances"},
+             {R"("instances": [{"translate": [1, 2, 3]}, 4])", 422, "/objects/1/instances/1"},
+             {R"("instances": [{"translate": [1, 2, 3]}, [1, 2, 3]])", 422, "/objects/1/instances/1"},
+             {R"("instances": [{"translate": [1, 2]}])", 422, "/objects/1/instances/0/translate"},
+             {R"("instances": [{"translate": [1, 2, 3]}, {"translate": [1, 2, "3"]}])", 422, "/objects/1/instances/1/translate/2"},
+             {R"("instances": [{"scale": 0}])", 422, "/objects/1/instances/0/scale"},
+             {R"("instances": [{"rotate": {"axis": [0, 0, 0], "angle": 1}}])", 422, "/objects/1/instances/0/rotate/axis"},
+             {R"("instances": [{"matrix": [1, 0, 0, 1, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]}])", 422, "/objects/1/instances/0/matrix"},
+             {R"("instances": [{"matrix": [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1], "translate": [1, 2, 3]}])", 422,
+              "/objects/1/instances/0/translate"},
+             {R"("instances": [{"translate": [1, 2, 3], "spin": 2}])", 422, "/objects/1/instances/0/spin"},
+             {R"("instances": [{"translate": [1, 2, 3], "translate": [1, 2, 3]}])", 400, ""},
+         })
+        expectProblem(head + members + "}]}", status, pointer);
+    // One more than an object may have: refused at the array, with the count.
+    std::string many = head + R"("instances": [)";
+    for (size_t i = 0; i <= Limits::maxInstances; ++i) many += i ? ",{}" : "{}";
+    ParseResult tooMany = parse(many + "]}]}");
+    ASSERT_EQ(tooMany.status(), 422);
+    EXPECT_EQ(tooMany.problems.at(0).pointer, "/objects/1/instances");
+    EXPECT_NE(tooMany.problems.at(0).detail.find("1048577 instances"), std::string::npos) << tooMany.problems.at(0).detail;
+    // An instanced object's triangles count once per instance (the triangle limit).
+    std::string heavy =
+        R"({"version": 1.2, "meshes": {"ball": {"primitive": "sphere", "slices": 4096, "stacks": 2048}}, "objects": [{"mesh": "ball", "instances": [{}, {}]}]})";
+    EXPECT_EQ(parse(heavy).status(), 422);
+    EXPECT_TRUE(
+        parse(
+            R"({"version": 1.2, "meshes": {"ball": {"primitive": "sphere", "slices": 4096, "stacks": 2048}}, "objects": [{"mesh": "ball"}, {"mesh": "ball"}]})")
+            .ok());
 }
 
 // Format 1.2's transparency: the three keys, their defaults, the cutoff allowed (and ignored) beside

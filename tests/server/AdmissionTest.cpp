@@ -164,3 +164,28 @@ TEST(AdmissionTest, ShadowsCountEveryCastingObjectsTriangles) {
     EXPECT_EQ(problem->pointer, "/lights/0/shadows");
     EXPECT_NE(problem->detail.find("BVH"), std::string::npos) << problem->detail;
 }
+
+// Format 1.2's instances: each costs its matrix, its planned object and its GPU attributes, and
+// casts as an object does (the shadow BVH holds its triangles once per instance).
+TEST(AdmissionTest, InstancesCountEachInstance) {
+    std::string instances;
+    for (int i = 0; i < 1000; ++i) instances += std::string(i ? ", " : "") + R"({"translate": [)" + std::to_string(i) + ", 0, 0]}";
+    Scene scene = sceneOf(R"({"version": 1.2, "lights": [{"type": "point", "position": [0, 5, 0], "shadows": true}],
+        "meshes": {"c": {"primitive": "cube"}}, "objects": [{"mesh": "c", "instances": [)" +
+                          instances + R"(]}, {"mesh": "c", "visible": false, "instances": [{}, {}]}]})");
+    SceneCost cost = estimateCost(scene);
+    EXPECT_DOUBLE_EQ(itemBytes(cost, "/objects/0/instances"), 1000 * CostModel::perInstance);
+    EXPECT_DOUBLE_EQ(itemBytes(cost, "/objects/1/instances"), -1) << "an invisible object costs nothing";
+    const double cells = (6 * 256 * 256 + CostModel::cellEntriesPerTriangle * 12000) * CostModel::perCellEntry;
+    EXPECT_DOUBLE_EQ(itemBytes(cost, "/lights/0/shadows"), 12000 * CostModel::perShadowTriangle + cells) << "12 triangles a cube, once per instance";
+    auto problem = admit(scene, size_t(1) << 20);
+    ASSERT_TRUE(problem);
+    EXPECT_EQ(problem->pointer, "/lights/0/shadows");
+    Scene unshadowed =
+        sceneOf(R"({"version": 1.2, "output": {"width": 16, "height": 16}, "meshes": {"c": {"primitive": "cube"}}, "objects": [{"mesh": "c", "instances": [)" +
+                instances + "]}]}");
+    problem = admit(unshadowed, size_t(256) << 10);
+    ASSERT_TRUE(problem);
+    EXPECT_EQ(problem->pointer, "/objects/0/instances");
+    EXPECT_NE(problem->detail.find("the instances of objects/0"), std::string::npos) << problem->detail;
+}
