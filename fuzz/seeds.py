@@ -83,6 +83,14 @@ write("fuzz_scene_parser", "format-1.2-all", json.dumps(format_one_two))
 for key in ["environment", "output", "lights", "materials", "objects"]:
     alone = {"version": 1, "meshes": {"b": {"primitive": "cube"}}, "objects": [{"mesh": "b"}], key: format_one_two[key]}
     write("fuzz_scene_parser", "format-1.2-" + key, json.dumps(alone))
+# Format 1.2's instances, which the parser streams (protocol/JsonReader.h, InstanceStream): every
+# form, then one element the stream gives up on (the text is parsed again), then one nested oddly.
+forms = [{"translate": [1, 2, 3]}, {"scale": 2}, {"rotate": {"axis": [0, 1, 0], "angle": 30}, "scale": [1, -1, 1]},
+         {"rotate": {"quaternion": [0, 0, 0, 1]}}, {"matrix": [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 4, 5, 6, 1]}, {}]
+for name, instances in [("instances-forms", forms), ("instances-bad-last", forms + [{"translate": [1, 2]}]),
+                        ("instances-nested", forms + [[{"translate": [1, 2, 3]}]]), ("instances-scalar", [{"translate": [0, 0, 0]}, 7])]:
+    write("fuzz_scene_parser", name, json.dumps({"version": 1.2, "meshes": {"b": {"primitive": "cube"}},
+                                                 "objects": [{"mesh": "b"}, {"mesh": "b", "instances": instances}]}))
 # Bodies complete with their header: Content-Length 0, and no length at all (RFC 9112's empty body).
 write("fuzz_http", "empty-body", "POST /v1/render HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: 0\r\n\r\n"
       "POST /v1/compare HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n\r\nGET /healthz HTTP/1.1\r\nHost: x\r\n\r\n")

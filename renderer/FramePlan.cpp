@@ -246,7 +246,12 @@ FramePlan planFrame(const Scene& scene, const MeshCache& meshes, const Camera& c
         const glm::dmat4 origin = glm::translate(glm::dmat4(1.0), glm::dvec3(mesh->origin[0], mesh->origin[1], mesh->origin[2]));
         const size_t first = plan.objects.size(), count = object.instanceCount();
         plan.instanced |= count > 1;
+        const bool blend = scene.materialOf(object).alphaMode == AlphaMode::Blend;
         for (size_t instance = 0; instance < count; ++instance) {
+            // An opaque or mask instance placed as the one before it draws the same fragments at
+            // the same depths, which LESS rejects: it changes no pixel, and casts no other shadow.
+            // (A blend layer composites again: kept.)
+            if (instance > 0 && !blend && object.instances[instance] == object.instances[instance - 1]) continue;
             PlannedObject o;
             o.index = i;
             o.instance = instance;

@@ -152,3 +152,21 @@ TEST_F(InstancesGLTest, TheOutlineSeesTheObjectNotTheInstance) {
     EXPECT_EQ(onlyB, 0u) << "every ring of an object is a ring of the object its instances make";
     EXPECT_GT(onlyA, 10u) << "the near instance's contour paints the far one's pixels beside it";
 }
+
+// A million coincident instances are one object: depth LESS keeps the first at every tie, so the
+// image is the single object's, byte for byte (and the million render within the test's time).
+TEST_F(InstancesGLTest, AMillionCoincidentInstancesAreOneObject) {
+    auto cube = [](const std::string& placement) {
+        return R"({"version": 1.2, "output": {"width": 64, "height": 48, "samples": 4}, "camera": {"eye": [2, 1.5, 3], "target": [0, 0, 0]},
+          "meshes": {"c": {"primitive": "cube"}}, "materials": {"m": {"diffuse": [0.3, 0.6, 0.9], "specular": [1, 1, 1]}},
+          "objects": [{"mesh": "c", "material": "m", )" +
+               placement + "}]}";
+    };
+    std::string instances = R"("instances": [)";
+    instances.reserve(40u << 20);
+    for (int i = 0; i < 1000000; ++i) instances += i ? R"(, {"rotate": {"axis": [0, 1, 0], "angle": 20}})" : R"({"rotate": {"axis": [0, 1, 0], "angle": 20}})";
+    Image many = render(sceneFrom(cube(instances + "]")));
+    Image one = render(sceneFrom(cube(R"("transform": {"rotate": {"axis": [0, 1, 0], "angle": 20}})")));
+    EXPECT_TRUE(many.pixels == one.pixels);
+    EXPECT_NE(one.at(32, 24)[2], one.at(0, 0)[2]) << "the cube shows";
+}
