@@ -71,6 +71,7 @@ int main(int argc, char** argv) {
         // Conformance, version 1.2: bit_depth 16 within 8 levels of 65535.
         c = reference::conformance(imageOf(gl, Buffer::Color), ref, true, scene.output.bitDepth == 16 ? 8 : 1);
         if (c.over == 0 && scene.output.wants(Buffer::Uv)) c = reference::uvConformance(imageOf(gl, Buffer::Uv), ref);
+        if (c.over == 0 && scene.output.wants(Buffer::ObjectId)) c = reference::idConformance(imageOf(gl, Buffer::ObjectId), ref);
         return c.over > 0;
     };
     if (!check.empty()) {

@@ -151,6 +151,13 @@ class Soak:
         self.stop = threading.Event()
         names = sorted(f for f in os.listdir(os.path.join(ROOT, "examples")) if f.endswith(".json"))
         self.scenes = {n: open(os.path.join(ROOT, "examples", n), "rb").read() for n in names}
+        # Format 1.2's outputs the examples do not ask for: 16-bit colour with the uv and object_id
+        # buffers, over the shadows, transparency and instances examples (as they have landed).
+        for n in ["shadows.json", "transparency.json", "instances.json"]:
+            if n in self.scenes:
+                deep = json.loads(self.scenes[n])
+                deep["output"].update({"bit_depth": 16, "buffers": ["color", "uv", "object_id"]})
+                self.scenes[n[:-5] + "-16-bit-uv.json"] = json.dumps(deep).encode()
         self.costly = {}  # filled from the server's budget once it is up (--costly)
         self.cgroup = MemoryCgroup(args.cgroup) if args.cgroup else None
 

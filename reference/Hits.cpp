@@ -45,9 +45,12 @@ void intersectTriangle(const Ray& ray, const WorldMesh& m, size_t t, Hit& hit, c
     Hit candidate;
     if (!triangleHit(ray, m, t, hit.clip, hit.t * (1 + coplanarTolerance), candidate) || (keep && !(*keep)(candidate))) return;
     double dist = candidate.t;
-    // Another object's surface as near as this one: a coplanar overlap, which the Conformance
-    // rule leaves out (the depth test decides it either way).
-    bool coplanar = hit.mesh && hit.mesh->object != m.object && std::fabs(dist - hit.t) <= coplanarTolerance * dist;
+    // Another object's surface as near as this one (format 1.2: another instance's too, a draw of
+    // its own): a coplanar overlap, which the Conformance rule leaves out (the depth test decides it
+    // either way). Two instances of one object placed alike are one surface drawn twice: either
+    // wins with the same values, no tie.
+    bool coplanar =
+        hit.mesh && hit.mesh != &m && std::fabs(dist - hit.t) <= coplanarTolerance * dist && !(hit.mesh->object == m.object && hit.mesh->model == m.model);
     if (dist >= hit.t) {
         hit.coplanar = hit.coplanar || coplanar;
         return;

@@ -35,7 +35,7 @@ struct Hit {
     glm::dvec3 position{0.0};
     glm::dvec3 sphereNormal{0.0}; // analytic sphere: world unit normal
     ClipRange clip;
-    bool coplanar = false; // another object's surface within coplanarTolerance of this one
+    bool coplanar = false; // another placement's surface (object or instance) within coplanarTolerance of this one
     bool front = false;    // the surface faces the ray, as `cull` judges it (mirroring included)
 };
 

@@ -10,6 +10,9 @@ namespace trompe::reference {
 // Where an edge decision is uncertain (a pixel of the 3×3 whose coverage changes within the jitter,
 // or a depth ratio within 10⁻⁵ of 1.1), every pixel of the object that the decision could paint
 // is a tie: the outline follows coverage, which the Conformance rule leaves to either side.
+// Format 1.2's instances: "that toon object" is objects[k], all its instances together (r.object is
+// k on every one of them), so an edge pixel of one instance paints the pixels of another instance of
+// the same object within the width, and never those of another object.
 void paintOutlines(const Scene& scene, const ResolvedScene& resolved, Result& r, const std::vector<bool>& uncertainCover) {
     const int W = r.image.width, H = r.image.height;
     auto widthOf = [&](int object) {

@@ -49,6 +49,7 @@ Result emptyResult(const Scene& scene, const Tracer& tracer) {
     result.triangle.assign(pixels, -1);
     result.viewDepth.assign(pixels, 0.0);
     result.object.assign(pixels, -1);
+    if (tracer.frame.instanced) result.instance.assign(pixels, -1);
     result.normal.assign(pixels * 3, 0.0);
     if (scene.output.wants(Buffer::Uv)) result.uv.assign(pixels * 2, 0.0);
     result.near = tracer.frame.near, result.far = tracer.frame.far;
@@ -68,6 +69,7 @@ void recordCentre(Result& result, size_t pixel, const Sample& s, const RayCamera
     if (s.object < 0) return;
     result.viewDepth[pixel] = s.depth;
     result.object[pixel] = s.object;
+    if (!result.instance.empty()) result.instance[pixel] = s.instance;
     result.triangle[pixel] = s.triangle;
     dvec3 view(glm::dot(s.normal, cam.right), glm::dot(s.normal, cam.up), -glm::dot(s.normal, cam.forward));
     std::copy_n(&glm::normalize(view)[0], 3, result.normal.data() + 3 * pixel);

@@ -15,9 +15,10 @@
 
 namespace trompe::reference {
 
-// The stages, in order: the scene's meshes and frame (near/far, model matrices), the objects in
-// world space, the camera rays' tiles, the shadow rays' BVH and the blend objects' order, then every pixel
-// through rays → hits → shading → blend layers → output, and the outlines over the finished image.
+// The stages, in order: the scene's meshes and frame (near/far, model matrices), the objects'
+// placements (format 1.2: one per instance) in world space, the camera rays' tiles, the shadow rays'
+// BVH and the blend placements' order, then every pixel through rays → hits → shading → blend layers
+// → output, and the outlines over the finished image.
 Result render(const Scene& given, const Options& options) {
     // A view renders the scene as if its camera were the scene's (view-space lights included).
     if (options.camera || !given.views.empty()) {

@@ -26,7 +26,11 @@ struct Result {
     std::vector<double> linear;    // RGBA per pixel before quantisation, unpremultiplied (blend layers composited)
     std::vector<int64_t> triangle; // per pixel: object·2³² + triangle index (analytic: object·2³²), −1 = background
     std::vector<double> viewDepth; // per pixel: (P − eye)·forward of the visible surface
-    std::vector<int> object;       // per pixel: the visible object's index, −1 = background
+    std::vector<int> object;       // per pixel: the visible object's index (on every instance of objects[k]: k), −1 = background
+    // Format 1.2, only where some visible object has instances (else empty): per pixel the visible
+    // surface's instance (0 for an object without instances), −1 = background. The instances of one
+    // object share `object` and `triangle`; with them this names the surface.
+    std::vector<int> instance;
     // per pixel: the shading normal in view space after the two-sided flip (flat objects: the face
     // normal), unit, xyz; 0 on the background (format 1.1's normal buffer before quantisation)
     std::vector<double> normal;
@@ -48,10 +52,10 @@ struct Result {
     // add light), for the rule that a neighbourhood not sharing its shadow decisions is an edge.
     std::vector<uint32_t> shadowed;
     // Format 1.2, only where some visible object blends (else empty), per pixel: a hash of the blend
-    // layers drawn at the centre, (object, triangle, facing) in drawing order, 0 where none; with
-    // `triangle` (the opaque surface) it names the sequence of surfaces along the centre's ray, for
-    // the rule that a neighbourhood not sharing that sequence is an edge. triangle, object,
-    // viewDepth, normal, uv and outline see opaque and mask surfaces only.
+    // layers drawn at the centre, (object, instance, triangle, facing) in drawing order, 0 where
+    // none; with `triangle` (the opaque surface) it names the sequence of surfaces along the
+    // centre's ray, for the rule that a neighbourhood not sharing that sequence is an edge. triangle,
+    // object, instance, viewDepth, normal, uv and outline see opaque and mask surfaces only.
     std::vector<uint64_t> layers;
 };
 

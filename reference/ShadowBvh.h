@@ -1,5 +1,6 @@
 // Format 1.2's shadow rays (SCENE-FORMAT.md, "Shadows, normative"): a world-space BVH over every
-// triangle (either facing, culling ignored) of the visible objects whose cast_shadows is true, and
+// triangle (either facing, culling ignored) of the visible objects whose cast_shadows is true (format
+// 1.2: of every instance of them, each placed with its own transform), and
 // any-hit queries along an open segment or a ray. Built once per render, from the world meshes.
 // Coordinates are stored relative to the world box's centre and in units of its diagonal D, so
 // that scenes at 1e-20 or 1e20 units trace as at 1.
@@ -16,7 +17,8 @@
 namespace trompe::reference {
 
 // The diagonal D of the world-space box around every visible object's 8 transformed
-// bounding-box corners (the box auto near/far uses); 0 with nothing visible.
+// bounding-box corners (the box auto near/far uses; every instance counts as an object); 0 with
+// nothing visible.
 struct WorldBox {
     glm::dvec3 min{HUGE_VAL}, max{-HUGE_VAL};
     double diagonal() const { return min.x <= max.x ? glm::length(max - min) : 0.0; }

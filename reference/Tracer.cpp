@@ -28,6 +28,7 @@ Hit Tracer::opaqueSurface(const Ray& ray, int i, int j, const ClipRange& clip, S
     s.color = glm::dvec4(shaded.color, 1.0);
     s.normalsMode = shading.resolved.objects[m.object].shading == ShadingMode::Normals;
     s.object = int(m.object);
+    s.instance = int(m.instance);
     s.depth = glm::dot(hit.position - camera.eye, camera.forward);
     s.triangle = m.analyticSphere ? int64_t(m.object) << 32 : (int64_t(m.object) << 32) | int64_t(hit.triangle);
     s.normal = shaded.normal;
@@ -36,7 +37,7 @@ Hit Tracer::opaqueSurface(const Ray& ray, int i, int j, const ClipRange& clip, S
 }
 
 void Tracer::blendOver(const Ray& ray, int i, int j, const ClipRange& clip, const Hit& opaque, Sample& s) const {
-    auto blending = [this](const WorldMesh& m) { return transparency.rank[m.object] >= 0; };
+    auto blending = [this](const WorldMesh& m) { return transparency.rank[m.placement] >= 0; };
     // Hits a little beyond the opaque surface too: a coplanar layer is a tie (compositeLayers).
     std::vector<Hit> hits = allHits(ray, world, grid, i, j, clip, blending, opaque.t * (1 + coplanarTolerance));
     if (hits.empty()) return;

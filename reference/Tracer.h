@@ -17,7 +17,8 @@ namespace trompe::reference {
 struct Sample {
     glm::dvec4 color{0.0};    // the shaded surface (alpha 1) or the background, linear
     bool normalsMode = false; // a normals-mode surface: its colour is written as is, not encoded
-    int object = -1;          // the visible object's index, −1 = background
+    int object = -1;          // the visible object's index (every instance of objects[k]: k), −1 = background
+    int instance = -1;        // format 1.2: its instance (0 for an object without instances), −1 = background
     double depth = 0;         // view depth (P − eye)·forward of the visible surface
     int64_t triangle = -1;    // object·2³² + triangle index (analytic: object·2³²), −1 = background
     glm::dvec3 normal{0.0};   // world space, unit: Shaded::normal; 0 on the background

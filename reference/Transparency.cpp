@@ -16,8 +16,8 @@ const Material& materialOf(const ShadingContext& x, const Hit& hit) {
     return *x.resolved.objects[hit.mesh->object].material;
 }
 
-// The view depth of an object's world-space bounding-box centre: the model matrix takes the
-// object-space box's centre there (the transformed corners' box has that centre).
+// The view depth of a placement's world-space bounding-box centre: its model matrix (an instance's
+// own) takes the object-space box's centre there (the transformed corners' box has that centre).
 double centreDepth(const FrameObject& o, const RayCamera& camera) {
     const SceneMesh& mesh = *o.mesh;
     glm::dvec3 centre((mesh.boundsMin[0] + mesh.boundsMax[0]) / 2, (mesh.boundsMin[1] + mesh.boundsMax[1]) / 2, (mesh.boundsMin[2] + mesh.boundsMax[2]) / 2);
@@ -25,17 +25,18 @@ double centreDepth(const FrameObject& o, const RayCamera& camera) {
     return glm::dot(glm::dmat3(o.model) * centre + (glm::dvec3(o.model[3]) - camera.eye), camera.forward);
 }
 
-// Two hits of one object's triangles on the edge they share (both with a barycentric of 0 there, at
-// one distance and facing): the GL covers the sample with one of them, and so does the reference.
+// Two hits of one placement's triangles on the edge they share (both with a barycentric of 0 there,
+// at one distance and facing): the GL covers the sample with one of them, and so does the reference.
 bool sharedEdge(const Hit& a, const Hit& b) {
     auto onEdge = [](const Hit& h) { return std::min({h.b[0], h.b[1], h.b[2]}) <= 1e-9; };
     return a.mesh == b.mesh && a.front == b.front && !a.mesh->analyticSphere && std::fabs(a.t - b.t) <= coplanarTolerance * a.t && onEdge(a) && onEdge(b);
 }
 
-// Every blend object in drawing order, then each object's back-facing surfaces in mesh order, then
-// its front-facing ones in mesh order; a triangle met again on a shared edge drawn once.
+// Every blend placement (object or instance) in drawing order, then each one's back-facing surfaces
+// in mesh order, then its front-facing ones in mesh order; a triangle met again on a shared edge
+// drawn once.
 std::vector<Hit> drawingOrder(const Transparency& transparency, std::vector<Hit> hits) {
-    auto key = [&](const Hit& h) { return std::tuple(transparency.rank[h.mesh->object], h.front, h.triangle); };
+    auto key = [&](const Hit& h) { return std::tuple(transparency.rank[h.mesh->placement], h.front, h.triangle); };
     std::sort(hits.begin(), hits.end(), [&](const Hit& a, const Hit& b) { return key(a) < key(b); });
     std::vector<Hit> drawn;
     for (const Hit& h : hits)
@@ -43,22 +44,29 @@ std::vector<Hit> drawingOrder(const Transparency& transparency, std::vector<Hit>
     return drawn;
 }
 
-// Ties of the sort by box-centre depth that the GL's rounding could turn round: two objects whose
-// depths differ by no more than 10⁻⁵ relative (equal depths go by object index in any arithmetic).
+// Ties of the sort by box-centre depth that the GL's rounding could turn round: two placements whose
+// depths differ by no more than 10⁻⁵ relative (equal depths go by object, then instance index, in any
+// arithmetic).
 void noteOrderTies(const Transparency& transparency, const std::vector<Hit>& layers) {
     for (size_t k = 1; k < layers.size(); ++k) {
-        double a = transparency.depth[size_t(transparency.rank[layers[k - 1].mesh->object])];
-        double b = transparency.depth[size_t(transparency.rank[layers[k].mesh->object])];
+        double a = transparency.depth[size_t(transparency.rank[layers[k - 1].mesh->placement])];
+        double b = transparency.depth[size_t(transparency.rank[layers[k].mesh->placement])];
         if (a != b && std::fabs(a - b) <= tieTolerance * std::max({1.0, std::fabs(a), std::fabs(b)})) tieSeen = true;
     }
 }
 
-// The layer's identity folded into the hash of a sequence (splitmix64's finaliser).
-uint64_t folded(uint64_t hash, const Hit& h) {
-    uint64_t z = hash ^ ((uint64_t(h.mesh->object) << 33) + (uint64_t(h.triangle) << 1) + uint64_t(h.front)) * 0x9E3779B97F4A7C15ull;
+// splitmix64's finaliser.
+uint64_t mixed(uint64_t z) {
     z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
     z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
     return z ^ (z >> 31);
+}
+
+// The layer's identity folded into the hash of a sequence; an instance other than the first folds
+// its index in first (an object without instances hashes as it did before them).
+uint64_t folded(uint64_t hash, const Hit& h) {
+    if (h.mesh->instance) hash = mixed(hash ^ uint64_t(h.mesh->instance) * 0xD1B54A32D192ED03ull);
+    return mixed(hash ^ ((uint64_t(h.mesh->object) << 33) + (uint64_t(h.triangle) << 1) + uint64_t(h.front)) * 0x9E3779B97F4A7C15ull);
 }
 
 // A layer's colour as compositing takes it: the shading result, clamped; a normals-mode colour,
@@ -87,16 +95,18 @@ void noteFacingTie(const RayCamera& camera, const Hit& h) {
 
 Transparency transparencyOf(const ResolvedScene& resolved, const RayCamera& camera, const Frame& frame) {
     Transparency t;
-    t.rank.assign(resolved.objects.size(), -1);
-    std::vector<std::pair<double, size_t>> blends; // (depth, object)
+    t.rank.assign(frame.objects.size(), -1);
+    // (depth, placement): placements run in object order, then instance order, so that the
+    // placement index breaks ties as "object index, then instance index".
+    std::vector<std::pair<double, size_t>> blends;
     for (const FrameObject& o : frame.objects) {
         AlphaMode mode = resolved.objects[o.index].material->alphaMode;
         t.filtered = t.filtered || mode != AlphaMode::Opaque;
-        if (mode == AlphaMode::Blend) blends.emplace_back(centreDepth(o, camera), o.index);
+        if (mode == AlphaMode::Blend) blends.emplace_back(centreDepth(o, camera), o.placement);
     }
     std::sort(blends.begin(), blends.end(), [](const auto& a, const auto& b) { return a.first != b.first ? a.first > b.first : a.second < b.second; });
-    for (const auto& [depth, object] : blends) {
-        t.rank[object] = int(t.depth.size());
+    for (const auto& [depth, placement] : blends) {
+        t.rank[placement] = int(t.depth.size());
         t.depth.push_back(depth);
     }
     return t;

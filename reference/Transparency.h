@@ -16,22 +16,24 @@ namespace trompe::reference {
 
 struct Transparency {
     bool filtered = false; // some visible object is mask or blend: the nearest hit is filtered
-    // Per scene object: its place in the blend drawing order (0 draws first), −1 where not blend.
+    // Per placement (Frame::objects: an object, or one of its instances): its place in the blend
+    // drawing order (0 draws first), −1 where not blend.
     std::vector<int> rank;
-    // Per place: the view depth of that object's world-space bounding-box centre.
+    // Per place: the view depth of that placement's world-space bounding-box centre.
     std::vector<double> depth;
     bool blends() const { return !depth.empty(); }
 };
 
-// The visible blend objects sorted by the view depth of their world-space bounding-box centre (the
-// transformed box's, as auto near/far takes its corners), farthest first, ties by object index.
+// The visible blend objects' placements (format 1.2: every instance counts as an object for sorting)
+// sorted by the view depth of their world-space bounding-box centre (the transformed box's, as auto
+// near/far takes its corners), farthest first, ties by object index, then instance index.
 Transparency transparencyOf(const ResolvedScene& resolved, const RayCamera& camera, const Frame& frame);
 
 // Whether a hit counts as the opaque surface: not a blend object's, and under mask a ≥ alpha_cutoff.
 bool keptSurface(const ShadingContext& context, const Hit& hit);
 
 // A sample's premultiplied value (P, A) as its blend layers composite over it, and the layers'
-// identity: a hash of (object, triangle, facing) in drawing order, 0 where no layer was drawn.
+// identity: a hash of (object, instance, triangle, facing) in drawing order, 0 where no layer was drawn.
 struct Composite {
     glm::dvec3 P{0.0};
     double A = 0;

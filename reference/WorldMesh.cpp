@@ -88,6 +88,8 @@ void attachTexture(WorldMesh& m, const Scene& scene, const ResolvedObject& objec
 WorldMesh worldMeshOf(const Scene& scene, const ResolvedScene& resolved, const FrameObject& o, bool analyticSpheres, TexelCache& texels) {
     WorldMesh m;
     m.object = o.index;
+    m.instance = o.instance;
+    m.placement = o.placement;
     m.model = o.model;
     m.inverseModel = glm::inverse(o.model);
     m.normalMatrix = o.normalMatrix;

@@ -1,5 +1,6 @@
-// One visible object in world space, as the ray stages need it: world positions and unit normals,
-// vertex colours, culling and mirroring, an analytic sphere's matrices, and its texturing.
+// One placement of a visible object in world space (the object, or one of format 1.2's instances of
+// it), as the ray stages need it: world positions and unit normals, vertex colours, culling and
+// mirroring, an analytic sphere's matrices, and its texturing.
 #pragma once
 
 #include "Frame.h"
@@ -25,7 +26,11 @@ struct WorldMesh {
     glm::dvec3 origin{0.0};
     std::vector<glm::dvec3> objectPositions; // relative to origin
     std::vector<double> cornerUvs;           // 6 per triangle: given uvs or the mapping per corner
+    // The index in Scene::objects (what the object_id buffer, outlines and materials see); format
+    // 1.2: the instance in that object's instances (0 where it has none), and the placement's index
+    // in Frame::objects and the world meshes (what the blend order and the surfaces tell apart).
     size_t object;
+    size_t instance = 0, placement = 0;
     std::vector<glm::dvec3> positions, normals, colors; // world positions, world unit vertex normals, vertex colours (RGB)
     // Format 1.2: the vertex colours' alpha where the material is mask or blend and multiplies
     // vertex colours on a coloured mesh; else empty (alpha 1).
@@ -45,7 +50,7 @@ struct WorldMesh {
 // Texture name → its texels, decoded once per render.
 using TexelCache = std::map<std::string, TextureTexels>;
 
-// The object of `o` in world space; a sphere primitive is an analytic one when `analyticSpheres`.
+// The placement `o` in world space; a sphere primitive is an analytic one when `analyticSpheres`.
 WorldMesh worldMeshOf(const Scene& scene, const ResolvedScene& resolved, const FrameObject& o, bool analyticSpheres, TexelCache& texels);
 
 } // namespace trompe::reference

@@ -40,6 +40,7 @@ TEST_F(DifferentialGLTest, ThreeHundredRandomScenesConform) {
         // Conformance, version 1.2: bit_depth 16 within 8 levels of 65535; the uv buffer by its rule.
         std::vector<reference::Conformance> checks = {reference::conformance(imageOf(gl, Buffer::Color), ref, true, scene.output.bitDepth == 16 ? 8 : 1)};
         if (scene.output.wants(Buffer::Uv)) checks.push_back(reference::uvConformance(imageOf(gl, Buffer::Uv), ref));
+        if (scene.output.wants(Buffer::ObjectId)) checks.push_back(reference::idConformance(imageOf(gl, Buffer::ObjectId), ref));
         for (const reference::Conformance& c : checks) {
             compared += c.pixels;
             EXPECT_EQ(c.over, 0u) << "seed " << seed << ", " << c.image << ": " << c.error << " " << c.over << " of " << c.pixels
@@ -116,10 +117,14 @@ TEST(DifferentialTest, AboutOneSceneInEightAsksForSixteenBitsAndOneInEightForThe
         auto random = reference::randomScene(seed);
         const nlohmann::json& output = random.scene["output"];
         bool d = random.features.count("bit_depth:16") > 0, u = random.features.count("buffer:uv") > 0;
+        bool ids = random.features.count("buffer:object_id") > 0; // instance scenes ask for it too
         EXPECT_EQ(d, output.value("bit_depth", 8) == 16) << "seed " << seed;
-        EXPECT_EQ(u, output.contains("buffers")) << "seed " << seed;
-        if (u) {
-            EXPECT_EQ(output["buffers"], nlohmann::json::array({"color", "uv"})) << "seed " << seed;
+        EXPECT_EQ(u || ids, output.contains("buffers")) << "seed " << seed;
+        if (output.contains("buffers")) {
+            nlohmann::json expected = nlohmann::json::array({"color"});
+            if (ids) expected.push_back("object_id");
+            if (u) expected.push_back("uv");
+            EXPECT_EQ(output["buffers"], expected) << "seed " << seed;
         }
         deep += d, uv += u;
     }

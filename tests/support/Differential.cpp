@@ -6,6 +6,7 @@
 #include <boost/beast/core/detail/base64.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <string>
@@ -22,6 +23,9 @@ std::function<bool(int, int)> interiorOf(const Result& ref, bool oneTriangle) {
         int64_t id = ref.triangle[p];
         // Format 1.2: blend layers over the background cover a pixel too.
         uint64_t layers = ref.layers.empty() ? 0 : ref.layers[p];
+        // Format 1.2's instances share their object's triangle ids: the instance tells them apart
+        // (two instances of one object meet at an edge, as two objects do).
+        int instance = ref.instance.empty() ? 0 : ref.instance[p];
         if (id < 0 && layers == 0) return false;
         for (int dy = -1; dy <= 1; ++dy)
             for (int dx = -1; dx <= 1; ++dx) {
@@ -30,6 +34,7 @@ std::function<bool(int, int)> interiorOf(const Result& ref, bool oneTriangle) {
                 const size_t q = size_t(qy) * W + qx;
                 int64_t t = ref.triangle[q];
                 if (oneTriangle ? t != id : (t >> 32) != (id >> 32)) return false;
+                if (!ref.instance.empty() && ref.instance[q] != instance) return false;
                 // Conformance, version 1.2: a neighbourhood that does not share one shadow
                 // decision per light, or one sequence of surfaces (the opaque one, then the
                 // blend layers), is an edge.
@@ -130,6 +135,26 @@ Conformance uvConformance(const Image& actual, const Result& ref, int levels) {
             int beyond = 0;
             for (int k = 0; k < 3; ++k) beyond = std::max(beyond, std::abs(levelAt(actual, x, y, k) - levelAt(expected, x, y, k)));
             count(c, x, y, beyond, levels);
+        }
+    return c;
+}
+
+Conformance idConformance(const Image& actual, const Result& ref) {
+    Conformance c;
+    c.image = "object_id";
+    const int W = ref.image.width, H = ref.image.height;
+    c.error = mismatch(actual, W, H, 1, 16);
+    if (!c.error.empty()) return c.over = 1, c;
+    const Image expected = bufferImage(ref, Buffer::ObjectId, W, H);
+    auto interior = interiorOf(ref, true);
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            if (!interior(x, y)) continue;
+            if (ref.tie[size_t(y) * W + x]) {
+                ++c.ties;
+                continue;
+            }
+            count(c, x, y, std::abs(levelAt(actual, x, y, 0) - levelAt(expected, x, y, 0)), 0);
         }
     return c;
 }
@@ -505,6 +530,117 @@ void addTransparency(json& s, uint64_t seed, std::set<std::string>& f) {
     }
 }
 
+// A rotation matrix (column-major 3×3) about the unit axis (x, y, z) by `angle` radians, counter-
+// clockwise seen from the axis's tip (Rodrigues).
+std::array<double, 9> rotation(double x, double y, double z, double angle) {
+    double c = std::cos(angle), s = std::sin(angle), t = 1 - c;
+    return {t * x * x + c,     t * x * y + s * z, t * x * z - s * y, t * x * y - s * z, t * y * y + c,
+            t * y * z + s * x, t * x * z + s * y, t * y * z - s * x, t * z * z + c};
+}
+
+// One of format 1.2's instance transforms, of every form the format gives a transform (never empty):
+// a general affine matrix (a rotation about a random axis, a shear, a scale and a translation), or
+// translate, rotate (axis-angle or quaternion) and scale; about one in five mirrored (a negative
+// determinant: the matrix's first column negated, or one scale component). Smaller than the objects'
+// own transforms and spread about the origin, so that up to eight of them overlap in the view.
+json instanceTransform(Random& r, std::set<std::string>& f) {
+    json t;
+    bool mirrored = r.chance(0.2);
+    if (mirrored) f.insert("instances:mirrored");
+    if (r.chance(0.25)) {
+        json axis = r.direction();
+        double ax = axis[0].get<double>(), ay = axis[1].get<double>(), az = axis[2].get<double>(), n = std::sqrt(ax * ax + ay * ay + az * az);
+        std::array<double, 9> R = rotation(ax / n, ay / n, az / n, r.uniform(-M_PI, M_PI));
+        double shear = r.round3(-0.3, 0.3), k = r.round3(0.45, 0.85), flip = mirrored ? -1 : 1;
+        // M = R · Shear(x += shear·y) · k: column 0 = k·R₀, column 1 = k·(shear·R₀ + R₁), column 2 = k·R₂.
+        std::array<double, 9> M{};
+        for (int row = 0; row < 3; ++row) {
+            M[size_t(row)] = flip * k * R[size_t(row)];
+            M[size_t(3 + row)] = k * (shear * R[size_t(row)] + R[size_t(3 + row)]);
+            M[size_t(6 + row)] = k * R[size_t(6 + row)];
+        }
+        auto rounded = [](double v) { return std::round(v * 10000) / 10000; };
+        t["matrix"] = {rounded(M[0]), rounded(M[1]), rounded(M[2]), 0, rounded(M[3]),       rounded(M[4]),   rounded(M[5]),       0,
+                       rounded(M[6]), rounded(M[7]), rounded(M[8]), 0, r.round3(-1.5, 1.5), r.round3(-1, 1), r.round3(-1.5, 1.5), 1};
+        f.insert("instances:matrix");
+        return t;
+    }
+    if (r.chance(0.85)) t["translate"] = {r.round3(-1.5, 1.5), r.round3(-1, 1), r.round3(-1.5, 1.5)}, f.insert("instances:translate");
+    if (r.chance(0.7)) {
+        if (r.chance(0.5)) {
+            t["rotate"] = {{"axis", r.direction()}, {"angle", r.round3(-180, 180)}};
+            f.insert("instances:axis_angle");
+        } else {
+            t["rotate"] = {{"quaternion", {r.round3(-1, 1), r.round3(-1, 1), r.round3(-1, 1), r.round3(0.1, 1)}}};
+            f.insert("instances:quaternion");
+        }
+    }
+    if (mirrored || r.chance(0.6)) {
+        if (!mirrored && r.chance(0.4)) {
+            t["scale"] = r.round3(0.4, 0.9);
+        } else {
+            json s = {r.round3(0.4, 0.9), r.round3(0.4, 0.9), r.round3(0.4, 0.9)};
+            if (mirrored) s[r.integer(0, 2)] = -s[0].get<double>();
+            t["scale"] = s;
+        }
+        f.insert("instances:scale");
+    }
+    if (t.empty()) t["translate"] = {r.round3(-1.5, 1.5), r.round3(-1, 1), r.round3(-1.5, 1.5)}, f.insert("instances:translate");
+    return t;
+}
+
+// Format 1.2's instances on about one scene in four, drawn from a generator of their own (as
+// addShadows; after the other additions, so that their objects get instances too: blend and mask
+// glass, shadow casters, toon objects): about half the objects (at least one; never the shadows'
+// ground plane) are drawn once per transform of 1..8 random instances in place of their transform,
+// and some of these scenes ask for the object_id (and the uv) buffer. A scene that gets none is
+// unchanged.
+void addInstances(json& s, uint64_t seed, std::set<std::string>& f) {
+    Random r(seed ^ 0x1457A11CE5EEDBEDull);
+    if (!r.chance(0.25)) return;
+    s["version"] = 1.2;
+    f.insert("instances");
+    json& objects = s["objects"];
+    std::vector<size_t> candidates;
+    for (size_t k = 0; k < objects.size(); ++k)
+        if (objects[k]["mesh"] != "ground") candidates.push_back(k);
+    std::vector<bool> chosen(objects.size(), false);
+    bool any = false;
+    for (size_t k : candidates) chosen[k] = r.chance(0.5), any = any || chosen[k];
+    if (!any) chosen[r.pick(candidates)] = true;
+    bool shadows = false;
+    if (s.contains("lights"))
+        for (const json& l : s["lights"]) shadows = shadows || l.value("shadows", false);
+    for (size_t k : candidates) {
+        if (!chosen[k]) continue;
+        json& o = objects[k];
+        o.erase("transform"); // with instances a transform is a 422
+        int count = r.chance(0.15) ? 1 : r.integer(2, 8);
+        f.insert(count == 1 ? "instances:one" : "instances:many");
+        json instances = json::array();
+        for (int i = 0; i < count; ++i) instances.push_back(instanceTransform(r, f));
+        o["instances"] = instances;
+        const std::string mode = o.value("shading", s["shading"].get<std::string>());
+        f.insert("instances:" + mode);
+        if (o.contains("material") && s["materials"].contains(o["material"].get<std::string>())) {
+            const std::string alpha = s["materials"][o["material"].get<std::string>()].value("alpha_mode", "opaque");
+            if (alpha != "opaque") f.insert("instances:" + alpha);
+        }
+        if (o.contains("cull")) f.insert("instances:cull");
+        if (!o.value("visible", true)) f.insert("instances:invisible");
+        if (shadows) f.insert("instances:shadows");
+    }
+    // The buffers asked, in one order: color, then object_id, then uv.
+    json& output = s["output"];
+    bool ids = r.chance(0.4), uv = r.chance(0.15) || f.count("buffer:uv");
+    if (ids) f.insert("buffer:object_id"), f.insert("instances:buffer:object_id");
+    if (uv) f.insert("buffer:uv"), f.insert("instances:buffer:uv");
+    if (!ids && !uv) return;
+    output["buffers"] = json::array({"color"});
+    if (ids) output["buffers"].push_back("object_id");
+    if (uv) output["buffers"].push_back("uv");
+}
+
 } // namespace
 
 RandomScene randomScene(uint64_t seed, int size) {
@@ -586,6 +722,7 @@ RandomScene randomScene(uint64_t seed, int size) {
     addShadows(s, seed, f);
     addOutputFormat(s, seed, f);
     addTransparency(s, seed, f);
+    addInstances(s, seed, f);
     out.scene = s;
     return out;
 }
@@ -601,7 +738,7 @@ bool withinConformance(const json& scene) {
 
 json shrink(json scene, const std::function<bool(const json&)>& fails) {
     // Candidate removals: every member below the top level's required keys, and every element of
-    // objects and lights; the first that keeps the scene valid and failing is taken, then again.
+    // objects, lights and an object's instances; the first that keeps the scene valid and failing is taken, then again.
     auto candidates = [](const json& s) {
         std::vector<json::json_pointer> out;
         std::function<void(const json&, const json::json_pointer&)> walk = [&](const json& v, const json::json_pointer& at) {
@@ -611,7 +748,8 @@ json shrink(json scene, const std::function<bool(const json&)>& fails) {
                     if (!(at.empty() && (k == "version" || k == "meshes" || k == "objects"))) out.push_back(p);
                     walk(child, p);
                 }
-            if (v.is_array() && (at.to_string() == "/objects" || at.to_string() == "/lights"))
+            // Format 1.2's instances one by one too (the last one's removal, an empty array, is a 422).
+            if (v.is_array() && (at.to_string() == "/objects" || at.to_string() == "/lights" || (!at.empty() && at.back() == "instances")))
                 for (size_t i = v.size(); i-- > 0;) {
                     out.push_back(at / i);
                     walk(v[i], at / i);

@@ -17,9 +17,9 @@
 namespace trompe::reference {
 
 // Pixels whose 3×3 neighbourhood the reference covers with one triangle (or, where !oneTriangle,
-// one object) and shares one shadow decision per light and one sequence of blend layers (format
-// 1.2; layers over the background count as covered): where the format's Conformance paragraphs
-// apply. Holds `ref` by reference.
+// one object; format 1.2: of one instance, either way) and shares one shadow decision per light and
+// one sequence of blend layers (format 1.2; layers over the background count as covered): where the
+// format's Conformance paragraphs apply. Holds `ref` by reference.
 std::function<bool(int, int)> interiorOf(const Result& ref, bool oneTriangle);
 
 // The Conformance rule: at pixels whose 3×3 neighbourhood the reference covers with one triangle
@@ -44,11 +44,19 @@ Conformance conformance(const Image& actual, const Result& ref, bool oneTriangle
 // Precondition: ref is a render of a scene that asks for the uv buffer.
 Conformance uvConformance(const Image& actual, const Result& ref, int levels = 2);
 
+// The object_id buffer (format 1.2: k + 1 on every instance of objects[k]), exactly: at pixels whose
+// 3×3 neighbourhood one triangle of one instance covers (interiorOf(ref, true)), `actual` (16-bit
+// grey) equals bufferImage(ref, Buffer::ObjectId); pixels with a tie (a coplanar overlap among them)
+// are counted and not compared.
+Conformance idConformance(const Image& actual, const Result& ref);
+
 // A random valid scene (SCENE-FORMAT.md version 1; about two in five add version 1.2's shadows,
-// about one in eight its 16-bit colour, one in eight its uv buffer, one in four its transparency),
-// a pure function of the seed, and the features it uses ("shading:toon", "texture:checker",
-// "shadows:spot", "shadows:no_cast", "bit_depth:16", "buffer:uv", "alpha:mask", "alpha:blend",
-// "alpha:texture", "alpha:vertex", ...), for pass rates per feature.
+// about one in eight its 16-bit colour, one in eight its uv buffer, one in four its transparency,
+// one in four its instances), a pure function of the seed, and the features it uses ("shading:toon",
+// "texture:checker", "shadows:spot", "shadows:no_cast", "bit_depth:16", "buffer:uv", "alpha:mask",
+// "alpha:blend", "alpha:texture", "alpha:vertex", "instances", "instances:mirrored",
+// "instances:blend", "instances:shadows", "instances:toon", "buffer:object_id", ...), for pass rates
+// per feature.
 // Only what the Conformance rule covers: samples 1, nearest and linear filters.
 struct RandomScene { // NOLINT(bugprone-exception-escape): json's moves are noexcept in practice
     nlohmann::json scene;
