@@ -187,30 +187,40 @@ std::variant<json, JsonSyntaxError> parseJson(std::string_view text, InstanceStr
     if (text.find_first_not_of(" \t\r\n") == std::string_view::npos)
         return JsonSyntaxError{
             text.empty() ? "the body is empty: not JSON (send the document as the request's body)" : "the body holds only whitespace: not JSON", 0};
-    size_t position = 0;
-    json result;
-    CheckedDomBuilder handler(result, position, instances);
-    const char* base = text.data();
-    CountingIterator first(base, base, &position), last(base + text.size(), base, &position);
-    try {
-        json::sax_parse(first, last, &handler, nlohmann::detail::input_format_t::json, /*strict=*/true, /*ignore_comments=*/false);
-        return result;
-    } catch (const json::parse_error& e) {
-        std::string what = e.what();
-        // nlohmann prefixes "[json.exception.parse_error.101] parse error at line 1, column 2: "
-        auto colon = what.find(": ");
-        std::string detail = colon == std::string::npos ? what : what.substr(colon + 2);
-        size_t offset = e.byte == 0 ? 0 : e.byte - 1;
-        return JsonSyntaxError{"not valid JSON: " + detail, offset};
-    } catch (const json::out_of_range& e) {
-        return JsonSyntaxError{"not valid JSON: a number is out of the range of a double", position};
-    } catch (const CheckedDomBuilder::Unstreamable&) {
-        instances->tables.clear();
-        return parseJson(text, nullptr); // the readers find what is wrong with the instances
-    } catch (const std::runtime_error&) {
-        if (handler.error) return *handler.error;
-        return JsonSyntaxError{"not valid JSON", position};
+    // First over plain pointers; a problem the handler finds (a duplicate key, the depth) needs the
+    // byte offset it was found at, which only the counting iterator knows: then once more with it.
+    // Counting every byte cost a tenth of a large document's parse.
+    for (const bool counted : {false, true}) {
+        size_t position = 0;
+        json result;
+        if (instances) instances->tables.clear();
+        CheckedDomBuilder handler(result, position, instances);
+        const char* base = text.data();
+        try {
+            if (counted) {
+                CountingIterator first(base, base, &position), last(base + text.size(), base, &position);
+                json::sax_parse(first, last, &handler, nlohmann::detail::input_format_t::json, /*strict=*/true, /*ignore_comments=*/false);
+            } else {
+                json::sax_parse(base, base + text.size(), &handler, nlohmann::detail::input_format_t::json, /*strict=*/true, /*ignore_comments=*/false);
+            }
+            return result;
+        } catch (const json::parse_error& e) {
+            std::string what = e.what();
+            // nlohmann prefixes "[json.exception.parse_error.101] parse error at line 1, column 2: "
+            auto colon = what.find(": ");
+            std::string detail = colon == std::string::npos ? what : what.substr(colon + 2);
+            size_t offset = e.byte == 0 ? 0 : e.byte - 1;
+            return JsonSyntaxError{"not valid JSON: " + detail, offset};
+        } catch (const json::out_of_range& e) {
+            if (counted) return JsonSyntaxError{"not valid JSON: a number is out of the range of a double", position};
+        } catch (const CheckedDomBuilder::Unstreamable&) {
+            instances->tables.clear();
+            return parseJson(text, nullptr); // the readers find what is wrong with the instances
+        } catch (const std::runtime_error&) {
+            if (counted) return handler.error ? *handler.error : JsonSyntaxError{"not valid JSON", position};
+        }
     }
+    return JsonSyntaxError{"not valid JSON", 0}; // not reached: the counted pass returns
 }
 
 } // namespace trompe::parsing
