@@ -220,7 +220,7 @@ void readTransform(Problems& p, const json& v, const std::string& ptr, Mat4& out
         out = m;
         return;
     }
-    Mat4 t{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    Mat4 t = identityMatrix;
     Mat4 rot = t, s = t;
     Vec3 translate{};
     if (r.vector("translate", translate)) t[12] = translate[0], t[13] = translate[1], t[14] = translate[2];
@@ -349,12 +349,11 @@ void readViews(Problems& p, const json& v, std::vector<View>& out) {
 // One streamed instance (InstanceStream): true with its matrix, false where it has any problem.
 // A lone translate, the commonest, without an ObjectReader's pointers, to the same matrix.
 bool readInstance(const json& element, Mat4& out) {
-    static const Mat4 identity{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-    static const Mat4 rotateScale = multiply(identity, identity); // readTransform's R·S without rotate and scale
+    static const Mat4 rotateScale = multiply(identityMatrix, identityMatrix); // readTransform's R·S without rotate and scale
     if (element.size() == 1) {
         const auto& [key, value] = *element.get_ptr<const json::object_t*>()->begin();
         if (key == "translate" && value.is_array() && value.size() == 3 && value[0].is_number() && value[1].is_number() && value[2].is_number()) {
-            Mat4 t = identity;
+            Mat4 t = identityMatrix;
             t[12] = value[0].get<double>(), t[13] = value[1].get<double>(), t[14] = value[2].get<double>();
             out = multiply(t, rotateScale);
             return true;
@@ -380,7 +379,7 @@ void readInstances(Problems& p, const json& v, const std::string& ptr, std::vect
         p.add(ptr, place(ptr) + ": " + std::to_string(v.size()) + " instances; an object has 1 to " + std::to_string(Limits::maxInstances));
         return;
     }
-    out.assign(v.size(), Mat4{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1});
+    out.assign(v.size(), identityMatrix);
     for (size_t i = 0; i < v.size(); ++i) readTransform(p, v[i], join(ptr, i), out[i]);
 }
 

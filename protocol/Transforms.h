@@ -14,6 +14,8 @@ double length(const Vec3& v);
 Vec3 normalized(const Vec3& v);
 Vec3 cross(const Vec3& a, const Vec3& b);
 
+constexpr Mat4 identityMatrix{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+
 Mat4 multiply(const Mat4& a, const Mat4& b);
 double determinant3(const Mat4& m);
 // Whether a matrix's 3×3 part is usable, or its problem: a column outside the float range, or

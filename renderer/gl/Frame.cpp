@@ -83,15 +83,15 @@ const GpuMesh& prepareMesh(Frame& f, const PlannedObject& o, const VertexLayout&
 
 } // namespace
 
-size_t Frame::instanceRun(const FramePlan& plan, size_t k, bool shadowed) const {
+InstanceRun Frame::instanceRun(const FramePlan& plan, size_t k, GLuint instances, bool shadowed) const {
     const PlannedObject& o = plan.objects[k];
     // Rays cast per instance take its own shadow-space transform (a uniform): one draw each.
-    if (!plan.instanced || (shadowed && shadows && scene.objects[o.index].receiveShadows)) return 1;
+    if (!instances || !plan.instanced || (shadowed && shadows && scene.objects[o.index].receiveShadows)) return {instances, k, 1};
     const Cull cull = cullOf(o);
     size_t end = k + 1;
     while (end < plan.objects.size() && plan.objects[end].index == o.index && plan.objects[end].mirrored == o.mirrored && cullOf(plan.objects[end]) == cull)
         ++end;
-    return end - k;
+    return {instances, k, end - k};
 }
 
 Expected<void, Problem> prepareFrame(Frame& f, const std::vector<FramePlan>& plans, const MeshOwners& owners, RenderCache& cache, bool wantColor) {

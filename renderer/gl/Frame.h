@@ -53,11 +53,12 @@ struct Frame {
     const Texturing& texturingOf(const PlannedObject& o) const { return texturing[o.index]; }
     const GpuMesh& gpuOf(const PlannedObject& o) const { return *gpuMesh[o.index]; }
     const GpuMesh& uvMeshOf(const PlannedObject& o) const { return *uvMesh[o.index]; }
-    // Format 1.2: how many planned objects from k on one draw call can take (MeshUpload.h's
-    // InstanceRun): consecutive instances of its object with its winding and culling, where its
-    // pass needs nothing else per instance (`shadowed`: the colour pass, whose rays do where the
-    // object receives shadows). 1 for every object without instances.
-    size_t instanceRun(const FramePlan& plan, size_t k, bool shadowed) const;
+    // Format 1.2: the planned objects from k on that one draw call can take (MeshUpload.h's
+    // InstanceRun), their transforms from `instances` (uploadInstances; 0: none): consecutive
+    // instances of its object with its winding and culling, where its pass needs nothing else per
+    // instance (`shadowed`: the colour pass, whose rays do where the object receives shadows).
+    // One plain draw for every object without instances.
+    InstanceRun instanceRun(const FramePlan& plan, size_t k, GLuint instances, bool shadowed) const;
 };
 
 // The meshes that own the plans' MeshData (the GPU cache keeps a mesh alive while it holds its buffers).

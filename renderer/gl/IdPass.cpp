@@ -76,14 +76,14 @@ PixelIds drawPixelIds(const Frame& f, const FramePlan& plan, ProgramCache& progr
             ++k;
             continue;
         }
-        const InstanceRun run{instances, k, instances ? f.instanceRun(plan, k, false) : 1};
+        const InstanceRun run = f.instanceRun(plan, k, instances, false);
         k += run.count;
         // Flat objects give their face normal; the de-indexed layout they are uploaded in carries it.
         bool face = normals && f.resolved.objects[o.index].shading == ShadingMode::Flat;
         ShaderFeatures features = objectDepthFeatures(normals, face, uv ? &f.uvTexturing[o.index] : nullptr);
         const bool mask = material.alphaMode == AlphaMode::Mask;
         if (mask) addMask(features, f.texturingOf(o), material.combine, !o.mesh->colors.empty() && material.vertexColors == VertexColors::Multiply);
-        features.flags.set(ShaderFlag::Instanced, run.count > 1);
+        features.flags.set(ShaderFlag::Instanced, run.instanced());
         const ShaderProgram& p = programs.get(features);
         GLuint id = p.program.get();
         glUseProgram(id);
@@ -92,11 +92,11 @@ PixelIds drawPixelIds(const Frame& f, const FramePlan& plan, ProgramCache& progr
             glProgramUniform3f(id, p.viewDirection, float(plan.viewDirection.x), float(plan.viewDirection.y), float(plan.viewDirection.z));
         if (normals) {
             glm::mat3 normalMatrix(o.normalMatrix);
-            if (run.count == 1) glProgramUniformMatrix3fv(id, p.normalMatrix, 1, GL_FALSE, glm::value_ptr(normalMatrix));
+            if (!run.instanced()) glProgramUniformMatrix3fv(id, p.normalMatrix, 1, GL_FALSE, glm::value_ptr(normalMatrix));
             glProgramUniformMatrix3fv(id, p.viewRotation, 1, GL_FALSE, glm::value_ptr(viewRotationF));
         }
         glm::mat4 modelFromEye(o.modelFromEye);
-        if (run.count == 1) glProgramUniformMatrix4fv(id, p.modelFromEye, 1, GL_FALSE, glm::value_ptr(modelFromEye));
+        if (!run.instanced()) glProgramUniformMatrix4fv(id, p.modelFromEye, 1, GL_FALSE, glm::value_ptr(modelFromEye));
         glProgramUniform1i(id, p.object, GLint(o.first + 1)); // every instance is its object
         if (uv) setUvMapping(p, f.uvTexturing[o.index].mapping, *o.mesh);
         if (mask) {
@@ -107,7 +107,7 @@ PixelIds drawPixelIds(const Frame& f, const FramePlan& plan, ProgramCache& progr
                 setUvMapping(p, f.texturingOf(o).mapping, *o.mesh);
             }
         }
-        draw(uv ? f.uvMeshOf(o) : f.gpuOf(o), f.cullOf(o), o.mirrored, run.count > 1 ? &run : nullptr);
+        draw(uv ? f.uvMeshOf(o) : f.gpuOf(o), f.cullOf(o), o.mirrored, run);
     }
     glBindVertexArray(0);
     PixelIds ids = readPixelIds(idFbo.get(), GL_COLOR_ATTACHMENT0, normals, width, height, uv);

@@ -120,7 +120,7 @@ Buffer uploadInstances(const FramePlan& plan) {
     return buffer;
 }
 
-void draw(const GpuMesh& gpu, Cull cull, bool mirrored, const InstanceRun* run) {
+void draw(const GpuMesh& gpu, Cull cull, bool mirrored, const InstanceRun& run) {
     // A mirroring transform turns the outside's counter-clockwise into clockwise.
     glFrontFace(mirrored ? GL_CW : GL_CCW);
     if (cull == Cull::None) {
@@ -131,7 +131,7 @@ void draw(const GpuMesh& gpu, Cull cull, bool mirrored, const InstanceRun* run) 
     }
     const GLuint vao = gpu.vao.get();
     glBindVertexArray(vao);
-    if (!run) {
+    if (!run.instanced()) {
         if (gpu.indexed)
             glDrawElements(GL_TRIANGLES, gpu.count, GL_UNSIGNED_INT, nullptr);
         else
@@ -140,7 +140,7 @@ void draw(const GpuMesh& gpu, Cull cull, bool mirrored, const InstanceRun* run) 
     }
     // The mesh's vertex array is shared (RenderCache): the instance attributes are attached for
     // this call only, so that no other draw reads them and the buffer is not kept alive by it.
-    glVertexArrayVertexBuffer(vao, kInstanceBinding, run->buffer, 0, GLsizei(kInstanceFloats * sizeof(float)));
+    glVertexArrayVertexBuffer(vao, kInstanceBinding, run.buffer, 0, GLsizei(kInstanceFloats * sizeof(float)));
     glVertexArrayBindingDivisor(vao, kInstanceBinding, 1);
     for (GLuint c = 0; c < 7; ++c) {
         const GLuint location = c < 4 ? kModelLocation + c : kNormalLocation + (c - 4);
@@ -150,9 +150,9 @@ void draw(const GpuMesh& gpu, Cull cull, bool mirrored, const InstanceRun* run) 
         glVertexArrayAttribBinding(vao, location, kInstanceBinding);
     }
     if (gpu.indexed)
-        glDrawElementsInstancedBaseInstance(GL_TRIANGLES, gpu.count, GL_UNSIGNED_INT, nullptr, GLsizei(run->count), GLuint(run->first));
+        glDrawElementsInstancedBaseInstance(GL_TRIANGLES, gpu.count, GL_UNSIGNED_INT, nullptr, GLsizei(run.count), GLuint(run.first));
     else
-        glDrawArraysInstancedBaseInstance(GL_TRIANGLES, 0, gpu.count, GLsizei(run->count), GLuint(run->first));
+        glDrawArraysInstancedBaseInstance(GL_TRIANGLES, 0, gpu.count, GLsizei(run.count), GLuint(run.first));
     for (GLuint c = 0; c < 7; ++c) glDisableVertexArrayAttrib(vao, c < 4 ? kModelLocation + c : kNormalLocation + (c - 4));
     glVertexArrayVertexBuffer(vao, kInstanceBinding, 0, 0, GLsizei(kInstanceFloats * sizeof(float)));
 }

@@ -38,14 +38,16 @@ GpuMesh upload(const MeshData& mesh, const VertexLayout& layout);
 struct InstanceRun {
     GLuint buffer = 0;
     size_t first = 0; // the plan index of the run's first instance
-    size_t count = 1;
+    size_t count = 1; // 1: one plain draw, its transforms the uniforms
+
+    bool instanced() const { return count > 1; }
 };
 // Each planned object's modelFromEye (16 floats) and normal matrix (9 floats), in plan order,
 // as the uniforms of a draw of its own hold them; an empty buffer where the plan has no object
 // with more than one instance.
 Buffer uploadInstances(const FramePlan& plan);
 
-// One object's draw call, with its winding and culling; with `run`, the run's instances.
-void draw(const GpuMesh& gpu, Cull cull, bool mirrored, const InstanceRun* run = nullptr);
+// One object's draw call, with its winding and culling; for an instanced `run`, the run's instances.
+void draw(const GpuMesh& gpu, Cull cull, bool mirrored, const InstanceRun& run = {});
 
 } // namespace trompe::gl

@@ -171,12 +171,12 @@ void drawColor(const Frame& f, const FramePlan& plan, ProgramCache& programs, Id
             ++k;
             continue;
         }
-        const InstanceRun run{instances, k, instances ? f.instanceRun(plan, k, true) : 1};
+        const InstanceRun run = f.instanceRun(plan, k, instances, true);
         k += run.count;
         // A mask is cut per sample: with MSAA the shader runs at each sample's position.
         if (mode == AlphaMode::Mask && f.msaa) glEnable(GL_SAMPLE_SHADING), glMinSampleShading(1.0f);
-        drawObject(f, plan, programs, o, extras, extraNormals, run.count > 1);
-        draw(f.gpuOf(o), f.cullOf(o), o.mirrored, run.count > 1 ? &run : nullptr);
+        drawObject(f, plan, programs, o, extras, extraNormals, run.instanced());
+        draw(f.gpuOf(o), f.cullOf(o), o.mirrored, run);
         glDisable(GL_SAMPLE_SHADING);
     }
     glBindVertexArray(0);
